@@ -1,0 +1,169 @@
+r"""Analytic variance of sparse Gabor noise, so every output has unit variance.
+
+For the kernel :math:`g(x) = e^{-\pi a^2 |x|^2} \cos(2\pi F \langle x, \omega\rangle)` and a
+Poisson process of density :math:`\lambda` with weights :math:`w \sim U[-1, 1]`
+(:math:`E[w^2] = 1/3`), Campbell's theorem gives
+
+.. math:: \sigma^2 = \frac{\lambda}{3} E_{F,\omega}\left[\int g(x)^2 \, dx\right].
+
+Writing :math:`\cos^2 u = (1 + \cos 2u) / 2`,
+
+.. math:: \int g^2 = \tfrac12 \int e^{-2\pi a^2 |x|^2} dx
+                     + \tfrac12 \int e^{-2\pi a^2 |x|^2} \cos(4\pi F \langle x,\omega\rangle) dx.
+
+Untruncated (the contract's formula), both integrals are Gaussian Fourier transforms:
+2D :math:`(1 + e^{-2\pi F^2/a^2}) / (4 a^2)`, 3D :math:`(1 + e^{-2\pi F^2/a^2}) / (4\sqrt2 a^3)`.
+
+Truncated at radius :math:`r` (what is actually rendered), with :math:`e^{-2\pi a^2 r^2} = t^2`:
+
+- first term: 2D :math:`(1 - t^2) / (4 a^2)`; 3D :math:`\frac12 \int_0^r e^{-2\pi a^2\rho^2}
+  4\pi\rho^2 d\rho` (closed form with erf);
+- second term: 2D :math:`\frac12 \int_0^r e^{-2\pi a^2 \rho^2} J_0(4\pi F\rho) 2\pi\rho\,d\rho`,
+  3D :math:`\frac12 \int_0^r e^{-2\pi a^2 \rho^2} \frac{\sin(4\pi F\rho)}{4\pi F\rho}
+  4\pi\rho^2 d\rho` (the angular average of the cosine), by Gauss-Legendre quadrature with
+  enough nodes per oscillation that the result is exact to ~1e-12 relative.
+
+The expectation over F runs over the region mixture: region i with probability
+``weight_i / sum(weights)`` and :math:`F^2 \sim U[F_{min}^2, F_{max}^2]` (area-uniform); the
+direction does not enter (the integrals are rotation invariant).
+
+We normalise by the *truncated* variance (exact for what is rendered); the contract's
+untruncated value is ``contract_variance`` and differs by well under 1 % at t = 0.05.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import special
+
+if TYPE_CHECKING:
+    from .spec import NoiseSpec
+
+__all__ = [
+    "contract_variance",
+    "impulse_density",
+    "kernel_energy",
+    "noise_sigma",
+    "noise_variance",
+]
+
+_F_NODES = 48
+
+
+def _dims(spec: NoiseSpec) -> int:
+    if spec.dimension == "2d":
+        return 2
+    if spec.dimension == "solid":
+        return 3
+    raise NotImplementedError("surface noise is not available yet")
+
+
+def impulse_density(spec: NoiseSpec) -> float:
+    """Poisson density ``lambda``: ``n / (pi r^2)`` in 2D, ``n / (4/3 pi r^3)`` in 3D.
+
+    Returns
+    -------
+    density : float
+        Impulses per square (2D) or cubic (3D) noise unit.
+    """
+    from .params import kernel_radius
+
+    radius = kernel_radius(spec.kernel.bandwidth, spec.kernel.truncation)
+    impulses = spec.kernel.impulses_per_kernel
+    if _dims(spec) == 2:
+        return impulses / (math.pi * radius**2)
+    return impulses / (4.0 / 3.0 * math.pi * radius**3)
+
+
+def kernel_energy(
+    frequency: NDArray[np.float64], bandwidth: float, truncation: float | None, dims: int
+) -> NDArray[np.float64]:
+    """``integral of g(x)^2 dx`` for kernels of the given frequencies.
+
+    Parameters
+    ----------
+    frequency : ndarray of float, shape (M,)
+        Kernel frequencies F, cycles per noise unit.
+    bandwidth : float
+        ``a``, per noise unit.
+    truncation : float or None
+        ``t``; None means the untruncated kernel.
+    dims : {2, 3}
+
+    Returns
+    -------
+    energy : ndarray of float64, shape (M,)
+        Noise units^dims.
+    """
+    frequency = np.asarray(frequency, dtype=np.float64)
+    a = bandwidth
+    if truncation is None:
+        gauss = 1.0 / (2 * a**2) if dims == 2 else 1.0 / (2 * a**2) ** 1.5
+        return 0.5 * gauss * (1.0 + np.exp(-2 * math.pi * frequency**2 / a**2))
+    radius = math.sqrt(-math.log(truncation) / math.pi) / a
+    # quadrature over rho in [0, r]: 24 nodes per oscillation of the Bessel/sinc factor
+    periods = 2.0 * float(np.max(frequency, initial=0.0)) * radius
+    nodes, quad_weights = np.polynomial.legendre.leggauss(int(96 + 24 * periods))
+    rho = 0.5 * radius * (nodes + 1.0)
+    quad_weights = 0.5 * radius * quad_weights
+    gauss_r = np.exp(-2 * math.pi * a**2 * rho**2)
+    argument = 4 * math.pi * frequency[:, None] * rho[None, :]
+    if dims == 2:
+        shell = 2 * math.pi * rho
+        oscillation = special.j0(argument)
+    else:
+        shell = 4 * math.pi * rho**2
+        oscillation = np.sinc(argument / math.pi)
+    first = float(np.sum(quad_weights * gauss_r * shell))
+    second = (oscillation * (quad_weights * gauss_r * shell)[None, :]).sum(axis=1)
+    return 0.5 * (first + second)
+
+
+def _mixture_energy(spec: NoiseSpec, truncated: bool) -> float:
+    """``E_F[integral g^2]`` over the region mixture."""
+    dims = _dims(spec)
+    kernel = spec.kernel
+    weights = np.array([region.weight for region in spec.regions], dtype=np.float64)
+    probabilities = weights / weights.sum()
+    nodes, quad_weights = np.polynomial.legendre.leggauss(_F_NODES)
+    total = 0.0
+    for probability, region in zip(probabilities, spec.regions, strict=True):
+        if probability == 0.0:
+            continue
+        f_min, f_max = region.frequency
+        if f_min == f_max:
+            frequencies = np.array([f_min], dtype=np.float64)
+            node_weights = np.array([1.0])
+        else:  # F^2 uniform on [f_min^2, f_max^2]: Gauss-Legendre in F^2
+            f2 = f_min**2 + 0.5 * (nodes + 1.0) * (f_max**2 - f_min**2)
+            frequencies = np.sqrt(f2)
+            node_weights = 0.5 * quad_weights
+        energy = kernel_energy(
+            frequencies, kernel.bandwidth, kernel.truncation if truncated else None, dims
+        )
+        total += probability * float(np.sum(node_weights * energy))
+    return total
+
+
+def noise_variance(spec: NoiseSpec) -> float:
+    """Variance of the un-normalised noise ``N`` with the truncated kernel (what is rendered).
+
+    Returns
+    -------
+    variance : float
+    """
+    return impulse_density(spec) / 3.0 * _mixture_energy(spec, truncated=True)
+
+
+def contract_variance(spec: NoiseSpec) -> float:
+    """The contract's untruncated closed form of ``sigma^2`` (for comparison)."""
+    return impulse_density(spec) / 3.0 * _mixture_energy(spec, truncated=False)
+
+
+def noise_sigma(spec: NoiseSpec) -> float:
+    """``sigma`` such that ``N / sigma`` has unit variance."""
+    return math.sqrt(noise_variance(spec))

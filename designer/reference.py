@@ -1,0 +1,349 @@
+"""Numpy reference implementation of sparse Gabor noise (the truth the shaders are checked against).
+
+Two evaluation strategies compute the same function (``docs/ALGORITHM.md``):
+
+- :func:`evaluate_points` gathers, for each point, the impulses of its ``5^d`` neighbour cells
+  (any point alone, in any order);
+- :func:`render_slice` splats every impulse onto the pixels within its radius, using the
+  separability of the Gaussian envelope and of ``cos(a + b)`` on a pixel grid.
+
+Both take the in/out truncation decision with the same float32 arithmetic as the shaders, so
+the three agree to floating-point rounding of the kernel values (~1e-6), not just
+statistically. No GL is imported here.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .params import CELLS_PER_RADIUS, NoiseParams, split_coordinates
+from .prng import cell_seed, lcg_jump, pcg, to_unit_float
+
+__all__ = ["Impulses", "evaluate_points", "generate_impulses", "render_slice"]
+
+_RADIUS2 = np.float32(CELLS_PER_RADIUS**2)
+_TWO_PI = 2.0 * math.pi
+_PAIRS_PER_BATCH = 1 << 20
+_PIXELS_PER_BLOCK = 1 << 20
+_MARGIN = 1e-3  # cells; stamps are widened by this so no pixel with exact d2 < R^2 is missed
+
+
+@dataclass(frozen=True)
+class Impulses:
+    """Impulses of a set of cells, flattened (CSR by cell).
+
+    Attributes
+    ----------
+    cell_start, cell_count : ndarray of int64, shape (M,)
+        Impulses of cell m are ``[cell_start[m], cell_start[m] + cell_count[m])``.
+    cell : ndarray of int64, shape (K, D)
+        Integer cell of each impulse.
+    position : ndarray of float32, shape (K, D)
+        Position inside its cell, cell units in [0, 1).
+    weight : ndarray of float64, shape (K,)
+        ``w ~ U[-1, 1)``.
+    frequency : ndarray of float64, shape (K, D)
+        Frequency vector ``Fc * omega`` in cycles per cell.
+    """
+
+    cell_start: NDArray[np.int64]
+    cell_count: NDArray[np.int64]
+    cell: NDArray[np.int64]
+    position: NDArray[np.float32]
+    weight: NDArray[np.float64]
+    frequency: NDArray[np.float64]
+
+
+def generate_impulses(params: NoiseParams, cells: ArrayLike) -> Impulses:
+    """Generate the impulses of the given cells from the counter-based hash.
+
+    Parameters
+    ----------
+    params : NoiseParams
+    cells : array_like of int, shape (M, D)
+        Integer cell coordinates (D = ``params.dims``).
+
+    Returns
+    -------
+    impulses : Impulses
+    """
+    cells = np.asarray(cells, dtype=np.int64).reshape(-1, params.dims)
+    seeds = cell_seed(params.seed, cells)
+    count_draw = to_unit_float(pcg(seeds))
+    counts = np.searchsorted(params.poisson_cdf, count_draw, side="right").astype(np.int64)
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64)
+    owner = np.repeat(np.arange(len(cells)), counts)
+    index_in_cell = np.arange(len(owner)) - starts[owner]
+    draws_per_impulse = params.draws_per_impulse
+    state = lcg_jump(seeds[owner], 1 + index_in_cell * draws_per_impulse)
+    unit = np.empty((draws_per_impulse, len(owner)), dtype=np.float32)
+    for draw in range(draws_per_impulse):
+        unit[draw] = to_unit_float(pcg(state))
+        state = lcg_jump(state, 1)
+
+    dims = params.dims
+    position = unit[:dims].T.copy()
+    weight = (np.float32(2.0) * unit[dims] - np.float32(1.0)).astype(np.float64)
+    table = params.regions
+    region = np.searchsorted(table.cumulative, unit[dims + 1], side="right")
+    region = np.minimum(region, len(table.cumulative) - 1)
+    f_draw, theta_draw = unit[dims + 2].astype(np.float64), unit[dims + 3].astype(np.float64)
+    magnitude = np.sqrt(table.fc2_min[region] + f_draw * table.fc2_span[region])
+    theta = table.theta_min[region] + theta_draw * table.theta_span[region]
+    if dims == 2:
+        direction = np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    else:
+        phi_draw = unit[dims + 4].astype(np.float64)
+        sin_phi = table.sin_phi_min[region] + phi_draw * table.sin_phi_span[region]
+        cos_phi = np.sqrt(np.maximum(0.0, 1.0 - sin_phi**2))
+        direction = np.stack([cos_phi * np.cos(theta), cos_phi * np.sin(theta), sin_phi], axis=1)
+    return Impulses(
+        cell_start=starts,
+        cell_count=counts,
+        cell=cells[owner],
+        position=position,
+        weight=weight,
+        frequency=magnitude[:, None] * direction,
+    )
+
+
+def _neighbour_offsets(dims: int) -> NDArray[np.int64]:
+    span = range(-CELLS_PER_RADIUS, CELLS_PER_RADIUS + 1)
+    return np.array(list(itertools.product(span, repeat=dims)), dtype=np.int64)
+
+
+def evaluate_points(params: NoiseParams, points: ArrayLike) -> NDArray[np.float32]:
+    """Evaluate the normalised noise at arbitrary points.
+
+    Parameters
+    ----------
+    params : NoiseParams
+    points : array_like of float, shape (N, D)
+        Noise-unit coordinates (float64 precision is used).
+
+    Returns
+    -------
+    values : ndarray of float32, shape (N,)
+        ``n = N / sigma``.
+    """
+    points = np.asarray(points, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != params.dims:
+        raise ValueError(
+            f"points: expected shape (N, {params.dims}) for {params.dims}D noise, "
+            f"got {points.shape}"
+        )
+    point_cells, fractions = split_coordinates(points, params.cell_size)
+    offsets = _neighbour_offsets(params.dims)
+    neighbours = (point_cells[:, None, :] + offsets[None, :, :]).reshape(-1, params.dims)
+    unique_cells, inverse = np.unique(neighbours, axis=0, return_inverse=True)
+    inverse = inverse.reshape(len(points), len(offsets))
+    impulses = generate_impulses(params, unique_cells)
+    total = np.zeros(len(points), dtype=np.float64)
+    max_count = int(impulses.cell_count.max(initial=0))
+    for offset_index, offset in enumerate(offsets):
+        cell_index = inverse[:, offset_index]
+        start, count = impulses.cell_start[cell_index], impulses.cell_count[cell_index]
+        shifted = fractions - offset.astype(np.float32)  # float32, as in the shader
+        for slot in range(max_count):
+            live = np.nonzero(slot < count)[0]
+            if live.size == 0:
+                break
+            impulse = start[live] + slot
+            delta = shifted[live] - impulses.position[impulse]
+            squared = delta * delta
+            distance2 = squared[:, 0] + squared[:, 1]
+            for axis in range(2, params.dims):
+                distance2 = distance2 + squared[:, axis]
+            inside = distance2 < _RADIUS2
+            live, impulse, delta = live[inside], impulse[inside], delta[inside]
+            delta64 = delta.astype(np.float64)
+            envelope = np.exp(-params.envelope_rate * np.sum(delta64 * delta64, axis=1))
+            phase = _TWO_PI * np.sum(impulses.frequency[impulse] * delta64, axis=1)
+            total[live] += impulses.weight[impulse] * envelope * np.cos(phase)
+    return (total / params.sigma).astype(np.float32)
+
+
+def _stamp_ranges(
+    centers: NDArray[np.float64], impulse_coordinate: NDArray[np.float64], decreasing: bool
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Index range of sample centres within ``R + margin`` cells of each impulse."""
+    reach = CELLS_PER_RADIUS + _MARGIN
+    if decreasing:
+        keys = -centers
+        low = np.searchsorted(keys, -(impulse_coordinate + reach), side="left")
+        high = np.searchsorted(keys, -(impulse_coordinate - reach), side="right")
+    else:
+        low = np.searchsorted(centers, impulse_coordinate - reach, side="left")
+        high = np.searchsorted(centers, impulse_coordinate + reach, side="right")
+    return low.astype(np.int64), high.astype(np.int64)
+
+
+def _axis_terms(
+    sample_cells: NDArray[np.int64],
+    sample_fractions: NDArray[np.float32],
+    index: NDArray[np.int64],
+    valid: NDArray[np.bool_],
+    impulse_cell: NDArray[np.int64],
+    impulse_position: NDArray[np.float32],
+) -> NDArray[np.float32]:
+    """Float32 per-axis offsets ``(frac - float(o)) - p`` for a batch, shape (B, S)."""
+    safe = np.where(valid, index, 0)
+    offset = (impulse_cell[:, None] - sample_cells[safe]).astype(np.float32)
+    return (sample_fractions[safe] - offset) - impulse_position[:, None]
+
+
+def _splat_block(
+    params: NoiseParams,
+    column_cells: NDArray[np.int64],
+    column_fractions: NDArray[np.float32],
+    column_centers: NDArray[np.float64],
+    row_cells: NDArray[np.int64],
+    row_fractions: NDArray[np.float32],
+    row_centers: NDArray[np.float64],
+    depth: tuple[int, np.float32] | None,
+) -> NDArray[np.float64]:
+    """Sum of all impulse contributions over one block of rows (un-normalised)."""
+    width, height = len(column_cells), len(row_cells)
+    x_range = np.arange(
+        column_cells.min() - CELLS_PER_RADIUS, column_cells.max() + CELLS_PER_RADIUS + 1
+    )
+    y_range = np.arange(row_cells.min() - CELLS_PER_RADIUS, row_cells.max() + CELLS_PER_RADIUS + 1)
+    axes = [x_range, y_range]
+    if depth is not None:
+        axes.append(np.arange(depth[0] - CELLS_PER_RADIUS, depth[0] + CELLS_PER_RADIUS + 1))
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(axes))
+    impulses = generate_impulses(params, grid)
+    weight = impulses.weight.copy()
+    phase_const = np.zeros(len(weight))
+    if depth is not None:
+        depth_cell, depth_fraction = depth
+        dz = (depth_fraction - (impulses.cell[:, 2] - depth_cell).astype(np.float32)) - (
+            impulses.position[:, 2]
+        )
+        dz2 = dz * dz
+        dz64 = dz.astype(np.float64)
+        weight *= np.exp(-params.envelope_rate * dz64 * dz64)
+        phase_const = _TWO_PI * impulses.frequency[:, 2] * dz64
+    else:
+        dz2 = np.zeros(len(weight), dtype=np.float32)
+    impulse_x = impulses.cell[:, 0] + impulses.position[:, 0].astype(np.float64)
+    impulse_y = impulses.cell[:, 1] + impulses.position[:, 1].astype(np.float64)
+    col_lo, col_hi = _stamp_ranges(column_centers, impulse_x, decreasing=False)
+    row_lo, row_hi = _stamp_ranges(row_centers, impulse_y, decreasing=True)
+    keep = (col_hi > col_lo) & (row_hi > row_lo) & (np.abs(dz2) < _RADIUS2)
+    order = np.nonzero(keep)[0]
+    accumulator = np.zeros(height * width + 1, dtype=np.float64)  # last slot: discarded pairs
+    if len(order) == 0:
+        return accumulator[:-1].reshape(height, width)
+    max_cols = int((col_hi - col_lo)[order].max())
+    max_rows = int((row_hi - row_lo)[order].max())
+    batch_size = max(1, _PAIRS_PER_BATCH // (max_cols * max_rows))
+    for batch_start in range(0, len(order), batch_size):
+        batch = order[batch_start : batch_start + batch_size]
+        col_index = col_lo[batch, None] + np.arange(max_cols)[None, :]
+        row_index = row_lo[batch, None] + np.arange(max_rows)[None, :]
+        col_valid = col_index < col_hi[batch, None]
+        row_valid = row_index < row_hi[batch, None]
+        dx = _axis_terms(
+            column_cells,
+            column_fractions,
+            col_index,
+            col_valid,
+            impulses.cell[batch, 0],
+            impulses.position[batch, 0],
+        )
+        dy = _axis_terms(
+            row_cells,
+            row_fractions,
+            row_index,
+            row_valid,
+            impulses.cell[batch, 1],
+            impulses.position[batch, 1],
+        )
+        dx2, dy2 = dx * dx, dy * dy
+        distance2 = dx2[:, None, :] + dy2[:, :, None]
+        if depth is not None:
+            distance2 = distance2 + dz2[batch, None, None]
+        inside = (distance2 < _RADIUS2) & col_valid[:, None, :] & row_valid[:, :, None]
+
+        dx64, dy64 = dx.astype(np.float64), dy.astype(np.float64)
+        frequency = impulses.frequency[batch]
+        column_term = np.exp(
+            -params.envelope_rate * dx64 * dx64 + 1j * _TWO_PI * frequency[:, 0, None] * dx64
+        )
+        row_term = weight[batch, None] * np.exp(
+            -params.envelope_rate * dy64 * dy64
+            + 1j * (_TWO_PI * frequency[:, 1, None] * dy64 + phase_const[batch, None])
+        )
+        values = (
+            row_term.real[:, :, None] * column_term.real[:, None, :]
+            - row_term.imag[:, :, None] * column_term.imag[:, None, :]
+        )
+        flat = np.where(
+            inside,
+            np.where(row_valid, row_index, 0)[:, :, None] * width
+            + np.where(col_valid, col_index, 0)[:, None, :],
+            height * width,
+        )
+        accumulator += np.bincount(
+            flat.ravel(), weights=values.ravel(), minlength=height * width + 1
+        )
+    return accumulator[:-1].reshape(height, width)
+
+
+def render_slice(
+    params: NoiseParams,
+    x_centers: ArrayLike,
+    y_centers: ArrayLike,
+    z: float | None = None,
+) -> NDArray[np.float32]:
+    """Render the normalised noise on a grid of sample centres.
+
+    Parameters
+    ----------
+    params : NoiseParams
+    x_centers : array_like of float, shape (W,)
+        Column centres, noise units, increasing.
+    y_centers : array_like of float, shape (H,)
+        Row centres, noise units, decreasing (row 0 at the top).
+    z : float, optional
+        Slice depth for 3D (solid) noise; required when ``params.dims == 3``.
+
+    Returns
+    -------
+    image : ndarray of float32, shape (H, W)
+        ``n = N / sigma``. Large images are processed in row blocks of bounded memory.
+    """
+    xs = np.asarray(x_centers, dtype=np.float64)
+    ys = np.asarray(y_centers, dtype=np.float64)
+    if params.dims == 3 and z is None:
+        raise ValueError("z: a slice depth is required for 3D noise")
+    column_cells, column_fractions = split_coordinates(xs, params.cell_size)
+    row_cells, row_fractions = split_coordinates(ys, params.cell_size)
+    depth = None
+    if params.dims == 3:
+        depth_cells, depth_fractions = split_coordinates(np.array([z]), params.cell_size)
+        depth = (int(depth_cells[0]), depth_fractions[0])
+    column_centers = column_cells + column_fractions.astype(np.float64)
+    row_centers = row_cells + row_fractions.astype(np.float64)
+    image = np.empty((len(ys), len(xs)), dtype=np.float32)
+    rows_per_block = max(1, _PIXELS_PER_BLOCK // max(1, len(xs)))
+    for first in range(0, len(ys), rows_per_block):
+        rows = slice(first, min(len(ys), first + rows_per_block))
+        block = _splat_block(
+            params,
+            column_cells,
+            column_fractions,
+            column_centers,
+            row_cells[rows],
+            row_fractions[rows],
+            row_centers[rows],
+            depth,
+        )
+        image[rows] = (block / params.sigma).astype(np.float32)
+    return image
