@@ -1,0 +1,147 @@
+"""Public entry points: ``render`` and ``evaluate`` (contract: Public entry points)."""
+
+from __future__ import annotations
+
+import threading
+import warnings
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .params import noise_params, pixel_centers
+from .reference import evaluate_points, render_slice
+
+if TYPE_CHECKING:
+    from .spec import NoiseSpec
+
+__all__ = ["Backend", "BackendUnavailable", "evaluate", "render", "render_cpu"]
+
+Backend = Literal["auto", "gpu", "cpu"]
+
+Window = tuple[float, float, float, float]
+
+
+class BackendUnavailable(RuntimeError):
+    """The requested GPU backend cannot be used (no OpenGL 4.3 context)."""
+
+
+_gpu_lock = threading.Lock()
+_gpu_renderer: Any = None
+_gpu_failure: str | None = None
+_fallback_warned = False
+
+
+def _window(spec: NoiseSpec, window: ArrayLike | None) -> Window:
+    values = spec.view.window if window is None else tuple(float(v) for v in np.ravel(window))
+    if len(values) != 4:
+        raise ValueError(f"window: expected 4 numbers (x0, y0, x1, y1), got {len(values)}")
+    x0, y0, x1, y1 = values
+    if not (np.isfinite(values).all() and x0 < x1 and y0 < y1):
+        raise ValueError(f"window: {list(values)} must be finite with x0 < x1 and y0 < y1")
+    return (x0, y0, x1, y1)
+
+
+def _check_size(width: int, height: int) -> None:
+    for label, value in (("width", width), ("height", height)):
+        if not isinstance(value, int | np.integer) or value < 1:
+            raise ValueError(f"{label}: {value!r} is out of range; allowed: integer >= 1")
+
+
+def render_cpu(
+    spec: NoiseSpec, width: int, height: int, window: ArrayLike | None = None
+) -> NDArray[np.float32]:
+    """Render with the numpy reference (see :func:`render`)."""
+    _check_size(width, height)
+    if spec.dimension == "surface":
+        raise NotImplementedError("surface noise is not available yet")
+    params = noise_params(spec)
+    x_centers, y_centers = pixel_centers(_window(spec, window), width, height)
+    depth = spec.view.z if params.dims == 3 else None
+    return render_slice(params, x_centers, y_centers, depth)
+
+
+def _gpu() -> Any:
+    """The shared headless GPU renderer, created on first use."""
+    global _gpu_renderer, _gpu_failure
+    with _gpu_lock:
+        if _gpu_renderer is None and _gpu_failure is None:
+            try:
+                from .gpu import GpuRenderer, create_headless_context
+
+                _gpu_renderer = GpuRenderer(create_headless_context())
+            except Exception as error:  # no EGL, no GL 4.3, driver failure
+                _gpu_failure = f"{type(error).__name__}: {error}"
+        if _gpu_renderer is None:
+            raise BackendUnavailable(f"GPU backend unavailable ({_gpu_failure})")
+        return _gpu_renderer
+
+
+def render(
+    spec: NoiseSpec,
+    width: int,
+    height: int,
+    window: ArrayLike | None = None,
+    backend: Backend = "auto",
+) -> NDArray[np.float32]:
+    """Render unit-variance noise ``n`` on a W x H pixel grid.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    width, height : int
+        Image size in pixels.
+    window : (x0, y0, x1, y1), optional
+        Region shown, noise units; default ``spec.view.window``. Pixel (row r, column c)
+        samples ``x = x0 + (c + 0.5)(x1 - x0)/W``, ``y = y1 - (r + 0.5)(y1 - y0)/H``.
+    backend : {"auto", "gpu", "cpu"}
+        "cpu" is the numpy reference, "gpu" the GLSL renderer through a headless moderngl
+        context, "auto" the GPU when a context can be made, else the CPU with one warning.
+
+    Returns
+    -------
+    image : ndarray of float32, shape (H, W)
+        Row 0 is the top of the window. Solid noise shows the slice ``z = spec.view.z``.
+    """
+    _check_size(width, height)
+    if backend == "cpu":
+        return render_cpu(spec, width, height, window)
+    if backend not in ("gpu", "auto"):
+        raise ValueError(f"backend: {backend!r} is not allowed; expected 'auto', 'gpu' or 'cpu'")
+    try:
+        renderer = _gpu()
+    except BackendUnavailable as error:
+        if backend == "gpu":
+            raise
+        global _fallback_warned
+        if not _fallback_warned:
+            _fallback_warned = True
+            warnings.warn(f"{error}; using the CPU reference", RuntimeWarning, stacklevel=2)
+        return render_cpu(spec, width, height, window)
+    result: NDArray[np.float32] = renderer.render(spec, width, height, _window(spec, window))
+    return result
+
+
+def evaluate(spec: NoiseSpec, points: ArrayLike) -> NDArray[np.float32]:
+    """Evaluate unit-variance noise at arbitrary points (numpy reference).
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    points : array_like of float, shape (N, 2) or (N, 3)
+        Noise-unit coordinates: (N, 2) for 2D noise, (N, 3) for solid noise. For solid noise
+        (N, 2) points are taken on the slice ``z = spec.view.z``.
+
+    Returns
+    -------
+    values : ndarray of float32, shape (N,)
+    """
+    if spec.dimension == "surface":
+        raise NotImplementedError("surface noise is not available yet")
+    params = noise_params(spec)
+    array = np.asarray(points, dtype=np.float64)
+    if array.ndim != 2 or array.shape[1] not in (2, 3):
+        raise ValueError(f"points: expected shape (N, 2) or (N, 3), got {array.shape}")
+    if params.dims == 3 and array.shape[1] == 2:
+        array = np.column_stack([array, np.full(len(array), spec.view.z)])
+    return evaluate_points(params, array)

@@ -1,0 +1,652 @@
+"""Tests of the noise spec model, its error messages, I/O, migration hook and JSON Schema."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import stat
+from pathlib import Path
+from typing import Any
+
+import pytest
+from pydantic import ValidationError
+
+from designer import spec as spec_module
+from designer.spec import (
+    CURRENT_VERSION,
+    DEFAULT_COLORMAP,
+    MIGRATIONS,
+    NAMED_COLORMAPS,
+    SCHEMA_PATH,
+    Colormap,
+    Kernel,
+    NoiseSpec,
+    Region,
+    SpecError,
+    dumps_spec,
+    json_schema,
+    load_spec,
+    migrate,
+    parse_spec,
+    replace,
+    save_spec,
+    spec_to_dict,
+)
+
+DATA = Path(__file__).parent / "data"
+GOOD = DATA / "good_spec.json"
+BAD = DATA / "bad_specs"
+
+CONTRACT_KEYS = [
+    "format",
+    "version",
+    "name",
+    "description",
+    "seed",
+    "dimension",
+    "kernel",
+    "regions",
+    "colormap",
+    "view",
+]
+
+
+def minimal(**changes: Any) -> dict[str, Any]:
+    data: dict[str, Any] = {
+        "format": "gabor-noise-spec",
+        "version": 1,
+        "name": "test",
+        "regions": [{"frequency": [24, 32]}],
+    }
+    data.update(changes)
+    return data
+
+
+# --------------------------------------------------------------------------------------------
+# A good spec
+
+
+def test_good_spec_values_and_defaults() -> None:
+    spec = load_spec(GOOD)
+    assert spec.name == "wood-grain"
+    assert spec.seed == 7
+    assert spec.kernel == Kernel(bandwidth=12.0, truncation=0.05, impulses_per_kernel=64.0)
+    assert spec.dimension == "2d"
+    assert spec.regions[0].frequency == (24.0, 32.0)
+    assert spec.regions[0].orientation == (-10.0, 10.0)
+    assert spec.regions[1].orientation == (0.0, 360.0)  # default: isotropic
+    assert spec.regions[1].elevation == (0.0, 0.0)
+    assert spec.colormap == Colormap(name="wood")
+    assert spec.view.window == (-1.0, -0.5, 1.0, 0.5)
+    assert spec.view.z == 0.0
+
+
+def test_integers_are_accepted_as_numbers() -> None:
+    spec = load_spec(GOOD)
+    assert type(spec.kernel.bandwidth) is float
+    assert type(spec.regions[0].weight) is float
+    assert type(spec.regions[0].frequency[0]) is float
+    assert type(spec.seed) is int
+
+
+def test_integral_float_is_accepted_as_integer() -> None:
+    spec = parse_spec(minimal(seed=3.0, version=1.0))
+    assert spec.seed == 3
+    assert type(spec.seed) is int
+    assert spec.version == 1
+
+
+def test_round_trip(tmp_path: Path) -> None:
+    spec = load_spec(GOOD)
+    path = tmp_path / "spec.json"
+    save_spec(spec, path)
+    again = load_spec(path)
+    assert again == spec
+    text = path.read_text(encoding="utf-8")
+    assert text == dumps_spec(spec)
+    assert text.endswith("}\n")
+    assert text.startswith('{\n  "format": "gabor-noise-spec",\n')
+    assert parse_spec(text) == spec
+    save_spec(again, path)
+    assert path.read_text(encoding="utf-8") == text  # stable: saving again changes nothing
+
+
+def test_saved_file_has_every_field(tmp_path: Path) -> None:
+    path = tmp_path / "spec.json"
+    save_spec(parse_spec(minimal()), path)
+    data = json.loads(path.read_text(encoding="utf-8"))
+    assert list(data) == CONTRACT_KEYS
+    assert data["kernel"] == {"bandwidth": 16.0, "truncation": 0.05, "impulses_per_kernel": 64.0}
+    assert data["regions"] == [
+        {
+            "frequency": [24.0, 32.0],
+            "orientation": [0.0, 360.0],
+            "weight": 1.0,
+            "elevation": [0.0, 0.0],
+        }
+    ]
+    assert data["colormap"] == {"stops": [[0.0, "#000000"], [1.0, "#ffffff"]]}
+    assert data["view"] == {"window": [0.0, 0.0, 1.0, 1.0], "z": 0.0}
+    assert data["description"] == ""
+    assert data["seed"] == 0
+    assert data["dimension"] == "2d"
+
+
+def test_spec_to_dict_order_and_lists() -> None:
+    data = spec_to_dict(load_spec(GOOD))
+    assert list(data) == CONTRACT_KEYS
+    assert list(data["kernel"]) == ["bandwidth", "truncation", "impulses_per_kernel"]
+    assert list(data["regions"][0]) == ["frequency", "orientation", "weight", "elevation"]
+    assert list(data["view"]) == ["window", "z"]
+    assert isinstance(data["regions"], list)
+    assert isinstance(data["regions"][0]["frequency"], list)
+    assert isinstance(data["view"]["window"], list)
+    assert data["colormap"] == {"name": "wood"}  # only the one that is set
+    json.dumps(data, allow_nan=False)  # JSON-ready
+
+
+def test_specs_are_frozen_hashable_values() -> None:
+    a = load_spec(GOOD)
+    b = parse_spec(GOOD.read_text(encoding="utf-8"))
+    assert a == b
+    assert hash(a) == hash(b)
+    assert len({a, b}) == 1
+    with pytest.raises(ValidationError):
+        a.seed = 3  # type: ignore[misc]
+    with pytest.raises(ValidationError):
+        a.kernel.bandwidth = 3.0  # type: ignore[misc]
+
+
+def test_parse_spec_does_not_modify_its_input() -> None:
+    data = minimal(kernel={"bandwidth": 8})
+    before = json.loads(json.dumps(data))
+    parse_spec(data)
+    assert data == before
+
+
+def test_utf8_bom_is_accepted(tmp_path: Path) -> None:
+    path = tmp_path / "bom.json"
+    path.write_bytes(b"\xef\xbb\xbf" + json.dumps(minimal(name="caf\u00e9")).encode("utf-8"))
+    assert load_spec(path).name == "caf\u00e9"
+
+
+# --------------------------------------------------------------------------------------------
+# Malformed specs: the exact one-line message, naming the file
+
+BAD_CASES: dict[str, str] = {
+    "bad_json.json": "bad_json.json: invalid JSON at line 4 column 3: Expecting ',' delimiter",
+    "empty.json": "empty.json: invalid JSON at line 1 column 1: Expecting value",
+    "duplicate_key.json": "duplicate_key.json: invalid JSON: duplicate key 'seed' in an object",
+    "top_level_array.json": (
+        "top_level_array.json: top level is a JSON array; expected a JSON object"
+    ),
+    "missing_format.json": "missing_format.json: format: missing required field",
+    "missing_version.json": "missing_version.json: version: missing required field",
+    "missing_name.json": "missing_name.json: name: missing required field",
+    "missing_regions.json": "missing_regions.json: regions: missing required field",
+    "format_wrong.json": (
+        "format_wrong.json: format: 'noise' is not allowed; expected 'gabor-noise-spec'"
+    ),
+    "version_newer.json": "version_newer.json: version: 2 is newer than this tool supports (1)",
+    "version_string.json": (
+        "version_string.json: version: wrong type str ('1'); expected an integer"
+    ),
+    "version_old.json": "version_old.json: version: 0 is not supported; expected 1",
+    "name_blank.json": "name_blank.json: name: '   ' is empty; expected a non-empty name",
+    "name_not_string.json": "name_not_string.json: name: wrong type int (42); expected a string",
+    "bandwidth_string.json": (
+        "bandwidth_string.json: kernel.bandwidth: wrong type str ('16'); expected a number"
+    ),
+    "bandwidth_bool.json": (
+        "bandwidth_bool.json: kernel.bandwidth: wrong type bool (True); expected a number"
+    ),
+    "bandwidth_negative.json": (
+        "bandwidth_negative.json: kernel.bandwidth: -1.0 is out of range; allowed: > 0"
+    ),
+    "bandwidth_nan.json": (
+        "bandwidth_nan.json: kernel.bandwidth: nan is not allowed; expected a finite number"
+    ),
+    "bandwidth_infinite.json": (
+        "bandwidth_infinite.json: kernel.bandwidth: inf is not allowed; expected a finite number"
+    ),
+    "truncation_zero.json": (
+        "truncation_zero.json: kernel.truncation: 0 is out of range; allowed: (0, 0.5]"
+    ),
+    "truncation_large.json": (
+        "truncation_large.json: kernel.truncation: 0.7 is out of range; allowed: (0, 0.5]"
+    ),
+    "impulses_too_many.json": (
+        "impulses_too_many.json: kernel.impulses_per_kernel: 257 is out of range; allowed: (0, 256]"
+    ),
+    "kernel_unknown_field.json": (
+        "kernel_unknown_field.json: kernel.bandwdith: unknown field; "
+        "allowed fields: bandwidth, truncation, impulses_per_kernel"
+    ),
+    "kernel_not_object.json": (
+        "kernel_not_object.json: kernel: wrong type int (16); expected an object"
+    ),
+    "top_unknown_field.json": (
+        "top_unknown_field.json: colour: unknown field; allowed fields: format, version, name, "
+        "description, seed, dimension, kernel, regions, colormap, view"
+    ),
+    "region_unknown_field.json": (
+        "region_unknown_field.json: regions[1].freqency: unknown field; "
+        "allowed fields: frequency, orientation, weight, elevation"
+    ),
+    "regions_empty.json": "regions_empty.json: regions: 0 regions; allowed: 1 to 16",
+    "regions_17.json": "regions_17.json: regions: 17 regions; allowed: 1 to 16",
+    "regions_not_list.json": (
+        "regions_not_list.json: regions: wrong type dict ({'frequency': [24, 32]}); "
+        "expected a list of regions"
+    ),
+    "frequency_reversed.json": (
+        "frequency_reversed.json: regions[1].frequency: F_min 40 > F_max 20"
+    ),
+    "frequency_negative.json": (
+        "frequency_negative.json: regions[0].frequency: F_min -1 is out of range; allowed: >= 0"
+    ),
+    "frequency_length.json": (
+        "frequency_length.json: regions[0].frequency: [24] has 1 item; expected 2: [F_min, F_max]"
+    ),
+    "frequency_item_type.json": (
+        "frequency_item_type.json: regions[0].frequency: F_max has wrong type str ('32'); "
+        "expected a number"
+    ),
+    "orientation_span.json": (
+        "orientation_span.json: regions[0].orientation: span 400 degrees > 360 "
+        "(theta_min -20, theta_max 380)"
+    ),
+    "orientation_reversed.json": (
+        "orientation_reversed.json: regions[0].orientation: theta_min 90 > theta_max 10"
+    ),
+    "elevation_range.json": (
+        "elevation_range.json: regions[0].elevation: phi_max 95 is out of range; allowed: -90 to 90"
+    ),
+    "weight_negative.json": (
+        "weight_negative.json: regions[0].weight: -0.5 is out of range; allowed: >= 0"
+    ),
+    "weights_zero.json": (
+        "weights_zero.json: regions: all weights are 0; at least one region needs weight > 0"
+    ),
+    "seed_too_large.json": (
+        "seed_too_large.json: seed: 4294967296 is out of range; allowed: 0 to 4294967295"
+    ),
+    "seed_negative.json": (
+        "seed_negative.json: seed: -1 is out of range; allowed: 0 to 4294967295"
+    ),
+    "seed_float.json": "seed_float.json: seed: wrong type float (1.5); expected an integer",
+    "seed_bool.json": "seed_bool.json: seed: wrong type bool (True); expected an integer",
+    "dimension_wrong.json": (
+        "dimension_wrong.json: dimension: '3d' is not allowed; expected '2d', 'solid' or 'surface'"
+    ),
+    "window_empty_x.json": "window_empty_x.json: view.window: x0 1 >= x1 1; need x0 < x1",
+    "window_reversed_y.json": "window_reversed_y.json: view.window: y0 2 >= y1 1; need y0 < y1",
+    "window_length.json": (
+        "window_length.json: view.window: [0, 0, 1] has 3 items; expected 4: [x0, y0, x1, y1]"
+    ),
+    "colour_hex.json": (
+        "colour_hex.json: colormap.stops[1]: colour '#ggg' is not a hex colour; "
+        "expected '#rgb' or '#rrggbb'"
+    ),
+    "colormap_both.json": (
+        "colormap_both.json: colormap: has both 'stops' and 'name'; expected exactly one"
+    ),
+    "colormap_neither.json": (
+        "colormap_neither.json: colormap: has neither 'stops' nor 'name'; expected exactly one"
+    ),
+    "colormap_unknown_name.json": (
+        "colormap_unknown_name.json: colormap.name: 'rainbow' is not a known colormap; "
+        "allowed: grey, viridis, magma, wood, marble, ocean, terrain"
+    ),
+    "stops_order.json": (
+        "stops_order.json: colormap.stops[2]: position 0.4 < previous position 0.6; "
+        "positions must be non-decreasing"
+    ),
+    "stops_one.json": "stops_one.json: colormap.stops: 1 stop; allowed: at least 2",
+    "stop_position.json": (
+        "stop_position.json: colormap.stops[1]: position 1.5 is out of range; allowed: 0 to 1"
+    ),
+    "three_problems.json": (
+        "three_problems.json: seed: -1 is out of range; allowed: 0 to 4294967295 "
+        "(and 2 more problems)"
+    ),
+}
+
+
+@pytest.mark.parametrize(("filename", "expected"), sorted(BAD_CASES.items()))
+def test_bad_spec_message(filename: str, expected: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(BAD)  # so the message names the file as given: "x.json: ..."
+    with pytest.raises(SpecError) as caught:
+        load_spec(filename)
+    error = caught.value
+    assert str(error) == expected
+    assert "\n" not in str(error)
+    assert isinstance(error, ValueError)
+    assert error.source == filename
+    assert error.lines()[0] == expected.split(" (and ")[0]
+
+
+def test_every_bad_file_has_a_case() -> None:
+    assert {path.name for path in BAD.iterdir()} == set(BAD_CASES)
+
+
+def test_all_problems_are_listed() -> None:
+    with pytest.raises(SpecError) as caught:
+        load_spec(BAD / "three_problems.json")
+    source = str(BAD / "three_problems.json")
+    assert caught.value.lines() == [
+        f"{source}: seed: -1 is out of range; allowed: 0 to 4294967295",
+        f"{source}: kernel.bandwidth: 0 is out of range; allowed: > 0",
+        f"{source}: regions[0].frequency: F_min 32 > F_max 24",
+    ]
+    assert [(p.field, p.value) for p in caught.value.problems] == [
+        ("seed", -1),
+        ("kernel.bandwidth", 0),
+        ("regions[0].frequency", [32, 24]),
+    ]
+
+
+def test_one_more_problem_is_singular() -> None:
+    with pytest.raises(SpecError) as caught:
+        parse_spec(minimal(kernel={"bandwidth": True, "bandwdith": 3}), "x.json")
+    assert str(caught.value) == (
+        "x.json: kernel.bandwidth: wrong type bool (True); expected a number (and 1 more problem)"
+    )
+    assert len(caught.value.lines()) == 2
+
+
+def test_problem_records() -> None:
+    with pytest.raises(SpecError) as caught:
+        parse_spec(minimal(name=None, colormap={"name": "rainbow"}))
+    problems = caught.value.problems
+    assert [(p.field, p.value) for p in problems] == [
+        ("name", None),
+        ("colormap.name", "rainbow"),
+    ]
+    assert problems[0].message == "wrong type null; expected a string"
+    with pytest.raises(SpecError) as caught:
+        parse_spec("[1, 2]")
+    (problem,) = caught.value.problems
+    assert problem.field == ""
+    assert problem.value == [1, 2]
+    assert str(caught.value) == "<spec>: top level is a JSON array; expected a JSON object"
+
+
+def test_null_is_rejected_in_colormap() -> None:
+    with pytest.raises(SpecError) as caught:
+        parse_spec(minimal(colormap={"stops": None}), "x.json")
+    assert str(caught.value) == (
+        "x.json: colormap.stops: wrong type null; expected a list of [position, colour] stops"
+    )
+
+
+def test_newer_version_hides_other_problems() -> None:
+    with pytest.raises(SpecError) as caught:
+        parse_spec(minimal(version=2, name="", future_field=1))
+    assert caught.value.lines() == ["<spec>: version: 2 is newer than this tool supports (1)"]
+
+
+def test_missing_file() -> None:
+    with pytest.raises(SpecError) as caught:
+        load_spec(BAD / "no_such_file.json")
+    assert str(caught.value) == (
+        f"{BAD / 'no_such_file.json'}: cannot read file: No such file or directory"
+    )
+
+
+def test_not_utf8(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    Path("latin1.json").write_bytes(b'{"name": "caf\xe9"}')
+    with pytest.raises(SpecError) as caught:
+        load_spec("latin1.json")
+    assert str(caught.value) == "latin1.json: not UTF-8 text: byte 0xe9 at offset 13"
+
+
+# --------------------------------------------------------------------------------------------
+# Atomic save
+
+
+@pytest.mark.parametrize("failing", ["json.dumps", "os.fsync", "os.chmod", "os.replace"])
+def test_failed_save_leaves_original(
+    failing: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    path = tmp_path / "spec.json"
+    original = b'{"original": true}\n'
+    path.write_bytes(original)
+    spec = load_spec(GOOD)
+
+    def boom(*args: object, **kwargs: object) -> None:
+        raise OSError("simulated failure")
+
+    module_name, function_name = failing.split(".")
+    monkeypatch.setattr(getattr(spec_module, module_name), function_name, boom)
+    with pytest.raises(OSError, match="simulated failure"):
+        save_spec(spec, path)
+    monkeypatch.undo()
+    assert path.read_bytes() == original
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["spec.json"]  # no temp file left
+
+
+def test_save_keeps_permissions(tmp_path: Path) -> None:
+    path = tmp_path / "spec.json"
+    path.write_text("{}\n", encoding="utf-8")
+    os.chmod(path, 0o640)
+    save_spec(load_spec(GOOD), path)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o640
+    assert load_spec(path) == load_spec(GOOD)
+
+
+def test_save_new_file_is_not_private(tmp_path: Path) -> None:
+    path = tmp_path / "new.json"
+    save_spec(load_spec(GOOD), path)
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~umask
+
+
+# --------------------------------------------------------------------------------------------
+# Versions and migration
+
+
+def test_migration_hook(monkeypatch: pytest.MonkeyPatch) -> None:
+    def v0_to_v1(raw: dict[str, Any]) -> dict[str, Any]:
+        # Pretend version 0 had a top-level "bandwidth" and "bands" instead of "regions".
+        raw["kernel"] = {"bandwidth": raw.pop("bandwidth")}
+        raw["regions"] = [{"frequency": band} for band in raw.pop("bands")]
+        return raw
+
+    monkeypatch.setitem(MIGRATIONS, 0, v0_to_v1)
+    old = {
+        "format": "gabor-noise-spec",
+        "version": 0,
+        "name": "old",
+        "bandwidth": 8,
+        "bands": [[1, 2]],
+    }
+    snapshot = json.loads(json.dumps(old))
+    spec = parse_spec(old)
+    assert spec.version == CURRENT_VERSION
+    assert spec.kernel.bandwidth == 8.0
+    assert spec.regions == (Region(frequency=(1.0, 2.0)),)
+    assert old == snapshot  # the input is not modified
+    migrated = migrate(old, "old.json")
+    assert migrated["version"] == 1
+    assert "bands" not in migrated
+
+
+def test_migrations_apply_in_order(monkeypatch: pytest.MonkeyPatch) -> None:
+    calls: list[int] = []
+
+    def step(version: int) -> Any:
+        def upgrade(raw: dict[str, Any]) -> dict[str, Any]:
+            assert raw["version"] == version
+            calls.append(version)
+            return raw
+
+        return upgrade
+
+    monkeypatch.setitem(MIGRATIONS, -1, step(-1))
+    monkeypatch.setitem(MIGRATIONS, 0, step(0))
+    assert migrate(minimal(version=-1))["version"] == 1
+    assert calls == [-1, 0]
+    with pytest.raises(SpecError) as caught:
+        migrate(minimal(version=-2), "x.json")
+    assert str(caught.value) == "x.json: version: -2 is not supported; allowed: -1 to 1"
+
+
+def test_current_version_is_not_copied() -> None:
+    raw = minimal()
+    assert migrate(raw) is raw
+
+
+def test_newer_version_from_migrate() -> None:
+    with pytest.raises(SpecError) as caught:
+        migrate(minimal(version=7), "x.json")
+    assert str(caught.value) == "x.json: version: 7 is newer than this tool supports (1)"
+
+
+# --------------------------------------------------------------------------------------------
+# replace, colormaps, helpers
+
+
+def test_replace_revalidates() -> None:
+    spec = load_spec(GOOD)
+    changed = replace(spec, seed=5, kernel=Kernel(bandwidth=8))
+    assert changed.seed == 5
+    assert changed.kernel.bandwidth == 8.0
+    assert spec.seed == 7  # the original is untouched
+    assert spec.with_changes(name="other").name == "other"
+    with pytest.raises(SpecError) as caught:
+        replace(spec, seed=-1)
+    assert str(caught.value) == "<spec>: seed: -1 is out of range; allowed: 0 to 4294967295"
+    with pytest.raises(SpecError) as caught:
+        replace(spec, regions=[{"frequency": [5, 1]}])
+    assert str(caught.value) == "<spec>: regions[0].frequency: F_min 5 > F_max 1"
+    with pytest.raises(SpecError, match="bogus: unknown field"):
+        replace(spec, bogus=1)
+
+
+def test_default_colormap_is_grey() -> None:
+    spec = parse_spec(minimal())
+    assert spec.colormap == DEFAULT_COLORMAP
+    assert spec.colormap.resolved_stops() == ((0.0, (0.0, 0.0, 0.0)), (1.0, (1.0, 1.0, 1.0)))
+    assert Colormap(name="grey").resolved_stops() == spec.colormap.resolved_stops()
+
+
+def test_resolved_stops_short_hex() -> None:
+    colormap = Colormap(stops=((0, "#abc"), (0.5, "#FF8000"), (1, "#fff")))
+    assert colormap.resolved_stops() == (
+        (0.0, (0xAA / 255, 0xBB / 255, 0xCC / 255)),
+        (0.5, (1.0, 128 / 255, 0.0)),
+        (1.0, (1.0, 1.0, 1.0)),
+    )
+
+
+def test_named_colormaps() -> None:
+    assert set(NAMED_COLORMAPS) == {
+        "grey",
+        "viridis",
+        "magma",
+        "wood",
+        "marble",
+        "ocean",
+        "terrain",
+    }
+    for name, stops in NAMED_COLORMAPS.items():
+        assert Colormap(stops=stops) is not None  # each is a valid stop list
+        resolved = Colormap(name=name).resolved_stops()
+        assert resolved[0][0] == 0.0
+        assert resolved[-1][0] == 1.0
+        assert all(0.0 <= c <= 1.0 for _, rgb in resolved for c in rgb)
+
+
+def test_region_and_spec_helpers() -> None:
+    spec = load_spec(GOOD)
+    assert not spec.regions[0].is_isotropic
+    assert spec.regions[1].is_isotropic
+    assert not spec.regions[1].is_spherically_isotropic
+    assert Region(frequency=(1, 2), elevation=(-90, 90)).is_spherically_isotropic
+    assert spec.region_probabilities == pytest.approx((3 / 3.5, 0.5 / 3.5))
+    assert spec.dims == 2
+    assert replace(spec, dimension="solid").dims == 3
+    assert spec.kernel.radius == pytest.approx(math.sqrt(-math.log(0.05) / math.pi) / 12.0)
+
+
+def test_orientation_accepts_any_real_range() -> None:
+    spec = parse_spec(minimal(regions=[{"frequency": [1, 2], "orientation": [-370, -10]}]))
+    assert spec.regions[0].orientation == (-370.0, -10.0)
+    assert spec.regions[0].is_isotropic
+
+
+def test_degenerate_and_zero_values_are_allowed() -> None:
+    spec = parse_spec(
+        minimal(
+            kernel={"truncation": 0.5, "impulses_per_kernel": 256},
+            regions=[
+                {"frequency": [0, 0], "orientation": [45, 45], "weight": 0},
+                {"frequency": [3, 3], "weight": 1e-9, "elevation": [-90, 90]},
+            ],
+            seed=4294967295,
+            dimension="surface",
+        )
+    )
+    assert spec.regions[0].frequency == (0.0, 0.0)
+    assert spec.seed == 2**32 - 1
+
+
+# --------------------------------------------------------------------------------------------
+# JSON Schema
+
+
+def test_schema_file_in_sync() -> None:
+    expected = json.dumps(json_schema(), indent=2, ensure_ascii=False) + "\n"
+    actual = SCHEMA_PATH.read_text(encoding="utf-8") if SCHEMA_PATH.exists() else ""
+    assert actual == expected, (
+        f"{SCHEMA_PATH} is out of date; regenerate it with: python -m designer.spec --write-schema"
+    )
+
+
+def test_schema_content() -> None:
+    schema = json_schema()
+    assert schema["$id"] == spec_module.SCHEMA_ID
+    assert schema["title"] == "Gabor noise spec, version 1"
+    assert schema["required"] == ["format", "version", "name", "regions"]
+    assert list(schema["properties"]) == CONTRACT_KEYS
+    assert schema["additionalProperties"] is False
+    assert schema["properties"]["regions"]["maxItems"] == 16
+    assert schema["properties"]["format"]["const"] == "gabor-noise-spec"
+    colormap = schema["$defs"]["Colormap"]
+    assert colormap["oneOf"] == [{"required": ["stops"]}, {"required": ["name"]}]
+    assert colormap["properties"]["name"]["enum"] == list(NAMED_COLORMAPS)
+
+
+def test_main_writes_schema(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "schema.json"
+    assert spec_module.main(["--write-schema", str(path)]) == 0
+    assert json.loads(path.read_text(encoding="utf-8")) == json_schema()
+    assert str(path) in capsys.readouterr().out
+    assert spec_module.main([]) == 0
+    assert json.loads(capsys.readouterr().out) == json_schema()
+
+
+def test_direct_construction_validates() -> None:
+    with pytest.raises(ValidationError):
+        Kernel(bandwidth=-1)
+    spec = NoiseSpec(
+        format="gabor-noise-spec",
+        version=1,
+        name="direct",
+        regions=(Region(frequency=(1, 2)),),
+    )
+    assert spec == parse_spec(minimal(name="direct", regions=[{"frequency": [1, 2]}]))
+
+
+@pytest.mark.parametrize("colour", ["#fff\n", "fff", "#ffff", "#12345g", ""])
+def test_bad_colours(colour: str) -> None:
+    with pytest.raises(SpecError) as caught:
+        parse_spec(minimal(colormap={"stops": [[0, "#000"], [1, colour]]}), "x.json")
+    assert str(caught.value) == (
+        f"x.json: colormap.stops[1]: colour {colour!r} is not a hex colour; "
+        "expected '#rgb' or '#rrggbb'"
+    )
