@@ -1,0 +1,47 @@
+# Gabor Designer. Fresh machine: `make run` (main job) and `make test` (all checks).
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-stamp
+
+.PHONY: run test lint typecheck pytest bench schema clean system-deps venv
+
+system-deps:
+	@bash .ci/system-deps.sh
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[gui,dev]'
+	@touch $(STAMP)
+
+venv: $(STAMP)
+
+run: system-deps $(STAMP)
+	$(BIN)/gabor-designer render presets/default.json -o out/default.png
+	$(BIN)/gabor-designer render presets/default.json -o out/default.exr
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+
+typecheck: $(STAMP)
+	$(BIN)/mypy
+
+pytest: system-deps $(STAMP)
+	@if command -v xvfb-run >/dev/null 2>&1; then \
+		xvfb-run -a -s '-screen 0 1600x1000x24' $(BIN)/python -m pytest; \
+	else \
+		$(BIN)/python -m pytest; \
+	fi
+
+test: system-deps $(STAMP) lint typecheck pytest
+
+bench: system-deps $(STAMP)
+	$(BIN)/python bench/bench_reference.py
+	$(BIN)/python bench/bench_render.py
+
+schema: $(STAMP)
+	$(BIN)/python -m designer.spec --write-schema
+
+clean:
+	rm -rf $(VENV) out build *.egg-info .pytest_cache .mypy_cache .ruff_cache
