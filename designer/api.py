@@ -53,8 +53,6 @@ def render_cpu(
 ) -> NDArray[np.float32]:
     """Render with the numpy reference (see :func:`render`)."""
     _check_size(width, height)
-    if spec.dimension == "surface":
-        raise NotImplementedError("surface noise is not available yet")
     params = noise_params(spec)
     x_centers, y_centers = pixel_centers(_window(spec, window), width, height)
     depth = spec.view.z if params.dims == 3 else None
@@ -122,26 +120,30 @@ def render(
     return result
 
 
-def evaluate(spec: NoiseSpec, points: ArrayLike) -> NDArray[np.float32]:
+def evaluate(
+    spec: NoiseSpec, points: ArrayLike, normals: ArrayLike | None = None
+) -> NDArray[np.float32]:
     """Evaluate unit-variance noise at arbitrary points (numpy reference).
 
     Parameters
     ----------
     spec : NoiseSpec
     points : array_like of float, shape (N, 2) or (N, 3)
-        Noise-unit coordinates: (N, 2) for 2D noise, (N, 3) for solid noise. For solid noise
-        (N, 2) points are taken on the slice ``z = spec.view.z``.
+        Noise-unit coordinates: (N, 2) for 2D noise, (N, 3) for solid and surface noise. For
+        those, (N, 2) points are taken on the plane ``z = spec.view.z``.
+    normals : array_like of float, shape (N, 3) or (3,), optional
+        Surface noise only: the surface normal at each point (default +z, the plane).
 
     Returns
     -------
     values : ndarray of float32, shape (N,)
     """
-    if spec.dimension == "surface":
-        raise NotImplementedError("surface noise is not available yet")
     params = noise_params(spec)
     array = np.asarray(points, dtype=np.float64)
     if array.ndim != 2 or array.shape[1] not in (2, 3):
         raise ValueError(f"points: expected shape (N, 2) or (N, 3), got {array.shape}")
     if params.dims == 3 and array.shape[1] == 2:
         array = np.column_stack([array, np.full(len(array), spec.view.z)])
-    return evaluate_points(params, array)
+    if normals is not None and not params.surface:
+        raise ValueError("normals: only surface noise takes normals")
+    return evaluate_points(params, array, normals)

@@ -27,6 +27,18 @@ The expectation over F runs over the region mixture: region i with probability
 ``weight_i / sum(weights)`` and :math:`F^2 \sim U[F_{min}^2, F_{max}^2]` (area-uniform); the
 direction does not enter (the integrals are rotation invariant).
 
+Surface noise (setup-free, Lagae et al. 2009, section 5): the impulses are the solid noise's 3D
+Poisson process; at a shaded point with unit normal :math:`n` each kernel keeps its 3D envelope
+:math:`e^{-\pi a^2 |d|^2}` (:math:`|d| < r`) and oscillates along its direction projected into
+the tangent plane and renormalised, :math:`u = (\omega - \langle\omega,n\rangle n) /
+|\omega - \langle\omega,n\rangle n|`, with the same frequency F. For a fixed point and
+normal, Campbell's theorem gives :math:`\sigma^2 = \lambda_{3D} E[w^2] E[\int_{|d|<r}
+e^{-2\pi a^2|d|^2} \cos^2(2\pi F\langle d, u\rangle) d^3d]`, and because :math:`u` is a unit
+vector and the integral is rotation invariant, it equals the solid-noise kernel energy for
+every impulse whatever :math:`n` is. So surface noise has *exactly* the solid-noise variance,
+on any surface (sphere, plane, mesh), with no scale factor; the tests measure it on a plane
+and a sphere.
+
 We normalise by the *truncated* variance (exact for what is rendered); the contract's
 untruncated value is ``contract_variance`` and differs by well under 1 % at t = 0.05.
 """
@@ -57,9 +69,7 @@ _F_NODES = 48
 def _dims(spec: NoiseSpec) -> int:
     if spec.dimension == "2d":
         return 2
-    if spec.dimension == "solid":
-        return 3
-    raise NotImplementedError("surface noise is not available yet")
+    return 3  # solid and surface noise share the 3D impulse process and kernel energy
 
 
 def impulse_density(spec: NoiseSpec) -> float:

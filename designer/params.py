@@ -107,6 +107,9 @@ class NoiseParams:
     ----------
     dims : int
         2 (plane) or 3 (solid and surface noise).
+    surface : bool
+        Setup-free surface noise: 3D impulses whose kernels are evaluated in the tangent
+        plane of the shaded point (frequency direction projected and renormalised).
     seed : int
         uint32 seed.
     bandwidth : float
@@ -126,6 +129,7 @@ class NoiseParams:
     """
 
     dims: int
+    surface: bool
     seed: int
     bandwidth: float
     truncation: float
@@ -193,6 +197,7 @@ def noise_params(spec: NoiseSpec) -> NoiseParams:
         mean_per_cell = kernel.impulses_per_kernel / (4.0 / 3.0 * math.pi * CELLS_PER_RADIUS**3)
     return NoiseParams(
         dims=dims,
+        surface=spec.dimension == "surface",
         seed=spec.seed,
         bandwidth=kernel.bandwidth,
         truncation=kernel.truncation,

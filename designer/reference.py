@@ -24,7 +24,13 @@ from numpy.typing import ArrayLike, NDArray
 from .params import CELLS_PER_RADIUS, NoiseParams, split_coordinates
 from .prng import cell_seed, lcg_jump, pcg, to_unit_float
 
-__all__ = ["Impulses", "evaluate_points", "generate_impulses", "render_slice"]
+__all__ = [
+    "Impulses",
+    "evaluate_points",
+    "generate_impulses",
+    "project_to_tangent_plane",
+    "render_slice",
+]
 
 _RADIUS2 = np.float32(CELLS_PER_RADIUS**2)
 _TWO_PI = 2.0 * math.pi
@@ -112,12 +118,41 @@ def generate_impulses(params: NoiseParams, cells: ArrayLike) -> Impulses:
     )
 
 
+def project_to_tangent_plane(
+    frequency: NDArray[np.float64], normal: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Surface noise: project frequency vectors into the tangent plane, keeping their length.
+
+    Parameters
+    ----------
+    frequency : ndarray of float64, shape (K, 3)
+        Impulse frequency vectors ``F * omega``.
+    normal : ndarray of float64, shape (K, 3) or (3,)
+        Unit surface normals at the shaded points.
+
+    Returns
+    -------
+    projected : ndarray of float64, shape (K, 3)
+        ``F * normalise(omega - <omega, n> n)``; zero where ``omega`` is parallel to ``n``
+        (such an impulse has no direction in the tangent plane and contributes nothing).
+    """
+    along = np.sum(frequency * normal, axis=-1, keepdims=True)
+    tangent = frequency - along * normal
+    tangent_length = np.sqrt(np.sum(tangent * tangent, axis=-1, keepdims=True))
+    magnitude = np.sqrt(np.sum(frequency * frequency, axis=-1, keepdims=True))
+    degenerate = tangent_length <= 1e-12 * np.maximum(magnitude, 1e-300)
+    scale = np.where(degenerate, 0.0, magnitude / np.where(degenerate, 1.0, tangent_length))
+    return tangent * scale
+
+
 def _neighbour_offsets(dims: int) -> NDArray[np.int64]:
     span = range(-CELLS_PER_RADIUS, CELLS_PER_RADIUS + 1)
     return np.array(list(itertools.product(span, repeat=dims)), dtype=np.int64)
 
 
-def evaluate_points(params: NoiseParams, points: ArrayLike) -> NDArray[np.float32]:
+def evaluate_points(
+    params: NoiseParams, points: ArrayLike, normals: ArrayLike | None = None
+) -> NDArray[np.float32]:
     """Evaluate the normalised noise at arbitrary points.
 
     Parameters
@@ -125,6 +160,8 @@ def evaluate_points(params: NoiseParams, points: ArrayLike) -> NDArray[np.float3
     params : NoiseParams
     points : array_like of float, shape (N, D)
         Noise-unit coordinates (float64 precision is used).
+    normals : array_like of float, shape (N, 3) or (3,), optional
+        Surface noise only: surface normals at the points (normalised here); default +z.
 
     Returns
     -------
@@ -137,6 +174,9 @@ def evaluate_points(params: NoiseParams, points: ArrayLike) -> NDArray[np.float3
             f"points: expected shape (N, {params.dims}) for {params.dims}D noise, "
             f"got {points.shape}"
         )
+    point_normals = None
+    if params.surface:
+        point_normals = _unit_normals(normals, len(points))
     point_cells, fractions = split_coordinates(points, params.cell_size)
     offsets = _neighbour_offsets(params.dims)
     neighbours = (point_cells[:, None, :] + offsets[None, :, :]).reshape(-1, params.dims)
@@ -163,9 +203,23 @@ def evaluate_points(params: NoiseParams, points: ArrayLike) -> NDArray[np.float3
             live, impulse, delta = live[inside], impulse[inside], delta[inside]
             delta64 = delta.astype(np.float64)
             envelope = np.exp(-params.envelope_rate * np.sum(delta64 * delta64, axis=1))
-            phase = _TWO_PI * np.sum(impulses.frequency[impulse] * delta64, axis=1)
+            frequency = impulses.frequency[impulse]
+            if point_normals is not None:
+                frequency = project_to_tangent_plane(frequency, point_normals[live])
+            phase = _TWO_PI * np.sum(frequency * delta64, axis=1)
             total[live] += impulses.weight[impulse] * envelope * np.cos(phase)
     return (total / params.sigma).astype(np.float32)
+
+
+def _unit_normals(normals: ArrayLike | None, count: int) -> NDArray[np.float64]:
+    """Normals as unit vectors of shape (count, 3); default +z."""
+    if normals is None:
+        return np.tile(np.array([0.0, 0.0, 1.0]), (count, 1))
+    array = np.broadcast_to(np.asarray(normals, dtype=np.float64), (count, 3))
+    length = np.sqrt(np.sum(array * array, axis=1, keepdims=True))
+    if not np.all(np.isfinite(length)) or np.any(length == 0.0):
+        raise ValueError("normals: every normal must be finite and non-zero")
+    return array / length
 
 
 def _stamp_ranges(
@@ -218,6 +272,9 @@ def _splat_block(
         axes.append(np.arange(depth[0] - CELLS_PER_RADIUS, depth[0] + CELLS_PER_RADIUS + 1))
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(axes))
     impulses = generate_impulses(params, grid)
+    frequencies = impulses.frequency
+    if params.surface:  # the plane z = const with normal +z
+        frequencies = project_to_tangent_plane(frequencies, np.array([0.0, 0.0, 1.0]))
     weight = impulses.weight.copy()
     phase_const = np.zeros(len(weight))
     if depth is not None:
@@ -228,11 +285,11 @@ def _splat_block(
         dz2 = dz * dz
         dz64 = dz.astype(np.float64)
         weight *= np.exp(-params.envelope_rate * dz64 * dz64)
-        phase_const = _TWO_PI * impulses.frequency[:, 2] * dz64
+        phase_const = _TWO_PI * frequencies[:, 2] * dz64
     else:
         dz2 = np.zeros(len(weight), dtype=np.float32)
-    impulse_x = impulses.cell[:, 0] + impulses.position[:, 0].astype(np.float64)
-    impulse_y = impulses.cell[:, 1] + impulses.position[:, 1].astype(np.float64)
+    impulse_x = impulses.cell[:, 0].astype(np.float64) + impulses.position[:, 0].astype(np.float64)
+    impulse_y = impulses.cell[:, 1].astype(np.float64) + impulses.position[:, 1].astype(np.float64)
     col_lo, col_hi = _stamp_ranges(column_centers, impulse_x, decreasing=False)
     row_lo, row_hi = _stamp_ranges(row_centers, impulse_y, decreasing=True)
     keep = (col_hi > col_lo) & (row_hi > row_lo) & (np.abs(dz2) < _RADIUS2)
@@ -272,7 +329,7 @@ def _splat_block(
         inside = (distance2 < _RADIUS2) & col_valid[:, None, :] & row_valid[:, :, None]
 
         dx64, dy64 = dx.astype(np.float64), dy.astype(np.float64)
-        frequency = impulses.frequency[batch]
+        frequency = frequencies[batch]
         column_term = np.exp(
             -params.envelope_rate * dx64 * dx64 + 1j * _TWO_PI * frequency[:, 0, None] * dx64
         )
@@ -312,7 +369,8 @@ def render_slice(
     y_centers : array_like of float, shape (H,)
         Row centres, noise units, decreasing (row 0 at the top).
     z : float, optional
-        Slice depth for 3D (solid) noise; required when ``params.dims == 3``.
+        Slice depth for 3D noise; required when ``params.dims == 3``. Surface noise renders
+        the plane ``z`` with normal +z.
 
     Returns
     -------
@@ -329,8 +387,8 @@ def render_slice(
     if params.dims == 3:
         depth_cells, depth_fractions = split_coordinates(np.array([z]), params.cell_size)
         depth = (int(depth_cells[0]), depth_fractions[0])
-    column_centers = column_cells + column_fractions.astype(np.float64)
-    row_centers = row_cells + row_fractions.astype(np.float64)
+    column_centers = column_cells.astype(np.float64) + column_fractions.astype(np.float64)
+    row_centers = row_cells.astype(np.float64) + row_fractions.astype(np.float64)
     image = np.empty((len(ys), len(xs)), dtype=np.float32)
     rows_per_block = max(1, _PIXELS_PER_BLOCK // max(1, len(xs)))
     for first in range(0, len(ys), rows_per_block):
