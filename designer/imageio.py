@@ -1,0 +1,629 @@
+"""Image files through OpenImageIO: float EXR/TIFF, 8/16-bit PNG, with the spec embedded.
+
+Outputs (contract: Images)
+--------------------------
+- ``.exr``, ``.tif``, ``.tiff``: one float32 channel ``"Y"`` holding ``n`` itself, unmapped,
+  zip-compressed.
+- ``.png``: ``colormap(clamp(0.5 + n / 6, 0, 1))`` as RGB (or grey), 8 or 16 bits per channel,
+  rounded half up (:mod:`designer.colormap`).
+
+Metadata
+--------
+Every image carries the spec that made it, as the JSON text of :func:`designer.spec.dumps_spec`:
+
+============================  =======  =======  =======
+attribute                     EXR      TIFF     PNG
+============================  =======  =======  =======
+``gabor:spec`` (spec JSON)    kept     dropped  kept
+``ImageDescription`` (same)   kept     kept     kept
+``gabor:render`` (JSON)       kept     dropped  kept
+``Software``                  kept     kept     kept
+============================  =======  =======  =======
+
+TIFF keeps only its standard tags, so the spec travels there in ``ImageDescription``;
+:func:`read_spec_from_image` reads ``gabor:spec`` first and falls back to ``ImageDescription``.
+``gabor:render`` records how the image was made: ``width``, ``height``, ``window`` (noise units),
+``encoding`` (``"n"`` or ``"colormap"``), ``bits`` and whatever the caller adds (the command
+line adds ``backend``). A TIFF's render size is its pixel size.
+
+Writes are atomic: the image goes to a temporary file in the destination's directory (same
+extension, so OpenImageIO picks the same format) and is renamed over the destination only once
+complete; on any failure the temporary file is removed and an existing file is left untouched.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import tempfile
+from collections.abc import Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+import OpenImageIO as oiio
+from numpy.typing import ArrayLike, NDArray
+
+from .colormap import apply_colormap, quantize
+
+if TYPE_CHECKING:
+    from .spec import NoiseSpec
+
+__all__ = [
+    "DISPLAY_EXTENSIONS",
+    "FLOAT_EXTENSIONS",
+    "META_DESCRIPTION",
+    "META_RENDER",
+    "META_SOFTWARE",
+    "META_SPEC",
+    "SUPPORTED_EXTENSIONS",
+    "ImageIOError",
+    "MissingSpecError",
+    "UnsupportedFormatError",
+    "atomic_output",
+    "image_kind",
+    "read_image",
+    "read_render_info",
+    "read_spec_from_image",
+    "software_name",
+    "write_display_image",
+    "write_float_image",
+    "write_image",
+    "write_images",
+]
+
+FLOAT_EXTENSIONS = (".exr", ".tif", ".tiff")
+"""Extensions written as float32 ``n``."""
+
+DISPLAY_EXTENSIONS = (".png",)
+"""Extensions written as colormapped 8/16-bit images."""
+
+SUPPORTED_EXTENSIONS = FLOAT_EXTENSIONS + DISPLAY_EXTENSIONS
+"""Every extension :func:`write_image` accepts (case-insensitive)."""
+
+META_SPEC = "gabor:spec"
+"""Attribute holding the spec JSON (EXR, PNG)."""
+
+META_DESCRIPTION = "ImageDescription"
+"""Standard attribute that also holds the spec JSON (survives in TIFF too)."""
+
+META_RENDER = "gabor:render"
+"""Attribute holding the render settings as JSON (EXR, PNG)."""
+
+META_SOFTWARE = "Software"
+"""Standard attribute naming the tool."""
+
+FLOAT_CHANNEL = "Y"
+"""Channel name of float outputs."""
+
+Kind = Literal["float", "display"]
+
+
+class UnsupportedFormatError(ValueError):
+    """The file's extension is not one this tool writes."""
+
+
+class MissingSpecError(ValueError):
+    """An image carries no embedded noise spec."""
+
+
+class ImageIOError(OSError):
+    """OpenImageIO could not read or write a file; the message includes its error text."""
+
+
+def software_name() -> str:
+    """``"gabor-designer <version>"`` (the ``Software`` attribute of written images)."""
+    try:
+        from importlib.metadata import version
+
+        return f"gabor-designer {version('gabor-designer')}"
+    except Exception:  # not installed (running from a checkout)
+        return "gabor-designer"
+
+
+def image_kind(path: str | os.PathLike[str]) -> Kind:
+    """What :func:`write_image` writes for ``path``, chosen by its extension.
+
+    Parameters
+    ----------
+    path : str or path-like
+
+    Returns
+    -------
+    {"float", "display"}
+
+    Raises
+    ------
+    UnsupportedFormatError
+        If the extension is not one of :data:`SUPPORTED_EXTENSIONS`.
+    """
+    suffix = Path(path).suffix.lower()
+    if suffix in FLOAT_EXTENSIONS:
+        return "float"
+    if suffix in DISPLAY_EXTENSIONS:
+        return "display"
+    shown = suffix or "no extension"
+    raise UnsupportedFormatError(
+        f"{os.fspath(path)}: unsupported image type ({shown}); "
+        f"supported: {', '.join(SUPPORTED_EXTENSIONS)}"
+    )
+
+
+def _new_file_mode(target: str) -> int:
+    try:
+        return os.stat(target).st_mode & 0o7777
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
+def _commit(temp: str, path: str | os.PathLike[str]) -> None:
+    """Give ``temp`` the destination's permissions and rename it over ``path``."""
+    target = os.path.realpath(os.fspath(path))
+    os.chmod(temp, _new_file_mode(target))
+    os.replace(temp, target)
+
+
+@contextlib.contextmanager
+def _staged(path: str | os.PathLike[str]) -> Iterator[str]:
+    """Yield a temporary path next to ``path`` (same extension); remove it on failure.
+
+    The caller writes the file and :func:`_commit` s it inside the ``with`` block.
+    """
+    target = os.path.realpath(os.fspath(path))
+    directory, name = os.path.split(target)
+    stem, suffix = os.path.splitext(name)
+    try:
+        fd, temp = tempfile.mkstemp(prefix=f".{stem}.", suffix=f".tmp{suffix}", dir=directory)
+    except OSError as error:
+        reason = error.strerror or str(error)
+        raise ImageIOError(f"cannot write {os.fspath(path)}: {reason}") from error
+    os.close(fd)
+    try:
+        yield temp
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(temp)
+        raise
+
+
+@contextlib.contextmanager
+def atomic_output(path: str | os.PathLike[str]) -> Iterator[str]:
+    """Write a file atomically through a temporary path with the same extension.
+
+    Yields a temporary path in ``path``'s directory; when the ``with`` block completes, the
+    temporary file is renamed over ``path``, and on any exception it is removed (``path`` is
+    then untouched).
+
+    Parameters
+    ----------
+    path : str or path-like
+        Destination; its directory must exist.
+
+    Yields
+    ------
+    temp : str
+        Where to write (the file exists, empty).
+
+    Examples
+    --------
+    >>> with atomic_output("plot.png") as temp:  # doctest: +SKIP
+    ...     figure.savefig(temp, format="png")
+    """
+    with _staged(path) as temp:
+        yield temp
+        _commit(temp, path)
+
+
+def _as_hwc(pixels: ArrayLike, name: str) -> NDArray[Any]:
+    """``pixels`` as a C-contiguous (H, W, C) array: OIIO needs the channel axis."""
+    array = np.asarray(pixels)
+    if array.ndim == 2:
+        array = array[:, :, np.newaxis]
+    if array.ndim != 3 or array.shape[0] < 1 or array.shape[1] < 1:
+        raise ValueError(f"{name}: expected shape (H, W) or (H, W, C), got {array.shape}")
+    return np.ascontiguousarray(array)
+
+
+def _render_info(base: Mapping[str, Any], spec: NoiseSpec, extra: Mapping[str, Any] | None) -> str:
+    info: dict[str, Any] = dict(base)
+    info["window"] = [float(v) for v in spec.view.window]
+    if extra:
+        info.update(extra)
+    if "window" in info:
+        info["window"] = [float(v) for v in info["window"]]
+    return json.dumps(info, allow_nan=False)
+
+
+def _write_oiio(
+    temp: str,
+    shown: str,
+    pixels: NDArray[Any],
+    type_desc: Any,
+    channel_names: Sequence[str],
+    attributes: Mapping[str, str],
+    compression: str | None,
+) -> None:
+    height, width, channels = pixels.shape
+    output = oiio.ImageOutput.create(temp)
+    if output is None:
+        raise ImageIOError(f"cannot write {shown}: {oiio.geterror() or 'no writer'}")
+    spec = oiio.ImageSpec(width, height, channels, type_desc)
+    spec.channelnames = tuple(channel_names)
+    if compression is not None:
+        spec.attribute("compression", compression)
+    for key, value in attributes.items():
+        spec.attribute(key, value)
+    if not output.open(temp, spec):
+        message = output.geterror() or oiio.geterror() or "open failed"
+        raise ImageIOError(f"cannot write {shown}: {message}")
+    try:
+        if not output.write_image(pixels):
+            message = output.geterror() or oiio.geterror() or "write failed"
+            raise ImageIOError(f"cannot write {shown}: {message}")
+    finally:
+        closed = output.close()
+    if not closed:
+        message = output.geterror() or oiio.geterror() or "close failed"
+        raise ImageIOError(f"cannot write {shown}: {message}")
+
+
+def _metadata(spec: NoiseSpec, render_json: str) -> dict[str, str]:
+    from .spec import dumps_spec
+
+    text = dumps_spec(spec)
+    return {
+        META_SPEC: text,
+        META_DESCRIPTION: text,
+        META_RENDER: render_json,
+        META_SOFTWARE: software_name(),
+    }
+
+
+def _prepare_float(
+    n: ArrayLike, spec: NoiseSpec, render_info: Mapping[str, Any] | None
+) -> tuple[NDArray[np.float32], dict[str, str]]:
+    pixels = _as_hwc(np.asarray(n, dtype=np.float32), "n")
+    if pixels.shape[2] != 1:
+        raise ValueError(f"n: expected one channel, got shape {pixels.shape}")
+    height, width = pixels.shape[:2]
+    base = {"width": width, "height": height, "encoding": "n", "bits": 32}
+    return pixels, _metadata(spec, _render_info(base, spec, render_info))
+
+
+def _prepare_display(
+    image: ArrayLike, spec: NoiseSpec, bits: int, render_info: Mapping[str, Any] | None
+) -> tuple[NDArray[Any], dict[str, str]]:
+    array = _as_hwc(image, "image")
+    if array.shape[2] not in (1, 3, 4):
+        raise ValueError(f"image: expected 1, 3 or 4 channels, got shape {array.shape}")
+    if np.issubdtype(array.dtype, np.integer):
+        expected = np.uint8 if bits == 8 else np.uint16
+        if array.dtype != expected:
+            raise ValueError(
+                f"image: integer pixels must be {np.dtype(expected).name} for {bits} bits, "
+                f"got {array.dtype}"
+            )
+        pixels: NDArray[Any] = array
+    else:
+        pixels = quantize(array, bits)
+    height, width = pixels.shape[:2]
+    base = {"width": width, "height": height, "encoding": "colormap", "bits": bits}
+    return pixels, _metadata(spec, _render_info(base, spec, render_info))
+
+
+def _channel_names(channels: int) -> tuple[str, ...]:
+    return {1: ("Y",), 3: ("R", "G", "B"), 4: ("R", "G", "B", "A")}[channels]
+
+
+def _check_bits(bits: int) -> int:
+    if isinstance(bits, bool) or bits not in (8, 16):
+        raise ValueError(f"bits: {bits!r} is not allowed; expected 8 or 16")
+    return int(bits)
+
+
+def _write_float_to(
+    temp: str, shown: str, n: ArrayLike, spec: NoiseSpec, render_info: Mapping[str, Any] | None
+) -> None:
+    pixels, attributes = _prepare_float(n, spec, render_info)
+    _write_oiio(temp, shown, pixels, oiio.FLOAT, (FLOAT_CHANNEL,), attributes, "zip")
+
+
+def _write_display_to(
+    temp: str,
+    shown: str,
+    image: ArrayLike,
+    spec: NoiseSpec,
+    bits: int,
+    render_info: Mapping[str, Any] | None,
+) -> None:
+    pixels, attributes = _prepare_display(image, spec, bits, render_info)
+    type_desc = oiio.UINT8 if bits == 8 else oiio.UINT16
+    names = _channel_names(pixels.shape[2])
+    _write_oiio(temp, shown, pixels, type_desc, names, attributes, None)
+
+
+def write_float_image(
+    path: str | os.PathLike[str],
+    n: ArrayLike,
+    spec: NoiseSpec,
+    *,
+    render_info: Mapping[str, Any] | None = None,
+) -> None:
+    """Write ``n`` unmapped as a one-channel float32 EXR or TIFF, atomically.
+
+    Parameters
+    ----------
+    path : str or path-like
+        ``.exr``, ``.tif`` or ``.tiff``; its directory must exist.
+    n : array_like of float, shape (H, W) or (H, W, 1)
+        The noise.
+    spec : NoiseSpec
+        Embedded as JSON (see the module docstring for which attributes survive).
+    render_info : mapping, optional
+        Extra JSON-ready entries for ``gabor:render`` (e.g. ``window``, ``backend``).
+
+    Raises
+    ------
+    UnsupportedFormatError
+        If ``path`` is not a float format.
+    ImageIOError
+        If OpenImageIO fails; ``path`` is then unchanged.
+    """
+    if image_kind(path) != "float":
+        raise UnsupportedFormatError(
+            f"{os.fspath(path)}: not a float image type; expected one of "
+            f"{', '.join(FLOAT_EXTENSIONS)}"
+        )
+    with _staged(path) as temp:
+        _write_float_to(temp, os.fspath(path), n, spec, render_info)
+        _commit(temp, path)
+
+
+def write_display_image(
+    path: str | os.PathLike[str],
+    image: ArrayLike,
+    spec: NoiseSpec,
+    bits: int = 8,
+    *,
+    render_info: Mapping[str, Any] | None = None,
+) -> None:
+    """Write display pixels (already colormapped) as an 8- or 16-bit PNG, atomically.
+
+    Parameters
+    ----------
+    path : str or path-like
+        ``.png``; its directory must exist.
+    image : array_like, shape (H, W), (H, W, 1), (H, W, 3) or (H, W, 4)
+        Floats in [0, 1] (quantized with :func:`designer.colormap.quantize`), or integers of
+        the output type (uint8 for 8 bits, uint16 for 16).
+    spec : NoiseSpec
+        Embedded as JSON.
+    bits : {8, 16}
+    render_info : mapping, optional
+        Extra JSON-ready entries for ``gabor:render``.
+
+    Raises
+    ------
+    UnsupportedFormatError
+        If ``path`` is not a PNG.
+    ImageIOError
+        If OpenImageIO fails; ``path`` is then unchanged.
+    """
+    bits = _check_bits(bits)
+    if image_kind(path) != "display":
+        raise UnsupportedFormatError(
+            f"{os.fspath(path)}: not a display image type; expected one of "
+            f"{', '.join(DISPLAY_EXTENSIONS)}"
+        )
+    with _staged(path) as temp:
+        _write_display_to(temp, os.fspath(path), image, spec, bits, render_info)
+        _commit(temp, path)
+
+
+def write_images(
+    paths: Sequence[str | os.PathLike[str]],
+    n: ArrayLike,
+    spec: NoiseSpec,
+    bits: int = 8,
+    *,
+    render_info: Mapping[str, Any] | None = None,
+) -> None:
+    """Write one render to several files, all or nothing.
+
+    Each path's type comes from its extension as in :func:`write_image`. Every file is first
+    written to a temporary file; only when all succeeded are they renamed into place.
+
+    Parameters
+    ----------
+    paths : sequence of str or path-like
+    n : array_like of float, shape (H, W)
+        The noise; PNGs get ``spec.colormap`` applied.
+    spec : NoiseSpec
+    bits : {8, 16}
+        Bit depth of PNG outputs.
+    render_info : mapping, optional
+        Extra JSON-ready entries for ``gabor:render``.
+
+    Raises
+    ------
+    UnsupportedFormatError
+        If an extension is not supported (checked before anything is written).
+    ImageIOError
+        If OpenImageIO fails; no destination is then changed.
+    """
+    bits = _check_bits(bits)
+    kinds = [image_kind(path) for path in paths]
+    noise = np.asarray(n, dtype=np.float32)
+    rgb: NDArray[np.float32] | None = None
+    with contextlib.ExitStack() as stack:
+        staged: list[tuple[str, str]] = []
+        for path, kind in zip(paths, kinds, strict=True):
+            temp = stack.enter_context(_staged(path))
+            if kind == "float":
+                _write_float_to(temp, os.fspath(path), noise, spec, render_info)
+            else:
+                if rgb is None:
+                    rgb = apply_colormap(noise, spec.colormap.resolved_stops())
+                _write_display_to(temp, os.fspath(path), rgb, spec, bits, render_info)
+            staged.append((temp, os.fspath(path)))
+        for temp, target in staged:
+            _commit(temp, target)
+
+
+def write_image(
+    path: str | os.PathLike[str],
+    n: ArrayLike,
+    spec: NoiseSpec,
+    bits: int = 8,
+    *,
+    render_info: Mapping[str, Any] | None = None,
+) -> None:
+    """Write noise to an image file, its type chosen by the extension, atomically.
+
+    ``.exr`` / ``.tif`` / ``.tiff``: float32 ``n`` (:func:`write_float_image`); ``.png``:
+    ``spec.colormap`` applied to ``clamp(0.5 + n / 6, 0, 1)``, quantized to ``bits``
+    (:func:`write_display_image`).
+
+    Parameters
+    ----------
+    path : str or path-like
+    n : array_like of float, shape (H, W)
+    spec : NoiseSpec
+    bits : {8, 16}
+        Bit depth of a PNG (ignored for float formats).
+    render_info : mapping, optional
+        Extra JSON-ready entries for ``gabor:render``.
+
+    Raises
+    ------
+    UnsupportedFormatError
+        For any other extension; the message lists the supported ones.
+    ImageIOError
+        If OpenImageIO fails; ``path`` is then unchanged.
+    """
+    write_images([path], n, spec, bits, render_info=render_info)
+
+
+def _attribute_value(value: Any) -> Any:
+    if isinstance(value, bytes):
+        return value.decode("utf-8", errors="replace")
+    return value
+
+
+def read_image(path: str | os.PathLike[str]) -> tuple[NDArray[np.float32], dict[str, Any]]:
+    """Read an image (first subimage) as float32 pixels with its metadata.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Any format OpenImageIO reads.
+
+    Returns
+    -------
+    pixels : ndarray of float32, shape (H, W, C)
+        Float images as stored; integer images scaled to [0, 1] (``q / (2**bits - 1)``).
+    metadata : dict
+        Every attribute of the file by name (``gabor:spec``, ``ImageDescription``, ...), plus
+        ``"channelnames"`` (tuple of str) and ``"format"`` (the stored pixel type, e.g.
+        ``"float"``, ``"uint8"``, ``"uint16"``).
+
+    Raises
+    ------
+    ImageIOError
+        If the file cannot be opened or read; the message includes OpenImageIO's error.
+    """
+    shown = os.fspath(path)
+    if not os.path.isfile(shown):
+        reason = "no such file" if not os.path.exists(shown) else "not a file"
+        raise ImageIOError(f"cannot read {shown}: {reason}")
+    image_input = oiio.ImageInput.open(shown)
+    if image_input is None:
+        raise ImageIOError(f"cannot read {shown}: {oiio.geterror() or 'unknown format'}")
+    try:
+        spec = image_input.spec()
+        pixels = image_input.read_image(oiio.FLOAT)
+        if pixels is None:
+            message = image_input.geterror() or oiio.geterror() or "read failed"
+            raise ImageIOError(f"cannot read {shown}: {message}")
+        metadata: dict[str, Any] = {
+            attribute.name: _attribute_value(attribute.value) for attribute in spec.extra_attribs
+        }
+        metadata["channelnames"] = tuple(spec.channelnames)
+        metadata["format"] = str(spec.format)
+    finally:
+        image_input.close()
+    array = np.asarray(pixels, dtype=np.float32)
+    if array.ndim == 2:
+        array = array[:, :, np.newaxis]
+    return np.ascontiguousarray(array), metadata
+
+
+def _embedded_spec_text(metadata: Mapping[str, Any]) -> str | None:
+    for key in (META_SPEC, META_DESCRIPTION):
+        value = metadata.get(key)
+        if isinstance(value, str) and value.lstrip().startswith("{"):
+            if key == META_SPEC or '"gabor-noise-spec"' in value:
+                return value
+    return None
+
+
+def read_spec_from_image(path: str | os.PathLike[str]) -> NoiseSpec:
+    """The noise spec embedded in an image written by this tool.
+
+    Parameters
+    ----------
+    path : str or path-like
+
+    Returns
+    -------
+    NoiseSpec
+
+    Raises
+    ------
+    MissingSpecError
+        If the image has no embedded spec.
+    SpecError
+        If the embedded spec is invalid (errors name the image as the source).
+    ImageIOError
+        If the image cannot be read.
+    """
+    from .spec import parse_spec
+
+    shown = os.fspath(path)
+    _, metadata = read_image(path)
+    text = _embedded_spec_text(metadata)
+    if text is None:
+        raise MissingSpecError(
+            f"{shown}: no embedded noise spec (no {META_SPEC!r} or spec-like "
+            f"{META_DESCRIPTION!r} attribute); was it written by gabor-designer?"
+        )
+    return parse_spec(text, source=shown)
+
+
+def read_render_info(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """How an image was rendered: ``gabor:render`` where present, else its pixel size.
+
+    Parameters
+    ----------
+    path : str or path-like
+
+    Returns
+    -------
+    dict
+        At least ``width`` and ``height`` (pixels); ``window``, ``encoding``, ``bits`` and
+        ``backend`` where the file kept ``gabor:render`` (EXR, PNG; not TIFF).
+    """
+    pixels, metadata = read_image(path)
+    info: dict[str, Any] = {}
+    text = metadata.get(META_RENDER)
+    if isinstance(text, str):
+        with contextlib.suppress(ValueError):
+            decoded = json.loads(text)
+            if isinstance(decoded, dict):
+                info.update(decoded)
+    info.setdefault("width", int(pixels.shape[1]))
+    info.setdefault("height", int(pixels.shape[0]))
+    return info
