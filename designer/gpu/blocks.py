@@ -1,0 +1,172 @@
+"""Byte layouts of the shader library's uniform blocks and pixel tables (no OpenGL needed).
+
+Each function returns exactly the bytes a block declared in ``shaders/lib/*.glsl`` expects
+(std140), built from :class:`designer.params.NoiseParams`, so the packing is testable
+without a context.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..params import MAX_POISSON_TABLE, NoiseParams, split_coordinates
+from ..prng import pcg
+
+__all__ = [
+    "MAX_REGIONS",
+    "POISSON_BLOCK_BYTES",
+    "POISSON_GUIDE",
+    "REGIONS_BLOCK_BYTES",
+    "pixel_table",
+    "poisson_block",
+    "program_switches",
+    "regions_block",
+    "scalar_uniforms",
+]
+
+
+MAX_REGIONS = 16
+"""Regions the ``GnRegions`` block holds (``GN_MAX_REGIONS``; the spec allows 1 to 16)."""
+
+POISSON_GUIDE = 64
+"""Entries of the Poisson guide table (``GN_POISSON_GUIDE`` in ``lib/poisson.glsl``)."""
+
+POISSON_BLOCK_BYTES = 16 + 16 * MAX_POISSON_TABLE + 4 * POISSON_GUIDE
+"""Size of the ``GnPoisson`` block, bytes."""
+
+REGIONS_BLOCK_BYTES = 16 + 4 * MAX_REGIONS + 2 * 16 * MAX_REGIONS
+"""Size of the ``GnRegions`` block, bytes."""
+
+_POISSON_PADDING = 2.0  # > any unit draw
+
+
+def poisson_block(params: NoiseParams) -> bytes:
+    """The ``GnPoisson`` block (std140, :data:`POISSON_BLOCK_BYTES` bytes).
+
+    Layout: ``ivec4 info`` (x = table size K), ``float cdf[GN_MAX_POISSON]`` with the std140
+    array stride of 16 bytes, padded with 2.0, then ``ivec4 guide[POISSON_GUIDE / 4]`` with
+    ``guide[m] = #{j : cdf[j] <= m / POISSON_GUIDE}`` (where the count search starts).
+
+    Parameters
+    ----------
+    params : NoiseParams
+
+    Returns
+    -------
+    data : bytes
+    """
+    table = params.poisson_cdf
+    size = len(table)
+    if not 1 <= size <= MAX_POISSON_TABLE:
+        raise ValueError(f"poisson_cdf: {size} entries; allowed: 1 to {MAX_POISSON_TABLE}")
+    info = np.array([size, 0, 0, 0], dtype=np.int32)
+    cdf = np.zeros((MAX_POISSON_TABLE, 4), dtype=np.float32)
+    cdf[:, 0] = _POISSON_PADDING
+    cdf[:size, 0] = table
+    levels = np.arange(POISSON_GUIDE, dtype=np.float32) / np.float32(POISSON_GUIDE)
+    guide = np.searchsorted(table, levels, side="right").astype(np.int32)
+    return info.tobytes() + cdf.tobytes() + guide.tobytes()
+
+
+def regions_block(params: NoiseParams) -> bytes:
+    """The ``GnRegions`` block (std140, :data:`REGIONS_BLOCK_BYTES` bytes).
+
+    Layout: ``ivec4 info`` (x = region count), ``vec4 cumulative[4]`` (16 cumulative weights,
+    4 per vec4, last used entry 2.0), ``vec4 frequency[16]`` = ``(Fc_min^2, Fc span^2,
+    theta_min, theta span)`` with the angles in turns (radians / 2 pi), and
+    ``vec4 direction[16]`` = ``(cos theta_min, sin theta_min, sin phi_min, sin phi span)``;
+    frequencies in cycles per cell.
+
+    Parameters
+    ----------
+    params : NoiseParams
+
+    Returns
+    -------
+    data : bytes
+    """
+    table = params.regions
+    count = len(table.cumulative)
+    if not 1 <= count <= MAX_REGIONS:
+        raise ValueError(f"regions: {count} regions; allowed: 1 to {MAX_REGIONS}")
+    info = np.array([count, 0, 0, 0], dtype=np.int32)
+    cumulative = np.full(MAX_REGIONS, 2.0, dtype=np.float32)
+    cumulative[:count] = table.cumulative
+    frequency = np.zeros((MAX_REGIONS, 4), dtype=np.float32)
+    turn = 2.0 * math.pi
+    frequency[:count] = np.stack(
+        [table.fc2_min, table.fc2_span, table.theta_min / turn, table.theta_span / turn], axis=1
+    )
+    direction = np.zeros((MAX_REGIONS, 4), dtype=np.float32)
+    direction[:count] = np.stack(
+        [np.cos(table.theta_min), np.sin(table.theta_min), table.sin_phi_min, table.sin_phi_span],
+        axis=1,
+    )
+    return info.tobytes() + cumulative.tobytes() + frequency.tobytes() + direction.tobytes()
+
+
+def program_switches(params: NoiseParams) -> dict[str, None]:
+    """Compile-time switches of ``lib/regions.glsl`` that this spec allows.
+
+    Returns
+    -------
+    defines : dict
+        ``GN_SINGLE_REGION`` (one region), ``GN_FIXED_FREQUENCY`` (every region has
+        ``F_min == F_max``), ``GN_FIXED_ORIENTATION`` (``theta_min == theta_max``),
+        ``GN_FIXED_ELEVATION`` (3D, ``phi_min == phi_max``), each mapped to None (a bare
+        ``#define``). The shader then skips the draw's arithmetic, not its place in the stream.
+    """
+    table = params.regions
+    defines: dict[str, None] = {}
+    if len(table.cumulative) == 1:
+        defines["GN_SINGLE_REGION"] = None
+    if np.all(table.fc2_span == 0.0):
+        defines["GN_FIXED_FREQUENCY"] = None
+    if np.all(table.theta_span == 0.0):
+        defines["GN_FIXED_ORIENTATION"] = None
+    if params.dims == 3 and np.all(table.sin_phi_span == 0.0):
+        defines["GN_FIXED_ELEVATION"] = None
+    return defines
+
+
+def scalar_uniforms(params: NoiseParams) -> dict[str, float | int]:
+    """Plain uniforms of the library: ``u_seed_hash``, ``u_envelope_rate``, ``u_inv_sigma``,
+    ``u_inv_cell_size``.
+
+    Returns
+    -------
+    values : dict
+        ``u_seed_hash`` = ``pcg(seed)`` (uint), ``u_envelope_rate`` = q (per cell unit^2),
+        ``u_inv_sigma`` = 1 / sigma, ``u_inv_cell_size`` = 1 / s (per noise unit).
+    """
+    if not (params.sigma > 0 and math.isfinite(params.sigma)):
+        raise ValueError(f"sigma: {params.sigma} must be positive and finite")
+    return {
+        "u_seed_hash": int(pcg(params.seed)[0]),
+        "u_envelope_rate": float(params.envelope_rate),
+        "u_inv_sigma": 1.0 / float(params.sigma),
+        "u_inv_cell_size": 1.0 / float(params.cell_size),
+    }
+
+
+def pixel_table(coordinates: ArrayLike, cell_size: float) -> NDArray[np.int32]:
+    """The RG32I table of ``lib/pixel.glsl`` for sample coordinates along one axis.
+
+    Parameters
+    ----------
+    coordinates : array_like of float, shape (N,)
+        Noise-unit coordinates of the columns (or rows), float64.
+    cell_size : float
+        Cell side ``s``, noise units.
+
+    Returns
+    -------
+    table : ndarray of int32, shape (N, 2)
+        ``(cell, floatBitsToInt(frac))`` from :func:`designer.params.split_coordinates`, so
+        the shader sees the CPU's float32 fractions bit for bit.
+    """
+    cells, fractions = split_coordinates(np.asarray(coordinates, dtype=np.float64), cell_size)
+    return np.stack([cells.astype(np.int32), fractions.view(np.int32)], axis=1)

@@ -1,0 +1,152 @@
+// Sparse Gabor noise at one point, evaluated alone (docs/ALGORITHM.md): the 5x5 (5x5x5)
+// neighbour cells of the point's cell, their impulses from the counter-based hash.
+//
+// Public:
+//   uniform uint  u_seed_hash;      gn_pcg(seed) (designer.prng.pcg of the spec's seed)
+//   uniform float u_inv_sigma;      1 / sigma (designer.normalization.noise_sigma)
+//   uniform float u_inv_cell_size;  1 / s, per noise unit (only for gn_gabor2d / gn_gabor3d)
+//   float gn_gabor2d_cell(ivec2 cell, vec2 frac)   normalised noise n = N / sigma at the
+//                                                  point cell + frac (cell units, frac in
+//                                                  [0, 1) as designer.params.split_coordinates
+//                                                  makes it)
+//   float gn_gabor3d_cell(ivec3 cell, vec3 frac)   the same for solid noise
+//   float gn_gabor2d(vec2 p), gn_gabor3d(vec3 p)   convenience for a point in noise units; the
+//                                                  float32 split loses precision far from the
+//                                                  origin (use the _cell forms there)
+//
+// Cost structure: whole cells whose box is certainly beyond the radius are culled by
+// narrowing the loop bounds (gn_cell_range, conservative); each impulse first draws only its
+// position, the rest of its draws only when it is inside the radius; every draw is read at a
+// precomputed LCG jump from the impulse's base state, so the draws do not form one long
+// serial chain of multiplications. (On llvmpipe, where fragments run in SIMD lanes, an `if`
+// does not skip work; a variant that searched for the next accepted impulse in an inner loop
+// was measured slower there.)
+
+#include "lib/prng.glsl"
+#include "lib/poisson.glsl"
+#include "lib/regions.glsl"
+#include "lib/kernel.glsl"
+
+uniform uint u_seed_hash;
+uniform float u_inv_sigma;
+uniform float u_inv_cell_size;
+
+// Un-normalised sum over the impulses of one 2D cell, for the point at (fx, fy) relative to
+// the cell's origin (fx = frac.x - float(ox), already rounded as the truncation test needs).
+// Contribution of the impulse whose draws follow `state` (0 when outside the radius).
+float gn_gabor2d_impulse(uint state, float fx, float fy) {
+    float px = gn_stream_float_at(state, GN_JUMP1_MUL, GN_JUMP1_ADD);
+    float py = gn_stream_float_at(state, GN_JUMP2_MUL, GN_JUMP2_ADD);
+    precise float dx = fx - px;
+    precise float dy = fy - py;
+    precise float d2 = dx * dx + dy * dy;
+    float value = 0.0;
+    if (gn_kernel_inside(d2)) {
+        float weight = 2.0 * gn_stream_float_at(state, GN_JUMP3_MUL, GN_JUMP3_ADD) - 1.0;
+        int region = gn_region_choose(gn_stream_float_at(state, GN_JUMP4_MUL, GN_JUMP4_ADD));
+        float u_f = gn_stream_float_at(state, GN_JUMP5_MUL, GN_JUMP5_ADD);
+        float u_theta = gn_stream_float_at(state, GN_JUMP6_MUL, GN_JUMP6_ADD);
+        vec2 frequency = gn_region_frequency2(region, u_f, u_theta);
+        value = weight * gn_kernel(d2, dot(frequency, vec2(dx, dy)));
+    }
+    return value;
+}
+
+float gn_gabor2d_cell_sum(uint state, float fx, float fy) {
+    float sum = 0.0;
+    // `state` is positioned after the count draw; impulse j's draws k = 1..6 are read at
+    // LCG^k of its base state, and the base advances by one 6-step jump per impulse.
+    // (Unrolling this loop by two was measured slower on llvmpipe: the masked second
+    // impulse of an odd count costs a whole evaluation.)
+    int count = gn_poisson_count(gn_stream_float(state));
+    for (int j = 0; j < count; ++j) {
+        sum += gn_gabor2d_impulse(state, fx, fy);
+        gn_stream_jump(state, GN_JUMP6_MUL, GN_JUMP6_ADD);
+    }
+    return sum;
+}
+
+float gn_gabor2d_cell(ivec2 cell, vec2 frac) {
+    float sum = 0.0;
+    for (int oy = -GN_R; oy <= GN_R; ++oy) {
+        float gap_y = gn_axis_gap(frac.y, oy);
+        ivec2 range = gn_cell_range(frac.x, GN_RADIUS2 + GN_CULL_MARGIN2 - gap_y * gap_y);
+        precise float fy = frac.y - float(oy);
+        for (int ox = range.x; ox <= range.y; ++ox) {
+            precise float fx = frac.x - float(ox);
+            uint state = gn_cell_seed2_hashed(u_seed_hash, cell + ivec2(ox, oy));
+            sum += gn_gabor2d_cell_sum(state, fx, fy);
+        }
+    }
+    return sum * u_inv_sigma;
+}
+
+// Un-normalised sum over the impulses of one 3D cell (see gn_gabor2d_cell_sum).
+float gn_gabor3d_cell_sum(uint state, vec3 f) {
+    float sum = 0.0;
+    for (int left = gn_poisson_count(gn_stream_float(state)); left > 0; --left) {
+        float px = gn_stream_float_at(state, GN_JUMP1_MUL, GN_JUMP1_ADD);
+        float py = gn_stream_float_at(state, GN_JUMP2_MUL, GN_JUMP2_ADD);
+        float pz = gn_stream_float_at(state, GN_JUMP3_MUL, GN_JUMP3_ADD);
+        precise vec3 d = f - vec3(px, py, pz);
+        precise float d2 = d.x * d.x + d.y * d.y + d.z * d.z;
+        if (gn_kernel_inside(d2)) {
+            float weight = 2.0 * gn_stream_float_at(state, GN_JUMP4_MUL, GN_JUMP4_ADD) - 1.0;
+            int region = gn_region_choose(gn_stream_float_at(state, GN_JUMP5_MUL, GN_JUMP5_ADD));
+            float u_f = gn_stream_float_at(state, GN_JUMP6_MUL, GN_JUMP6_ADD);
+            float u_theta = gn_stream_float_at(state, GN_JUMP7_MUL, GN_JUMP7_ADD);
+            float u_phi = gn_stream_float_at(state, GN_JUMP8_MUL, GN_JUMP8_ADD);
+            vec3 frequency = gn_region_frequency3(region, u_f, u_theta, u_phi);
+            sum += weight * gn_kernel(d2, dot(frequency, d));
+        }
+        gn_stream_jump(state, GN_JUMP8_MUL, GN_JUMP8_ADD);
+    }
+    return sum;
+}
+
+float gn_gabor3d_cell(ivec3 cell, vec3 frac) {
+    float sum = 0.0;
+    for (int oz = -GN_R; oz <= GN_R; ++oz) {
+        float gap_z = gn_axis_gap(frac.z, oz);
+        float reach_z = GN_RADIUS2 + GN_CULL_MARGIN2 - gap_z * gap_z;
+        ivec2 range_y = gn_cell_range(frac.y, reach_z);
+        precise float fz = frac.z - float(oz);
+        for (int oy = range_y.x; oy <= range_y.y; ++oy) {
+            float gap_y = gn_axis_gap(frac.y, oy);
+            ivec2 range_x = gn_cell_range(frac.x, reach_z - gap_y * gap_y);
+            precise float fy = frac.y - float(oy);
+            for (int ox = range_x.x; ox <= range_x.y; ++ox) {
+                precise float fx = frac.x - float(ox);
+                uint state = gn_cell_seed3_hashed(u_seed_hash, cell + ivec3(ox, oy, oz));
+                sum += gn_gabor3d_cell_sum(state, vec3(fx, fy, fz));
+            }
+        }
+    }
+    return sum * u_inv_sigma;
+}
+
+// Split a noise-unit coordinate into (cell, frac) in float32 (designer.params.split_coordinates
+// does this in float64 on the CPU; far from the origin the two differ).
+void gn_split(vec3 p, out ivec3 cell, out vec3 frac) {
+    vec3 scaled = p * u_inv_cell_size;
+    vec3 base = floor(scaled);
+    frac = scaled - base;
+    cell = ivec3(base);
+    bvec3 wrapped = greaterThanEqual(frac, vec3(1.0));
+    cell += ivec3(wrapped);
+    frac = mix(frac, vec3(0.0), wrapped);
+}
+
+float gn_gabor2d(vec2 p) {
+    ivec3 cell;
+    vec3 frac;
+    gn_split(vec3(p, 0.0), cell, frac);
+    return gn_gabor2d_cell(cell.xy, frac.xy);
+}
+
+float gn_gabor3d(vec3 p) {
+    ivec3 cell;
+    vec3 frac;
+    gn_split(p, cell, frac);
+    return gn_gabor3d_cell(cell, frac);
+}

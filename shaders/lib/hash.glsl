@@ -1,0 +1,45 @@
+// Counter-based hash: the twin of designer/prng.py (pcg, cell_seed). docs/ALGORITHM.md, "Hash
+// and random stream". All arithmetic is 32-bit uint and wraps, exactly as numpy.uint32.
+//
+// Public:
+//   uint gn_pcg(uint v)                          PCG-RXS-M-XS hash (Jarzynski & Olano 2020)
+//   uint gn_pcg_output(uint state)               its output permutation alone (state already
+//                                                advanced by the LCG)
+//   uint gn_cell_seed2(uint seed, ivec2 cell)    stream seed of a 2D cell
+//   uint gn_cell_seed3(uint seed, ivec3 cell)    stream seed of a 3D cell
+//   uint gn_cell_seed2_hashed(uint seed_hash, ivec2 cell)   same, with seed_hash = gn_pcg(seed)
+//   uint gn_cell_seed3_hashed(uint seed_hash, ivec3 cell)   precomputed (one hash less per cell)
+
+#ifndef GN_CELLS_PER_RADIUS
+#error "designer shader library: compile through designer.gpu.shaderlib (library_defines())"
+#endif
+
+const uint GN_LCG_MUL = 747796405u;
+const uint GN_LCG_ADD = 2891336453u;
+const uint GN_PCG_OUT_MUL = 277803737u;
+
+uint gn_pcg_output(uint state) {
+    uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * GN_PCG_OUT_MUL;
+    return (word >> 22u) ^ word;
+}
+
+uint gn_pcg(uint v) {
+    return gn_pcg_output(v * GN_LCG_MUL + GN_LCG_ADD);
+}
+
+// uint(int) keeps the bit pattern, so a negative cell index hashes as its two's complement.
+uint gn_cell_seed2_hashed(uint seed_hash, ivec2 cell) {
+    return gn_pcg(gn_pcg(seed_hash + uint(cell.x)) + uint(cell.y));
+}
+
+uint gn_cell_seed3_hashed(uint seed_hash, ivec3 cell) {
+    return gn_pcg(gn_cell_seed2_hashed(seed_hash, cell.xy) + uint(cell.z));
+}
+
+uint gn_cell_seed2(uint seed, ivec2 cell) {
+    return gn_cell_seed2_hashed(gn_pcg(seed), cell);
+}
+
+uint gn_cell_seed3(uint seed, ivec3 cell) {
+    return gn_cell_seed3_hashed(gn_pcg(seed), cell);
+}

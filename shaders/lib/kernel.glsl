@@ -1,0 +1,53 @@
+// The truncated Gabor kernel in cell units (docs/ALGORITHM.md, "Derived constants" and
+// "Truncation test"). A point at offset d (cell units) from an impulse of weight w and
+// frequency vector f (cycles per cell) receives w * exp(-q |d|^2) * cos(2 pi <f, d>) when the
+// float32 d2 = dx*dx + dy*dy [+ dz*dz] (computed `precise`, left to right) is < R^2.
+//
+// Public:
+//   uniform float u_envelope_rate;          q = -ln(t) / R^2 (d2 in cell units)
+//   const   float GN_RADIUS2;               R^2 = CELLS_PER_RADIUS^2 (exactly 4.0)
+//   const   float GN_CULL_MARGIN2;          slack added to R^2 when culling whole cells/bins
+//   bool  gn_kernel_inside(float d2)        the truncation test, d2 < R^2
+//   float gn_kernel(float d2, float phase)  exp(-q d2) * cos(2 pi phase), phase = <f, d> (cycles)
+//   float gn_axis_gap(float frac, int offset)
+//                                           distance along one axis from frac in [0, 1) to the
+//                                           cell [offset, offset + 1), cell units (>= 0)
+//   ivec2 gn_cell_range(float frac, float reach2)
+//                                           (lo, hi) of the cell offsets in [-R, R] along an
+//                                           axis whose gap is below sqrt(reach2) (+ margin);
+//                                           lo > hi when none
+
+#include "lib/trig.glsl"
+
+uniform float u_envelope_rate;
+
+const int GN_R = GN_CELLS_PER_RADIUS;
+const float GN_RADIUS2 = float(GN_CELLS_PER_RADIUS * GN_CELLS_PER_RADIUS);
+const float GN_TWO_PI = 6.283185307179586;
+const float GN_LOG2E = 1.4426950408889634;
+// Culling of whole cells is conservative: a cell is skipped only when its box is farther than
+// sqrt(R^2 + GN_CULL_MARGIN2) + GN_CULL_MARGIN from the point, far beyond float32 rounding of
+// the exact test (~1e-6), so no impulse with d2 < R^2 is ever skipped.
+const float GN_CULL_MARGIN2 = 1.0e-2;
+const float GN_CULL_MARGIN = 1.0e-3;
+
+bool gn_kernel_inside(float d2) {
+    return d2 < GN_RADIUS2;
+}
+
+float gn_kernel(float d2, float phase) {
+    return exp2((-GN_LOG2E * u_envelope_rate) * d2) * gn_cos_cycles(phase);
+}
+
+float gn_axis_gap(float frac, int offset) {
+    return max(max(float(offset) - frac, frac - float(offset + 1)), 0.0);
+}
+
+ivec2 gn_cell_range(float frac, float reach2) {
+    if (reach2 < 0.0) {
+        return ivec2(1, 0);
+    }
+    float reach = sqrt(reach2) + GN_CULL_MARGIN;
+    return ivec2(max(-GN_R, int(floor(frac - 1.0 - reach)) + 1),
+                 min(GN_R, int(ceil(frac + reach)) - 1));
+}

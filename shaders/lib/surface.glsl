@@ -1,0 +1,84 @@
+// Setup-free surface noise (Lagae et al. 2009, section 5) at one point, evaluated alone:
+// the impulses are exactly those of solid noise (same cells, hash, draws, 3D truncation test
+// d2 < R^2 in cell units, 3D envelope exp(-q d2)); each kernel oscillates along its frequency
+// vector projected into the tangent plane of the shaded point and renormalised to its length:
+// f -> |f| normalise(f - <f, n> n), zero when f is parallel to n. Twin of
+// designer.reference.evaluate_points with normals (project_to_tangent_plane).
+//
+// Public:
+//   float gn_surface3d_cell(ivec3 cell, vec3 frac, vec3 normal)
+//       normalised surface noise n = N / sigma at the point cell + frac (cell units, frac in
+//       [0, 1)) with unit normal `normal`; sigma is the solid-noise sigma (u_inv_sigma), see
+//       designer.normalization
+//   vec3 gn_project_frequency(vec3 frequency, vec3 normal)
+//       the projected frequency vector (cycles per cell)
+//
+// Uses the uniforms of lib/gabor.glsl (u_seed_hash, u_inv_sigma, u_envelope_rate).
+
+#include "lib/gabor.glsl"
+
+vec3 gn_project_frequency(vec3 frequency, vec3 normal) {
+    vec3 tangent = frequency - dot(frequency, normal) * normal;
+    float tangent_length = length(tangent);
+    float magnitude = length(frequency);
+    // The CPU reference's test is tangent_length <= 1e-12 |f|; float32 cannot resolve that,
+    // and a kernel that nearly parallel to n has a direction dominated by rounding either way.
+    if (tangent_length <= 1.0e-7 * magnitude || tangent_length == 0.0) {
+        return vec3(0.0);
+    }
+    return tangent * (magnitude / tangent_length);
+}
+
+// Un-normalised sum over the impulses of one 3D cell (see gn_gabor3d_cell_sum in gabor.glsl).
+float gn_surface3d_cell_sum(uint state, vec3 f, vec3 normal) {
+    int left = gn_poisson_count(gn_stream_float(state));
+    float sum = 0.0;
+    while (left > 0) {
+        precise vec3 d;
+        precise float d2 = GN_RADIUS2;
+        while (left > 0) {
+            --left;
+            float px = gn_stream_float(state);
+            float py = gn_stream_float(state);
+            float pz = gn_stream_float(state);
+            d = f - vec3(px, py, pz);
+            d2 = d.x * d.x + d.y * d.y + d.z * d.z;
+            if (gn_kernel_inside(d2)) {
+                break;
+            }
+            gn_stream_jump(state, GN_JUMP5_MUL, GN_JUMP5_ADD);
+        }
+        if (!gn_kernel_inside(d2)) {
+            break;
+        }
+        float weight = 2.0 * gn_stream_float(state) - 1.0;
+        int region = gn_region_choose(gn_stream_float(state));
+        float u_f = gn_stream_float(state);
+        float u_theta = gn_stream_float(state);
+        float u_phi = gn_stream_float(state);
+        vec3 frequency = gn_region_frequency3(region, u_f, u_theta, u_phi);
+        sum += weight * gn_kernel(d2, dot(gn_project_frequency(frequency, normal), d));
+    }
+    return sum;
+}
+
+float gn_surface3d_cell(ivec3 cell, vec3 frac, vec3 normal) {
+    float sum = 0.0;
+    for (int oz = -GN_R; oz <= GN_R; ++oz) {
+        float gap_z = gn_axis_gap(frac.z, oz);
+        float reach_z = GN_RADIUS2 + GN_CULL_MARGIN2 - gap_z * gap_z;
+        ivec2 range_y = gn_cell_range(frac.y, reach_z);
+        precise float fz = frac.z - float(oz);
+        for (int oy = range_y.x; oy <= range_y.y; ++oy) {
+            float gap_y = gn_axis_gap(frac.y, oy);
+            ivec2 range_x = gn_cell_range(frac.x, reach_z - gap_y * gap_y);
+            precise float fy = frac.y - float(oy);
+            for (int ox = range_x.x; ox <= range_x.y; ++ox) {
+                precise float fx = frac.x - float(ox);
+                uint state = gn_cell_seed3_hashed(u_seed_hash, cell + ivec3(ox, oy, oz));
+                sum += gn_surface3d_cell_sum(state, vec3(fx, fy, fz), normal);
+            }
+        }
+    }
+    return sum * u_inv_sigma;
+}

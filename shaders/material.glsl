@@ -1,0 +1,290 @@
+// Program: Gabor noise on a mesh, shaded as a physically based material (material preview).
+//
+// One of three mappings (compile-time define), at each fragment:
+//   MAPPING_UV       2D noise at c_xy + (uv - 0.5) * uv_scale * k * e  (lib/gabor.glsl, 2D)
+//   MAPPING_SURFACE  setup-free surface noise at c + k x with the interpolated normal
+//                    (lib/surface.glsl)
+//   MAPPING_SOLID    solid noise at c + k x (lib/gabor.glsl, 3D)
+// where x is the object-space point, c the centre of the spec's view window at z = view.z and
+// k the noise units per object unit (designer.material.preview, designer.spec.Material). The
+// centre is passed split into (cell, frac) and the object offset is added in cell units, so
+// only the small offset k x / s is float32.
+//
+// Output (default): RGBA8, sRGB-encoded colour of a GGX (Trowbridge-Reitz) + Smith
+// height-correlated + Schlick Fresnel BRDF with a Lambert diffuse term, two directional lights
+// and a hemisphere ambient. The noise drives, through t = clamp(0.5 + n / 6, 0, 1): albedo
+// (the colormap LUT at t, or a constant), roughness mix(r_min, r_max, t), metalness
+// mix(m_min, m_max, t) and a bump height `height * t` (object units) whose gradient along the
+// tangent plane (forward differences of step u_fd_step, lib/noise_fd.glsl) tilts the normal.
+//
+// OUTPUT_VALUES: three float targets instead: location 0 R32F the noise n, location 1 RGBA32F
+// the object-space point (w = 1 on the mesh), location 2 RGBA32F the unit normal used.
+//
+// Vertex attributes: in_position (object units), in_normal, in_uv, in_dpdu, in_dpdv
+// (designer.material.meshes.Mesh.interleaved).
+
+#if defined VERTEX_SHADER
+
+layout(location = 0) in vec3 in_position;
+layout(location = 1) in vec3 in_normal;
+layout(location = 2) in vec2 in_uv;
+layout(location = 3) in vec3 in_dpdu;
+layout(location = 4) in vec3 in_dpdv;
+
+uniform mat4 u_view_projection;
+
+out vec3 v_position;
+out vec3 v_normal;
+out vec2 v_uv;
+out vec3 v_dpdu;
+out vec3 v_dpdv;
+
+void main() {
+    v_position = in_position;
+    v_normal = in_normal;
+    v_uv = in_uv;
+    v_dpdu = in_dpdu;
+    v_dpdv = in_dpdv;
+    gl_Position = u_view_projection * vec4(in_position, 1.0);
+}
+
+#elif defined FRAGMENT_SHADER
+
+#include "lib/noise_fd.glsl"
+
+in vec3 v_position;
+in vec3 v_normal;
+in vec2 v_uv;
+in vec3 v_dpdu;
+in vec3 v_dpdv;
+
+uniform ivec3 u_center_cell;     // cell of the noise point c of the object's centre
+uniform vec3 u_center_frac;      // its frac (cell units); 2D mapping: .xy only
+uniform float u_object_to_cells; // k / s: cells per object unit (surface, solid)
+uniform vec2 u_uv_to_cells;      // uv_scale * k * e / s: cells per UV unit (uv)
+uniform float u_fd_step;         // finite-difference step, object units
+
+#if !defined OUTPUT_VALUES
+layout(binding = 2) uniform sampler2D u_colormap;  // 256 x 1, sRGB-encoded colormap of t
+uniform int u_use_colormap;
+uniform vec3 u_albedo;           // linear RGB, when u_use_colormap == 0
+uniform vec2 u_roughness;        // (r_min, r_max)
+uniform vec2 u_metalness;        // (m_min, m_max)
+uniform float u_height;          // bump height at t = 1, object units
+uniform vec3 u_eye;              // camera position, object units
+uniform vec3 u_light_direction[2];  // towards each light, unit
+uniform vec3 u_light_color[2];      // radiance-scaled colour (linear)
+uniform vec3 u_sky;              // hemisphere ambient, upper
+uniform vec3 u_ground;           // hemisphere ambient, lower
+layout(location = 0) out vec4 f_colour;
+#else
+layout(location = 0) out float f_noise;
+layout(location = 1) out vec4 f_position;
+layout(location = 2) out vec4 f_normal;
+#endif
+
+// ---- noise through the mapping -------------------------------------------------------------
+
+// The point's (cell, frac), as designer.params.split_coordinates makes them (in float32 here).
+#if defined MAPPING_UV
+void mapped_cell(vec3 point, vec2 uv, out ivec2 cell, out vec2 frac) {
+    vec2 q = u_center_frac.xy + (uv - 0.5) * u_uv_to_cells;
+    vec2 base = floor(q);
+    frac = q - base;
+    cell = u_center_cell.xy + ivec2(base);
+    bvec2 wrapped = greaterThanEqual(frac, vec2(1.0));
+    cell += ivec2(wrapped);
+    frac = mix(frac, vec2(0.0), wrapped);
+}
+#else
+void mapped_cell(vec3 point, vec2 uv, out ivec3 cell, out vec3 frac) {
+    vec3 q = u_center_frac + point * u_object_to_cells;
+    vec3 base = floor(q);
+    frac = q - base;
+    cell = u_center_cell + ivec3(base);
+    bvec3 wrapped = greaterThanEqual(frac, vec3(1.0));
+    cell += ivec3(wrapped);
+    frac = mix(frac, vec3(0.0), wrapped);
+}
+#endif
+
+float mapped_noise(vec3 point, vec3 normal, vec2 uv) {
+#if defined MAPPING_UV
+    ivec2 cell;
+    vec2 frac;
+    mapped_cell(point, uv, cell, frac);
+    return gn_gabor2d_cell(cell, frac);
+#else
+    ivec3 cell;
+    vec3 frac;
+    mapped_cell(point, uv, cell, frac);
+#if defined MAPPING_SURFACE
+    return gn_surface3d_cell(cell, frac, normal);
+#else
+    return gn_gabor3d_cell(cell, frac);
+#endif
+#endif
+}
+
+// (n(p), n(p + o1), n(p + o2)) in one pass (lib/noise_fd.glsl); o1, o2 are object-space
+// offsets, or UV offsets (in .xy) for the uv mapping.
+vec3 mapped_noise_fd(vec3 point, vec3 normal, vec2 uv, vec3 o1, vec3 o2) {
+#if defined MAPPING_UV
+    ivec2 cell;
+    vec2 frac;
+    mapped_cell(point, uv, cell, frac);
+    return gn_gabor2d_fd(cell, frac, o1.xy * u_uv_to_cells, o2.xy * u_uv_to_cells);
+#else
+    ivec3 cell;
+    vec3 frac;
+    mapped_cell(point, uv, cell, frac);
+#if defined MAPPING_SURFACE
+    bool surface = true;
+#else
+    bool surface = false;
+#endif
+    return gn_gabor3d_fd(cell, frac, normal, o1 * u_object_to_cells, o2 * u_object_to_cells,
+                         surface);
+#endif
+}
+
+float unit_of(float n) {
+    return clamp(0.5 + n / 6.0, 0.0, 1.0);
+}
+
+#if defined OUTPUT_VALUES
+
+void main() {
+    vec3 normal = normalize(v_normal);
+    f_noise = mapped_noise(v_position, normal, v_uv);
+    f_position = vec4(v_position, 1.0);
+    f_normal = vec4(normal, 1.0);
+}
+
+#else
+
+// ---- shading --------------------------------------------------------------------------------
+
+const float PI = 3.141592653589793;
+
+vec3 srgb_to_linear(vec3 c) {
+    return mix(c / 12.92, pow((c + 0.055) / 1.055, vec3(2.4)), step(vec3(0.04045), c));
+}
+
+vec3 linear_to_srgb(vec3 c) {
+    c = clamp(c, 0.0, 1.0);
+    return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
+}
+
+// GGX / Trowbridge-Reitz normal distribution, alpha = roughness^2.
+float ndf_ggx(float n_dot_h, float alpha) {
+    float a2 = alpha * alpha;
+    float d = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
+    return a2 / (PI * d * d);
+}
+
+// Smith height-correlated visibility V = G / (4 n.l n.v) (Heitz 2014).
+float visibility_smith(float n_dot_v, float n_dot_l, float alpha) {
+    float a2 = alpha * alpha;
+    float gv = n_dot_l * sqrt(n_dot_v * n_dot_v * (1.0 - a2) + a2);
+    float gl = n_dot_v * sqrt(n_dot_l * n_dot_l * (1.0 - a2) + a2);
+    return 0.5 / max(gv + gl, 1.0e-7);
+}
+
+vec3 fresnel_schlick(vec3 f0, float cosine) {
+    return f0 + (1.0 - f0) * pow(1.0 - clamp(cosine, 0.0, 1.0), 5.0);
+}
+
+vec3 direct_light(vec3 n, vec3 v, vec3 l, vec3 base, float roughness, float metalness) {
+    float n_dot_l = dot(n, l);
+    if (n_dot_l <= 0.0) {
+        return vec3(0.0);
+    }
+    float alpha = max(roughness * roughness, 2.0e-3);
+    vec3 h = normalize(v + l);
+    float n_dot_v = max(dot(n, v), 1.0e-4);
+    float n_dot_h = max(dot(n, h), 0.0);
+    vec3 f0 = mix(vec3(0.04), base, metalness);
+    vec3 fresnel = fresnel_schlick(f0, dot(v, h));
+    vec3 specular = ndf_ggx(n_dot_h, alpha) * visibility_smith(n_dot_v, n_dot_l, alpha) * fresnel;
+    vec3 diffuse = (1.0 - fresnel) * (1.0 - metalness) * base / PI;
+    return (diffuse + specular) * n_dot_l;
+}
+
+vec3 ambient_light(vec3 n, vec3 v, vec3 base, float roughness, float metalness) {
+    vec3 f0 = mix(vec3(0.04), base, metalness);
+    vec3 irradiance = mix(u_ground, u_sky, 0.5 + 0.5 * n.y);
+    vec3 r = reflect(-v, n);
+    vec3 reflected = mix(u_ground, u_sky, smoothstep(-0.3, 0.3, r.y));
+    vec3 fresnel = fresnel_schlick(f0, max(dot(n, v), 0.0)) * (1.0 - 0.6 * roughness);
+    vec3 glossy = mix(reflected, irradiance, roughness);
+    return (1.0 - fresnel) * (1.0 - metalness) * base * irradiance + fresnel * glossy;
+}
+
+// Offset in UV of an object-space offset `delta` in the tangent plane (least squares through
+// the Jacobian [dP/du dP/dv]); ok = false where the parametrisation is degenerate.
+vec2 uv_offset(vec3 delta, out bool ok) {
+    float a = dot(v_dpdu, v_dpdu);
+    float b = dot(v_dpdu, v_dpdv);
+    float c = dot(v_dpdv, v_dpdv);
+    float det = a * c - b * b;
+    ok = det > 1.0e-6 * a * c && det > 0.0;
+    vec2 r = vec2(dot(v_dpdu, delta), dot(v_dpdv, delta));
+    return ok ? vec2(c * r.x - b * r.y, a * r.y - b * r.x) / det : vec2(0.0);
+}
+
+void main() {
+    vec3 normal = normalize(v_normal);
+    vec3 view = normalize(u_eye - v_position);
+    float t;
+    vec3 shading_normal = normal;
+    if (u_height > 0.0) {
+        // Bump: forward differences of the height field height * t along an orthonormal
+        // tangent basis (t1, t2) of the interpolated normal; n' = normalize(n - grad h).
+        vec3 helper = abs(normal.y) < 0.9 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
+        vec3 t1 = normalize(cross(helper, normal));
+        vec3 t2 = cross(normal, t1);
+        float h = u_fd_step;
+        bool ok = true;
+#if defined MAPPING_UV
+        bool ok1;
+        bool ok2;
+        vec3 o1 = vec3(uv_offset(h * t1, ok1), 0.0);
+        vec3 o2 = vec3(uv_offset(h * t2, ok2), 0.0);
+        ok = ok1 && ok2;
+#else
+        vec3 o1 = h * t1;
+        vec3 o2 = h * t2;
+#endif
+        vec3 values = mapped_noise_fd(v_position, normal, v_uv, o1, o2);
+        t = unit_of(values.x);
+        if (ok) {
+            float t_1 = unit_of(values.y);
+            float t_2 = unit_of(values.z);
+            vec3 gradient = u_height * ((t_1 - t) * t1 + (t_2 - t) * t2) / h;
+            shading_normal = normalize(normal - gradient);
+        }
+    } else {
+        t = unit_of(mapped_noise(v_position, normal, v_uv));
+    }
+    if (dot(shading_normal, view) < 0.0 && dot(normal, view) < 0.0) {
+        shading_normal = -shading_normal;  // back faces (the plane seen from behind)
+    }
+
+    vec3 base = u_use_colormap != 0
+        ? srgb_to_linear(texture(u_colormap, vec2((t * 255.0 + 0.5) / 256.0, 0.5)).rgb)
+        : u_albedo;
+    float roughness = clamp(mix(u_roughness.x, u_roughness.y, t), 0.0, 1.0);
+    float metalness = clamp(mix(u_metalness.x, u_metalness.y, t), 0.0, 1.0);
+
+    vec3 colour = ambient_light(shading_normal, view, base, roughness, metalness);
+    for (int i = 0; i < 2; ++i) {
+        colour += u_light_color[i]
+            * direct_light(shading_normal, view, u_light_direction[i], base, roughness, metalness);
+    }
+    f_colour = vec4(linear_to_srgb(colour), 1.0);
+}
+
+#endif  // OUTPUT_VALUES
+
+#endif
