@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Install the Debian packages the project needs, when missing (Mesa EGL/llvmpipe, Xvfb).
 set -euo pipefail
-packages=(libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 xvfb xauth)
+packages=(libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 xvfb xauth chromium)
 missing=()
 for package in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" \

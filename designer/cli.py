@@ -13,6 +13,9 @@ Commands
     fidelity score.
 ``schema [-o FILE]``
     Print or write the JSON Schema of the spec format.
+``gallery PRESETS... -o OUT_DIR``
+    Batch-render presets (EXR, PNG, spectrum thumbnail), a contact sheet and a web page;
+    incremental unless ``--force``.
 
 Exit status and errors
 ----------------------
@@ -739,6 +742,42 @@ def schema(
     with _output_directories([output]):
         write_schema(output)
     _console().print(Text(f"wrote {output}"))
+
+
+# --------------------------------------------------------------------------------------------
+# gallery
+
+
+@app.command()
+def gallery(
+    inputs: Annotated[
+        list[str], typer.Argument(metavar="PRESETS...", help="Preset files or folders of them.")
+    ],
+    output: Annotated[
+        str, typer.Option("--output", "-o", metavar="OUT_DIR", help="Output folder.")
+    ] = "out/gallery",
+    size: Annotated[int, typer.Option(help="Longer side of each render, pixels.")] = 512,
+    jobs: Annotated[
+        int, typer.Option("--jobs", "-j", help="Parallel render processes (0: one per core).")
+    ] = 1,
+    force: Annotated[bool, typer.Option(help="Render again even if nothing changed.")] = False,
+    backend: Annotated[
+        BackendName, typer.Option(help="Renderer: auto (GPU, else CPU), gpu or cpu.")
+    ] = BackendName.auto,
+) -> None:
+    """Batch-render presets: EXR, PNG and spectrum per preset, a contact sheet and a web page.
+
+    Example: gabor-designer gallery presets -o out/gallery --size 512
+    """
+    from pathlib import Path
+
+    from .gallery import gallery_command
+
+    status = gallery_command(
+        [Path(item) for item in inputs], Path(output), size, jobs, force, backend.value
+    )
+    if status:
+        raise typer.Exit(status)
 
 
 def main(argv: Sequence[str] | None = None) -> None:
