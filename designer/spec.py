@@ -1,4 +1,4 @@
-"""The noise spec: a validated, immutable description of one Gabor noise (format version 1).
+"""The noise spec: a validated, immutable description of one Gabor noise (format version 2).
 
 A spec is a JSON document (see ``docs`` and the contract) that :func:`load_spec` reads into a
 frozen :class:`NoiseSpec`. Specs are values: they compare by content, hash, and are never
@@ -40,7 +40,8 @@ there are more. :meth:`SpecError.lines` gives one such line per problem. Example
     x.json: name: missing required field
     x.json: kernel.bandwidth: wrong type str ('16'); expected a number
     x.json: invalid JSON at line 3 column 5: Expecting ',' delimiter
-    x.json: version: 2 is newer than this tool supports (1)
+    x.json: version: 3 is newer than this tool supports (2)
+    x.json: material.roughness: r_max 1.5 is out of range; allowed: 0 to 1
 
 Versions
 --------
@@ -49,8 +50,16 @@ applies ``MIGRATIONS[v]`` (raw dict of version ``v`` -> raw dict of version ``v 
 :data:`CURRENT_VERSION` is reached; a newer version, or an older one with no migration path, is
 an error.
 
+Version history:
+
+- **1**: the contract's format (``CONTRACT.md``).
+- **2**: adds the optional ``material`` section (:class:`Material`: how the noise drives a
+  physically based material on a 3D object, for the material preview). A version 1 file is
+  migrated by giving it the default material; version 1 files load unchanged otherwise, and
+  saving writes version 2.
+
 The JSON Schema of the format is :func:`json_schema`; the committed copy lives at
-``designer/schema/noise-spec-v1.schema.json`` and is regenerated with
+``designer/schema/noise-spec-v2.schema.json`` and is regenerated with
 ``python -m designer.spec --write-schema``.
 """
 
@@ -85,9 +94,12 @@ from pydantic import (
 )
 
 __all__ = [
+    "ALBEDO_COLORMAP",
     "CURRENT_VERSION",
     "DEFAULT_COLORMAP",
+    "DEFAULT_MATERIAL",
     "FORMAT",
+    "MAPPINGS",
     "MAX_REGIONS",
     "MIGRATIONS",
     "NAMED_COLORMAPS",
@@ -96,6 +108,8 @@ __all__ = [
     "UINT32_MAX",
     "Colormap",
     "Kernel",
+    "Material",
+    "MigrationProblem",
     "NoiseSpec",
     "Region",
     "SpecError",
@@ -115,7 +129,7 @@ __all__ = [
 FORMAT = "gabor-noise-spec"
 """The required value of a spec's ``format`` field."""
 
-CURRENT_VERSION = 1
+CURRENT_VERSION = 2
 """The spec format version this module reads and writes."""
 
 MAX_REGIONS = 16
@@ -124,16 +138,17 @@ MAX_REGIONS = 16
 UINT32_MAX = 2**32 - 1
 """Largest ``seed``."""
 
-SCHEMA_ID = "urn:gabor-designer:schema:noise-spec-v1"
+SCHEMA_ID = "urn:gabor-designer:schema:noise-spec-v2"
 """``$id`` of the JSON Schema written by :func:`write_schema`."""
 
-SCHEMA_PATH = Path(__file__).resolve().parent / "schema" / "noise-spec-v1.schema.json"
+SCHEMA_PATH = Path(__file__).resolve().parent / "schema" / "noise-spec-v2.schema.json"
 """Where the committed JSON Schema lives."""
 
 MIGRATIONS: dict[int, Callable[[dict[str, Any]], dict[str, Any]]] = {}
 """Upgrades of raw spec dicts: ``MIGRATIONS[v]`` turns a version ``v`` dict into version
 ``v + 1``. It receives a private deep copy it may modify and return; :func:`migrate` sets
-``"version"`` of the result to ``v + 1`` itself."""
+``"version"`` of the result to ``v + 1`` itself. A step may raise :class:`MigrationProblem`.
+Registered: ``1 -> 2`` (adds the default ``material``)."""
 
 NAMED_COLORMAPS: dict[str, tuple[tuple[float, str], ...]] = {
     "grey": ((0.0, "#000000"), (1.0, "#ffffff")),
@@ -268,6 +283,25 @@ class SpecError(ValueError):
             ``{source}: {field}: {message}`` for each problem.
         """
         return [problem.format(self.source) for problem in self.problems]
+
+
+class MigrationProblem(ValueError):
+    """Raised by a :data:`MIGRATIONS` step for a field it cannot upgrade.
+
+    Parameters
+    ----------
+    field : str
+        Path of the field (``material``).
+    value : object
+        Its value.
+    message : str
+        What is wrong; :func:`migrate` turns it into a one-line :class:`SpecError`.
+    """
+
+    def __init__(self, field: str, value: object, message: str) -> None:
+        super().__init__(message)
+        self.field = field
+        self.value = value
 
 
 _UNSET: Any = object()
@@ -734,15 +768,119 @@ class View(BaseModel):
     z: Annotated[float, _number()] = Field(0.0, description="Slice height in noise units.")
 
 
+MAPPINGS = ("uv", "surface", "solid")
+"""Ways a material maps noise onto a 3D object (:attr:`Material.mapping`)."""
+
+ALBEDO_COLORMAP = "colormap"
+""":attr:`Material.albedo` value meaning "the spec's colormap of the noise"."""
+
+_ALBEDO_PATTERN = r"^(?:colormap|#(?:[0-9a-fA-F]{3}|[0-9a-fA-F]{6}))$"
+
+
+def _albedo(value: object) -> str:
+    text = _string(value)
+    if text != ALBEDO_COLORMAP and not _HEX_COLOUR.fullmatch(text):
+        raise _Invalid(
+            f"{_short(value)} is not allowed; expected 'colormap' or a hex colour "
+            "'#rgb' or '#rrggbb'"
+        )
+    return text
+
+
+_Unit = Annotated[float, Field(ge=0, le=1)]
+
+
+class Material(BaseModel):
+    """How the noise drives a physically based material on a 3D object (format version 2).
+
+    The noise ``n`` at a shaded point is mapped to ``t = clamp(0.5 + n / 6, 0, 1)`` (the same
+    +-3 sigma mapping as the colormap of 8-bit images); every channel is then a linear ramp in
+    ``t``.
+
+    The preview object is scaled to fit the unit sphere (radius 1 *object unit*) and placed
+    with its centre at the centre of ``view.window``, at depth ``view.z``, so that the object
+    spans the window's width: a point ``x`` of the object (object units) is the noise point
+    ``c + k x`` with ``c = ((x0 + x1) / 2, (y0 + y1) / 2, z)`` and
+    ``k = scale * (x1 - x0) / 2`` noise units per object unit.
+
+    Attributes
+    ----------
+    mapping : {"uv", "surface", "solid"}
+        ``"uv"``: the 2D noise of the spec (for a solid or surface spec, its regions' ``theta``
+        ranges as a 2D spec) through the mesh's texture coordinates, at
+        ``c_xy + uv_scale * k * e * (uv - 0.5)`` where ``e`` is the mesh's *UV extent* (object
+        units per UV unit along u and v, e.g. ``(2 pi, pi)`` for the unit sphere);
+        ``"surface"``: setup-free surface noise at the object point with its normal;
+        ``"solid"``: solid noise at the object point. A 2D spec shown with ``"surface"`` or
+        ``"solid"`` uses its regions with elevation 0. Default ``"surface"``.
+    albedo : str
+        ``"colormap"`` (default): the base colour is ``colormap(t)`` of the spec's colormap;
+        or a fixed ``"#rrggbb"`` / ``"#rgb"`` colour. sRGB-encoded.
+    roughness : (float, float)
+        ``(r_min, r_max)``, perceptual roughness at ``t = 0`` and ``t = 1``,
+        ``0 <= r_min <= r_max <= 1``; GGX ``alpha = roughness^2``. Default ``(0.35, 0.8)``.
+    metalness : (float, float)
+        ``(m_min, m_max)``, metalness at ``t = 0`` and ``t = 1``, ``0 <= m_min <= m_max <= 1``.
+        Default ``(0, 0)`` (a dielectric).
+    height : float
+        Bump height in object units: the surface is displaced along its normal by
+        ``height * t`` (shading only, bump mapping). ``0 <= height <= 0.1``; 0 turns bumps off.
+        Default 0.004.
+    scale : float
+        Multiplier of the automatic object scale ``(x1 - x0) / 2`` noise units per object unit,
+        > 0 (at most 1e6). Default 1: the object's diameter spans the view window's width.
+    uv_scale : float
+        Multiplier of the automatic UV scale of the ``"uv"`` mapping, > 0 (at most 1e6).
+        Default 1: on the sphere's equator UV noise has the feature size of solid noise.
+    """
+
+    model_config = _CONFIG
+
+    mapping: Literal["uv", "surface", "solid"] = Field(
+        "surface", description="'uv' (2D noise through UVs), 'surface' or 'solid'."
+    )
+    albedo: Annotated[str, BeforeValidator(_albedo)] = Field(
+        ALBEDO_COLORMAP,
+        pattern=_ALBEDO_PATTERN,
+        description="'colormap' (the spec's colormap of the noise) or a hex colour (sRGB).",
+    )
+    roughness: Annotated[tuple[_Unit, _Unit], _ordered_pair(("r_min", "r_max"), _UNIT)] = Field(
+        (0.35, 0.8), description="[r_min, r_max]: perceptual roughness at t = 0 and 1."
+    )
+    metalness: Annotated[tuple[_Unit, _Unit], _ordered_pair(("m_min", "m_max"), _UNIT)] = Field(
+        (0.0, 0.0), description="[m_min, m_max]: metalness at t = 0 and 1."
+    )
+    height: Annotated[float, _number(_Range(0.0, 0.1))] = Field(
+        0.004, ge=0, le=0.1, description="Bump height in object units (displacement height * t)."
+    )
+    scale: Annotated[float, _number(_Range(0.0, 1e6, lo_open=True))] = Field(
+        1.0, gt=0, le=1e6, description="Multiplier of the object scale (x1 - x0) / 2."
+    )
+    uv_scale: Annotated[float, _number(_Range(0.0, 1e6, lo_open=True))] = Field(
+        1.0, gt=0, le=1e6, description="Multiplier of the automatic UV scale."
+    )
+
+    @property
+    def albedo_rgb(self) -> tuple[float, float, float] | None:
+        """The fixed albedo as sRGB ``(r, g, b)`` in [0, 1], or None for ``"colormap"``."""
+        if self.albedo == ALBEDO_COLORMAP:
+            return None
+        return _hex_to_rgb(self.albedo)
+
+
+DEFAULT_MATERIAL = Material()
+"""The material of a spec that gives none (and of every migrated version 1 file)."""
+
+
 class NoiseSpec(BaseModel):
-    """A Gabor noise spec, format version 1.
+    """A Gabor noise spec, format version 2.
 
     Attributes
     ----------
     format : "gabor-noise-spec"
         Identifies the file type.
-    version : 1
-        Format version.
+    version : 2
+        Format version (version 1 files are migrated when read).
     name : str
         Non-empty name.
     description : str
@@ -759,12 +897,14 @@ class NoiseSpec(BaseModel):
         Colours for 8- and 16-bit outputs.
     view : View
         Default window and slice.
+    material : Material
+        How the noise drives a material on 3D objects (version 2; defaults when absent).
     """
 
     model_config = _CONFIG
 
     format: Literal["gabor-noise-spec"] = Field(description="Exactly 'gabor-noise-spec'.")
-    version: Annotated[Literal[1], BeforeValidator(_version)] = Field(
+    version: Annotated[Literal[2], BeforeValidator(_version)] = Field(
         description="Spec format version."
     )
     name: Annotated[str, BeforeValidator(_name)] = Field(
@@ -786,6 +926,9 @@ class NoiseSpec(BaseModel):
     )
     colormap: Colormap = Field(DEFAULT_COLORMAP, description="Colours for 8/16-bit outputs.")
     view: View = Field(View(), description="Default window and slice.")
+    material: Material = Field(
+        DEFAULT_MATERIAL, description="Material preview on 3D objects (version 2)."
+    )
 
     @property
     def dims(self) -> int:
@@ -974,10 +1117,28 @@ def migrate(raw: dict[str, Any], source: str = "<spec>") -> dict[str, Any]:
         raise SpecError(source, [SpecProblem("version", version, message)])
     data = copy.deepcopy(raw)
     while current < CURRENT_VERSION:
-        data = MIGRATIONS[current](data)
+        try:
+            data = MIGRATIONS[current](data)
+        except MigrationProblem as problem:
+            raise SpecError(
+                source, [SpecProblem(problem.field, problem.value, str(problem))]
+            ) from None
         current += 1
         data["version"] = current
     return data
+
+
+def _v1_to_v2(raw: dict[str, Any]) -> dict[str, Any]:
+    """Version 1 -> 2: add the default ``material`` section."""
+    if "material" in raw:
+        raise MigrationProblem(
+            "material", raw["material"], "unknown field in version 1; material needs version 2"
+        )
+    raw["material"] = DEFAULT_MATERIAL.model_dump(mode="json")
+    return raw
+
+
+MIGRATIONS[1] = _v1_to_v2
 
 
 def _validate(raw: object, source: str) -> NoiseSpec:
@@ -1063,7 +1224,8 @@ def spec_to_dict(spec: NoiseSpec) -> dict[str, Any]:
     -------
     dict
         Every field present (defaults filled in), tuples as lists, keys in contract order:
-        format, version, name, description, seed, dimension, kernel, regions, colormap, view.
+        format, version, name, description, seed, dimension, kernel, regions, colormap, view,
+        material.
         The colormap holds only the one of ``stops`` / ``name`` that is set.
     """
     data: dict[str, Any] = spec.model_dump(mode="json")
@@ -1174,7 +1336,7 @@ def replace(spec: NoiseSpec, **changes: Any) -> NoiseSpec:
 
 
 def json_schema() -> dict[str, Any]:
-    """The JSON Schema (draft 2020-12) of spec format version 1.
+    """The JSON Schema (draft 2020-12) of the current spec format version (2).
 
     Returns
     -------

@@ -16,11 +16,13 @@ from designer import spec as spec_module
 from designer.spec import (
     CURRENT_VERSION,
     DEFAULT_COLORMAP,
+    DEFAULT_MATERIAL,
     MIGRATIONS,
     NAMED_COLORMAPS,
     SCHEMA_PATH,
     Colormap,
     Kernel,
+    Material,
     NoiseSpec,
     Region,
     SpecError,
@@ -49,13 +51,14 @@ CONTRACT_KEYS = [
     "regions",
     "colormap",
     "view",
+    "material",
 ]
 
 
 def minimal(**changes: Any) -> dict[str, Any]:
     data: dict[str, Any] = {
         "format": "gabor-noise-spec",
-        "version": 1,
+        "version": CURRENT_VERSION,
         "name": "test",
         "regions": [{"frequency": [24, 32]}],
     }
@@ -91,10 +94,10 @@ def test_integers_are_accepted_as_numbers() -> None:
 
 
 def test_integral_float_is_accepted_as_integer() -> None:
-    spec = parse_spec(minimal(seed=3.0, version=1.0))
+    spec = parse_spec(minimal(seed=3.0, version=2.0))
     assert spec.seed == 3
     assert type(spec.seed) is int
-    assert spec.version == 1
+    assert spec.version == 2
 
 
 def test_round_trip(tmp_path: Path) -> None:
@@ -131,6 +134,15 @@ def test_saved_file_has_every_field(tmp_path: Path) -> None:
     assert data["description"] == ""
     assert data["seed"] == 0
     assert data["dimension"] == "2d"
+    assert data["material"] == {
+        "mapping": "surface",
+        "albedo": "colormap",
+        "roughness": [0.35, 0.8],
+        "metalness": [0.0, 0.0],
+        "height": 0.004,
+        "scale": 1.0,
+        "uv_scale": 1.0,
+    }
 
 
 def test_spec_to_dict_order_and_lists() -> None:
@@ -188,11 +200,11 @@ BAD_CASES: dict[str, str] = {
     "format_wrong.json": (
         "format_wrong.json: format: 'noise' is not allowed; expected 'gabor-noise-spec'"
     ),
-    "version_newer.json": "version_newer.json: version: 2 is newer than this tool supports (1)",
+    "version_newer.json": "version_newer.json: version: 3 is newer than this tool supports (2)",
     "version_string.json": (
         "version_string.json: version: wrong type str ('1'); expected an integer"
     ),
-    "version_old.json": "version_old.json: version: 0 is not supported; expected 1",
+    "version_old.json": "version_old.json: version: 0 is not supported; allowed: 1 to 2",
     "name_blank.json": "name_blank.json: name: '   ' is empty; expected a non-empty name",
     "name_not_string.json": "name_not_string.json: name: wrong type int (42); expected a string",
     "bandwidth_string.json": (
@@ -228,7 +240,7 @@ BAD_CASES: dict[str, str] = {
     ),
     "top_unknown_field.json": (
         "top_unknown_field.json: colour: unknown field; allowed fields: format, version, name, "
-        "description, seed, dimension, kernel, regions, colormap, view"
+        "description, seed, dimension, kernel, regions, colormap, view, material"
     ),
     "region_unknown_field.json": (
         "region_unknown_field.json: regions[1].freqency: unknown field; "
@@ -307,6 +319,28 @@ BAD_CASES: dict[str, str] = {
     "stop_position.json": (
         "stop_position.json: colormap.stops[1]: position 1.5 is out of range; allowed: 0 to 1"
     ),
+    "material_roughness_range.json": (
+        "material_roughness_range.json: material.roughness: r_max 1.5 is out of range; "
+        "allowed: 0 to 1"
+    ),
+    "material_roughness_reversed.json": (
+        "material_roughness_reversed.json: material.roughness: r_min 0.9 > r_max 0.1"
+    ),
+    "material_albedo.json": (
+        "material_albedo.json: material.albedo: 'red' is not allowed; expected 'colormap' or a "
+        "hex colour '#rgb' or '#rrggbb'"
+    ),
+    "material_mapping.json": (
+        "material_mapping.json: material.mapping: 'cube' is not allowed; "
+        "expected 'uv', 'surface' or 'solid'"
+    ),
+    "material_unknown_field.json": (
+        "material_unknown_field.json: material.colour: unknown field; allowed fields: mapping, "
+        "albedo, roughness, metalness, height, scale, uv_scale"
+    ),
+    "material_in_v1.json": (
+        "material_in_v1.json: material: unknown field in version 1; material needs version 2"
+    ),
     "three_problems.json": (
         "three_problems.json: seed: -1 is out of range; allowed: 0 to 4294967295 "
         "(and 2 more problems)"
@@ -383,8 +417,8 @@ def test_null_is_rejected_in_colormap() -> None:
 
 def test_newer_version_hides_other_problems() -> None:
     with pytest.raises(SpecError) as caught:
-        parse_spec(minimal(version=2, name="", future_field=1))
-    assert caught.value.lines() == ["<spec>: version: 2 is newer than this tool supports (1)"]
+        parse_spec(minimal(version=3, name="", future_field=1))
+    assert caught.value.lines() == ["<spec>: version: 3 is newer than this tool supports (2)"]
 
 
 def test_missing_file() -> None:
@@ -471,7 +505,7 @@ def test_migration_hook(monkeypatch: pytest.MonkeyPatch) -> None:
     assert spec.regions == (Region(frequency=(1.0, 2.0)),)
     assert old == snapshot  # the input is not modified
     migrated = migrate(old, "old.json")
-    assert migrated["version"] == 1
+    assert migrated["version"] == CURRENT_VERSION == 2
     assert "bands" not in migrated
 
 
@@ -488,11 +522,11 @@ def test_migrations_apply_in_order(monkeypatch: pytest.MonkeyPatch) -> None:
 
     monkeypatch.setitem(MIGRATIONS, -1, step(-1))
     monkeypatch.setitem(MIGRATIONS, 0, step(0))
-    assert migrate(minimal(version=-1))["version"] == 1
+    assert migrate(minimal(version=-1))["version"] == CURRENT_VERSION
     assert calls == [-1, 0]
     with pytest.raises(SpecError) as caught:
         migrate(minimal(version=-2), "x.json")
-    assert str(caught.value) == "x.json: version: -2 is not supported; allowed: -1 to 1"
+    assert str(caught.value) == "x.json: version: -2 is not supported; allowed: -1 to 2"
 
 
 def test_current_version_is_not_copied() -> None:
@@ -503,7 +537,7 @@ def test_current_version_is_not_copied() -> None:
 def test_newer_version_from_migrate() -> None:
     with pytest.raises(SpecError) as caught:
         migrate(minimal(version=7), "x.json")
-    assert str(caught.value) == "x.json: version: 7 is newer than this tool supports (1)"
+    assert str(caught.value) == "x.json: version: 7 is newer than this tool supports (2)"
 
 
 # --------------------------------------------------------------------------------------------
@@ -610,7 +644,7 @@ def test_schema_file_in_sync() -> None:
 def test_schema_content() -> None:
     schema = json_schema()
     assert schema["$id"] == spec_module.SCHEMA_ID
-    assert schema["title"] == "Gabor noise spec, version 1"
+    assert schema["title"] == "Gabor noise spec, version 2"
     assert schema["required"] == ["format", "version", "name", "regions"]
     assert list(schema["properties"]) == CONTRACT_KEYS
     assert schema["additionalProperties"] is False
@@ -635,7 +669,7 @@ def test_direct_construction_validates() -> None:
         Kernel(bandwidth=-1)
     spec = NoiseSpec(
         format="gabor-noise-spec",
-        version=1,
+        version=CURRENT_VERSION,
         name="direct",
         regions=(Region(frequency=(1, 2)),),
     )
@@ -650,3 +684,116 @@ def test_bad_colours(colour: str) -> None:
         f"x.json: colormap.stops[1]: colour {colour!r} is not a hex colour; "
         "expected '#rgb' or '#rrggbb'"
     )
+
+
+# --------------------------------------------------------------------------------------------
+# Version 2: the material section and the migration from version 1
+
+PRESETS = Path(__file__).parent.parent / "presets"
+
+
+def test_v1_file_is_migrated_with_default_material(tmp_path: Path) -> None:
+    raw = minimal(version=1, seed=4)
+    spec = parse_spec(raw)
+    assert spec.version == 2
+    assert spec.material == DEFAULT_MATERIAL == Material()
+    assert spec == parse_spec(minimal(seed=4))  # same as the v2 file without material
+    migrated = migrate(raw)
+    assert migrated is not raw
+    assert migrated["version"] == 2
+    assert migrated["material"] == spec_to_dict(spec)["material"]
+    assert "material" not in raw  # the input is not modified
+    path = tmp_path / "v1.json"
+    path.write_text(json.dumps(raw), encoding="utf-8")
+    save_spec(load_spec(path), path)
+    saved = json.loads(path.read_text(encoding="utf-8"))
+    assert saved["version"] == 2
+    assert saved["material"]["mapping"] == "surface"
+
+
+def test_presets_still_load() -> None:
+    presets = sorted(PRESETS.glob("*.json"))
+    assert presets
+    for path in presets:
+        spec = load_spec(path)
+        assert spec.version == CURRENT_VERSION
+        if json.loads(path.read_text(encoding="utf-8"))["version"] == 1:
+            assert spec.material == DEFAULT_MATERIAL
+
+
+def test_material_values() -> None:
+    spec = parse_spec(
+        minimal(
+            material={
+                "mapping": "uv",
+                "albedo": "#c0a080",
+                "roughness": [0.1, 0.1],
+                "metalness": [0, 1],
+                "height": 0,
+                "scale": 2,
+                "uv_scale": 0.5,
+            }
+        )
+    )
+    material = spec.material
+    assert material.mapping == "uv"
+    assert material.albedo_rgb == (0xC0 / 255, 0xA0 / 255, 0x80 / 255)
+    assert material.roughness == (0.1, 0.1)
+    assert material.metalness == (0.0, 1.0)
+    assert type(material.height) is float
+    assert material.scale == 2.0
+    assert material.uv_scale == 0.5
+    assert DEFAULT_MATERIAL.albedo_rgb is None
+    assert list(spec_to_dict(spec)["material"]) == [
+        "mapping",
+        "albedo",
+        "roughness",
+        "metalness",
+        "height",
+        "scale",
+        "uv_scale",
+    ]
+    partial = parse_spec(minimal(material={"metalness": [0.5, 1]})).material
+    assert partial.metalness == (0.5, 1.0)
+    assert partial.roughness == DEFAULT_MATERIAL.roughness
+
+
+@pytest.mark.parametrize(
+    ("material", "expected"),
+    [
+        ({"height": 0.2}, "material.height: 0.2 is out of range; allowed: 0 to 0.1"),
+        ({"scale": 0}, "material.scale: 0 is out of range; allowed: (0, 1000000]"),
+        ({"uv_scale": -1}, "material.uv_scale: -1 is out of range; allowed: (0, 1000000]"),
+        ({"metalness": [0, 2]}, "material.metalness: m_max 2 is out of range; allowed: 0 to 1"),
+        (
+            {"roughness": 0.5},
+            "material.roughness: wrong type float (0.5); expected a list [r_min, r_max]",
+        ),
+        ({"albedo": 3}, "material.albedo: wrong type int (3); expected a string"),
+        ("shiny", "material: wrong type str ('shiny'); expected an object"),
+    ],
+)
+def test_bad_material(material: object, expected: str) -> None:
+    with pytest.raises(SpecError) as caught:
+        parse_spec(minimal(material=material), "x.json")
+    assert str(caught.value) == f"x.json: {expected}"
+
+
+def test_replace_material() -> None:
+    spec = load_spec(GOOD)
+    changed = replace(spec, material=spec.material.model_copy(update={"height": 0.01}))
+    assert changed.material.height == 0.01
+    assert replace(spec, material={"mapping": "solid"}).material.mapping == "solid"
+    with pytest.raises(SpecError, match=r"material\.height: 1 is out of range"):
+        replace(spec, material={"height": 1})
+
+
+def test_schema_has_material() -> None:
+    schema = json_schema()
+    material = schema["$defs"]["Material"]
+    assert material["additionalProperties"] is False
+    assert material["properties"]["mapping"]["enum"] == ["uv", "surface", "solid"]
+    assert material["properties"]["roughness"]["default"] == [0.35, 0.8]
+    assert material["properties"]["height"]["maximum"] == 0.1
+    assert schema["properties"]["version"]["const"] == 2
+    assert SCHEMA_PATH.name == "noise-spec-v2.schema.json"

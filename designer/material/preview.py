@@ -1,0 +1,556 @@
+"""Offscreen material preview: a spec's noise on a mesh, shaded as a PBR material.
+
+:class:`MaterialPreviewRenderer` draws a :class:`~designer.material.meshes.Mesh` with
+``shaders/material.glsl`` into an offscreen framebuffer (4x MSAA where available) and reads
+it back as an sRGB ``uint8`` image. The noise is mapped onto the object in one of three ways
+(:data:`designer.spec.MAPPINGS`): ``"uv"`` (the spec's 2D noise through texture
+coordinates), ``"surface"`` (setup-free surface noise) and ``"solid"`` (solid noise); see
+:class:`designer.spec.Material` for the geometry (object centre at the centre of the view
+window, at ``view.z``; ``k = scale * (x1 - x0) / 2`` noise units per object unit).
+
+The pure functions :func:`mapping_setup`, :func:`noise_points` and :func:`reference_values`
+describe the same mapping on the CPU (numpy reference) for checking the GPU values.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..colormap import lookup
+from ..params import NoiseParams, noise_params, split_coordinates
+from ..reference import evaluate_points
+from ..spec import MAPPINGS, NoiseSpec, replace
+from .camera import OrbitCamera
+from .meshes import Mesh
+
+if TYPE_CHECKING:
+    import moderngl
+
+__all__ = [
+    "BACKGROUND",
+    "Lighting",
+    "MappingSetup",
+    "MaterialPreviewRenderer",
+    "MeshSamples",
+    "mapping_setup",
+    "mapping_spec",
+    "noise_points",
+    "reference_values",
+]
+
+BACKGROUND = (0.16, 0.17, 0.19)
+"""Background colour of previews, sRGB in [0, 1]."""
+
+_PROGRAM = "material.glsl"
+_BINDING_POISSON = 0  # GN_BINDING_POISSON of shaders/lib/poisson.glsl
+_BINDING_REGIONS = 1  # GN_BINDING_REGIONS of shaders/lib/regions.glsl
+_COLORMAP_BINDING = 2
+_FD_FRACTION = 0.05  # finite-difference step: this fraction of the shortest period
+_MAX_FD_STEP = 0.01  # object units
+
+
+@dataclass(frozen=True)
+class Lighting:
+    """Lights of the preview (linear RGB radiance, directions towards the lights, world).
+
+    Attributes
+    ----------
+    directions : ((float, float, float), (float, float, float))
+        Unit vectors towards the key and fill lights.
+    colours : ((float, float, float), (float, float, float))
+        Their radiance (irradiance at normal incidence), linear RGB.
+    sky, ground : (float, float, float)
+        Hemisphere ambient radiance above and below, linear RGB.
+    """
+
+    directions: tuple[tuple[float, float, float], tuple[float, float, float]] = (
+        (0.48, 0.64, 0.6),
+        (-0.8, 0.1, 0.59),
+    )
+    colours: tuple[tuple[float, float, float], tuple[float, float, float]] = (
+        (2.6, 2.45, 2.25),
+        (0.35, 0.42, 0.55),
+    )
+    sky: tuple[float, float, float] = (0.30, 0.33, 0.38)
+    ground: tuple[float, float, float] = (0.08, 0.07, 0.06)
+
+
+# --------------------------------------------------------------------------------------------
+# The mapping (pure numpy)
+
+
+def mapping_spec(spec: NoiseSpec, mapping: str) -> NoiseSpec:
+    """The spec whose noise a mapping evaluates.
+
+    ``"uv"`` evaluates 2D noise (a solid or surface spec's regions used as 2D, elevation
+    ignored); ``"surface"`` and ``"solid"`` evaluate 3D noise of that dimension (a 2D spec's
+    regions with elevation 0).
+
+    Raises
+    ------
+    ValueError
+        For a mapping not in :data:`designer.spec.MAPPINGS`.
+    """
+    if mapping not in MAPPINGS:
+        raise ValueError(f"mapping: {mapping!r} is not allowed; expected {', '.join(MAPPINGS)}")
+    dimension = "2d" if mapping == "uv" else mapping
+    return spec if spec.dimension == dimension else replace(spec, dimension=dimension)
+
+
+@dataclass(frozen=True)
+class MappingSetup:
+    """How a spec's noise is placed on a mesh for one mapping.
+
+    Attributes
+    ----------
+    mapping : str
+        ``"uv"``, ``"surface"`` or ``"solid"``.
+    spec : NoiseSpec
+        The spec evaluated (:func:`mapping_spec`).
+    params : NoiseParams
+        Its evaluation parameters.
+    center : ndarray of float64, shape (D,)
+        Noise point of the object's centre (D = 2 for ``"uv"``, else 3), noise units.
+    object_scale : float
+        ``k``, noise units per object unit.
+    uv_scale : ndarray of float64, shape (2,)
+        Noise units per UV unit along u and v (``"uv"``): ``uv_scale * k * mesh.uv_extent``.
+    fd_step : float
+        Finite-difference step of the bump gradient, object units.
+    """
+
+    mapping: str
+    spec: NoiseSpec
+    params: NoiseParams
+    center: NDArray[np.float64]
+    object_scale: float
+    uv_scale: NDArray[np.float64]
+    fd_step: float
+
+
+def mapping_setup(spec: NoiseSpec, mesh: Mesh, mapping: str) -> MappingSetup:
+    """Derive the placement of ``spec``'s noise on ``mesh`` (see the module docstring).
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    mesh : Mesh
+    mapping : {"uv", "surface", "solid"}
+
+    Returns
+    -------
+    MappingSetup
+    """
+    evaluated = mapping_spec(spec, mapping)
+    params = noise_params(evaluated)
+    x0, y0, x1, y1 = spec.view.window
+    material = spec.material
+    k = material.scale * (x1 - x0) / 2.0
+    center3 = np.array([(x0 + x1) / 2.0, (y0 + y1) / 2.0, spec.view.z])
+    center = center3[:2] if mapping == "uv" else center3
+    uv_scale = material.uv_scale * k * np.asarray(mesh.uv_extent, dtype=np.float64)
+    top = max(region.frequency[1] for region in evaluated.regions) + evaluated.kernel.bandwidth
+    per_object = top * k * (material.uv_scale if mapping == "uv" else 1.0)
+    fd_step = min(_MAX_FD_STEP, _FD_FRACTION / per_object)
+    return MappingSetup(
+        mapping=mapping,
+        spec=evaluated,
+        params=params,
+        center=center,
+        object_scale=k,
+        uv_scale=uv_scale,
+        fd_step=fd_step,
+    )
+
+
+def noise_points(
+    setup: MappingSetup, positions: ArrayLike, uvs: ArrayLike | None = None
+) -> NDArray[np.float64]:
+    """Noise-unit points of object points (3D mappings) or texture coordinates (``"uv"``).
+
+    Parameters
+    ----------
+    setup : MappingSetup
+    positions : array_like of float, shape (N, 3)
+        Object-space points, object units.
+    uvs : array_like of float, shape (N, 2), optional
+        Texture coordinates; required for ``"uv"``.
+
+    Returns
+    -------
+    points : ndarray of float64, shape (N, 3) or (N, 2) for ``"uv"``
+        ``c + k x``, or ``c_xy + (uv - 0.5) * uv_scale`` for ``"uv"``.
+    """
+    if setup.mapping == "uv":
+        if uvs is None:
+            raise ValueError("uvs: required for the 'uv' mapping")
+        return setup.center + (np.asarray(uvs, dtype=np.float64) - 0.5) * setup.uv_scale
+    return setup.center + setup.object_scale * np.asarray(positions, dtype=np.float64)
+
+
+def reference_values(
+    setup: MappingSetup,
+    positions: ArrayLike,
+    normals: ArrayLike | None = None,
+    uvs: ArrayLike | None = None,
+) -> NDArray[np.float32]:
+    """The numpy reference's noise at mesh points, for checking :meth:`render_values`.
+
+    Parameters
+    ----------
+    setup : MappingSetup
+    positions : array_like of float, shape (N, 3)
+        Object-space points.
+    normals : array_like of float, shape (N, 3), optional
+        Unit normals (``"surface"``; default +z).
+    uvs : array_like of float, shape (N, 2), optional
+        Texture coordinates (``"uv"``).
+
+    Returns
+    -------
+    values : ndarray of float32, shape (N,)
+    """
+    points = noise_points(setup, positions, uvs)
+    return evaluate_points(setup.params, points, normals if setup.params.surface else None)
+
+
+# --------------------------------------------------------------------------------------------
+# Rendering
+
+
+_ProgramKey = tuple[str, bool, tuple[str, ...]]  # (mapping, values output, library switches)
+_PROBE_PARAMS = noise_params(
+    NoiseSpec.model_validate(
+        {
+            "format": "gabor-noise-spec",
+            "version": 2,
+            "name": "probe",
+            "regions": [{"frequency": [1, 1]}],
+        }
+    )
+)  # sizes the uniform buffers (the blocks have a fixed size)
+
+
+@dataclass(frozen=True)
+class MeshSamples:
+    """Per-pixel noise values of a mesh (:meth:`MaterialPreviewRenderer.render_values`).
+
+    Attributes
+    ----------
+    noise : ndarray of float32, shape (H, W)
+        The GPU noise ``n`` (0 off the mesh).
+    position : ndarray of float32, shape (H, W, 3)
+        Object-space point of each pixel centre.
+    normal : ndarray of float32, shape (H, W, 3)
+        Unit normal used there.
+    mask : ndarray of bool, shape (H, W)
+        True on the mesh.
+
+    Rows are top first, as an image is shown.
+    """
+
+    noise: NDArray[np.float32]
+    position: NDArray[np.float32]
+    normal: NDArray[np.float32]
+    mask: NDArray[np.bool_]
+
+
+def _size(size: int | tuple[int, int]) -> tuple[int, int]:
+    width, height = (size, size) if isinstance(size, int | np.integer) else size
+    for label, value in (("width", width), ("height", height)):
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int | np.integer)
+            or not 1 <= value <= 8192
+        ):
+            raise ValueError(f"size: {label} {value!r} is out of range; allowed: 1 to 8192")
+    return int(width), int(height)
+
+
+def _set(program: moderngl.Program, name: str, value: Any) -> None:
+    """Set a uniform if the program uses it (the linker drops unused ones)."""
+    if name in program:
+        program[name].value = value  # type: ignore[union-attr]
+
+
+class MaterialPreviewRenderer:
+    """Renders material previews offscreen with a moderngl context (OpenGL 4.3+).
+
+    Parameters
+    ----------
+    ctx : moderngl.Context
+        Headless (EGL) or a window's context; its bound framebuffer and flags are restored
+        after every render.
+    lighting : Lighting, optional
+
+    Notes
+    -----
+    Programs (one per mapping and output) are compiled on first use and cached; the vertex
+    buffers of the last few meshes are cached by identity. Call :meth:`release` when done.
+    """
+
+    def __init__(self, ctx: moderngl.Context, lighting: Lighting | None = None) -> None:
+        self.ctx = ctx
+        self.lighting = lighting if lighting is not None else Lighting()
+        self._programs: dict[_ProgramKey, moderngl.Program] = {}
+        self._meshes: dict[int, tuple[Mesh, moderngl.Buffer, moderngl.Buffer]] = {}
+        self._arrays: dict[tuple[int, _ProgramKey], moderngl.VertexArray] = {}
+        from ..gpu.blocks import poisson_block, regions_block
+
+        self._poisson = ctx.buffer(reserve=len(poisson_block(_PROBE_PARAMS)))
+        self._regions = ctx.buffer(reserve=len(regions_block(_PROBE_PARAMS)))
+        self._colormap = ctx.texture((256, 1), 4, dtype="f4")
+        self._colormap.filter = (ctx.LINEAR, ctx.LINEAR)
+        self._colormap.repeat_x = False
+        self._colormap.repeat_y = False
+
+    # -- resources ----------------------------------------------------------------------------
+
+    def _program(self, key: _ProgramKey) -> moderngl.Program:
+        if key not in self._programs:
+            from ..gpu.shaderlib import compile_program
+
+            mapping, values, switches = key
+            defines: dict[str, Any] = {f"MAPPING_{mapping.upper()}": None}
+            if values:
+                defines["OUTPUT_VALUES"] = None
+            defines.update(dict.fromkeys(switches))
+            program = compile_program(self.ctx, _PROGRAM, defines, kind="render")
+            self._programs[key] = program  # type: ignore[assignment]
+        return self._programs[key]
+
+    def _vertex_array(self, mesh: Mesh, key: _ProgramKey) -> moderngl.VertexArray:
+        mesh_key = id(mesh)
+        if mesh_key not in self._meshes or self._meshes[mesh_key][0] is not mesh:
+            if len(self._meshes) >= 4:
+                self._forget_meshes()
+            vbo = self.ctx.buffer(mesh.interleaved().tobytes())
+            ibo = self.ctx.buffer(np.ascontiguousarray(mesh.indices, dtype=np.uint32).tobytes())
+            self._meshes[mesh_key] = (mesh, vbo, ibo)
+        array_key = (mesh_key, key)
+        if array_key not in self._arrays:
+            _, vbo, ibo = self._meshes[mesh_key]
+            content = [
+                (vbo, "3f 3f 2f 3f 3f", "in_position", "in_normal", "in_uv", "in_dpdu", "in_dpdv")
+            ]
+            self._arrays[array_key] = self.ctx.vertex_array(
+                self._program(key), content, ibo, index_element_size=4, skip_errors=True
+            )
+        return self._arrays[array_key]
+
+    def _forget_meshes(self) -> None:
+        for array in self._arrays.values():
+            array.release()
+        self._arrays.clear()
+        for _, vbo, ibo in self._meshes.values():
+            vbo.release()
+            ibo.release()
+        self._meshes.clear()
+
+    def release(self) -> None:
+        """Free every GL object this renderer made."""
+        self._forget_meshes()
+        for program in self._programs.values():
+            program.release()
+        self._programs.clear()
+        self._poisson.release()
+        self._regions.release()
+        self._colormap.release()
+
+    # -- uniforms -----------------------------------------------------------------------------
+
+    def _prepare(
+        self,
+        spec: NoiseSpec,
+        mesh: Mesh,
+        mapping: str,
+        values: bool,
+        camera: OrbitCamera,
+        aspect: float,
+    ) -> moderngl.VertexArray:
+        from ..gpu.blocks import poisson_block, program_switches, regions_block, scalar_uniforms
+
+        setup = mapping_setup(spec, mesh, mapping)
+        params = setup.params
+        key: _ProgramKey = (mapping, values, tuple(sorted(program_switches(params))))
+        array = self._vertex_array(mesh, key)
+        program = self._program(key)
+        self._poisson.write(poisson_block(params))
+        self._regions.write(regions_block(params))
+        self._poisson.bind_to_uniform_block(_BINDING_POISSON)
+        self._regions.bind_to_uniform_block(_BINDING_REGIONS)
+        for name, value in scalar_uniforms(params).items():
+            _set(program, name, value)
+        cells, fracs = split_coordinates(setup.center, params.cell_size)
+        cell3 = [int(c) for c in cells] + [0] * (3 - len(cells))
+        frac3 = [float(f) for f in fracs] + [0.0] * (3 - len(fracs))
+        _set(program, "u_center_cell", tuple(cell3))
+        _set(program, "u_center_frac", tuple(frac3))
+        _set(program, "u_object_to_cells", setup.object_scale / params.cell_size)
+        _set(program, "u_uv_to_cells", tuple(float(v) for v in setup.uv_scale / params.cell_size))
+        _set(program, "u_fd_step", setup.fd_step)
+        view_projection = camera.view_projection(aspect)
+        _set(program, "u_view_projection", tuple(view_projection.T.astype(np.float32).ravel()))
+        if not values:
+            material = spec.material
+            stops = spec.colormap.resolved_stops()
+            lut = np.ones((256, 4), dtype=np.float32)
+            lut[:, :3] = lookup(np.linspace(0.0, 1.0, 256), stops)
+            self._colormap.write(lut.tobytes())
+            self._colormap.use(location=_COLORMAP_BINDING)
+            albedo = material.albedo_rgb
+            _set(program, "u_use_colormap", 1 if albedo is None else 0)
+            linear = tuple(_srgb_to_linear(c) for c in (albedo or (1.0, 1.0, 1.0)))
+            _set(program, "u_albedo", linear)
+            _set(program, "u_roughness", material.roughness)
+            _set(program, "u_metalness", material.metalness)
+            _set(program, "u_height", material.height)
+            _set(program, "u_eye", tuple(float(v) for v in camera.eye))
+            light = self.lighting
+            directions = [tuple(float(v) for v in _unit(d)) for d in light.directions]
+            _set(program, "u_light_direction", directions)
+            _set(program, "u_light_color", [tuple(c) for c in light.colours])
+            _set(program, "u_sky", light.sky)
+            _set(program, "u_ground", light.ground)
+        return array
+
+    # -- public -------------------------------------------------------------------------------
+
+    def render(
+        self,
+        spec: NoiseSpec,
+        mesh: Mesh,
+        mapping: str | None = None,
+        size: int | tuple[int, int] = 256,
+        camera: OrbitCamera | None = None,
+    ) -> NDArray[np.uint8]:
+        """Render a shaded preview.
+
+        Parameters
+        ----------
+        spec : NoiseSpec
+        mesh : Mesh
+        mapping : {"uv", "surface", "solid"}, optional
+            Default ``spec.material.mapping``.
+        size : int or (int, int)
+            ``N`` for N x N pixels, or ``(width, height)``.
+        camera : OrbitCamera, optional
+            Default ``OrbitCamera()``.
+
+        Returns
+        -------
+        image : ndarray of uint8, shape (H, W, 3)
+            sRGB, row 0 at the top; :data:`BACKGROUND` off the object.
+        """
+        import moderngl
+
+        width, height = _size(size)
+        chosen = spec.material.mapping if mapping is None else mapping
+        array = self._prepare(spec, mesh, chosen, False, camera or OrbitCamera(), width / height)
+        samples = min(4, int(self.ctx.info.get("GL_MAX_SAMPLES", 4) or 0))
+        colour_ms = self.ctx.renderbuffer((width, height), 4, samples=samples)
+        depth_ms = self.ctx.depth_renderbuffer((width, height), samples=samples)
+        target = self.ctx.framebuffer([colour_ms], depth_ms)
+        colour = self.ctx.renderbuffer((width, height), 4)
+        resolved = self.ctx.framebuffer([colour])
+        try:
+            with self.ctx.scope(target, enable_only=moderngl.DEPTH_TEST):
+                target.viewport = (0, 0, width, height)
+                target.clear(*BACKGROUND, 1.0, depth=1.0)
+                array.render(moderngl.TRIANGLES)
+            self.ctx.copy_framebuffer(resolved, target)
+            data = resolved.read(components=3, dtype="f1", alignment=1)
+        finally:
+            for item in (target, resolved, colour_ms, depth_ms, colour):
+                item.release()
+        image = np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)
+        return np.ascontiguousarray(image[::-1])
+
+    def render_values(
+        self,
+        spec: NoiseSpec,
+        mesh: Mesh,
+        mapping: str,
+        size: int | tuple[int, int] = 128,
+        camera: OrbitCamera | None = None,
+    ) -> MeshSamples:
+        """Render the raw noise of a mapping (not shaded), with the points and normals used.
+
+        Parameters
+        ----------
+        spec, mesh, mapping, size, camera
+            As for :meth:`render`; no multisampling (one sample at each pixel centre).
+
+        Returns
+        -------
+        MeshSamples
+        """
+        import moderngl
+
+        width, height = _size(size)
+        array = self._prepare(spec, mesh, mapping, True, camera or OrbitCamera(), width / height)
+        noise = self.ctx.renderbuffer((width, height), 1, dtype="f4")
+        position = self.ctx.renderbuffer((width, height), 4, dtype="f4")
+        normal = self.ctx.renderbuffer((width, height), 4, dtype="f4")
+        depth = self.ctx.depth_renderbuffer((width, height))
+        target = self.ctx.framebuffer([noise, position, normal], depth)
+        try:
+            with self.ctx.scope(target, enable_only=moderngl.DEPTH_TEST):
+                target.viewport = (0, 0, width, height)
+                target.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+                array.render(moderngl.TRIANGLES)
+            reads = [
+                target.read(components=c, attachment=i, dtype="f4", alignment=1)
+                for i, c in ((0, 1), (1, 4), (2, 4))
+            ]
+        finally:
+            for item in (target, noise, position, normal, depth):
+                item.release()
+        n = np.frombuffer(reads[0], dtype=np.float32).reshape(height, width)[::-1]
+        p = np.frombuffer(reads[1], dtype=np.float32).reshape(height, width, 4)[::-1]
+        q = np.frombuffer(reads[2], dtype=np.float32).reshape(height, width, 4)[::-1]
+        return MeshSamples(
+            noise=np.ascontiguousarray(n),
+            position=np.ascontiguousarray(p[..., :3]),
+            normal=np.ascontiguousarray(q[..., :3]),
+            mask=np.ascontiguousarray(p[..., 3] > 0.5),
+        )
+
+    def render_comparison(
+        self,
+        spec: NoiseSpec,
+        mesh: Mesh,
+        size: int = 256,
+        camera: OrbitCamera | None = None,
+    ) -> NDArray[np.uint8]:
+        """The three mappings side by side: uv, surface, solid (the paper's comparison).
+
+        Parameters
+        ----------
+        spec : NoiseSpec
+        mesh : Mesh
+        size : int
+            Side of each square panel, pixels.
+        camera : OrbitCamera, optional
+
+        Returns
+        -------
+        image : ndarray of uint8, shape (size, 3 * size, 3)
+        """
+        panels = [self.render(spec, mesh, mapping, size, camera) for mapping in MAPPINGS]
+        return np.concatenate(panels, axis=1)
+
+
+def _unit(vector: ArrayLike) -> NDArray[np.float64]:
+    array = np.asarray(vector, dtype=np.float64)
+    return array / np.linalg.norm(array)
+
+
+def _srgb_to_linear(value: float) -> float:
+    if value <= 0.04045:
+        return value / 12.92
+    return float(((value + 0.055) / 1.055) ** 2.4)
