@@ -18,6 +18,8 @@
 //   GN_KERNEL_OFFSETS  one invocation per bin row: u_offsets = base + exclusive scan of counts
 //   GN_KERNEL_SCATTER  one invocation per cell: regenerates the impulses, writes their records
 //                      to u_impulse_a / u_impulse_b at offset + rank within the bin
+// Surface noise on the plane z = view.z (GN_SLICE3D and GN_SURFACE_PLANE): as solid noise,
+// with each frequency projected into the plane (normal +z) and renormalised.
 // Solid noise (GN_SLICE3D): the cells of the 5 depth layers around the slice z are folded into
 // the 2D grid; impulses with dz^2 >= R^2 are dropped, and each record carries
 // dz2 = dz*dz (exact, `precise`), the z envelope in its weight and fz dz as a phase (cycles).
@@ -136,6 +138,15 @@ void main() {
 #if defined GN_SLICE3D
             float u_phi = gn_stream_float(state);
             vec3 frequency = gn_region_frequency3(region, u_f, u_theta, u_phi);
+#if defined GN_SURFACE_PLANE
+            // Surface noise on the plane z = const (normal +z): the frequency projected into
+            // the plane, renormalised (gn_project_frequency in lib/surface.glsl).
+            float tangent_length = length(frequency.xy);
+            float magnitude = length(frequency);
+            frequency = (tangent_length <= 1.0e-7 * magnitude || tangent_length == 0.0)
+                ? vec3(0.0)
+                : vec3(frequency.xy * (magnitude / tangent_length), 0.0);
+#endif
             weight *= exp2((-GN_LOG2E * u_envelope_rate) * dz2);
 #else
             vec2 frequency = gn_region_frequency2(region, u_f, u_theta);

@@ -221,13 +221,8 @@ class GpuRenderer:
         image : ndarray of float32, shape (H, W)
             ``n``, row 0 at the top. Solid noise shows the slice ``z = spec.view.z``.
 
-        Raises
-        ------
-        NotImplementedError
-            For surface noise.
+            Surface noise shows the plane ``z = spec.view.z`` with normal +z.
         """
-        if spec.dimension == "surface":
-            raise NotImplementedError("surface noise is not available on the GPU yet")
         for label, value in (("width", width), ("height", height)):
             if not isinstance(value, int | np.integer) or value < 1:
                 raise ValueError(f"{label}: {value!r} is out of range; allowed: integer >= 1")
@@ -586,7 +581,10 @@ class GpuRenderer:
         depth: tuple[int, float] | None,
         fbo: moderngl.Framebuffer,
     ) -> None:
-        name = "noise2d.glsl" if depth is None else "solid_slice.glsl"
+        if depth is None:
+            name = "noise2d.glsl"
+        else:
+            name = "surface_slice.glsl" if params.surface else "solid_slice.glsl"
         program = self._program(name, program_switches(params))
         assert isinstance(program, moderngl.Program)
         values: dict[str, object] = dict(scalar_uniforms(params))
@@ -635,6 +633,8 @@ class GpuRenderer:
         }
         if depth is not None:
             defines["GN_SLICE3D"] = None
+            if params.surface:
+                defines["GN_SURFACE_PLANE"] = None
         values: dict[str, object] = {
             **scalar_uniforms(params),
             "u_grid_origin": origin,

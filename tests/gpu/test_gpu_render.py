@@ -76,6 +76,20 @@ SPECS: dict[str, dict[str, Any]] = {
         ],
         "view": {"window": [-2.5, 7.0, -1.5, 8.0], "z": -3.2},
     },
+    "surface": {  # the plane z = view.z, normal +z: directions projected into the plane
+        "seed": 5,
+        "dimension": "surface",
+        "kernel": {"bandwidth": 12, "truncation": 0.05, "impulses_per_kernel": 64},
+        "regions": [{"frequency": [10, 14], "orientation": [0, 360], "elevation": [-90, 90]}],
+        "view": {"window": [0, 0, 1, 1], "z": 0.21},
+    },
+    "surface-tilted-stripes": {  # one direction 50 degrees out of the plane
+        "seed": 6,
+        "dimension": "surface",
+        "kernel": {"bandwidth": 8, "truncation": 0.05, "impulses_per_kernel": 48},
+        "regions": [{"frequency": [16, 16], "orientation": [30, 30], "elevation": [50, 50]}],
+        "view": {"window": [3, -1, 4, 0], "z": -0.4},
+    },
 }
 
 
@@ -114,7 +128,7 @@ def test_parity_with_reference(method_renderer: GpuRenderer, name: str) -> None:
     assert 0.5 < float(np.std(gpu)) < 1.5  # unit variance, roughly (not a constant image)
 
 
-@pytest.mark.parametrize("name", ["mixture", "far", "solid-directions"])
+@pytest.mark.parametrize("name", ["mixture", "far", "solid-directions", "surface"])
 def test_arbitrary_points_match_evaluate_points(method_renderer: GpuRenderer, name: str) -> None:
     spec = make_spec(name)
     params = noise_params(spec)
@@ -203,11 +217,20 @@ def test_out_parameter_is_filled(renderer: GpuRenderer) -> None:
         renderer.render_grid(params, xs, ys, out=np.empty((30, 41), dtype=np.float32))
 
 
-def test_surface_noise_is_not_implemented(renderer: GpuRenderer) -> None:
-    data = {**SPECS["solid"], "dimension": "surface"}
-    spec = parse_spec({"format": "gabor-noise-spec", "version": 1, "name": "s", **data})
-    with pytest.raises(NotImplementedError):
-        renderer.render(spec, 8, 8)
+def test_surface_plane_differs_from_solid_slice(renderer: GpuRenderer) -> None:
+    """Same impulses, projected frequencies: tilted stripes keep F on the surface plane."""
+    surface = make_spec("surface-tilted-stripes")
+    solid = parse_spec(
+        {
+            "format": "gabor-noise-spec",
+            "version": 1,
+            "name": "s",
+            **{**SPECS["surface-tilted-stripes"], "dimension": "solid"},
+        }
+    )
+    surface_image = renderer.render(surface, 128, 128)
+    solid_image = renderer.render(solid, 128, 128)
+    assert float(np.max(np.abs(surface_image - solid_image))) > 0.5
 
 
 def test_bad_arguments(gl_context: moderngl.Context, renderer: GpuRenderer) -> None:

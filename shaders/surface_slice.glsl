@@ -1,0 +1,30 @@
+// Program: setup-free surface noise on the plane z = view.z with normal +z, one fragment per
+// pixel (gn_surface3d_cell). Output: R32F, the normalised noise n.
+//
+// Uniforms (besides lib/surface.glsl and lib/pixel.glsl):
+//   int   u_depth_cell;   cell of the plane's depth   } designer.params.split_coordinates of z
+//   float u_depth_frac;   its frac in [0, 1)          }
+
+#if defined VERTEX_SHADER
+
+#include "lib/fullscreen.glsl"
+
+#elif defined FRAGMENT_SHADER
+
+#include "lib/surface.glsl"
+#include "lib/pixel.glsl"
+
+uniform int u_depth_cell;
+uniform float u_depth_frac;
+
+layout(location = 0) out float f_noise;
+
+void main() {
+    ivec2 cell;
+    vec2 frac;
+    gn_pixel_position(cell, frac);
+    f_noise = gn_surface3d_cell(ivec3(cell, u_depth_cell), vec3(frac, u_depth_frac),
+                                vec3(0.0, 0.0, 1.0));
+}
+
+#endif
