@@ -13,6 +13,8 @@ Commands
     fidelity score.
 ``schema [-o FILE]``
     Print or write the JSON Schema of the spec format.
+``preview SPEC -o OUT.png [--mesh sphere|torus|plane|FILE.obj] [--mapping uv|surface|solid|all]``
+    Render the material preview of a spec on a mesh, offscreen.
 ``gallery PRESETS... -o OUT_DIR``
     Batch-render presets (EXR, PNG, spectrum thumbnail), a contact sheet and a web page;
     incremental unless ``--force``.
@@ -776,6 +778,39 @@ def gallery(
     status = gallery_command(
         [Path(item) for item in inputs], Path(output), size, jobs, force, backend.value
     )
+    if status:
+        raise typer.Exit(status)
+
+
+# --------------------------------------------------------------------------------------------
+# preview (material on a mesh)
+
+
+@app.command()
+def preview(
+    spec_path: Annotated[str, typer.Argument(metavar="SPEC", help="The noise spec.")],
+    output: Annotated[
+        str, typer.Option("--output", "-o", metavar="OUT.png", help="Output PNG.")
+    ],
+    mesh: Annotated[
+        str, typer.Option(help="sphere, torus, plane or an OBJ file.", metavar="MESH")
+    ] = "sphere",
+    mapping: Annotated[
+        str | None,
+        typer.Option(
+            help="uv, surface, solid or all (side by side); default: the spec's material.",
+            show_default=False,
+        ),
+    ] = None,
+    size: Annotated[int, typer.Option(help="Side of each square image, pixels.")] = 512,
+) -> None:
+    """Render the material preview (noise driving albedo, roughness, metalness, bump) offscreen.
+
+    Example: gabor-designer preview presets/wood-grain.json -o out/wood.png --mapping all
+    """
+    from .material.command import preview_command
+
+    status = preview_command(spec_path, output, mesh=mesh, mapping=mapping, size=size)
     if status:
         raise typer.Exit(status)
 
