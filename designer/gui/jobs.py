@@ -1,0 +1,146 @@
+"""Background jobs of the GUI: plain functions of picklable jobs (run in worker processes).
+
+Nothing here touches GL or imgui, so the functions can run in a ``ProcessPoolExecutor``
+(spawned processes import only this module and the numerical code).
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from designer.gui import files
+from designer.gui.preview import PreviewRequest, rgba8, spectrum_axis, spectrum_rgba
+from designer.spec import NoiseSpec
+
+__all__ = [
+    "FFT_SEGMENT",
+    "THUMB_SIZE",
+    "HeatJob",
+    "MeasureJob",
+    "PreviewJob",
+    "expected_spectrum",
+    "heat_map",
+    "measure",
+    "render_preview",
+    "spec_params",
+    "thumbnails",
+    "watch_parent",
+]
+
+Window = tuple[float, float, float, float]
+
+FFT_SEGMENT = 64
+"""Welch segment side of the FFT estimate, pixels."""
+
+THUMB_SIZE = 48
+"""Side of preset thumbnails, pixels."""
+
+
+@dataclass(frozen=True, eq=False)
+class PreviewJob:
+    """A preview render on the CPU worker."""
+
+    request: PreviewRequest
+    spec: NoiseSpec
+    window: Window
+
+
+@dataclass(frozen=True, eq=False)
+class HeatJob:
+    """The analytic spectrum on a grid over the visible canvas."""
+
+    spec: NoiseSpec
+    bounds: Window
+    grid: int
+    decades: float
+
+
+@dataclass(frozen=True, eq=False)
+class MeasureJob:
+    """The Welch spectrum of a preview image."""
+
+    spec: NoiseSpec
+    image: NDArray[np.float32]
+    spacing: tuple[float, float]
+
+
+def render_preview(job: PreviewJob) -> NDArray[np.float32]:
+    """Render the preview with the CPU reference: float32 (size, size) of ``n``."""
+    from designer.api import render
+
+    size = job.request.size
+    return render(job.spec, size, size, job.window, backend="cpu")
+
+
+def spec_params(spec: NoiseSpec) -> Any:
+    """``designer.params.noise_params(spec)`` (for the GPU preview, computed off the UI)."""
+    from designer.params import noise_params
+
+    return noise_params(spec)
+
+
+def heat_map(job: HeatJob) -> bytes:
+    """The analytic spectrum over ``job.bounds`` as RGBA8 (grid x grid, highest f_y first)."""
+    from designer.spectrum import analytic_spectrum
+
+    fx0, fy0, fx1, fy1 = job.bounds
+    fx = spectrum_axis(fx0, fx1, job.grid)
+    fy = spectrum_axis(fy0, fy1, job.grid)
+    spectrum = analytic_spectrum(job.spec, fx, fy, normalised=True, alias=False)
+    return spectrum_rgba(spectrum, job.decades)
+
+
+def measure(job: MeasureJob) -> NDArray[np.float64]:
+    """Welch spectrum of the preview image, (FFT_SEGMENT, FFT_SEGMENT), f_y up."""
+    from designer.spectrum import measured_spectrum
+
+    _, _, spectrum = measured_spectrum(job.image, job.spacing, segment=FFT_SEGMENT)
+    return spectrum
+
+
+def expected_spectrum(key: tuple[NoiseSpec, tuple[float, float]]) -> NDArray[np.float64]:
+    """Expected Welch spectrum of ``spec`` at pixel ``spacing``, same grid as :func:`measure`."""
+    from designer.spectrum import expected_welch_spectrum
+
+    spec, spacing = key
+    _, _, spectrum = expected_welch_spectrum(spec, (FFT_SEGMENT, FFT_SEGMENT), spacing)
+    return spectrum
+
+
+def thumbnails(presets: tuple[files.Preset, ...]) -> dict[str, bytes]:
+    """RGBA8 thumbnails (THUMB_SIZE^2, colormapped) of the valid presets, by path."""
+    from designer.api import render
+    from designer.colormap import apply_colormap
+
+    out: dict[str, bytes] = {}
+    for preset in presets:
+        if preset.spec is None:
+            continue
+        try:
+            n = render(preset.spec, THUMB_SIZE, THUMB_SIZE, backend="cpu")
+        except Exception:  # a preset the renderer cannot do (e.g. surface): no thumbnail
+            continue
+        out[str(preset.path)] = rgba8(apply_colormap(n, preset.spec.colormap.resolved_stops()))
+    return out
+
+
+def watch_parent(parent_pid: int) -> None:
+    """Pool initializer: end this worker process as soon as the app's process is gone.
+
+    A crashed or killed app would otherwise leave its worker processes behind.
+    """
+
+    def watch() -> None:
+        while True:
+            if os.getppid() != parent_pid:
+                os._exit(0)
+            time.sleep(0.5)
+
+    threading.Thread(target=watch, name="watch-parent", daemon=True).start()

@@ -1,0 +1,254 @@
+"""What the preview should render next, and the image helpers of the GUI (no window, no GL).
+
+Progressive preview
+-------------------
+While the user drags (or within ``settle`` seconds of the last change) the preview is rendered
+at ``draft`` pixels (128 x 128 by default), which keeps the frame rate up; once the design has
+been still for ``settle`` seconds it is rendered at ``full`` pixels (512 x 512).
+:class:`PreviewScheduler` decides, each frame, which of the two (if any) to ask for; the app
+renders it (on the GPU in the frame, or on a worker thread with the CPU reference) and reports
+what is on screen with :meth:`PreviewScheduler.shown`.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Hashable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from designer.colormap import apply_colormap
+from designer.spec import NAMED_COLORMAPS, Colormap
+
+__all__ = [
+    "PreviewRequest",
+    "PreviewScheduler",
+    "frame_stats",
+    "log_unit",
+    "rgba8",
+    "spectrum_axis",
+    "spectrum_rgba",
+    "zoom_window",
+]
+
+Window = tuple[float, float, float, float]
+
+_HEAT_STOPS = Colormap(name="magma").resolved_stops()
+assert "magma" in NAMED_COLORMAPS
+
+
+@dataclass(frozen=True)
+class PreviewRequest:
+    """One render the preview wants.
+
+    Attributes
+    ----------
+    key : hashable
+        Identifies the design and window (e.g. ``(spec, window)``).
+    size : int
+        Side in pixels.
+    """
+
+    key: Hashable
+    size: int
+
+
+class PreviewScheduler:
+    """Chooses draft or full-resolution renders of the preview.
+
+    Parameters
+    ----------
+    draft : int
+        Side of the quick render shown while editing.
+    full : int
+        Side of the final render.
+    settle : float
+        Seconds the design must stay unchanged (and no drag be active) before the full render.
+    clock : callable, optional
+        Time in seconds; default ``time.perf_counter``.
+    """
+
+    def __init__(
+        self,
+        draft: int = 128,
+        full: int = 512,
+        settle: float = 0.15,
+        clock: Callable[[], float] | None = None,
+    ) -> None:
+        self.draft = draft
+        self.full = full
+        self.settle = settle
+        self._clock = clock or time.perf_counter
+        self._key: Hashable = None
+        self._changed_at = -float("inf")
+        self._shown: PreviewRequest | None = None
+        self._requested: PreviewRequest | None = None
+
+    def want(self, key: Hashable, dragging: bool) -> PreviewRequest | None:
+        """The render to start now for design ``key``, or None when nothing is needed.
+
+        Call once per frame. A request is returned once; it is returned again only if
+        :meth:`forget` is called (e.g. the render failed).
+
+        Parameters
+        ----------
+        key : hashable
+            The design and window now shown.
+        dragging : bool
+            Whether a continuous edit is in progress.
+        """
+        now = self._clock()
+        if key != self._key:
+            self._key = key
+            self._changed_at = now
+        still = not dragging and now - self._changed_at >= self.settle
+        size = self.full if still else self.draft
+        target = PreviewRequest(key, size)
+        shown = self._shown
+        if shown is not None and shown.key == key and shown.size >= size:
+            return None
+        pending = self._requested
+        if pending is not None and pending.key == key and pending.size >= size:
+            return None
+        self._requested = target
+        return target
+
+    def shown(self, request: PreviewRequest) -> None:
+        """Record that the render of ``request`` is now on screen."""
+        self._shown = request
+        if self._requested == request:
+            self._requested = None
+
+    def forget(self) -> None:
+        """Drop the pending request (it failed or was lost) so it is asked again."""
+        self._requested = None
+
+    @property
+    def current_shown(self) -> PreviewRequest | None:
+        """What is on screen."""
+        return self._shown
+
+    @property
+    def is_final(self) -> bool:
+        """Whether the full-resolution render of the current design is on screen."""
+        shown = self._shown
+        return shown is not None and shown.key == self._key and shown.size >= self.full
+
+
+# --------------------------------------------------------------------------------------------
+# Images
+
+
+def rgba8(rgb: NDArray[np.floating], alpha: float | NDArray[np.floating] = 1.0) -> bytes:
+    """Pack float colours in [0, 1] (H, W, 3) and alpha into RGBA8 bytes, rows as given."""
+    h, w = rgb.shape[:2]
+    out = np.empty((h, w, 4), dtype=np.uint8)
+    out[..., :3] = np.clip(np.rint(np.asarray(rgb) * 255.0), 0, 255)
+    out[..., 3] = np.clip(np.rint(np.broadcast_to(alpha, (h, w)) * 255.0), 0, 255)
+    return out.tobytes()
+
+
+def log_unit(spectrum: NDArray[np.floating], decades: float = 4.0) -> NDArray[np.float32]:
+    """A power spectrum log-scaled to [0, 1]: the maximum at 1, ``decades`` below it at 0.
+
+    Parameters
+    ----------
+    spectrum : ndarray, shape (H, W)
+        Non-negative values; an all-zero or non-finite spectrum gives zeros.
+    decades : float
+        Dynamic range shown.
+
+    Returns
+    -------
+    ndarray of float32, shape (H, W)
+    """
+    data = np.asarray(spectrum, dtype=np.float64)
+    finite = np.isfinite(data)
+    peak = float(np.max(data, where=finite, initial=0.0))
+    if peak <= 0.0:
+        return np.zeros(data.shape, dtype=np.float32)
+    with np.errstate(divide="ignore"):
+        logs = np.log10(np.where(finite & (data > 0), data, 0.0) / peak)
+    return np.clip(1.0 + logs / decades, 0.0, 1.0).astype(np.float32)
+
+
+def spectrum_rgba(
+    spectrum: NDArray[np.floating], decades: float = 4.0, flip_rows: bool = True
+) -> bytes:
+    """RGBA8 heat map of a spectrum ``S[i, j]`` at ``(fx[j], fy[i])`` (fy up).
+
+    Parameters
+    ----------
+    spectrum : ndarray, shape (H, W)
+    decades : float
+        Dynamic range (see :func:`log_unit`).
+    flip_rows : bool
+        Put the highest ``fy`` in the first row, as an image is shown (row 0 at the top).
+
+    Returns
+    -------
+    bytes
+        ``H * W * 4`` bytes; alpha follows the value so low power is transparent.
+    """
+    unit = log_unit(spectrum, decades)
+    if flip_rows:
+        unit = unit[::-1]
+    rgb = _unit_colours(unit)
+    return rgba8(rgb, np.sqrt(unit))
+
+
+def _unit_colours(unit: NDArray[np.float32]) -> NDArray[np.float32]:
+    # apply_colormap takes noise n and maps 0.5 + n / 6; invert that to look up ``unit``.
+    return apply_colormap((unit - 0.5) * 6.0, _HEAT_STOPS)
+
+
+def spectrum_axis(lo: float, hi: float, count: int) -> NDArray[np.float64]:
+    """``count`` cell-centre samples of ``[lo, hi]`` (frequencies of a heat-map axis)."""
+    step = (hi - lo) / count
+    return np.asarray(lo + (np.arange(count, dtype=np.float64) + 0.5) * step, dtype=np.float64)
+
+
+def zoom_window(window: Window, factor: float, anchor: tuple[float, float]) -> Window:
+    """Zoom a noise-space window by ``factor`` (> 1 magnifies) about ``anchor`` in [0, 1]^2.
+
+    Parameters
+    ----------
+    window : (x0, y0, x1, y1)
+    factor : float
+    anchor : (u, v)
+        Fixed point as a fraction of the window, ``u`` along x, ``v`` along y (0 at y0).
+
+    Returns
+    -------
+    (x0, y0, x1, y1)
+    """
+    x0, y0, x1, y1 = window
+    u, v = anchor
+    ax, ay = x0 + u * (x1 - x0), y0 + v * (y1 - y0)
+    return (
+        ax + (x0 - ax) / factor,
+        ay + (y0 - ay) / factor,
+        ax + (x1 - ax) / factor,
+        ay + (y1 - ay) / factor,
+    )
+
+
+def frame_stats(intervals: list[float]) -> tuple[float, float]:
+    """Mean and 95th percentile of frame intervals.
+
+    Parameters
+    ----------
+    intervals : list of float
+        Seconds between consecutive frames.
+
+    Returns
+    -------
+    (float, float)
+        ``(mean, p95)`` in seconds; ``(nan, nan)`` for no intervals.
+    """
+    if not intervals:
+        return float("nan"), float("nan")
+    data = np.asarray(intervals, dtype=np.float64)
+    return float(data.mean()), float(np.percentile(data, 95))

@@ -1,0 +1,388 @@
+"""End-to-end driver: runs the real app under the imgui test engine (started by pytest).
+
+Usage: ``python tests/gui/e2e_app.py MODE RESULTS.json SCREENSHOT.png [PRESET.json]``
+
+MODE ``main`` runs the editing tests; ``recovery`` (run afterwards with the same state
+directory) checks that the unsaved design left by ``main`` is offered and restored.
+
+The tests below drive the mouse and keyboard through the test engine, check the design after
+each step, and the app exits by itself when the queue is empty. Results (test statuses, the
+failed checks, the screen rectangles of the canvas and preview) go to RESULTS.json for
+``test_app_e2e.py`` to assert on; a crash shows up there as a missing file.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import traceback
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from imgui_bundle import hello_imgui, imgui
+
+from designer.gui.app import Options, build_runner_params, make_session
+from designer.gui.canvas import from_polar
+from designer.spec import load_spec
+
+TestFunc = Callable[[Any], None]
+
+
+class Recorder:
+    """Checks and outcomes of the e2e tests."""
+
+    def __init__(self) -> None:
+        self.failures: list[str] = []
+        self.done: list[str] = []
+        self.errors: dict[str, str] = {}
+        self.notes: dict[str, Any] = {}
+        self.current = ""
+
+    def check(self, condition: bool, message: str) -> None:
+        if not condition:
+            self.failures.append(f"{self.current}: {message}")
+
+
+def main(argv: list[str]) -> int:
+    import os
+
+    if os.environ.get("E2E_DEBUG"):
+        import designer.gui.app as app_module
+
+        original = app_module.canvas_step
+
+        def logged(state: Any, pointer: Any) -> Any:
+            if pointer.pressed or pointer.down or pointer.released:
+                print("canvas", pointer, file=sys.stderr)
+            return original(state, pointer)
+
+        app_module.canvas_step = logged
+    mode = argv[0]
+    results_path, screenshot_path = Path(argv[1]), Path(argv[2])
+    good_preset = Path(argv[3]) if len(argv) > 3 else None
+    save_path = results_path.with_name("saved.json")
+    from designer.gui import files
+
+    recovery_before = files.read_recovery()
+    session = make_session(None, Options())
+    params = build_runner_params(session)
+    params.use_imgui_test_engine = True
+    rec = Recorder()
+    registered: list[Any] = []
+
+    def screen(freq: float, theta: float) -> Any:
+        return imgui.ImVec2(*session.state.canvas.to_screen(*from_polar(freq, theta)))
+
+    def drag(
+        ctx: Any, start: tuple[float, float], end: tuple[float, float], steps: int = 8
+    ) -> None:
+        ctx.mouse_move_to_pos(screen(*start))
+        ctx.mouse_down(0)
+        for i in range(1, steps + 1):
+            f = start[0] + (end[0] - start[0]) * i / steps
+            t = start[1] + (end[1] - start[1]) * i / steps
+            ctx.mouse_move_to_pos(screen(f, t))
+        ctx.mouse_up(0)
+        ctx.yield_(2)
+
+    def wait_preview(ctx: Any, frames: int = 400) -> None:
+        for _ in range(frames):
+            if session.scheduler.is_final and session.heat_bounds is not None:
+                return
+            ctx.yield_()
+
+    def near(a: tuple[float, ...], b: tuple[float, ...], tol: float) -> bool:
+        return all(abs(x - y) <= tol for x, y in zip(a, b, strict=True))
+
+    # -- the tests ----------------------------------------------------------------------------
+
+    def t_paint(ctx: Any) -> None:
+        wait_preview(ctx)
+        tol_f = 2.0 / session.state.canvas.scale  # two pixels
+        drag(ctx, (35.0, 20.0), (40.0, 60.0))
+        regions = session.state.spec.regions
+        rec.check(len(regions) == 2, f"expected 2 regions, got {len(regions)}")
+        if len(regions) == 2:
+            r = regions[1]
+            rec.check(near(r.frequency, (35.0, 40.0), tol_f), f"frequency {r.frequency}")
+            rec.check(near(r.orientation, (20.0, 60.0), 1.0), f"orientation {r.orientation}")
+        rec.check(session.state.selection == 1, f"selection {session.state.selection}")
+        rec.check(session.state.dirty, "design not marked unsaved")
+        rec.check(session.state.title.startswith("*"), f"title {session.state.title!r}")
+
+    def t_screenshot(ctx: Any) -> None:
+        wait_preview(ctx)
+        ctx.yield_(3)
+        ctx.capture_reset()
+        ctx.capture_set_filename(str(screenshot_path))
+        ok = ctx.capture_screenshot(0)
+        rec.check(bool(ok), "capture_screenshot failed")
+        canvas = session.state.canvas
+        rec.notes["canvas_rect"] = [canvas.x, canvas.y, canvas.width, canvas.height]
+        rec.notes["preview_rect"] = list(session.preview_rect or ())
+        rec.notes["framebuffer_scale"] = hello_imgui.final_app_window_screenshot_framebuffer_scale()
+
+    def t_edge(ctx: Any) -> None:
+        tol_f = 2.0 / session.state.canvas.scale
+        drag(ctx, (32.0, 120.0), (36.0, 120.0))  # the ring's F_max edge, away from region 2
+        f = session.state.spec.regions[0].frequency
+        rec.check(near(f, (24.0, 36.0), tol_f), f"region 1 frequency {f}")
+        rec.check(
+            session.state.history.undo_label == "region 1 F_max",
+            f"undo label {session.state.history.undo_label!r}",
+        )
+
+    def t_undo(ctx: Any) -> None:
+        ctrl, shift = imgui.Key.mod_ctrl, imgui.Key.mod_shift
+        ctx.key_press(ctrl | imgui.Key.z)
+        ctx.yield_(2)
+        f = session.state.spec.regions[0].frequency
+        rec.check(f == (24.0, 32.0), f"after undo: {f}")
+        ctx.key_press(ctrl | shift | imgui.Key.z)
+        ctx.yield_(2)
+        f = session.state.spec.regions[0].frequency
+        rec.check(abs(f[1] - 36.0) < 0.5, f"after redo: {f}")
+        ctx.key_press(ctrl | imgui.Key.y)  # nothing left to redo: no change
+        ctx.key_press(ctrl | imgui.Key.z)
+        ctx.yield_(2)
+        f = session.state.spec.regions[0].frequency
+        rec.check(f == (24.0, 32.0), f"after second undo: {f}")
+        rec.check(len(session.state.spec.regions) == 2, "undo went too far")
+
+    def t_edit_number(ctx: Any) -> None:
+        def ref(name: str) -> Any:
+            return imgui.test_engine.TestRef(session.widget_ids.get(name, 0))
+
+        ctx.item_input_value(ref("fmax1"), 45.0)
+        ctx.yield_(2)
+        f = session.state.spec.regions[1].frequency
+        rec.check(abs(f[1] - 45.0) < 1e-6, f"region 2 frequency after typing 45: {f}")
+        before = session.state.spec
+        ctx.item_input_value(ref("fmin1"), 50.0)  # F_min > F_max: refused
+        ctx.yield_(2)
+        rec.check(session.state.spec == before, "an invalid value changed the design")
+        errors = session.state.field_errors
+        rec.check(
+            any("F_min" in m and "F_max" in m for m in errors.values()),
+            f"no refusal reason shown: {errors}",
+        )
+        ctx.item_input_value(ref("fmin1"), 36.0)
+        ctx.yield_(2)
+        rec.check(not session.state.field_errors, f"stale refusal: {session.state.field_errors}")
+
+    def t_save(ctx: Any) -> None:
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.mod_shift | imgui.Key.s)
+        ctx.yield_(2)
+        rec.check(ctx.item_exists("//File path/##path"), "Save As prompt not shown")
+        ctx.item_input_value("//File path/##path", str(save_path))  # typed + Enter confirms
+        ctx.yield_(3)
+        rec.check(not ctx.item_exists("//File path/##path"), "prompt still open")
+        rec.check(save_path.is_file(), f"{save_path} not written")
+        if save_path.is_file():
+            saved = load_spec(save_path)
+            rec.check(saved == session.state.spec, "saved file differs from the design")
+            data = json.loads(save_path.read_text())
+            rec.check(data.get("format") == "gabor-noise-spec", "format field")
+        rec.check(not session.state.dirty, "still marked unsaved after saving")
+        rec.check(session.state.path == str(save_path), f"path {session.state.path}")
+        rec.check(not session.state.title.startswith("*"), f"title {session.state.title!r}")
+
+    def t_load_preset(ctx: Any) -> None:
+        if good_preset is None:
+            rec.check(False, "no preset given")
+            return
+        before = session.state.spec
+        ctx.set_ref("//Presets")
+        ctx.item_click(f"**/Load {good_preset.name}")
+        ctx.yield_(3)
+        rec.check(session.state.spec == load_spec(good_preset), "preset not loaded")
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.z)
+        ctx.yield_(2)
+        rec.check(session.state.spec == before, "undo did not restore the design")
+
+    def t_bad_preset(ctx: Any) -> None:
+        before = session.state.spec
+        ctx.set_ref("//Presets")
+        ctx.item_click("**/Load broken.json")
+        ctx.yield_(3)
+        error = session.state.error or ""
+        rec.check("broken.json" in error, f"error popup message {error!r}")
+        rec.check(ctx.item_exists("//Error/OK"), "error popup not shown")
+        rec.notes["bad_preset_error"] = error
+        ctx.item_click("//Error/OK")
+        ctx.yield_(3)
+        rec.check(session.state.error is None, "error popup not dismissed")
+        rec.check(session.state.spec == before, "design changed by a bad preset")
+        # The app still works: paint another region.
+        n = len(session.state.spec.regions)
+        drag(ctx, (10.0, 100.0), (14.0, 130.0))
+        rec.check(len(session.state.spec.regions) == n + 1, "app not responsive after error")
+
+    def t_delete_key(ctx: Any) -> None:
+        n = len(session.state.spec.regions)
+        session.state.selection = n - 1
+        ctx.key_press(imgui.Key.delete)
+        ctx.yield_(2)
+        rec.check(len(session.state.spec.regions) == n - 1, "Delete did not remove the region")
+
+    def t_colormap(ctx: Any) -> None:
+        ctx.set_ref("//Colormap")
+        ctx.combo_click("named/viridis")
+        ctx.yield_(3)
+        rec.check(
+            session.state.spec.colormap.name == "viridis", f"colormap {session.state.spec.colormap}"
+        )
+
+    def t_export_image(ctx: Any) -> None:
+        target = results_path.with_name("export.png")
+        rec.notes["menu_window"] = session.menu_window
+        ctx.set_ref(f"//{session.menu_window}")
+        ctx.menu_click("File/Export Image...")
+        ctx.yield_(2)
+        rec.check(ctx.item_exists("//File path/##path"), "export prompt not shown")
+        ctx.item_input_value("//File path/##path", str(target))
+        for _ in range(100):  # the export renders 512^2 on the CPU
+            if target.is_file():
+                break
+            ctx.yield_()
+        rec.check(target.is_file(), f"{target} not written")
+        if target.is_file():
+            from PIL import Image
+
+            with Image.open(target) as image:
+                rec.check(image.size == (512, 512), f"exported size {image.size}")
+
+    def t_seed(ctx: Any) -> None:
+        seed_ref = imgui.test_engine.TestRef(session.widget_ids.get("seed", 0))
+        ctx.item_input_value(seed_ref, "4000000000")  # above 2**31: a text field
+        ctx.yield_(3)
+        rec.check(session.state.spec.seed == 4_000_000_000, f"seed {session.state.spec.seed}")
+        ctx.item_input_value(seed_ref, "99999999999")  # above 2**32 - 1: refused
+        ctx.yield_(3)
+        rec.check(session.state.spec.seed == 4_000_000_000, "out-of-range seed accepted")
+        reason = session.state.field_errors.get("seed", "")
+        rec.check("out of range" in reason, f"refusal reason {reason!r}")
+        ctx.yield_(3)  # the widget must keep drawing (no exception with a large seed)
+        rec.check("internal error" not in session.state.status, session.state.status)
+
+    def t_randomise_seed(ctx: Any) -> None:
+        # Leaves the design unsaved on purpose: the "recovery" run expects it to be offered.
+        before = session.state.spec.seed
+        ctx.item_click("//Kernel/Randomise")
+        ctx.yield_(2)
+        rec.check(session.state.spec.seed != before, "seed unchanged")
+        rec.check(session.state.dirty, "randomised design not marked unsaved")
+
+    def t_material(ctx: Any) -> None:
+        ctx.item_click("//Preview/Material...")  # also in hello_imgui's View menu
+        ctx.yield_(4)
+        rec.check(ctx.window_info("//Material").window is not None, "Material window not open")
+        rec.check(session.gl.material is not None, "material panel not created")
+        ctx.set_ref("//Material")
+        ctx.combo_click("Mapping/solid")
+        ctx.yield_(3)
+        mapping = session.state.spec.material.mapping
+        rec.check(mapping == "solid", f"material mapping {mapping}")
+        for _ in range(200):  # first draft preview on llvmpipe
+            if session.gl.material._textures:
+                break
+            ctx.yield_()
+        rec.check(bool(session.gl.material._textures), "material preview never drawn")
+        rec.check(session.gl.material.error is None, f"panel error {session.gl.material.error}")
+        rec.check("internal error" not in session.state.status, session.state.status)
+
+    tests: list[tuple[str, TestFunc]] = [
+        ("paint", t_paint),
+        ("screenshot", t_screenshot),
+        ("edge", t_edge),
+        ("undo", t_undo),
+        ("edit_number", t_edit_number),
+        ("save", t_save),
+        ("load_preset", t_load_preset),
+        ("bad_preset", t_bad_preset),
+        ("delete_key", t_delete_key),
+        ("colormap", t_colormap),
+        ("export_image", t_export_image),
+        ("seed", t_seed),
+        ("material", t_material),
+        ("randomise_seed", t_randomise_seed),
+    ]
+
+    def wrap(name: str, func: TestFunc) -> TestFunc:
+        def run(ctx: Any) -> None:
+            rec.current = name
+            try:
+                func(ctx)
+            except Exception:
+                rec.errors[name] = traceback.format_exc()
+            finally:
+                if ctx.is_error():
+                    rec.errors.setdefault(name, "test engine error (see log)")
+                rec.done.append(name)
+
+        return run
+
+    def t_recovery(ctx: Any) -> None:
+        rec.check(recovery_before is not None, "no recovery file from the previous run")
+        rec.check(session.state.recovery_offer is not None, "recovery not offered")
+        ctx.yield_(3)
+        rec.check(ctx.item_exists("//Restore unsaved design?/Restore"), "restore prompt missing")
+        ctx.item_click("//Restore unsaved design?/Restore")
+        ctx.yield_(3)
+        if recovery_before is not None:
+            rec.check(session.state.spec == recovery_before.spec, "restored design differs")
+        rec.check(session.state.dirty, "a restored design must count as unsaved")
+        rec.check(session.state.recovery_offer is None, "offer not cleared")
+
+    if mode == "recovery":
+        tests = [("recovery", t_recovery)]
+
+    only = os.environ.get("E2E_ONLY")
+    if only:
+        tests = [t for t in tests if t[0] in only.split(",")]
+
+    def register() -> None:
+        engine = hello_imgui.get_imgui_test_engine()
+        io = imgui.test_engine.get_io(engine)
+        io.config_run_speed = imgui.test_engine.TestRunSpeed.fast
+        io.config_log_to_tty = True
+        for name, func in tests:
+            test = imgui.test_engine.register_test(engine, "e2e", name)
+            test.test_func = wrap(name, func)
+            registered.append((name, test))
+            imgui.test_engine.queue_test(engine, test)
+
+    statuses: dict[str, str] = {}
+
+    def exit_when_done() -> None:
+        if len(rec.done) < len(tests):
+            return
+        engine = hello_imgui.get_imgui_test_engine()
+        if not imgui.test_engine.is_test_queue_empty(engine):
+            return
+        if not statuses:
+            for name, test in registered:
+                statuses[name] = test.output.status.name
+        hello_imgui.get_runner_params().app_shall_exit = True
+
+    params.callbacks.register_tests = register
+    params.callbacks.before_imgui_render = exit_when_done
+    hello_imgui.run(params)
+
+    results = {
+        "done": rec.done,
+        "statuses": statuses,
+        "failures": rec.failures,
+        "errors": rec.errors,
+        "notes": rec.notes,
+        "frames": session.frame,
+        "screenshot": str(screenshot_path),
+        "gpu_note": session.gl.gpu_note,
+    }
+    results_path.write_text(json.dumps(results, indent=2, default=str) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))

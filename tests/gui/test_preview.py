@@ -1,0 +1,111 @@
+"""Progressive preview scheduling and the GUI's image helpers (no window)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from designer.gui.preview import (
+    PreviewRequest,
+    PreviewScheduler,
+    frame_stats,
+    log_unit,
+    rgba8,
+    spectrum_axis,
+    spectrum_rgba,
+    zoom_window,
+)
+
+
+class Clock:
+    def __init__(self) -> None:
+        self.now = 0.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+def test_draft_first_then_full_after_settling() -> None:
+    clock = Clock()
+    sched = PreviewScheduler(draft=128, full=512, settle=0.15, clock=clock)
+    first = sched.want("a", dragging=False)
+    assert first == PreviewRequest("a", 128)
+    assert sched.want("a", dragging=False) is None  # already requested
+    sched.shown(first)
+    clock.now = 0.1
+    assert sched.want("a", dragging=False) is None  # not settled yet
+    clock.now = 0.2
+    full = sched.want("a", dragging=False)
+    assert full == PreviewRequest("a", 512)
+    sched.shown(full)
+    assert sched.is_final
+    assert sched.want("a", dragging=False) is None
+
+
+def test_dragging_keeps_drafts() -> None:
+    clock = Clock()
+    sched = PreviewScheduler(clock=clock)
+    for step in range(5):
+        clock.now = step * 1.0
+        request = sched.want(("spec", step), dragging=True)
+        assert request is not None and request.size == sched.draft
+        sched.shown(request)
+    clock.now = 10.0
+    assert sched.want(("spec", 4), dragging=True) is None  # still dragging: no full render
+    request = sched.want(("spec", 4), dragging=False)
+    assert request is not None and request.size == sched.full
+
+
+def test_new_key_while_full_pending_asks_draft() -> None:
+    clock = Clock()
+    sched = PreviewScheduler(clock=clock)
+    clock.now = 1.0
+    sched.want("a", dragging=False)
+    clock.now = 2.0
+    assert sched.want("a", dragging=False) == PreviewRequest("a", 512)
+    assert sched.want("b", dragging=False) == PreviewRequest("b", 128)
+    assert not sched.is_final
+
+
+def test_forget_asks_again() -> None:
+    sched = PreviewScheduler(clock=Clock())
+    request = sched.want("a", dragging=True)
+    sched.forget()
+    assert sched.want("a", dragging=True) == request
+
+
+def test_frame_stats() -> None:
+    mean, p95 = frame_stats([0.01] * 95 + [0.1] * 5)
+    assert mean == pytest.approx(0.0145)
+    assert 0.01 <= p95 <= 0.1
+    assert all(np.isnan(frame_stats([])))
+
+
+def test_log_unit() -> None:
+    s = np.array([[1.0, 0.1, 1e-4, 1e-8, 0.0]])
+    u = log_unit(s, decades=4.0)
+    assert u.dtype == np.float32
+    assert u[0].tolist() == pytest.approx([1.0, 0.75, 0.0, 0.0, 0.0])
+    assert not log_unit(np.zeros((2, 2))).any()
+    assert not log_unit(np.full((2, 2), np.nan)).any()
+
+
+def test_spectrum_rgba_puts_high_fy_on_top() -> None:
+    s = np.zeros((4, 3))
+    s[3, 1] = 1.0  # highest fy row
+    data = np.frombuffer(spectrum_rgba(s), dtype=np.uint8).reshape(4, 3, 4)
+    assert data[0, 1, 3] == 255 and data[3, 1, 3] == 0
+
+
+def test_rgba8() -> None:
+    data = rgba8(np.array([[[0.0, 0.5, 1.0]]]), 1.0)
+    assert list(data) == [0, 128, 255, 255]
+
+
+def test_spectrum_axis_cell_centres() -> None:
+    assert spectrum_axis(-1.0, 1.0, 4).tolist() == [-0.75, -0.25, 0.25, 0.75]
+
+
+def test_zoom_window_about_anchor() -> None:
+    assert zoom_window((0.0, 0.0, 1.0, 1.0), 2.0, (0.5, 0.5)) == (0.25, 0.25, 0.75, 0.75)
+    assert zoom_window((0.0, 0.0, 2.0, 2.0), 0.5, (0.0, 0.0)) == (0.0, 0.0, 4.0, 4.0)

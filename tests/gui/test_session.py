@@ -1,0 +1,136 @@
+"""Start-up of a GUI session and the background jobs, without a window."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from designer.gui import files
+from designer.gui.app import Options, export_image, make_session, open_file, save_file
+from designer.gui.jobs import (
+    FFT_SEGMENT,
+    THUMB_SIZE,
+    HeatJob,
+    MeasureJob,
+    PreviewJob,
+    heat_map,
+    measure,
+    render_preview,
+    spec_params,
+    thumbnails,
+)
+from designer.gui.preview import PreviewRequest
+from designer.spec import load_spec, replace, save_spec
+
+DEFAULT = Path(__file__).resolve().parents[2] / "presets" / "default.json"
+
+
+@pytest.fixture(autouse=True)
+def state_dir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    folder = tmp_path / "state"
+    monkeypatch.setenv(files.STATE_DIR_ENV, str(folder))
+    return folder
+
+
+def test_session_opens_spec(tmp_path: Path) -> None:
+    path = tmp_path / "d.json"
+    save_spec(replace(load_spec(DEFAULT), seed=3), path)
+    session = make_session(str(path))
+    assert session.state.spec.seed == 3
+    assert session.state.path == str(path)
+    assert not session.state.dirty and session.state.error is None
+
+
+def test_bad_spec_starts_with_default_and_shows_error(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"format": "gabor-noise-spec", "version": 1}')
+    session = make_session(str(bad))
+    assert session.state.spec == load_spec(DEFAULT)
+    assert session.state.path is None
+    assert session.state.error is not None and "bad.json" in session.state.error
+    assert session.error_open_requested
+
+
+def test_recovery_is_offered(tmp_path: Path) -> None:
+    changed = replace(load_spec(DEFAULT), seed=99)
+    files.write_recovery(changed, None)
+    session = make_session(None, Options(frames=1))
+    assert session.state.recovery_offer is not None
+    assert session.state.recovery_offer.spec == changed
+
+
+def test_open_bad_file_keeps_design(tmp_path: Path) -> None:
+    session = make_session(None)
+    before = session.state.spec
+    bad = tmp_path / "x.json"
+    bad.write_text("[]")
+    assert not open_file(session, str(bad))
+    assert session.state.spec == before
+    assert "x.json" in (session.state.error or "")
+
+
+def test_save_marks_clean_and_export_does_not(tmp_path: Path) -> None:
+    session = make_session(None)
+    session.state.spec = replace(session.state.spec, seed=5)
+    session.state.history.push(session.state.spec, "seed")
+    assert session.state.dirty
+    target = tmp_path / "out.json"
+    assert save_file(session, str(export := tmp_path / "copy.json"), export=True)
+    assert session.state.dirty and load_spec(export).seed == 5
+    assert save_file(session, str(target))
+    assert not session.state.dirty and session.state.path == str(target)
+    assert load_spec(target) == session.state.spec
+    files.write_recovery(session.state.spec, None)
+    assert save_file(session)  # to its own file; clears the recovery file
+    assert files.read_recovery() is None
+
+
+def test_save_without_path_asks_for_one() -> None:
+    session = make_session(None)
+    assert not save_file(session)
+    assert session.dialog.mode == "save_as" and session.dialog.open_requested
+
+
+def test_save_to_missing_folder_shows_error(tmp_path: Path) -> None:
+    session = make_session(None)
+    assert not save_file(session, str(tmp_path / "missing" / "x.json"))
+    assert session.state.error is not None
+
+
+def test_export_image_png(tmp_path: Path) -> None:
+    from PIL import Image
+
+    session = make_session(None)
+    target = tmp_path / "noise.png"
+    assert export_image(session, str(target), size=64)
+    with Image.open(target) as image:
+        assert image.size == (64, 64)
+    assert not export_image(session, str(tmp_path / "noise.xyz"), size=16)
+    assert session.state.error is not None
+
+
+def test_jobs() -> None:
+    spec = load_spec(DEFAULT)
+    image = render_preview(PreviewJob(PreviewRequest("k", 64), spec, (0.0, 0.0, 1.0, 1.0)))
+    assert image.shape == (64, 64) and image.dtype == np.float32
+    assert abs(float(image.std()) - 1.0) < 0.5
+    heat = heat_map(HeatJob(spec, (-40.0, -40.0, 40.0, 40.0), 16, 4.0))
+    assert len(heat) == 16 * 16 * 4
+    spectrum = measure(MeasureJob(spec, image, (1 / 64, 1 / 64)))
+    assert spectrum.shape == (FFT_SEGMENT, FFT_SEGMENT)
+    assert spec_params(spec).dims == 2
+    thumbs = thumbnails(tuple(files.list_presets(DEFAULT.parent))[:2])
+    assert all(len(v) == THUMB_SIZE * THUMB_SIZE * 4 for v in thumbs.values())
+
+
+def test_heat_map_peaks_at_region_radius() -> None:
+    spec = load_spec(DEFAULT)  # ring 24..32 cycles/unit
+    grid = 64
+    data = np.frombuffer(heat_map(HeatJob(spec, (-50.0, -50.0, 50.0, 50.0), grid, 4.0)), np.uint8)
+    alpha = data.reshape(grid, grid, 4)[..., 3].astype(float)
+    rows, cols = np.nonzero(alpha >= alpha.max() - 1)
+    centres = -50.0 + (np.stack([cols, rows], axis=1) + 0.5) * 100.0 / grid
+    radii = np.hypot(centres[:, 0], centres[:, 1])
+    assert 22.0 < float(np.median(radii)) < 34.0
