@@ -17,9 +17,12 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)
 
+# The GUI on the default preset; without a display, one line says so and the default preset is
+# rendered headlessly instead (out/default.png and out/default.exr).
 run: system-deps $(STAMP)
-	$(BIN)/gabor-designer render presets/default.json -o out/default.png
-	$(BIN)/gabor-designer render presets/default.json -o out/default.exr
+	@$(BIN)/gabor-designer gui presets/default.json || { \
+		status=$$?; [ $$status -eq 2 ] || exit $$status; \
+		$(BIN)/gabor-designer render presets/default.json -o out/default.png -o out/default.exr; }
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -15,6 +15,8 @@ Commands
     Print or write the JSON Schema of the spec format.
 ``preview SPEC -o OUT.png [--mesh sphere|torus|plane|FILE.obj] [--mapping uv|surface|solid|all]``
     Render the material preview of a spec on a mesh, offscreen.
+``gui [SPEC] [--frames N] [--screenshot PATH] [--replay-drag]``
+    The interactive designer (needs a display; says so in one line without one).
 ``gallery PRESETS... -o OUT_DIR``
     Batch-render presets (EXR, PNG, spectrum thumbnail), a contact sheet and a web page;
     incremental unless ``--force``.
@@ -811,6 +813,49 @@ def preview(
     from .material.command import preview_command
 
     status = preview_command(spec_path, output, mesh=mesh, mapping=mapping, size=size)
+    if status:
+        raise typer.Exit(status)
+
+
+# --------------------------------------------------------------------------------------------
+# gui
+
+HEADLESS_HINT = (
+    "the GUI needs a display (DISPLAY is not set; or run it under xvfb-run); headless: "
+    "gabor-designer render SPEC -o out.png | spectrum SPEC -o plot.png | "
+    "gallery presets -o out/gallery | preview SPEC -o sphere.png"
+)
+
+
+@app.command()
+def gui(
+    spec_path: Annotated[
+        str | None, typer.Argument(metavar="[SPEC]", help="Spec file to open.")
+    ] = None,
+    frames: Annotated[
+        int | None,
+        typer.Option(help="Exit after N frames (automation).", metavar="N", show_default=False),
+    ] = None,
+    screenshot: Annotated[
+        str | None,
+        typer.Option(help="Write the final frame as PNG.", metavar="PATH", show_default=False),
+    ] = None,
+    replay_drag: Annotated[
+        bool, typer.Option(help="Replay a scripted region drag and report frame times.")
+    ] = False,
+) -> None:
+    """Open the designer: paint frequency regions, see the noise and its spectrum live.
+
+    Example: gabor-designer gui presets/wood-grain.json
+    """
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        _error_line(HEADLESS_HINT)
+        raise typer.Exit(EXIT_BAD_INPUT)
+    if frames is not None and frames < 1:
+        raise typer.BadParameter(f"{frames} is out of range; allowed: >= 1", param_hint="--frames")
+    from .gui.app import run_gui
+
+    status = run_gui(spec_path, frames=frames, screenshot=screenshot, replay_drag=replay_drag)
     if status:
         raise typer.Exit(status)
 
