@@ -58,6 +58,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "contract_variance",
+    "gauss_legendre",
     "impulse_density",
     "kernel_energy",
     "noise_sigma",
@@ -68,7 +69,7 @@ _F_NODES = 48
 
 
 @functools.lru_cache(maxsize=64)
-def _gauss_legendre(count: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def gauss_legendre(count: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Gauss-Legendre nodes and weights on [-1, 1] (cached: solving them costs ~1 ms each)."""
     nodes, weights = np.polynomial.legendre.leggauss(count)
     nodes.setflags(write=False)
@@ -127,7 +128,7 @@ def kernel_energy(
     radius = math.sqrt(-math.log(truncation) / math.pi) / a
     # quadrature over rho in [0, r]: 24 nodes per oscillation of the Bessel/sinc factor
     periods = 2.0 * float(np.max(frequency, initial=0.0)) * radius
-    nodes, quad_weights = _gauss_legendre(int(96 + 24 * periods))
+    nodes, quad_weights = gauss_legendre(int(96 + 24 * periods))
     rho = 0.5 * radius * (nodes + 1.0)
     quad_weights = 0.5 * radius * quad_weights
     gauss_r = np.exp(-2 * math.pi * a**2 * rho**2)
@@ -149,7 +150,7 @@ def _mixture_energy(spec: NoiseSpec, truncated: bool) -> float:
     kernel = spec.kernel
     weights = np.array([region.weight for region in spec.regions], dtype=np.float64)
     probabilities = weights / weights.sum()
-    nodes, quad_weights = _gauss_legendre(_F_NODES)
+    nodes, quad_weights = gauss_legendre(_F_NODES)
     total = 0.0
     for probability, region in zip(probabilities, spec.regions, strict=True):
         if probability == 0.0:
