@@ -121,7 +121,7 @@ __all__ = [
     "write_contact_sheet",
 ]
 
-RENDER_VERSION = 1
+RENDER_VERSION = 2
 """Version of the gallery's outputs; bump it when what a preset renders to changes (the
 images, the spectrum plot, the key file), so that caches are invalidated."""
 
@@ -241,9 +241,11 @@ class PresetResult:
         Returns
         -------
         dict of str to Path
-            Keys ``"exr"``, ``"png"``, ``"spectrum"``, ``"json"``, ``"key"``.
+            Keys ``"exr"``, ``"png"``, ``"spectrum"``, ``"json"``, ``"key"``, and ``"material"``
+        (the three-mapping material preview) for solid and surface presets.
         """
-        return _preset_files(Path(out_dir) / self.name, self.name)
+        solid = self.spec is not None and self.spec.dims == 3
+        return _preset_files(Path(out_dir) / self.name, self.name, solid)
 
 
 @dataclass(frozen=True)
@@ -488,14 +490,46 @@ def image_size(spec: NoiseSpec, size: int) -> tuple[int, int]:
     return max(1, round(size * aspect)), size
 
 
-def _preset_files(directory: Path, name: str) -> dict[str, Path]:
-    return {
+def _preset_files(directory: Path, name: str, material: bool = False) -> dict[str, Path]:
+    files = {
         "exr": directory / f"{name}.exr",
         "png": directory / f"{name}.png",
         "spectrum": directory / f"{name}-spectrum.png",
         "json": directory / f"{name}.json",
         "key": directory / KEY_FILE,
     }
+    if material:
+        files["material"] = directory / f"{name}-material.png"
+    return files
+
+
+MATERIAL_PANEL = 192
+"""Side of each of the three material-preview panels (uv | surface | solid), pixels."""
+
+_material_renderer: Any = None
+
+
+def material_preview(spec: NoiseSpec, panel: int = MATERIAL_PANEL) -> NDArray[np.uint8]:
+    """The material preview of a 3D preset on a sphere: uv | surface | solid side by side.
+
+    Needs an OpenGL 4.3 context (made once per process, headless through EGL).
+
+    Returns
+    -------
+    image : ndarray of uint8, shape (panel, 3 * panel, 3)
+    """
+    global _material_renderer
+    from .material.meshes import builtin_mesh
+    from .material.preview import MaterialPreviewRenderer
+
+    if _material_renderer is None:
+        from .gpu import create_headless_context
+
+        _material_renderer = MaterialPreviewRenderer(create_headless_context())
+    image: NDArray[np.uint8] = _material_renderer.render_comparison(
+        spec, builtin_mesh("sphere"), panel
+    )
+    return image
 
 
 @contextlib.contextmanager
@@ -663,7 +697,7 @@ def _render_files(task: _Task, start: float) -> _Outcome:
     spec = parse_spec(task.spec_json, source=task.source)
     directory = Path(task.directory)
     directory.mkdir(parents=True, exist_ok=True)
-    files = _preset_files(directory, task.name)
+    files = _preset_files(directory, task.name, spec.dims == 3)
     files["key"].unlink(missing_ok=True)  # stale until everything below is written
 
     width, height = image_size(spec, task.size)
@@ -680,6 +714,13 @@ def _render_files(task: _Task, start: float) -> _Outcome:
     with _atomic(files["spectrum"]) as temp:
         figure.savefig(temp, format="png", dpi=SPECTRUM_DPI, metadata={"Software": RENDERER_ID})
     _write_text(files["json"], dumps_spec(spec))
+    if "material" in files:
+        from .imageio import write_display_image
+
+        panel = min(MATERIAL_PANEL, max(MIN_SIZE, task.size // 2))
+        write_display_image(
+            files["material"], material_preview(spec, panel), spec, 8, render_info=info
+        )
     seconds = time.perf_counter() - start
     record = {
         "key": task.key,
@@ -697,7 +738,8 @@ def _render_files(task: _Task, start: float) -> _Outcome:
 
 def _cached(task: _Task) -> dict[str, Any] | None:
     """The key record if the preset's outputs are complete and up to date, else None."""
-    files = _preset_files(Path(task.directory), task.name)
+    solid = json.loads(task.spec_json).get("dimension", "2d") != "2d"
+    files = _preset_files(Path(task.directory), task.name, solid)
     if not all(path.is_file() for path in files.values()):
         return None
     record = _read_key(files["key"])
@@ -950,7 +992,7 @@ def _card(preset: PresetResult, size: int) -> str:
 <a href="{_href(name, name + "-spectrum.png")}"><img class="spectrum"
  src="{_href(name, name + "-spectrum.png")}" width="340" height="163"
  alt="{esc(spec.name)}: measured and analytic spectra"></a>
-</div>
+</div>{_material_figure(name, spec) if spec.dims == 3 else ""}
 <table class="params">
 {table}
 </table>
@@ -958,6 +1000,17 @@ def _card(preset: PresetResult, size: int) -> str:
 <a href="{_href(name, name + ".json")}">spec (JSON)</a> ·
 <a href="{_href(name, name + ".exr")}">float EXR</a></p>
 </article>"""
+
+
+def _material_figure(name: str, spec: NoiseSpec) -> str:
+    """The card's material preview: the three mappings of a 3D preset on a sphere."""
+    esc = html.escape
+    source = _href(name, name + "-material.png")
+    return f"""
+<figure class="material"><a href="{source}"><img src="{source}" width="432" height="144"
+ alt="{esc(spec.name)} as a material: uv, surface and solid mappings"></a>
+<figcaption class="muted">on a sphere: 2D noise through UVs · surface noise · solid noise
+(material: {esc(spec.material.mapping)} mapping)</figcaption></figure>"""
 
 
 def render_index(presets: Sequence[PresetResult], size: int, has_sheet: bool, backend: str) -> str:

@@ -491,3 +491,25 @@ def test_odd_names_are_safe_on_disk_and_escaped_on_the_page(tmp_path: Path) -> N
     assert html.escape(raw["name"]) in page
     links = _links(tmp_path / "out" / INDEX_HTML)
     assert all((tmp_path / "out" / target).is_file() for target in links.images + links.links)
+
+
+@pytest.mark.gl
+def test_three_d_presets_get_a_material_preview(tmp_path: Path) -> None:
+    """Solid and surface presets: uv | surface | solid on a sphere, shown on the page."""
+    presets = [PRESET_DIR / "solid-marble.json", PRESET_DIR / "stripes.json"]
+    out = tmp_path / "gallery"
+    result = build_gallery(presets, out, size=64, backend="cpu", progress=False)
+    assert not result.failed
+    solid, flat = result.presets
+    assert "material" in solid.files(out) and "material" not in flat.files(out)
+    pixels, _ = read_image(solid.files(out)["material"])
+    panel = 64 // 2  # half the render size (at most gallery.MATERIAL_PANEL)
+    assert pixels.shape[:2] == (panel, 3 * panel)
+    thirds = [pixels[:, i * panel : (i + 1) * panel] for i in range(3)]
+    assert all(float(third.std()) > 0.02 for third in thirds)  # an object, not a blank panel
+    assert float(np.abs(thirds[0] - thirds[2]).mean()) > 0.01  # uv and solid mappings differ
+    page = (out / "index.html").read_text(encoding="utf-8")
+    assert f"{solid.name}/{solid.name}-material.png" in page
+    assert f"{flat.name}-material.png" not in page
+    again = build_gallery(presets, out, size=64, backend="cpu", progress=False)
+    assert [preset.status for preset in again.presets] == ["cached", "cached"]

@@ -58,7 +58,7 @@ def test_preset_is_valid_and_documented(path: Path) -> None:
     assert "colormap" in raw, "presets choose their colormap"
     assert spec.colormap.stops is not None or spec.colormap.name in NAMED_COLORMAPS
     assert len(spec.colormap.resolved_stops()) >= 2
-    assert spec.dimension in ("2d", "solid")
+    assert spec.dimension in ("2d", "solid", "surface")
     # the file is a stable, canonical spec: it round-trips through the writer
     assert parse_spec(dumps_spec(spec)) == spec
 
