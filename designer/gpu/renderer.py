@@ -46,6 +46,7 @@ from .blocks import (
     regions_block,
     scalar_uniforms,
 )
+from .context import in_own_context
 from .shaderlib import DefineValue, compile_program
 
 if TYPE_CHECKING:
@@ -198,6 +199,7 @@ class GpuRenderer:
     # ---------------------------------------------------------------------------------------
     # public
 
+    @in_own_context
     def render(
         self,
         spec: NoiseSpec,
@@ -251,6 +253,7 @@ class GpuRenderer:
             self._params.pop(next(iter(self._params)))
         return params
 
+    @in_own_context
     def render_grid(
         self,
         params: NoiseParams,
@@ -324,6 +327,7 @@ class GpuRenderer:
                 )
         return out
 
+    @in_own_context
     def colorize(self, values: ArrayLike, stops: Stops) -> NDArray[np.float32]:
         """Colour noise on the GPU with ``shaders/display.glsl`` (what the GUI shows).
 

@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..colormap import lookup
+from ..gpu.context import in_own_context
 from ..params import NoiseParams, noise_params, split_coordinates
 from ..reference import evaluate_points
 from ..spec import MAPPINGS, NoiseSpec, replace
@@ -420,6 +421,7 @@ class MaterialPreviewRenderer:
 
     # -- public -------------------------------------------------------------------------------
 
+    @in_own_context
     def render(
         self,
         spec: NoiseSpec,
@@ -470,6 +472,7 @@ class MaterialPreviewRenderer:
         image = np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)
         return np.ascontiguousarray(image[::-1])
 
+    @in_own_context
     def render_values(
         self,
         spec: NoiseSpec,
@@ -520,6 +523,7 @@ class MaterialPreviewRenderer:
             mask=np.ascontiguousarray(p[..., 3] > 0.5),
         )
 
+    @in_own_context
     def render_comparison(
         self,
         spec: NoiseSpec,

@@ -289,3 +289,17 @@ def test_culling_keeps_impulses_just_inside_the_radius(
         )
     cpu = evaluate_points(params, points_array)
     assert float(np.max(np.abs(values - cpu))) <= PARITY_TOLERANCE
+
+
+def test_render_uses_its_own_context_when_another_is_current(
+    renderer: GpuRenderer,
+) -> None:
+    """A context made later becomes current; the renderer must still draw into its own."""
+    spec = make_spec("anisotropic")
+    expected = renderer.render(spec, 48, 40)
+    other = moderngl.create_standalone_context(backend="egl", require=430)  # now current
+    try:
+        assert np.array_equal(renderer.render(spec, 48, 40), expected)
+    finally:
+        other.release()
+    assert np.array_equal(renderer.render(spec, 48, 40), expected)  # after a release too
