@@ -303,3 +303,6 @@ def test_render_uses_its_own_context_when_another_is_current(
     finally:
         other.release()
     assert np.array_equal(renderer.render(spec, 48, 40), expected)  # after a release too
+    # and the renderer's context stays usable directly afterwards (it is left current)
+    framebuffer = renderer.ctx.simple_framebuffer((8, 8), components=1, dtype="f4")
+    framebuffer.release()
