@@ -1,5 +1,6 @@
 // Program: solid (3D) Gabor noise on the slice z = view.z, one fragment per pixel
-// (gn_gabor3d_cell). Output: R32F, the normalised noise n.
+// (gn_gabor3d_cell); with GN_SURFACE_PLANE defined, setup-free surface noise on that plane
+// with normal +z (gn_surface3d_cell). Output: R32F, the normalised noise n.
 //
 // Uniforms (besides lib/gabor.glsl and lib/pixel.glsl):
 //   int   u_depth_cell;   cell of the slice depth   } designer.params.split_coordinates of z
@@ -11,7 +12,11 @@
 
 #elif defined FRAGMENT_SHADER
 
+#if defined GN_SURFACE_PLANE
+#include "lib/surface.glsl"
+#else
 #include "lib/gabor.glsl"
+#endif
 #include "lib/pixel.glsl"
 
 uniform int u_depth_cell;
@@ -23,7 +28,12 @@ void main() {
     ivec2 cell;
     vec2 frac;
     gn_pixel_position(cell, frac);
+#if defined GN_SURFACE_PLANE
+    f_noise = gn_surface3d_cell(ivec3(cell, u_depth_cell), vec3(frac, u_depth_frac),
+                                vec3(0.0, 0.0, 1.0));
+#else
     f_noise = gn_gabor3d_cell(ivec3(cell, u_depth_cell), vec3(frac, u_depth_frac));
+#endif
 }
 
 #endif

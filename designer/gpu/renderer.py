@@ -585,11 +585,11 @@ class GpuRenderer:
         depth: tuple[int, float] | None,
         fbo: moderngl.Framebuffer,
     ) -> None:
-        if depth is None:
-            name = "noise2d.glsl"
-        else:
-            name = "surface_slice.glsl" if params.surface else "solid_slice.glsl"
-        program = self._program(name, program_switches(params))
+        name = "noise2d.glsl" if depth is None else "solid_slice.glsl"
+        defines: dict[str, DefineValue] = dict(program_switches(params))
+        if params.surface:
+            defines["GN_SURFACE_PLANE"] = None
+        program = self._program(name, defines)
         assert isinstance(program, moderngl.Program)
         values: dict[str, object] = dict(scalar_uniforms(params))
         if depth is not None:
