@@ -42,9 +42,11 @@ test: system-deps $(STAMP) lint typecheck pytest
 bench: system-deps $(STAMP)
 	$(BIN)/python bench/bench_reference.py
 	$(BIN)/python bench/bench_render.py
+	$(BIN)/python bench/bench_gallery.py
+	$(BIN)/python bench/bench_gui.py
 
 schema: $(STAMP)
-	$(BIN)/python -m designer.spec --write-schema
+	$(BIN)/python -c "import designer.spec as s; s.write_schema()"
 
 clean:
 	rm -rf $(VENV) out build *.egg-info .pytest_cache .mypy_cache .ruff_cache
