@@ -512,24 +512,6 @@ def validate(
 # spectrum
 
 
-def _spectrum_limits(
-    fx: NDArray[np.float64], fy: NDArray[np.float64], analytic: NDArray[np.float64]
-) -> tuple[float, float]:
-    """Half-widths of the zoomed spectrum view: where the analytic spectrum has power."""
-    step_x = float(fx[1] - fx[0]) if len(fx) > 1 else 1.0
-    step_y = float(fy[1] - fy[0]) if len(fy) > 1 else 1.0
-    full_x = float(np.max(np.abs(fx))) + 0.5 * step_x
-    full_y = float(np.max(np.abs(fy))) + 0.5 * step_y
-    peak = float(np.max(analytic))
-    if not peak > 0:
-        return full_x, full_y
-    gx, gy = np.meshgrid(fx, fy)
-    strong = analytic >= peak * 1e-3
-    reach = max(float(np.max(np.abs(gx[strong]))), float(np.max(np.abs(gy[strong]))))
-    limit = 1.25 * reach + 2.0 * max(step_x, step_y)
-    return min(full_x, limit), min(full_y, limit)
-
-
 def spectrum_figure(
     spec: NoiseSpec,
     image: NDArray[np.floating[Any]],
@@ -559,7 +541,7 @@ def spectrum_figure(
     from matplotlib.figure import Figure
 
     from .colormap import apply_colormap
-    from .spectrum import FIDELITY_THRESHOLD
+    from .spectrum import FIDELITY_THRESHOLD, display_extent, display_limits
 
     x0, y0, x1, y1 = tuple(window) if window is not None else spec.view.window
     figure = Figure(figsize=(15.0, 5.2), dpi=100, layout="constrained")
@@ -574,20 +556,13 @@ def spectrum_figure(
     noise_axes.set_ylabel("y (noise units)")
 
     fx, fy = report.fx, report.fy
-    step_x = float(fx[1] - fx[0]) if len(fx) > 1 else 1.0
-    step_y = float(fy[1] - fy[0]) if len(fy) > 1 else 1.0
-    extent = (
-        float(fx[0]) - 0.5 * step_x,
-        float(fx[-1]) + 0.5 * step_x,
-        float(fy[0]) - 0.5 * step_y,
-        float(fy[-1]) + 0.5 * step_y,
-    )
+    extent = display_extent(fx, fy)
     top = max(float(np.max(report.measured)), float(np.max(report.analytic)))
     if not top > 0:
         top = 1.0
     floor = top * 1e-4
     norm = LogNorm(vmin=floor, vmax=top)
-    limit_x, limit_y = _spectrum_limits(fx, fy, report.analytic)
+    limit_x, limit_y = display_limits(fx, fy, report.analytic)
     shown = None
     for axes, values, label in (
         (measured_axes, report.measured, "measured"),
@@ -791,9 +766,7 @@ def gallery(
 @app.command()
 def preview(
     spec_path: Annotated[str, typer.Argument(metavar="SPEC", help="The noise spec.")],
-    output: Annotated[
-        str, typer.Option("--output", "-o", metavar="OUT.png", help="Output PNG.")
-    ],
+    output: Annotated[str, typer.Option("--output", "-o", metavar="OUT.png", help="Output PNG.")],
     mesh: Annotated[
         str, typer.Option(help="sphere, torus, plane or an OBJ file.", metavar="MESH")
     ] = "sphere",

@@ -591,23 +591,6 @@ def _log_spectrum(values: NDArray[np.float64], floor: float) -> NDArray[np.float
     return np.log10(np.maximum(values, floor))
 
 
-def _spectrum_view(report: SpectrumReport) -> tuple[float, float]:
-    """Half-widths of the shown part of the spectrum: where the analytic one has power."""
-    fx, fy = report.fx, report.fy
-    step_x = float(fx[1] - fx[0]) if len(fx) > 1 else 1.0
-    step_y = float(fy[1] - fy[0]) if len(fy) > 1 else 1.0
-    full_x = float(np.max(np.abs(fx))) + 0.5 * step_x
-    full_y = float(np.max(np.abs(fy))) + 0.5 * step_y
-    peak = float(np.max(report.analytic))
-    if not peak > 0:
-        return full_x, full_y
-    gx, gy = np.meshgrid(fx, fy)
-    strong = report.analytic >= peak * 1e-3
-    reach = max(float(np.max(np.abs(gx[strong]))), float(np.max(np.abs(gy[strong]))))
-    limit = 1.25 * reach + 2.0 * max(step_x, step_y)
-    return min(full_x, limit), min(full_y, limit)
-
-
 def spectrum_thumbnail(spec: NoiseSpec, report: SpectrumReport) -> Figure:
     """Measured beside analytic spectrum, log-scaled on one shared scale, with the score.
 
@@ -625,19 +608,12 @@ def spectrum_thumbnail(spec: NoiseSpec, report: SpectrumReport) -> Figure:
     """
     from matplotlib.figure import Figure
 
-    from .spectrum import FIDELITY_THRESHOLD
+    from .spectrum import FIDELITY_THRESHOLD, display_extent, display_limits
 
     figure = Figure(figsize=(5.0, 2.4), dpi=100, layout="constrained")
     axes = figure.subplots(1, 2, sharex=True, sharey=True)
     fx, fy = report.fx, report.fy
-    step_x = float(fx[1] - fx[0]) if len(fx) > 1 else 1.0
-    step_y = float(fy[1] - fy[0]) if len(fy) > 1 else 1.0
-    extent = (
-        float(fx[0]) - 0.5 * step_x,
-        float(fx[-1]) + 0.5 * step_x,
-        float(fy[0]) - 0.5 * step_y,
-        float(fy[-1]) + 0.5 * step_y,
-    )
+    extent = display_extent(fx, fy)
     # Both normalised to sum 1 (the fidelity score compares shapes), on one log scale.
     spectra = []
     for values in (report.measured, report.analytic):
@@ -646,7 +622,7 @@ def spectrum_thumbnail(spec: NoiseSpec, report: SpectrumReport) -> Figure:
     top = max(float(np.max(s)) for s in spectra)
     top = top if top > 0 else 1.0
     floor = top * 1e-4
-    limit_x, limit_y = _spectrum_view(report)
+    limit_x, limit_y = display_limits(fx, fy, report.analytic)
     image = None
     for ax, values, label in zip(axes, spectra, ("measured", "analytic"), strict=True):
         image = ax.imshow(

@@ -96,6 +96,8 @@ __all__ = [
     "analytic_autocorrelation",
     "analytic_spectrum",
     "angular_profile",
+    "display_extent",
+    "display_limits",
     "dominant_orientation",
     "expected_welch_spectrum",
     "fidelity",
@@ -877,3 +879,42 @@ def spectrum_report(
         analytic_anisotropy=spectral_anisotropy(fx, fy, expected),
         segment=(len(fy), len(fx)),
     )
+
+
+def display_extent(
+    fx: NDArray[np.float64], fy: NDArray[np.float64]
+) -> tuple[float, float, float, float]:
+    """``imshow`` extent (left, right, bottom, top) of a spectrum on the grid ``fx``, ``fy``.
+
+    Pixel edges, half a frequency step beyond the first and last centres (cycles per unit).
+    """
+    step_x = float(fx[1] - fx[0]) if len(fx) > 1 else 1.0
+    step_y = float(fy[1] - fy[0]) if len(fy) > 1 else 1.0
+    return (
+        float(fx[0]) - 0.5 * step_x,
+        float(fx[-1]) + 0.5 * step_x,
+        float(fy[0]) - 0.5 * step_y,
+        float(fy[-1]) + 0.5 * step_y,
+    )
+
+
+def display_limits(
+    fx: NDArray[np.float64], fy: NDArray[np.float64], analytic: NDArray[np.float64]
+) -> tuple[float, float]:
+    """Half-widths (cycles per unit) of a zoomed spectrum view: where ``analytic`` has power.
+
+    The view reaches 1.25 times the farthest frequency holding at least 1e-3 of the peak,
+    plus two grid steps, and never beyond the grid.
+    """
+    step_x = float(fx[1] - fx[0]) if len(fx) > 1 else 1.0
+    step_y = float(fy[1] - fy[0]) if len(fy) > 1 else 1.0
+    full_x = float(np.max(np.abs(fx))) + 0.5 * step_x
+    full_y = float(np.max(np.abs(fy))) + 0.5 * step_y
+    peak = float(np.max(analytic))
+    if not peak > 0:
+        return full_x, full_y
+    gx, gy = np.meshgrid(fx, fy)
+    strong = analytic >= peak * 1e-3
+    reach = max(float(np.max(np.abs(gx[strong]))), float(np.max(np.abs(gy[strong]))))
+    limit = 1.25 * reach + 2.0 * max(step_x, step_y)
+    return min(full_x, limit), min(full_y, limit)
