@@ -64,6 +64,7 @@ from designer.gui.jobs import (
 from designer.gui.preview import (
     PreviewRequest,
     PreviewScheduler,
+    Throttle,
     frame_stats,
     rgba8,
     spectrum_rgba,
@@ -101,9 +102,14 @@ __all__ = ["GlResources", "Options", "Session", "build_runner_params", "make_ses
 Window = tuple[float, float, float, float]
 
 BACKEND_ENV = "GABOR_DESIGNER_GUI_BACKEND"
+_SINGLE_THREAD_ENV = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 PRESETS_ENV = "GABOR_DESIGNER_PRESETS_DIR"
 HEAT_GRID = 96
 HEAT_GRID_DRAG = 48
+# While dragging, the heat map and the measured spectrum follow at these rates (seconds between
+# updates), which leaves the CPU to llvmpipe for the frame itself (the issue asks >= 5 FFT/s).
+HEAT_INTERVAL_DRAG = 1 / 15
+MEASURE_INTERVAL_DRAG = 1 / 10
 WINDOW_SIZE = (1500, 950)
 
 # Colours (RGBA floats).
@@ -275,6 +281,9 @@ class Session:
     measured_pending_expected: tuple[NoiseSpec, tuple[float, float]] | None = None
     drag_fft_updates: int = 0
     python_times: list[float] = field(default_factory=list)
+    heat_throttle: Throttle = field(default_factory=lambda: Throttle(HEAT_INTERVAL_DRAG))
+    measure_throttle: Throttle = field(default_factory=lambda: Throttle(MEASURE_INTERVAL_DRAG))
+    measure_pending: bool = False
 
     def start_workers(self) -> None:
         """Start the background threads and their two worker processes.
@@ -286,6 +295,12 @@ class Session:
         from concurrent.futures import ProcessPoolExecutor
         from multiprocessing import get_context
 
+        # The jobs are small numpy computations. OpenBLAS's threads spin for a while after each
+        # call (numpy's leggauss calls LAPACK), and with a job every frame two idle-spinning
+        # workers took a whole core from llvmpipe while dragging (frame 38 -> 21 ms when
+        # fixed). Spawned workers inherit the environment: one BLAS thread each.
+        for variable in _SINGLE_THREAD_ENV:
+            os.environ.setdefault(variable, "1")
         context = get_context("spawn")  # never fork a process holding a GL context
         parent = (os.getpid(),)
         preview_pool = ProcessPoolExecutor(
@@ -301,6 +316,18 @@ class Session:
         self.measure_worker = LatestWorker(measure, "gui-measure")
         self.expected_worker = LatestWorker(expected_spectrum, "gui-expected", aux_pool)
         self.thumb_worker = LatestWorker(thumbnails, "gui-thumbs", aux_pool)
+
+    def workers_idle(self) -> bool:
+        """Whether no background job is running or waiting."""
+        workers = (
+            self.params_worker,
+            self.preview_worker,
+            self.heat_worker,
+            self.measure_worker,
+            self.expected_worker,
+            self.thumb_worker,
+        )
+        return all(worker is None or worker.idle for worker in workers)
 
     def stop_workers(self) -> None:
         """Stop the background threads and worker processes."""
@@ -381,7 +408,7 @@ def _show_preview(
     session.preview_window = window
     session.preview_error = None
     session.scheduler.shown(request)
-    _request_measure(session)
+    session.measure_pending = True  # submitted by _update_fft (throttled while dragging)
 
 
 def _update_preview(session: Session) -> None:
@@ -492,7 +519,7 @@ def _update_heat(session: Session) -> None:
     # A coarse grid while dragging (the job is ~grid^2): the heat map keeps up, CPU is spared.
     grid = HEAT_GRID_DRAG if state.drag is not None else HEAT_GRID
     key = (state.spec, bounds, state.flags.log_floor_decades, grid)
-    if key != session.heat_key:
+    if key != session.heat_key and session.heat_throttle.go(busy=state.drag is not None):
         session.heat_key = key
         worker.submit(HeatJob(state.spec, bounds, grid, state.flags.log_floor_decades))  # type: ignore[arg-type]
 
@@ -514,6 +541,9 @@ def _request_measure(session: Session) -> None:
 def _update_fft(session: Session) -> None:
     if session.measure_worker is None or session.expected_worker is None:
         return
+    if session.measure_pending and session.measure_throttle.go(session.state.drag is not None):
+        session.measure_pending = False
+        _request_measure(session)
     result = session.measure_worker.take()
     decades = session.state.flags.log_floor_decades
     if result is not None and result.value is not None:
@@ -616,7 +646,9 @@ def _set_window_title(title: str) -> None:
 class ReplayDrag:
     """A scripted drag of region 1's body through :func:`canvas_step`, for benchmarks.
 
-    Waits for the full-resolution preview of the starting design, drags for ``steps`` frames
+    Waits until the app has settled (the full-resolution preview of the starting design on
+    screen, the preset thumbnails and the expected spectrum done, every worker idle), as a user
+    who opens the app and then drags would find it; then drags for ``steps`` frames
     (F up by a quarter, theta round by 40 degrees), releases, and measures the time from the
     release until the full-resolution preview of the final design is on screen.
     """
@@ -637,6 +669,8 @@ class ReplayDrag:
         if self.phase == "warmup":
             self.warmup_frames -= 1
             if self.warmup_frames > 0 or not session.scheduler.is_final:
+                return
+            if not session.presets_requested or not session.workers_idle():
                 return
             region = state.spec.regions[0]
             f_mid = 0.5 * (region.frequency[0] + region.frequency[1])
@@ -763,10 +797,7 @@ def _draw_canvas_content(session: Session, draw: Any) -> None:
 
     state = session.state
     view = state.canvas
-    p0 = imgui.ImVec2(view.x, view.y)
-    p1 = imgui.ImVec2(view.x + view.width, view.y + view.height)
-    draw.add_rect_filled(p0, p1, _u32(0.06, 0.06, 0.08))
-
+    # No background rectangle: the window background (the cleared framebuffer) is the canvas's.
     heat = session.gl.ref("heat")
     if state.flags.show_heatmap and heat is not None and session.heat_bounds is not None:
         fx0, fy0, fx1, fy1 = session.heat_bounds
@@ -1785,7 +1816,12 @@ def _window(label: str, space: str, gui: Callable[[], None]) -> Any:
     window = hello_imgui.DockableWindow()
     window.label = label
     window.dock_space_name = space
-    window.gui_function = gui
+
+    def body() -> None:
+        _floating_background()
+        gui()
+
+    window.gui_function = body
     return window
 
 
@@ -1798,6 +1834,39 @@ def _split(initial: str, new: str, direction: Any, ratio: float) -> Any:
     split.direction = direction
     split.ratio = ratio
     return split
+
+
+# Window background, drawn by one glClear instead of per window (see _setup_style).
+BACKGROUND = (0.06, 0.06, 0.06, 1.0)
+
+
+def _setup_style() -> None:
+    """hello_imgui's theme with see-through window backgrounds.
+
+    On llvmpipe every blended full-window quad costs several milliseconds at this window size,
+    and docked windows tile the whole screen on top of the cleared framebuffer. With
+    ``WindowBg`` transparent (ImGui skips shapes of alpha 0) the clear colour is the background
+    of every docked window; floating windows get theirs from :func:`_floating_background`.
+    Popups, menus and tooltips keep their own (``PopupBg``) background.
+    """
+    from imgui_bundle import imgui
+
+    style = imgui.get_style()
+    for colour in (imgui.Col_.window_bg, imgui.Col_.docking_empty_bg, imgui.Col_.child_bg):
+        style.set_color_(colour, imgui.ImVec4(*BACKGROUND[:3], 0.0))
+
+
+def _floating_background() -> None:
+    """Fill the current window's body when it is not docked (its WindowBg is transparent)."""
+    from imgui_bundle import imgui
+
+    if imgui.is_window_docked():
+        return
+    pos, size = imgui.get_window_pos(), imgui.get_window_size()
+    top = pos.y + imgui.get_frame_height()  # below the title bar
+    imgui.get_window_draw_list().add_rect_filled(
+        imgui.ImVec2(pos.x, top), imgui.ImVec2(pos.x + size.x, pos.y + size.y), _u32(*BACKGROUND)
+    )
 
 
 def _guarded(session: Session, gui: Callable[[], None]) -> Callable[[], None]:
@@ -1833,6 +1902,18 @@ def build_runner_params(session: Session) -> Any:
     params.imgui_window_params.show_status_fps = False
     params.ini_disable = True
     params.fps_idling.enable_idling = False
+    # hello_imgui asks GLFW for 8x MSAA by default. ImGui anti-aliases its own shapes and text,
+    # so multisampling adds nothing visible, but on llvmpipe it multiplies the cost of every
+    # pixel: 8x MSAA took the frame from ~14 ms to ~40 ms at this window size.
+    params.renderer_backend_options.open_gl_options.anti_aliasing_samples = 0
+    params.imgui_window_params.background_color = imgui.ImVec4(*BACKGROUND)
+    theme_style = params.callbacks.setup_imgui_style
+
+    def setup_style() -> None:
+        theme_style()
+        _setup_style()
+
+    params.callbacks.setup_imgui_style = setup_style
 
     def apply(panel: Callable[[Session], Edit | None]) -> Callable[[], None]:
         return _guarded(session, lambda: _apply(session, panel(session)))

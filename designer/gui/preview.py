@@ -25,6 +25,7 @@ from designer.spec import NAMED_COLORMAPS, Colormap
 __all__ = [
     "PreviewRequest",
     "PreviewScheduler",
+    "Throttle",
     "frame_stats",
     "log_unit",
     "rgba8",
@@ -135,6 +136,34 @@ class PreviewScheduler:
         """Whether the full-resolution render of the current design is on screen."""
         shown = self._shown
         return shown is not None and shown.key == self._key and shown.size >= self.full
+
+
+class Throttle:
+    """At most one go per ``interval`` seconds while busy, no limit otherwise.
+
+    Used for the jobs that follow a drag (heat map, measured spectrum): each one takes CPU that
+    llvmpipe needs to draw the frame, and a few updates a second are enough to follow the drag.
+
+    Parameters
+    ----------
+    interval : float
+        Seconds between goes while ``busy``.
+    clock : callable, optional
+        Time in seconds; default ``time.perf_counter``.
+    """
+
+    def __init__(self, interval: float, clock: Callable[[], float] | None = None) -> None:
+        self.interval = interval
+        self._clock = clock or time.perf_counter
+        self._last = -float("inf")
+
+    def go(self, busy: bool) -> bool:
+        """Whether to go now; a True answer counts as a go."""
+        now = self._clock()
+        if busy and now - self._last < self.interval:
+            return False
+        self._last = now
+        return True
 
 
 # --------------------------------------------------------------------------------------------

@@ -8,6 +8,7 @@ import pytest
 from designer.gui.preview import (
     PreviewRequest,
     PreviewScheduler,
+    Throttle,
     frame_stats,
     log_unit,
     rgba8,
@@ -40,6 +41,24 @@ def test_draft_first_then_full_after_settling() -> None:
     sched.shown(full)
     assert sched.is_final
     assert sched.want("a", dragging=False) is None
+
+
+def test_throttle_limits_only_while_busy() -> None:
+    clock = Clock()
+    throttle = Throttle(0.095, clock=clock)  # every 10th frame of 10 ms, with room for rounding
+    assert throttle.go(busy=True)  # the first go is never held back
+    clock.now = 0.05
+    assert not throttle.go(busy=True)
+    assert throttle.go(busy=False)  # not busy (drag over): at once
+    clock.now = 0.12
+    assert not throttle.go(busy=True)  # 0.07 s after the last go
+    clock.now = 0.16
+    assert throttle.go(busy=True)
+    goes = 0
+    for step in range(1, 101):  # one simulated second of 100 frames while busy
+        clock.now = 0.16 + step * 0.01
+        goes += throttle.go(busy=True)
+    assert goes == 10
 
 
 def test_dragging_keeps_drafts() -> None:

@@ -134,3 +134,25 @@ def test_heat_map_peaks_at_region_radius() -> None:
     centres = -50.0 + (np.stack([cols, rows], axis=1) + 0.5) * 100.0 / grid
     radii = np.hypot(centres[:, 0], centres[:, 1])
     assert 22.0 < float(np.median(radii)) < 34.0
+
+
+def test_runner_params_avoid_costly_fill_on_software_gl() -> None:
+    """The two settings that took the llvmpipe frame from ~50 ms to ~12 ms (bench_gui.py):
+    no MSAA framebuffer, and no per-window background quads under the docked windows."""
+    from imgui_bundle import imgui
+
+    from designer.gui.app import BACKGROUND, build_runner_params
+
+    params = build_runner_params(make_session(None, Options(frames=1)))
+    assert params.renderer_backend_options.open_gl_options.anti_aliasing_samples == 0
+    clear = params.imgui_window_params.background_color
+    assert (clear.x, clear.y, clear.z, clear.w) == pytest.approx(BACKGROUND)
+    imgui.create_context()
+    try:
+        params.callbacks.setup_imgui_style()
+        style = imgui.get_style()
+        for colour in (imgui.Col_.window_bg, imgui.Col_.docking_empty_bg, imgui.Col_.child_bg):
+            assert style.color_(colour).w == 0.0
+        assert style.color_(imgui.Col_.popup_bg).w > 0.9  # menus and popups stay opaque
+    finally:
+        imgui.destroy_context()
