@@ -486,8 +486,6 @@ def _render_gpu(
 
     start = time.perf_counter()
     try:
-        if spec.dimension == "surface":
-            raise NotImplementedError("surface noise is not available on the GPU yet")
         size = request.size
         x_centers, y_centers = pixel_centers(window, size, size)
         depth = float(spec.view.z) if params.dims == 3 else None

@@ -125,7 +125,7 @@ def thumbnails(presets: tuple[files.Preset, ...]) -> dict[str, bytes]:
             continue
         try:
             n = render(preset.spec, THUMB_SIZE, THUMB_SIZE, backend="cpu")
-        except Exception:  # a preset the renderer cannot do (e.g. surface): no thumbnail
+        except Exception:  # a preset that fails to render gets no thumbnail (it is listed)
             continue
         out[str(preset.path)] = rgba8(apply_colormap(n, preset.spec.colormap.resolved_stops()))
     return out

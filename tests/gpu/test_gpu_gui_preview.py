@@ -1,0 +1,40 @@
+"""The GUI's GPU preview path (``designer.gui.app._render_gpu``) for every kind of noise."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from designer.api import render
+from designer.gpu import GpuRenderer
+from designer.gui import files
+from designer.gui.app import _render_gpu, make_session
+from designer.gui.preview import PreviewRequest
+from designer.params import noise_params
+from designer.spec import load_spec
+
+PRESETS = Path(__file__).resolve().parents[2] / "presets"
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", ["default", "solid-marble", "surface-plaster"])
+def test_gpu_preview_matches_reference(
+    name: str, renderer: GpuRenderer, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """2D, solid and surface designs all preview on the GPU, equal to the CPU reference
+    (tolerance 1e-3: the renderer's parity bound, tests/gpu/test_gpu_render.py)."""
+    monkeypatch.setenv(files.STATE_DIR_ENV, str(tmp_path))
+    spec = load_spec(PRESETS / f"{name}.json")
+    session = make_session(str(PRESETS / f"{name}.json"))
+    session.gl.gpu = renderer  # no GL context of imgui's: textures are not uploaded
+    window = spec.view.window
+    request = PreviewRequest((spec, window), 64)
+    _render_gpu(session, request, spec, window, noise_params(spec))
+    assert session.preview_error is None
+    assert session.preview_image is not None and session.preview_image.shape == (64, 64)
+    expected = render(spec, 64, 64, window, backend="cpu")
+    assert float(np.std(expected)) > 0.3  # a real image, not a blank one
+    np.testing.assert_allclose(session.preview_image, expected, atol=1e-3)
+    assert session.scheduler.current_shown == request
