@@ -51,11 +51,14 @@ from designer.gui.jobs import (
     FFT_SEGMENT,
     THUMB_SIZE,
     HeatJob,
+    MeasuredHeatJob,
     MeasureJob,
     PreviewJob,
     expected_spectrum,
     heat_map,
     measure,
+    measured_heat,
+    measured_heat_segment,
     render_preview,
     spec_params,
     thumbnails,
@@ -238,12 +241,17 @@ class Session:
     scheduler: PreviewScheduler = field(default_factory=PreviewScheduler)
     preview_worker: LatestWorker[PreviewJob, NDArray[np.float32]] | None = None
     heat_worker: LatestWorker[HeatJob, bytes] | None = None
+    measured_heat_worker: LatestWorker[MeasuredHeatJob, tuple[bytes, int, int, Window]] | None = (
+        None
+    )
     measure_worker: LatestWorker[MeasureJob, NDArray[np.float64]] | None = None
     expected_worker: (
         LatestWorker[tuple[NoiseSpec, tuple[float, float]], NDArray[np.float64]] | None
     ) = None
     thumb_worker: LatestWorker[tuple[files.Preset, ...], dict[str, bytes]] | None = None
     preview_image: NDArray[np.float32] | None = None
+    preview_serial: int = 0
+    """Counts the images shown in the preview (what the measured heat map was made from)."""
     preview_spec: NoiseSpec | None = None
     preview_window: Window | None = None
     preview_error: str | None = None
@@ -314,8 +322,14 @@ class Session:
         self.params_worker = LatestWorker(spec_params, "gui-params", preview_pool)
         self.heat_worker = LatestWorker(heat_map, "gui-heat", aux_pool)
         self.measure_worker = LatestWorker(measure, "gui-measure")
+        self.measured_heat_worker = LatestWorker(measured_heat, "gui-measured-heat")
         self.expected_worker = LatestWorker(expected_spectrum, "gui-expected", aux_pool)
         self.thumb_worker = LatestWorker(thumbnails, "gui-thumbs", aux_pool)
+
+    def heat_worker_idle(self) -> bool:
+        """Whether both heat-map workers (analytic and measured) are idle."""
+        workers = (self.heat_worker, self.measured_heat_worker)
+        return all(worker is None or worker.idle for worker in workers)
 
     def workers_idle(self) -> bool:
         """Whether no background job is running or waiting."""
@@ -323,6 +337,7 @@ class Session:
             self.params_worker,
             self.preview_worker,
             self.heat_worker,
+            self.measured_heat_worker,
             self.measure_worker,
             self.expected_worker,
             self.thumb_worker,
@@ -338,6 +353,7 @@ class Session:
             self.params_worker,
             self.preview_worker,
             self.heat_worker,
+            self.measured_heat_worker,
             self.measure_worker,
             self.expected_worker,
             self.thumb_worker,
@@ -404,6 +420,7 @@ def _show_preview(
     rgb = apply_colormap(array, spec.colormap.resolved_stops())
     session.gl.upload("preview", array.shape[1], array.shape[0], rgba8(rgb))
     session.preview_image = array
+    session.preview_serial += 1
     session.preview_spec = spec
     session.preview_window = window
     session.preview_error = None
@@ -502,24 +519,45 @@ def _render_gpu(
 
 
 def _update_heat(session: Session) -> None:
+    """The canvas heat map: the analytic spectrum of the design, or the measured one of the
+    preview (``flags.heatmap_measured``), each from its worker, throttled while dragging."""
     state = session.state
-    worker = session.heat_worker
-    if worker is None:
-        return
-    result = worker.take()
-    if result is not None and result.value is not None:
-        job = result.key
-        session.gl.upload("heat", job.grid, job.grid, result.value)
+    measured = state.flags.heatmap_measured
+    analytic_result = session.heat_worker.take() if session.heat_worker else None
+    measured_result = session.measured_heat_worker.take() if session.measured_heat_worker else None
+    if not measured and analytic_result is not None and analytic_result.value is not None:
+        job = analytic_result.key
+        session.gl.upload("heat", job.grid, job.grid, analytic_result.value)
         session.heat_bounds = job.bounds
+    if measured and measured_result is not None and measured_result.value is not None:
+        data, width, height, bounds = measured_result.value
+        session.gl.upload("heat", width, height, data)
+        session.heat_bounds = bounds
     if not state.flags.show_heatmap or state.canvas.width < 2:
         return
-    bounds = tuple(round(v, 6) for v in state.canvas.bounds())
+    busy = state.drag is not None
+    decades = state.flags.log_floor_decades
+    if measured:
+        image, window = session.preview_image, session.preview_window
+        worker = session.measured_heat_worker
+        if image is None or window is None or worker is None:
+            return
+        key: tuple[Any, ...] = ("measured", session.preview_serial, decades)
+        if key != session.heat_key and session.heat_throttle.go(busy):
+            session.heat_key = key
+            segment = measured_heat_segment(min(image.shape))
+            worker.submit(MeasuredHeatJob(image, _spacing(image, window), segment, decades))
+        return
+    if session.heat_worker is None:
+        return
+    fx0, fy0, fx1, fy1 = (round(v, 6) for v in state.canvas.bounds())
+    visible = (fx0, fy0, fx1, fy1)
     # A coarse grid while dragging (the job is ~grid^2): the heat map keeps up, CPU is spared.
-    grid = HEAT_GRID_DRAG if state.drag is not None else HEAT_GRID
-    key = (state.spec, bounds, state.flags.log_floor_decades, grid)
-    if key != session.heat_key and session.heat_throttle.go(busy=state.drag is not None):
+    grid = HEAT_GRID_DRAG if busy else HEAT_GRID
+    key = ("analytic", state.spec, visible, decades, grid)
+    if key != session.heat_key and session.heat_throttle.go(busy):
         session.heat_key = key
-        worker.submit(HeatJob(state.spec, bounds, grid, state.flags.log_floor_decades))  # type: ignore[arg-type]
+        session.heat_worker.submit(HeatJob(state.spec, visible, grid, decades))
 
 
 def _spacing(image: NDArray[np.float32], window: Window) -> tuple[float, float]:
@@ -712,6 +750,15 @@ def gui_spectrum_canvas(session: Session) -> Edit | None:
     imgui.same_line()
     _, flags.show_heatmap = imgui.checkbox("Spectrum", flags.show_heatmap)
     imgui.same_line()
+    imgui.begin_disabled(not flags.show_heatmap)
+    _, flags.heatmap_measured = imgui.checkbox("Measured", flags.heatmap_measured)
+    imgui.end_disabled()
+    if imgui.is_item_hovered(imgui.HoveredFlags_.allow_when_disabled):
+        imgui.set_tooltip(
+            "Heat map: the measured (Welch) spectrum of the preview image instead of the\n"
+            "analytic spectrum of the design"
+        )
+    imgui.same_line()
     if imgui.button("Fit"):
         state.fit_canvas = True
     imgui.same_line()
@@ -859,6 +906,8 @@ def _draw_sector(
     line = _u32(r, g, b, line_alpha)
     thickness = 2.5 if selected and not twin else 1.2
     to_screen = view.to_screen
+    point = not sector.is_ring and sector.frequency[0] == sector.frequency[1]
+    point = point and sector.orientation[0] == sector.orientation[1]
     if sector.is_ring:
         # A thick circle fills the annulus without the seams of a quad strip.
         centre = imgui.ImVec2(*to_screen(0.0, 0.0))
@@ -869,6 +918,14 @@ def _draw_sector(
         for radius in sector.frequency:
             if radius > 0:
                 draw.add_circle(centre, radius * view.scale, line, 128, thickness)
+    elif (
+        sector.frequency[0] == sector.frequency[1]
+        and sector.orientation[0] == sector.orientation[1]
+    ):
+        # A single frequency and direction (a line pattern): a point, drawn as a ring marker.
+        centre = imgui.ImVec2(*to_screen(*from_polar(sector.frequency[0], sector.orientation[0])))
+        draw.add_circle_filled(centre, 5.0, fill)
+        draw.add_circle(centre, 5.0, line, 16, thickness)
     else:
         points = [imgui.ImVec2(*to_screen(*p)) for p in sector_outline(sector, 96)]
         if len(points) >= 3:
@@ -878,6 +935,8 @@ def _draw_sector(
         f_mid = 0.5 * (sector.frequency[0] + sector.frequency[1])
         t_mid = 90.0 if sector.is_ring else 0.5 * sum(sector.orientation)
         sx, sy = to_screen(*from_polar(f_mid, t_mid))
+        if point:  # beside the marker, not on it
+            sx, sy = sx + 11, sy - 8
         draw.add_text(imgui.ImVec2(sx - 4, sy - 7), _u32(1, 1, 1, 0.9), str(index + 1))
 
 

@@ -24,10 +24,13 @@ __all__ = [
     "THUMB_SIZE",
     "HeatJob",
     "MeasureJob",
+    "MeasuredHeatJob",
     "PreviewJob",
     "expected_spectrum",
     "heat_map",
     "measure",
+    "measured_heat",
+    "measured_heat_segment",
     "render_preview",
     "spec_params",
     "thumbnails",
@@ -59,6 +62,16 @@ class HeatJob:
     spec: NoiseSpec
     bounds: Window
     grid: int
+    decades: float
+
+
+@dataclass(frozen=True, eq=False)
+class MeasuredHeatJob:
+    """The measured spectrum of a preview image, for the canvas heat map."""
+
+    image: NDArray[np.float32]
+    spacing: tuple[float, float]
+    segment: int
     decades: float
 
 
@@ -103,6 +116,36 @@ def measure(job: MeasureJob) -> NDArray[np.float64]:
 
     _, _, spectrum = measured_spectrum(job.image, job.spacing, segment=FFT_SEGMENT)
     return spectrum
+
+
+def measured_heat_segment(size: int) -> int:
+    """Welch segment side (pixels) of the measured heat map of a ``size`` x ``size`` preview.
+
+    Half the preview's side (at most 256): the frequency step is then 2 / (window width) for
+    the 128^2 draft and the 512^2 preview alike, and each estimate averages 3 x 3
+    half-overlapping segments.
+    """
+    return max(8, min(256, size // 2))
+
+
+def measured_heat(job: MeasuredHeatJob) -> tuple[bytes, int, int, Window]:
+    """Welch spectrum of a preview image as RGBA8 for the canvas, with its frequency bounds.
+
+    Returns
+    -------
+    rgba : bytes
+        Rows from the highest f_y down, ``width * height * 4`` bytes.
+    width, height : int
+        Texture size (the segment's shape).
+    bounds : (fx0, fy0, fx1, fy1)
+        Frequencies of the texture's edges, cycles per unit.
+    """
+    from designer.spectrum import display_extent, measured_spectrum
+
+    fx, fy, spectrum = measured_spectrum(job.image, job.spacing, segment=job.segment)
+    left, right, bottom, top = display_extent(fx, fy)
+    height, width = spectrum.shape
+    return spectrum_rgba(spectrum, job.decades), width, height, (left, bottom, right, top)
 
 
 def expected_spectrum(key: tuple[NoiseSpec, tuple[float, float]]) -> NDArray[np.float64]:

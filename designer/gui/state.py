@@ -96,7 +96,9 @@ class UiFlags:
     show_twins : bool
         Draw the point-mirrored twins of the regions.
     show_heatmap : bool
-        Draw the analytic spectrum under the regions.
+        Draw the power spectrum under the regions.
+    heatmap_measured : bool
+        That spectrum is the measured (Welch) one of the preview, not the analytic one.
     log_floor_decades : float
         Decades shown below the maximum on log-scaled spectra.
     """
@@ -104,6 +106,7 @@ class UiFlags:
     snap: bool = False
     show_twins: bool = True
     show_heatmap: bool = True
+    heatmap_measured: bool = False
     log_floor_decades: float = 4.0
 
 

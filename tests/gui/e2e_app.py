@@ -234,6 +234,43 @@ def main(argv: list[str]) -> int:
             session.state.spec.colormap.name == "viridis", f"colormap {session.state.spec.colormap}"
         )
 
+    def t_measured_heatmap(ctx: Any) -> None:
+        from designer.gui.jobs import measured_heat_segment
+
+        def wait_heat(source: str) -> None:
+            for _ in range(300):
+                key = session.heat_key
+                if key is not None and key[0] == source and session.heat_worker_idle():
+                    return
+                ctx.yield_()
+
+        wait_preview(ctx)
+        ctx.item_click("//Spectrum/Measured")
+        ctx.yield_(2)
+        rec.check(session.state.flags.heatmap_measured, "Measured checkbox did not switch")
+        wait_heat("measured")
+        ctx.yield_(3)
+        image, window = session.preview_image, session.preview_window
+        rec.check(image is not None and window is not None, "no preview image")
+        if image is not None and window is not None and session.heat_bounds is not None:
+            # The texture spans the preview's frequency grid: +-Nyquist of its pixel spacing.
+            nyquist = image.shape[1] / (2.0 * (window[2] - window[0]))
+            step = 2.0 * nyquist / measured_heat_segment(min(image.shape))
+            expected = (-nyquist - step / 2, -nyquist - step / 2, nyquist - step / 2)
+            got = session.heat_bounds
+            rec.check(
+                near((got[0], got[1], got[2]), expected, 1e-6),
+                f"measured heat bounds {got}, expected {expected}",
+            )
+            rec.check(session.gl.textures["heat"].size[0] == measured_heat_segment(512), "size")
+        ctx.item_click("//Spectrum/Measured")
+        ctx.yield_(2)
+        wait_heat("analytic")
+        ctx.yield_(3)
+        bounds = session.heat_bounds or (0.0, 0.0, 0.0, 0.0)
+        visible = session.state.canvas.bounds()
+        rec.check(near(bounds, visible, 1e-3), f"analytic heat bounds {bounds} vs {visible}")
+
     def t_export_image(ctx: Any) -> None:
         target = results_path.with_name("export.png")
         rec.notes["menu_window"] = session.menu_window
@@ -303,6 +340,7 @@ def main(argv: list[str]) -> int:
         ("bad_preset", t_bad_preset),
         ("delete_key", t_delete_key),
         ("colormap", t_colormap),
+        ("measured_heatmap", t_measured_heatmap),
         ("export_image", t_export_image),
         ("seed", t_seed),
         ("material", t_material),

@@ -119,7 +119,7 @@ def _check(results: dict[str, Any], name: str) -> None:
 
 def test_app_exits_by_itself(results: dict[str, Any]) -> None:
     assert results["returncode"] == 0, results["log"][-3000:]
-    assert len(results["done"]) == len(results["statuses"]) == 14
+    assert len(results["done"]) == len(results["statuses"]) == 15
 
 
 @pytest.mark.parametrize(
@@ -134,6 +134,7 @@ def test_app_exits_by_itself(results: dict[str, Any]) -> None:
         "bad_preset",
         "delete_key",
         "colormap",
+        "measured_heatmap",
         "export_image",
         "seed",
         "material",

@@ -13,10 +13,13 @@ from designer.gui.jobs import (
     FFT_SEGMENT,
     THUMB_SIZE,
     HeatJob,
+    MeasuredHeatJob,
     MeasureJob,
     PreviewJob,
     heat_map,
     measure,
+    measured_heat,
+    measured_heat_segment,
     render_preview,
     spec_params,
     thumbnails,
@@ -134,6 +137,38 @@ def test_heat_map_peaks_at_region_radius() -> None:
     centres = -50.0 + (np.stack([cols, rows], axis=1) + 0.5) * 100.0 / grid
     radii = np.hypot(centres[:, 0], centres[:, 1])
     assert 22.0 < float(np.median(radii)) < 34.0
+
+
+def test_measured_heat_segment() -> None:
+    assert [measured_heat_segment(n) for n in (512, 128, 2048, 10)] == [256, 64, 256, 8]
+
+
+def test_measured_heat_map_peaks_at_region_radius_on_the_preview_grid() -> None:
+    """The measured heat map of a rendered preview: bounds are the preview's frequency grid
+    (+-Nyquist, pixel edges) and the strongest bins lie in the painted ring (24..32 c/u).
+
+    Deterministic (the spec's seed); the ring is 4 bins of 2 c/u wide, and the median radius
+    of the brightest bins is asked to lie within one bin of the ring."""
+    from designer.api import render
+
+    spec = load_spec(DEFAULT)
+    size = 256
+    image = render(spec, size, size, (0.0, 0.0, 1.0, 1.0), backend="cpu")
+    segment = measured_heat_segment(size)
+    data, width, height, bounds = measured_heat(
+        MeasuredHeatJob(image, (1.0 / size, 1.0 / size), segment, 4.0)
+    )
+    assert (width, height) == (segment, segment) and len(data) == segment * segment * 4
+    step = size / segment  # cycles per unit between bins
+    nyquist = size / 2
+    edges = (-nyquist - step / 2, -nyquist - step / 2, nyquist - step / 2, nyquist - step / 2)
+    assert bounds == pytest.approx(edges)
+    alpha = np.frombuffer(data, np.uint8).reshape(height, width, 4)[..., 3].astype(float)
+    rows, cols = np.nonzero(alpha >= np.percentile(alpha, 99))
+    fx = bounds[0] + (cols + 0.5) * step
+    fy = bounds[3] - (rows + 0.5) * step  # row 0 is the highest f_y
+    radius = float(np.median(np.hypot(fx, fy)))
+    assert 24.0 - step < radius < 32.0 + step
 
 
 def test_runner_params_avoid_costly_fill_on_software_gl() -> None:
