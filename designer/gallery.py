@@ -85,6 +85,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import __version__
+from .atomic import write_text
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -541,13 +542,6 @@ def _atomic(path: Path) -> Iterator[str]:
         yield temp
 
 
-def _write_text(path: Path, text: str) -> None:
-    with _atomic(path) as temp, open(temp, "w", encoding="utf-8", newline="\n") as handle:
-        handle.write(text)
-        handle.flush()
-        os.fsync(handle.fileno())
-
-
 def _read_key(path: Path) -> dict[str, Any] | None:
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
@@ -689,7 +683,7 @@ def _render_files(task: _Task, start: float) -> _Outcome:
     figure = spectrum_thumbnail(spec, report)
     with _atomic(files["spectrum"]) as temp:
         figure.savefig(temp, format="png", dpi=SPECTRUM_DPI, metadata={"Software": RENDERER_ID})
-    _write_text(files["json"], dumps_spec(spec))
+    write_text(files["json"], dumps_spec(spec))
     if "material" in files:
         from .imageio import write_display_image
 
@@ -708,7 +702,7 @@ def _render_files(task: _Task, start: float) -> _Outcome:
         "fidelity": report.fidelity,
         "render_seconds": round(seconds, 4),
     }
-    _write_text(files["key"], json.dumps(record, indent=2) + "\n")
+    write_text(files["key"], json.dumps(record, indent=2) + "\n")
     return _Outcome(task.index, seconds, fidelity=report.fidelity, width=width, height=height)
 
 
@@ -1328,7 +1322,7 @@ def build_gallery(
         bar.update(bar_task, description="writing contact sheet and page")
         ordered, sheet = _write_sheet(out, [results[i] for i in range(len(entries))], size)
         index_path = out / INDEX_HTML
-        _write_text(index_path, render_index(ordered, size, sheet is not None, used_backend))
+        write_text(index_path, render_index(ordered, size, sheet is not None, used_backend))
         bar.update(bar_task, description="gallery done")
 
     result = GalleryResult(

@@ -36,7 +36,6 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import tempfile
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
@@ -45,6 +44,7 @@ import numpy as np
 import OpenImageIO as oiio
 from numpy.typing import ArrayLike, NDArray
 
+from .atomic import commit, staged
 from .colormap import apply_colormap, quantize
 
 if TYPE_CHECKING:
@@ -150,52 +150,26 @@ def image_kind(path: str | os.PathLike[str]) -> Kind:
     )
 
 
-def _new_file_mode(target: str) -> int:
-    try:
-        return os.stat(target).st_mode & 0o7777
-    except OSError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
-
-
-def _commit(temp: str, path: str | os.PathLike[str]) -> None:
-    """Give ``temp`` the destination's permissions and rename it over ``path``."""
-    target = os.path.realpath(os.fspath(path))
-    os.chmod(temp, _new_file_mode(target))
-    os.replace(temp, target)
-
-
 @contextlib.contextmanager
 def _staged(path: str | os.PathLike[str]) -> Iterator[str]:
-    """Yield a temporary path next to ``path`` (same extension); remove it on failure.
-
-    The caller writes the file and :func:`_commit` s it inside the ``with`` block.
-    """
-    target = os.path.realpath(os.fspath(path))
-    directory, name = os.path.split(target)
-    stem, suffix = os.path.splitext(name)
-    try:
-        fd, temp = tempfile.mkstemp(prefix=f".{stem}.", suffix=f".tmp{suffix}", dir=directory)
-    except OSError as error:
-        reason = error.strerror or str(error)
-        raise ImageIOError(f"cannot write {os.fspath(path)}: {reason}") from error
-    os.close(fd)
-    try:
+    """:func:`designer.atomic.staged`, a temporary file that cannot be made as ImageIOError."""
+    with contextlib.ExitStack() as stack:
+        try:
+            temp = stack.enter_context(staged(path))
+        except OSError as error:
+            reason = error.strerror or str(error)
+            raise ImageIOError(f"cannot write {os.fspath(path)}: {reason}") from error
         yield temp
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(temp)
-        raise
 
 
 @contextlib.contextmanager
 def atomic_output(path: str | os.PathLike[str]) -> Iterator[str]:
     """Write a file atomically through a temporary path with the same extension.
 
-    Yields a temporary path in ``path``'s directory; when the ``with`` block completes, the
-    temporary file is renamed over ``path``, and on any exception it is removed (``path`` is
-    then untouched).
+    :func:`designer.atomic.atomic_output`, with a temporary file that cannot be created
+    reported as :class:`ImageIOError` (one line naming ``path``). Yields a temporary path in
+    ``path``'s directory; when the ``with`` block completes, the temporary file is renamed over
+    ``path``, and on any exception it is removed (``path`` is then untouched).
 
     Parameters
     ----------
@@ -214,7 +188,7 @@ def atomic_output(path: str | os.PathLike[str]) -> Iterator[str]:
     """
     with _staged(path) as temp:
         yield temp
-        _commit(temp, path)
+        commit(temp, path)
 
 
 def _as_hwc(pixels: ArrayLike, name: str) -> NDArray[Any]:
@@ -379,7 +353,7 @@ def write_float_image(
         )
     with _staged(path) as temp:
         _write_float_to(temp, os.fspath(path), n, spec, render_info)
-        _commit(temp, path)
+        commit(temp, path)
 
 
 def write_display_image(
@@ -420,7 +394,7 @@ def write_display_image(
         )
     with _staged(path) as temp:
         _write_display_to(temp, os.fspath(path), image, spec, bits, render_info)
-        _commit(temp, path)
+        commit(temp, path)
 
 
 def write_images(
@@ -470,7 +444,7 @@ def write_images(
                 _write_display_to(temp, os.fspath(path), rgb, spec, bits, render_info)
             staged.append((temp, os.fspath(path)))
         for temp, target in staged:
-            _commit(temp, target)
+            commit(temp, target)
 
 
 def write_image(

@@ -74,7 +74,6 @@ import operator
 import os
 import re
 import sys
-import tempfile
 import typing
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -92,6 +91,8 @@ from pydantic import (
     model_serializer,
     model_validator,
 )
+
+from designer.atomic import write_text
 
 __all__ = [
     "ALBEDO_COLORMAP",
@@ -1246,47 +1247,6 @@ def dumps_spec(spec: NoiseSpec) -> str:
     return json.dumps(spec_to_dict(spec), indent=2, ensure_ascii=False, allow_nan=False) + "\n"
 
 
-def _file_mode(target: str) -> int:
-    try:
-        return os.stat(target).st_mode & 0o7777
-    except OSError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
-
-
-def _write_atomic(path: str | os.PathLike[str], text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` so that readers see the old file or the new one."""
-    target = os.path.realpath(os.fspath(path))
-    directory, name = os.path.split(target)
-    mode = _file_mode(target)
-    fd, temp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.chmod(temp, mode)
-        os.replace(temp, target)
-    except BaseException:
-        try:
-            os.unlink(temp)
-        except OSError:
-            pass
-        raise
-    if os.name == "posix":  # make the rename itself durable; best effort
-        try:
-            dir_fd = os.open(directory, os.O_RDONLY)
-        except OSError:
-            return
-        try:
-            os.fsync(dir_fd)
-        except OSError:
-            pass
-        finally:
-            os.close(dir_fd)
-
-
 def save_spec(spec: NoiseSpec, path: str | os.PathLike[str]) -> None:
     """Write a spec as JSON (see :func:`dumps_spec`), atomically.
 
@@ -1301,7 +1261,7 @@ def save_spec(spec: NoiseSpec, path: str | os.PathLike[str]) -> None:
     path : str or path-like
         Destination; its directory must exist.
     """
-    _write_atomic(path, dumps_spec(spec))
+    write_text(path, dumps_spec(spec))
 
 
 def replace(spec: NoiseSpec, **changes: Any) -> NoiseSpec:
@@ -1367,7 +1327,7 @@ def write_schema(path: str | os.PathLike[str] = SCHEMA_PATH) -> None:
     path : str or path-like
         Destination; default the committed copy, :data:`SCHEMA_PATH`.
     """
-    _write_atomic(path, _schema_text())
+    write_text(path, _schema_text())
 
 
 def main(argv: Sequence[str] | None = None) -> int:

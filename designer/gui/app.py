@@ -331,9 +331,9 @@ class Session:
         workers = (self.heat_worker, self.measured_heat_worker)
         return all(worker is None or worker.idle for worker in workers)
 
-    def workers_idle(self) -> bool:
-        """Whether no background job is running or waiting."""
-        workers = (
+    def workers(self) -> tuple[LatestWorker[Any, Any] | None, ...]:
+        """Every background worker (None where not started)."""
+        return (
             self.params_worker,
             self.preview_worker,
             self.heat_worker,
@@ -342,22 +342,17 @@ class Session:
             self.expected_worker,
             self.thumb_worker,
         )
-        return all(worker is None or worker.idle for worker in workers)
+
+    def workers_idle(self) -> bool:
+        """Whether no background job is running or waiting."""
+        return all(worker is None or worker.idle for worker in self.workers())
 
     def stop_workers(self) -> None:
         """Stop the background threads and worker processes."""
         for pool in self.pools:
             pool.shutdown(wait=False, cancel_futures=True)
         self.pools = []
-        for worker in (
-            self.params_worker,
-            self.preview_worker,
-            self.heat_worker,
-            self.measured_heat_worker,
-            self.measure_worker,
-            self.expected_worker,
-            self.thumb_worker,
-        ):
+        for worker in self.workers():
             if worker is not None:
                 worker.stop(timeout=2.0)
 

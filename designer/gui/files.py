@@ -19,13 +19,13 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from designer.atomic import write_text
 from designer.spec import NoiseSpec, SpecError, load_spec, parse_spec, spec_to_dict
 
 __all__ = [
@@ -41,7 +41,6 @@ __all__ = [
     "read_recovery",
     "recovery_path",
     "state_dir",
-    "write_atomic",
     "write_recovery",
 ]
 
@@ -72,32 +71,6 @@ def state_dir() -> Path:
 def recovery_path() -> Path:
     """Path of the recovery file, ``state_dir() / "recovery.json"``."""
     return state_dir() / "recovery.json"
-
-
-def write_atomic(path: str | os.PathLike[str], data: bytes) -> None:
-    """Write ``data`` to ``path`` so that readers see the old file or the new one.
-
-    Parameters
-    ----------
-    path : str or path-like
-        Destination; its directory must exist.
-    data : bytes
-    """
-    target = os.path.realpath(os.fspath(path))
-    directory, name = os.path.split(target)
-    fd, temp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(temp, target)
-    except BaseException:
-        try:
-            os.unlink(temp)
-        except OSError:
-            pass
-        raise
 
 
 @dataclass(frozen=True)
@@ -143,7 +116,7 @@ def write_recovery(spec: NoiseSpec, source: str | None, now: float | None = None
         "written_at": time.time() if now is None else now,
         "spec": spec_to_dict(spec),
     }
-    write_atomic(path, (json.dumps(envelope, indent=2) + "\n").encode("utf-8"))
+    write_text(path, json.dumps(envelope, indent=2) + "\n")
     return path
 
 

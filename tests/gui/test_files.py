@@ -68,14 +68,6 @@ def test_damaged_recovery_is_ignored(state_dir: Path) -> None:
     assert files.read_recovery() is None
 
 
-def test_write_atomic_leaves_no_temp_files(tmp_path: Path) -> None:
-    target = tmp_path / "out.json"
-    files.write_atomic(target, b"one")
-    files.write_atomic(target, b"two")
-    assert target.read_bytes() == b"two"
-    assert [p.name for p in tmp_path.iterdir()] == ["out.json"]
-
-
 def test_find_recovery_newer_than_source(state_dir: Path, spec: NoiseSpec, tmp_path: Path) -> None:
     source = tmp_path / "design.json"
     save_spec(spec, source)
