@@ -185,6 +185,23 @@ class BackendName(StrEnum):
     cpu = "cpu"
 
 
+# Options shared by several commands.
+BackendOption = Annotated[
+    BackendName, typer.Option(help="Renderer: auto (GPU, else CPU), gpu or cpu.")
+]
+SeedOption = Annotated[
+    int | None, typer.Option(help="Override the spec's seed (0 to 2^32-1).", show_default=False)
+]
+WindowOption = Annotated[
+    tuple[float, float, float, float] | None,
+    typer.Option(
+        metavar="X0 Y0 X1 Y1",
+        help="Region shown, noise units (default: the spec's view.window).",
+        show_default=False,
+    ),
+]
+
+
 # --------------------------------------------------------------------------------------------
 # Option parsing
 
@@ -372,21 +389,9 @@ def render(
             show_default=False,
         ),
     ] = None,
-    window: Annotated[
-        tuple[float, float, float, float] | None,
-        typer.Option(
-            metavar="X0 Y0 X1 Y1",
-            help="Region shown, noise units (default: the spec's view.window).",
-            show_default=False,
-        ),
-    ] = None,
-    backend: Annotated[
-        BackendName, typer.Option(help="Renderer: auto (GPU, else CPU), gpu or cpu.")
-    ] = BackendName.auto,
-    seed: Annotated[
-        int | None,
-        typer.Option(help="Override the spec's seed (0 to 2^32-1).", show_default=False),
-    ] = None,
+    window: WindowOption = None,
+    backend: BackendOption = BackendName.auto,
+    seed: SeedOption = None,
     bits: Annotated[int, typer.Option(help="Bits per channel of PNG outputs: 8 or 16.")] = 8,
     from_image: Annotated[
         str | None,
@@ -614,21 +619,9 @@ def spectrum(
         str,
         typer.Option("--size", "-s", metavar="N", help="Render size in pixels, N or WxH."),
     ] = "512",
-    window: Annotated[
-        tuple[float, float, float, float] | None,
-        typer.Option(
-            metavar="X0 Y0 X1 Y1",
-            help="Region rendered, noise units (default: the spec's view.window).",
-            show_default=False,
-        ),
-    ] = None,
-    backend: Annotated[
-        BackendName, typer.Option(help="Renderer: auto (GPU, else CPU), gpu or cpu.")
-    ] = BackendName.auto,
-    seed: Annotated[
-        int | None,
-        typer.Option(help="Override the spec's seed (0 to 2^32-1).", show_default=False),
-    ] = None,
+    window: WindowOption = None,
+    backend: BackendOption = BackendName.auto,
+    seed: SeedOption = None,
     segment: Annotated[
         int, typer.Option(help="Welch segment side in pixels (finer spectrum, more noise).")
     ] = 64,
@@ -740,9 +733,7 @@ def gallery(
         int, typer.Option("--jobs", "-j", help="Parallel render processes (0: one per core).")
     ] = 1,
     force: Annotated[bool, typer.Option(help="Render again even if nothing changed.")] = False,
-    backend: Annotated[
-        BackendName, typer.Option(help="Renderer: auto (GPU, else CPU), gpu or cpu.")
-    ] = BackendName.auto,
+    backend: BackendOption = BackendName.auto,
 ) -> None:
     """Batch-render presets: EXR, PNG and spectrum per preset, a contact sheet and a web page.
 

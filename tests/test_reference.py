@@ -14,48 +14,12 @@ from typing import Any
 import numpy as np
 import pytest
 from scipy import stats
+from spec_helpers import make_spec
 
 from designer import spectrum as sp
 from designer.params import noise_params, pixel_centers, poisson_cdf_table
 from designer.reference import evaluate_points, generate_impulses, render_slice
-from designer.spec import NoiseSpec, parse_spec
-
-
-def make_spec(
-    regions: list[tuple[Any, ...]],
-    bandwidth: float = 8.0,
-    dimension: str = "2d",
-    seed: int = 0,
-    impulses: float = 64.0,
-    truncation: float = 0.05,
-) -> NoiseSpec:
-    """Spec from ``(frequency, orientation, weight[, elevation])`` tuples."""
-    raw_regions = []
-    for region in regions:
-        entry: dict[str, Any] = {
-            "frequency": list(region[0]),
-            "orientation": list(region[1]),
-            "weight": region[2],
-        }
-        if len(region) > 3:
-            entry["elevation"] = list(region[3])
-        raw_regions.append(entry)
-    return parse_spec(
-        {
-            "format": "gabor-noise-spec",
-            "version": 1,
-            "name": "reference",
-            "seed": seed,
-            "dimension": dimension,
-            "kernel": {
-                "bandwidth": bandwidth,
-                "impulses_per_kernel": impulses,
-                "truncation": truncation,
-            },
-            "regions": raw_regions,
-        }
-    )
-
+from designer.spec import NoiseSpec
 
 ISOTROPIC = [((16, 24), (0, 360), 1.0)]
 

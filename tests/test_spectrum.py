@@ -8,47 +8,15 @@ brute-force quadratic form) and the estimators against synthetic inputs with kno
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 import pytest
+from spec_helpers import make_spec
 
 from designer import spectrum as sp
 from designer.normalization import contract_variance, impulse_density, noise_variance
 from designer.params import pixel_centers
-from designer.spec import NoiseSpec, parse_spec
-
-
-def make_spec(
-    regions: list[tuple[Any, ...]],
-    bandwidth: float = 8.0,
-    dimension: str = "2d",
-    seed: int = 0,
-    impulses: float = 64.0,
-) -> NoiseSpec:
-    """Spec from ``(frequency, orientation, weight[, elevation])`` tuples."""
-    raw_regions = []
-    for region in regions:
-        entry: dict[str, Any] = {
-            "frequency": list(region[0]),
-            "orientation": list(region[1]),
-            "weight": region[2],
-        }
-        if len(region) > 3:
-            entry["elevation"] = list(region[3])
-        raw_regions.append(entry)
-    return parse_spec(
-        {
-            "format": "gabor-noise-spec",
-            "version": 1,
-            "name": "test",
-            "seed": seed,
-            "dimension": dimension,
-            "kernel": {"bandwidth": bandwidth, "impulses_per_kernel": impulses},
-            "regions": raw_regions,
-        }
-    )
-
+from designer.spec import NoiseSpec
 
 SPECS = {
     "isotropic": make_spec([((16, 24), (0, 360), 1.0)]),

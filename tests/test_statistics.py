@@ -20,11 +20,12 @@ from typing import Any
 import numpy as np
 import pytest
 from skimage.feature import structure_tensor
+from spec_helpers import make_spec
 
 from designer import spectrum as sp
 from designer.params import noise_params, pixel_centers
 from designer.reference import render_slice
-from designer.spec import NoiseSpec, parse_spec
+from designer.spec import NoiseSpec
 
 
 @dataclass(frozen=True)
@@ -44,30 +45,21 @@ class Case:
         rotation: float = 0.0,
         bandwidth_scale: float = 1.0,
     ) -> NoiseSpec:
-        regions = []
-        for region in self.regions:
-            entry: dict[str, Any] = {
-                "frequency": [f * frequency_scale for f in region[0]],
-                "orientation": [t + rotation for t in region[1]],
-                "weight": region[2],
-            }
-            if len(region) > 3:
-                entry["elevation"] = list(region[3])
-            regions.append(entry)
-        return parse_spec(
-            {
-                "format": "gabor-noise-spec",
-                "version": 1,
-                "name": "statistics",
-                "seed": seed,
-                "dimension": self.dimension,
-                "kernel": {
-                    "bandwidth": self.bandwidth * bandwidth_scale,
-                    "impulses_per_kernel": 64,
-                },
-                "regions": regions,
-                "view": {"z": self.z},
-            }
+        regions = [
+            (
+                tuple(f * frequency_scale for f in region[0]),
+                tuple(t + rotation for t in region[1]),
+                *region[2:],
+            )
+            for region in self.regions
+        ]
+        return make_spec(
+            regions,
+            bandwidth=self.bandwidth * bandwidth_scale,
+            dimension=self.dimension,
+            seed=seed,
+            z=self.z,
+            name="statistics",
         )
 
 
