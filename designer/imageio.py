@@ -164,27 +164,9 @@ def _staged(path: str | os.PathLike[str]) -> Iterator[str]:
 
 @contextlib.contextmanager
 def atomic_output(path: str | os.PathLike[str]) -> Iterator[str]:
-    """Write a file atomically through a temporary path with the same extension.
-
-    :func:`designer.atomic.atomic_output`, with a temporary file that cannot be created
-    reported as :class:`ImageIOError` (one line naming ``path``). Yields a temporary path in
-    ``path``'s directory; when the ``with`` block completes, the temporary file is renamed over
-    ``path``, and on any exception it is removed (``path`` is then untouched).
-
-    Parameters
-    ----------
-    path : str or path-like
-        Destination; its directory must exist.
-
-    Yields
-    ------
-    temp : str
-        Where to write (the file exists, empty).
-
-    Examples
-    --------
-    >>> with atomic_output("plot.png") as temp:  # doctest: +SKIP
-    ...     figure.savefig(temp, format="png")
+    """:func:`designer.atomic.atomic_output` (write to the yielded temporary path; it is renamed
+    over ``path`` when the block completes, removed on any exception), with a temporary file
+    that cannot be created reported as :class:`ImageIOError`, one line naming ``path``.
     """
     with _staged(path) as temp:
         yield temp

@@ -288,18 +288,16 @@ def test_several_outputs_are_all_or_nothing(
 
 
 def test_atomic_output_replaces_only_on_success(tmp_path: Path) -> None:
+    """The wrapper of designer.atomic.atomic_output (tests/test_atomic.py has the rest)."""
     path = tmp_path / "plot.png"
     path.write_bytes(b"old")
     with pytest.raises(RuntimeError), atomic_output(path) as temp:
-        assert temp.endswith(".png") and os.path.dirname(temp) == str(tmp_path)
         Path(temp).write_bytes(b"half")
         raise RuntimeError("boom")
-    assert path.read_bytes() == b"old"
-    assert os.listdir(tmp_path) == ["plot.png"]
-    with atomic_output(path) as temp:
-        Path(temp).write_bytes(b"new")
-    assert path.read_bytes() == b"new"
-    assert os.listdir(tmp_path) == ["plot.png"]
+    assert path.read_bytes() == b"old" and os.listdir(tmp_path) == ["plot.png"]
+    with pytest.raises(ImageIOError, match=r"cannot write .*missing.*plot\.png"):
+        with atomic_output(tmp_path / "missing" / "plot.png"):
+            pass
 
 
 def test_new_files_get_normal_permissions(
