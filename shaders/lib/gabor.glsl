@@ -31,6 +31,42 @@ uniform uint u_seed_hash;
 uniform float u_inv_sigma;
 uniform float u_inv_cell_size;
 
+// GN_FOR_NEAR_CELLS2(CELL, FRAC, VISIT) and GN_FOR_NEAR_CELLS3(CELL, FRAC, VISIT): the loop over
+// the neighbour cells of the point CELL + FRAC that can hold an impulse within reach (whole
+// cells certainly beyond it culled by gn_cell_range). For each cell it runs the statement
+// VISIT(state, fx, fy) (2D) or VISIT(state, f) (3D): `state` is the cell's hashed PRNG state,
+// fx, fy / f the point relative to that cell's origin (frac - offset, each coordinate rounded
+// once, as the truncation test needs). GLSL has no function-valued arguments, hence macros:
+// a user #defines its VISIT just before the loop and #undefs it after (gn_gabor3d_cell below).
+#define GN_FOR_NEAR_CELLS2(CELL, FRAC, VISIT) \
+    for (int oy = -GN_R; oy <= GN_R; ++oy) { \
+        float gap_y = gn_axis_gap((FRAC).y, oy); \
+        ivec2 range_x = gn_cell_range((FRAC).x, GN_RADIUS2 + GN_CULL_MARGIN2 - gap_y * gap_y); \
+        precise float fy = (FRAC).y - float(oy); \
+        for (int ox = range_x.x; ox <= range_x.y; ++ox) { \
+            precise float fx = (FRAC).x - float(ox); \
+            VISIT(gn_cell_seed2_hashed(u_seed_hash, (CELL) + ivec2(ox, oy)), fx, fy); \
+        } \
+    }
+
+#define GN_FOR_NEAR_CELLS3(CELL, FRAC, VISIT) \
+    for (int oz = -GN_R; oz <= GN_R; ++oz) { \
+        float gap_z = gn_axis_gap((FRAC).z, oz); \
+        float reach_z = GN_RADIUS2 + GN_CULL_MARGIN2 - gap_z * gap_z; \
+        ivec2 range_y = gn_cell_range((FRAC).y, reach_z); \
+        precise float fz = (FRAC).z - float(oz); \
+        for (int oy = range_y.x; oy <= range_y.y; ++oy) { \
+            float gap_y = gn_axis_gap((FRAC).y, oy); \
+            ivec2 range_x = gn_cell_range((FRAC).x, reach_z - gap_y * gap_y); \
+            precise float fy = (FRAC).y - float(oy); \
+            for (int ox = range_x.x; ox <= range_x.y; ++ox) { \
+                precise float fx = (FRAC).x - float(ox); \
+                VISIT(gn_cell_seed3_hashed(u_seed_hash, (CELL) + ivec3(ox, oy, oz)), \
+                      vec3(fx, fy, fz)); \
+            } \
+        } \
+    }
+
 // Un-normalised sum over the impulses of one 2D cell, for the point at (fx, fy) relative to
 // the cell's origin (fx = frac.x - float(ox), already rounded as the truncation test needs).
 // Contribution of the impulse whose draws follow `state` (0 when outside the radius).
@@ -68,16 +104,9 @@ float gn_gabor2d_cell_sum(uint state, float fx, float fy) {
 
 float gn_gabor2d_cell(ivec2 cell, vec2 frac) {
     float sum = 0.0;
-    for (int oy = -GN_R; oy <= GN_R; ++oy) {
-        float gap_y = gn_axis_gap(frac.y, oy);
-        ivec2 range = gn_cell_range(frac.x, GN_RADIUS2 + GN_CULL_MARGIN2 - gap_y * gap_y);
-        precise float fy = frac.y - float(oy);
-        for (int ox = range.x; ox <= range.y; ++ox) {
-            precise float fx = frac.x - float(ox);
-            uint state = gn_cell_seed2_hashed(u_seed_hash, cell + ivec2(ox, oy));
-            sum += gn_gabor2d_cell_sum(state, fx, fy);
-        }
-    }
+#define GN_VISIT(state, fx, fy) sum += gn_gabor2d_cell_sum(state, fx, fy)
+    GN_FOR_NEAR_CELLS2(cell, frac, GN_VISIT)
+#undef GN_VISIT
     return sum * u_inv_sigma;
 }
 
@@ -106,22 +135,9 @@ float gn_gabor3d_cell_sum(uint state, vec3 f) {
 
 float gn_gabor3d_cell(ivec3 cell, vec3 frac) {
     float sum = 0.0;
-    for (int oz = -GN_R; oz <= GN_R; ++oz) {
-        float gap_z = gn_axis_gap(frac.z, oz);
-        float reach_z = GN_RADIUS2 + GN_CULL_MARGIN2 - gap_z * gap_z;
-        ivec2 range_y = gn_cell_range(frac.y, reach_z);
-        precise float fz = frac.z - float(oz);
-        for (int oy = range_y.x; oy <= range_y.y; ++oy) {
-            float gap_y = gn_axis_gap(frac.y, oy);
-            ivec2 range_x = gn_cell_range(frac.x, reach_z - gap_y * gap_y);
-            precise float fy = frac.y - float(oy);
-            for (int ox = range_x.x; ox <= range_x.y; ++ox) {
-                precise float fx = frac.x - float(ox);
-                uint state = gn_cell_seed3_hashed(u_seed_hash, cell + ivec3(ox, oy, oz));
-                sum += gn_gabor3d_cell_sum(state, vec3(fx, fy, fz));
-            }
-        }
-    }
+#define GN_VISIT(state, f) sum += gn_gabor3d_cell_sum(state, f)
+    GN_FOR_NEAR_CELLS3(cell, frac, GN_VISIT)
+#undef GN_VISIT
     return sum * u_inv_sigma;
 }
 

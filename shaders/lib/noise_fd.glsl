@@ -25,77 +25,69 @@ vec3 gn_kernel3(float d2, vec3 d, vec3 e1, vec3 e2, vec3 frequency) {
                 gn_kernel(dot(p2, p2), dot(frequency, p2)));
 }
 
-vec3 gn_gabor2d_fd(ivec2 cell, vec2 frac, vec2 e1, vec2 e2) {
+// The three values' sums over the impulses of one cell. The draws are read in sequence: the
+// same values gn_gabor2d_cell_sum / gn_gabor3d_cell_sum read at precomputed jumps.
+vec3 gn_gabor2d_fd_cell_sum(uint state, float fx, float fy, vec2 e1, vec2 e2) {
     vec3 sum = vec3(0.0);
-    for (int oy = -GN_R; oy <= GN_R; ++oy) {
-        float gap_y = gn_axis_gap(frac.y, oy);
-        ivec2 range = gn_cell_range(frac.x, GN_RADIUS2 + GN_CULL_MARGIN2 - gap_y * gap_y);
-        precise float fy = frac.y - float(oy);
-        for (int ox = range.x; ox <= range.y; ++ox) {
-            precise float fx = frac.x - float(ox);
-            uint state = gn_cell_seed2_hashed(u_seed_hash, cell + ivec2(ox, oy));
-            int left = gn_poisson_count(gn_stream_float(state));
-            for (; left > 0; --left) {
-                float px = gn_stream_float(state);
-                float py = gn_stream_float(state);
-                precise float dx = fx - px;
-                precise float dy = fy - py;
-                precise float d2 = dx * dx + dy * dy;
-                if (gn_kernel_inside(d2)) {
-                    float weight = 2.0 * gn_stream_float(state) - 1.0;
-                    int region = gn_region_choose(gn_stream_float(state));
-                    float u_f = gn_stream_float(state);
-                    float u_theta = gn_stream_float(state);
-                    vec2 frequency = gn_region_frequency2(region, u_f, u_theta);
-                    sum += weight * gn_kernel3(d2, vec3(dx, dy, 0.0), vec3(e1, 0.0),
-                                               vec3(e2, 0.0), vec3(frequency, 0.0));
-                } else {
-                    gn_stream_jump(state, GN_JUMP4_MUL, GN_JUMP4_ADD);
-                }
-            }
+    for (int left = gn_poisson_count(gn_stream_float(state)); left > 0; --left) {
+        float px = gn_stream_float(state);
+        float py = gn_stream_float(state);
+        precise float dx = fx - px;
+        precise float dy = fy - py;
+        precise float d2 = dx * dx + dy * dy;
+        if (gn_kernel_inside(d2)) {
+            float weight = 2.0 * gn_stream_float(state) - 1.0;
+            int region = gn_region_choose(gn_stream_float(state));
+            float u_f = gn_stream_float(state);
+            float u_theta = gn_stream_float(state);
+            vec2 frequency = gn_region_frequency2(region, u_f, u_theta);
+            sum += weight * gn_kernel3(d2, vec3(dx, dy, 0.0), vec3(e1, 0.0), vec3(e2, 0.0),
+                                       vec3(frequency, 0.0));
+        } else {
+            gn_stream_jump(state, GN_JUMP4_MUL, GN_JUMP4_ADD);
         }
     }
+    return sum;
+}
+
+vec3 gn_gabor3d_fd_cell_sum(uint state, vec3 f, vec3 normal, vec3 e1, vec3 e2, bool surface) {
+    vec3 sum = vec3(0.0);
+    for (int left = gn_poisson_count(gn_stream_float(state)); left > 0; --left) {
+        float px = gn_stream_float(state);
+        float py = gn_stream_float(state);
+        float pz = gn_stream_float(state);
+        precise vec3 d = f - vec3(px, py, pz);
+        precise float d2 = d.x * d.x + d.y * d.y + d.z * d.z;
+        if (gn_kernel_inside(d2)) {
+            float weight = 2.0 * gn_stream_float(state) - 1.0;
+            int region = gn_region_choose(gn_stream_float(state));
+            float u_f = gn_stream_float(state);
+            float u_theta = gn_stream_float(state);
+            float u_phi = gn_stream_float(state);
+            vec3 frequency = gn_region_frequency3(region, u_f, u_theta, u_phi);
+            if (surface) {
+                frequency = gn_project_frequency(frequency, normal);
+            }
+            sum += weight * gn_kernel3(d2, d, e1, e2, frequency);
+        } else {
+            gn_stream_jump(state, GN_JUMP5_MUL, GN_JUMP5_ADD);
+        }
+    }
+    return sum;
+}
+
+vec3 gn_gabor2d_fd(ivec2 cell, vec2 frac, vec2 e1, vec2 e2) {
+    vec3 sum = vec3(0.0);
+#define GN_VISIT(state, fx, fy) sum += gn_gabor2d_fd_cell_sum(state, fx, fy, e1, e2)
+    GN_FOR_NEAR_CELLS2(cell, frac, GN_VISIT)
+#undef GN_VISIT
     return sum * u_inv_sigma;
 }
 
 vec3 gn_gabor3d_fd(ivec3 cell, vec3 frac, vec3 normal, vec3 e1, vec3 e2, bool surface) {
     vec3 sum = vec3(0.0);
-    for (int oz = -GN_R; oz <= GN_R; ++oz) {
-        float gap_z = gn_axis_gap(frac.z, oz);
-        float reach_z = GN_RADIUS2 + GN_CULL_MARGIN2 - gap_z * gap_z;
-        ivec2 range_y = gn_cell_range(frac.y, reach_z);
-        precise float fz = frac.z - float(oz);
-        for (int oy = range_y.x; oy <= range_y.y; ++oy) {
-            float gap_y = gn_axis_gap(frac.y, oy);
-            ivec2 range_x = gn_cell_range(frac.x, reach_z - gap_y * gap_y);
-            precise float fy = frac.y - float(oy);
-            for (int ox = range_x.x; ox <= range_x.y; ++ox) {
-                precise float fx = frac.x - float(ox);
-                uint state = gn_cell_seed3_hashed(u_seed_hash, cell + ivec3(ox, oy, oz));
-                int left = gn_poisson_count(gn_stream_float(state));
-                for (; left > 0; --left) {
-                    float px = gn_stream_float(state);
-                    float py = gn_stream_float(state);
-                    float pz = gn_stream_float(state);
-                    precise vec3 d = vec3(fx, fy, fz) - vec3(px, py, pz);
-                    precise float d2 = d.x * d.x + d.y * d.y + d.z * d.z;
-                    if (gn_kernel_inside(d2)) {
-                        float weight = 2.0 * gn_stream_float(state) - 1.0;
-                        int region = gn_region_choose(gn_stream_float(state));
-                        float u_f = gn_stream_float(state);
-                        float u_theta = gn_stream_float(state);
-                        float u_phi = gn_stream_float(state);
-                        vec3 frequency = gn_region_frequency3(region, u_f, u_theta, u_phi);
-                        if (surface) {
-                            frequency = gn_project_frequency(frequency, normal);
-                        }
-                        sum += weight * gn_kernel3(d2, d, e1, e2, frequency);
-                    } else {
-                        gn_stream_jump(state, GN_JUMP5_MUL, GN_JUMP5_ADD);
-                    }
-                }
-            }
-        }
-    }
+#define GN_VISIT(state, f) sum += gn_gabor3d_fd_cell_sum(state, f, normal, e1, e2, surface)
+    GN_FOR_NEAR_CELLS3(cell, frac, GN_VISIT)
+#undef GN_VISIT
     return sum * u_inv_sigma;
 }

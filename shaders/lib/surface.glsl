@@ -64,21 +64,8 @@ float gn_surface3d_cell_sum(uint state, vec3 f, vec3 normal) {
 
 float gn_surface3d_cell(ivec3 cell, vec3 frac, vec3 normal) {
     float sum = 0.0;
-    for (int oz = -GN_R; oz <= GN_R; ++oz) {
-        float gap_z = gn_axis_gap(frac.z, oz);
-        float reach_z = GN_RADIUS2 + GN_CULL_MARGIN2 - gap_z * gap_z;
-        ivec2 range_y = gn_cell_range(frac.y, reach_z);
-        precise float fz = frac.z - float(oz);
-        for (int oy = range_y.x; oy <= range_y.y; ++oy) {
-            float gap_y = gn_axis_gap(frac.y, oy);
-            ivec2 range_x = gn_cell_range(frac.x, reach_z - gap_y * gap_y);
-            precise float fy = frac.y - float(oy);
-            for (int ox = range_x.x; ox <= range_x.y; ++ox) {
-                precise float fx = frac.x - float(ox);
-                uint state = gn_cell_seed3_hashed(u_seed_hash, cell + ivec3(ox, oy, oz));
-                sum += gn_surface3d_cell_sum(state, vec3(fx, fy, fz), normal);
-            }
-        }
-    }
+#define GN_VISIT(state, f) sum += gn_surface3d_cell_sum(state, f, normal)
+    GN_FOR_NEAR_CELLS3(cell, frac, GN_VISIT)
+#undef GN_VISIT
     return sum * u_inv_sigma;
 }
