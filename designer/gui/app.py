@@ -114,6 +114,8 @@ HEAT_GRID_DRAG = 48
 HEAT_INTERVAL_DRAG = 1 / 15
 MEASURE_INTERVAL_DRAG = 1 / 10
 WINDOW_SIZE = (1500, 950)
+# Window background, drawn by one glClear instead of per window (see _setup_style).
+BACKGROUND = (0.06, 0.06, 0.06, 1.0)
 
 # Colours (RGBA floats).
 _REGION_COLOURS = [
@@ -913,10 +915,7 @@ def _draw_sector(
         for radius in sector.frequency:
             if radius > 0:
                 draw.add_circle(centre, radius * view.scale, line, 128, thickness)
-    elif (
-        sector.frequency[0] == sector.frequency[1]
-        and sector.orientation[0] == sector.orientation[1]
-    ):
+    elif point:
         # A single frequency and direction (a line pattern): a point, drawn as a ring marker.
         centre = imgui.ImVec2(*to_screen(*from_polar(sector.frequency[0], sector.orientation[0])))
         draw.add_circle_filled(centre, 5.0, fill)
@@ -1886,10 +1885,6 @@ def _split(initial: str, new: str, direction: Any, ratio: float) -> Any:
     split.direction = direction
     split.ratio = ratio
     return split
-
-
-# Window background, drawn by one glClear instead of per window (see _setup_style).
-BACKGROUND = (0.06, 0.06, 0.06, 1.0)
 
 
 def _setup_style() -> None:
