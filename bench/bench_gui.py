@@ -4,7 +4,8 @@ Runs the app twice in a subprocess (under ``xvfb-run`` when there is no ``DISPLA
 
 1. ``python -m designer.gui --frames N``: mean and 95th-percentile frame time with the
    default design on screen;
-2. ``python -m designer.gui --replay-drag``: a scripted drag of region 1 (90 frames, F up by
+2. ``python -m designer.gui --replay-drag``: once the app has settled (first full preview,
+   thumbnails and expected spectrum done), a scripted drag of region 1 (90 frames, F up by
    a quarter, theta round by 40 degrees) through the same code path as a mouse drag; reports
    the frame times during the drag and the time from the release until the full-resolution
    (512^2) preview of the final design is on screen.
