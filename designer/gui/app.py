@@ -294,6 +294,7 @@ class Session:
     heat_throttle: Throttle = field(default_factory=lambda: Throttle(HEAT_INTERVAL_DRAG))
     measure_throttle: Throttle = field(default_factory=lambda: Throttle(MEASURE_INTERVAL_DRAG))
     measure_pending: bool = False
+    was_dragging: bool = False
 
     def start_workers(self) -> None:
         """Start the background threads and their two worker processes.
@@ -439,7 +440,10 @@ def _update_preview(session: Session) -> None:
             else:
                 session.preview_error = result.error
                 session.scheduler.shown(job.request)  # do not retry a failing design
-    request = session.scheduler.want(key, dragging=state.drag is not None)
+    dragging = state.drag is not None
+    finished = session.was_dragging and not dragging  # released: the design is final
+    session.was_dragging = dragging
+    request = session.scheduler.want(key, dragging=dragging, finished=finished)
     if session.gl.gpu is not None:
         _update_preview_gpu(session, request)
     elif request is not None and worker is not None:

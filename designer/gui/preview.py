@@ -4,7 +4,8 @@ Progressive preview
 -------------------
 While the user drags (or within ``settle`` seconds of the last change) the preview is rendered
 at ``draft`` pixels (128 x 128 by default), which keeps the frame rate up; once the design has
-been still for ``settle`` seconds it is rendered at ``full`` pixels (512 x 512).
+been still for ``settle`` seconds, or at once when a drag is released, it is rendered at
+``full`` pixels (512 x 512).
 :class:`PreviewScheduler` decides, each frame, which of the two (if any) to ask for; the app
 renders it (on the GPU in the frame, or on a worker thread with the CPU reference) and reports
 what is on screen with :meth:`PreviewScheduler.shown`.
@@ -87,7 +88,9 @@ class PreviewScheduler:
         self._shown: PreviewRequest | None = None
         self._requested: PreviewRequest | None = None
 
-    def want(self, key: Hashable, dragging: bool) -> PreviewRequest | None:
+    def want(
+        self, key: Hashable, dragging: bool, finished: bool = False
+    ) -> PreviewRequest | None:
         """The render to start now for design ``key``, or None when nothing is needed.
 
         Call once per frame. A request is returned once; it is returned again only if
@@ -99,11 +102,16 @@ class PreviewScheduler:
             The design and window now shown.
         dragging : bool
             Whether a continuous edit is in progress.
+        finished : bool
+            A continuous edit has just ended (a drag released): ``key`` is final, so the full
+            render starts now instead of after ``settle`` seconds.
         """
         now = self._clock()
         if key != self._key:
             self._key = key
             self._changed_at = now
+        if finished and not dragging:
+            self._changed_at = -float("inf")
         still = not dragging and now - self._changed_at >= self.settle
         size = self.full if still else self.draft
         target = PreviewRequest(key, size)

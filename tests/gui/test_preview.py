@@ -75,6 +75,23 @@ def test_dragging_keeps_drafts() -> None:
     assert request is not None and request.size == sched.full
 
 
+def test_released_drag_asks_full_at_once() -> None:
+    clock = Clock()
+    sched = PreviewScheduler(draft=128, full=512, settle=0.15, clock=clock)
+    first = sched.want("a", dragging=True)
+    assert first is not None
+    sched.shown(first)
+    clock.now = 0.01
+    # The release frame's design is new, but the edit is over: no settle wait.
+    assert sched.want("b", dragging=False, finished=True) == PreviewRequest("b", 512)
+    clock.now = 0.02
+    typed = sched.want("c", dragging=False)  # a typed value: drafts until it settles
+    assert typed == PreviewRequest("c", 128)
+    sched.shown(typed)
+    assert sched.want("c", dragging=False) is None
+    assert sched.want("c", dragging=True, finished=True) is None  # dragging wins
+
+
 def test_new_key_while_full_pending_asks_draft() -> None:
     clock = Clock()
     sched = PreviewScheduler(clock=clock)
