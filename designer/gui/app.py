@@ -1952,7 +1952,11 @@ def build_runner_params(session: Session) -> Any:
     params.imgui_window_params.show_status_bar = True
     params.imgui_window_params.show_status_fps = False
     params.ini_disable = True
-    params.fps_idling.enable_idling = False
+    # An interactive session idles (hello_imgui: 9 frames a second after 3 s without input,
+    # woken by any event) instead of keeping both cores busy redrawing a still window; the
+    # automation flags measure frames, so they keep the full rate.
+    automated = session.options.frames is not None or session.options.replay_drag
+    params.fps_idling.enable_idling = not automated
     # hello_imgui asks GLFW for 8x MSAA by default. ImGui anti-aliases its own shapes and text,
     # so multisampling adds nothing visible, but on llvmpipe it multiplies the cost of every
     # pixel: 8x MSAA took the frame from ~14 ms to ~40 ms at this window size.

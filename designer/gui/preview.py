@@ -88,9 +88,7 @@ class PreviewScheduler:
         self._shown: PreviewRequest | None = None
         self._requested: PreviewRequest | None = None
 
-    def want(
-        self, key: Hashable, dragging: bool, finished: bool = False
-    ) -> PreviewRequest | None:
+    def want(self, key: Hashable, dragging: bool, finished: bool = False) -> PreviewRequest | None:
         """The render to start now for design ``key``, or None when nothing is needed.
 
         Call once per frame. A request is returned once; it is returned again only if

@@ -68,6 +68,7 @@ def main(argv: list[str]) -> int:
     session = make_session(None, Options())
     params = build_runner_params(session)
     params.use_imgui_test_engine = True
+    params.fps_idling.enable_idling = False  # the engine's simulated input is not an OS event
     rec = Recorder()
     registered: list[Any] = []
 

@@ -171,6 +171,16 @@ def test_measured_heat_map_peaks_at_region_radius_on_the_preview_grid() -> None:
     assert 24.0 - step < radius < 32.0 + step
 
 
+def test_interactive_sessions_idle_and_automation_does_not() -> None:
+    """A still window drops to hello_imgui's idle rate (measured: 9 fps and 13 % of a core
+    instead of ~100 fps on both cores); --frames and --replay-drag measure frames at full rate."""
+    from designer.gui.app import build_runner_params
+
+    assert build_runner_params(make_session(None, Options())).fps_idling.enable_idling
+    for options in (Options(frames=10), Options(replay_drag=True)):
+        assert not build_runner_params(make_session(None, options)).fps_idling.enable_idling
+
+
 def test_runner_params_avoid_costly_fill_on_software_gl() -> None:
     """The two settings that took the llvmpipe frame from ~50 ms to ~12 ms (bench_gui.py):
     no MSAA framebuffer, and no per-window background quads under the docked windows."""
