@@ -59,12 +59,8 @@ vec3 gn_gabor3d_fd_cell_sum(uint state, vec3 f, vec3 normal, vec3 e1, vec3 e2, b
         precise vec3 d = f - vec3(px, py, pz);
         precise float d2 = d.x * d.x + d.y * d.y + d.z * d.z;
         if (gn_kernel_inside(d2)) {
-            float weight = 2.0 * gn_stream_float(state) - 1.0;
-            int region = gn_region_choose(gn_stream_float(state));
-            float u_f = gn_stream_float(state);
-            float u_theta = gn_stream_float(state);
-            float u_phi = gn_stream_float(state);
-            vec3 frequency = gn_region_frequency3(region, u_f, u_theta, u_phi);
+            float weight;
+            vec3 frequency = gn_draw_kernel3(state, weight);
             if (surface) {
                 frequency = gn_project_frequency(frequency, normal);
             }

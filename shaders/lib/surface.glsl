@@ -12,6 +12,8 @@
 //       designer.normalization
 //   vec3 gn_project_frequency(vec3 frequency, vec3 normal)
 //       the projected frequency vector (cycles per cell)
+//   vec3 gn_draw_kernel3(inout uint state, out float weight)
+//       a 3D impulse's weight and kernel frequency, read in sequence after its position
 //
 // Uses the uniforms of lib/gabor.glsl (u_seed_hash, u_inv_sigma, u_envelope_rate).
 
@@ -27,6 +29,17 @@ vec3 gn_project_frequency(vec3 frequency, vec3 normal) {
         return vec3(0.0);
     }
     return tangent * (magnitude / tangent_length);
+}
+
+// The draws of a 3D impulse after its position, read in sequence from `state`: the weight in
+// [-1, 1) and the frequency vector of its kernel (cycles per cell, before any projection).
+vec3 gn_draw_kernel3(inout uint state, out float weight) {
+    weight = 2.0 * gn_stream_float(state) - 1.0;
+    int region = gn_region_choose(gn_stream_float(state));
+    float u_f = gn_stream_float(state);
+    float u_theta = gn_stream_float(state);
+    float u_phi = gn_stream_float(state);
+    return gn_region_frequency3(region, u_f, u_theta, u_phi);
 }
 
 // Un-normalised sum over the impulses of one 3D cell (see gn_gabor3d_cell_sum in gabor.glsl).
@@ -51,12 +64,8 @@ float gn_surface3d_cell_sum(uint state, vec3 f, vec3 normal) {
         if (!gn_kernel_inside(d2)) {
             break;
         }
-        float weight = 2.0 * gn_stream_float(state) - 1.0;
-        int region = gn_region_choose(gn_stream_float(state));
-        float u_f = gn_stream_float(state);
-        float u_theta = gn_stream_float(state);
-        float u_phi = gn_stream_float(state);
-        vec3 frequency = gn_region_frequency3(region, u_f, u_theta, u_phi);
+        float weight;
+        vec3 frequency = gn_draw_kernel3(state, weight);
         sum += weight * gn_kernel(d2, dot(gn_project_frequency(frequency, normal), d));
     }
     return sum;
