@@ -61,6 +61,7 @@ __all__ = [
     "gauss_legendre",
     "impulse_density",
     "kernel_energy",
+    "kernel_radius",
     "noise_sigma",
     "noise_variance",
 ]
@@ -77,6 +78,24 @@ def gauss_legendre(count: int) -> tuple[NDArray[np.float64], NDArray[np.float64]
     return nodes, weights
 
 
+def kernel_radius(bandwidth: float, truncation: float) -> float:
+    """Truncation radius ``r = sqrt(-ln t / pi) / a`` in noise units.
+
+    Parameters
+    ----------
+    bandwidth : float
+        ``a``, per noise unit, > 0.
+    truncation : float
+        ``t`` in (0, 0.5]: the envelope value where the kernel is cut.
+
+    Returns
+    -------
+    radius : float
+        Noise units; the envelope ``exp(-pi a^2 r^2)`` equals ``t`` there.
+    """
+    return math.sqrt(-math.log(truncation) / math.pi) / bandwidth
+
+
 def _dims(spec: NoiseSpec) -> int:
     if spec.dimension == "2d":
         return 2
@@ -91,8 +110,6 @@ def impulse_density(spec: NoiseSpec) -> float:
     density : float
         Impulses per square (2D) or cubic (3D) noise unit.
     """
-    from .params import kernel_radius
-
     radius = kernel_radius(spec.kernel.bandwidth, spec.kernel.truncation)
     impulses = spec.kernel.impulses_per_kernel
     if _dims(spec) == 2:

@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .normalization import kernel_radius, noise_sigma
+
 if TYPE_CHECKING:
     from .spec import NoiseSpec
 
@@ -22,6 +24,7 @@ __all__ = [
     "MAX_POISSON_TABLE",
     "NoiseParams",
     "RegionTable",
+    "kernel_radius",
     "noise_params",
     "pixel_centers",
     "poisson_cdf_table",
@@ -148,11 +151,6 @@ class NoiseParams:
         return DRAWS_PER_IMPULSE[self.dims]
 
 
-def kernel_radius(bandwidth: float, truncation: float) -> float:
-    """Truncation radius ``r = sqrt(-ln t / pi) / a`` in noise units."""
-    return math.sqrt(-math.log(truncation) / math.pi) / bandwidth
-
-
 def _region_table(spec: NoiseSpec, cell_size: float) -> RegionTable:
     weights = np.array([region.weight for region in spec.regions], dtype=np.float64)
     probability = weights / weights.sum()
@@ -185,8 +183,6 @@ def noise_params(spec: NoiseSpec) -> NoiseParams:
     -------
     params : NoiseParams
     """
-    from .normalization import noise_sigma
-
     dims = 2 if spec.dimension == "2d" else 3
     kernel = spec.kernel
     radius = kernel_radius(kernel.bandwidth, kernel.truncation)
