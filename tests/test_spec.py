@@ -26,6 +26,7 @@ from designer.spec import (
     NoiseSpec,
     Region,
     SpecError,
+    document,
     dumps_spec,
     json_schema,
     load_spec,
@@ -33,6 +34,7 @@ from designer.spec import (
     parse_spec,
     replace,
     save_spec,
+    schema,
     spec_to_dict,
 )
 
@@ -454,7 +456,9 @@ def test_failed_save_leaves_original(
         raise OSError("simulated failure")
 
     module_name, function_name = failing.split(".")
-    monkeypatch.setattr(getattr(spec_module, module_name), function_name, boom)
+    # the modules as the spec's writer sees them (json in designer.spec.document; os through
+    # designer.atomic, which is the same module object)
+    monkeypatch.setattr(getattr(document, module_name), function_name, boom)
     with pytest.raises(OSError, match="simulated failure"):
         save_spec(spec, path)
     monkeypatch.undo()
@@ -657,10 +661,10 @@ def test_schema_content() -> None:
 
 def test_main_writes_schema(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path = tmp_path / "schema.json"
-    assert spec_module.main(["--write-schema", str(path)]) == 0
+    assert schema.main(["--write-schema", str(path)]) == 0
     assert json.loads(path.read_text(encoding="utf-8")) == json_schema()
     assert str(path) in capsys.readouterr().out
-    assert spec_module.main([]) == 0
+    assert schema.main([]) == 0
     assert json.loads(capsys.readouterr().out) == json_schema()
 
 

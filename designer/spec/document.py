@@ -1,0 +1,205 @@
+"""Reading and writing specs: JSON text and files to :class:`NoiseSpec` and back."""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from designer.atomic import write_text
+
+from .errors import SpecError, SpecProblem
+from .migrations import migrate
+from .models import NoiseSpec, validate_current
+
+# --------------------------------------------------------------------------------------------
+# Reading
+
+
+class _DuplicateKey(ValueError):
+    pass
+
+
+def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    data: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in data:
+            raise _DuplicateKey(key)
+        data[key] = value
+    return data
+
+
+def _json_type(value: object) -> str:
+    if isinstance(value, list):
+        return "a JSON array"
+    if isinstance(value, str):
+        return "a JSON string"
+    if isinstance(value, bool):
+        return "a JSON boolean"
+    if isinstance(value, int | float):
+        return "a JSON number"
+    if value is None:
+        return "JSON null"
+    return f"a {type(value).__name__}"
+
+
+def _decode(text: str, source: str) -> Any:
+    try:
+        return json.loads(text, object_pairs_hook=_unique_keys)
+    except json.JSONDecodeError as exc:
+        problem = SpecProblem(
+            "", None, f"invalid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}"
+        )
+        raise SpecError(source, [problem]) from exc
+    except _DuplicateKey as exc:
+        key = exc.args[0]
+        problem = SpecProblem("", key, f"invalid JSON: duplicate key {key!r} in an object")
+        raise SpecError(source, [problem]) from exc
+
+
+def _validate(raw: object, source: str) -> NoiseSpec:
+    if not isinstance(raw, dict):
+        message = f"top level is {_json_type(raw)}; expected a JSON object"
+        raise SpecError(source, [SpecProblem("", raw, message)])
+    data = migrate(raw, source)
+    return validate_current(data, source)
+
+
+def parse_spec(data: Mapping[str, Any] | str, source: str = "<spec>") -> NoiseSpec:
+    """Validate a spec given as a decoded JSON object or as JSON text.
+
+    Parameters
+    ----------
+    data : dict or str
+        The spec as a dict (not modified) or JSON text.
+    source : str
+        Name used in error messages (a file path, or ``"<spec>"``).
+
+    Returns
+    -------
+    NoiseSpec
+
+    Raises
+    ------
+    SpecError
+        Invalid JSON, a top level that is not an object, an unsupported version, or any
+        validation problem (all of them, in ``problems``).
+    """
+    raw: object = _decode(data, source) if isinstance(data, str) else data
+    if isinstance(raw, Mapping) and not isinstance(raw, dict):
+        raw = dict(raw)
+    return _validate(raw, source)
+
+
+def load_spec(path: str | os.PathLike[str]) -> NoiseSpec:
+    """Read and validate a spec file (UTF-8 JSON; a byte-order mark is allowed).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file. Error messages name it as given.
+
+    Returns
+    -------
+    NoiseSpec
+
+    Raises
+    ------
+    SpecError
+        The file cannot be read, is not UTF-8, is not valid JSON, or is not a valid spec.
+    """
+    source = os.fspath(path)
+    try:
+        data = Path(path).read_bytes()
+    except OSError as exc:
+        reason = exc.strerror or str(exc)
+        raise SpecError(source, [SpecProblem("", None, f"cannot read file: {reason}")]) from exc
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        message = f"not UTF-8 text: byte 0x{data[exc.start]:02x} at offset {exc.start}"
+        raise SpecError(source, [SpecProblem("", None, message)]) from exc
+    return _validate(_decode(text, source), source)
+
+
+# --------------------------------------------------------------------------------------------
+# Writing
+
+
+def spec_to_dict(spec: NoiseSpec) -> dict[str, Any]:
+    """The spec as a JSON-ready dict.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+
+    Returns
+    -------
+    dict
+        Every field present (defaults filled in), tuples as lists, keys in contract order:
+        format, version, name, description, seed, dimension, kernel, regions, colormap, view,
+        material.
+        The colormap holds only the one of ``stops`` / ``name`` that is set.
+    """
+    data: dict[str, Any] = spec.model_dump(mode="json")
+    return data
+
+
+def dumps_spec(spec: NoiseSpec) -> str:
+    """The spec as JSON text: 2-space indent, non-ASCII kept, trailing newline.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+
+    Returns
+    -------
+    str
+    """
+    return json.dumps(spec_to_dict(spec), indent=2, ensure_ascii=False, allow_nan=False) + "\n"
+
+
+def save_spec(spec: NoiseSpec, path: str | os.PathLike[str]) -> None:
+    """Write a spec as JSON (see :func:`dumps_spec`), atomically.
+
+    The text goes to a temporary file in the same directory, is flushed to disk and then
+    renamed over ``path``: a reader, or a crash, sees the old file or the new one, never half a
+    file. On failure the temporary file is removed and the original is untouched. A symbolic
+    link is followed (its target is replaced); an existing file keeps its permissions.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    path : str or path-like
+        Destination; its directory must exist.
+    """
+    write_text(path, dumps_spec(spec))
+
+
+def replace(spec: NoiseSpec, **changes: Any) -> NoiseSpec:
+    """A copy of ``spec`` with top-level fields replaced, validated again.
+
+    Unlike ``model_copy(update=...)``, the result is checked like a loaded file.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    **changes
+        New values for top-level fields, as models or as JSON-like values (a nested field such
+        as ``kernel`` is replaced as a whole: ``kernel={"bandwidth": 8}`` resets the others to
+        their defaults).
+
+    Returns
+    -------
+    NoiseSpec
+
+    Raises
+    ------
+    SpecError
+        When the result is not a valid spec (source ``"<spec>"``).
+    """
+    data = spec_to_dict(spec)
+    data.update(changes)
+    return _validate(data, "<spec>")
