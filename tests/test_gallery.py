@@ -11,6 +11,7 @@ from collections.abc import Iterator
 from html.parser import HTMLParser
 from pathlib import Path
 
+import markupsafe
 import numpy as np
 import pytest
 
@@ -31,6 +32,8 @@ from designer.gallery import (
     image_size,
     preset_files,
 )
+from designer.gallery import plan as _plan
+from designer.gallery import tasks as _tasks
 from designer.imageio import read_image, read_spec_from_image
 from designer.spec import dumps_spec, replace
 
@@ -173,7 +176,7 @@ def test_index_references_every_file(built: tuple[Path, GalleryResult]) -> None:
         assert f"{name}/{name}.json" in links.links
         spec = preset.spec
         assert spec is not None
-        assert html.escape(spec.description) in text
+        assert str(markupsafe.escape(spec.description)) in text  # the page's HTML escaping
         assert f"{preset.fidelity:.3f}" in text
         assert f"a = {spec.kernel.bandwidth:g} per unit" in text
     assert text.count("matches theory") >= sum(preset.matches for preset in result.presets)
@@ -283,7 +286,7 @@ def test_cache_key_depends_on_spec_renderer_and_size(monkeypatch: pytest.MonkeyP
     assert key == cache_key(designer.load_spec(PRESET_DIR / "default.json"), 64)
     assert key != cache_key(spec, 128)
     assert key != cache_key(replace(spec, seed=9), 64)
-    monkeypatch.setattr(gallery, "RENDERER_ID", gallery.RENDERER_ID + "+next")
+    monkeypatch.setattr(_plan, "RENDERER_ID", gallery.RENDERER_ID + "+next")
     assert key != cache_key(spec, 64)
 
 
@@ -364,7 +367,7 @@ def test_failure_mid_write_leaves_nothing_half_written(
     def explode(spec: object, report: object) -> object:
         raise RuntimeError("plotting exploded")
 
-    monkeypatch.setattr(gallery, "spectrum_thumbnail", explode)
+    monkeypatch.setattr(_tasks, "spectrum_thumbnail", explode)
     result = _build(presets, out)
     assert [p.status for p in result.presets] == ["failed", "failed"]
     assert {p.failure for p in result.presets} == {"render"}

@@ -1,0 +1,366 @@
+"""The build: plan, render (serially or in a process pool), contact sheet, page, summary."""
+
+from __future__ import annotations
+
+import concurrent.futures
+import dataclasses
+import multiprocessing
+import os
+import sys
+import time
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..atomic import write_text
+from .page import render_index
+from .plan import (
+    CONTACT_SHEET,
+    EXIT_BAD_INPUT,
+    EXIT_RENDER_FAILED,
+    INDEX_HTML,
+    MAX_SIZE,
+    MIN_SIZE,
+    _load_entries,
+    _one_line,
+    cache_key,
+    canonical_json,
+    preset_files,
+)
+from .results import GalleryResult, PresetResult
+from .sheet import _read_rgb, write_contact_sheet
+from .tasks import _cached, _Outcome, _render_task, _resolve_backend, _Task
+
+if TYPE_CHECKING:
+    from rich.console import Console
+
+
+def _pool(jobs: int) -> concurrent.futures.ProcessPoolExecutor:
+    context = multiprocessing.get_context("spawn")
+    return concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=context)
+
+
+def _job_count(jobs: int, pending: int) -> int:
+    if jobs < 0:
+        raise ValueError(f"jobs: {jobs} is out of range; allowed: >= 0 (0: one per CPU core)")
+    wanted = _cpu_count() if jobs == 0 else jobs
+    return max(1, min(wanted, pending))
+
+
+def _cpu_count() -> int:
+    """CPU cores this process may run on (its affinity mask where the OS has one)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return os.cpu_count() or 1
+
+
+def build_gallery(
+    inputs: Sequence[Path],
+    out_dir: Path,
+    size: int = 512,
+    jobs: int = 1,
+    force: bool = False,
+    backend: str = "auto",
+    progress: bool = True,
+    *,
+    console: Console | None = None,
+) -> GalleryResult:
+    """Render presets into a gallery: images, spectra, specs, a contact sheet and a web page.
+
+    See the module docstring for the layout of ``out_dir``, the cache and the exit statuses.
+
+    Parameters
+    ----------
+    inputs : sequence of Path
+        Preset files, or directories whose ``*.json`` files are taken (sorted, not recursive).
+    out_dir : Path
+        Output directory (created if needed).
+    size : int
+        Longer side of each render, pixels (16 to 8192).
+    jobs : int
+        Worker processes for the renders; 1 renders in this process, 0 uses one per CPU core.
+    force : bool
+        Render every preset again even when its outputs are up to date.
+    backend : {"auto", "gpu", "cpu"}
+        As in :func:`designer.render`; "auto" falls back to the CPU with one RuntimeWarning.
+    progress : bool
+        Show a progress bar over the presets, report failures as they happen and print a
+        summary table at the end (on ``console``).
+    console : rich.console.Console, optional
+        Where progress and the summary go; default a console on stderr for the bar and
+        failures and stdout for the table.
+
+    Returns
+    -------
+    GalleryResult
+        Per-preset statuses; ``exit_status`` is 0, 1 (a render failed) or 2 (invalid input).
+
+    Raises
+    ------
+    ValueError
+        If ``size``, ``jobs`` or ``backend`` is out of range, or ``inputs`` names no preset.
+    designer.BackendUnavailable
+        If ``backend="gpu"`` and no GPU context can be made.
+    """
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+    )
+
+    started = time.perf_counter()
+    if isinstance(size, bool) or not isinstance(size, int) or not MIN_SIZE <= size <= MAX_SIZE:
+        raise ValueError(f"size: {size!r} is out of range; allowed: {MIN_SIZE} to {MAX_SIZE}")
+    if backend not in ("auto", "gpu", "cpu"):
+        raise ValueError(f"backend: {backend!r} is not allowed; expected 'auto', 'gpu' or 'cpu'")
+    if jobs < 0:
+        raise ValueError(f"jobs: {jobs} is out of range; allowed: >= 0 (0: one per CPU core)")
+    files = preset_files(inputs)
+    if not files:
+        shown = ", ".join(str(item) for item in inputs) or "(nothing)"
+        raise ValueError(f"no presets found in {shown}")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    err_console = console or Console(stderr=True)
+    out_console = console or Console()
+
+    entries = _load_entries(files)
+    results: dict[int, PresetResult] = {}
+    tasks: list[_Task] = []
+    for entry in entries:
+        if entry.spec is None:
+            results[entry.index] = PresetResult(
+                entry.name, entry.source, "failed", failure="invalid", error=entry.error
+            )
+            continue
+        task = _Task(
+            index=entry.index,
+            name=entry.name,
+            spec_json=canonical_json(entry.spec),
+            source=str(entry.source),
+            directory=str(out / entry.name),
+            size=size,
+            backend=backend,
+            key=cache_key(entry.spec, size),
+        )
+        record = None if force else _cached(task)
+        if record is not None:
+            results[entry.index] = PresetResult(
+                entry.name,
+                entry.source,
+                "cached",
+                fidelity=float(record["fidelity"]),
+                spec=entry.spec,
+                width=int(record.get("width", 0)),
+                height=int(record.get("height", 0)),
+                backend=str(record.get("backend")),
+            )
+        else:
+            tasks.append(task)
+
+    notes: list[str] = []
+    used_backend = backend
+    cached_backends = {result.backend for result in results.values() if result.status == "cached"}
+    if backend == "auto" and len(cached_backends) == 1:
+        used_backend = str(cached_backends.pop())
+    if tasks:
+        used_backend, note = _resolve_backend(backend)
+        if note is not None:
+            notes.append(note)
+            warnings.warn(note, RuntimeWarning, stacklevel=2)
+        tasks = [dataclasses.replace(task, backend=used_backend) for task in tasks]
+    workers = _job_count(jobs, len(tasks)) if tasks else 1
+
+    for entry in entries:
+        if entry.error is not None and progress:
+            err_console.print(
+                f"invalid preset: {entry.error}", markup=False, highlight=False, soft_wrap=True
+            )
+
+    def finish(task: _Task, outcome: _Outcome) -> None:
+        spec = entries[task.index].spec
+        if outcome.error is None:
+            results[task.index] = PresetResult(
+                task.name,
+                Path(task.source),
+                "rendered",
+                seconds=outcome.seconds,
+                fidelity=outcome.fidelity,
+                spec=spec,
+                width=outcome.width,
+                height=outcome.height,
+                backend=task.backend,
+            )
+        else:
+            results[task.index] = PresetResult(
+                task.name,
+                Path(task.source),
+                "failed",
+                seconds=outcome.seconds,
+                failure="render",
+                error=outcome.error,
+                spec=spec,
+                backend=task.backend,
+            )
+            if progress:
+                err_console.print(
+                    f"render failed: {task.name} ({task.source}): {outcome.error}",
+                    markup=False,
+                    highlight=False,
+                    soft_wrap=True,
+                )
+
+    columns = (
+        TextColumn("[progress.description]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+    )
+    with Progress(*columns, console=err_console, disable=not progress, transient=False) as bar:
+        bar_task = bar.add_task(
+            f"gallery ({used_backend}, {workers} job{'s' * (workers > 1)})", total=len(entries)
+        )
+        bar.advance(bar_task, len(entries) - len(tasks))
+        if workers == 1:
+            for task in tasks:
+                bar.update(bar_task, description=f"rendering {task.name}")
+                finish(task, _render_task(task))
+                bar.advance(bar_task)
+        else:
+            with _pool(workers) as pool:
+                try:
+                    futures = {pool.submit(_render_task, task): task for task in tasks}
+                    for future in concurrent.futures.as_completed(futures):
+                        task = futures[future]
+                        try:
+                            outcome = future.result()
+                        except Exception as error:  # the worker died
+                            outcome = _Outcome(
+                                task.index,
+                                0.0,
+                                error=_one_line(f"worker failed: {type(error).__name__}: {error}"),
+                            )
+                        finish(task, outcome)
+                        bar.update(bar_task, description=f"rendered {task.name}")
+                        bar.advance(bar_task)
+                except BaseException:
+                    pool.shutdown(wait=True, cancel_futures=True)
+                    raise
+        bar.update(bar_task, description="writing contact sheet and page")
+        ordered, sheet = _write_sheet(out, [results[i] for i in range(len(entries))], size)
+        index_path = out / INDEX_HTML
+        write_text(index_path, render_index(ordered, size, sheet is not None, used_backend))
+        bar.update(bar_task, description="gallery done")
+
+    result = GalleryResult(
+        out_dir=out,
+        presets=ordered,
+        index_html=index_path,
+        contact_sheet=sheet,
+        backend=used_backend,
+        seconds=time.perf_counter() - started,
+        jobs=workers,
+        notes=tuple(notes),
+    )
+    if progress:
+        out_console.print(result.summary_table())
+    return result
+
+
+def _write_sheet(
+    out: Path, presets: Sequence[PresetResult], size: int
+) -> tuple[tuple[PresetResult, ...], Path | None]:
+    """Write the contact sheet of the successful presets.
+
+    A preset whose PNG cannot be read back (damaged since it was cached) becomes a render
+    failure, and its key is removed so that the next build renders it. Returns the (possibly
+    updated) presets and the sheet's path (None, and any old sheet removed, when no preset
+    succeeded).
+    """
+    from ..imageio import ImageIOError
+
+    path = out / CONTACT_SHEET
+    updated: list[PresetResult] = []
+    tiles: list[tuple[str, NDArray[np.float32]]] = []
+    for preset in presets:
+        if preset.ok:
+            try:
+                tiles.append((preset.name, _read_rgb(preset.files(out)["png"])))
+            except (ImageIOError, OSError, ValueError) as error:
+                preset.files(out)["key"].unlink(missing_ok=True)  # render it next time
+                preset = dataclasses.replace(
+                    preset, status="failed", failure="render", error=_one_line(str(error))
+                )
+        updated.append(preset)
+    if not tiles:
+        path.unlink(missing_ok=True)
+        return tuple(updated), None
+    write_contact_sheet(path, tiles, size)
+    return tuple(updated), path
+
+
+def gallery_command(
+    inputs: Sequence[Path],
+    out_dir: Path,
+    size: int,
+    jobs: int,
+    force: bool,
+    backend: str,
+) -> int:
+    """``gabor-designer gallery``: build a gallery and return the exit status.
+
+    Parameters
+    ----------
+    inputs, out_dir, size, jobs, force, backend
+        As in :func:`build_gallery` (progress bar and summary table shown).
+
+    Returns
+    -------
+    int
+        0 when every preset rendered or was up to date; 1 when a preset failed to render (or
+        the GPU was asked for and is unavailable); 2 when a preset is invalid input (missing
+        file, bad JSON, invalid spec), no presets were found, or an option is out of range.
+        Errors are one line on stderr.
+    """
+    from rich.console import Console
+
+    from ..api import BackendUnavailable
+
+    stderr = Console(stderr=True)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # the fallback note is printed
+            result = build_gallery(
+                inputs, out_dir, size=size, jobs=jobs, force=force, backend=backend
+            )
+    except ValueError as error:
+        stderr.print(
+            f"error: {_one_line(str(error))}", markup=False, highlight=False, soft_wrap=True
+        )
+        return EXIT_BAD_INPUT
+    except BackendUnavailable as error:
+        stderr.print(
+            f"error: {_one_line(str(error))}", markup=False, highlight=False, soft_wrap=True
+        )
+        return EXIT_RENDER_FAILED
+    except OSError as error:
+        stderr.print(
+            f"error: {_one_line(str(error))}", markup=False, highlight=False, soft_wrap=True
+        )
+        return EXIT_RENDER_FAILED
+    for note in result.notes:
+        stderr.print(f"note: {note}", markup=False, highlight=False, soft_wrap=True)
+    counts = {status: len(result.by_status(status)) for status in ("rendered", "cached", "failed")}
+    print(
+        f"wrote {result.index_html} ({counts['rendered']} rendered, {counts['cached']} cached, "
+        f"{counts['failed']} failed) in {result.seconds:.1f} s",
+        file=sys.stdout,
+    )
+    return result.exit_status

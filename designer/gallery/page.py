@@ -1,0 +1,192 @@
+"""The gallery's web page, rendered from ``designer/templates/gallery.html.j2``."""
+
+from __future__ import annotations
+
+import functools
+import urllib.parse
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from .plan import CONTACT_SHEET, RELIABLE_SIZE, RENDERER_ID
+
+if TYPE_CHECKING:
+    import jinja2
+
+    from ..spec import NoiseSpec
+    from .results import PresetResult
+
+TEMPLATE = "gallery.html.j2"
+"""The page template, in the package ``designer.templates``."""
+
+_DISPLAY_WIDTH = 192
+"""Width of a card's noise image on the page (the longer side when the render is tall)."""
+
+
+def _href(*parts: str) -> str:
+    return "/".join(urllib.parse.quote(part) for part in parts)
+
+
+def _number(value: float) -> str:
+    return f"{value:g}"
+
+
+def _range(values: Sequence[float], unit: str = "") -> str:
+    lo, hi = values
+    text = _number(lo) if lo == hi else f"{_number(lo)}–{_number(hi)}"
+    return f"{text}{unit}"
+
+
+def regions_summary(spec: NoiseSpec) -> list[str]:
+    """One line per region: frequency band, orientations (and elevations), share of impulses.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+
+    Returns
+    -------
+    list of str
+        e.g. ``"F 24–32 cycles/unit, θ 0–360°, 100 %"``.
+    """
+    lines = []
+    for region, probability in zip(spec.regions, spec.region_probabilities, strict=True):
+        parts = [
+            f"F {_range(region.frequency)} cycles/unit",
+            f"θ {_range(region.orientation, '°')}",
+        ]
+        if spec.dims == 3:
+            parts.append(f"φ {_range(region.elevation, '°')}")
+        parts.append(f"{100.0 * probability:.3g} %")
+        lines.append(", ".join(parts))
+    return lines
+
+
+@dataclass(frozen=True)
+class _Card:
+    """What the template shows of one rendered preset (plain text; the template escapes)."""
+
+    name: str
+    title: str
+    description: str
+    rows: tuple[tuple[str, tuple[str, ...]], ...]
+    fidelity: float
+    matches: bool
+    width: int
+    height: int
+    display_width: int
+    display_height: int
+    png: str
+    spectrum: str
+    json: str
+    exr: str
+    material: str | None
+    mapping: str
+
+
+def _card(preset: PresetResult) -> _Card:
+    spec = preset.spec
+    assert spec is not None and preset.fidelity is not None
+    name = preset.name
+    kernel = spec.kernel
+    x0, y0, x1, y1 = spec.view.window
+    rows: list[tuple[str, tuple[str, ...]]] = [
+        ("dimension", (spec.dimension,)),
+        ("bandwidth", (f"a = {_number(kernel.bandwidth)} per unit",)),
+        ("impulses per kernel", (_number(kernel.impulses_per_kernel),)),
+        ("truncation", (_number(kernel.truncation),)),
+        ("seed", (str(spec.seed),)),
+        ("window", (f"[{_number(x0)}, {_number(y0)}, {_number(x1)}, {_number(y1)}]",)),
+        (f"regions ({len(spec.regions)})", tuple(regions_summary(spec))),
+    ]
+    if spec.dims == 3:
+        rows.insert(5, ("slice", (f"z = {_number(spec.view.z)}",)))
+    if preset.width >= preset.height:
+        display_w = _DISPLAY_WIDTH
+    else:
+        display_w = round(_DISPLAY_WIDTH * preset.width / preset.height)
+    display_h = round(display_w * preset.height / max(preset.width, 1))
+    return _Card(
+        name=name,
+        title=spec.name,
+        description=spec.description,
+        rows=tuple(rows),
+        fidelity=preset.fidelity,
+        matches=preset.matches,
+        width=preset.width,
+        height=preset.height,
+        display_width=display_w,
+        display_height=display_h,
+        png=_href(name, name + ".png"),
+        spectrum=_href(name, name + "-spectrum.png"),
+        json=_href(name, name + ".json"),
+        exr=_href(name, name + ".exr"),
+        material=_href(name, name + "-material.png") if spec.dims == 3 else None,
+        mapping=spec.material.mapping,
+    )
+
+
+@functools.cache
+def environment() -> jinja2.Environment:
+    """The Jinja2 environment of the tool's page templates (autoescaping, strict undefined).
+
+    Returns
+    -------
+    jinja2.Environment
+        Loads from the package ``designer.templates``; has the filter ``href`` (URL-quote
+        the ``/``-separated parts of a relative link).
+    """
+    import jinja2
+
+    env = jinja2.Environment(
+        loader=jinja2.PackageLoader("designer", "templates"),
+        autoescape=True,
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+    )
+    env.filters["href"] = lambda path: _href(*str(path).split("/"))
+    return env
+
+
+def render_index(presets: Sequence[PresetResult], size: int, has_sheet: bool, backend: str) -> str:
+    """The gallery's web page: static HTML with inline CSS and relative links only.
+
+    Parameters
+    ----------
+    presets : sequence of PresetResult
+        All presets in order; failed ones are listed with their errors.
+    size : int
+        Render size, pixels.
+    has_sheet : bool
+        Whether to show ``contact-sheet.png``.
+    backend : str
+        Backend named on the page.
+
+    Returns
+    -------
+    str
+        The HTML document.
+    """
+    from ..spectrum import FIDELITY_THRESHOLD
+
+    good = [preset for preset in presets if preset.ok]
+    bad = [preset for preset in presets if not preset.ok]
+    return (
+        environment()
+        .get_template(TEMPLATE)
+        .render(
+            renderer_id=RENDERER_ID,
+            good=good,
+            bad=bad,
+            cards=[_card(preset) for preset in good],
+            matching=sum(1 for preset in good if preset.matches),
+            size=size,
+            reliable_size=RELIABLE_SIZE,
+            has_sheet=has_sheet,
+            contact_sheet=CONTACT_SHEET,
+            backend=backend,
+            threshold=f"{FIDELITY_THRESHOLD:g}",
+        )
+    )

@@ -1,0 +1,227 @@
+"""Planning a gallery build: inputs, output names, cache keys and the cached-output check."""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import hashlib
+import json
+import os
+import re
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Literal
+
+from .. import __version__
+
+if TYPE_CHECKING:
+    from ..spec import NoiseSpec
+
+
+RENDER_VERSION = 2
+"""Version of the gallery's outputs; bump it when what a preset renders to changes (the
+images, the spectrum plot, the key file), so that caches are invalidated."""
+
+RENDERER_ID = f"gabor-designer {__version__} / gallery render {RENDER_VERSION}"
+"""The renderer part of every cache key."""
+
+KEY_FILE = ".key"
+"""Name of the cache key file in each preset's directory."""
+
+CONTACT_SHEET = "contact-sheet.png"
+"""File name of the contact sheet in the output directory."""
+
+INDEX_HTML = "index.html"
+"""File name of the web page in the output directory."""
+
+EXIT_OK = 0
+"""Exit status when every preset rendered (or was up to date)."""
+
+EXIT_RENDER_FAILED = 1
+"""Exit status when a preset failed to render (and none was invalid input)."""
+
+EXIT_BAD_INPUT = 2
+"""Exit status when a preset is invalid input (or no presets were given)."""
+
+SPECTRUM_DPI = 150
+"""Resolution of the spectrum plots (a 5 x 2.4 inch figure: 750 x 360 pixels)."""
+
+RELIABLE_SIZE = 256
+"""Smallest render size at which the fidelity verdict is reliable (see
+:mod:`designer.spectrum`); the page says so for smaller galleries."""
+
+MIN_SIZE = 16
+"""Smallest allowed ``size``, pixels."""
+
+MAX_SIZE = 8192
+"""Largest allowed ``size``, pixels."""
+
+Status = Literal["rendered", "cached", "failed"]
+Failure = Literal["invalid", "render"]
+BackendName = Literal["auto", "gpu", "cpu"]
+_SAFE_NAME = re.compile(r"[^A-Za-z0-9._-]+")
+
+
+# --------------------------------------------------------------------------------------------
+# Inputs and keys
+
+
+def preset_files(inputs: Sequence[str | os.PathLike[str]]) -> list[Path]:
+    """The preset files named by ``inputs``, in order, without duplicates.
+
+    Parameters
+    ----------
+    inputs : sequence of path-like
+        Files, or directories whose ``*.json`` files (not recursive) are taken in sorted
+        order. A path that does not exist is kept (it is reported as invalid input later).
+
+    Returns
+    -------
+    list of Path
+    """
+    files: list[Path] = []
+    seen: set[str] = set()
+    for item in inputs:
+        path = Path(item)
+        found = sorted(path.glob("*.json")) if path.is_dir() else [path]
+        for candidate in found:
+            key = os.path.normcase(os.path.abspath(candidate))
+            if key not in seen:
+                seen.add(key)
+                files.append(candidate)
+    return files
+
+
+def _safe_name(text: str) -> str:
+    name = _SAFE_NAME.sub("-", text.strip()).strip("-.")
+    return name or "preset"
+
+
+def canonical_json(spec: NoiseSpec) -> str:
+    """The spec as canonical JSON: sorted keys, no whitespace (the cache key's spec part)."""
+    from ..spec import spec_to_dict
+
+    return json.dumps(
+        spec_to_dict(spec),
+        sort_keys=True,
+        separators=(",", ":"),
+        ensure_ascii=False,
+        allow_nan=False,
+    )
+
+
+def cache_key(spec: NoiseSpec, size: int) -> str:
+    """The cache key of a preset's outputs.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    size : int
+        Render size (longer side), pixels.
+
+    Returns
+    -------
+    str
+        Hex SHA-256 of the canonical spec JSON, :data:`RENDERER_ID` and ``size``.
+    """
+    payload = json.dumps(
+        {"spec": canonical_json(spec), "renderer": RENDERER_ID, "size": int(size)},
+        sort_keys=True,
+        separators=(",", ":"),
+    )
+    return hashlib.sha256(payload.encode("utf-8")).hexdigest()
+
+
+def image_size(spec: NoiseSpec, size: int) -> tuple[int, int]:
+    """Pixel size ``(width, height)`` of a preset's render: longer side ``size``.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    size : int
+
+    Returns
+    -------
+    (int, int)
+        The shorter side follows the aspect of ``spec.view.window`` (square pixels), >= 1.
+    """
+    x0, y0, x1, y1 = spec.view.window
+    aspect = (x1 - x0) / (y1 - y0)
+    if aspect >= 1.0:
+        return size, max(1, round(size / aspect))
+    return max(1, round(size * aspect)), size
+
+
+def _preset_files(directory: Path, name: str, material: bool = False) -> dict[str, Path]:
+    files = {
+        "exr": directory / f"{name}.exr",
+        "png": directory / f"{name}.png",
+        "spectrum": directory / f"{name}-spectrum.png",
+        "json": directory / f"{name}.json",
+        "key": directory / KEY_FILE,
+    }
+    if material:
+        files["material"] = directory / f"{name}-material.png"
+    return files
+
+
+@contextlib.contextmanager
+def _atomic(path: Path) -> Iterator[str]:
+    """A temporary path beside ``path`` renamed over it on success, removed on failure."""
+    from ..imageio import atomic_output
+
+    with atomic_output(path) as temp:
+        yield temp
+
+
+def _read_key(path: Path) -> dict[str, Any] | None:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+# --------------------------------------------------------------------------------------------
+# The build
+
+
+@dataclass
+class _Entry:
+    """A preset file on its way through the build."""
+
+    index: int
+    source: Path
+    name: str
+    spec: NoiseSpec | None = None
+    error: str | None = None
+
+
+def _load_entries(files: Sequence[Path]) -> list[_Entry]:
+    from ..spec import SpecError, load_spec
+
+    entries: list[_Entry] = []
+    used: set[str] = set()
+    for index, path in enumerate(files):
+        spec: NoiseSpec | None = None
+        error: str | None = None
+        try:
+            if not path.is_file():
+                raise FileNotFoundError(errno.ENOENT, "no such file", str(path))
+            spec = load_spec(path)
+        except SpecError as problem:
+            error = _one_line(str(problem))
+        except OSError as problem:
+            error = _one_line(f"{path}: {problem.strerror or problem}")
+        base = _safe_name(spec.name if spec is not None else path.stem)
+        name, counter = base, 2
+        while name.lower() in used:
+            name, counter = f"{base}-{counter}", counter + 1
+        used.add(name.lower())
+        entries.append(_Entry(index, path, name, spec, error))
+    return entries

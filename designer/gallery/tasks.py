@@ -1,0 +1,259 @@
+"""Rendering one preset's files (in this process or in a worker process)."""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..atomic import write_text
+from .plan import (
+    MIN_SIZE,
+    RENDERER_ID,
+    SPECTRUM_DPI,
+    _atomic,
+    _one_line,
+    _preset_files,
+    _read_key,
+    image_size,
+)
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from ..spec import NoiseSpec
+    from ..spectrum import SpectrumReport
+
+
+MATERIAL_PANEL = 192
+"""Side of each of the three material-preview panels (uv | surface | solid), pixels."""
+
+_material_renderer: Any = None
+
+
+def material_preview(spec: NoiseSpec, panel: int = MATERIAL_PANEL) -> NDArray[np.uint8]:
+    """The material preview of a 3D preset on a sphere: uv | surface | solid side by side.
+
+    Needs an OpenGL 4.3 context (made once per process, headless through EGL).
+
+    Returns
+    -------
+    image : ndarray of uint8, shape (panel, 3 * panel, 3)
+    """
+    global _material_renderer
+    from ..material.meshes import builtin_mesh
+    from ..material.preview import MaterialPreviewRenderer
+
+    if _material_renderer is None:
+        from ..gpu import create_headless_context
+
+        _material_renderer = MaterialPreviewRenderer(create_headless_context())
+    image: NDArray[np.uint8] = _material_renderer.render_comparison(
+        spec, builtin_mesh("sphere"), panel
+    )
+    return image
+
+
+# --------------------------------------------------------------------------------------------
+# Rendering one preset (runs in this process or in a worker)
+
+
+@dataclass(frozen=True)
+class _Task:
+    index: int
+    name: str
+    spec_json: str
+    source: str
+    directory: str
+    size: int
+    backend: str
+    key: str
+
+
+@dataclass(frozen=True)
+class _Outcome:
+    index: int
+    seconds: float
+    fidelity: float | None = None
+    width: int = 0
+    height: int = 0
+    error: str | None = None
+    detail: str | None = None
+
+
+def _log_spectrum(values: NDArray[np.float64], floor: float) -> NDArray[np.float64]:
+    return np.log10(np.maximum(values, floor))
+
+
+def spectrum_thumbnail(spec: NoiseSpec, report: SpectrumReport) -> Figure:
+    """Measured beside analytic spectrum, log-scaled on one shared scale, with the score.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    report : SpectrumReport
+        :func:`designer.spectrum.spectrum_report` of a render of ``spec``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        5 x 2.4 inches (750 x 360 pixels when saved at :data:`SPECTRUM_DPI`); not attached
+        to pyplot.
+    """
+    from matplotlib.figure import Figure
+
+    from ..spectrum import FIDELITY_THRESHOLD, display_extent, display_limits
+
+    figure = Figure(figsize=(5.0, 2.4), dpi=100, layout="constrained")
+    axes = figure.subplots(1, 2, sharex=True, sharey=True)
+    fx, fy = report.fx, report.fy
+    extent = display_extent(fx, fy)
+    # Both normalised to sum 1 (the fidelity score compares shapes), on one log scale.
+    spectra = []
+    for values in (report.measured, report.analytic):
+        total = float(np.sum(values))
+        spectra.append(values / total if total > 0 else values)
+    top = max(float(np.max(s)) for s in spectra)
+    top = top if top > 0 else 1.0
+    floor = top * 1e-4
+    limit_x, limit_y = display_limits(fx, fy, report.analytic)
+    image = None
+    for ax, values, label in zip(axes, spectra, ("measured", "analytic"), strict=True):
+        image = ax.imshow(
+            _log_spectrum(values, floor),
+            extent=extent,
+            origin="lower",
+            vmin=math.log10(floor),
+            vmax=math.log10(top),
+            cmap="magma",
+            interpolation="nearest",
+        )
+        ax.set_title(label, fontsize=10)
+        ax.set_xlabel("$f_x$ (cycles/unit)", fontsize=8)
+        ax.set_xlim(-limit_x, limit_x)
+        ax.set_ylim(-limit_y, limit_y)
+        ax.tick_params(labelsize=6.5)
+    axes[0].set_ylabel("$f_y$ (cycles/unit)", fontsize=8)
+    assert image is not None
+    bar = figure.colorbar(image, ax=list(axes), shrink=0.85)
+    bar.set_label("log$_{10}$ power", fontsize=8)
+    bar.ax.tick_params(labelsize=6.5)
+    verdict = "matches theory" if report.fidelity < FIDELITY_THRESHOLD else "differs from theory"
+    figure.suptitle(f"{spec.name}: fidelity {report.fidelity:.3f} ({verdict})", fontsize=10)
+    return figure
+
+
+def _render_task(task: _Task) -> _Outcome:
+    """Render one preset's files; never raises (errors come back in the outcome)."""
+    start = time.perf_counter()
+    try:
+        return _render_files(task, start)
+    except Exception as error:  # a failing preset must not stop the others
+        message = _one_line(f"{type(error).__name__}: {error}")
+        return _Outcome(
+            task.index,
+            time.perf_counter() - start,
+            error=message,
+            detail=traceback.format_exc(),
+        )
+
+
+def _render_files(task: _Task, start: float) -> _Outcome:
+    from .. import api
+    from ..imageio import write_images
+    from ..spec import dumps_spec, parse_spec
+    from ..spectrum import spectrum_report
+
+    spec = parse_spec(task.spec_json, source=task.source)
+    directory = Path(task.directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    files = _preset_files(directory, task.name, spec.dims == 3)
+    files["key"].unlink(missing_ok=True)  # stale until everything below is written
+
+    width, height = image_size(spec, task.size)
+    backend: api.Backend = "gpu" if task.backend == "gpu" else "cpu"
+    noise = api.render(spec, width, height, backend=backend)
+    if not np.all(np.isfinite(noise)):
+        raise ValueError("render produced non-finite values")
+    x0, y0, x1, y1 = spec.view.window
+    report = spectrum_report(spec, noise, ((x1 - x0) / width, (y1 - y0) / height))
+
+    info = {"backend": task.backend, "gallery": RENDERER_ID}
+    write_images([files["exr"], files["png"]], noise, spec, 8, render_info=info)
+    figure = spectrum_thumbnail(spec, report)
+    with _atomic(files["spectrum"]) as temp:
+        figure.savefig(temp, format="png", dpi=SPECTRUM_DPI, metadata={"Software": RENDERER_ID})
+    write_text(files["json"], dumps_spec(spec))
+    if "material" in files:
+        from ..imageio import write_display_image
+
+        panel = min(MATERIAL_PANEL, max(MIN_SIZE, task.size // 2))
+        write_display_image(
+            files["material"], material_preview(spec, panel), spec, 8, render_info=info
+        )
+    seconds = time.perf_counter() - start
+    record = {
+        "key": task.key,
+        "renderer": RENDERER_ID,
+        "size": task.size,
+        "width": width,
+        "height": height,
+        "backend": task.backend,
+        "fidelity": report.fidelity,
+        "render_seconds": round(seconds, 4),
+    }
+    write_text(files["key"], json.dumps(record, indent=2) + "\n")
+    return _Outcome(task.index, seconds, fidelity=report.fidelity, width=width, height=height)
+
+
+def _cached(task: _Task) -> dict[str, Any] | None:
+    """The key record if the preset's outputs are complete and up to date, else None."""
+    solid = json.loads(task.spec_json).get("dimension", "2d") != "2d"
+    files = _preset_files(Path(task.directory), task.name, solid)
+    if not all(path.is_file() for path in files.values()):
+        return None
+    record = _read_key(files["key"])
+    if record is None or record.get("key") != task.key:
+        return None
+    fidelity = record.get("fidelity")
+    if not isinstance(fidelity, int | float) or not math.isfinite(fidelity):
+        return None
+    return record
+
+
+# --------------------------------------------------------------------------------------------
+# Backend selection
+
+
+def _resolve_backend(backend: str) -> tuple[str, str | None]:
+    """The backend actually used and a note: "auto" becomes "gpu" if a context can be made."""
+    from .. import api
+
+    if backend == "cpu":
+        return "cpu", None
+    if backend not in ("auto", "gpu"):
+        raise ValueError(f"backend: {backend!r} is not allowed; expected 'auto', 'gpu' or 'cpu'")
+    try:
+        from ..spec import parse_spec
+
+        probe = parse_spec(
+            {
+                "format": "gabor-noise-spec",
+                "version": 1,
+                "name": "probe",
+                "regions": [{"frequency": [1, 1], "orientation": [0, 0], "weight": 1}],
+            }
+        )
+        api.render(probe, 1, 1, backend="gpu")
+    except api.BackendUnavailable as error:
+        if backend == "gpu":
+            raise
+        return "cpu", f"{error}; using the CPU reference"
+    return "gpu", None
