@@ -1,7 +1,14 @@
-"""The Gabor Designer GUI (imgui-bundle): ``run_gui`` and the pure modules behind it.
+"""The Gabor Designer GUI (imgui-bundle): ``run_gui`` and the modules behind it.
 
-The pure modules (``canvas``, ``history``, ``files``, ``state``, ``interaction``, ``preview``,
-``worker``) need no window and are unit-tested; ``app`` is the hello_imgui application.
+- Pure modules, no window, unit-tested: ``state`` (the design, undo, region operations),
+  ``canvas`` (geometry of the spectrum plane), ``interaction`` (mouse -> edits), ``history``,
+  ``files`` (recovery, presets), ``preview`` (progressive preview), ``messages`` (refusals in
+  the panels' words), ``worker`` and ``jobs`` (background work).
+- The app: ``session`` (what a panel receives), ``panels/`` (one module per window),
+  ``widgets``, ``actions`` (files, undo, exit), ``dialogs``, ``frame`` (per-frame updates),
+  ``replay`` (scripted drag), and ``app``, the hello_imgui application that ties them together.
+
+See ``designer/gui/README.md``.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The GUI's GPU preview path (``designer.gui.app._render_gpu``) for every kind of noise."""
+"""The GUI's GPU preview path (``designer.gui.frame.render_gpu``) for every kind of noise."""
 
 from __future__ import annotations
 
@@ -10,7 +10,8 @@ import pytest
 from designer.api import render
 from designer.gpu import GpuRenderer
 from designer.gui import files
-from designer.gui.app import _render_gpu, make_session
+from designer.gui.app import make_session
+from designer.gui.frame import render_gpu
 from designer.gui.preview import PreviewRequest
 from designer.params import noise_params
 from designer.spec import load_spec
@@ -31,7 +32,7 @@ def test_gpu_preview_matches_reference(
     session.gl.gpu = renderer  # no GL context of imgui's: textures are not uploaded
     window = spec.view.window
     request = PreviewRequest((spec, window), 64)
-    _render_gpu(session, request, spec, window, noise_params(spec))
+    render_gpu(session, request, spec, window, noise_params(spec))
     assert session.preview_error is None
     assert session.preview_image is not None and session.preview_image.shape == (64, 64)
     expected = render(spec, 64, 64, window, backend="cpu")

@@ -48,7 +48,7 @@ def main(argv: list[str]) -> int:
     import os
 
     if os.environ.get("E2E_DEBUG"):
-        import designer.gui.app as app_module
+        import designer.gui.panels.spectrum_canvas as app_module
 
         original = app_module.canvas_step
 
@@ -165,7 +165,7 @@ def main(argv: list[str]) -> int:
         rec.check(session.state.spec == before, "an invalid value changed the design")
         errors = session.state.field_errors
         rec.check(
-            any("F_min" in m and "F_max" in m for m in errors.values()),
+            any("F min" in m and "F max" in m and "region #2" in m for m in errors.values()),
             f"no refusal reason shown: {errors}",
         )
         ctx.item_input_value(ref("fmin1"), 36.0)

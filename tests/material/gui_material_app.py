@@ -16,7 +16,7 @@ from typing import Any
 from imgui_bundle import hello_imgui, imgui
 from imgui_bundle.immapp import testing
 
-from designer.gui_material import MaterialPanel
+from designer.gui.panels.material import MaterialPanel
 from designer.spec import load_spec
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from designer.gui_material import (
+from designer.gui.panels.material import (
     MESH_CHOICES,
     OBJ_CHOICE,
     RenderQueue,

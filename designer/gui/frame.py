@@ -1,0 +1,299 @@
+"""Per-frame work before the panels draw: collect worker results, upload textures, ask for the
+next preview, heat map, FFT estimate and thumbnails (``callbacks.pre_new_frame``).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from designer.gui import files
+from designer.gui.jobs import (
+    FFT_SEGMENT,
+    THUMB_SIZE,
+    HeatJob,
+    MeasuredHeatJob,
+    MeasureJob,
+    PreviewJob,
+    measured_heat_segment,
+)
+from designer.gui.preview import PreviewRequest, rgba8, spectrum_rgba
+from designer.gui.session import HEAT_GRID, HEAT_GRID_DRAG, Session, Window
+from designer.gui.state import AppState
+from designer.spec import NoiseSpec
+
+
+def _preview_key(state: AppState) -> tuple[NoiseSpec, Window]:
+    return state.spec, state.shown_window
+
+
+def _show_preview(
+    session: Session, request: PreviewRequest, spec: NoiseSpec, window: Window, image: Any
+) -> None:
+    from designer.colormap import apply_colormap
+
+    array = np.asarray(image, dtype=np.float32)
+    rgb = apply_colormap(array, spec.colormap.resolved_stops())
+    session.gl.upload("preview", array.shape[1], array.shape[0], rgba8(rgb))
+    session.preview_image = array
+    session.preview_serial += 1
+    session.preview_spec = spec
+    session.preview_window = window
+    session.preview_error = None
+    session.scheduler.shown(request)
+    session.measure_pending = True  # submitted by update_fft (throttled while dragging)
+
+
+def update_preview(session: Session) -> None:
+    state = session.state
+    key = _preview_key(state)
+    worker = session.preview_worker
+    if worker is not None:
+        result = worker.take()
+        if result is not None:
+            job = result.key
+            if result.value is not None:
+                _show_preview(session, job.request, job.spec, job.window, result.value)
+                session.preview_seconds = result.seconds
+            else:
+                session.preview_error = result.error
+                session.scheduler.shown(job.request)  # do not retry a failing design
+    dragging = state.drag is not None
+    finished = session.was_dragging and not dragging  # released: the design is final
+    session.was_dragging = dragging
+    request = session.scheduler.want(key, dragging=dragging, finished=finished)
+    if session.gl.gpu is not None:
+        _update_preview_gpu(session, request)
+    elif request is not None and worker is not None:
+        spec, window = key
+        worker.submit(PreviewJob(request, spec, window))
+
+
+def _update_preview_gpu(session: Session, request: PreviewRequest | None) -> None:
+    """GPU preview: ``noise_params`` (~0.1 s of quadrature) comes from a worker process, the
+    render itself (milliseconds) runs here on imgui's context. While the parameters of the
+    newest design are on their way, the newest design that has them is shown as a draft."""
+    if request is not None:
+        session.gpu_pending = request
+    cache = session.params_cache
+    worker = session.params_worker
+    arrived: NoiseSpec | None = None
+    if worker is not None:
+        result = worker.take()
+        if result is not None:
+            if result.value is not None:
+                cache[result.key] = result.value
+                arrived = result.key
+                while len(cache) > 16:
+                    cache.pop(next(iter(cache)))
+            else:
+                session.preview_error = result.error
+    pending = session.gpu_pending
+    if pending is None:
+        return
+    spec: NoiseSpec = pending.key[0]  # type: ignore[index]
+    window: Window = pending.key[1]  # type: ignore[index]
+    params = _cached_params(session, spec)
+    if params is None:
+        if session.params_requested != spec and worker is not None:
+            session.params_requested = spec
+            worker.submit(spec)
+        if arrived is not None and arrived != spec:  # interim feedback while dragging
+            interim = PreviewRequest((arrived, window), session.scheduler.draft)
+            render_gpu(session, interim, arrived, window, cache[arrived])
+        return
+    session.gpu_pending = None
+    render_gpu(session, pending, spec, window, params)
+
+
+def _cached_params(session: Session, spec: NoiseSpec) -> Any:
+    try:
+        return session.params_cache.get(spec)
+    except TypeError:  # an unhashable spec: compute here
+        from designer.params import noise_params
+
+        return noise_params(spec)
+
+
+def render_gpu(
+    session: Session, request: PreviewRequest, spec: NoiseSpec, window: Window, params: Any
+) -> None:
+    from designer.params import pixel_centers
+
+    start = time.perf_counter()
+    try:
+        size = request.size
+        x_centers, y_centers = pixel_centers(window, size, size)
+        depth = float(spec.view.z) if params.dims == 3 else None
+        image = session.gl.gpu.render_grid(params, x_centers, y_centers, depth)
+    except Exception as error:  # shown in the panel; the app keeps running
+        session.preview_error = f"{type(error).__name__}: {error}"
+        session.scheduler.shown(request)
+    else:
+        _show_preview(session, request, spec, window, image)
+        session.preview_seconds = time.perf_counter() - start
+    finally:
+        if session.gl.ctx is not None:
+            session.gl.ctx.screen.use()
+
+
+def update_heat(session: Session) -> None:
+    """The canvas heat map: the analytic spectrum of the design, or the measured one of the
+    preview (``flags.heatmap_measured``), each from its worker, throttled while dragging."""
+    state = session.state
+    measured = state.flags.heatmap_measured
+    analytic_result = session.heat_worker.take() if session.heat_worker else None
+    measured_result = session.measured_heat_worker.take() if session.measured_heat_worker else None
+    if not measured and analytic_result is not None and analytic_result.value is not None:
+        job = analytic_result.key
+        session.gl.upload("heat", job.grid, job.grid, analytic_result.value)
+        session.heat_bounds = job.bounds
+    if measured and measured_result is not None and measured_result.value is not None:
+        data, width, height, bounds = measured_result.value
+        session.gl.upload("heat", width, height, data)
+        session.heat_bounds = bounds
+    if not state.flags.show_heatmap or state.canvas.width < 2:
+        return
+    busy = state.drag is not None
+    decades = state.flags.log_floor_decades
+    if measured:
+        image, window = session.preview_image, session.preview_window
+        worker = session.measured_heat_worker
+        if image is None or window is None or worker is None:
+            return
+        key: tuple[Any, ...] = ("measured", session.preview_serial, decades)
+        if key != session.heat_key and session.heat_throttle.go(busy):
+            session.heat_key = key
+            segment = measured_heat_segment(min(image.shape))
+            worker.submit(MeasuredHeatJob(image, _spacing(image, window), segment, decades))
+        return
+    if session.heat_worker is None:
+        return
+    fx0, fy0, fx1, fy1 = (round(v, 6) for v in state.canvas.bounds())
+    visible = (fx0, fy0, fx1, fy1)
+    # A coarse grid while dragging (the job is ~grid^2): the heat map keeps up, CPU is spared.
+    grid = HEAT_GRID_DRAG if busy else HEAT_GRID
+    key = ("analytic", state.spec, visible, decades, grid)
+    if key != session.heat_key and session.heat_throttle.go(busy):
+        session.heat_key = key
+        session.heat_worker.submit(HeatJob(state.spec, visible, grid, decades))
+
+
+def _spacing(image: NDArray[np.float32], window: Window) -> tuple[float, float]:
+    x0, y0, x1, y1 = window
+    return (x1 - x0) / image.shape[1], (y1 - y0) / image.shape[0]
+
+
+def _request_measure(session: Session) -> None:
+    image, spec, window = session.preview_image, session.preview_spec, session.preview_window
+    if image is None or spec is None or window is None or session.measure_worker is None:
+        return
+    if min(image.shape) < FFT_SEGMENT:
+        return
+    session.measure_worker.submit(MeasureJob(spec, image, _spacing(image, window)))
+
+
+def update_fft(session: Session) -> None:
+    if session.measure_worker is None or session.expected_worker is None:
+        return
+    if session.measure_pending and session.measure_throttle.go(session.state.drag is not None):
+        session.measure_pending = False
+        _request_measure(session)
+    result = session.measure_worker.take()
+    decades = session.state.flags.log_floor_decades
+    if result is not None and result.value is not None:
+        job = result.key
+        session.measured = (job.spec, job.spacing, result.value)
+        session.gl.upload(
+            "fft_measured", FFT_SEGMENT, FFT_SEGMENT, spectrum_rgba(result.value, decades)
+        )
+        session.fft_stamps.append(time.perf_counter())
+        del session.fft_stamps[:-20]
+        if session.state.drag is not None:
+            session.drag_fft_updates += 1
+        session.measured_pending_expected = (job.spec, job.spacing)
+    wanted = session.measured_pending_expected
+    # The expectation (~1 s) is asked for once the design is still, not for every drag step.
+    if wanted is not None and session.state.drag is None and session.scheduler.is_final:
+        if session.expected_requested != wanted:
+            session.expected_requested = wanted
+            session.expected_worker.submit(wanted)
+    expected = session.expected_worker.take()
+    if expected is not None and expected.value is not None:
+        spec, spacing = expected.key
+        session.expected = (spec, spacing, expected.value)
+        session.gl.upload(
+            "fft_analytic", FFT_SEGMENT, FFT_SEGMENT, spectrum_rgba(expected.value, decades)
+        )
+    session.fidelity = None
+    if session.measured is not None and session.expected is not None:
+        m_spec, m_spacing, m_values = session.measured
+        e_spec, e_spacing, e_values = session.expected
+        if m_spec == e_spec and m_spacing == e_spacing and m_values.shape == e_values.shape:
+            from designer.spectrum import fidelity
+
+            try:
+                session.fidelity = fidelity(m_values, e_values)
+            except ValueError:
+                session.fidelity = None
+
+
+def update_thumbnails(session: Session) -> None:
+    worker = session.thumb_worker
+    if worker is None:
+        return
+    if not session.presets_requested and session.scheduler.is_final:
+        session.presets_requested = True
+        session.presets = files.list_presets(session.presets_dir)
+        worker.submit(tuple(session.presets))
+    result = worker.take()
+    if result is not None and result.value is not None:
+        for path, data in result.value.items():
+            session.gl.upload(f"thumb:{path}", THUMB_SIZE, THUMB_SIZE, data)
+
+
+def update_title(session: Session) -> None:
+    title = session.state.title
+    if title == session.title_shown:
+        return
+    session.title_shown = title
+    _set_window_title(title)
+
+
+def _set_window_title(title: str) -> None:
+    """Set the OS window title through GLFW (best effort; the menu bar shows it too).
+
+    hello_imgui has no call for this after start-up, so the GLFW library it is linked with
+    (``imgui_bundle/libglfw.so.3``, loaded by the same path so it is the same instance) is
+    called directly with the window handle from ``backend_pointers`` (a capsule). Linux only.
+    """
+    try:
+        import imgui_bundle
+        from imgui_bundle import hello_imgui
+
+        library = Path(imgui_bundle.__file__).parent / "libglfw.so.3"
+        if not sys.platform.startswith("linux") or not library.is_file():
+            return
+        capsule = hello_imgui.get_runner_params().backend_pointers.glfw_window
+        if capsule is None:
+            return
+        api = ctypes.pythonapi
+        api.PyCapsule_GetName.restype = ctypes.c_char_p
+        api.PyCapsule_GetName.argtypes = [ctypes.py_object]
+        api.PyCapsule_GetPointer.restype = ctypes.c_void_p
+        api.PyCapsule_GetPointer.argtypes = [ctypes.py_object, ctypes.c_char_p]
+        window = api.PyCapsule_GetPointer(capsule, api.PyCapsule_GetName(capsule))
+        if not window:
+            return
+        glfw = ctypes.CDLL(str(library))
+        glfw.glfwSetWindowTitle.argtypes = [ctypes.c_void_p, ctypes.c_char_p]
+        glfw.glfwSetWindowTitle.restype = None
+        glfw.glfwSetWindowTitle(window, title.encode("utf-8"))
+    except Exception:  # another backend or build: the menu bar still shows the title
+        return

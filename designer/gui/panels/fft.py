@@ -1,0 +1,51 @@
+"""The FFT estimate panel: the preview's Welch spectrum beside its expectation."""
+
+from __future__ import annotations
+
+import time
+
+from designer.gui.jobs import FFT_SEGMENT
+from designer.gui.session import Session
+
+
+def gui_fft(session: Session) -> None:
+    """Measured (Welch) spectrum of the preview beside its expectation, with the fidelity."""
+    from imgui_bundle import imgui
+
+    from designer.spectrum import FIDELITY_THRESHOLD
+
+    now = time.perf_counter()
+    recent = [t for t in session.fft_stamps if now - t <= 2.0]
+    rate = len(recent) / 2.0  # updates come with new preview images, i.e. while editing
+    if session.fidelity is None:
+        imgui.text("fidelity: computing...")
+    else:
+        ok = session.fidelity < FIDELITY_THRESHOLD
+        colour = imgui.ImVec4(0.5, 1, 0.5, 1) if ok else imgui.ImVec4(1, 0.55, 0.4, 1)
+        imgui.text_colored(
+            colour,
+            f"fidelity (TV distance) {session.fidelity:.3f} "
+            f"{'<' if ok else '>='} {FIDELITY_THRESHOLD}",
+        )
+    imgui.text_disabled(f"{FFT_SEGMENT}^2 Welch segments, log scale, {rate:.1f} updates/s (2 s)")
+    # Show |f| up to 1.4 x the largest region frequency (or the Nyquist limit if lower).
+    half = 0.5
+    if session.measured is not None:
+        spacing = max(session.measured[1])
+        f_show = 1.4 * max(r.frequency[1] for r in session.state.spec.regions)
+        half = min(0.5, max(f_show * spacing, 2.0 / FFT_SEGMENT))
+        imgui.text_disabled(f"|f_x|, |f_y| <= {half / spacing:.3g} cycles/unit")
+    avail = imgui.get_content_region_avail()
+    side = max(32.0, min(avail.x * 0.5 - 8, avail.y - 24))
+    uv0, uv1 = imgui.ImVec2(0.5 - half, 0.5 - half), imgui.ImVec2(0.5 + half, 0.5 + half)
+    for name, title in (("fft_measured", "measured"), ("fft_analytic", "analytic")):
+        imgui.begin_group()
+        imgui.text(title)
+        ref = session.gl.ref(name)
+        if ref is not None:
+            imgui.image(ref, imgui.ImVec2(side, side), uv0, uv1)
+        else:
+            imgui.dummy(imgui.ImVec2(side, side))
+        imgui.end_group()
+        imgui.same_line()
+    imgui.new_line()

@@ -1,0 +1,292 @@
+"""The running app's session: :class:`AppState` plus GL resources, workers and automation.
+
+:class:`Session` is what every panel receives; :class:`GlResources` holds what is tied to the
+GL context (made in ``post_init``, freed in ``before_exit``).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from designer.gui import files
+from designer.gui.jobs import (
+    HeatJob,
+    MeasuredHeatJob,
+    MeasureJob,
+    PreviewJob,
+    expected_spectrum,
+    heat_map,
+    measure,
+    measured_heat,
+    render_preview,
+    spec_params,
+    thumbnails,
+    watch_parent,
+)
+from designer.gui.preview import PreviewRequest, PreviewScheduler, Throttle
+from designer.gui.state import AppState, Edit, apply_edit
+from designer.gui.worker import LatestWorker
+from designer.spec import NoiseSpec
+
+Window = tuple[float, float, float, float]
+
+
+BACKEND_ENV = "GABOR_DESIGNER_GUI_BACKEND"
+
+
+_SINGLE_THREAD_ENV = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+PRESETS_ENV = "GABOR_DESIGNER_PRESETS_DIR"
+
+
+HEAT_GRID = 96
+
+
+HEAT_GRID_DRAG = 48
+
+
+HEAT_INTERVAL_DRAG = 1 / 15
+
+
+MEASURE_INTERVAL_DRAG = 1 / 10
+
+
+@dataclass
+class GlResources:
+    """Everything tied to the GL context (separate from :class:`AppState`).
+
+    Attributes
+    ----------
+    ctx : moderngl.Context or None
+        moderngl attached to imgui's context (made in post_init).
+    textures : dict of str to moderngl.Texture
+        RGBA8 textures by name ("preview", "heat", "fft_measured", "fft_analytic", thumbnails).
+    gpu : object or None
+        A ``designer.gpu.GpuRenderer`` on ``ctx``, if one could be made and is wanted.
+    gpu_note : str
+        Why the GPU renderer is or is not used (shown in the preview panel).
+    """
+
+    ctx: Any = None
+    textures: dict[str, Any] = field(default_factory=dict)
+    gpu: Any = None
+    gpu_note: str = ""
+    material: Any = None
+    """The Material panel (``designer.gui.panels.material.MaterialPanel``), made in post_init."""
+
+    def upload(self, name: str, width: int, height: int, data: bytes) -> None:
+        """Create or update texture ``name`` with RGBA8 ``data`` (rows top to bottom)."""
+        if self.ctx is None:
+            return
+        import moderngl
+
+        texture = self.textures.get(name)
+        if texture is None or texture.size != (width, height):
+            if texture is not None:
+                texture.release()
+            texture = self.ctx.texture((width, height), 4, data)
+            texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
+            texture.repeat_x = texture.repeat_y = False
+            self.textures[name] = texture
+        else:
+            texture.write(data)
+
+    def ref(self, name: str) -> Any:
+        """``imgui.ImTextureRef`` of texture ``name``, or None."""
+        from imgui_bundle import imgui
+
+        texture = self.textures.get(name)
+        return None if texture is None else imgui.ImTextureRef(texture.glo)
+
+    def release(self) -> None:
+        """Free every texture and the GPU renderer (before_exit)."""
+        if self.material is not None:
+            self.material.release()
+            self.material = None
+        for texture in self.textures.values():
+            texture.release()
+        self.textures.clear()
+        release = getattr(self.gpu, "release", None)
+        if callable(release):
+            release()
+        self.gpu = None
+
+
+class Automation(Protocol):
+    """A script that drives the app frame by frame (:class:`designer.gui.replay.ReplayDrag`)."""
+
+    phase: str
+    """What the script is doing; the canvas ignores the mouse in "drag" and "settle"."""
+
+    def step(self, session: Session) -> None:
+        """Advance the script by one frame."""
+
+
+@dataclass
+class Options:
+    """Automation flags (``--frames``, ``--screenshot``, ``--replay-drag``)."""
+
+    frames: int | None = None
+    screenshot: str | None = None
+    replay_drag: bool = False
+    metrics_path: str | None = None
+
+
+@dataclass
+class DialogState:
+    """The path prompt of File > Open / Save As / Export."""
+
+    mode: str = ""
+    text: str = ""
+    open_requested: bool = False
+
+
+@dataclass
+class Session:
+    """The running app: the :class:`AppState` plus what is not design state.
+
+    Attributes
+    ----------
+    state : AppState
+    gl : GlResources
+    options : Options
+    """
+
+    state: AppState
+    gl: GlResources = field(default_factory=GlResources)
+    options: Options = field(default_factory=Options)
+    scheduler: PreviewScheduler = field(default_factory=PreviewScheduler)
+    preview_worker: LatestWorker[PreviewJob, NDArray[np.float32]] | None = None
+    heat_worker: LatestWorker[HeatJob, bytes] | None = None
+    measured_heat_worker: LatestWorker[MeasuredHeatJob, tuple[bytes, int, int, Window]] | None = (
+        None
+    )
+    measure_worker: LatestWorker[MeasureJob, NDArray[np.float64]] | None = None
+    expected_worker: (
+        LatestWorker[tuple[NoiseSpec, tuple[float, float]], NDArray[np.float64]] | None
+    ) = None
+    thumb_worker: LatestWorker[tuple[files.Preset, ...], dict[str, bytes]] | None = None
+    preview_image: NDArray[np.float32] | None = None
+    preview_serial: int = 0
+    """Counts the images shown in the preview (what the measured heat map was made from)."""
+    preview_spec: NoiseSpec | None = None
+    preview_window: Window | None = None
+    preview_error: str | None = None
+    preview_seconds: float = 0.0
+    heat_bounds: Window | None = None
+    heat_key: tuple[Any, ...] | None = None
+    measured: tuple[NoiseSpec, tuple[float, float], NDArray[np.float64]] | None = None
+    expected: tuple[NoiseSpec, tuple[float, float], NDArray[np.float64]] | None = None
+    expected_requested: tuple[NoiseSpec, tuple[float, float]] | None = None
+    fidelity: float | None = None
+    fft_stamps: list[float] = field(default_factory=list)
+    autosaver: files.Autosaver = field(default_factory=files.Autosaver)
+    dialog: DialogState = field(default_factory=DialogState)
+    presets_dir: Path = field(default_factory=files.default_presets_dir)
+    presets: list[files.Preset] = field(default_factory=list)
+    presets_requested: bool = False
+    frame: int = 0
+    last_frame_at: float | None = None
+    frame_times: list[float] = field(default_factory=list)
+    drag_frame_times: list[float] = field(default_factory=list)
+    replay: Automation | None = None
+    metrics: dict[str, float] = field(default_factory=dict)
+    title_shown: str = ""
+    error_open_requested: bool = False
+    pools: list[Any] = field(default_factory=list)
+    preview_rect: tuple[float, float, float, float] | None = None
+    widget_ids: dict[str, int] = field(default_factory=dict)
+    python_seconds: float = 0.0
+    menu_window: str = ""
+    seed_text: str | None = None
+    params_worker: LatestWorker[NoiseSpec, Any] | None = None
+    params_cache: dict[NoiseSpec, Any] = field(default_factory=dict)
+    params_requested: NoiseSpec | None = None
+    gpu_pending: PreviewRequest | None = None
+    measured_pending_expected: tuple[NoiseSpec, tuple[float, float]] | None = None
+    drag_fft_updates: int = 0
+    python_times: list[float] = field(default_factory=list)
+    heat_throttle: Throttle = field(default_factory=lambda: Throttle(HEAT_INTERVAL_DRAG))
+    measure_throttle: Throttle = field(default_factory=lambda: Throttle(MEASURE_INTERVAL_DRAG))
+    measure_pending: bool = False
+    was_dragging: bool = False
+
+    def start_workers(self) -> None:
+        """Start the background threads and their two worker processes.
+
+        The preview (when rendered on the CPU) has a process of its own so that a slow heat
+        map never delays it; the heat map, the expected spectrum and the thumbnails share the
+        other. The measured spectrum (one FFT, numpy releases the GIL) runs on its thread.
+        """
+        from concurrent.futures import ProcessPoolExecutor
+        from multiprocessing import get_context
+
+        # The jobs are small numpy computations. OpenBLAS's threads spin for a while after each
+        # call (numpy's leggauss calls LAPACK), and with a job every frame two idle-spinning
+        # workers took a whole core from llvmpipe while dragging (frame 38 -> 21 ms when
+        # fixed). Spawned workers inherit the environment: one BLAS thread each.
+        for variable in _SINGLE_THREAD_ENV:
+            os.environ.setdefault(variable, "1")
+        context = get_context("spawn")  # never fork a process holding a GL context
+        parent = (os.getpid(),)
+        preview_pool = ProcessPoolExecutor(
+            1, mp_context=context, initializer=watch_parent, initargs=parent
+        )
+        aux_pool = ProcessPoolExecutor(
+            1, mp_context=context, initializer=watch_parent, initargs=parent
+        )
+        self.pools = [preview_pool, aux_pool]
+        self.preview_worker = LatestWorker(render_preview, "gui-preview", preview_pool)
+        self.params_worker = LatestWorker(spec_params, "gui-params", preview_pool)
+        self.heat_worker = LatestWorker(heat_map, "gui-heat", aux_pool)
+        self.measure_worker = LatestWorker(measure, "gui-measure")
+        self.measured_heat_worker = LatestWorker(measured_heat, "gui-measured-heat")
+        self.expected_worker = LatestWorker(expected_spectrum, "gui-expected", aux_pool)
+        self.thumb_worker = LatestWorker(thumbnails, "gui-thumbs", aux_pool)
+
+    def heat_worker_idle(self) -> bool:
+        """Whether both heat-map workers (analytic and measured) are idle."""
+        workers = (self.heat_worker, self.measured_heat_worker)
+        return all(worker is None or worker.idle for worker in workers)
+
+    def workers(self) -> tuple[LatestWorker[Any, Any] | None, ...]:
+        """Every background worker (None where not started)."""
+        return (
+            self.params_worker,
+            self.preview_worker,
+            self.heat_worker,
+            self.measured_heat_worker,
+            self.measure_worker,
+            self.expected_worker,
+            self.thumb_worker,
+        )
+
+    def workers_idle(self) -> bool:
+        """Whether no background job is running or waiting."""
+        return all(worker is None or worker.idle for worker in self.workers())
+
+    def stop_workers(self) -> None:
+        """Stop the background threads and worker processes."""
+        for pool in self.pools:
+            pool.shutdown(wait=False, cancel_futures=True)
+        self.pools = []
+        for worker in self.workers():
+            if worker is not None:
+                worker.stop(timeout=2.0)
+
+    def apply(self, edit: Edit | None) -> None:
+        """Apply a panel's edit (None: nothing changed) through :func:`apply_edit` (undo)."""
+        if edit is not None:
+            apply_edit(self.state, edit.spec, edit.label, edit.coalesce)
+
+    def show_error(self, message: str) -> None:
+        """Open the error popup with ``message`` (the app keeps running)."""
+        self.state.error = message
+        self.error_open_requested = True
