@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: run test lint typecheck pytest bench schema clean system-deps venv
+.PHONY: run test lint typecheck pytest bench schema docs-images clean system-deps venv
 
 system-deps:
 	@bash .ci/system-deps.sh
@@ -44,6 +44,11 @@ bench: system-deps $(STAMP)
 	$(BIN)/python bench/bench_render.py
 	$(BIN)/python bench/bench_gallery.py
 	$(BIN)/python bench/bench_gui.py
+
+# The README's figures, regenerated from the code (contact sheet of every preset, GUI
+# screenshot, material mappings).
+docs-images: system-deps $(STAMP)
+	$(BIN)/python docs/make_images.py
 
 schema: $(STAMP)
 	$(BIN)/python -c "import designer.spec as s; s.write_schema()"

@@ -1,0 +1,134 @@
+"""Regenerate the README's figures from the code (``make docs-images``).
+
+- ``docs/images/contact-sheet.png``: the contact sheet of a gallery of every preset in
+  ``presets/`` (``gabor-designer gallery``), so a new preset shows up in it;
+- ``docs/images/gui.png``: the designer on ``presets/default.json`` once its full preview is on
+  screen (``python -m designer.gui --frames N --screenshot``; under ``xvfb-run`` without a
+  display);
+- ``docs/images/mappings.png``: the stripes preset as a material on a sphere, uv | surface |
+  solid mappings (``gabor-designer preview --mapping all``).
+
+Each image is written atomically (to a temporary name, then renamed); a failing step stops
+the script with its output and leaves the old image in place.
+
+Usage: ``python docs/make_images.py [--only NAME ...] [--size PX]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+IMAGES = ROOT / "docs" / "images"
+NAMES = ("contact-sheet", "gui", "mappings")
+
+
+def _run(command: list[str], display: bool = False) -> None:
+    if display and not os.environ.get("DISPLAY"):
+        if shutil.which("xvfb-run") is None:
+            raise SystemExit("docs images: the GUI screenshot needs a display or xvfb-run")
+        command = ["xvfb-run", "-a", "-s", "-screen 0 1600x1000x24", *command]
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
+    proc = subprocess.run(command, cwd=ROOT, env=env, capture_output=True, text=True, check=False)
+    if proc.returncode != 0:
+        raise SystemExit(f"failed: {' '.join(command)}\n{proc.stdout}\n{proc.stderr}")
+
+
+def _install(made: Path, name: str) -> None:
+    target = IMAGES / f"{name}.png"
+    staged = target.with_name(f".{name}.tmp.png")
+    shutil.copyfile(made, staged)
+    os.replace(staged, target)
+    print(f"wrote {target.relative_to(ROOT)}")
+
+
+def contact_sheet(work: Path, size: int) -> None:
+    """The gallery's contact sheet of every shipped preset."""
+    out = work / "gallery"
+    _run(
+        [
+            sys.executable,
+            "-m",
+            "designer",
+            "gallery",
+            "presets",
+            "-o",
+            str(out),
+            "--size",
+            str(size),
+            "--force",
+        ]
+    )
+    _install(out / "contact-sheet.png", "contact-sheet")
+
+
+def gui(work: Path) -> None:
+    """The designer window on the default preset (enough frames for the full preview)."""
+    shot = work / "gui.png"
+    env_state = work / "state"
+    env_state.mkdir()
+    os.environ["GABOR_DESIGNER_STATE_DIR"] = str(env_state)  # no recovery offer in the shot
+    _run(
+        [
+            sys.executable,
+            "-m",
+            "designer.gui",
+            "presets/default.json",
+            "--frames",
+            "240",
+            "--screenshot",
+            str(shot),
+        ],
+        display=True,
+    )
+    _install(shot, "gui")
+
+
+def mappings(work: Path) -> None:
+    """The stripes preset on a sphere with the three mappings side by side."""
+    shot = work / "mappings.png"
+    _run(
+        [
+            sys.executable,
+            "-m",
+            "designer",
+            "preview",
+            "presets/stripes.json",
+            "-o",
+            str(shot),
+            "--mesh",
+            "sphere",
+            "--mapping",
+            "all",
+        ]
+    )
+    _install(shot, "mappings")
+
+
+def main() -> int:
+    """Regenerate the images named by ``--only`` (default all)."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--only", nargs="+", choices=NAMES, default=list(NAMES))
+    parser.add_argument("--size", type=int, default=256, help="gallery render size, pixels")
+    args = parser.parse_args()
+    IMAGES.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        if "contact-sheet" in args.only:
+            contact_sheet(work, args.size)
+        if "gui" in args.only:
+            gui(work)
+        if "mappings" in args.only:
+            mappings(work)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
