@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Install the Debian packages the project needs, when missing (Mesa EGL/llvmpipe, Xvfb).
+# Install the Debian packages the project needs, when missing (Mesa EGL/llvmpipe, Xvfb,
+# Chromium for the browser tests, glslangValidator for the exported-shader tests).
 set -euo pipefail
-packages=(libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 xvfb xauth chromium)
+packages=(libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 xvfb xauth chromium glslang-tools)
 missing=()
 for package in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" \

@@ -4,16 +4,24 @@ Public entry points (stable, see the README and ``CONTRACT.md``):
 
 - :func:`load_spec`, :func:`save_spec` (atomic), :func:`parse_spec`
 - :func:`render` (``backend`` "auto", "gpu" or "cpu") and :func:`evaluate`
+- :func:`export_shader` (a self-contained GLSL, ShaderToy or WebGL shader of a design;
+  :mod:`designer.export` also writes files and lists the targets)
 """
+
+from typing import TYPE_CHECKING
 
 from .api import BackendUnavailable, evaluate, render
 from .spec import NoiseSpec, SpecError, load_spec, parse_spec, save_spec
+
+if TYPE_CHECKING:
+    from .export import ExportTarget
 
 __all__ = [
     "BackendUnavailable",
     "NoiseSpec",
     "SpecError",
     "evaluate",
+    "export_shader",
     "load_spec",
     "parse_spec",
     "render",
@@ -21,3 +29,14 @@ __all__ = [
 ]
 
 __version__ = "0.1.0"
+
+
+def export_shader(spec: NoiseSpec, target: "str | ExportTarget" = "glsl") -> str:
+    """A design as a self-contained shader: ``"glsl"``, ``"shadertoy"`` or ``"webgl"``.
+
+    See :func:`designer.export.export_shader` (imported on first use, so that ``import
+    designer`` stays free of the GL modules).
+    """
+    from .export import export_shader as export
+
+    return export(spec, target)

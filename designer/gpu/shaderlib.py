@@ -49,6 +49,7 @@ __all__ = [
     "ShaderIncludeError",
     "ShaderSource",
     "compile_program",
+    "flatten",
     "library_defines",
     "list_shaders",
     "preprocess",
@@ -264,10 +265,15 @@ def _line_marker(line: int, source: int) -> str:
 
 
 class _Expander:
-    """One run of include expansion (include-once set, cycle stack, file numbering)."""
+    """One run of include expansion (include-once set, cycle stack, file numbering).
 
-    def __init__(self, read: Reader) -> None:
+    ``flat=True`` expands every file once, at its first inclusion, with no include guards and
+    no ``#line`` markers (:func:`flatten`).
+    """
+
+    def __init__(self, read: Reader, *, flat: bool = False) -> None:
         self.read = read
+        self.flat = flat
         self.files: list[str] = [HEADER_SOURCE]
         self.stack: list[str] = []
 
@@ -286,6 +292,8 @@ class _Expander:
                 f'{where}: cannot find included file "{name}" (include chain: {chain})'
             ) from error
         if name in self.files:
+            if self.flat:
+                return []
             number = self.files.index(name)
         else:
             number = len(self.files)
@@ -295,7 +303,7 @@ class _Expander:
         if len(lines) >= LINE_STRIDE:
             raise ShaderIncludeError(f"{name}: files must have fewer than {LINE_STRIDE} lines")
         guard = _guard_name(name)
-        out = [f"#ifndef {guard}", f"#define {guard}", _line_marker(1, number)]
+        out = [] if self.flat else [f"#ifndef {guard}", f"#define {guard}", _line_marker(1, number)]
         for line_number, line in enumerate(lines, start=1):
             if _VERSION.match(line):
                 raise ShaderIncludeError(
@@ -312,9 +320,11 @@ class _Expander:
             except ShaderIncludeError as error:
                 raise ShaderIncludeError(f"{name}:{line_number}: {error}") from None
             out.extend(self.expand(target, (name, line_number)))
-            out.append(_line_marker(line_number + 1, number))
+            if not self.flat:
+                out.append(_line_marker(line_number + 1, number))
         self.stack.pop()
-        out.append(f"#endif // {guard}")
+        if not self.flat:
+            out.append(f"#endif // {guard}")
         return out
 
 
@@ -357,6 +367,38 @@ def preprocess(
     return ShaderSource(
         name=_normalize(name), text="\n".join([*header, *body, ""]), files=tuple(expander.files)
     )
+
+
+def flatten(name: str, *, read: Reader | None = None) -> str:
+    """Expand a file's includes into one self-contained text, each file once.
+
+    Unlike :func:`preprocess` there is no ``#version`` header, no include guard and no
+    ``#line`` marker: every file is inlined at its first ``#include`` and later includes of
+    it are dropped. Made for exported shaders (:mod:`designer.export`) that others paste into
+    their own programs. Because no guard is left, an ``#include`` must not sit inside an
+    ``#if`` whose branches differ between uses (the library's files include at top level).
+
+    Parameters
+    ----------
+    name : str
+        File relative to the shaders root, e.g. ``"export/noise2d.glsl"``.
+    read : callable, optional
+        File reader (see :func:`preprocess`).
+
+    Returns
+    -------
+    text : str
+        The expanded source, ending with a newline.
+
+    Raises
+    ------
+    ShaderIncludeError
+        As :func:`preprocess` (cycle, missing include, ``#version`` line).
+    FileNotFoundError
+        If ``name`` itself does not exist.
+    """
+    expander = _Expander(read if read is not None else read_shader, flat=True)
+    return "\n".join([*expander.expand(_normalize(name), None), ""])
 
 
 def _map_log(source: ShaderSource, log: str) -> tuple[str, list[tuple[str, int]]]:

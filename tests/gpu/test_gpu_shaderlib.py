@@ -159,6 +159,7 @@ GPU_FILES = [
     "noise_binned.glsl",
     "solid_slice.glsl",
     "lib/colormap.glsl",
+    "lib/colormap_lookup.glsl",
     "lib/fullscreen.glsl",
     "lib/gabor.glsl",
     "lib/hash.glsl",

@@ -1,0 +1,1 @@
+"""Templates of exported shaders (package data; see ``designer.export``)."""

@@ -1,0 +1,37 @@
+// Exported 2D noise: the public functions of an exported shader (designer.export), on top of the
+// library. Every uniform declared here and in the library becomes a baked constant when the
+// file is exported (u_name -> GN_NAME; block members keep their names).
+//
+// Public:
+//   const float GN_CELL_SIZE                   cell side s, noise units
+//   float gn_noise(vec2 p)                     normalised noise n at p (noise units)
+//   float gn_noise(ivec2 cell, vec2 frac)      n at the point (cell + frac) * GN_CELL_SIZE,
+//                                              frac in [0, 1): exact at any distance
+//   vec3  gn_noise_colormap(vec2 p)            the spec's colour of n (sRGB-encoded, [0, 1])
+//   vec3  gn_noise_colormap(ivec2 cell, vec2 frac)
+//   float gn_noise_plane(ivec2 cell, vec2 frac)   n on the view plane (here: gn_noise)
+
+#include "lib/gabor.glsl"
+#include "export/colormap.glsl"
+
+uniform float u_cell_size;
+
+float gn_noise(ivec2 cell, vec2 frac) {
+    return gn_gabor2d_cell(cell, frac);
+}
+
+float gn_noise(vec2 p) {
+    return gn_gabor2d(p);
+}
+
+vec3 gn_noise_colormap(ivec2 cell, vec2 frac) {
+    return gn_colormap(gn_display_unit(gn_noise(cell, frac)));
+}
+
+vec3 gn_noise_colormap(vec2 p) {
+    return gn_colormap(gn_display_unit(gn_noise(p)));
+}
+
+float gn_noise_plane(ivec2 cell, vec2 frac) {
+    return gn_noise(cell, frac);
+}

@@ -1,0 +1,39 @@
+// Exported solid (3D) noise: the public functions of an exported shader (designer.export), on
+// top of the library. Every uniform declared here and in the library becomes a baked constant
+// when the file is exported (u_name -> GN_NAME; block members keep their names).
+//
+// Public:
+//   const float GN_CELL_SIZE                   cell side s, noise units
+//   float gn_noise(vec3 p)                     normalised noise n at p (noise units)
+//   float gn_noise(ivec3 cell, vec3 frac)      n at the point (cell + frac) * GN_CELL_SIZE,
+//                                              frac in [0, 1): exact at any distance
+//   vec3  gn_noise_colormap(vec3 p)            the spec's colour of n (sRGB-encoded, [0, 1])
+//   vec3  gn_noise_colormap(ivec3 cell, vec3 frac)
+//   float gn_noise_plane(ivec2 cell, vec2 frac)   n on the view slice z = view.z
+
+#include "lib/gabor.glsl"
+#include "export/colormap.glsl"
+
+uniform float u_cell_size;
+uniform int u_view_depth_cell;
+uniform float u_view_depth_frac;
+
+float gn_noise(ivec3 cell, vec3 frac) {
+    return gn_gabor3d_cell(cell, frac);
+}
+
+float gn_noise(vec3 p) {
+    return gn_gabor3d(p);
+}
+
+vec3 gn_noise_colormap(ivec3 cell, vec3 frac) {
+    return gn_colormap(gn_display_unit(gn_noise(cell, frac)));
+}
+
+vec3 gn_noise_colormap(vec3 p) {
+    return gn_colormap(gn_display_unit(gn_noise(p)));
+}
+
+float gn_noise_plane(ivec2 cell, vec2 frac) {
+    return gn_noise(ivec3(cell, u_view_depth_cell), vec3(frac, u_view_depth_frac));
+}
