@@ -20,6 +20,9 @@ Commands
 ``gallery PRESETS... -o OUT_DIR``
     Batch-render presets (EXR, PNG, spectrum thumbnail), a contact sheet and a web page;
     incremental unless ``--force``.
+``export SPEC -o FILE [--target glsl|shadertoy|webgl]``
+    Export the design as a self-contained shader: a GLSL library, a ShaderToy image pass or
+    a standalone WebGL2 page (target from FILE's suffix when omitted).
 
 Exit status and errors
 ----------------------
@@ -779,6 +782,72 @@ def preview(
     status = preview_command(spec_path, output, mesh=mesh, mapping=mapping, size=size)
     if status:
         raise typer.Exit(status)
+
+
+# --------------------------------------------------------------------------------------------
+# export (shaders)
+
+
+class ExportTargetName(StrEnum):
+    """Exported shader kind (``designer.export.TARGETS``)."""
+
+    glsl = "glsl"
+    shadertoy = "shadertoy"
+    webgl = "webgl"
+
+
+@app.command("export")
+def export_command(
+    spec_path: Annotated[
+        str, typer.Argument(metavar="SPEC", help="Spec file (JSON).", show_default=False)
+    ],
+    output: Annotated[
+        str,
+        typer.Option(
+            "--output",
+            "-o",
+            metavar="FILE",
+            help="Output file: .glsl (glsl), .shadertoy.glsl (shadertoy) or .html (webgl).",
+            show_default=False,
+        ),
+    ],
+    target: Annotated[
+        ExportTargetName | None,
+        typer.Option(
+            help="glsl: a GLSL 3.30+ library defining gn_noise (no uniforms); shadertoy: a "
+            "GLSL ES 3.00 mainImage; webgl: a standalone WebGL2 page with pan and zoom. "
+            "Default: from FILE's suffix.",
+            show_default=False,
+        ),
+    ] = None,
+) -> None:
+    """Export a design as a self-contained shader: GLSL library, ShaderToy pass or WebGL page.
+
+    Example: gabor-designer export presets/wood-grain.json -o out/wood.glsl
+    """
+    from .export import target_for_path, write_shader
+    from .spec import load_spec
+
+    _check_output_path(output)
+    if target is None:
+        try:
+            chosen = target_for_path(output).name
+        except ValueError as error:
+            raise typer.BadParameter(str(error), param_hint="'--target'") from None
+    else:
+        chosen = target.value
+    spec = load_spec(spec_path)
+    start = time.perf_counter()
+    try:
+        with _output_directories([output]):
+            write_shader(spec, output, chosen)
+    except ValueError as error:  # e.g. a view beyond 32-bit cells
+        raise ValueError(f"{spec_path}: {error}") from None
+    elapsed = time.perf_counter() - start
+    size = os.path.getsize(output)
+    _console().print(
+        Text(f"exported {spec.name!r} as {chosen} to {output} ({size} bytes) in {elapsed:.3f} s")
+    )
 
 
 # --------------------------------------------------------------------------------------------

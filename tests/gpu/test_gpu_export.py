@@ -3,7 +3,10 @@
 The ``glsl`` export is compiled by a tiny harness of this module's own (its ``#version`` line,
 the exported file, a ``main`` that calls ``gn_noise``), at ``#version 330`` (the oldest the
 contract promises) and 430, in a new standalone context; the ``shadertoy`` export is compiled
-inside the ShaderToy prelude as a GLSL ES 3.00 program and drawn.
+inside the ShaderToy prelude as a GLSL ES 3.00 program and drawn. Both are also checked by
+Debian's ``glslangValidator`` (``glslang-tools``, installed by ``.ci/system-deps.sh``), which
+holds them to the letter of GLSL 3.30 and GLSL ES 3.00 where Mesa is lenient; without it the
+check skips, except under CI (``CI`` set), where it fails.
 
 Tolerance: 1e-3 in units of sigma (the contract's), on every point. The exported cell forms
 take the same impulses as the reference (same hash, stream, tables, exact truncation test on
@@ -13,7 +16,11 @@ point forms split the position in float32 (see their test for what that allows).
 
 from __future__ import annotations
 
+import os
+import shutil
+import subprocess
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import moderngl
@@ -25,8 +32,6 @@ import designer
 from designer.colormap import apply_colormap, quantize
 from designer.params import noise_params, split_coordinates
 from designer.spec import NoiseSpec, parse_spec
-
-pytestmark = pytest.mark.gl
 
 TOLERANCE = 1e-3
 GRID = 48  # points per side of each test grid
@@ -225,6 +230,7 @@ def _normals(spec: NoiseSpec, count: int) -> NDArray[np.float64] | None:
     return directions * rng.uniform(0.5, 2.0, (count, 1))  # any length: both normalise
 
 
+@pytest.mark.gl
 @pytest.mark.parametrize("version", ["330", "430"])
 @pytest.mark.parametrize("name", list(SPECS))
 def test_exported_glsl_matches_evaluate(
@@ -248,6 +254,7 @@ def test_exported_glsl_matches_evaluate(
     assert int(levels.max()) <= (255 if name == "16-regions" else 1)
 
 
+@pytest.mark.gl
 @pytest.mark.parametrize("name", list(SPECS))
 def test_exported_point_form_near_the_origin(fresh_context: moderngl.Context, name: str) -> None:
     """``gn_noise(vec2 p)`` etc. split p in float32: they match within 1e-3 except where a
@@ -271,6 +278,7 @@ def test_exported_point_form_near_the_origin(fresh_context: moderngl.Context, na
     assert float(error.max()) <= 2 * edge_step + TOLERANCE
 
 
+@pytest.mark.gl
 @pytest.mark.parametrize("name", list(SPECS))
 def test_exported_glsl_cell_form_is_exact_far_from_the_origin(
     fresh_context: moderngl.Context, name: str
@@ -289,3 +297,179 @@ def test_exported_glsl_cell_form_is_exact_far_from_the_origin(
     # the float32 point form cannot resolve these positions (documented): it must be far off,
     # which shows that the test exercises the precision the cell form keeps
     assert point_error > 10 * TOLERANCE
+
+
+# --------------------------------------------------------------------------------------------
+# ShaderToy
+
+# What ShaderToy puts around an image pass (WebGL2): its prelude of uniforms before the code,
+# a main() that calls mainImage after it.
+SHADERTOY_PRELUDE = """#version 300 es
+#ifdef GL_ES
+precision highp float;
+precision highp int;
+precision mediump sampler3D;
+#endif
+#define HW_PERFORMANCE 1
+uniform vec3 iResolution;
+uniform float iTime;
+uniform float iChannelTime[4];
+uniform vec4 iMouse;
+uniform vec4 iDate;
+uniform float iSampleRate;
+uniform vec3 iChannelResolution[4];
+uniform int iFrame;
+uniform float iTimeDelta;
+uniform float iFrameRate;
+uniform sampler2D iChannel0;
+uniform sampler2D iChannel1;
+uniform sampler2D iChannel2;
+uniform sampler2D iChannel3;
+"""
+SHADERTOY_EPILOGUE = """
+out vec4 shadertoy_out_color;
+void main() {
+    shadertoy_out_color = vec4(1.0, 1.0, 1.0, 1.0);
+    vec4 color = vec4(1e20);
+    mainImage(color, gl_FragCoord.xy);
+    shadertoy_out_color = vec4(color.xyz, 1.0);
+}
+"""
+_ES_VERTEX = "#version 300 es\n" + _VERTEX
+
+
+def shadertoy_fragment(spec: NoiseSpec, pan_speed: float | None = None) -> str:
+    """The exported ShaderToy code inside ShaderToy's prelude (optionally with a pan speed)."""
+    code = designer.export_shader(spec, "shadertoy")
+    if pan_speed is not None:
+        default = "const float GN_PAN_SPEED = 0.0;"
+        assert code.count(default) == 1
+        code = code.replace(default, f"const float GN_PAN_SPEED = {pan_speed!r};")
+    return SHADERTOY_PRELUDE + code + SHADERTOY_EPILOGUE
+
+
+def _draw_shadertoy(
+    ctx: moderngl.Context, fragment: str, size: tuple[int, int], time: float
+) -> NDArray[np.uint8]:
+    """Draw a ShaderToy pass into an RGBA8 framebuffer; rows top first, RGB."""
+    program = ctx.program(vertex_shader=_ES_VERTEX, fragment_shader=fragment)
+    target = ctx.texture(size, 4, dtype="f1")
+    fbo = ctx.framebuffer(color_attachments=[target])
+    vao = ctx.vertex_array(program, [])
+    try:
+        program["iResolution"].value = (float(size[0]), float(size[1]), 1.0)
+        if "iTime" in program:
+            program["iTime"].value = time
+        fbo.use()
+        fbo.viewport = (0, 0, *size)
+        vao.render(moderngl.TRIANGLES, vertices=3)
+        data = np.frombuffer(fbo.read(components=4, dtype="f1"), np.uint8)
+    finally:
+        ctx.detect_framebuffer(0).use()
+        for item in (vao, fbo, program, target):
+            item.release()
+    return data.reshape(size[1], size[0], 4)[::-1, :, :3]
+
+
+def _cpu_levels(spec: NoiseSpec, size: tuple[int, int], window: Any = None) -> NDArray[np.int64]:
+    image = designer.render(spec, size[0], size[1], window=window, backend="cpu")
+    rgb = apply_colormap(image, spec.colormap.resolved_stops())
+    return quantize(rgb, 8).astype(np.int64)
+
+
+def _assert_levels_close(shown: NDArray[np.uint8], expected: NDArray[np.int64]) -> None:
+    """Within a few 8-bit levels: 1 from rounding at a level boundary (n agrees to ~1e-5, a
+    colour to ~1e-5 / 6 * slope), rarely more where a kernel's truncation edge passes within
+    float32 rounding of a pixel (a step of at most t / sigma in n, ~2 levels)."""
+    levels = np.abs(shown.astype(np.int64) - expected)
+    print(f"max {levels.max()} levels, {np.mean(levels > 1):.2%} of channels above 1")
+    assert int(levels.max()) <= 3
+    assert float(np.mean(levels > 1)) <= 0.001
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", ["2d", "solid", "surface", "16-regions"])
+def test_shadertoy_runs_in_its_prelude_and_shows_the_render(
+    fresh_context: moderngl.Context, name: str
+) -> None:
+    spec = make_spec(name)
+    size = (128, 128)  # the windows are square: the fit is the window itself
+    shown = _draw_shadertoy(fresh_context, shadertoy_fragment(spec), size, time=12.5)
+    _assert_levels_close(shown, _cpu_levels(spec, size))
+
+
+@pytest.mark.gl
+def test_shadertoy_pans_with_itime_and_fits_a_wide_canvas(fresh_context: moderngl.Context) -> None:
+    spec = make_spec("2d")
+    x0, y0, x1, y1 = spec.view.window
+    # GN_PAN_SPEED view widths per second: after 4 s at 0.05 the view moved 0.2 widths along +x
+    fragment = shadertoy_fragment(spec, pan_speed=0.05)
+    shown = _draw_shadertoy(fresh_context, fragment, (96, 96), time=4.0)
+    moved = (x0 + 0.2 * (x1 - x0), y0, x1 + 0.2 * (x1 - x0), y1)
+    _assert_levels_close(shown, _cpu_levels(spec, (96, 96), moved))
+    # a canvas twice as wide shows the whole window height, centred, plus noise either side
+    wide = _draw_shadertoy(fresh_context, shadertoy_fragment(spec), (192, 96), time=0.0)
+    half = (x1 - x0) / 2
+    _assert_levels_close(wide, _cpu_levels(spec, (192, 96), (x0 - half, y0, x1 + half, y1)))
+
+
+# --------------------------------------------------------------------------------------------
+# glslangValidator: the letter of GLSL 3.30 and GLSL ES 3.00
+
+
+def _validator() -> str:
+    path = shutil.which("glslangValidator")
+    if path is None:
+        message = "glslangValidator missing (Debian package glslang-tools, .ci/system-deps.sh)"
+        if os.environ.get("CI"):
+            pytest.fail(message)
+        pytest.skip(message)
+    return path
+
+
+def _validate(tmp_path: Path, source: str, name: str) -> None:
+    path = tmp_path / f"{name}.frag"
+    path.write_text(source, encoding="utf-8")
+    result = subprocess.run(
+        [_validator(), str(path)], capture_output=True, text=True, timeout=120, check=False
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+
+
+_GLSL_MAINS = {
+    "2d": "gn_noise(gl_FragCoord.xy) + gn_noise(ivec2(3, -4), vec2(0.25)), "
+    "gn_noise_colormap(gl_FragCoord.xy)",
+    "solid": "gn_noise(gl_FragCoord.xyz) + gn_noise(ivec3(1), vec3(0.5)), "
+    "gn_noise_colormap(gl_FragCoord.xyz)",
+    "surface": "gn_noise(gl_FragCoord.xyz, vec3(0.0, 1.0, 0.0)), "
+    "gn_noise_colormap(ivec3(2), vec3(0.5), vec3(1.0))",
+}
+
+
+@pytest.mark.parametrize("header", ["#version 330\n", "#version 300 es\nprecision highp float;\n"])
+@pytest.mark.parametrize("name", list(SPECS))
+def test_glsl_export_validates_as_glsl_330_and_es_300(
+    tmp_path: Path, name: str, header: str
+) -> None:
+    spec = make_spec(name)
+    exported = designer.export_shader(spec, "glsl")
+    call = _GLSL_MAINS[spec.dimension]
+    main = f"out vec4 o_colour;\nvoid main() {{ o_colour = vec4({call}); }}\n"
+    _validate(tmp_path, header + exported + main, f"{name}-{header.split()[1]}")
+
+
+def test_glsl_export_with_awkward_text_still_validates(tmp_path: Path) -> None:
+    # non-ASCII text and a trailing backslash in the description must not reach the code
+    data: dict[str, Any] = {"format": "gabor-noise-spec", "version": 1, "name": "grès — 45°"}
+    data.update(SPECS["2d"])
+    data["description"] = "first line ends in a backslash \\\nsecond: */ /* </script> é"
+    spec = parse_spec(data)
+    exported = designer.export_shader(spec, "glsl")
+    assert exported.isascii()
+    main = "out vec4 o_colour;\nvoid main() { o_colour = vec4(gn_noise(gl_FragCoord.xy)); }\n"
+    _validate(tmp_path, "#version 330\n" + exported + main, "awkward")
+
+
+@pytest.mark.parametrize("name", list(SPECS))
+def test_shadertoy_export_validates_as_glsl_es_300(tmp_path: Path, name: str) -> None:
+    _validate(tmp_path, shadertoy_fragment(make_spec(name)), f"shadertoy-{name}")
