@@ -42,6 +42,7 @@ test: system-deps $(STAMP) lint typecheck pytest
 bench: system-deps $(STAMP)
 	$(BIN)/python bench/bench_reference.py
 	$(BIN)/python bench/bench_render.py
+	$(BIN)/python bench/bench_export.py
 	$(BIN)/python bench/bench_gallery.py
 	$(BIN)/python bench/bench_gui.py
 
