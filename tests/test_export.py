@@ -107,7 +107,7 @@ def test_glsl_export_is_self_contained(dimension: str, signatures: list[str]) ->
     defined = set(re.findall(r"#define (GN_\w+)", text))
     constants = set(re.findall(r"const \w+ (GN_\w+)", code))
     used = set(re.findall(r"\b(GN_[A-Z0-9_]+)\b", re.sub(r"#(?:if|ifn?def).*", "", code)))
-    assert used <= defined | constants | {"GN_INCLUDED"}, used - defined - constants
+    assert used <= defined | constants, used - defined - constants
 
 
 def test_glsl_export_bakes_the_renderers_numbers() -> None:
@@ -124,8 +124,9 @@ def test_glsl_export_bakes_the_renderers_numbers() -> None:
     )  # Fc_min^2 in cycles per cell
     assert _floats(text, "GN_INV_SIGMA")[0] == np.float32(1.0 / params.sigma)
     assert _floats(text, "GN_CELL_SIZE")[0] == np.float32(params.cell_size)
-    seed_hash = int(re.search(r"const uint GN_SEED_HASH = (\d+)u;", text).group(1))  # type: ignore[union-attr]
-    assert seed_hash == int(designer.export.scalar_uniforms(params)["u_seed_hash"])
+    seed_hash = re.search(r"const uint GN_SEED_HASH = (\d+)u;", text)
+    assert seed_hash is not None
+    assert int(seed_hash.group(1)) == int(export.scalar_uniforms(params)["u_seed_hash"])
     stops = _floats(text, "GN_COLORMAP_STOPS").reshape(-1, 4)
     resolved = spec.colormap.resolved_stops()
     assert len(stops) == len(resolved)
