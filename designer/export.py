@@ -572,8 +572,8 @@ def _parameter_lines(spec: NoiseSpec, params: NoiseParams) -> list[str]:
 
 
 def _precision_bound(spec: NoiseSpec) -> float:
-    """|p| (noise units) where the float32 point form's typical error reaches ~1e-3:
-    ``max(F_max, a) * |p| = 1000`` (measured; README, "Exported shaders")."""
+    """|p| (noise units) where 99 % of the float32 point form's errors are within 5e-4:
+    ``max(F_max, a) * |p| = 1000`` (measured, tested; README, "Exported shaders")."""
     f_max = max(region.frequency[1] for region in spec.regions)
     return 1000.0 / max(f_max, spec.kernel.bandwidth)
 
@@ -613,12 +613,12 @@ def _glsl_header(spec: NoiseSpec, params: NoiseParams) -> str:
         "camera origin; add small offsets to frac in the shader and re-split with floor), as",
         "the designer's renderer does: it cuts every kernel exactly as the designer and matches",
         "it to ~1e-5 at any distance (|cell| < 2^31). The point form splits p in float32, which",
-        "resolves |p| * 6e-8 units: its error is ~1e-5 near the origin and grows with |p|, to",
-        f"~1e-3 around max(F_max, a) * |p| = 1000 (here |p| = {_number(bound)} units); and where",
-        "a kernel's truncation edge passes within that rounding of the point, the kernel may be",
-        "cut differently: a step of at most t / sigma "
-        f"(here {_number(spec.kernel.truncation / params.sigma)}), at about 1 point in 10^3",
-        "near the origin (3D), more often farther out.",
+        "resolves |p| * 6e-8 units: its error grows in proportion to |p|, from ~1e-5 near the",
+        "origin to 99 % of points within 5e-4 at max(F_max, a) * |p| = 1000 (here |p| =",
+        f"{_number(bound)} units); and where a kernel's truncation edge passes within that",
+        "rounding of the point, the kernel may be cut differently: a step of at most t / sigma",
+        f"(here {_number(spec.kernel.truncation / params.sigma)}), at up to a few points in 10^3",
+        "(more in 3D, where more kernels reach a point, and farther out).",
         "",
         "Names: functions gn_*, macros and constants GN_*; one exported noise per program.",
         "",

@@ -280,6 +280,28 @@ def test_exported_point_form_near_the_origin(fresh_context: moderngl.Context, na
 
 @pytest.mark.gl
 @pytest.mark.parametrize("name", list(SPECS))
+def test_exported_point_form_at_its_documented_reach(
+    fresh_context: moderngl.Context, name: str
+) -> None:
+    """The header's rule: at max(F_max, a) * |p| = 1000, 99 % of points within 5e-4 (measured
+    3e-4 to 4.6e-4 over these specs; the threshold is the documented figure), and points cut
+    differently at a kernel edge stay rare (measured up to 0.3 %; threshold 1 %)."""
+    spec = make_spec(name)
+    scale = max(max(region.frequency[1] for region in spec.regions), spec.kernel.bandwidth)
+    axes = 2 if spec.dimension == "2d" else 3
+    offset = 1000.0 / scale / np.sqrt(axes)  # |p| = 1000 / scale along the diagonal
+    points = _points(spec, (offset, offset, offset))
+    normals = _normals(spec, len(points))
+    _, by_point, _ = _run_harness(fresh_context, spec, "330", points, normals)
+    seen = points.astype(np.float32).astype(np.float64)
+    error = np.abs(by_point - designer.evaluate(spec, seen, normals))
+    print(f"{name} at |p| = {np.linalg.norm(points[0]):.1f}: p99 {np.quantile(error, 0.99):.2e}")
+    assert float(np.quantile(error, 0.99)) <= 5e-4
+    assert float(np.mean(error > TOLERANCE)) <= 0.01
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", list(SPECS))
 def test_exported_glsl_cell_form_is_exact_far_from_the_origin(
     fresh_context: moderngl.Context, name: str
 ) -> None:
