@@ -6,7 +6,7 @@ bottom (a module may import its own layer's modules and any below, never one abo
 
 ====  ===============================================================================
 4     the facade ``designer``, ``__main__``, ``cli``, ``gui``, ``gallery``
-3     ``material``, ``spectrum``, ``api``
+3     ``material``, ``spectrum``, ``api``, ``export``
 2     ``gpu``, ``reference``
 1     ``params``, ``normalization``, ``imageio``
 0     ``spec``, ``prng``, ``colormap``, ``atomic``, ``schema``, ``templates`` (data)
@@ -34,6 +34,7 @@ LAYERS: dict[str, int] = {
     "material": 3,
     "spectrum": 3,
     "api": 3,
+    "export": 3,
     "gpu": 2,
     "reference": 2,
     "params": 1,
@@ -44,6 +45,7 @@ LAYERS: dict[str, int] = {
     "colormap": 0,
     "atomic": 0,
     "schema": 0,
+    "version": 0,
     "templates": 0,
 }
 """Layer of each top-level module or subpackage of ``designer`` (higher imports lower)."""

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
-from .. import __version__
+from ..version import __version__
 
 if TYPE_CHECKING:
     from ..spec import NoiseSpec
