@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: run test lint typecheck pytest bench schema clean system-deps venv
+.PHONY: run test lint typecheck pytest bench schema clean system-deps venv goldens
 
 system-deps:
 	@bash .ci/system-deps.sh
@@ -38,6 +38,12 @@ pytest: system-deps $(STAMP)
 	fi
 
 test: system-deps $(STAMP) lint typecheck pytest
+
+# Regenerate tests/data/goldens/ (not part of `make test`: an accidental change of output must
+# fail the tests). Refuses to change an existing golden value unless RENDERER_VERSION in
+# designer/version.py was bumped; ACCEPT="stem ..." names presets edited on purpose.
+goldens: $(STAMP)
+	$(BIN)/python tests/goldens.py $(if $(ACCEPT),--accept $(ACCEPT))
 
 bench: system-deps $(STAMP)
 	$(BIN)/python bench/bench_reference.py

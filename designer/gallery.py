@@ -86,6 +86,7 @@ from numpy.typing import NDArray
 
 from . import __version__
 from .atomic import write_text
+from .version import RENDERER_VERSION
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -122,8 +123,9 @@ __all__ = [
     "write_contact_sheet",
 ]
 
-RENDER_VERSION = 2
-"""Version of the gallery's outputs; bump it when what a preset renders to changes (the
+RENDER_VERSION = RENDERER_VERSION
+"""The renderer version in the cache key: :data:`designer.version.RENDERER_VERSION` (the one
+documented constant; bump it there when what a preset renders to changes: the noise, the
 images, the spectrum plot, the key file), so that caches are invalidated."""
 
 RENDERER_ID = f"gabor-designer {__version__} / gallery render {RENDER_VERSION}"
