@@ -30,11 +30,19 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
+# Under xvfb-run for the GUI tests. Without it the GUI tests skip, unless CI is set (to
+# anything but "", 0, false, no, off): CI promises Xvfb, so its absence fails the run, and
+# pytest itself then fails every skip (tests/ci_guard.py).
 pytest: system-deps $(STAMP)
 	@if command -v xvfb-run >/dev/null 2>&1; then \
 		xvfb-run -a -s '-screen 0 1600x1000x24' $(BIN)/python -m pytest; \
 	else \
-		$(BIN)/python -m pytest; \
+		case "$$(printf '%s' "$${CI:-}" | tr '[:upper:]' '[:lower:]')" in \
+		""|0|false|no|off) echo "note: no xvfb-run; the GUI tests will be skipped" >&2; \
+			$(BIN)/python -m pytest;; \
+		*) echo "error: CI=$$CI but xvfb-run is missing (Debian package xvfb, installed by" \
+			".ci/system-deps.sh): the GUI tests cannot run" >&2; exit 1;; \
+		esac; \
 	fi
 
 test: system-deps $(STAMP) lint typecheck pytest
