@@ -24,15 +24,18 @@ from designer.gallery import (
     INDEX_HTML,
     KEY_FILE,
     GalleryResult,
+    PresetResult,
     build_gallery,
     cache_key,
     contact_sheet_layout,
     gallery_command,
     image_size,
     preset_files,
+    render_index,
 )
 from designer.imageio import read_image, read_spec_from_image
 from designer.spec import dumps_spec, replace
+from designer.spectrum import FIDELITY_THRESHOLD
 
 PRESET_DIR = Path(__file__).resolve().parent.parent / "presets"
 SMALL = ("lagae-demo", "stripes", "cross-hatch")  # quick to render
@@ -176,7 +179,49 @@ def test_index_references_every_file(built: tuple[Path, GalleryResult]) -> None:
         assert html.escape(spec.description) in text
         assert f"{preset.fidelity:.3f}" in text
         assert f"a = {spec.kernel.bandwidth:g} per unit" in text
-    assert text.count("matches theory") >= sum(preset.matches for preset in result.presets)
+    # one verdict badge per card, the right one (at 64 px most or all presets score above
+    # the threshold, so the two counts are checked, not just one)
+    matching = sum(preset.matches for preset in result.presets)
+    assert text.count('<span class="badge ok">matches theory</span>') == matching
+    assert text.count('<span class="badge bad">differs from theory') == len(SMALL) - matching
+    assert f"{matching} of {len(SMALL)} match theory" in text
+
+
+def test_index_verdict_follows_the_threshold() -> None:
+    """Each card's badge says "matches theory" exactly when fidelity < FIDELITY_THRESHOLD."""
+    spec = designer.load_spec(PRESET_DIR / "stripes.json")
+    scores = {
+        "well-below": 0.5 * FIDELITY_THRESHOLD,
+        "just-below": np.nextafter(FIDELITY_THRESHOLD, 0.0),
+        "at": FIDELITY_THRESHOLD,
+        "above": 1.5 * FIDELITY_THRESHOLD,
+    }
+    presets = [
+        PresetResult(
+            name,
+            Path(f"{name}.json"),
+            "rendered",
+            fidelity=float(score),
+            spec=replace(spec, name=name),
+            width=256,
+            height=256,
+            backend="cpu",
+        )
+        for name, score in scores.items()
+    ]
+    page = render_index(presets, 256, has_sheet=False, backend="cpu")
+    cards = {
+        name: page.split(f'<article class="card" id="{name}">', 1)[1].split("</article>", 1)[0]
+        for name in scores
+    }
+    for name in ("well-below", "just-below"):
+        assert '<span class="badge ok">matches theory</span>' in cards[name], name
+        assert "differs from theory" not in cards[name], name
+    for name in ("at", "above"):
+        assert '<span class="badge bad">differs from theory' in cards[name], name
+        assert "matches theory" not in cards[name], name
+    assert "2 of 4 match theory" in page
+    assert "At 256 px the spectrum estimate is noisy" not in page  # reliable from 256 px
 
 
 def test_contact_sheet_grid(built: tuple[Path, GalleryResult]) -> None:
@@ -300,24 +345,26 @@ def _broken_presets(directory: Path) -> dict[str, Path]:
     raw["name"] = "bad-spec"
     raw["kernel"]["bandwidth"] = -1.0
     invalid.write_text(json.dumps(raw))
-    surface = directory / "surface.json"  # valid, but the renderer cannot do it (yet)
+    # a valid spec that cannot render: its window lies beyond the int32 cell range, so the
+    # renderer refuses it (designer.params.split_coordinates), a real render failure
+    unrenderable = directory / "too-far.json"
     raw = json.loads(good[0].read_text())
-    raw["name"] = "surface"
-    raw["dimension"] = "surface"
-    surface.write_text(json.dumps(raw))
+    raw["name"] = "too-far"
+    raw["view"]["window"] = [1e12, 1e12, 1e12 + 256, 1e12 + 256]
+    unrenderable.write_text(json.dumps(raw))
     return {
         "good0": good[0],
         "good1": good[1],
         "json": bad_json,
         "spec": invalid,
-        "surface": surface,
+        "unrenderable": unrenderable,
     }
 
 
 def test_broken_presets_are_reported_and_skipped(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    files = _broken_presets(tmp_path / "presets")
+    _broken_presets(tmp_path / "presets")
     out = tmp_path / "out"
     status = gallery_command([tmp_path / "presets"], out, SIZE, 1, False, "cpu")
     assert status == EXIT_BAD_INPUT
@@ -330,8 +377,7 @@ def test_broken_presets_are_reported_and_skipped(
     statuses = {preset.name: (preset.status, preset.failure) for preset in result.presets}
     assert statuses["bad-json"] == ("failed", "invalid")
     assert statuses["bad-spec"] == ("failed", "invalid")
-    if designer.load_spec(files["surface"]).dimension == "surface":
-        assert statuses["surface"][0] in ("failed", "cached")
+    assert statuses["too-far"] == ("failed", "render")  # reported, but invalid input wins
     for name in SMALL[:2]:
         assert statuses[name] == ("cached", None)
         assert (out / name / f"{name}.png").is_file()
@@ -343,15 +389,28 @@ def test_broken_presets_are_reported_and_skipped(
     assert _temp_files(out) == []
 
 
-def test_render_failure_exit_status(tmp_path: Path) -> None:
+def test_render_failure_exit_status(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     files = _broken_presets(tmp_path / "presets")
     out = tmp_path / "out"
-    status = gallery_command([files["good0"], files["surface"]], out, SIZE, 1, False, "cpu")
-    result = _build([files["good0"], files["surface"]], out)
-    if result.presets[1].status == "failed":  # surface rendering not implemented
-        assert result.presets[1].failure == "render"
-        assert status == EXIT_RENDER_FAILED == result.exit_status
-    assert result.presets[0].status == "cached"
+    inputs = [files["good0"], files["unrenderable"]]
+    assert designer.load_spec(files["unrenderable"]).name == "too-far"  # valid input
+    status = gallery_command(inputs, out, SIZE, 1, False, "cpu")
+    assert status == EXIT_RENDER_FAILED == 1
+    captured = capsys.readouterr()
+    report = [line for line in captured.err.splitlines() if line.startswith("render failed")]
+    assert len(report) == 1, captured.err
+    assert "too-far" in report[0] and "coordinates" in report[0], report
+    assert "failed" in captured.out and "1 rendered, 0 cached, 1 failed" in captured.out
+
+    result = _build(inputs, out)
+    good, bad = result.presets
+    assert (good.status, good.failure) == ("cached", None)
+    assert (bad.status, bad.failure) == ("failed", "render")
+    assert bad.error is not None and "coordinates" in bad.error
+    assert result.exit_status == EXIT_RENDER_FAILED
+    page = (out / INDEX_HTML).read_text(encoding="utf-8")
+    assert "too-far" in page and "render failed" in page and "invalid input" not in page
+    assert not (out / "too-far" / KEY_FILE).exists()
     assert _temp_files(out) == []
 
 
