@@ -68,6 +68,13 @@ def invoke(runner: CliRunner, *args: str | os.PathLike[str]) -> Any:
     return runner.invoke(app, argv)
 
 
+def invoke_ok(runner: CliRunner, *args: str | os.PathLike[str]) -> Any:
+    """:func:`invoke`, asserting exit status 0 (a click ``Result`` itself is always truthy)."""
+    result = invoke(runner, *args)
+    assert result.exit_code == 0, result.output
+    return result
+
+
 def error_lines(result: Any) -> list[str]:
     return [line for line in result.stderr.splitlines() if line.strip()]
 
@@ -111,7 +118,7 @@ def test_render_writes_each_format_with_metadata(
 def test_render_default_size_and_square_size(
     runner: CliRunner, spec_file: Path, tmp_path: Path
 ) -> None:
-    assert invoke(runner, "render", spec_file, "-o", tmp_path / "d.exr", "--backend", "cpu")
+    invoke_ok(runner, "render", spec_file, "-o", tmp_path / "d.exr", "--backend", "cpu")
     assert read_image(tmp_path / "d.exr")[0].shape == (512, 512, 1)
     result = invoke(runner, "render", spec_file, "-o", tmp_path / "s.exr", "-s", "20")
     assert result.exit_code == 0, result.output
@@ -164,7 +171,7 @@ def test_seed_override_changes_the_pixels_and_the_embedded_seed(
     runner: CliRunner, spec_file: Path, tmp_path: Path
 ) -> None:
     base, other = tmp_path / "base.exr", tmp_path / "other.exr"
-    assert invoke(runner, "render", spec_file, "-o", base, "-s", "24", "--backend", "cpu")
+    invoke_ok(runner, "render", spec_file, "-o", base, "-s", "24", "--backend", "cpu")
     result = invoke(
         runner,
         "render",
@@ -238,7 +245,7 @@ def test_from_image_with_new_size_renders_the_same_window(
     runner: CliRunner, spec_file: Path, tmp_path: Path
 ) -> None:
     first, second = tmp_path / "first.exr", tmp_path / "second.exr"
-    invoke(runner, "render", spec_file, "-o", first, "-s", "16", "--window", "0", "0", "2", "2")
+    invoke_ok(runner, "render", spec_file, "-o", first, "-s", "16", "--window", "0", "0", "2", "2")
     result = invoke(runner, "render", "--from", first, "-o", second, "-s", "8")
     assert result.exit_code == 0, result.output
     expected = api.render(the_spec(), 8, 8, window=(0, 0, 2, 2), backend="cpu")
@@ -249,7 +256,7 @@ def test_spec_and_from_together_is_bad_input(
     runner: CliRunner, spec_file: Path, tmp_path: Path
 ) -> None:
     first = tmp_path / "first.exr"
-    invoke(runner, "render", spec_file, "-o", first, "-s", "8", "--backend", "cpu")
+    invoke_ok(runner, "render", spec_file, "-o", first, "-s", "8", "--backend", "cpu")
     result = invoke(runner, "render", spec_file, "--from", first, "-o", tmp_path / "x.exr")
     assert result.exit_code == 2
     assert len(error_lines(result)) == 1 and "not both" in result.stderr
@@ -426,7 +433,7 @@ def test_parse_size() -> None:
 
 def test_validate_good_files(runner: CliRunner, spec_file: Path, tmp_path: Path) -> None:
     image = tmp_path / "n.png"
-    invoke(runner, "render", spec_file, "-o", image, "-s", "4", "--backend", "cpu")
+    invoke_ok(runner, "render", spec_file, "-o", image, "-s", "4", "--backend", "cpu")
     result = invoke(runner, "validate", spec_file, image)
     assert result.exit_code == 0, result.output
     assert result.stdout.splitlines() == [f"ok: {spec_file}", f"ok: {image}"]
@@ -564,6 +571,6 @@ def test_embedded_spec_text_is_dumps_spec(
     runner: CliRunner, spec_file: Path, tmp_path: Path
 ) -> None:
     out = tmp_path / "n.exr"
-    invoke(runner, "render", spec_file, "-o", out, "-s", "4", "--backend", "cpu")
+    invoke_ok(runner, "render", spec_file, "-o", out, "-s", "4", "--backend", "cpu")
     _, metadata = read_image(out)
     assert metadata[imageio.META_SPEC] == dumps_spec(load_spec(spec_file))
