@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import os
@@ -588,11 +589,30 @@ def test_named_colormaps() -> None:
         "terrain",
     }
     for name, stops in NAMED_COLORMAPS.items():
-        assert Colormap(stops=stops) is not None  # each is a valid stop list
         resolved = Colormap(name=name).resolved_stops()
+        # each table is a valid stop list, and the name resolves to exactly that table
+        assert Colormap(stops=stops).resolved_stops() == resolved, name
+        assert [position for position, _ in resolved] == [float(p) for p, _ in stops]
         assert resolved[0][0] == 0.0
         assert resolved[-1][0] == 1.0
+        positions = [position for position, _ in resolved]
+        assert all(a < b for a, b in itertools.pairwise(positions)), name
         assert all(0.0 <= c <= 1.0 for _, rgb in resolved for c in rgb)
+        assert len({rgb for _, rgb in resolved}) == len(resolved), f"{name}: repeated colour"
+
+
+@pytest.mark.parametrize("name", ["viridis", "magma", "terrain"])
+def test_named_colormaps_sample_matplotlib(name: str) -> None:
+    """viridis, magma and terrain are matplotlib's maps sampled at the stops: checked against
+    matplotlib itself (finely resampled, so that its 256-entry table does not shift the
+    piecewise-linear terrain), to the hex rounding of 0.5 / 255."""
+    import matplotlib
+
+    reference = matplotlib.colormaps[name].resampled(4097)
+    for position, rgb in Colormap(name=name).resolved_stops():
+        expected = reference(position)[:3]
+        worst = max(abs(c - e) for c, e in zip(rgb, expected, strict=True))
+        assert worst <= 0.5 / 255 + 1e-9, (name, position, rgb, expected)
 
 
 def test_region_and_spec_helpers() -> None:
