@@ -1,7 +1,8 @@
 """Fixtures of the GPU tests: one EGL context per session, checked free of GL errors.
 
 Tests that need OpenGL are marked ``@pytest.mark.gl``; they are skipped (with the reason) when
-no OpenGL 4.3 context can be created, and fail if they leave a GL error behind.
+no OpenGL 4.3 context can be created (a failure when ``CI`` is set, see ``tests/ci_guard.py``),
+and fail if they leave a GL error behind.
 """
 
 from __future__ import annotations

@@ -2,7 +2,8 @@
 
 The app runs in a subprocess (``e2e_app.py``) so that a crash fails these tests instead of
 killing pytest. They need a display: ``make test`` runs pytest under ``xvfb-run``; without
-``DISPLAY`` they are skipped (with DISPLAY set they always run).
+``DISPLAY`` they are skipped (with DISPLAY set they always run; with ``CI`` set a skip is a
+failure, see ``tests/ci_guard.py``).
 
 The screenshot taken after painting a region is kept at ``out/gui/e2e-after-paint.png``
 (override with ``$GABOR_DESIGNER_E2E_SCREENSHOT``).
