@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: run test lint typecheck pytest bench schema docs-images clean system-deps venv
+.PHONY: run test lint typecheck pytest bench schema docs-images clean system-deps venv goldens
 
 system-deps:
 	@bash .ci/system-deps.sh
@@ -30,14 +30,28 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
+# Under xvfb-run for the GUI tests. Without it the GUI tests skip, unless CI is set (to
+# anything but "", 0, false, no, off): CI promises Xvfb, so its absence fails the run, and
+# pytest itself then fails every skip (tests/ci_guard.py).
 pytest: system-deps $(STAMP)
 	@if command -v xvfb-run >/dev/null 2>&1; then \
 		xvfb-run -a -s '-screen 0 1600x1000x24' $(BIN)/python -m pytest; \
 	else \
-		$(BIN)/python -m pytest; \
+		case "$$(printf '%s' "$${CI:-}" | tr '[:upper:]' '[:lower:]')" in \
+		""|0|false|no|off) echo "note: no xvfb-run; the GUI tests will be skipped" >&2; \
+			$(BIN)/python -m pytest;; \
+		*) echo "error: CI=$$CI but xvfb-run is missing (Debian package xvfb, installed by" \
+			".ci/system-deps.sh): the GUI tests cannot run" >&2; exit 1;; \
+		esac; \
 	fi
 
 test: system-deps $(STAMP) lint typecheck pytest
+
+# Regenerate tests/data/goldens/ (not part of `make test`: an accidental change of output must
+# fail the tests). Refuses to change an existing golden value unless RENDERER_VERSION in
+# designer/version.py was bumped; ACCEPT="stem ..." names presets edited on purpose.
+goldens: $(STAMP)
+	$(BIN)/python tests/goldens.py $(if $(ACCEPT),--accept $(ACCEPT))
 
 bench: system-deps $(STAMP)
 	$(BIN)/python bench/bench_reference.py

@@ -13,14 +13,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
-from ..version import __version__
+from ..version import RENDERER_VERSION, __version__
 
 if TYPE_CHECKING:
     from ..spec import NoiseSpec
 
 
-RENDER_VERSION = 2
-"""Version of the gallery's outputs; bump it when what a preset renders to changes (the
+RENDER_VERSION = RENDERER_VERSION
+"""The renderer version in the cache key: :data:`designer.version.RENDERER_VERSION` (the one
+documented constant; bump it there when what a preset renders to changes: the noise, the
 images, the spectrum plot, the key file), so that caches are invalidated."""
 
 RENDERER_ID = f"gabor-designer {__version__} / gallery render {RENDER_VERSION}"
