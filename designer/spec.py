@@ -1,4 +1,4 @@
-"""The noise spec: a validated, immutable description of one Gabor noise (format version 2).
+"""The noise spec: a validated, immutable description of one Gabor noise (format version 3).
 
 A spec is a JSON document (see ``docs`` and the contract) that :func:`load_spec` reads into a
 frozen :class:`NoiseSpec`. Specs are values: they compare by content, hash, and are never
@@ -55,11 +55,13 @@ Version history:
 - **1**: the contract's format (``CONTRACT.md``).
 - **2**: adds the optional ``material`` section (:class:`Material`: how the noise drives a
   physically based material on a 3D object, for the material preview). A version 1 file is
-  migrated by giving it the default material; version 1 files load unchanged otherwise, and
-  saving writes version 2.
+  migrated by giving it the default material; version 1 files load unchanged otherwise.
+- **3**: adds ``view.periodic`` (tileable noise, periodic over ``view.window``; default false).
+  Version 1 and 2 files are migrated unchanged (they are not periodic); saving writes version 3.
 
 The JSON Schema of the format is :func:`json_schema`; the committed copy lives at
-``designer/schema/noise-spec-v2.schema.json`` and is regenerated with
+``designer/schema/noise-spec-v3.schema.json`` (the older versions' schemas are kept beside
+it) and is regenerated with
 ``python -m designer.spec --write-schema``.
 """
 
@@ -130,7 +132,7 @@ __all__ = [
 FORMAT = "gabor-noise-spec"
 """The required value of a spec's ``format`` field."""
 
-CURRENT_VERSION = 2
+CURRENT_VERSION = 3
 """The spec format version this module reads and writes."""
 
 MAX_REGIONS = 16
@@ -139,17 +141,18 @@ MAX_REGIONS = 16
 UINT32_MAX = 2**32 - 1
 """Largest ``seed``."""
 
-SCHEMA_ID = "urn:gabor-designer:schema:noise-spec-v2"
+SCHEMA_ID = "urn:gabor-designer:schema:noise-spec-v3"
 """``$id`` of the JSON Schema written by :func:`write_schema`."""
 
-SCHEMA_PATH = Path(__file__).resolve().parent / "schema" / "noise-spec-v2.schema.json"
+SCHEMA_PATH = Path(__file__).resolve().parent / "schema" / "noise-spec-v3.schema.json"
 """Where the committed JSON Schema lives."""
 
 MIGRATIONS: dict[int, Callable[[dict[str, Any]], dict[str, Any]]] = {}
 """Upgrades of raw spec dicts: ``MIGRATIONS[v]`` turns a version ``v`` dict into version
 ``v + 1``. It receives a private deep copy it may modify and return; :func:`migrate` sets
 ``"version"`` of the result to ``v + 1`` itself. A step may raise :class:`MigrationProblem`.
-Registered: ``1 -> 2`` (adds the default ``material``)."""
+Registered: ``1 -> 2`` (adds the default ``material``), ``2 -> 3`` (``view.periodic``
+appears, false)."""
 
 NAMED_COLORMAPS: dict[str, tuple[tuple[float, str], ...]] = {
     "grey": ((0.0, "#000000"), (1.0, "#ffffff")),
@@ -749,6 +752,12 @@ DEFAULT_COLORMAP = Colormap(stops=NAMED_COLORMAPS["grey"])
 """The colormap of a spec that gives none: grey, black at 0 to white at 1."""
 
 
+def _boolean(value: object) -> bool:
+    if not isinstance(value, bool):
+        raise _wrong_type(value, "a boolean (true or false)")
+    return value
+
+
 class View(BaseModel):
     """The default view of a spec.
 
@@ -759,6 +768,11 @@ class View(BaseModel):
         render covers when no window is given.
     z : float
         The slice (solid) or plane (surface) rendered, in noise units.
+    periodic : bool
+        Version 3. When true the noise is periodic in x and y with period
+        ``P = (x1 - x0, y1 - y0)``, exactly: ``n(x + i P_x, y + j P_y) = n(x, y)`` (a texture
+        rendered over the window tiles without a seam). Each period must span at least two
+        nominal cells, i.e. ``P >= r`` per axis (``r`` the kernel radius). Default false.
     """
 
     model_config = _CONFIG
@@ -767,6 +781,15 @@ class View(BaseModel):
         (0.0, 0.0, 1.0, 1.0), description="[x0, y0, x1, y1] in noise units."
     )
     z: Annotated[float, _number()] = Field(0.0, description="Slice height in noise units.")
+    periodic: Annotated[bool, BeforeValidator(_boolean)] = Field(
+        False, description="Periodic (tileable) over the window, period (x1 - x0, y1 - y0)."
+    )
+
+    @property
+    def period(self) -> tuple[float, float]:
+        """``(x1 - x0, y1 - y0)``: the period of periodic noise, noise units."""
+        x0, y0, x1, y1 = self.window
+        return x1 - x0, y1 - y0
 
 
 MAPPINGS = ("uv", "surface", "solid")
@@ -873,15 +896,36 @@ DEFAULT_MATERIAL = Material()
 """The material of a spec that gives none (and of every migrated version 1 file)."""
 
 
+def _period_fits_kernel(spec: NoiseSpec) -> NoiseSpec:
+    """Refuse a periodic window smaller than two nominal cells (``r``) along x or y."""
+    if not spec.view.periodic:
+        return spec
+    # The kernel radius r = sqrt(-ln t / pi) / a, as designer.params.kernel_radius computes it
+    # (duplicated: this module is the bottom layer and imports nothing above it). The nominal
+    # cell side is r / 2 (designer.params.CELLS_PER_RADIUS), so two cells are r.
+    radius = math.sqrt(-math.log(spec.kernel.truncation) / math.pi) / spec.kernel.bandwidth
+    period_x, period_y = spec.view.period
+    if min(period_x, period_y) < radius:
+        digits = max(0, 2 - math.floor(math.log10(radius)))
+        smallest = math.ceil(radius * 10**digits) / 10**digits
+        raise _Invalid(
+            f"period {period_x:g} x {period_y:g} is too small for the kernel; allowed: "
+            f">= {smallest:.{digits}f} per axis (2 cells of r/2)",
+            list(spec.view.window),
+            at=("view", "window"),
+        )
+    return spec
+
+
 class NoiseSpec(BaseModel):
-    """A Gabor noise spec, format version 2.
+    """A Gabor noise spec, format version 3.
 
     Attributes
     ----------
     format : "gabor-noise-spec"
         Identifies the file type.
-    version : 2
-        Format version (version 1 files are migrated when read).
+    version : 3
+        Format version (version 1 and 2 files are migrated when read).
     name : str
         Non-empty name.
     description : str
@@ -897,7 +941,7 @@ class NoiseSpec(BaseModel):
     colormap : Colormap
         Colours for 8- and 16-bit outputs.
     view : View
-        Default window and slice.
+        Default window and slice; ``view.periodic`` (version 3) makes the noise tileable.
     material : Material
         How the noise drives a material on 3D objects (version 2; defaults when absent).
     """
@@ -905,7 +949,7 @@ class NoiseSpec(BaseModel):
     model_config = _CONFIG
 
     format: Literal["gabor-noise-spec"] = Field(description="Exactly 'gabor-noise-spec'.")
-    version: Annotated[Literal[2], BeforeValidator(_version)] = Field(
+    version: Annotated[Literal[3], BeforeValidator(_version)] = Field(
         description="Spec format version."
     )
     name: Annotated[str, BeforeValidator(_name)] = Field(
@@ -930,6 +974,10 @@ class NoiseSpec(BaseModel):
     material: Material = Field(
         DEFAULT_MATERIAL, description="Material preview on 3D objects (version 2)."
     )
+
+    @model_validator(mode="after")
+    def _period_fits(self) -> NoiseSpec:
+        return _period_fits_kernel(self)
 
     @property
     def dims(self) -> int:
@@ -1142,6 +1190,21 @@ def _v1_to_v2(raw: dict[str, Any]) -> dict[str, Any]:
 MIGRATIONS[1] = _v1_to_v2
 
 
+def _v2_to_v3(raw: dict[str, Any]) -> dict[str, Any]:
+    """Version 2 -> 3: nothing changes (``view.periodic`` is new and defaults to false)."""
+    view = raw.get("view")
+    if isinstance(view, dict) and "periodic" in view:
+        raise MigrationProblem(
+            "view.periodic",
+            view["periodic"],
+            "unknown field in version 2; periodic needs version 3",
+        )
+    return raw
+
+
+MIGRATIONS[2] = _v2_to_v3
+
+
 def _validate(raw: object, source: str) -> NoiseSpec:
     if not isinstance(raw, dict):
         message = f"top level is {_json_type(raw)}; expected a JSON object"
@@ -1296,7 +1359,7 @@ def replace(spec: NoiseSpec, **changes: Any) -> NoiseSpec:
 
 
 def json_schema() -> dict[str, Any]:
-    """The JSON Schema (draft 2020-12) of the current spec format version (2).
+    """The JSON Schema (draft 2020-12) of the current spec format version (3).
 
     Returns
     -------

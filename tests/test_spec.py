@@ -94,10 +94,10 @@ def test_integers_are_accepted_as_numbers() -> None:
 
 
 def test_integral_float_is_accepted_as_integer() -> None:
-    spec = parse_spec(minimal(seed=3.0, version=2.0))
+    spec = parse_spec(minimal(seed=3.0, version=3.0))
     assert spec.seed == 3
     assert type(spec.seed) is int
-    assert spec.version == 2
+    assert spec.version == 3
 
 
 def test_round_trip(tmp_path: Path) -> None:
@@ -130,7 +130,7 @@ def test_saved_file_has_every_field(tmp_path: Path) -> None:
         }
     ]
     assert data["colormap"] == {"stops": [[0.0, "#000000"], [1.0, "#ffffff"]]}
-    assert data["view"] == {"window": [0.0, 0.0, 1.0, 1.0], "z": 0.0}
+    assert data["view"] == {"window": [0.0, 0.0, 1.0, 1.0], "z": 0.0, "periodic": False}
     assert data["description"] == ""
     assert data["seed"] == 0
     assert data["dimension"] == "2d"
@@ -150,7 +150,7 @@ def test_spec_to_dict_order_and_lists() -> None:
     assert list(data) == CONTRACT_KEYS
     assert list(data["kernel"]) == ["bandwidth", "truncation", "impulses_per_kernel"]
     assert list(data["regions"][0]) == ["frequency", "orientation", "weight", "elevation"]
-    assert list(data["view"]) == ["window", "z"]
+    assert list(data["view"]) == ["window", "z", "periodic"]
     assert isinstance(data["regions"], list)
     assert isinstance(data["regions"][0]["frequency"], list)
     assert isinstance(data["view"]["window"], list)
@@ -200,11 +200,11 @@ BAD_CASES: dict[str, str] = {
     "format_wrong.json": (
         "format_wrong.json: format: 'noise' is not allowed; expected 'gabor-noise-spec'"
     ),
-    "version_newer.json": "version_newer.json: version: 3 is newer than this tool supports (2)",
+    "version_newer.json": "version_newer.json: version: 4 is newer than this tool supports (3)",
     "version_string.json": (
         "version_string.json: version: wrong type str ('1'); expected an integer"
     ),
-    "version_old.json": "version_old.json: version: 0 is not supported; allowed: 1 to 2",
+    "version_old.json": "version_old.json: version: 0 is not supported; allowed: 1 to 3",
     "name_blank.json": "name_blank.json: name: '   ' is empty; expected a non-empty name",
     "name_not_string.json": "name_not_string.json: name: wrong type int (42); expected a string",
     "bandwidth_string.json": (
@@ -341,6 +341,18 @@ BAD_CASES: dict[str, str] = {
     "material_in_v1.json": (
         "material_in_v1.json: material: unknown field in version 1; material needs version 2"
     ),
+    "periodic_in_v2.json": (
+        "periodic_in_v2.json: view.periodic: unknown field in version 2; periodic needs version 3"
+    ),
+    "periodic_not_bool.json": (
+        "periodic_not_bool.json: view.periodic: wrong type int (1); expected a boolean "
+        "(true or false)"
+    ),
+    # r = sqrt(-ln 0.05 / pi) / 8 = 0.12206..., shown rounded up so that the bound passes
+    "period_too_small.json": (
+        "period_too_small.json: view.window: period 0.05 x 1 is too small for the kernel; "
+        "allowed: >= 0.123 per axis (2 cells of r/2)"
+    ),
     "three_problems.json": (
         "three_problems.json: seed: -1 is out of range; allowed: 0 to 4294967295 "
         "(and 2 more problems)"
@@ -417,8 +429,8 @@ def test_null_is_rejected_in_colormap() -> None:
 
 def test_newer_version_hides_other_problems() -> None:
     with pytest.raises(SpecError) as caught:
-        parse_spec(minimal(version=3, name="", future_field=1))
-    assert caught.value.lines() == ["<spec>: version: 3 is newer than this tool supports (2)"]
+        parse_spec(minimal(version=4, name="", future_field=1))
+    assert caught.value.lines() == ["<spec>: version: 4 is newer than this tool supports (3)"]
 
 
 def test_missing_file() -> None:
@@ -505,7 +517,7 @@ def test_migration_hook(monkeypatch: pytest.MonkeyPatch) -> None:
     assert spec.regions == (Region(frequency=(1.0, 2.0)),)
     assert old == snapshot  # the input is not modified
     migrated = migrate(old, "old.json")
-    assert migrated["version"] == CURRENT_VERSION == 2
+    assert migrated["version"] == CURRENT_VERSION == 3
     assert "bands" not in migrated
 
 
@@ -526,7 +538,7 @@ def test_migrations_apply_in_order(monkeypatch: pytest.MonkeyPatch) -> None:
     assert calls == [-1, 0]
     with pytest.raises(SpecError) as caught:
         migrate(minimal(version=-2), "x.json")
-    assert str(caught.value) == "x.json: version: -2 is not supported; allowed: -1 to 2"
+    assert str(caught.value) == "x.json: version: -2 is not supported; allowed: -1 to 3"
 
 
 def test_current_version_is_not_copied() -> None:
@@ -537,7 +549,7 @@ def test_current_version_is_not_copied() -> None:
 def test_newer_version_from_migrate() -> None:
     with pytest.raises(SpecError) as caught:
         migrate(minimal(version=7), "x.json")
-    assert str(caught.value) == "x.json: version: 7 is newer than this tool supports (2)"
+    assert str(caught.value) == "x.json: version: 7 is newer than this tool supports (3)"
 
 
 # --------------------------------------------------------------------------------------------
@@ -644,7 +656,7 @@ def test_schema_file_in_sync() -> None:
 def test_schema_content() -> None:
     schema = json_schema()
     assert schema["$id"] == spec_module.SCHEMA_ID
-    assert schema["title"] == "Gabor noise spec, version 2"
+    assert schema["title"] == "Gabor noise spec, version 3"
     assert schema["required"] == ["format", "version", "name", "regions"]
     assert list(schema["properties"]) == CONTRACT_KEYS
     assert schema["additionalProperties"] is False
@@ -695,19 +707,19 @@ PRESETS = Path(__file__).parent.parent / "presets"
 def test_v1_file_is_migrated_with_default_material(tmp_path: Path) -> None:
     raw = minimal(version=1, seed=4)
     spec = parse_spec(raw)
-    assert spec.version == 2
+    assert spec.version == 3
     assert spec.material == DEFAULT_MATERIAL == Material()
     assert spec == parse_spec(minimal(seed=4))  # same as the v2 file without material
     migrated = migrate(raw)
     assert migrated is not raw
-    assert migrated["version"] == 2
+    assert migrated["version"] == 3
     assert migrated["material"] == spec_to_dict(spec)["material"]
     assert "material" not in raw  # the input is not modified
     path = tmp_path / "v1.json"
     path.write_text(json.dumps(raw), encoding="utf-8")
     save_spec(load_spec(path), path)
     saved = json.loads(path.read_text(encoding="utf-8"))
-    assert saved["version"] == 2
+    assert saved["version"] == 3
     assert saved["material"]["mapping"] == "surface"
 
 
@@ -795,5 +807,40 @@ def test_schema_has_material() -> None:
     assert material["properties"]["mapping"]["enum"] == ["uv", "surface", "solid"]
     assert material["properties"]["roughness"]["default"] == [0.35, 0.8]
     assert material["properties"]["height"]["maximum"] == 0.1
-    assert schema["properties"]["version"]["const"] == 2
-    assert SCHEMA_PATH.name == "noise-spec-v2.schema.json"
+    assert schema["properties"]["version"]["const"] == 3
+    assert SCHEMA_PATH.name == "noise-spec-v3.schema.json"
+
+
+def test_v2_file_is_migrated_not_periodic() -> None:
+    raw = minimal(version=2, seed=5)
+    spec = parse_spec(raw)
+    assert spec.version == 3
+    assert spec.view.periodic is False
+    assert spec.seed == 5
+    assert spec_to_dict(spec)["view"]["periodic"] is False
+
+
+def test_periodic_bound_is_the_kernel_radius() -> None:
+    # a = 8, t = 0.05: r = 0.12206...; a period of r passes, one 1 % below is refused on
+    # the axis that is too small, whichever it is
+    radius = math.sqrt(-math.log(0.05) / math.pi) / 8
+    ok = parse_spec(
+        minimal(kernel={"bandwidth": 8}, view={"window": [0, 0, radius, 1], "periodic": True})
+    )
+    assert ok.view.period == (radius, 1.0)
+    with pytest.raises(SpecError, match=r"view\.window: period 1 x 0\.12\d+ is too small"):
+        parse_spec(
+            minimal(
+                kernel={"bandwidth": 8},
+                view={"window": [0, 0, 1, 0.99 * radius], "periodic": True},
+            )
+        )
+    # the same window is fine when the noise is not periodic
+    parse_spec(minimal(kernel={"bandwidth": 8}, view={"window": [0, 0, 1, 0.99 * radius]}))
+
+
+def test_schema_has_periodic() -> None:
+    view = json_schema()["$defs"]["View"]
+    assert view["properties"]["periodic"]["default"] is False
+    assert view["properties"]["periodic"]["type"] == "boolean"
+    assert (SCHEMA_PATH.parent / "noise-spec-v2.schema.json").exists()  # older ones kept

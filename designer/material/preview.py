@@ -228,7 +228,7 @@ _PROBE_PARAMS = noise_params(
     NoiseSpec.model_validate(
         {
             "format": "gabor-noise-spec",
-            "version": 2,
+            "version": 3,
             "name": "probe",
             "regions": [{"frequency": [1, 1]}],
         }

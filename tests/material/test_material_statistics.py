@@ -32,7 +32,7 @@ def make_spec(dimension: str, region: dict[str, Any], **kernel: float) -> NoiseS
     return parse_spec(
         {
             "format": "gabor-noise-spec",
-            "version": 2,
+            "version": 3,
             "name": f"{dimension}-test",
             "dimension": dimension,
             "kernel": {"bandwidth": 8.0, "impulses_per_kernel": 32.0, **kernel},
