@@ -23,9 +23,12 @@ __all__ = [
     "NoiseParams",
     "RegionTable",
     "noise_params",
+    "periodic_grid",
     "pixel_centers",
     "poisson_cdf_table",
+    "split_axis",
     "split_coordinates",
+    "split_periodic",
 ]
 
 CELLS_PER_RADIUS = 2
@@ -126,6 +129,18 @@ class NoiseParams:
     regions : RegionTable
     sigma : float
         Analytic standard deviation of the un-normalised noise (see ``normalization``).
+    period_cells : (int, int) or None
+        Periodic noise (``view.periodic``): ``k = (k_x, k_y)``, the whole number of cells in
+        one period along x and y (cell hashes take the cell coordinates modulo ``k``); None
+        when the noise is not periodic.
+    period : (float, float) or None
+        The period ``P = (x1 - x0, y1 - y0)`` of ``view.window``, noise units (or None).
+    cell_scale : (float, float)
+        Float32-exact ``c = (P_x / k_x / s, P_y / k_y / s)`` >= 1: the side of a periodic
+        cell along x and y in units of the nominal side ``s``. Offsets from an impulse are
+        computed in (anisotropic) cell units and multiplied by ``c`` (float32) before the
+        truncation test, so that ``d2`` is in units of ``s`` as for non-periodic noise.
+        ``(1.0, 1.0)`` when not periodic (then no multiplication is done at all).
     """
 
     dims: int
@@ -141,11 +156,26 @@ class NoiseParams:
     poisson_cdf: NDArray[np.float32]
     regions: RegionTable
     sigma: float
+    period_cells: tuple[int, int] | None = None
+    period: tuple[float, float] | None = None
+    cell_scale: tuple[float, float] = (1.0, 1.0)
 
     @property
     def draws_per_impulse(self) -> int:
         """Random draws consumed by one impulse."""
         return DRAWS_PER_IMPULSE[self.dims]
+
+    @property
+    def periodic(self) -> bool:
+        """True for periodic (tileable) noise."""
+        return self.period_cells is not None
+
+    def axis_cell_size(self, axis: int) -> float:
+        """Cell side along ``axis`` (0 = x, 1 = y, 2 = z), noise units: ``P / k`` for a
+        periodic axis, else the nominal ``s``."""
+        if self.period is not None and self.period_cells is not None and axis < 2:
+            return self.period[axis] / self.period_cells[axis]
+        return self.cell_size
 
 
 def kernel_radius(bandwidth: float, truncation: float) -> float:
@@ -174,12 +204,42 @@ def _region_table(spec: NoiseSpec, cell_size: float) -> RegionTable:
     )
 
 
-def noise_params(spec: NoiseSpec) -> NoiseParams:
+def periodic_grid(period: float, cell_size: float) -> tuple[int, float]:
+    """Cells per period and their side in units of the nominal side, for one periodic axis.
+
+    Parameters
+    ----------
+    period : float
+        ``P``, noise units; at least two nominal cells (the spec refuses smaller periods).
+    cell_size : float
+        Nominal cell side ``s`` (``r / CELLS_PER_RADIUS``), noise units.
+
+    Returns
+    -------
+    cells : int
+        ``k = floor(P / s)`` (at least 2), so the periodic side ``P / k`` is >= ``s`` and the
+        ``(2 * CELLS_PER_RADIUS + 1)`` neighbourhood still reaches every impulse within ``r``.
+    scale : float
+        ``float32(P / k / s)``, at least 1.0 (the multiplier of cell-unit offsets).
+    """
+    if not (math.isfinite(period) and period > 0):
+        raise ValueError(f"period: {period} is out of range; allowed: > 0")
+    cells = max(2, math.floor(period / cell_size))
+    if period / cells < cell_size and cells > 2:  # floor rounded up: keep the side >= s
+        cells -= 1
+    scale = max(1.0, float(np.float32(period / cells / cell_size)))
+    return cells, scale
+
+
+def noise_params(spec: NoiseSpec, *, periodic: bool | None = None) -> NoiseParams:
     """Derive the evaluation parameters of ``spec``.
 
     Parameters
     ----------
     spec : NoiseSpec
+    periodic : bool, optional
+        Override ``spec.view.periodic`` (e.g. False for the material preview, which maps
+        noise onto meshes without the periodic grid); default the spec's.
 
     Returns
     -------
@@ -195,6 +255,17 @@ def noise_params(spec: NoiseSpec) -> NoiseParams:
         mean_per_cell = kernel.impulses_per_kernel / (math.pi * CELLS_PER_RADIUS**2)
     else:
         mean_per_cell = kernel.impulses_per_kernel / (4.0 / 3.0 * math.pi * CELLS_PER_RADIUS**3)
+    period_cells: tuple[int, int] | None = None
+    period: tuple[float, float] | None = None
+    cell_scale = (1.0, 1.0)
+    view = getattr(spec, "view", None)  # stand-in specs without a view are not periodic
+    if bool(getattr(view, "periodic", False)) if periodic is None else periodic:
+        assert view is not None
+        period = view.period
+        (k_x, c_x), (k_y, c_y) = (periodic_grid(side, cell_size) for side in period)
+        period_cells, cell_scale = (k_x, k_y), (c_x, c_y)
+        # impulses per cell: lambda times the (larger) cell area, exact ratios of the sides
+        mean_per_cell *= (period[0] / k_x / cell_size) * (period[1] / k_y / cell_size)
     return NoiseParams(
         dims=dims,
         surface=spec.dimension == "surface",
@@ -209,6 +280,9 @@ def noise_params(spec: NoiseSpec) -> NoiseParams:
         poisson_cdf=poisson_cdf_table(mean_per_cell),
         regions=_region_table(spec, cell_size),
         sigma=noise_sigma(spec),
+        period_cells=period_cells,
+        period=period,
+        cell_scale=cell_scale,
     )
 
 
@@ -251,6 +325,78 @@ def split_coordinates(
     fractions[wrapped] = 0.0
     cells[wrapped] += 1
     return cells, fractions
+
+
+def split_periodic(
+    coordinates: ArrayLike, period: float, cells_per_period: int
+) -> tuple[NDArray[np.int64], NDArray[np.float32]]:
+    """Split coordinates of a periodic axis into integer cells and float32 fractions.
+
+    The coordinate is first reduced exactly to ``x mod P`` in ``[0, P)`` (``fmod`` is exact;
+    a negative remainder gets ``P`` added, rounded once), and the fraction is computed from
+    that alone. So ``x`` and ``x + i P`` get bit-identical fractions whenever ``x + i P`` is
+    itself exactly representable, and precision does not degrade far from the origin.
+
+    Parameters
+    ----------
+    coordinates : array_like of float, any shape
+        Noise-unit coordinates (float64).
+    period : float
+        ``P``, noise units.
+    cells_per_period : int
+        ``k``; the cell side is ``P / k``.
+
+    Returns
+    -------
+    cells : ndarray of int64, same shape
+        Unwrapped cell index ``m k + c`` (``m`` the period, ``c`` in ``0 .. k``); consecutive
+        samples get consecutive cells across period edges. Hash it modulo ``k``.
+    fractions : ndarray of float32, same shape
+        Position inside the cell, cell units, in [0, 1).
+    """
+    values = np.asarray(coordinates, dtype=np.float64)
+    if not np.all(np.isfinite(values)):
+        raise ValueError("coordinates: must be finite")
+    remainder = np.fmod(values, period)
+    remainder = np.where(remainder < 0.0, remainder + period, remainder)
+    remainder = np.where(remainder >= period, 0.0, remainder)
+    period_index = np.round((values - remainder) / period)
+    if np.any(np.abs(period_index) * cells_per_period > _INT32_LIMIT - 4 * cells_per_period):
+        raise ValueError("coordinates: too many periods from the origin for int32 cells")
+    scaled = remainder / (period / cells_per_period)
+    cells_float = np.floor(scaled)
+    cells = cells_float.astype(np.int64)
+    fractions = (scaled - cells_float).astype(np.float32)
+    wrapped = fractions >= np.float32(1.0)
+    fractions[wrapped] = 0.0
+    cells[wrapped] += 1
+    return period_index.astype(np.int64) * cells_per_period + cells, fractions
+
+
+def split_axis(
+    params: NoiseParams, axis: int, coordinates: ArrayLike
+) -> tuple[NDArray[np.int64], NDArray[np.float32]]:
+    """Cells and fractions of coordinates along one axis of ``params``' cell grid.
+
+    :func:`split_periodic` on a periodic axis (x or y of periodic noise), else
+    :func:`split_coordinates` with the nominal cell side.
+
+    Parameters
+    ----------
+    params : NoiseParams
+    axis : int
+        0 (x), 1 (y) or 2 (z).
+    coordinates : array_like of float
+        Noise units.
+
+    Returns
+    -------
+    cells : ndarray of int64
+    fractions : ndarray of float32
+    """
+    if params.period is not None and params.period_cells is not None and axis < 2:
+        return split_periodic(coordinates, params.period[axis], params.period_cells[axis])
+    return split_coordinates(coordinates, params.cell_size)
 
 
 def pixel_centers(

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .params import CELLS_PER_RADIUS, NoiseParams, split_coordinates
+from .params import CELLS_PER_RADIUS, NoiseParams, split_axis
 from .prng import cell_seed, lcg_jump, pcg, to_unit_float
 
 __all__ = [
@@ -72,14 +72,16 @@ def generate_impulses(params: NoiseParams, cells: ArrayLike) -> Impulses:
     ----------
     params : NoiseParams
     cells : array_like of int, shape (M, D)
-        Integer cell coordinates (D = ``params.dims``).
+        Integer cell coordinates (D = ``params.dims``). For periodic noise these are the
+        unwrapped cells; the hash takes x and y modulo ``params.period_cells``.
 
     Returns
     -------
     impulses : Impulses
+        ``cell`` holds the cells as given (unwrapped).
     """
     cells = np.asarray(cells, dtype=np.int64).reshape(-1, params.dims)
-    seeds = cell_seed(params.seed, cells)
+    seeds = cell_seed(params.seed, _hashed_cells(params, cells))
     count_draw = to_unit_float(pcg(seeds))
     counts = np.searchsorted(params.poisson_cdf, count_draw, side="right").astype(np.int64)
     starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64)
@@ -116,6 +118,23 @@ def generate_impulses(params: NoiseParams, cells: ArrayLike) -> Impulses:
         weight=weight,
         frequency=magnitude[:, None] * direction,
     )
+
+
+def _hashed_cells(params: NoiseParams, cells: NDArray[np.int64]) -> NDArray[np.int64]:
+    """The cell coordinates the hash sees: x and y modulo ``k`` for periodic noise."""
+    if params.period_cells is None:
+        return cells
+    hashed = cells.copy()
+    hashed[:, 0] %= params.period_cells[0]  # numpy's % of a positive modulus is in [0, k)
+    hashed[:, 1] %= params.period_cells[1]
+    return hashed
+
+
+def _offset_scale(params: NoiseParams) -> NDArray[np.float32] | None:
+    """Float32 per-axis multipliers of cell-unit offsets (periodic noise), else None."""
+    if params.period_cells is None:
+        return None
+    return np.array([*params.cell_scale, 1.0][: params.dims], dtype=np.float32)
 
 
 def project_to_tangent_plane(
@@ -177,7 +196,10 @@ def evaluate_points(
     point_normals = None
     if params.surface:
         point_normals = _unit_normals(normals, len(points))
-    point_cells, fractions = split_coordinates(points, params.cell_size)
+    splits = [split_axis(params, axis, points[:, axis]) for axis in range(params.dims)]
+    point_cells = np.stack([cells for cells, _ in splits], axis=1)
+    fractions = np.stack([fracs for _, fracs in splits], axis=1)
+    scale = _offset_scale(params)
     offsets = _neighbour_offsets(params.dims)
     neighbours = (point_cells[:, None, :] + offsets[None, :, :]).reshape(-1, params.dims)
     unique_cells, inverse = np.unique(neighbours, axis=0, return_inverse=True)
@@ -195,6 +217,8 @@ def evaluate_points(
                 break
             impulse = start[live] + slot
             delta = shifted[live] - impulses.position[impulse]
+            if scale is not None:  # periodic: cell units -> units of the nominal side s
+                delta = delta * scale
             squared = delta * delta
             distance2 = squared[:, 0] + squared[:, 1]
             for axis in range(2, params.dims):
@@ -322,6 +346,9 @@ def _splat_block(
             impulses.cell[batch, 1],
             impulses.position[batch, 1],
         )
+        if params.period_cells is not None:  # periodic: to units of the nominal side s
+            dx = dx * np.float32(params.cell_scale[0])
+            dy = dy * np.float32(params.cell_scale[1])
         dx2, dy2 = dx * dx, dy * dy
         distance2 = dx2[:, None, :] + dy2[:, :, None]
         if depth is not None:
@@ -381,11 +408,11 @@ def render_slice(
     ys = np.asarray(y_centers, dtype=np.float64)
     if params.dims == 3 and z is None:
         raise ValueError("z: a slice depth is required for 3D noise")
-    column_cells, column_fractions = split_coordinates(xs, params.cell_size)
-    row_cells, row_fractions = split_coordinates(ys, params.cell_size)
+    column_cells, column_fractions = split_axis(params, 0, xs)
+    row_cells, row_fractions = split_axis(params, 1, ys)
     depth = None
     if params.dims == 3:
-        depth_cells, depth_fractions = split_coordinates(np.array([z]), params.cell_size)
+        depth_cells, depth_fractions = split_axis(params, 2, np.array([z]))
         depth = (int(depth_cells[0]), depth_fractions[0])
     column_centers = column_cells.astype(np.float64) + column_fractions.astype(np.float64)
     row_centers = row_cells.astype(np.float64) + row_fractions.astype(np.float64)

@@ -487,6 +487,40 @@ def analytic_autocorrelation(
     return constant * envelope * total
 
 
+_CORRELATION_CUTOFF = math.sqrt(2.0 * math.log(1e12) / math.pi)
+"""Lag, in units of 1/a, beyond which the autocorrelation envelope is below 1e-12."""
+
+
+def _lag_correlation(
+    spec: NoiseSpec, lags_x: NDArray[np.floating], lags_y: NDArray[np.floating], normalised: bool
+) -> FloatArray:
+    """``R`` on a lag grid, periodised over ``spec.view.period`` when the noise is periodic."""
+    if not spec.view.periodic:
+        return analytic_autocorrelation(spec, lags_x, lags_y, normalised)
+    period_x, period_y = spec.view.period
+    reach = _CORRELATION_CUTOFF / spec.kernel.bandwidth
+    total = np.zeros((len(lags_y), len(lags_x)))
+    shifts_x = _periodic_shifts(lags_x, period_x, reach)
+    shifts_y = _periodic_shifts(lags_y, period_y, reach)
+    for shift_y in shifts_y:
+        for shift_x in shifts_x:
+            total += analytic_autocorrelation(
+                spec, lags_x + shift_x * period_x, lags_y + shift_y * period_y, normalised
+            )
+    return total
+
+
+def _periodic_shifts(lags: NDArray[np.floating], period: float, reach: float) -> list[int]:
+    """Integers i for which some ``|lag + i P|`` is below ``reach``."""
+    low = math.floor((-reach - float(lags.max())) / period)
+    high = math.ceil((reach - float(lags.min())) / period)
+    return [
+        shift
+        for shift in range(low, high + 1)
+        if float(np.min(np.abs(lags + shift * period))) < reach
+    ]
+
+
 def _hann(length: int) -> FloatArray:
     """Periodic (DFT-even) Hann window; all ones for length 1."""
     if length == 1:
@@ -515,6 +549,12 @@ def expected_welch_spectrum(
     the per-segment mean removal are all included (see the module docstring), so a correct
     noise differs from it only by the estimator's random error.
 
+    Periodic noise (``spec.view.periodic``, period ``P``): the same impulses wrap around, so
+    the autocorrelation is the periodised ``R_P(d) = sum_ij R(d + (i P_x, j P_y))`` and the
+    spectrum lives on the lattice ``1/P`` (``S(f)`` sampled at ``(k/P_x, l/P_y)``, divided by
+    ``P_x P_y``). The expectation is computed from ``R_P``, so it stays exact for any period
+    (for periods of a few kernel radii ``R_P = R`` over a segment's lags anyway).
+
     Parameters
     ----------
     spec : NoiseSpec
@@ -536,7 +576,7 @@ def expected_welch_spectrum(
     dx, dy = _spacing_pair(spacing)
     lag_x = np.arange(-(cols - 1), cols)
     lag_y = np.arange(-(rows - 1), rows)
-    correlation = analytic_autocorrelation(spec, lag_x * dx, lag_y * dy, normalised)
+    correlation = _lag_correlation(spec, lag_x * dx, lag_y * dy, normalised)
     wx, wy = _hann(cols), _hann(rows)
     window = wy[:, None] * wx[None, :]
     # E|X_k|^2 = sum over lags of R(tau) c_w(tau) exp(-2 pi i k tau / M): fold the lags mod M

@@ -45,6 +45,10 @@ float gn_binned_term(uint i, int pixel_cell_x, float frac_x, float fy, float rat
     int o = gn_record_offset(record, pixel_cell_x);
     precise float dx = (frac_x - float(o)) - gn_record_px(record);
     precise float dy = fy - gn_record_py(record);
+#if defined GN_PERIODIC
+    dx = dx * u_cell_scale.x;
+    dy = dy * u_cell_scale.y;
+#endif
     precise float d2 = dx * dx + dy * dy;
     vec2 frequency = gn_record_frequency(record);
     float phase = frequency.x * dx + frequency.y * dy;

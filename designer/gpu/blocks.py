@@ -12,7 +12,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..params import MAX_POISSON_TABLE, NoiseParams, split_coordinates
+from ..params import CELLS_PER_RADIUS, MAX_POISSON_TABLE, NoiseParams, split_axis, split_coordinates
 from ..prng import pcg
 
 __all__ = [
@@ -20,6 +20,7 @@ __all__ = [
     "POISSON_BLOCK_BYTES",
     "POISSON_GUIDE",
     "REGIONS_BLOCK_BYTES",
+    "axis_table",
     "pixel_table",
     "poisson_block",
     "program_switches",
@@ -118,6 +119,8 @@ def program_switches(params: NoiseParams) -> dict[str, None]:
         ``F_min == F_max``), ``GN_FIXED_ORIENTATION`` (``theta_min == theta_max``),
         ``GN_FIXED_ELEVATION`` (3D, ``phi_min == phi_max``), each mapped to None (a bare
         ``#define``). The shader then skips the draw's arithmetic, not its place in the stream.
+        ``GN_PERIODIC`` for periodic noise (cell hashes modulo ``u_period_cells``, offsets
+        scaled by ``u_cell_scale``; absent otherwise, so non-periodic programs are unchanged).
     """
     table = params.regions
     defines: dict[str, None] = {}
@@ -129,27 +132,34 @@ def program_switches(params: NoiseParams) -> dict[str, None]:
         defines["GN_FIXED_ORIENTATION"] = None
     if params.dims == 3 and np.all(table.sin_phi_span == 0.0):
         defines["GN_FIXED_ELEVATION"] = None
+    if params.periodic:
+        defines["GN_PERIODIC"] = None
     return defines
 
 
-def scalar_uniforms(params: NoiseParams) -> dict[str, float | int]:
+def scalar_uniforms(params: NoiseParams) -> dict[str, float | int | tuple[float, ...]]:
     """Plain uniforms of the library: ``u_seed_hash``, ``u_envelope_rate``, ``u_inv_sigma``,
-    ``u_inv_cell_size``.
+    ``u_inv_cell_size`` (and for periodic noise ``u_period_cells``, ``u_cell_scale``).
 
     Returns
     -------
     values : dict
         ``u_seed_hash`` = ``pcg(seed)`` (uint), ``u_envelope_rate`` = q (per cell unit^2),
-        ``u_inv_sigma`` = 1 / sigma, ``u_inv_cell_size`` = 1 / s (per noise unit).
+        ``u_inv_sigma`` = 1 / sigma, ``u_inv_cell_size`` = 1 / s (per noise unit);
+        periodic: ``u_period_cells`` = ``(k_x, k_y)``, ``u_cell_scale`` = ``(c_x, c_y)``.
     """
     if not (params.sigma > 0 and math.isfinite(params.sigma)):
         raise ValueError(f"sigma: {params.sigma} must be positive and finite")
-    return {
+    values: dict[str, float | int | tuple[float, ...]] = {
         "u_seed_hash": int(pcg(params.seed)[0]),
         "u_envelope_rate": float(params.envelope_rate),
         "u_inv_sigma": 1.0 / float(params.sigma),
         "u_inv_cell_size": 1.0 / float(params.cell_size),
     }
+    if params.period_cells is not None:
+        values["u_period_cells"] = params.period_cells
+        values["u_cell_scale"] = params.cell_scale
+    return values
 
 
 def pixel_table(coordinates: ArrayLike, cell_size: float) -> NDArray[np.int32]:
@@ -169,4 +179,33 @@ def pixel_table(coordinates: ArrayLike, cell_size: float) -> NDArray[np.int32]:
         the shader sees the CPU's float32 fractions bit for bit.
     """
     cells, fractions = split_coordinates(np.asarray(coordinates, dtype=np.float64), cell_size)
+    return np.stack([cells.astype(np.int32), fractions.view(np.int32)], axis=1)
+
+
+def axis_table(params: NoiseParams, axis: int, coordinates: ArrayLike) -> NDArray[np.int32]:
+    """The pixel table of one axis of ``params``' cell grid (periodic axes included).
+
+    Parameters
+    ----------
+    params : NoiseParams
+    axis : int
+        0 (columns, x) or 1 (rows, y).
+    coordinates : array_like of float, shape (N,)
+        Noise-unit sample coordinates along the axis, float64.
+
+    Returns
+    -------
+    table : ndarray of int32, shape (N, 2)
+        ``(cell, floatBitsToInt(frac))`` from :func:`designer.params.split_axis`. On a periodic
+        axis the (unwrapped) cells are shifted by a multiple of ``k`` so that the smallest is
+        at least ``2 * CELLS_PER_RADIUS + 1``: every cell a pixel reaches is then >= 0, as the
+        shader's modulo needs, and the hash (cell mod k) is unchanged.
+    """
+    cells, fractions = split_axis(params, axis, np.asarray(coordinates, dtype=np.float64))
+    if params.period_cells is not None and axis < 2 and len(cells):
+        period = params.period_cells[axis]
+        margin = 2 * CELLS_PER_RADIUS + 1
+        cells = cells + period * (-(-(margin - int(cells.min())) // period))
+        if int(cells.max()) > 2**31 - 1 - margin:
+            raise ValueError("coordinates: the render spans too many periods for int32 cells")
     return np.stack([cells.astype(np.int32), fractions.view(np.int32)], axis=1)

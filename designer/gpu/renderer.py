@@ -36,11 +36,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..colormap import Stops, stop_arrays
-from ..params import CELLS_PER_RADIUS, NoiseParams, noise_params, pixel_centers, split_coordinates
+from ..params import CELLS_PER_RADIUS, NoiseParams, noise_params, pixel_centers, split_axis
 from .blocks import (
     POISSON_BLOCK_BYTES,
     REGIONS_BLOCK_BYTES,
-    pixel_table,
+    axis_table,
     poisson_block,
     program_switches,
     regions_block,
@@ -291,11 +291,11 @@ class GpuRenderer:
             raise ValueError(f"out: expected float32 {(len(ys), len(xs))}, got {out.shape}")
         elif not out.flags.c_contiguous:
             raise ValueError("out: must be C-contiguous")
-        columns = pixel_table(xs, params.cell_size)
-        rows = pixel_table(ys, params.cell_size)
+        columns = axis_table(params, 0, xs)
+        rows = axis_table(params, 1, ys)
         depth: tuple[int, float] | None = None
         if params.dims == 3:
-            depth_cells, depth_fracs = split_coordinates(np.array([z]), params.cell_size)
+            depth_cells, depth_fracs = split_axis(params, 2, np.array([z]))
             depth = (int(depth_cells[0]), float(depth_fracs[0]))
         method, bins = self._choose(params, xs, ys)
         tile = self._tile_shape(params, method, bins, xs, ys)
@@ -403,10 +403,10 @@ class GpuRenderer:
         """Method and bins per cell side for this grid."""
         # Cell side in pixels along each axis (a one-sample axis counts as one cell).
         per_axis = [
-            params.cell_size * (len(axis) - 1) / abs(float(axis[-1] - axis[0]))
+            params.axis_cell_size(index) * (len(axis) - 1) / abs(float(axis[-1] - axis[0]))
             if len(axis) > 1 and axis[-1] != axis[0]
             else math.inf
-            for axis in (xs, ys)
+            for index, axis in enumerate((xs, ys))
         ]
         pixels_per_cell = min(per_axis)
         pixel_area = 1.0 / (min(per_axis[0], 1e9) * min(per_axis[1], 1e9))  # cells^2
@@ -462,8 +462,8 @@ class GpuRenderer:
         total = tile[0] * tile[1] * 4 + (tile[0] + tile[1]) * 8
         if method == "binned":
             cells_x, cells_y = (
-                self._cells_across(axis, count, params.cell_size)
-                for axis, count in ((xs, tile[0]), (ys, tile[1]))
+                self._cells_across(axis, count, params.axis_cell_size(index))
+                for index, (axis, count) in enumerate(((xs, tile[0]), (ys, tile[1])))
             )
             layers = 4.0 if params.dims == 3 else 1.0
             impulses = 1.5 * params.mean_per_cell * layers * cells_x * cells_y + 64

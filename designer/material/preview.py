@@ -147,7 +147,7 @@ def mapping_setup(spec: NoiseSpec, mesh: Mesh, mapping: str) -> MappingSetup:
     MappingSetup
     """
     evaluated = mapping_spec(spec, mapping)
-    params = noise_params(evaluated)
+    params = noise_params(evaluated, periodic=False)  # meshes: no periodic grid
     x0, y0, x1, y1 = spec.view.window
     material = spec.material
     k = material.scale * (x1 - x0) / 2.0

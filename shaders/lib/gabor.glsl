@@ -75,6 +75,10 @@ float gn_gabor2d_impulse(uint state, float fx, float fy) {
     float py = gn_stream_float_at(state, GN_JUMP2_MUL, GN_JUMP2_ADD);
     precise float dx = fx - px;
     precise float dy = fy - py;
+#if defined GN_PERIODIC
+    dx = dx * u_cell_scale.x;
+    dy = dy * u_cell_scale.y;
+#endif
     precise float d2 = dx * dx + dy * dy;
     float value = 0.0;
     if (gn_kernel_inside(d2)) {
@@ -118,6 +122,9 @@ float gn_gabor3d_cell_sum(uint state, vec3 f) {
         float py = gn_stream_float_at(state, GN_JUMP2_MUL, GN_JUMP2_ADD);
         float pz = gn_stream_float_at(state, GN_JUMP3_MUL, GN_JUMP3_ADD);
         precise vec3 d = f - vec3(px, py, pz);
+#if defined GN_PERIODIC
+        d.xy = d.xy * u_cell_scale;
+#endif
         precise float d2 = d.x * d.x + d.y * d.y + d.z * d.z;
         if (gn_kernel_inside(d2)) {
             float weight = 2.0 * gn_stream_float_at(state, GN_JUMP4_MUL, GN_JUMP4_ADD) - 1.0;

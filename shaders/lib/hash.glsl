@@ -9,6 +9,12 @@
 //   uint gn_cell_seed3(uint seed, ivec3 cell)    stream seed of a 3D cell
 //   uint gn_cell_seed2_hashed(uint seed_hash, ivec2 cell)   same, with seed_hash = gn_pcg(seed)
 //   uint gn_cell_seed3_hashed(uint seed_hash, ivec3 cell)   precomputed (one hash less per cell)
+//
+// Periodic noise (GN_PERIODIC defined; docs/ALGORITHM.md, "Periodic noise"):
+//   uniform ivec2 u_period_cells;   k = (k_x, k_y), cells per period along x and y
+//   the cell seeds then hash (cell.x mod k_x, cell.y mod k_y); cell.xy must be >= 0 (the
+//   CPU's pixel tables, designer.gpu.blocks.axis_table, shift the cells by a multiple of k
+//   to make sure of it)
 
 #ifndef GN_CELLS_PER_RADIUS
 #error "designer shader library: compile through designer.gpu.shaderlib (library_defines())"
@@ -27,9 +33,18 @@ uint gn_pcg(uint v) {
     return gn_pcg_output(v * GN_LCG_MUL + GN_LCG_ADD);
 }
 
+#if defined GN_PERIODIC
+uniform ivec2 u_period_cells;
+#endif
+
 // uint(int) keeps the bit pattern, so a negative cell index hashes as its two's complement.
 uint gn_cell_seed2_hashed(uint seed_hash, ivec2 cell) {
+#if defined GN_PERIODIC
+    uvec2 wrapped = uvec2(cell) % uvec2(u_period_cells);
+    return gn_pcg(gn_pcg(seed_hash + wrapped.x) + wrapped.y);
+#else
     return gn_pcg(gn_pcg(seed_hash + uint(cell.x)) + uint(cell.y));
+#endif
 }
 
 uint gn_cell_seed3_hashed(uint seed_hash, ivec3 cell) {

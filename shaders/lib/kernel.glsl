@@ -12,6 +12,12 @@
 //   float gn_axis_gap(float frac, int offset)
 //                                           distance along one axis from frac in [0, 1) to the
 //                                           cell [offset, offset + 1), cell units (>= 0)
+//   GN_PERIODIC only:
+//   uniform vec2 u_cell_scale;              periodic cell sides in units of the nominal side
+//                                           (>= 1): cell-unit offsets are multiplied by it
+//                                           (float32, `precise`) before the truncation test,
+//                                           so d2 stays in nominal cell units; the culling
+//                                           below stays conservative since the scale is >= 1
 //   ivec2 gn_cell_range(float frac, float reach2)
 //                                           (lo, hi) of the cell offsets in [-R, R] along an
 //                                           axis whose gap is below sqrt(reach2) (+ margin);
@@ -20,6 +26,9 @@
 #include "lib/trig.glsl"
 
 uniform float u_envelope_rate;
+#if defined GN_PERIODIC
+uniform vec2 u_cell_scale;
+#endif
 
 const int GN_R = GN_CELLS_PER_RADIUS;
 const float GN_RADIUS2 = float(GN_CELLS_PER_RADIUS * GN_CELLS_PER_RADIUS);

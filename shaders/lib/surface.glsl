@@ -55,6 +55,9 @@ float gn_surface3d_cell_sum(uint state, vec3 f, vec3 normal) {
             float py = gn_stream_float(state);
             float pz = gn_stream_float(state);
             d = f - vec3(px, py, pz);
+#if defined GN_PERIODIC
+            d.xy = d.xy * u_cell_scale;
+#endif
             d2 = d.x * d.x + d.y * d.y + d.z * d.z;
             if (gn_kernel_inside(d2)) {
                 break;
