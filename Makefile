@@ -4,7 +4,9 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: run test lint typecheck pytest bench schema clean system-deps venv
+.PHONY: run test lint typecheck pytest bench schema clean system-deps venv node-deps
+NODE_DIR := tests/node
+NODE_STAMP := $(NODE_DIR)/node_modules/.package-lock.json
 
 system-deps:
 	@bash .ci/system-deps.sh
@@ -16,6 +18,12 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 venv: $(STAMP)
+
+# The Khronos glTF validator (npm package gltf-validator) for the bake tests.
+$(NODE_STAMP): $(NODE_DIR)/package.json $(NODE_DIR)/package-lock.json
+	cd $(NODE_DIR) && npm ci --no-audit --no-fund --loglevel=error
+
+node-deps: $(NODE_STAMP)
 
 # The GUI on the default preset; without a display, one line says so and the default preset is
 # rendered headlessly instead (out/default.png and out/default.exr).
@@ -30,7 +38,7 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
-pytest: system-deps $(STAMP)
+pytest: system-deps $(STAMP) $(NODE_STAMP)
 	@if command -v xvfb-run >/dev/null 2>&1; then \
 		xvfb-run -a -s '-screen 0 1600x1000x24' $(BIN)/python -m pytest; \
 	else \
@@ -44,9 +52,10 @@ bench: system-deps $(STAMP)
 	$(BIN)/python bench/bench_render.py
 	$(BIN)/python bench/bench_gallery.py
 	$(BIN)/python bench/bench_gui.py
+	$(BIN)/python bench/bench_bake.py
 
 schema: $(STAMP)
 	$(BIN)/python -c "import designer.spec as s; s.write_schema()"
 
 clean:
-	rm -rf $(VENV) out build *.egg-info .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) out build *.egg-info .pytest_cache .mypy_cache .ruff_cache $(NODE_DIR)/node_modules

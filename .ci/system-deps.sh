@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Install the Debian packages the project needs, when missing (Mesa EGL/llvmpipe, Xvfb).
+# Install the Debian packages the project needs, when missing (Mesa EGL/llvmpipe, Xvfb; node and
+# npm for the glTF validator of the bake tests unless they are already on PATH).
 set -euo pipefail
 packages=(libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 xvfb xauth chromium)
 missing=()
@@ -7,6 +8,7 @@ for package in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" \
         || missing+=("$package")
 done
+command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1 || missing+=(nodejs npm)
 [ ${#missing[@]} -eq 0 ] && exit 0
 echo "installing Debian packages: ${missing[*]}"
 if [ "$(id -u)" -eq 0 ]; then

@@ -4,15 +4,18 @@ Public entry points (stable, see the README and ``CONTRACT.md``):
 
 - :func:`load_spec`, :func:`save_spec` (atomic), :func:`parse_spec`
 - :func:`render` (``backend`` "auto", "gpu" or "cpu") and :func:`evaluate`
+- :func:`bake`: a tileable texture set and a glTF 2.0 plane (``designer.baking``)
 """
 
 from .api import BackendUnavailable, evaluate, render
+from .baking import bake
 from .spec import NoiseSpec, SpecError, load_spec, parse_spec, save_spec
 
 __all__ = [
     "BackendUnavailable",
     "NoiseSpec",
     "SpecError",
+    "bake",
     "evaluate",
     "load_spec",
     "parse_spec",

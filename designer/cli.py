@@ -17,6 +17,9 @@ Commands
     Render the material preview of a spec on a mesh, offscreen.
 ``gui [SPEC] [--frames N] [--screenshot PATH] [--replay-drag]``
     The interactive designer (needs a display; says so in one line without one).
+``bake SPEC -o DIR [--size N] [--no-tile] [--normal opengl|directx]``
+    Bake a tileable texture set (height EXR, albedo, roughness, metalness, normal PNGs) and a
+    glTF 2.0 plane using it (``designer.bake``).
 ``gallery PRESETS... -o OUT_DIR``
     Batch-render presets (EXR, PNG, spectrum thumbnail), a contact sheet and a web page;
     incremental unless ``--force``.
@@ -35,7 +38,9 @@ The embedded spec
 -----------------
 An image's embedded spec is the *effective* one: ``--seed`` and ``--window`` are folded into it
 (``seed``, ``view.window``), so the image's spec alone reproduces the image at its pixel size
-(and ``render --from IMAGE`` does exactly that).
+(and ``render --from IMAGE`` does exactly that). For a periodic spec the window is the period,
+so ``--window`` is not folded in: the image shows the same periodic noise over the requested
+window, which is recorded in the image's render info (and ``--from`` uses it).
 """
 
 from __future__ import annotations
@@ -283,6 +288,8 @@ def _override(spec: NoiseSpec, option: str, **changes: Any) -> NoiseSpec:
 
 def _with_window(spec: NoiseSpec, window: Sequence[float], option: str) -> NoiseSpec:
     if tuple(float(v) for v in window) == tuple(spec.view.window):
+        return spec
+    if spec.view.periodic:  # the window is the period: keep it, render over --window
         return spec
     view = {"window": [float(v) for v in window], "z": spec.view.z}
     return _override(spec, option, view=view)
@@ -748,6 +755,93 @@ def gallery(
     )
     if status:
         raise typer.Exit(status)
+
+
+# --------------------------------------------------------------------------------------------
+# bake (texture set + glTF)
+
+
+class NormalName(StrEnum):
+    """Normal-map convention of ``bake``."""
+
+    opengl = "opengl"
+    directx = "directx"
+
+
+@app.command()
+def bake(
+    spec_path: Annotated[str, typer.Argument(metavar="SPEC", help="The noise spec.")],
+    output: Annotated[
+        str, typer.Option("--output", "-o", metavar="DIR", help="Output folder (created).")
+    ],
+    size: Annotated[
+        str,
+        typer.Option("--size", "-s", metavar="N", help="Texture size in pixels, N or WxH."),
+    ] = "1024",
+    tile: Annotated[
+        bool,
+        typer.Option(
+            "--tile/--no-tile",
+            help="Periodic over view.window so every map tiles (default), or the spec as is.",
+        ),
+    ] = True,
+    normal: Annotated[
+        NormalName,
+        typer.Option(help="Normal map convention: opengl (+Y up, glTF's) or directx (G down)."),
+    ] = NormalName.opengl,
+    backend: BackendOption = BackendName.auto,
+    seed: SeedOption = None,
+) -> None:
+    """Bake a texture set: NAME_height.exr, _albedo/_roughness/_metalness/_orm/_normal.png,
+    NAME.gltf (a plane with the PBR material) and NAME.json (the effective spec).
+
+    Example: gabor-designer bake presets/stone-floor.json -o out/stone --size 2048
+    """
+    from .baking import bake as bake_texture_set
+    from .spec import load_spec
+
+    width, height = parse_size(size)
+    if min(width, height) < 2:
+        raise typer.BadParameter(f"{size!r}: each side must be >= 2", param_hint="'--size'")
+    if os.path.exists(output) and not os.path.isdir(output):
+        raise typer.BadParameter(f"{output} is a file; expected a folder", param_hint="'-o'")
+    spec = load_spec(spec_path)
+    if seed is not None:
+        spec = _override(spec, "--seed", seed=seed)
+    if tile:
+        from .spec import SpecError, replace
+
+        try:  # a period too small for the kernel: the file's view.window is at fault
+            replace(spec, view={**spec.view.model_dump(mode="json"), "periodic": True})
+        except SpecError as error:
+            problem = error.problems[0]
+            raise ValueError(
+                f"{spec_path}: {problem.field}: {problem.message} (or bake with --no-tile)"
+            ) from None
+    start = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        with _output_directories([os.path.join(output, "x")]):
+            result = bake_texture_set(
+                spec,
+                output,
+                (width, height),
+                tile=tile,
+                normal=normal.value,
+                backend=backend.value,
+            )
+    for warning in caught:
+        sys.stderr.write(f"warning: {_one_line(str(warning.message))}\n")
+    elapsed = time.perf_counter() - start
+    console = _console()
+    console.print(
+        Text(
+            f"baked {spec.name!r} {width}x{height} ({'tileable' if tile else 'not tileable'}, "
+            f"{normal.value} normals, backend {backend.value}) in {elapsed:.3f} s"
+        )
+    )
+    for role, path in result.files.items():
+        console.print(Text(f"wrote {path} ({role})"))
 
 
 # --------------------------------------------------------------------------------------------
