@@ -243,10 +243,13 @@ class PresetResult:
         -------
         dict of str to Path
             Keys ``"exr"``, ``"png"``, ``"spectrum"``, ``"json"``, ``"key"``, and ``"material"``
-        (the three-mapping material preview) for solid and surface presets.
+        (the three-mapping material preview) for solid and surface presets; periodic presets
+        add ``"tiled"`` (2 x 2 copies of the PNG) and ``"bake"`` (the glTF of their baked
+        texture set, in ``bake/``).
         """
         solid = self.spec is not None and self.spec.dims == 3
-        return _preset_files(Path(out_dir) / self.name, self.name, solid)
+        periodic = self.spec is not None and self.spec.view.periodic
+        return _preset_files(Path(out_dir) / self.name, self.name, solid, periodic)
 
 
 @dataclass(frozen=True)
@@ -491,7 +494,9 @@ def image_size(spec: NoiseSpec, size: int) -> tuple[int, int]:
     return max(1, round(size * aspect)), size
 
 
-def _preset_files(directory: Path, name: str, material: bool = False) -> dict[str, Path]:
+def _preset_files(
+    directory: Path, name: str, material: bool = False, periodic: bool = False
+) -> dict[str, Path]:
     files = {
         "exr": directory / f"{name}.exr",
         "png": directory / f"{name}.png",
@@ -501,7 +506,65 @@ def _preset_files(directory: Path, name: str, material: bool = False) -> dict[st
     }
     if material:
         files["material"] = directory / f"{name}-material.png"
+    if periodic:
+        files.update(_periodic_files(directory, name))
     return files
+
+
+# --------------------------------------------------------------------------------------------
+# Periodic presets: a 2 x 2 tiled thumbnail and the baked texture set
+
+
+def _periodic_files(directory: Path, name: str) -> dict[str, Path]:
+    """Extra outputs of a periodic preset: the tiled PNG and the bake's glTF (in bake/)."""
+    from .baking import _file_stem
+
+    return {
+        "tiled": directory / f"{name}-tiled.png",
+        "bake": directory / "bake" / f"{_file_stem(name)}.gltf",
+    }
+
+
+def _write_periodic_outputs(
+    spec: NoiseSpec,
+    noise: NDArray[np.float32],
+    files: dict[str, Path],
+    backend: str,
+    info: dict[str, Any],
+) -> None:
+    """The 2 x 2 tiled colormapped render, and the texture set baked at the render size."""
+    from .baking import bake
+    from .colormap import apply_colormap
+    from .imageio import write_display_image
+    from .tiling import tile_image
+
+    rgb = apply_colormap(noise, spec.colormap.resolved_stops())
+    write_display_image(files["tiled"], tile_image(rgb), spec, 8, render_info=info)
+    height, width = noise.shape
+    bake(
+        spec,
+        files["bake"].parent,
+        (width, height),
+        backend="gpu" if backend == "gpu" else "cpu",
+        name=files["bake"].stem,
+    )
+
+
+def _periodic_links(name: str, spec: NoiseSpec) -> str:
+    """Links of a periodic preset's card to its baked maps."""
+    from .baking import _file_stem
+
+    stem = _file_stem(name)
+    maps = ["height.exr", "albedo.png", "normal.png", "roughness.png", "metalness.png"]
+    links = " · ".join(
+        f'<a href="{_href(name, "bake", f"{stem}_{item}")}">{html.escape(item)}</a>'
+        for item in maps
+    )
+    return (
+        f'<p class="meta">tileable (period {_number(spec.view.period[0])} × '
+        f"{_number(spec.view.period[1])}; shown 2 × 2) · baked: "
+        f'<a href="{_href(name, "bake", stem + ".gltf")}">glTF</a> · {links}</p>'
+    )
 
 
 MATERIAL_PANEL = 192
@@ -667,7 +730,7 @@ def _render_files(task: _Task, start: float) -> _Outcome:
     spec = parse_spec(task.spec_json, source=task.source)
     directory = Path(task.directory)
     directory.mkdir(parents=True, exist_ok=True)
-    files = _preset_files(directory, task.name, spec.dims == 3)
+    files = _preset_files(directory, task.name, spec.dims == 3, spec.view.periodic)
     files["key"].unlink(missing_ok=True)  # stale until everything below is written
 
     width, height = image_size(spec, task.size)
@@ -684,6 +747,8 @@ def _render_files(task: _Task, start: float) -> _Outcome:
     with _atomic(files["spectrum"]) as temp:
         figure.savefig(temp, format="png", dpi=SPECTRUM_DPI, metadata={"Software": RENDERER_ID})
     write_text(files["json"], dumps_spec(spec))
+    if spec.view.periodic:
+        _write_periodic_outputs(spec, noise, files, task.backend, info)
     if "material" in files:
         from .imageio import write_display_image
 
@@ -708,8 +773,11 @@ def _render_files(task: _Task, start: float) -> _Outcome:
 
 def _cached(task: _Task) -> dict[str, Any] | None:
     """The key record if the preset's outputs are complete and up to date, else None."""
-    solid = json.loads(task.spec_json).get("dimension", "2d") != "2d"
-    files = _preset_files(Path(task.directory), task.name, solid)
+    raw = json.loads(task.spec_json)
+    solid = raw.get("dimension", "2d") != "2d"
+    view = raw.get("view")
+    periodic = isinstance(view, dict) and view.get("periodic") is True
+    files = _preset_files(Path(task.directory), task.name, solid, periodic)
     if not all(path.is_file() for path in files.values()):
         return None
     record = _read_key(files["key"])
@@ -953,11 +1021,12 @@ def _card(preset: PresetResult, size: int) -> str:
     description = esc(spec.description) if spec.description else '<span class="muted">—</span>'
     display_w = 192 if preset.width >= preset.height else round(192 * preset.width / preset.height)
     display_h = round(display_w * preset.height / max(preset.width, 1))
+    shown = name + ("-tiled.png" if spec.view.periodic else ".png")
     return f"""<article class="card" id="{esc(name)}">
 <h2>{esc(spec.name)}</h2>
 <p class="muted">{description}</p>
 <div class="images">
-<a href="{_href(name, name + ".png")}"><img class="noise" src="{_href(name, name + ".png")}"
+<a href="{_href(name, shown)}"><img class="noise" src="{_href(name, shown)}"
  width="{display_w}" height="{display_h}" alt="{esc(spec.name)} noise"></a>
 <a href="{_href(name, name + "-spectrum.png")}"><img class="spectrum"
  src="{_href(name, name + "-spectrum.png")}" width="340" height="163"
@@ -969,6 +1038,7 @@ def _card(preset: PresetResult, size: int) -> str:
 <p class="meta">{preset.width}×{preset.height} px ·
 <a href="{_href(name, name + ".json")}">spec (JSON)</a> ·
 <a href="{_href(name, name + ".exr")}">float EXR</a></p>
+{_periodic_links(name, spec) if spec.view.periodic else ""}
 </article>"""
 
 
@@ -1358,7 +1428,8 @@ def _write_sheet(
     for preset in presets:
         if preset.ok:
             try:
-                tiles.append((preset.name, _read_rgb(preset.files(out)["png"])))
+                files = preset.files(out)
+                tiles.append((preset.name, _read_rgb(files.get("tiled", files["png"]))))
             except (ImageIOError, OSError, ValueError) as error:
                 preset.files(out)["key"].unlink(missing_ok=True)  # render it next time
                 preset = dataclasses.replace(
