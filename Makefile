@@ -4,7 +4,9 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: run test lint typecheck pytest bench schema docs-images clean system-deps venv goldens
+.PHONY: run test lint typecheck pytest bench schema docs-images clean system-deps venv goldens node-deps
+NODE_DIR := tests/node
+NODE_STAMP := $(NODE_DIR)/node_modules/.package-lock.json
 
 system-deps:
 	@bash .ci/system-deps.sh
@@ -16,6 +18,12 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 venv: $(STAMP)
+
+# The Khronos glTF validator (npm package gltf-validator) for the bake tests.
+$(NODE_STAMP): $(NODE_DIR)/package.json $(NODE_DIR)/package-lock.json
+	cd $(NODE_DIR) && npm ci --no-audit --no-fund --loglevel=error
+
+node-deps: $(NODE_STAMP)
 
 # The GUI on the default preset; without a display, one line says so and the default preset is
 # rendered headlessly instead (out/default.png and out/default.exr).
@@ -33,7 +41,7 @@ typecheck: $(STAMP)
 # Under xvfb-run for the GUI tests. Without it the GUI tests skip, unless CI is set (to
 # anything but "", 0, false, no, off): CI promises Xvfb, so its absence fails the run, and
 # pytest itself then fails every skip (tests/ci_guard.py).
-pytest: system-deps $(STAMP)
+pytest: system-deps $(STAMP) $(NODE_STAMP)
 	@if command -v xvfb-run >/dev/null 2>&1; then \
 		xvfb-run -a -s '-screen 0 1600x1000x24' $(BIN)/python -m pytest; \
 	else \
@@ -59,6 +67,7 @@ bench: system-deps $(STAMP)
 	$(BIN)/python bench/bench_export.py
 	$(BIN)/python bench/bench_gallery.py
 	$(BIN)/python bench/bench_gui.py
+	$(BIN)/python bench/bench_bake.py
 
 # The README's figures, regenerated from the code (contact sheet of every preset, GUI
 # screenshot, material mappings).
@@ -69,4 +78,4 @@ schema: $(STAMP)
 	$(BIN)/python -c "import designer.spec as s; s.write_schema()"
 
 clean:
-	rm -rf $(VENV) out build *.egg-info .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) out build *.egg-info .pytest_cache .mypy_cache .ruff_cache $(NODE_DIR)/node_modules

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Install the Debian packages the project needs, when missing (Mesa EGL/llvmpipe, Xvfb,
-# Chromium for the browser tests, glslangValidator for the exported-shader tests).
+# Chromium for the browser tests, glslangValidator for the exported-shader tests; node and npm
+# for the glTF validator of the bake tests unless they are already on PATH).
 set -euo pipefail
 packages=(libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 xvfb xauth chromium glslang-tools)
 missing=()
@@ -8,6 +9,7 @@ for package in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" \
         || missing+=("$package")
 done
+command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1 || missing+=(nodejs npm)
 [ ${#missing[@]} -eq 0 ] && exit 0
 echo "installing Debian packages: ${missing[*]}"
 if [ "$(id -u)" -eq 0 ]; then

@@ -6,11 +6,13 @@ Public entry points (stable, see the README and ``CONTRACT.md``):
 - :func:`render` (``backend`` "auto", "gpu" or "cpu") and :func:`evaluate`
 - :func:`export_shader` (a self-contained GLSL, ShaderToy or WebGL shader of a design;
   :mod:`designer.export` also writes files and lists the targets)
+- :func:`bake`: a tileable texture set and a glTF 2.0 plane (``designer.baking``)
 """
 
 from typing import TYPE_CHECKING
 
 from .api import BackendUnavailable, evaluate, render
+from .baking import bake
 from .spec import NoiseSpec, SpecError, load_spec, parse_spec, save_spec
 from .version import __version__
 
@@ -22,6 +24,7 @@ __all__ = [
     "NoiseSpec",
     "SpecError",
     "__version__",
+    "bake",
     "evaluate",
     "export_shader",
     "load_spec",

@@ -273,6 +273,10 @@ def _baked_values(spec: NoiseSpec, params: NoiseParams) -> dict[str, Value]:
     values.update(_poisson_members(params))
     values.update(_regions_members(params))
     values.update(scalar_uniforms(params))
+    # The periodic uniforms are declared under GN_PERIODIC only; the baker sees every
+    # declaration, so a non-periodic export bakes inert values that no code reads.
+    values.setdefault("u_period_cells", (1, 1))
+    values.setdefault("u_cell_scale", (1.0, 1.0))
     values["u_cell_size"] = float(params.cell_size)
     positions, colours = stop_arrays(spec.colormap.resolved_stops())
     values["u_colormap_size"] = len(positions)
@@ -742,7 +746,8 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
     Raises
     ------
     ValueError
-        For an unknown target, or a view too far out for 32-bit cell indices.
+        For an unknown target, a periodic spec (not exported yet), or a view too far out
+        for 32-bit cell indices.
 
     Examples
     --------
@@ -751,6 +756,10 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
     >>> glsl = designer.export_shader(spec, "glsl")  # doctest: +SKIP
     """
     chosen = _target(target)
+    if spec.view.periodic:
+        raise ValueError(
+            "view.periodic: periodic specs cannot be exported as shaders yet; allowed: false"
+        )
     params = noise_params(spec)
     if chosen.name == "glsl":
         return _export_glsl(spec, params)

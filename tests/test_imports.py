@@ -6,10 +6,11 @@ bottom (a module may import its own layer's modules and any below, never one abo
 
 ====  ===============================================================================
 4     the facade ``designer``, ``__main__``, ``cli``, ``gui``, ``gallery``
-3     ``material``, ``spectrum``, ``api``, ``export``
+3     ``material``, ``spectrum``, ``api``, ``export``, ``baking``
 2     ``gpu``, ``reference``
 1     ``params``, ``normalization``, ``imageio``
-0     ``spec``, ``prng``, ``colormap``, ``atomic``, ``schema``, ``templates`` (data)
+0     ``spec``, ``prng``, ``colormap``, ``atomic``, ``tiling``, ``schema``, ``version``,
+      ``templates`` (data)
 ====  ===============================================================================
 
 A new module gets a row in :data:`LAYERS` (the test fails until it has one).
@@ -35,6 +36,7 @@ LAYERS: dict[str, int] = {
     "spectrum": 3,
     "api": 3,
     "export": 3,
+    "baking": 3,
     "gpu": 2,
     "reference": 2,
     "params": 1,
@@ -44,6 +46,7 @@ LAYERS: dict[str, int] = {
     "prng": 0,
     "colormap": 0,
     "atomic": 0,
+    "tiling": 0,
     "schema": 0,
     "version": 0,
     "templates": 0,

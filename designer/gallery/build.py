@@ -292,7 +292,8 @@ def _write_sheet(
     for preset in presets:
         if preset.ok:
             try:
-                tiles.append((preset.name, _read_rgb(preset.files(out)["png"])))
+                files = preset.files(out)
+                tiles.append((preset.name, _read_rgb(files.get("tiled", files["png"]))))
             except (ImageIOError, OSError, ValueError) as error:
                 preset.files(out)["key"].unlink(missing_ok=True)  # render it next time
                 preset = dataclasses.replace(

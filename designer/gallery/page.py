@@ -82,6 +82,10 @@ class _Card:
     exr: str
     material: str | None
     mapping: str
+    period: str | None = None
+    """``"P_x × P_y"`` of a periodic preset (its image is then shown tiled 2 x 2), else None."""
+    baked: tuple[tuple[str, str], ...] = ()
+    """(label, link) of a periodic preset's baked glTF and maps."""
 
 
 def _card(preset: PresetResult) -> _Card:
@@ -106,6 +110,20 @@ def _card(preset: PresetResult) -> _Card:
     else:
         display_w = round(_DISPLAY_WIDTH * preset.width / preset.height)
     display_h = round(display_w * preset.height / max(preset.width, 1))
+    periodic = spec.view.periodic
+    period: str | None = None
+    baked: tuple[tuple[str, str], ...] = ()
+    if periodic:
+        from ..baking import _file_stem
+
+        stem = _file_stem(name)
+        period = f"{_number(spec.view.period[0])} × {_number(spec.view.period[1])}"
+        maps = ["height.exr", "albedo.png", "normal.png", "roughness.png", "metalness.png"]
+        baked = (
+            ("glTF", _href(name, "bake", stem + ".gltf")),
+            *((item, _href(name, "bake", f"{stem}_{item}")) for item in maps),
+        )
+    shown = name + ("-tiled.png" if periodic else ".png")
     return _Card(
         name=name,
         title=spec.name,
@@ -117,12 +135,14 @@ def _card(preset: PresetResult) -> _Card:
         height=preset.height,
         display_width=display_w,
         display_height=display_h,
-        png=_href(name, name + ".png"),
+        png=_href(name, shown),
         spectrum=_href(name, name + "-spectrum.png"),
         json=_href(name, name + ".json"),
         exr=_href(name, name + ".exr"),
         material=_href(name, name + "-material.png") if spec.dims == 3 else None,
         mapping=spec.material.mapping,
+        period=period,
+        baked=baked,
     )
 
 

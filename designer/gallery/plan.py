@@ -154,7 +154,9 @@ def image_size(spec: NoiseSpec, size: int) -> tuple[int, int]:
     return max(1, round(size * aspect)), size
 
 
-def _preset_files(directory: Path, name: str, material: bool = False) -> dict[str, Path]:
+def _preset_files(
+    directory: Path, name: str, material: bool = False, periodic: bool = False
+) -> dict[str, Path]:
     files = {
         "exr": directory / f"{name}.exr",
         "png": directory / f"{name}.png",
@@ -164,7 +166,19 @@ def _preset_files(directory: Path, name: str, material: bool = False) -> dict[st
     }
     if material:
         files["material"] = directory / f"{name}-material.png"
+    if periodic:
+        files.update(_periodic_files(directory, name))
     return files
+
+
+def _periodic_files(directory: Path, name: str) -> dict[str, Path]:
+    """Extra outputs of a periodic preset: the tiled PNG and the bake's glTF (in bake/)."""
+    from ..baking import _file_stem
+
+    return {
+        "tiled": directory / f"{name}-tiled.png",
+        "bake": directory / "bake" / f"{_file_stem(name)}.gltf",
+    }
 
 
 @contextlib.contextmanager

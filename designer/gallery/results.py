@@ -84,10 +84,13 @@ class PresetResult:
         -------
         dict of str to Path
             Keys ``"exr"``, ``"png"``, ``"spectrum"``, ``"json"``, ``"key"``, and ``"material"``
-        (the three-mapping material preview) for solid and surface presets.
+        (the three-mapping material preview) for solid and surface presets; periodic presets
+        add ``"tiled"`` (2 x 2 copies of the PNG) and ``"bake"`` (the glTF of their baked
+        texture set, in ``bake/``).
         """
         solid = self.spec is not None and self.spec.dims == 3
-        return _preset_files(Path(out_dir) / self.name, self.name, solid)
+        periodic = self.spec is not None and self.spec.view.periodic
+        return _preset_files(Path(out_dir) / self.name, self.name, solid, periodic)
 
 
 @dataclass(frozen=True)

@@ -32,6 +32,31 @@ if TYPE_CHECKING:
     from ..spectrum import SpectrumReport
 
 
+def _write_periodic_outputs(
+    spec: NoiseSpec,
+    noise: NDArray[np.float32],
+    files: dict[str, Path],
+    backend: str,
+    info: dict[str, Any],
+) -> None:
+    """The 2 x 2 tiled colormapped render, and the texture set baked at the render size."""
+    from ..baking import bake
+    from ..colormap import apply_colormap
+    from ..imageio import write_display_image
+    from ..tiling import tile_image
+
+    rgb = apply_colormap(noise, spec.colormap.resolved_stops())
+    write_display_image(files["tiled"], tile_image(rgb), spec, 8, render_info=info)
+    height, width = noise.shape
+    bake(
+        spec,
+        files["bake"].parent,
+        (width, height),
+        backend="gpu" if backend == "gpu" else "cpu",
+        name=files["bake"].stem,
+    )
+
+
 MATERIAL_PANEL = 192
 """Side of each of the three material-preview panels (uv | surface | solid), pixels."""
 
@@ -174,7 +199,7 @@ def _render_files(task: _Task, start: float) -> _Outcome:
     spec = parse_spec(task.spec_json, source=task.source)
     directory = Path(task.directory)
     directory.mkdir(parents=True, exist_ok=True)
-    files = _preset_files(directory, task.name, spec.dims == 3)
+    files = _preset_files(directory, task.name, spec.dims == 3, spec.view.periodic)
     files["key"].unlink(missing_ok=True)  # stale until everything below is written
 
     width, height = image_size(spec, task.size)
@@ -191,6 +216,8 @@ def _render_files(task: _Task, start: float) -> _Outcome:
     with _atomic(files["spectrum"]) as temp:
         figure.savefig(temp, format="png", dpi=SPECTRUM_DPI, metadata={"Software": RENDERER_ID})
     write_text(files["json"], dumps_spec(spec))
+    if spec.view.periodic:
+        _write_periodic_outputs(spec, noise, files, task.backend, info)
     if "material" in files:
         from ..imageio import write_display_image
 
@@ -215,8 +242,11 @@ def _render_files(task: _Task, start: float) -> _Outcome:
 
 def _cached(task: _Task) -> dict[str, Any] | None:
     """The key record if the preset's outputs are complete and up to date, else None."""
-    solid = json.loads(task.spec_json).get("dimension", "2d") != "2d"
-    files = _preset_files(Path(task.directory), task.name, solid)
+    raw = json.loads(task.spec_json)
+    solid = raw.get("dimension", "2d") != "2d"
+    view = raw.get("view")
+    periodic = isinstance(view, dict) and view.get("periodic") is True
+    files = _preset_files(Path(task.directory), task.name, solid, periodic)
     if not all(path.is_file() for path in files.values()):
         return None
     record = _read_key(files["key"])

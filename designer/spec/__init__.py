@@ -1,4 +1,4 @@
-"""The noise spec: a validated, immutable description of one Gabor noise (format version 2).
+"""The noise spec: a validated, immutable description of one Gabor noise (format version 3).
 
 A spec is a JSON document (see ``docs`` and the contract) that :func:`load_spec` reads into a
 frozen :class:`NoiseSpec`. Specs are values: they compare by content, hash, and are never
@@ -55,11 +55,13 @@ Version history:
 - **1**: the contract's format (``CONTRACT.md``).
 - **2**: adds the optional ``material`` section (:class:`Material`: how the noise drives a
   physically based material on a 3D object, for the material preview). A version 1 file is
-  migrated by giving it the default material; version 1 files load unchanged otherwise, and
-  saving writes version 2.
+  migrated by giving it the default material; version 1 files load unchanged otherwise.
+- **3**: adds ``view.periodic`` (tileable noise, periodic over ``view.window``; default false).
+  Version 1 and 2 files are migrated unchanged (they are not periodic); saving writes version 3.
 
 The JSON Schema of the format is :func:`json_schema`; the committed copy lives at
-``designer/schema/noise-spec-v2.schema.json`` and is regenerated with
+``designer/schema/noise-spec-v3.schema.json`` (the older versions' schemas are kept beside
+it) and is regenerated with
 ``python -m designer.spec --write-schema``.
 """
 

@@ -13,7 +13,8 @@ MIGRATIONS: dict[int, Callable[[dict[str, Any]], dict[str, Any]]] = {}
 """Upgrades of raw spec dicts: ``MIGRATIONS[v]`` turns a version ``v`` dict into version
 ``v + 1``. It receives a private deep copy it may modify and return; :func:`migrate` sets
 ``"version"`` of the result to ``v + 1`` itself. A step may raise :class:`MigrationProblem`.
-Registered: ``1 -> 2`` (adds the default ``material``)."""
+Registered: ``1 -> 2`` (adds the default ``material``), ``2 -> 3`` (``view.periodic``
+appears, false)."""
 
 
 def migrate(raw: dict[str, Any], source: str = "<spec>") -> dict[str, Any]:
@@ -81,3 +82,18 @@ def _v1_to_v2(raw: dict[str, Any]) -> dict[str, Any]:
 
 
 MIGRATIONS[1] = _v1_to_v2
+
+
+def _v2_to_v3(raw: dict[str, Any]) -> dict[str, Any]:
+    """Version 2 -> 3: nothing changes (``view.periodic`` is new and defaults to false)."""
+    view = raw.get("view")
+    if isinstance(view, dict) and "periodic" in view:
+        raise MigrationProblem(
+            "view.periodic",
+            view["periodic"],
+            "unknown field in version 2; periodic needs version 3",
+        )
+    return raw
+
+
+MIGRATIONS[2] = _v2_to_v3

@@ -42,7 +42,7 @@ from .errors import (
 FORMAT = "gabor-noise-spec"
 """The required value of a spec's ``format`` field."""
 
-CURRENT_VERSION = 2
+CURRENT_VERSION = 3
 """The spec format version this module reads and writes."""
 
 MAX_REGIONS = 16
@@ -389,6 +389,12 @@ DEFAULT_COLORMAP = Colormap(stops=NAMED_COLORMAPS["grey"])
 """The colormap of a spec that gives none: grey, black at 0 to white at 1."""
 
 
+def _boolean(value: object) -> bool:
+    if not isinstance(value, bool):
+        raise _wrong_type(value, "a boolean (true or false)")
+    return value
+
+
 class View(BaseModel):
     """The default view of a spec.
 
@@ -399,6 +405,11 @@ class View(BaseModel):
         render covers when no window is given.
     z : float
         The slice (solid) or plane (surface) rendered, in noise units.
+    periodic : bool
+        Version 3. When true the noise is periodic in x and y with period
+        ``P = (x1 - x0, y1 - y0)``, exactly: ``n(x + i P_x, y + j P_y) = n(x, y)`` (a texture
+        rendered over the window tiles without a seam). Each period must span at least two
+        nominal cells, i.e. ``P >= r`` per axis (``r`` the kernel radius). Default false.
     """
 
     model_config = _CONFIG
@@ -407,6 +418,15 @@ class View(BaseModel):
         (0.0, 0.0, 1.0, 1.0), description="[x0, y0, x1, y1] in noise units."
     )
     z: Annotated[float, _number()] = Field(0.0, description="Slice height in noise units.")
+    periodic: Annotated[bool, BeforeValidator(_boolean)] = Field(
+        False, description="Periodic (tileable) over the window, period (x1 - x0, y1 - y0)."
+    )
+
+    @property
+    def period(self) -> tuple[float, float]:
+        """``(x1 - x0, y1 - y0)``: the period of periodic noise, noise units."""
+        x0, y0, x1, y1 = self.window
+        return x1 - x0, y1 - y0
 
 
 MAPPINGS = ("uv", "surface", "solid")
@@ -513,15 +533,36 @@ DEFAULT_MATERIAL = Material()
 """The material of a spec that gives none (and of every migrated version 1 file)."""
 
 
+def _period_fits_kernel(spec: NoiseSpec) -> NoiseSpec:
+    """Refuse a periodic window smaller than two nominal cells (``r``) along x or y."""
+    if not spec.view.periodic:
+        return spec
+    # The kernel radius r = sqrt(-ln t / pi) / a, as designer.params.kernel_radius computes it
+    # (duplicated: this module is the bottom layer and imports nothing above it). The nominal
+    # cell side is r / 2 (designer.params.CELLS_PER_RADIUS), so two cells are r.
+    radius = math.sqrt(-math.log(spec.kernel.truncation) / math.pi) / spec.kernel.bandwidth
+    period_x, period_y = spec.view.period
+    if min(period_x, period_y) < radius:
+        digits = max(0, 2 - math.floor(math.log10(radius)))
+        smallest = math.ceil(radius * 10**digits) / 10**digits
+        raise _Invalid(
+            f"period {period_x:g} x {period_y:g} is too small for the kernel; allowed: "
+            f">= {smallest:.{digits}f} per axis (2 cells of r/2)",
+            list(spec.view.window),
+            at=("view", "window"),
+        )
+    return spec
+
+
 class NoiseSpec(BaseModel):
-    """A Gabor noise spec, format version 2.
+    """A Gabor noise spec, format version 3.
 
     Attributes
     ----------
     format : "gabor-noise-spec"
         Identifies the file type.
-    version : 2
-        Format version (version 1 files are migrated when read).
+    version : 3
+        Format version (version 1 and 2 files are migrated when read).
     name : str
         Non-empty name.
     description : str
@@ -537,7 +578,7 @@ class NoiseSpec(BaseModel):
     colormap : Colormap
         Colours for 8- and 16-bit outputs.
     view : View
-        Default window and slice.
+        Default window and slice; ``view.periodic`` (version 3) makes the noise tileable.
     material : Material
         How the noise drives a material on 3D objects (version 2; defaults when absent).
     """
@@ -545,7 +586,7 @@ class NoiseSpec(BaseModel):
     model_config = _CONFIG
 
     format: Literal["gabor-noise-spec"] = Field(description="Exactly 'gabor-noise-spec'.")
-    version: Annotated[Literal[2], BeforeValidator(_version)] = Field(
+    version: Annotated[Literal[3], BeforeValidator(_version)] = Field(
         description="Spec format version."
     )
     name: Annotated[str, BeforeValidator(_name)] = Field(
@@ -570,6 +611,10 @@ class NoiseSpec(BaseModel):
     material: Material = Field(
         DEFAULT_MATERIAL, description="Material preview on 3D objects (version 2)."
     )
+
+    @model_validator(mode="after")
+    def _period_fits(self) -> NoiseSpec:
+        return _period_fits_kernel(self)
 
     @property
     def dims(self) -> int:
