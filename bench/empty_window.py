@@ -6,7 +6,8 @@ Same window size, menu bar, status bar, background colour and renderer options a
 frame times as ratios to it.
 
 Usage: ``python bench/empty_window.py FRAMES METRICS.json`` (under ``xvfb-run`` without a
-display). Writes ``{"frames": N, "frame_mean_ms": ..., "frame_p95_ms": ...}``.
+display). Writes ``{"frames": N, "frame_mean_ms": ..., "frame_p95_ms": ..., "cpu_mean_ms": ...}``
+(``cpu_mean_ms``: CPU seconds of the process, llvmpipe's threads included, per frame).
 """
 
 from __future__ import annotations
@@ -26,13 +27,15 @@ def main(argv: list[str]) -> int:
 
     frames = int(argv[0])
     times: list[float] = []
+    cpu_times: list[float] = []
     last: list[float] = []
 
     def tick() -> None:
-        now = time.perf_counter()
+        now, cpu = time.perf_counter(), time.process_time()
         if last:
             times.append(now - last[0])
-        last[:] = [now]
+            cpu_times.append(cpu - last[1])
+        last[:] = [now, cpu]
         if len(times) >= frames:
             hello_imgui.get_runner_params().app_shall_exit = True
 
@@ -52,9 +55,18 @@ def main(argv: list[str]) -> int:
     params.callbacks.pre_new_frame = tick
     hello_imgui.run(params)
     mean, p95 = frame_stats(times[1:])
-    figures = {"frames": float(len(times)), "frame_mean_ms": mean * 1e3, "frame_p95_ms": p95 * 1e3}
+    cpu_mean = frame_stats(cpu_times[1:])[0]
+    figures = {
+        "frames": float(len(times)),
+        "frame_mean_ms": mean * 1e3,
+        "frame_p95_ms": p95 * 1e3,
+        "cpu_mean_ms": cpu_mean * 1e3,
+    }
     Path(argv[1]).write_text(json.dumps(figures, indent=2) + "\n")
-    print(f"empty window frame time: mean {mean * 1e3:.2f} ms, p95 {p95 * 1e3:.2f} ms")
+    print(
+        f"empty window frame time: mean {mean * 1e3:.2f} ms, p95 {p95 * 1e3:.2f} ms; "
+        f"cpu time per frame {cpu_mean * 1e3:.2f} ms"
+    )
     return 0
 
 

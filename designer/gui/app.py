@@ -78,15 +78,20 @@ BACKGROUND = (0.06, 0.06, 0.06, 1.0)
 
 def _frame_tick(session: Session) -> None:
     now = time.perf_counter()
+    cpu = time.process_time()  # all threads of this process, llvmpipe's rasterisers included
     if session.frame > 0:
         session.python_times.append(session.python_seconds)
     session.python_seconds = 0.0
     if session.last_frame_at is not None:
         interval = now - session.last_frame_at
+        cpu_used = cpu - session.last_frame_cpu
         session.frame_times.append(interval)
+        session.frame_cpu_times.append(cpu_used)
         if session.state.drag is not None:
             session.drag_frame_times.append(interval)
+            session.drag_frame_cpu_times.append(cpu_used)
     session.last_frame_at = now
+    session.last_frame_cpu = cpu
     session.frame += 1
     state = session.state
     update_preview(session)
@@ -418,6 +423,9 @@ def report(session: Session) -> dict[str, float]:
         metrics["drag_frame_mean_ms"] = d_mean * 1e3
         metrics["drag_frame_p95_ms"] = d_p95 * 1e3
         metrics["drag_fft_updates_per_s"] = session.drag_fft_updates / sum(session.drag_frame_times)
+    metrics["cpu_mean_ms"] = frame_stats(session.frame_cpu_times[1:])[0] * 1e3
+    if session.drag_frame_cpu_times:
+        metrics["drag_cpu_mean_ms"] = frame_stats(session.drag_frame_cpu_times)[0] * 1e3
     py_mean, py_p95 = frame_stats(session.python_times[1:])
     metrics["python_mean_ms"] = py_mean * 1e3
     metrics["python_p95_ms"] = py_p95 * 1e3
@@ -467,6 +475,11 @@ def run_session(session: Session, params: Any) -> int:
         )
     if "full_preview_after_drag_ms" in metrics:
         print(f"full preview after drag: {metrics['full_preview_after_drag_ms']:.0f} ms")
+    drag_cpu = metrics.get("drag_cpu_mean_ms")
+    print(
+        f"cpu time per frame (this process, all threads): mean {metrics['cpu_mean_ms']:.1f} ms"
+        + (f"; while dragging {drag_cpu:.1f} ms" if drag_cpu is not None else "")
+    )
     if options.metrics_path:
         import json
 

@@ -194,8 +194,13 @@ class Session:
     presets_requested: bool = False
     frame: int = 0
     last_frame_at: float | None = None
+    last_frame_cpu: float = 0.0
     frame_times: list[float] = field(default_factory=list)
     drag_frame_times: list[float] = field(default_factory=list)
+    frame_cpu_times: list[float] = field(default_factory=list)
+    """CPU seconds of this process (all its threads) per frame: a figure less sensitive than
+    the frame time to other work on the machine."""
+    drag_frame_cpu_times: list[float] = field(default_factory=list)
     replay: Automation | None = None
     metrics: dict[str, float] = field(default_factory=dict)
     title_shown: str = ""
