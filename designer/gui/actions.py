@@ -91,6 +91,38 @@ def export_image(session: Session, path: str, size: int = 512) -> bool:
     return True
 
 
+def export_shader(session: Session, path: str, target: str) -> bool:
+    """Write the design as a shader (``designer.export``: glsl, shadertoy or webgl), atomically.
+
+    Returns False (the error shown, nothing written) for a bad path or a design that cannot be
+    exported.
+    """
+    from designer.export import write_shader
+
+    state = session.state
+    try:
+        write_shader(state.spec, path, target)
+    except (OSError, ValueError) as error:
+        session.show_error(f"{path}: {getattr(error, 'strerror', None) or error}")
+        return False
+    state.status = f"exported {target} shader to {path}"
+    return True
+
+
+def export_texture_set(session: Session, directory: str, size: int) -> bool:
+    """Start baking the texture set and glTF (``designer.bake``) into ``directory`` in a
+    worker process; :func:`designer.gui.frame.update_bake` reports the result."""
+    from designer.gui.jobs import BakeJob
+
+    worker = session.bake_worker
+    if worker is None:
+        session.show_error("texture-set export is unavailable (no worker process)")
+        return False
+    worker.submit(BakeJob(session.state.spec, directory, int(size)))
+    session.state.status = f"baking a {size}x{size} texture set to {directory} ..."
+    return True
+
+
 def undo_edit(session: Session) -> None:
     if not undo(session.state):
         session.state.status = "nothing to undo"

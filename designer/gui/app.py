@@ -42,6 +42,7 @@ from designer.gui.actions import (
 )
 from designer.gui.dialogs import gui_popups
 from designer.gui.frame import (
+    update_bake,
     update_fft,
     update_heat,
     update_preview,
@@ -98,6 +99,7 @@ def _frame_tick(session: Session) -> None:
     update_heat(session)
     update_fft(session)
     update_thumbnails(session)
+    update_bake(session)
     session.autosaver.update(state.spec, state.path, state.dirty)
     update_title(session)
     if session.replay is not None:
@@ -124,6 +126,10 @@ def gui_menus(session: Session) -> None:
             session.dialog = DialogState("export_json", "", True)
         if imgui.menu_item_simple("Export Image..."):
             session.dialog = DialogState("export_image", "noise.png", True)
+        if imgui.menu_item_simple("Export Shader..."):
+            session.dialog = DialogState("export_shader", _shader_name(state.spec, "glsl"), True)
+        if imgui.menu_item_simple("Export Texture Set..."):
+            session.dialog = DialogState("export_texture_set", _bake_dir(state.spec), True)
         imgui.separator()
         if imgui.menu_item_simple("Quit"):
             request_exit()
@@ -152,6 +158,18 @@ def gui_menus(session: Session) -> None:
             state.fit_canvas = True
         imgui.end_menu()
     imgui.text_disabled(f"   {state.title}")
+
+
+def _shader_name(spec: NoiseSpec, target: str) -> str:
+    from designer.export import default_filename
+
+    return default_filename(spec, target)
+
+
+def _bake_dir(spec: NoiseSpec) -> str:
+    from designer.baking import _file_stem
+
+    return f"{_file_stem(spec.name)}-textures"
 
 
 def _shortcuts(session: Session) -> None:

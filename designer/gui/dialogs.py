@@ -6,7 +6,13 @@ import os
 import time
 
 from designer.gui import files
-from designer.gui.actions import export_image, open_file, save_file
+from designer.gui.actions import (
+    export_image,
+    export_shader,
+    export_texture_set,
+    open_file,
+    save_file,
+)
 from designer.gui.session import Session
 from designer.gui.state import Edit
 
@@ -15,7 +21,39 @@ _DIALOG_TITLES = {
     "save_as": "Save spec as",
     "export_json": "Export JSON",
     "export_image": "Export image",
+    "export_shader": "Export shader",
+    "export_texture_set": "Export texture set (directory)",
 }
+
+TEXTURE_SIZES = (256, 512, 1024, 2048, 4096)
+"""Texture sides offered by Export Texture Set, pixels."""
+
+
+def _export_options(session: Session) -> None:
+    """The target of Export Shader (the file name follows it), the size of Export Texture Set."""
+    from imgui_bundle import imgui
+
+    from designer.export import TARGETS, default_filename
+
+    dialog = session.dialog
+    if dialog.mode == "export_shader":
+        names = [target.name for target in TARGETS]
+        index = names.index(dialog.target) if dialog.target in names else 0
+        changed, index = imgui.combo("target", index, [t.label for t in TARGETS])
+        if changed:
+            old = default_filename(session.state.spec, dialog.target)
+            dialog.target = names[index]
+            if dialog.text.strip() in ("", old):  # the user's own name is kept
+                dialog.text = default_filename(session.state.spec, dialog.target)
+    elif dialog.mode == "export_texture_set":
+        labels = [f"{side} x {side}" for side in TEXTURE_SIZES]
+        index = TEXTURE_SIZES.index(dialog.size) if dialog.size in TEXTURE_SIZES else 2
+        changed, index = imgui.combo("size", index, labels)
+        if changed:
+            dialog.size = TEXTURE_SIZES[index]
+        imgui.text_disabled(
+            "height EXR, albedo / normal / roughness / metalness PNG, glTF; tileable"
+        )
 
 
 def gui_popups(session: Session) -> None:
@@ -33,6 +71,7 @@ def gui_popups(session: Session) -> None:
             imgui.text_colored(
                 imgui.ImVec4(1, 0.75, 0.4, 1), "The current design has unsaved changes."
             )
+        _export_options(session)
         imgui.set_next_item_width(520)
         if imgui.is_window_appearing():
             imgui.set_keyboard_focus_here()
@@ -54,6 +93,10 @@ def gui_popups(session: Session) -> None:
                 save_file(session, path, export=True)
             elif dialog.mode == "export_image":
                 export_image(session, path)
+            elif dialog.mode == "export_shader":
+                export_shader(session, path, dialog.target)
+            elif dialog.mode == "export_texture_set":
+                export_texture_set(session, path, dialog.size)
         imgui.end_popup()
 
     if session.error_open_requested:

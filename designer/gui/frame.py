@@ -67,6 +67,8 @@ def update_preview(session: Session) -> None:
     dragging = state.drag is not None
     finished = session.was_dragging and not dragging  # released: the design is final
     session.was_dragging = dragging
+    if session.gl.gpu is not None:
+        session.scheduler.draft = session.draft_sizer.side
     request = session.scheduler.want(key, dragging=dragging, finished=finished)
     if session.gl.gpu is not None:
         _update_preview_gpu(session, request)
@@ -76,49 +78,46 @@ def update_preview(session: Session) -> None:
 
 
 def _update_preview_gpu(session: Session, request: PreviewRequest | None) -> None:
-    """GPU preview: ``noise_params`` (~0.1 s of quadrature) comes from a worker process, the
-    render itself (milliseconds) runs here on imgui's context. While the parameters of the
-    newest design are on their way, the newest design that has them is shown as a draft."""
-    if request is not None:
-        session.gpu_pending = request
-    cache = session.params_cache
-    worker = session.params_worker
-    arrived: NoiseSpec | None = None
-    if worker is not None:
-        result = worker.take()
-        if result is not None:
-            if result.value is not None:
-                cache[result.key] = result.value
-                arrived = result.key
-                while len(cache) > 16:
-                    cache.pop(next(iter(cache)))
-            else:
-                session.preview_error = result.error
-    pending = session.gpu_pending
-    if pending is None:
+    """GPU preview: the render runs here, on imgui's context, for the design now shown.
+
+    Its parameters (``noise_params``: ~1-5 ms of quadrature) are computed here too and cached
+    per spec, so every draft is of the current design (no stale interim frames, no round trip
+    to a worker process competing with the rasteriser for the cores). Drafts are sized by
+    :class:`~designer.gui.preview.DraftSizer` to fit the frame budget.
+    """
+    if request is None:
         return
-    spec: NoiseSpec = pending.key[0]  # type: ignore[index]
-    window: Window = pending.key[1]  # type: ignore[index]
+    spec: NoiseSpec = request.key[0]  # type: ignore[index]
+    window: Window = request.key[1]  # type: ignore[index]
     params = _cached_params(session, spec)
     if params is None:
-        if session.params_requested != spec and worker is not None:
-            session.params_requested = spec
-            worker.submit(spec)
-        if arrived is not None and arrived != spec:  # interim feedback while dragging
-            interim = PreviewRequest((arrived, window), session.scheduler.draft)
-            render_gpu(session, interim, arrived, window, cache[arrived])
+        session.scheduler.shown(request)  # do not retry a failing design
         return
-    session.gpu_pending = None
-    render_gpu(session, pending, spec, window, params)
+    render_gpu(session, request, spec, window, params)
+
+
+_PARAMS_CACHE_SIZE = 16
 
 
 def _cached_params(session: Session, spec: NoiseSpec) -> Any:
-    try:
-        return session.params_cache.get(spec)
-    except TypeError:  # an unhashable spec: compute here
-        from designer.params import noise_params
+    """``noise_params(spec)``, cached (most recent 16 specs); None (error shown) on failure."""
+    from designer.params import noise_params
 
-        return noise_params(spec)
+    cache = session.params_cache
+    try:
+        params = cache.get(spec)
+    except TypeError:  # an unhashable spec: compute it each time
+        params, cache = None, {}
+    if params is None:
+        try:
+            params = noise_params(spec)
+        except Exception as error:  # shown in the panel; the app keeps running
+            session.preview_error = f"{type(error).__name__}: {error}"
+            return None
+        cache[spec] = params
+        while len(cache) > _PARAMS_CACHE_SIZE:
+            cache.pop(next(iter(cache)))
+    return params
 
 
 def render_gpu(
@@ -138,6 +137,8 @@ def render_gpu(
     else:
         _show_preview(session, request, spec, window, image)
         session.preview_seconds = time.perf_counter() - start
+        if size < session.scheduler.full:
+            session.draft_sizer.measured(size, session.preview_seconds)
     finally:
         if session.gl.ctx is not None:
             session.gl.ctx.screen.use()
@@ -256,6 +257,21 @@ def update_thumbnails(session: Session) -> None:
     if result is not None and result.value is not None:
         for path, data in result.value.items():
             session.gl.upload(f"thumb:{path}", THUMB_SIZE, THUMB_SIZE, data)
+
+
+def update_bake(session: Session) -> None:
+    """Report a finished texture-set bake (File > Export Texture Set) on the status line."""
+    worker = session.bake_worker
+    result = worker.take() if worker is not None else None
+    if result is None:
+        return
+    if result.value is not None:
+        session.state.status = (
+            f"exported texture set to {result.key.directory} ({len(result.value)} files, "
+            f"{result.seconds:.1f} s)"
+        )
+    else:
+        session.show_error(f"{result.key.directory}: texture-set export failed: {result.error}")
 
 
 def update_title(session: Session) -> None:

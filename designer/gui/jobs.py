@@ -10,7 +10,6 @@ import os
 import threading
 import time
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,17 +21,18 @@ from designer.spec import NoiseSpec
 __all__ = [
     "FFT_SEGMENT",
     "THUMB_SIZE",
+    "BakeJob",
     "HeatJob",
     "MeasureJob",
     "MeasuredHeatJob",
     "PreviewJob",
+    "bake_texture_set",
     "expected_spectrum",
     "heat_map",
     "measure",
     "measured_heat",
     "measured_heat_segment",
     "render_preview",
-    "spec_params",
     "thumbnails",
     "watch_parent",
 ]
@@ -84,19 +84,30 @@ class MeasureJob:
     spacing: tuple[float, float]
 
 
+@dataclass(frozen=True)
+class BakeJob:
+    """File > Export Texture Set: bake ``spec`` into ``directory`` at ``size`` x ``size``."""
+
+    spec: NoiseSpec
+    directory: str
+    size: int
+
+
+def bake_texture_set(job: BakeJob) -> tuple[str, ...]:
+    """Bake the texture set and glTF (``designer.bake``, tileable, CPU or GPU as "auto" picks
+    in the worker process); the paths written."""
+    from designer.baking import bake
+
+    result = bake(job.spec, job.directory, job.size)
+    return tuple(str(path) for path in result.files.values())
+
+
 def render_preview(job: PreviewJob) -> NDArray[np.float32]:
     """Render the preview with the CPU reference: float32 (size, size) of ``n``."""
     from designer.api import render
 
     size = job.request.size
     return render(job.spec, size, size, job.window, backend="cpu")
-
-
-def spec_params(spec: NoiseSpec) -> Any:
-    """``designer.params.noise_params(spec)`` (for the GPU preview, computed off the UI)."""
-    from designer.params import noise_params
-
-    return noise_params(spec)
 
 
 def heat_map(job: HeatJob) -> bytes:

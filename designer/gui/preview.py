@@ -24,6 +24,7 @@ from designer.colormap import apply_colormap
 from designer.spec import NAMED_COLORMAPS, Colormap
 
 __all__ = [
+    "DraftSizer",
     "PreviewRequest",
     "PreviewScheduler",
     "Throttle",
@@ -32,6 +33,7 @@ __all__ = [
     "rgba8",
     "spectrum_axis",
     "spectrum_rgba",
+    "tile_rects",
     "zoom_window",
 ]
 
@@ -142,6 +144,66 @@ class PreviewScheduler:
         """Whether the full-resolution render of the current design is on screen."""
         shown = self._shown
         return shown is not None and shown.key == self._key and shown.size >= self.full
+
+
+class DraftSizer:
+    """The side of the draft preview that fits a time budget per frame.
+
+    While a region is dragged the preview is rendered every frame, on the GUI's own GL context,
+    so its cost is part of every frame. The cost of a render is about proportional to its pixel
+    count; this keeps an estimate of the seconds per pixel (an exponential average of the
+    measured renders) and picks the largest side, a multiple of ``step`` in ``[smallest,
+    largest]``, whose render fits ``budget``. A fast GPU gets sharp drafts, a software
+    rasteriser small ones, and the frame rate stays up on both.
+
+    Parameters
+    ----------
+    budget : float
+        Seconds a draft render may take.
+    smallest, largest, step : int
+        Bounds and granularity of the side, pixels.
+    start : int
+        Side before any render was measured.
+    smoothing : float
+        Weight of the newest measurement in the average, in (0, 1].
+    """
+
+    def __init__(
+        self,
+        budget: float = 0.004,
+        smallest: int = 64,
+        largest: int = 256,
+        step: int = 16,
+        start: int = 128,
+        smoothing: float = 0.3,
+    ) -> None:
+        if not 0 < smallest <= start <= largest or step <= 0 or not 0 < smoothing <= 1:
+            raise ValueError("DraftSizer: need 0 < smallest <= start <= largest, step > 0")
+        self.budget = budget
+        self.smallest = smallest
+        self.largest = largest
+        self.step = step
+        self.smoothing = smoothing
+        self._side = start
+        self._per_pixel: float | None = None
+
+    @property
+    def side(self) -> int:
+        """The draft side to render next, pixels."""
+        return self._side
+
+    def measured(self, side: int, seconds: float) -> None:
+        """Record that a ``side`` x ``side`` render took ``seconds``; update :attr:`side`."""
+        if side <= 0 or not seconds > 0:
+            return
+        per_pixel = seconds / (side * side)
+        if self._per_pixel is None:
+            self._per_pixel = per_pixel
+        else:
+            self._per_pixel += self.smoothing * (per_pixel - self._per_pixel)
+        fitting = (self.budget / self._per_pixel) ** 0.5
+        side_fit = int(fitting // self.step) * self.step
+        self._side = min(self.largest, max(self.smallest, side_fit))
 
 
 class Throttle:
@@ -268,6 +330,25 @@ def zoom_window(window: Window, factor: float, anchor: tuple[float, float]) -> W
         ax + (x1 - ax) / factor,
         ay + (y1 - ay) / factor,
     )
+
+
+def tile_rects(
+    x: float, y: float, side: float, copies: int = 2
+) -> list[tuple[float, float, float, float]]:
+    """Screen rectangles ``(x0, y0, x1, y1)`` of ``copies`` x ``copies`` tiles filling the
+    square of ``side`` pixels at ``(x, y)``, row by row; neighbours share their edges exactly.
+
+    Examples
+    --------
+    >>> tile_rects(10.0, 20.0, 100.0)[1]
+    (60.0, 20.0, 110.0, 70.0)
+    """
+    step = side / copies
+    return [
+        (x + column * step, y + row * step, x + (column + 1) * step, y + (row + 1) * step)
+        for row in range(copies)
+        for column in range(copies)
+    ]
 
 
 def frame_stats(intervals: list[float]) -> tuple[float, float]:

@@ -16,20 +16,21 @@ from numpy.typing import NDArray
 
 from designer.gui import files
 from designer.gui.jobs import (
+    BakeJob,
     HeatJob,
     MeasuredHeatJob,
     MeasureJob,
     PreviewJob,
+    bake_texture_set,
     expected_spectrum,
     heat_map,
     measure,
     measured_heat,
     render_preview,
-    spec_params,
     thumbnails,
     watch_parent,
 )
-from designer.gui.preview import PreviewRequest, PreviewScheduler, Throttle
+from designer.gui.preview import DraftSizer, PreviewScheduler, Throttle
 from designer.gui.state import AppState, Edit, apply_edit
 from designer.gui.worker import LatestWorker
 from designer.spec import NoiseSpec
@@ -146,6 +147,10 @@ class DialogState:
     mode: str = ""
     text: str = ""
     open_requested: bool = False
+    target: str = "glsl"
+    """Export Shader: the target (``designer.export.TARGET_NAMES``)."""
+    size: int = 1024
+    """Export Texture Set: the texture side, pixels."""
 
 
 @dataclass
@@ -173,6 +178,7 @@ class Session:
         LatestWorker[tuple[NoiseSpec, tuple[float, float]], NDArray[np.float64]] | None
     ) = None
     thumb_worker: LatestWorker[tuple[files.Preset, ...], dict[str, bytes]] | None = None
+    bake_worker: LatestWorker[BakeJob, tuple[str, ...]] | None = None
     preview_image: NDArray[np.float32] | None = None
     preview_serial: int = 0
     """Counts the images shown in the preview (what the measured heat map was made from)."""
@@ -207,14 +213,15 @@ class Session:
     error_open_requested: bool = False
     pools: list[Any] = field(default_factory=list)
     preview_rect: tuple[float, float, float, float] | None = None
+    preview_tiles: list[tuple[float, float, float, float]] = field(default_factory=list)
+    """Screen rectangles of the copies the Tile view drew this frame (empty: not tiled)."""
     widget_ids: dict[str, int] = field(default_factory=dict)
     python_seconds: float = 0.0
     menu_window: str = ""
     seed_text: str | None = None
-    params_worker: LatestWorker[NoiseSpec, Any] | None = None
     params_cache: dict[NoiseSpec, Any] = field(default_factory=dict)
-    params_requested: NoiseSpec | None = None
-    gpu_pending: PreviewRequest | None = None
+    """``noise_params`` of the latest specs the GPU preview rendered (see designer.gui.frame)."""
+    draft_sizer: DraftSizer = field(default_factory=DraftSizer)
     measured_pending_expected: tuple[NoiseSpec, tuple[float, float]] | None = None
     drag_fft_updates: int = 0
     python_times: list[float] = field(default_factory=list)
@@ -249,12 +256,12 @@ class Session:
         )
         self.pools = [preview_pool, aux_pool]
         self.preview_worker = LatestWorker(render_preview, "gui-preview", preview_pool)
-        self.params_worker = LatestWorker(spec_params, "gui-params", preview_pool)
         self.heat_worker = LatestWorker(heat_map, "gui-heat", aux_pool)
         self.measure_worker = LatestWorker(measure, "gui-measure")
         self.measured_heat_worker = LatestWorker(measured_heat, "gui-measured-heat")
         self.expected_worker = LatestWorker(expected_spectrum, "gui-expected", aux_pool)
         self.thumb_worker = LatestWorker(thumbnails, "gui-thumbs", aux_pool)
+        self.bake_worker = LatestWorker(bake_texture_set, "gui-bake", aux_pool)
 
     def heat_worker_idle(self) -> bool:
         """Whether both heat-map workers (analytic and measured) are idle."""
@@ -264,13 +271,13 @@ class Session:
     def workers(self) -> tuple[LatestWorker[Any, Any] | None, ...]:
         """Every background worker (None where not started)."""
         return (
-            self.params_worker,
             self.preview_worker,
             self.heat_worker,
             self.measured_heat_worker,
             self.measure_worker,
             self.expected_worker,
             self.thumb_worker,
+            self.bake_worker,
         )
 
     def workers_idle(self) -> bool:

@@ -101,6 +101,9 @@ class UiFlags:
         That spectrum is the measured (Welch) one of the preview, not the analytic one.
     log_floor_decades : float
         Decades shown below the maximum on log-scaled spectra.
+    tile_preview : bool
+        Show the preview as 2 x 2 copies of its window, so that a seam would show (a periodic
+        design tiles without one).
     """
 
     snap: bool = False
@@ -108,6 +111,7 @@ class UiFlags:
     show_heatmap: bool = True
     heatmap_measured: bool = False
     log_floor_decades: float = 4.0
+    tile_preview: bool = False
 
 
 @dataclass

@@ -291,6 +291,58 @@ def main(argv: list[str]) -> int:
             with Image.open(target) as image:
                 rec.check(image.size == (512, 512), f"exported size {image.size}")
 
+    def t_export_shader(ctx: Any) -> None:
+        target = results_path.with_name("export-page.html")
+        ctx.set_ref(f"//{session.menu_window}")
+        ctx.menu_click("File/Export Shader...")
+        ctx.yield_(2)
+        ctx.set_ref("//File path")
+        ctx.combo_click("target/Standalone WebGL2 page with pan and zoom")
+        ctx.yield_(2)
+        rec.check(session.dialog.target == "webgl", f"target {session.dialog.target}")
+        rec.check(session.dialog.text.endswith(".html"), f"file name {session.dialog.text!r}")
+        ctx.item_input_value("//File path/##path", str(target))
+        ctx.yield_(3)
+        rec.check(target.is_file(), f"{target} not written")
+        if target.is_file():
+            text = target.read_text()
+            rec.check(text.startswith("<!DOCTYPE html>"), "not the WebGL page")
+            rec.check(session.state.spec.name in text, "the page does not embed the spec")
+        rec.check("exported webgl shader" in session.state.status, session.state.status)
+
+    def t_export_texture_set(ctx: Any) -> None:
+        directory = results_path.with_name("texture-set")
+        ctx.set_ref(f"//{session.menu_window}")
+        ctx.menu_click("File/Export Texture Set...")
+        ctx.yield_(2)
+        ctx.set_ref("//File path")
+        ctx.combo_click("size/256 x 256")
+        ctx.yield_(2)
+        rec.check(session.dialog.size == 256, f"size {session.dialog.size}")
+        ctx.item_input_value("//File path/##path", str(directory))
+        for _ in range(600):  # baked in a worker process
+            if "exported texture set" in session.state.status:
+                break
+            ctx.yield_()
+        rec.check("exported texture set" in session.state.status, session.state.status)
+        gltf = sorted(directory.glob("*.gltf")) if directory.is_dir() else []
+        rec.check(len(gltf) == 1, f"glTF files {gltf}")
+        maps = sorted(p.name for p in directory.glob("*_*.*")) if directory.is_dir() else []
+        for kind in ("height.exr", "albedo.png", "normal.png", "roughness.png", "metalness.png"):
+            rec.check(any(name.endswith(kind) for name in maps), f"no {kind} in {maps}")
+
+    def t_tile(ctx: Any) -> None:
+        ctx.set_ref("//Preview")
+        ctx.item_click("Tile")
+        ctx.yield_(3)
+        rec.check(session.state.flags.tile_preview, "Tile not on")
+        rec.check(len(session.preview_tiles) == 4, f"tiles drawn: {session.preview_tiles}")
+        rec.check("internal error" not in session.state.status, session.state.status)
+        ctx.item_click("Tile")
+        ctx.yield_(3)
+        rec.check(not session.state.flags.tile_preview, "Tile not off")
+        rec.check(session.preview_tiles == [], f"tiles still drawn: {session.preview_tiles}")
+
     def t_seed(ctx: Any) -> None:
         seed_ref = imgui.test_engine.TestRef(session.widget_ids.get("seed", 0))
         ctx.item_input_value(seed_ref, "4000000000")  # above 2**31: a text field
@@ -343,6 +395,9 @@ def main(argv: list[str]) -> int:
         ("colormap", t_colormap),
         ("measured_heatmap", t_measured_heatmap),
         ("export_image", t_export_image),
+        ("export_shader", t_export_shader),
+        ("export_texture_set", t_export_texture_set),
+        ("tile", t_tile),
         ("seed", t_seed),
         ("material", t_material),
         ("randomise_seed", t_randomise_seed),

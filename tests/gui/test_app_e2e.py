@@ -120,7 +120,7 @@ def _check(results: dict[str, Any], name: str) -> None:
 
 def test_app_exits_by_itself(results: dict[str, Any]) -> None:
     assert results["returncode"] == 0, results["log"][-3000:]
-    assert len(results["done"]) == len(results["statuses"]) == 15
+    assert len(results["done"]) == len(results["statuses"]) == 18
 
 
 @pytest.mark.parametrize(
@@ -137,6 +137,9 @@ def test_app_exits_by_itself(results: dict[str, Any]) -> None:
         "colormap",
         "measured_heatmap",
         "export_image",
+        "export_shader",
+        "export_texture_set",
+        "tile",
         "seed",
         "material",
         "randomise_seed",

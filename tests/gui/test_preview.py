@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from designer.gui.preview import (
+    DraftSizer,
     PreviewRequest,
     PreviewScheduler,
     Throttle,
@@ -14,6 +15,7 @@ from designer.gui.preview import (
     rgba8,
     spectrum_axis,
     spectrum_rgba,
+    tile_rects,
     zoom_window,
 )
 
@@ -145,3 +147,40 @@ def test_spectrum_axis_cell_centres() -> None:
 def test_zoom_window_about_anchor() -> None:
     assert zoom_window((0.0, 0.0, 1.0, 1.0), 2.0, (0.5, 0.5)) == (0.25, 0.25, 0.75, 0.75)
     assert zoom_window((0.0, 0.0, 2.0, 2.0), 0.5, (0.0, 0.0)) == (0.0, 0.0, 4.0, 4.0)
+
+
+def test_draft_sizer_fits_the_budget() -> None:
+    """Render cost ~ pixels: the side follows sqrt(budget / seconds per pixel), on the grid."""
+    sizer = DraftSizer(budget=0.004, smallest=64, largest=256, step=16, start=128, smoothing=1.0)
+    assert sizer.side == 128
+    sizer.measured(128, 0.016)  # 4x over budget: half the side
+    assert sizer.side == 64
+    sizer.measured(64, 0.001)  # 2.44e-7 s/px -> sqrt(0.004 / 2.44e-7) = 128
+    assert sizer.side == 128
+    sizer.measured(128, 1e-6)  # a fast GPU: the largest draft
+    assert sizer.side == 256
+    sizer.measured(256, 10.0)  # very slow: never below the smallest
+    assert sizer.side == 64
+    sizer.measured(64, 0.0)  # a zero or failed timing changes nothing
+    assert sizer.side == 64
+
+
+def test_draft_sizer_averages_and_checks_its_bounds() -> None:
+    sizer = DraftSizer(budget=0.004, smoothing=0.5, start=128, step=16)
+    sizer.measured(128, 0.004)  # exactly on budget
+    assert sizer.side == 128
+    sizer.measured(128, 0.016)  # one slow frame moves half way (2.5x per pixel): not to 64
+    assert 64 < sizer.side < 128 and sizer.side % 16 == 0
+    with pytest.raises(ValueError):
+        DraftSizer(smallest=128, start=64)
+
+
+def test_tile_rects_cover_the_square_without_gaps() -> None:
+    rects = tile_rects(10.0, 20.0, 101.0, 2)
+    assert len(rects) == 4
+    assert rects[0] == (10.0, 20.0, 60.5, 70.5)
+    assert rects[3] == (60.5, 70.5, 111.0, 121.0)
+    assert rects[0][2] == rects[1][0] and rects[0][3] == rects[2][1]  # shared edges
+    area = sum((x1 - x0) * (y1 - y0) for x0, y0, x1, y1 in rects)
+    assert area == pytest.approx(101.0**2)
+    assert tile_rects(0.0, 0.0, 30.0, 3)[4] == (10.0, 10.0, 20.0, 20.0)

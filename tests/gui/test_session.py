@@ -21,7 +21,6 @@ from designer.gui.jobs import (
     measured_heat,
     measured_heat_segment,
     render_preview,
-    spec_params,
     thumbnails,
 )
 from designer.gui.preview import PreviewRequest
@@ -123,7 +122,6 @@ def test_jobs() -> None:
     assert len(heat) == 16 * 16 * 4
     spectrum = measure(MeasureJob(spec, image, (1 / 64, 1 / 64)))
     assert spectrum.shape == (FFT_SEGMENT, FFT_SEGMENT)
-    assert spec_params(spec).dims == 2
     thumbs = thumbnails(tuple(files.list_presets(DEFAULT.parent))[:2])
     assert all(len(v) == THUMB_SIZE * THUMB_SIZE * 4 for v in thumbs.values())
 

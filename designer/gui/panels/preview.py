@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from designer.gui.actions import open_material_panel
-from designer.gui.preview import zoom_window
+from designer.gui.preview import tile_rects, zoom_window
 from designer.gui.session import Session
 from designer.gui.state import Edit
 from designer.gui.widgets import field_edit
@@ -13,6 +13,8 @@ from designer.spec import replace, spec_to_dict
 def gui_preview(session: Session) -> Edit | None:
     """The rendered noise (colormapped); wheel zooms and left drag pans its window.
 
+    *Tile* shows 2 x 2 copies of the spec's window (the texture a bake writes), so that a seam
+    shows where the noise is not periodic over it; panning and zooming are off meanwhile.
     Returns the edit of *Use as spec window* (the shown window into ``view.window``), else None.
     """
     from imgui_bundle import imgui
@@ -42,6 +44,14 @@ def gui_preview(session: Session) -> Edit | None:
     imgui.same_line()
     if imgui.small_button("Material..."):
         open_material_panel()
+    imgui.same_line()
+    flags = state.flags
+    changed, flags.tile_preview = imgui.checkbox("Tile", flags.tile_preview)
+    if changed and flags.tile_preview:
+        state.preview_window = None  # one period: the spec's window
+    if imgui.is_item_hovered():
+        periodic = "periodic: no seam expected" if state.spec.view.periodic else "not periodic"
+        imgui.set_tooltip(f"2 x 2 copies of view.window ({periodic})")
     if session.preview_error:
         imgui.text_colored(imgui.ImVec4(1, 0.45, 0.4, 1), session.preview_error)
     avail = imgui.get_content_region_avail()
@@ -49,11 +59,19 @@ def gui_preview(session: Session) -> Edit | None:
     pos = imgui.get_cursor_screen_pos()
     session.preview_rect = (pos.x, pos.y, side, side)
     ref = session.gl.ref("preview")
-    if ref is not None:
+    tiled = flags.tile_preview
+    session.preview_tiles = tile_rects(pos.x, pos.y, side, 2) if ref is not None and tiled else []
+    if session.preview_tiles:
+        # Four copies, each the whole texture: independent of the texture's wrap mode.
+        imgui.dummy(imgui.ImVec2(side, side))
+        draw = imgui.get_window_draw_list()
+        for x0, y0, x1, y1 in session.preview_tiles:
+            draw.add_image(ref, imgui.ImVec2(x0, y0), imgui.ImVec2(x1, y1))
+    elif ref is not None:
         imgui.image(ref, imgui.ImVec2(side, side))
     else:
         imgui.dummy(imgui.ImVec2(side, side))
-    if imgui.is_item_hovered():
+    if imgui.is_item_hovered() and not tiled:
         io = imgui.get_io()
         u = (io.mouse_pos.x - pos.x) / side
         v = 1.0 - (io.mouse_pos.y - pos.y) / side
