@@ -19,10 +19,15 @@ same hash, random stream, Poisson table, region sampling and truncation test as 
    are joined (GLSL 3.30 has no line continuation); only the ``#define`` lines the text uses
    are emitted, with the renderer's compile-time switches for the spec.
 
-Periodic noise (spec v3 ``view.periodic``) is not exported yet: when it lands, the wrap of cell
-coordinates belongs in the library's cell loops (``GN_FOR_NEAR_CELLS2/3`` in
-``shaders/lib/gabor.glsl``) behind a define, and :func:`_baked_values` /
-:func:`_library_defines` are the one place to pass the period in cells.
+Periodic noise (spec v3 ``view.periodic``) exports with ``GN_PERIODIC`` defined (the
+renderer's switch): the library's hash then takes cells modulo ``GN_PERIOD_CELLS`` and scales
+offsets by ``GN_CELL_SCALE``, as in the renderer. What the renderer's pixel tables do on the
+CPU the export does in ``shaders/export/split.glsl``: the point form reduces ``p.xy`` modulo
+``GN_PERIOD`` in float32 and splits it with the periodic cell sides
+(``GN_PERIODIC_CELL_SIZE = P / k``, :func:`designer.params.split_periodic` in float32), and
+every cell form wraps its cells to ``cell mod k`` plus ``k * ceil((2R + 1) / k)`` (so the
+hash's ``uvec2(cell) % k`` sees no negative cell). The ShaderToy and WebGL views use the
+per-axis cell sides and split their centre with :func:`designer.params.split_axis`.
 
 Public names
 ------------
@@ -61,7 +66,7 @@ from .gpu.blocks import (
     scalar_uniforms,
 )
 from .gpu.shaderlib import DefineValue, flatten, library_defines, read_shader
-from .params import MAX_POISSON_TABLE, NoiseParams, noise_params, split_coordinates
+from .params import MAX_POISSON_TABLE, NoiseParams, noise_params, split_axis
 
 if TYPE_CHECKING:
     from .spec import NoiseSpec
@@ -259,12 +264,18 @@ def _regions_members(params: NoiseParams) -> dict[str, Value]:
     }
 
 
-def _split_one(value: float, cell_size: float, field: str) -> tuple[int, float]:
+def _split_one(params: NoiseParams, axis: int, value: float, field: str) -> tuple[int, float]:
+    """Cell and fraction of one coordinate on ``params``' grid (periodic axes included)."""
     try:
-        cells, fractions = split_coordinates(np.array([value]), cell_size)
+        cells, fractions = split_axis(params, axis, np.array([value]))
     except ValueError as error:
         raise ValueError(f"{field}: {error}") from None
     return int(cells[0]), float(fractions[0])
+
+
+def _cell_sides(params: NoiseParams) -> tuple[float, float]:
+    """Cell side along x and y, noise units: ``P / k`` per periodic axis, else ``s``."""
+    return params.axis_cell_size(0), params.axis_cell_size(1)
 
 
 def _baked_values(spec: NoiseSpec, params: NoiseParams) -> dict[str, Value]:
@@ -273,24 +284,35 @@ def _baked_values(spec: NoiseSpec, params: NoiseParams) -> dict[str, Value]:
     values.update(_poisson_members(params))
     values.update(_regions_members(params))
     values.update(scalar_uniforms(params))
+    sides = _cell_sides(params)
+    if params.period is not None:
+        values["u_period"] = params.period
+        values["u_periodic_cell_size"] = sides
+        values["u_inv_periodic_cell_size"] = (1.0 / sides[0], 1.0 / sides[1])
     # The periodic uniforms are declared under GN_PERIODIC only; the baker sees every
     # declaration, so a non-periodic export bakes inert values that no code reads.
     values.setdefault("u_period_cells", (1, 1))
     values.setdefault("u_cell_scale", (1.0, 1.0))
+    values.setdefault("u_period", (1.0, 1.0))
+    values.setdefault("u_periodic_cell_size", (1.0, 1.0))
+    values.setdefault("u_inv_periodic_cell_size", (1.0, 1.0))
     values["u_cell_size"] = float(params.cell_size)
     positions, colours = stop_arrays(spec.colormap.resolved_stops())
     values["u_colormap_size"] = len(positions)
     values["u_colormap_stops"] = _rows(np.column_stack([colours, positions]), float)
     x0, y0, x1, y1 = (float(v) for v in spec.view.window)
-    size = params.cell_size
     center = (
-        _split_one(0.5 * (x0 + x1), size, "view.window"),
-        _split_one(0.5 * (y0 + y1), size, "view.window"),
+        _split_one(params, 0, 0.5 * (x0 + x1), "view.window"),
+        _split_one(params, 1, 0.5 * (y0 + y1), "view.window"),
     )
+    if params.period_cells is not None:  # the shader wraps cells: keep the centre's small
+        k_x, k_y = params.period_cells
+        center = ((center[0][0] % k_x, center[0][1]), (center[1][0] % k_y, center[1][1]))
     values["u_view_center_cell"] = (center[0][0], center[1][0])
     values["u_view_center_frac"] = (center[0][1], center[1][1])
-    values["u_view_span"] = ((x1 - x0) / size, (y1 - y0) / size)
-    depth_cell, depth_frac = _split_one(float(spec.view.z), size, "view.z")
+    values["u_view_span"] = ((x1 - x0) / sides[0], (y1 - y0) / sides[1])
+    values["u_view_cell_aspect"] = sides[1] / sides[0]
+    depth_cell, depth_frac = _split_one(params, 2, float(spec.view.z), "view.z")
     values["u_view_depth_cell"] = depth_cell
     values["u_view_depth_frac"] = depth_frac
     return values
@@ -566,13 +588,77 @@ def _parameter_lines(spec: NoiseSpec, params: NoiseParams) -> list[str]:
         lines.append(text)
     window = ", ".join(_number(v) for v in spec.view.window)
     depth = f", z = {_number(spec.view.z)}" if spec.dims == 3 else ""
-    lines.append(f"view: window [{window}]{depth}")
+    lines.append(f"view: window [{window}]{depth}" + (", periodic" if params.periodic else ""))
     lines += [
         f"derived: kernel radius r = {_number(params.radius)} units, cell size s = r / 2 = "
         f"{_number(params.cell_size)} units (GN_CELL_SIZE), {_number(params.mean_per_cell)} "
         f"impulses per cell on average, sigma = {_number(params.sigma)}",
     ]
+    if params.period is not None and params.period_cells is not None:
+        sides = _cell_sides(params)
+        lines.append(
+            f"periodic: period P = ({_number(params.period[0])}, {_number(params.period[1])}) "
+            f"units (GN_PERIOD), k = ({params.period_cells[0]}, {params.period_cells[1]}) cells "
+            f"per period (GN_PERIOD_CELLS) of side P / k = ({_number(sides[0])}, "
+            f"{_number(sides[1])}) units (GN_PERIODIC_CELL_SIZE)"
+        )
     return lines
+
+
+def _exact_reduction_reach(params: NoiseParams) -> float:
+    """|p| (noise units) below which the point form's float32 ``mod(p, P)`` is exact: ``P``
+    a float32 of ``b`` significant bits makes ``n P`` exact for ``|n| < 2^(24 - b)`` (and the
+    subtraction ``p - n P`` is exact by Sterbenz's lemma); 0 when a period is no float32."""
+    assert params.period is not None
+    reach = math.inf
+    for period in params.period:
+        single = np.float32(period)
+        if float(single) != period:
+            return 0.0
+        mantissa = int(np.frexp(single)[0] * 2**24)  # the 24-bit significand
+        bits = 24 - (mantissa & -mantissa).bit_length() + 1
+        reach = min(reach, 2.0 ** (24 - bits) * period)
+    return reach
+
+
+def _periodic_precision_lines(spec: NoiseSpec, params: NoiseParams) -> list[str]:
+    """The header's Precision paragraphs for a periodic spec (one string per paragraph)."""
+    assert params.period is not None
+    reach = _exact_reduction_reach(params)
+    depth = " (z: GN_CELL_SIZE)" if spec.dims == 3 else ""
+    if reach > 0:
+        exact = (
+            f"The reduction is exact for |p| < {_number(reach)} units with this period (so "
+            "gn_noise(p + vec2(i, j) * GN_PERIOD) == gn_noise(p) to the bit wherever both "
+            "points are float32); for a period that is not a float32 of few significant bits "
+            "(and beyond that |p|) it rounds by up to ~|p| * 6e-8 units, the float32 "
+            "resolution of p itself."
+        )
+    else:
+        exact = (
+            "This period is not exactly a float32, so the reduction rounds by up to "
+            "~|p| * 6e-8 units, the float32 resolution of p itself (periods such as 1, 2 or "
+            "0.75 reduce exactly)."
+        )
+    return [
+        "Periodic. n(p + (i P_x, j P_y)) = n(p) for all integers i, j: the same impulses wrap "
+        "around. The cell form takes (cell, frac) as designer.params.split_periodic gives "
+        "them, in units of the periodic cell sides GN_PERIODIC_CELL_SIZE = P / k along x and "
+        f"y{depth}: x mod P in double precision, split into cells of side P / k, so the "
+        "point is (cell + frac) * GN_PERIODIC_CELL_SIZE up to whole periods. Any int32 "
+        "cell.xy is taken modulo GN_PERIOD_CELLS (k), so the unwrapped cells q k + c of "
+        "split_periodic and the cells 0 .. k - 1 of one period give the same n, bit for bit; "
+        "it matches designer.evaluate to ~1e-5 at any distance.",
+        "",
+        "Precision. The point form first reduces p.xy modulo GN_PERIOD in float32 (mod), then "
+        "splits the remainder m in [0, P) with GN_PERIODIC_CELL_SIZE: after the reduction the "
+        f"precision depends on P, not on |p| (m resolves {_number(max(params.period) * 6e-8)} "
+        "units), so the point form matches designer.evaluate at the float32 p as closely far "
+        "out as near the origin (~1e-5), except where a kernel's truncation edge passes within "
+        "that rounding of the point, where the kernel may be cut differently: a step of at "
+        f"most t / sigma (here {_number(spec.kernel.truncation / params.sigma)}), at up to a "
+        "few points in 10^3. " + exact,
+    ]
 
 
 def _precision_bound(spec: NoiseSpec) -> float:
@@ -604,7 +690,9 @@ def _glsl_header(spec: NoiseSpec, params: NoiseParams) -> str:
         f"    vec3 {point.replace('gn_noise', 'gn_noise_colormap')}",
         "        the spec's colour of n",
         f"    float {cell}",
-        "        n at the point (cell + frac) * GN_CELL_SIZE, exact at any distance (Precision)",
+        "        n at the point (cell + frac) * "
+        + ("GN_PERIODIC_CELL_SIZE (Periodic)" if params.periodic else "GN_CELL_SIZE")
+        + ", exact at any distance (Precision)",
         f"    vec3 {cell.replace('gn_noise', 'gn_noise_colormap')}",
         "",
         f"e.g.  float n = {example};   vec3 rgb = {colormap_call};",
@@ -612,6 +700,8 @@ def _glsl_header(spec: NoiseSpec, params: NoiseParams) -> str:
         "n is the value designer.evaluate returns, to about 1e-5. The colour is",
         "colormap(clamp(0.5 + n / 6, 0, 1)), sRGB-encoded in [0, 1] like the designer's PNGs.",
         "",
+    ]
+    lines += _periodic_precision_lines(spec, params) if params.periodic else [
         "Precision. The cell form takes cell = floor(x / GN_CELL_SIZE) and frac =",
         "x / GN_CELL_SIZE - cell computed in double precision (on the CPU, per object, tile or",
         "camera origin; add small offsets to frac in the shader and re-split with floor), as",
@@ -623,6 +713,8 @@ def _glsl_header(spec: NoiseSpec, params: NoiseParams) -> str:
         "rounding of the point, the kernel may be cut differently: a step of at most t / sigma",
         f"(here {_number(spec.kernel.truncation / params.sigma)}), at up to a few points in 10^3",
         "(more in 3D, where more kernels reach a point, and farther out).",
+    ]
+    lines += [
         "",
         "Names: functions gn_*, macros and constants GN_*; one exported noise per program.",
         "",
@@ -710,6 +802,9 @@ def _export_webgl(spec: NoiseSpec, params: NoiseParams) -> str:
         "name": spec.name,
         "window": [float(v) for v in spec.view.window],
         "cellSize": float(params.cell_size),
+        "cellSides": [float(side) for side in _cell_sides(params)],
+        "period": None if params.period is None else [float(v) for v in params.period],
+        "periodCells": None if params.period_cells is None else list(params.period_cells),
         "vertex": vertex,
         "fragment": fragment,
     }
@@ -736,7 +831,9 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
         ``gn_noise(vec3 p, vec3 normal)``, plus exact ``(ivec cell, vec frac)`` forms) and
         ``gn_noise_colormap``; ``"shadertoy"``: a GLSL ES 3.00 ``mainImage`` showing the
         colormapped noise over ``view.window``; ``"webgl"``: a standalone HTML page that draws
-        it live with WebGL2, with pan and zoom.
+        it live with WebGL2, with pan and zoom. A periodic spec (``view.periodic``) exports
+        its periodic noise (periodic in x and y; the cell forms then take the cells of
+        :func:`designer.params.split_periodic`, of side ``P / k``).
 
     Returns
     -------
@@ -746,8 +843,8 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
     Raises
     ------
     ValueError
-        For an unknown target, a periodic spec (not exported yet), or a view too far out
-        for 32-bit cell indices.
+        For an unknown target, or a view too far out for 32-bit cell indices (one line,
+        naming the field).
 
     Examples
     --------
@@ -756,10 +853,6 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
     >>> glsl = designer.export_shader(spec, "glsl")  # doctest: +SKIP
     """
     chosen = _target(target)
-    if spec.view.periodic:
-        raise ValueError(
-            "view.periodic: periodic specs cannot be exported as shaders yet; allowed: false"
-        )
     params = noise_params(spec)
     if chosen.name == "glsl":
         return _export_glsl(spec, params)

@@ -212,6 +212,100 @@ def test_far_view_beyond_32_bit_cells_is_a_clear_error() -> None:
 
 
 # --------------------------------------------------------------------------------------------
+# periodic specs (view.periodic)
+
+
+def _periodic(window: list[float] | None = None, **changes: Any) -> NoiseSpec:
+    """SPEC made periodic (spec version 3) over ``window`` (default 1 x 0.75: k_x != k_y)."""
+    view = {"window": window or [0, 0, 1, 0.75], "periodic": True}
+    return _spec(version=3, view=view, **changes)
+
+
+def _header_text(text: str) -> str:
+    """The glsl export's header comment as one line of words (wrapping undone)."""
+    header = text[: text.index("#ifndef GN_EXPORTED_NOISE")]
+    return " ".join(" ".join(line[2:].split()) for line in header.splitlines()).strip()
+
+
+@pytest.mark.parametrize("dimension", ["2d", "solid", "surface"])
+def test_periodic_export_bakes_the_period(dimension: str) -> None:
+    """GN_PERIODIC and the renderer's periodic numbers: k, the cell scale, the period and the
+    periodic cell sides P / k (exact float32 literals); the header says what cell and frac
+    mean. A non-periodic export leaves GN_PERIODIC undefined (its periodic consts inert)."""
+    spec = _periodic(dimension=dimension)
+    params = noise_params(spec)
+    assert params.period_cells is not None
+    text = designer.export_shader(spec, "glsl")
+    assert "#define GN_PERIODIC" in text.split("#ifndef GN_EXPORTED_NOISE")[1]
+    k_x, k_y = params.period_cells
+    assert f"const ivec2 GN_PERIOD_CELLS = ivec2({k_x}, {k_y});" in text
+    assert k_x != k_y  # cells of different sides along x and y
+    np.testing.assert_array_equal(_floats(text, "GN_CELL_SCALE"), np.float32(params.cell_scale))
+    np.testing.assert_array_equal(_floats(text, "GN_PERIOD"), np.float32([1.0, 0.75]))
+    sides = np.float32([1.0 / k_x, 0.75 / k_y])
+    np.testing.assert_array_equal(_floats(text, "GN_PERIODIC_CELL_SIZE"), sides)
+    np.testing.assert_array_equal(
+        _floats(text, "GN_INV_PERIODIC_CELL_SIZE"), np.float32([k_x / 1.0, k_y / 0.75])
+    )
+    header = _header_text(text)
+    for needle in ("split_periodic", "GN_PERIODIC_CELL_SIZE = P / k", "modulo GN_PERIOD_CELLS",
+                   "reduces p.xy modulo GN_PERIOD in float32", "periodic: period P = (1, 0.75)",
+                   f"k = ({k_x}, {k_y}) cells"):
+        assert needle in header, needle
+    plain = designer.export_shader(_spec(dimension=dimension), "glsl")
+    assert "#define GN_PERIODIC" not in plain and "Periodic." not in plain
+
+
+def test_periodic_header_says_when_the_float32_reduction_is_exact() -> None:
+    # P = 1 x 0.75 (1 and 2 significant bits): n P exact for |n| < 2^22, |p| < 0.75 * 2^22
+    exact = designer.export_shader(_periodic())
+    assert "The reduction is exact for |p| < 3.14573e+06 units" in _header_text(exact)
+    inexact = designer.export_shader(_periodic(window=[0, 0, 0.3, 0.3]))
+    assert "This period is not exactly a float32" in _header_text(inexact)
+
+
+def test_periodic_view_uses_the_periodic_cell_sides() -> None:
+    """ShaderToy: the view centre split by split_periodic (reduced to 0 .. k - 1) and the span
+    in periodic cells per axis; WebGL: the period and the sides for the page's own split."""
+    window = [1e5 + 0.25, -3e4, 1e5 + 1.25, -3e4 + 0.75]  # far out, many periods
+    spec = _periodic(window=window)
+    params = noise_params(spec)
+    assert params.period_cells is not None
+    k_x, k_y = params.period_cells
+    sides = (1.0 / k_x, 0.75 / k_y)
+    text = designer.export_shader(spec, "shadertoy")
+    centre = re.search(r"const ivec2 GN_VIEW_CENTER_CELL = ivec2\((-?\d+), (-?\d+)\);", text)
+    assert centre is not None
+    # centre (1e5 + 0.75, -3e4 + 0.375) = (0.75, 0.375) modulo P = (1, 0.75)
+    scaled = (0.75 / sides[0], 0.375 / sides[1])
+    assert (int(centre.group(1)), int(centre.group(2))) == (int(scaled[0]), int(scaled[1]))
+    np.testing.assert_allclose(_floats(text, "GN_VIEW_CENTER_FRAC"),
+                               [scaled[0] % 1, scaled[1] % 1], atol=1e-6)
+    np.testing.assert_array_equal(_floats(text, "GN_VIEW_SPAN"), np.float32([k_x, k_y]))
+    assert _floats(text, "GN_VIEW_CELL_ASPECT")[0] == np.float32(sides[1] / sides[0])
+    page = designer.export_shader(spec, "webgl")
+    config = re.search(r'<script type="application/json" id="gn-config">(.*?)</script>', page,
+                       re.S)
+    assert config is not None
+    settings = json.loads(config.group(1))
+    assert settings["period"] == [1.0, 0.75] and settings["periodCells"] == [k_x, k_y]
+    assert settings["cellSides"] == list(sides)
+    plain = json.loads(re.findall(r'id="gn-config">(.*?)</script>',
+                                  designer.export_shader(_spec(), "webgl"), re.S)[0])
+    cell_size = noise_params(_spec()).cell_size
+    assert plain["period"] is None and plain["cellSides"] == [cell_size, cell_size]
+
+
+def test_periodic_presets_export_every_target(tmp_path: Path) -> None:
+    for path in sorted((ROOT / "presets").glob("tileable-*.json")):
+        spec = load_spec(path)
+        assert spec.view.periodic
+        for target in export.TARGET_NAMES:
+            text = designer.export_shader(spec, target)
+            assert "GN_PERIODIC" in text, (path.name, target)
+
+
+# --------------------------------------------------------------------------------------------
 # the shadertoy and webgl targets (text)
 
 

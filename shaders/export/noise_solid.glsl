@@ -6,24 +6,34 @@
 //   const float GN_CELL_SIZE                   cell side s, noise units
 //   float gn_noise(vec3 p)                     normalised noise n at p (noise units)
 //   float gn_noise(ivec3 cell, vec3 frac)      n at the point (cell + frac) * GN_CELL_SIZE,
-//                                              frac in [0, 1): exact at any distance
+//                                              frac in [0, 1): exact at any distance;
+//                                              periodic (GN_PERIODIC): x and y of the point
+//                                              in units of GN_PERIODIC_CELL_SIZE, any int32
+//                                              cell.xy (taken modulo GN_PERIOD_CELLS)
 //   vec3  gn_noise_colormap(vec3 p)            the spec's colour of n (sRGB-encoded, [0, 1])
 //   vec3  gn_noise_colormap(ivec3 cell, vec3 frac)
 //   float gn_noise_plane(ivec2 cell, vec2 frac)   n on the view slice z = view.z
 
 #include "lib/gabor.glsl"
 #include "export/colormap.glsl"
+#include "export/split.glsl"
 
 uniform float u_cell_size;
 uniform int u_view_depth_cell;
 uniform float u_view_depth_frac;
 
 float gn_noise(ivec3 cell, vec3 frac) {
+#if defined GN_PERIODIC
+    cell.xy = gn_periodic_cells(cell.xy);
+#endif
     return gn_gabor3d_cell(cell, frac);
 }
 
 float gn_noise(vec3 p) {
-    return gn_gabor3d(p);
+    ivec3 cell;
+    vec3 frac;
+    gn_export_split(p, cell, frac);
+    return gn_noise(cell, frac);
 }
 
 vec3 gn_noise_colormap(ivec3 cell, vec3 frac) {

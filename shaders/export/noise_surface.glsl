@@ -9,26 +9,33 @@
 //                                              surface with that normal (any length > 0)
 //   float gn_noise(ivec3 cell, vec3 frac, vec3 normal)
 //                                              n at the point (cell + frac) * GN_CELL_SIZE,
-//                                              frac in [0, 1): exact at any distance
+//                                              frac in [0, 1): exact at any distance;
+//                                              periodic (GN_PERIODIC): x and y of the point
+//                                              in units of GN_PERIODIC_CELL_SIZE, any int32
+//                                              cell.xy (taken modulo GN_PERIOD_CELLS)
 //   vec3  gn_noise_colormap(vec3 p, vec3 normal)    the spec's colour of n (sRGB, [0, 1])
 //   vec3  gn_noise_colormap(ivec3 cell, vec3 frac, vec3 normal)
 //   float gn_noise_plane(ivec2 cell, vec2 frac)   n on the view plane z = view.z, normal +z
 
 #include "lib/surface.glsl"
 #include "export/colormap.glsl"
+#include "export/split.glsl"
 
 uniform float u_cell_size;
 uniform int u_view_depth_cell;
 uniform float u_view_depth_frac;
 
 float gn_noise(ivec3 cell, vec3 frac, vec3 normal) {
+#if defined GN_PERIODIC
+    cell.xy = gn_periodic_cells(cell.xy);
+#endif
     return gn_surface3d_cell(cell, frac, normalize(normal));
 }
 
 float gn_noise(vec3 p, vec3 normal) {
     ivec3 cell;
     vec3 frac;
-    gn_split(p, cell, frac);
+    gn_export_split(p, cell, frac);
     return gn_noise(cell, frac, normal);
 }
 

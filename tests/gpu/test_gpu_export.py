@@ -30,8 +30,8 @@ from numpy.typing import NDArray
 
 import designer
 from designer.colormap import apply_colormap, quantize
-from designer.params import noise_params, split_coordinates
-from designer.spec import NoiseSpec, parse_spec
+from designer.params import noise_params, split_axis
+from designer.spec import NoiseSpec, load_spec, parse_spec
 
 TOLERANCE = 1e-3
 GRID = 48  # points per side of each test grid
@@ -161,14 +161,30 @@ def _points(spec: NoiseSpec, origin: tuple[float, float, float] | None) -> NDArr
     return points
 
 
+def split_points(
+    spec: NoiseSpec, points: NDArray[np.float64]
+) -> tuple[NDArray[np.int64], NDArray[np.float32]]:
+    """(cells, fracs) of points as the exported cell form takes them: per axis
+    ``designer.params.split_axis`` (``split_coordinates``; ``split_periodic`` on a periodic
+    axis, unwrapped cells of any sign)."""
+    params = noise_params(spec)
+    pieces = [split_axis(params, axis, points[:, axis]) for axis in range(points.shape[1])]
+    return (
+        np.stack([cells for cells, _ in pieces], axis=1),
+        np.stack([fracs for _, fracs in pieces], axis=1),
+    )
+
+
 def _run_harness(
     ctx: moderngl.Context,
     spec: NoiseSpec,
     version: str,
     points: NDArray[np.float64],
     normals: NDArray[np.float64] | None,
+    cells_fracs: tuple[NDArray[np.int64], NDArray[np.float32]] | None = None,
 ) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]:
-    """(n by the cell form, n by the point form, colour by the cell form) at ``points``."""
+    """(n by the cell form, n by the point form, colour by the cell form) at ``points``; the
+    cell form gets ``cells_fracs`` (default :func:`split_points` of the points)."""
     exported = designer.export_shader(spec, "glsl")
     cell_call, point_call, colour_call = _CALLS[spec.dimension]
     fragment = (
@@ -182,8 +198,9 @@ def _run_harness(
     )
     count = len(points)
     width, height = GRID, -(-count // GRID)
-    cell_size = noise_params(spec).cell_size
-    cells, fracs = split_coordinates(points, cell_size)
+    if cells_fracs is None:
+        cells_fracs = split_points(spec, points)
+    cells, fracs = cells_fracs
     padded = 3 - points.shape[1]
 
     def texture(data: NDArray[Any], dtype: str) -> moderngl.Texture:
@@ -495,3 +512,176 @@ def test_glsl_export_with_awkward_text_still_validates(tmp_path: Path) -> None:
 @pytest.mark.parametrize("name", list(SPECS))
 def test_shadertoy_export_validates_as_glsl_es_300(tmp_path: Path, name: str) -> None:
     _validate(tmp_path, shadertoy_fragment(make_spec(name)), f"shadertoy-{name}")
+
+
+# --------------------------------------------------------------------------------------------
+# Periodic specs (view.periodic): the exported noise is designer.evaluate's periodic noise
+
+ROOT = Path(__file__).resolve().parents[2]
+
+PERIODIC_SPECS: dict[str, dict[str, Any]] = {
+    # P = (1, 0.75): k = (21, 15), cells of different sides along x and y
+    "periodic-2d": {
+        "seed": 7,
+        "kernel": {"bandwidth": 13, "truncation": 0.05, "impulses_per_kernel": 64},
+        "regions": [{"frequency": [20, 28], "orientation": [0, 360]}],
+        "colormap": {"name": "viridis"},
+        "view": {"window": [0, 0, 1, 0.75], "periodic": True},
+    },
+    "periodic-solid": {
+        "seed": 11,
+        "dimension": "solid",
+        "kernel": {"bandwidth": 12, "truncation": 0.05, "impulses_per_kernel": 64},
+        "regions": [{"frequency": [10, 14], "orientation": [0, 360], "elevation": [-90, 90]}],
+        "colormap": {"name": "magma"},
+        "view": {"window": [0, 0, 0.5, 0.5], "z": 0.375, "periodic": True},
+    },
+    "periodic-surface": {
+        "seed": 5,
+        "dimension": "surface",
+        "kernel": {"bandwidth": 12, "truncation": 0.05, "impulses_per_kernel": 64},
+        "regions": [{"frequency": [10, 14], "orientation": [0, 360], "elevation": [-60, 60]}],
+        "view": {"window": [0, 0, 0.5, 0.625], "z": -0.25, "periodic": True},
+    },
+}
+PERIODIC_NAMES = ["tileable-stone-floor", *PERIODIC_SPECS]
+
+
+def make_periodic_spec(name: str) -> NoiseSpec:
+    """A periodic spec: a shipped tileable preset, or one of PERIODIC_SPECS (dyadic periods
+    and windows, so that points shifted by whole periods can be exact float32 values)."""
+    if name not in PERIODIC_SPECS:
+        return load_spec(ROOT / "presets" / f"{name}.json")
+    data: dict[str, Any] = {"format": "gabor-noise-spec", "version": 3, "name": f"export-{name}"}
+    data.update(PERIODIC_SPECS[name])
+    return parse_spec(data)
+
+
+def _straddling_origin(spec: NoiseSpec, periods: float = 0.0) -> tuple[float, float, float]:
+    """Lower-left corner of a period-sized window that crosses the period's edge in x and y
+    (half a period right, a quarter down), ``periods`` whole periods out along x and -y."""
+    x0, y0, _, _ = spec.view.window
+    px, py = spec.view.period
+    return (x0 + (periods + 0.5) * px, y0 - (periods + 0.25) * py, spec.view.z)
+
+
+def _assert_point_form_close(
+    spec: NoiseSpec, by_point: NDArray[np.float32], expected: NDArray[np.float32], label: str
+) -> None:
+    """The point form's rule near the origin (test_exported_point_form_near_the_origin)."""
+    error = np.abs(by_point - expected)
+    edge_step = spec.kernel.truncation / noise_params(spec).sigma
+    print(f"{label}: point form median {np.median(error):.2e}, max {error.max():.2e}, "
+          f"{int(np.sum(error > TOLERANCE))} of {len(error)} above {TOLERANCE}")
+    assert float(np.median(error)) < 1e-4
+    assert float(np.mean(error <= TOLERANCE)) >= 0.995
+    assert float(error.max()) <= 2 * edge_step + TOLERANCE
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("version", ["330", "430"])
+@pytest.mark.parametrize("name", PERIODIC_NAMES)
+def test_periodic_export_matches_evaluate_across_the_period_edge(
+    fresh_context: moderngl.Context, name: str, version: str
+) -> None:
+    """A period-sized grid that crosses the period's edge in x and y (negative y included):
+    the cell form, given split_periodic's unwrapped cells of either sign, within 1e-3 of
+    designer.evaluate everywhere; the point form (float32 mod, then split) by the near-origin
+    rule of the non-periodic point form."""
+    spec = make_periodic_spec(name)
+    assert noise_params(spec).periodic
+    points = _points(spec, _straddling_origin(spec))
+    cells, _ = split_points(spec, points)
+    k_x = (noise_params(spec).period_cells or (0, 0))[0]
+    assert int(cells[:, 1].min()) < 0 and int(cells[:, 0].max()) >= k_x  # both edges crossed
+    normals = _normals(spec, len(points))
+    by_cell, by_point, _ = _run_harness(fresh_context, spec, version, points, normals)
+    expected = designer.evaluate(spec, points, normals)
+    cell_error = float(np.max(np.abs(by_cell - expected)))
+    print(f"{name} #version {version} across the edge: cell form {cell_error:.2e}")
+    assert 0.5 < float(np.std(expected)) < 1.5
+    assert cell_error <= TOLERANCE
+    seen = points.astype(np.float32).astype(np.float64)
+    _assert_point_form_close(spec, by_point, designer.evaluate(spec, seen, normals), name)
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", PERIODIC_NAMES)
+def test_periodic_export_is_as_exact_1e5_periods_out(
+    fresh_context: moderngl.Context, name: str
+) -> None:
+    """1e5 periods from the origin (|p| ~ 1e5 P): the cell form is exact as near the origin,
+    and so is the point form against evaluate at the float32 point it received: after the
+    reduction modulo P its precision no longer depends on |p| (the non-periodic point form is
+    far off there, test_exported_glsl_cell_form_is_exact_far_from_the_origin)."""
+    spec = make_periodic_spec(name)
+    points = _points(spec, _straddling_origin(spec, periods=1e5))
+    assert float(np.min(np.abs(points[:, 0]))) > 1e4
+    normals = _normals(spec, len(points))
+    by_cell, by_point, _ = _run_harness(fresh_context, spec, "330", points, normals)
+    expected = designer.evaluate(spec, points, normals)
+    cell_error = float(np.max(np.abs(by_cell - expected)))
+    print(f"{name} at 1e5 periods: cell form {cell_error:.2e}")
+    assert 0.5 < float(np.std(expected)) < 1.5
+    assert cell_error <= TOLERANCE
+    seen = points.astype(np.float32).astype(np.float64)
+    _assert_point_form_close(spec, by_point, designer.evaluate(spec, seen, normals), name)
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", PERIODIC_NAMES)
+def test_periodic_export_repeats_in_the_shader(fresh_context: moderngl.Context, name: str) -> None:
+    """n(p + (i P_x, j P_y)) == n(p) in the shader, near and 1e5 periods out. Points on a
+    2^-6 grid and dyadic periods, so every shifted point is exactly a float32 (asserted): the
+    cell form, given the unwrapped cells (q k + c), is then bit for bit the same (integer
+    wrap, same fraction); so is the point form, whose float32 mod of such points is exact."""
+    spec = make_periodic_spec(name)
+    x0, y0, _, _ = spec.view.window
+    px, py = spec.view.period
+    grid = np.arange(0, 1, 1 / 48)
+    xs, ys = np.meshgrid(np.floor((x0 + grid * px) * 64) / 64,
+                         np.floor((y0 + grid * py) * 64) / 64)
+    columns = [xs.ravel(), ys.ravel()]
+    if spec.dims == 3:
+        columns.append(np.full(xs.size, spec.view.z))
+    points = np.column_stack(columns)
+    normals = _normals(spec, len(points))
+    base_cell, base_point, _ = _run_harness(fresh_context, spec, "330", points, normals)
+    assert float(np.std(base_cell)) > 0.3
+    for i, j in [(1, 0), (0, -1), (3, 2), (-2, 5), (100_000, -100_000)]:
+        moved = points.copy()
+        moved[:, 0] += i * px
+        moved[:, 1] += j * py
+        assert np.array_equal(moved.astype(np.float32).astype(np.float64), moved)
+        by_cell, by_point, _ = _run_harness(fresh_context, spec, "330", moved, normals)
+        point_step = float(np.max(np.abs(by_point - base_point)))
+        print(f"{name} shifted by ({i}, {j}) periods: point form max step {point_step:.2e}")
+        np.testing.assert_array_equal(by_cell.view(np.uint32), base_cell.view(np.uint32))
+        np.testing.assert_array_equal(by_point.view(np.uint32), base_point.view(np.uint32))
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", PERIODIC_NAMES)
+def test_periodic_shadertoy_shows_the_render(fresh_context: moderngl.Context, name: str) -> None:
+    """The spec's window fitted to the canvas (aspect kept: 128 x 96 for a 4:3 window, whose
+    cells are not square), and a pan of 0.6 widths that crosses the period's edge."""
+    spec = make_periodic_spec(name)
+    x0, y0, x1, y1 = spec.view.window
+    size = (128, round(128 * (y1 - y0) / (x1 - x0)))
+    shown = _draw_shadertoy(fresh_context, shadertoy_fragment(spec), size, time=0.0)
+    _assert_levels_close(shown, _cpu_levels(spec, size))
+    panned = _draw_shadertoy(fresh_context, shadertoy_fragment(spec, 0.05), size, time=12.0)
+    moved = (x0 + 0.6 * (x1 - x0), y0, x1 + 0.6 * (x1 - x0), y1)
+    _assert_levels_close(panned, _cpu_levels(spec, size, moved))
+
+
+@pytest.mark.parametrize("name", PERIODIC_NAMES)
+def test_periodic_exports_validate(tmp_path: Path, name: str) -> None:
+    """glsl as GLSL 3.30 and ES 3.00, shadertoy as ES 3.00 in its prelude (glslangValidator)."""
+    spec = make_periodic_spec(name)
+    exported = designer.export_shader(spec, "glsl")
+    call = _GLSL_MAINS[spec.dimension]
+    main = f"out vec4 o_colour;\nvoid main() {{ o_colour = vec4({call}); }}\n"
+    for header in ("#version 330\n", "#version 300 es\nprecision highp float;\n"):
+        _validate(tmp_path, header + exported + main, f"{name}-{header.split()[1]}")
+    _validate(tmp_path, shadertoy_fragment(spec), f"shadertoy-{name}")
