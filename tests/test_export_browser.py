@@ -5,7 +5,9 @@ Chromium is Debian's ``chromium`` package driven by Playwright, as in
 another executable). The page is opened from ``file://`` with every network request refused,
 so it must be standalone. Its canvas pixels (read back with ``gl.readPixels`` through the
 page's ``gnViewer`` hook) must match the designer's 8-bit render within a few levels.
-A screenshot goes to ``out/test-artifacts/export-webgl.png`` for people to look at.
+A periodic spec's page is dragged across the period's edge and moved 1e5 periods out, and
+must still match the (periodic) render. A screenshot goes to
+``out/test-artifacts/export-webgl.png`` for people to look at.
 """
 
 from __future__ import annotations
@@ -50,6 +52,15 @@ SPECS: dict[str, dict[str, Any]] = {
         "regions": [{"frequency": [6, 9], "orientation": [0, 360], "elevation": [-90, 90]}],
         "colormap": {"name": "magma"},
         "view": {"window": [0, 0, 1, 1], "z": 0.3},
+    },
+    # tileable: the page splits its centre modulo the period and pans across the period's edge
+    "periodic": {
+        "version": 3,
+        "seed": 21,
+        "kernel": {"bandwidth": 9, "truncation": 0.05, "impulses_per_kernel": 32},
+        "regions": [{"frequency": [10, 14], "orientation": [0, 360]}],
+        "colormap": {"name": "viridis"},
+        "view": {"window": [0.5, -0.25, 1.5, 0.75], "periodic": True},
     },
 }
 
@@ -143,6 +154,24 @@ def test_webgl_page_draws_the_noise_pans_and_zooms(tmp_path: Path) -> None:
                     page.wait_for_timeout(100)
                     np.testing.assert_allclose(page.evaluate("gnViewer.window()"),
                                                spec.view.window, rtol=0, atol=1e-9)
+                if name == "periodic":
+                    # drag by a quarter canvas right and up: the view crosses the period's
+                    # edge in x and y, seamlessly (the periodic render of the moved window)
+                    x0, y0, x1, y1 = spec.view.window
+                    page.mouse.move(64, 64)
+                    page.mouse.down()
+                    page.mouse.move(96, 32, steps=4)
+                    page.mouse.up()
+                    page.wait_for_timeout(100)
+                    shift = 0.25 * (x1 - x0)
+                    moved = (x0 - shift, y0 - shift, x1 - shift, y1 - shift)
+                    np.testing.assert_allclose(page.evaluate("gnViewer.window()"), moved,
+                                               rtol=0, atol=1e-6)
+                    _assert_close(_canvas(page), _expected(spec, moved), "periodic dragged")
+                    # 1e5 periods out and across the edge: the same noise, as exact
+                    far = (x0 + 1e5 + 0.5, y0 - 1e5 + 0.5, x1 + 1e5 + 0.5, y1 - 1e5 + 0.5)
+                    page.evaluate(f"gnViewer.setWindow({list(far)})")
+                    _assert_close(_canvas(page), _expected(spec, far), "periodic far")
         finally:
             browser.close()
     assert requests == []
