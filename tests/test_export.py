@@ -296,7 +296,7 @@ def test_periodic_view_uses_the_periodic_cell_sides() -> None:
     assert plain["period"] is None and plain["cellSides"] == [cell_size, cell_size]
 
 
-def test_periodic_presets_export_every_target(tmp_path: Path) -> None:
+def test_periodic_presets_export_every_target() -> None:
     for path in sorted((ROOT / "presets").glob("tileable-*.json")):
         spec = load_spec(path)
         assert spec.view.periodic
