@@ -12,6 +12,16 @@ Tolerance: 1e-3 in units of sigma (the contract's), on every point. The exported
 take the same impulses as the reference (same hash, stream, tables, exact truncation test on
 the same float32 fractions) and differ only by float32 arithmetic, about 1e-5 (printed); the
 point forms split the position in float32 (see their test for what that allows).
+
+Periodic specs (the tileable stone-floor preset and small 2D / solid / surface specs with
+dyadic periods, one of them with cells of different sides along x and y): the same 1e-3 against
+``designer.evaluate`` across the period's edge and 1e5 periods out (measured: cell forms 1e-6
+to 7e-5, point forms at most 7e-5). Repetition in the shader, ``n(p + (i P_x, j P_y)) ==
+n(p)``, is asserted bit for bit (tolerance 0), for points and shifts that are exact float32
+values: the cell form then gets the same fraction and cells that differ by ``i k`` (an exact
+integer wrap), and the point form's float32 ``mod`` of such a point is exact (a dyadic ``P``
+of few bits, ``|p| < 2^(24 - bits) P``), so nothing is left to rounding. For a period that is
+not such a float32 the reduction rounds (documented; not asserted here).
 """
 
 from __future__ import annotations
