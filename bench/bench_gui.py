@@ -1,6 +1,9 @@
 """Frame times of the GUI: idle, while dragging a region, and time to the full preview.
 
-Runs the app twice in a subprocess (under ``xvfb-run`` when there is no ``DISPLAY``):
+First the fill-rate floor of the machine: ``bench/empty_window.py``, an empty hello_imgui
+docking window of the same size and renderer options (no MSAA); every figure is also printed
+as a ratio to its frame time (and CPU time per frame), measured in the same run. Then it runs
+the app twice in a subprocess (under ``xvfb-run`` when there is no ``DISPLAY``):
 
 1. ``python -m designer.gui --frames N``: mean and 95th-percentile frame time with the
    default design on screen;
@@ -59,22 +62,71 @@ def run(args: list[str], backend: str, state_dir: Path) -> dict[str, float]:
     return data
 
 
+def empty_window(frames: int, state_dir: Path) -> dict[str, float]:
+    """Run ``bench/empty_window.py`` for ``frames`` frames; its metrics."""
+    metrics = state_dir / "empty.json"
+    command = [sys.executable, str(ROOT / "bench" / "empty_window.py"), str(frames), str(metrics)]
+    if not os.environ.get("DISPLAY") and shutil.which("xvfb-run") is not None:
+        command = ["xvfb-run", "-a", "-s", "-screen 0 1600x1000x24", *command]
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
+    proc = subprocess.run(
+        command, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600, check=False
+    )
+    if proc.returncode != 0 or not metrics.is_file():
+        raise SystemExit(f"empty window failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
+    data: dict[str, float] = json.loads(metrics.read_text())
+    return data
+
+
+def _load() -> str:
+    try:
+        return " / ".join(f"{value:.2f}" for value in os.getloadavg())
+    except OSError:
+        return "?"
+
+
 def main() -> int:
     """Run both measurements and print a table."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--frames", type=int, default=200, help="frames of the idle run")
     parser.add_argument("--backend", default="auto", choices=["auto", "gpu", "cpu"])
     args = parser.parse_args()
+    load_before = _load()
     with tempfile.TemporaryDirectory() as tmp:
+        empty = empty_window(args.frames, Path(tmp))
         idle = run(["--frames", str(args.frames)], args.backend, Path(tmp))
         drag = run(["--replay-drag"], args.backend, Path(tmp))
-    table = Table(title=f"GUI frame times (preview backend: {args.backend})")
+    floor, cpu_floor = empty["frame_mean_ms"], empty["cpu_mean_ms"]
+
+    def ratio(value: float, base: float) -> str:
+        return f"{value / base:.1f}x" if base > 0 else "-"
+
+    title = f"GUI frame times (preview backend: {args.backend}; load {load_before} -> {_load()})"
+    table = Table(title=title)
     table.add_column("measurement")
     table.add_column("value", justify="right")
-    table.add_row("idle frame time, mean", f"{idle['frame_mean_ms']:.1f} ms")
+    table.add_column("/ empty window", justify="right")
+    table.add_row("empty window frame time, mean", f"{floor:.1f} ms", "1.0x")
+    table.add_row("empty window cpu time per frame", f"{cpu_floor:.1f} ms", "1.0x")
+    table.add_row(
+        "idle frame time, mean",
+        f"{idle['frame_mean_ms']:.1f} ms",
+        ratio(idle["frame_mean_ms"], floor),
+    )
     table.add_row("idle frame time, p95", f"{idle['frame_p95_ms']:.1f} ms")
-    table.add_row("frame time while dragging, mean", f"{drag.get('drag_frame_mean_ms', 0):.1f} ms")
+    table.add_row(
+        "idle cpu time per frame",
+        f"{idle['cpu_mean_ms']:.1f} ms",
+        ratio(idle["cpu_mean_ms"], cpu_floor),
+    )
+    drag_mean = drag.get("drag_frame_mean_ms", 0.0)
+    table.add_row("frame time while dragging, mean", f"{drag_mean:.1f} ms", ratio(drag_mean, floor))
     table.add_row("frame time while dragging, p95", f"{drag.get('drag_frame_p95_ms', 0):.1f} ms")
+    drag_cpu = drag.get("drag_cpu_mean_ms", 0.0)
+    table.add_row(
+        "cpu time per frame while dragging", f"{drag_cpu:.1f} ms", ratio(drag_cpu, cpu_floor)
+    )
     table.add_row(
         "release -> full 512^2 preview", f"{drag.get('full_preview_after_drag_ms', 0):.0f} ms"
     )
