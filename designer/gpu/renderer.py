@@ -169,6 +169,10 @@ class GpuRenderer:
         if memory_budget < 2**20:
             raise ValueError(f"memory_budget: {memory_budget} bytes; allowed: >= 1 MiB")
         self.ctx = ctx
+        # The buffers below belong to the context current when they are made: make ours
+        # current (as every rendering method does; another context, or a released one, may be
+        # current now).
+        ctx.__enter__()
         self.method: Method = method
         self.bins = None if bins is None else (int(bins[0]), int(bins[1]))
         self.memory_budget = int(memory_budget)

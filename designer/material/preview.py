@@ -296,6 +296,7 @@ class MaterialPreviewRenderer:
 
     def __init__(self, ctx: moderngl.Context, lighting: Lighting | None = None) -> None:
         self.ctx = ctx
+        ctx.__enter__()  # its buffers and textures below belong to the current context
         self.lighting = lighting if lighting is not None else Lighting()
         self._programs: dict[_ProgramKey, moderngl.Program] = {}
         self._meshes: dict[int, tuple[Mesh, moderngl.Buffer, moderngl.Buffer]] = {}

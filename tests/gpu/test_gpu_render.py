@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+from pathlib import Path
 from typing import Any
 
 import moderngl
@@ -10,10 +11,13 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
+import designer
 from designer.gpu import GpuRenderer
 from designer.params import noise_params, pixel_centers
 from designer.reference import evaluate_points, generate_impulses, render_slice
 from designer.spec import NoiseSpec, parse_spec
+
+PRESETS = Path(__file__).resolve().parents[2] / "presets"
 
 pytestmark = pytest.mark.gl
 
@@ -306,3 +310,23 @@ def test_render_uses_its_own_context_when_another_is_current(
     # and the renderer's context stays usable directly afterwards (it is left current)
     framebuffer = renderer.ctx.simple_framebuffer((8, 8), components=1, dtype="f4")
     framebuffer.release()
+
+
+@pytest.mark.gl
+def test_renderer_made_while_another_context_is_current(gl_context: moderngl.Context) -> None:
+    """A renderer made right after another context was released (a test module's own, a
+    window's) still puts its buffers in its own context: its render matches one made with its
+    context current (regression: binned renders were wrong, with GL_INVALID_OPERATION)."""
+    spec = designer.load_spec(PRESETS / "default.json")
+    reference = GpuRenderer(gl_context, method="binned")
+    expected = reference.render(spec, 32, 32)
+    reference.release()
+    other = moderngl.create_standalone_context(backend="egl", require=430)
+    other.release()  # leaves no usable context current
+    renderer = GpuRenderer(gl_context, method="binned")
+    try:
+        image = renderer.render(spec, 32, 32)
+    finally:
+        renderer.release()
+    assert gl_context.error == "GL_NO_ERROR"
+    np.testing.assert_array_equal(image, expected)
