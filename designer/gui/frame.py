@@ -80,57 +80,25 @@ def update_preview(session: Session) -> None:
 def _update_preview_gpu(session: Session, request: PreviewRequest | None) -> None:
     """GPU preview: the render runs here, on imgui's context, for the design now shown.
 
-    Its parameters (``noise_params``: ~1-5 ms of quadrature) are computed here too and cached
-    per spec, so every draft is of the current design (no stale interim frames, no round trip
-    to a worker process competing with the rasteriser for the cores). Drafts are sized by
-    :class:`~designer.gui.preview.DraftSizer` to fit the frame budget.
+    ``GpuRenderer.render`` computes the spec's parameters (``noise_params``: ~1-5 ms of
+    quadrature) and caches them per spec, so every draft is of the current design (no stale
+    interim frames, no round trip to a worker process competing with the rasteriser for the
+    cores). Drafts are sized by :class:`~designer.gui.preview.DraftSizer` to fit the frame
+    budget.
     """
-    if request is None:
-        return
-    spec: NoiseSpec = request.key[0]  # type: ignore[index]
-    window: Window = request.key[1]  # type: ignore[index]
-    params = _cached_params(session, spec)
-    if params is None:
-        session.scheduler.shown(request)  # do not retry a failing design
-        return
-    render_gpu(session, request, spec, window, params)
+    if request is not None:
+        spec: NoiseSpec = request.key[0]  # type: ignore[index]
+        window: Window = request.key[1]  # type: ignore[index]
+        render_gpu(session, request, spec, window)
 
 
-_PARAMS_CACHE_SIZE = 16
-
-
-def _cached_params(session: Session, spec: NoiseSpec) -> Any:
-    """``noise_params(spec)``, cached (most recent 16 specs); None (error shown) on failure."""
-    from designer.params import noise_params
-
-    cache = session.params_cache
-    try:
-        params = cache.get(spec)
-    except TypeError:  # an unhashable spec: compute it each time
-        params, cache = None, {}
-    if params is None:
-        try:
-            params = noise_params(spec)
-        except Exception as error:  # shown in the panel; the app keeps running
-            session.preview_error = f"{type(error).__name__}: {error}"
-            return None
-        cache[spec] = params
-        while len(cache) > _PARAMS_CACHE_SIZE:
-            cache.pop(next(iter(cache)))
-    return params
-
-
-def render_gpu(
-    session: Session, request: PreviewRequest, spec: NoiseSpec, window: Window, params: Any
-) -> None:
-    from designer.params import pixel_centers
-
+def render_gpu(session: Session, request: PreviewRequest, spec: NoiseSpec, window: Window) -> None:
+    """Render ``request`` of ``spec`` over ``window`` on the GUI's renderer and show it; a
+    failure (an invalid design, a GL error) is shown in the panel and not retried."""
     start = time.perf_counter()
     try:
         size = request.size
-        x_centers, y_centers = pixel_centers(window, size, size)
-        depth = float(spec.view.z) if params.dims == 3 else None
-        image = session.gl.gpu.render_grid(params, x_centers, y_centers, depth)
+        image = session.gl.gpu.render(spec, size, size, window)
     except Exception as error:  # shown in the panel; the app keeps running
         session.preview_error = f"{type(error).__name__}: {error}"
         session.scheduler.shown(request)

@@ -219,8 +219,6 @@ class Session:
     python_seconds: float = 0.0
     menu_window: str = ""
     seed_text: str | None = None
-    params_cache: dict[NoiseSpec, Any] = field(default_factory=dict)
-    """``noise_params`` of the latest specs the GPU preview rendered (see designer.gui.frame)."""
     draft_sizer: DraftSizer = field(default_factory=DraftSizer)
     measured_pending_expected: tuple[NoiseSpec, tuple[float, float]] | None = None
     drag_fft_updates: int = 0

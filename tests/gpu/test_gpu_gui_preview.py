@@ -13,7 +13,6 @@ from designer.gui import files
 from designer.gui.app import make_session
 from designer.gui.frame import render_gpu
 from designer.gui.preview import PreviewRequest
-from designer.params import noise_params
 from designer.spec import load_spec
 
 PRESETS = Path(__file__).resolve().parents[2] / "presets"
@@ -32,7 +31,7 @@ def test_gpu_preview_matches_reference(
     session.gl.gpu = renderer  # no GL context of imgui's: textures are not uploaded
     window = spec.view.window
     request = PreviewRequest((spec, window), 64)
-    render_gpu(session, request, spec, window, noise_params(spec))
+    render_gpu(session, request, spec, window)
     assert session.preview_error is None
     assert session.preview_image is not None and session.preview_image.shape == (64, 64)
     expected = render(spec, 64, 64, window, backend="cpu")
