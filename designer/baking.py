@@ -57,7 +57,15 @@ from .atomic import commit, staged
 from .colormap import apply_colormap, to_display_unit
 from .spec import NoiseSpec, replace, save_spec
 
-__all__ = ["BakeResult", "BakedMaps", "NormalConvention", "bake", "bake_maps", "normal_map"]
+__all__ = [
+    "BakeResult",
+    "BakedMaps",
+    "NormalConvention",
+    "bake",
+    "bake_file_names",
+    "bake_maps",
+    "normal_map",
+]
 
 NormalConvention = Literal["opengl", "directx"]
 
@@ -327,6 +335,37 @@ def _gltf_text(name: str, maps: BakedMaps, images: dict[str, str]) -> str:
     return text + "\n"
 
 
+def bake_file_names(stem: str, normal: NormalConvention = "opengl") -> dict[str, str]:
+    """The file names a bake writes, by kind.
+
+    Parameters
+    ----------
+    stem : str
+        File stem (see :func:`bake`'s ``name``).
+    normal : {"opengl", "directx"}
+        A DirectX bake also writes ``normal_opengl`` (glTF's convention).
+
+    Returns
+    -------
+    dict of str to str
+        ``height`` (EXR), ``albedo``, ``roughness``, ``metalness``, ``orm``, ``normal``
+        (PNG), ``gltf`` and ``spec`` (JSON), in that order.
+    """
+    names = {
+        "height": f"{stem}_height.exr",
+        "albedo": f"{stem}_albedo.png",
+        "roughness": f"{stem}_roughness.png",
+        "metalness": f"{stem}_metalness.png",
+        "orm": f"{stem}_orm.png",
+        "normal": f"{stem}_normal.png",
+        "gltf": f"{stem}.gltf",
+        "spec": f"{stem}.json",
+    }
+    if normal == "directx":
+        names["normal_opengl"] = f"{stem}_normal_opengl.png"
+    return names
+
+
 def bake(
     spec: NoiseSpec,
     directory: str | os.PathLike[str],
@@ -376,18 +415,7 @@ def bake(
     stem = name if name is not None else _file_stem(spec.name)
     folder = Path(directory)
     folder.mkdir(parents=True, exist_ok=True)
-    names = {
-        "height": f"{stem}_height.exr",
-        "albedo": f"{stem}_albedo.png",
-        "roughness": f"{stem}_roughness.png",
-        "metalness": f"{stem}_metalness.png",
-        "orm": f"{stem}_orm.png",
-        "normal": f"{stem}_normal.png",
-        "gltf": f"{stem}.gltf",
-        "spec": f"{stem}.json",
-    }
-    if normal == "directx":
-        names["normal_opengl"] = f"{stem}_normal_opengl.png"
+    names = bake_file_names(stem, normal)
     glb_images = {
         "albedo": names["albedo"],
         "orm": names["orm"],

@@ -114,14 +114,14 @@ def _card(preset: PresetResult) -> _Card:
     period: str | None = None
     baked: tuple[tuple[str, str], ...] = ()
     if periodic:
-        from ..baking import _file_stem
+        from ..baking import _file_stem, bake_file_names
 
-        stem = _file_stem(name)
+        files = bake_file_names(_file_stem(name))
         period = f"{_number(spec.view.period[0])} × {_number(spec.view.period[1])}"
-        maps = ["height.exr", "albedo.png", "normal.png", "roughness.png", "metalness.png"]
+        maps = ["height", "albedo", "normal", "roughness", "metalness"]
         baked = (
-            ("glTF", _href(name, "bake", stem + ".gltf")),
-            *((item, _href(name, "bake", f"{stem}_{item}")) for item in maps),
+            ("glTF", _href(name, "bake", files["gltf"])),
+            *((files[kind].split("_")[-1], _href(name, "bake", files[kind])) for kind in maps),
         )
     shown = name + ("-tiled.png" if periodic else ".png")
     return _Card(

@@ -173,11 +173,11 @@ def _preset_files(
 
 def _periodic_files(directory: Path, name: str) -> dict[str, Path]:
     """Extra outputs of a periodic preset: the tiled PNG and the bake's glTF (in bake/)."""
-    from ..baking import _file_stem
+    from ..baking import _file_stem, bake_file_names
 
     return {
         "tiled": directory / f"{name}-tiled.png",
-        "bake": directory / "bake" / f"{_file_stem(name)}.gltf",
+        "bake": directory / "bake" / bake_file_names(_file_stem(name))["gltf"],
     }
 
 
