@@ -604,11 +604,24 @@ def test_periodic_export_matches_evaluate_across_the_period_edge(
     cells, _ = split_points(spec, points)
     k_x = (noise_params(spec).period_cells or (0, 0))[0]
     assert int(cells[:, 1].min()) < 0 and int(cells[:, 0].max()) >= k_x  # both edges crossed
+    _assert_both_forms_match(fresh_context, spec, version, points, name, "across the edge")
+
+
+def _assert_both_forms_match(
+    ctx: moderngl.Context,
+    spec: NoiseSpec,
+    version: str,
+    points: NDArray[np.float64],
+    name: str,
+    where: str,
+) -> None:
+    """The exported cell form within TOLERANCE of evaluate at ``points``, the point form by
+    the near-origin rule against evaluate at the float32 points it received."""
     normals = _normals(spec, len(points))
-    by_cell, by_point, _ = _run_harness(fresh_context, spec, version, points, normals)
+    by_cell, by_point, _ = _run_harness(ctx, spec, version, points, normals)
     expected = designer.evaluate(spec, points, normals)
     cell_error = float(np.max(np.abs(by_cell - expected)))
-    print(f"{name} #version {version} across the edge: cell form {cell_error:.2e}")
+    print(f"{name} #version {version} {where}: cell form {cell_error:.2e}")
     assert 0.5 < float(np.std(expected)) < 1.5
     assert cell_error <= TOLERANCE
     seen = points.astype(np.float32).astype(np.float64)
@@ -627,15 +640,7 @@ def test_periodic_export_is_as_exact_1e5_periods_out(
     spec = make_periodic_spec(name)
     points = _points(spec, _straddling_origin(spec, periods=1e5))
     assert float(np.min(np.abs(points[:, 0]))) > 1e4
-    normals = _normals(spec, len(points))
-    by_cell, by_point, _ = _run_harness(fresh_context, spec, "330", points, normals)
-    expected = designer.evaluate(spec, points, normals)
-    cell_error = float(np.max(np.abs(by_cell - expected)))
-    print(f"{name} at 1e5 periods: cell form {cell_error:.2e}")
-    assert 0.5 < float(np.std(expected)) < 1.5
-    assert cell_error <= TOLERANCE
-    seen = points.astype(np.float32).astype(np.float64)
-    _assert_point_form_close(spec, by_point, designer.evaluate(spec, seen, normals), name)
+    _assert_both_forms_match(fresh_context, spec, "330", points, name, "at 1e5 periods")
 
 
 @pytest.mark.gl
