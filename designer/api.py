@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .params import noise_params, pixel_centers
+from .params import noise_params, pixel_centers, pixel_filter
 from .reference import evaluate_points, render_slice
 
 if TYPE_CHECKING:
@@ -49,14 +49,23 @@ def _check_size(width: int, height: int) -> None:
 
 
 def render_cpu(
-    spec: NoiseSpec, width: int, height: int, window: ArrayLike | None = None
+    spec: NoiseSpec,
+    width: int,
+    height: int,
+    window: ArrayLike | None = None,
+    antialias: bool = False,
 ) -> NDArray[np.float32]:
     """Render with the numpy reference (see :func:`render`)."""
     _check_size(width, height)
     params = noise_params(spec)
-    x_centers, y_centers = pixel_centers(_window(spec, window), width, height)
+    bounds = _window(spec, window)
+    x_centers, y_centers = pixel_centers(bounds, width, height)
     depth = spec.view.z if params.dims == 3 else None
-    return render_slice(params, x_centers, y_centers, depth)
+    filtered = None
+    if antialias:
+        spacing = ((bounds[2] - bounds[0]) / width, (bounds[3] - bounds[1]) / height)
+        filtered = pixel_filter(params, spacing)
+    return render_slice(params, x_centers, y_centers, depth, filtered)
 
 
 def _gpu() -> Any:
@@ -81,6 +90,7 @@ def render(
     height: int,
     window: ArrayLike | None = None,
     backend: Backend = "auto",
+    antialias: bool = False,
 ) -> NDArray[np.float32]:
     """Render unit-variance noise ``n`` on a W x H pixel grid.
 
@@ -95,6 +105,11 @@ def render(
     backend : {"auto", "gpu", "cpu"}
         "cpu" is the numpy reference, "gpu" the GLSL renderer through a headless moderngl
         context, "auto" the GPU when a context can be made, else the CPU with one warning.
+    antialias : bool
+        Return the noise convolved with the contract's Gaussian pixel filter (standard
+        deviation half the pixel spacing along each axis), computed analytically per kernel
+        (no supersampling): content far above the Nyquist frequency fades to 0 instead of
+        aliasing. Still divided by the unfiltered sigma. Default: exact point samples.
 
     Returns
     -------
@@ -103,7 +118,7 @@ def render(
     """
     _check_size(width, height)
     if backend == "cpu":
-        return render_cpu(spec, width, height, window)
+        return render_cpu(spec, width, height, window, antialias)
     if backend not in ("gpu", "auto"):
         raise ValueError(f"backend: {backend!r} is not allowed; expected 'auto', 'gpu' or 'cpu'")
     try:
@@ -115,8 +130,10 @@ def render(
         if not _fallback_warned:
             _fallback_warned = True
             warnings.warn(f"{error}; using the CPU reference", RuntimeWarning, stacklevel=2)
-        return render_cpu(spec, width, height, window)
-    result: NDArray[np.float32] = renderer.render(spec, width, height, _window(spec, window))
+        return render_cpu(spec, width, height, window, antialias)
+    result: NDArray[np.float32] = renderer.render(
+        spec, width, height, _window(spec, window), antialias=antialias
+    )
     return result
 
 

@@ -176,6 +176,7 @@ def bake_maps(
     *,
     tile: bool = True,
     backend: Backend = "auto",
+    antialias: bool = False,
 ) -> BakedMaps:
     """Render the noise and derive the texture maps (no files written).
 
@@ -190,6 +191,9 @@ def bake_maps(
         spec as it is with ``view.periodic`` false.
     backend : {"auto", "gpu", "cpu"}
         Renderer, as in :func:`designer.render`.
+    antialias : bool
+        Filter the height analytically (:func:`designer.render`'s ``antialias``); normals
+        are then the exact differences of the filtered height.
 
     Returns
     -------
@@ -205,7 +209,7 @@ def bake_maps(
     width, height = _size_pair(size)
     view = {**spec.view.model_dump(mode="json"), "periodic": bool(tile)}
     effective = replace(spec, view=view)
-    noise = render(effective, width, height, backend=backend)
+    noise = render(effective, width, height, backend=backend, antialias=antialias)
     unit = to_display_unit(noise)
     material = effective.material
     fixed = material.albedo_rgb
@@ -375,6 +379,7 @@ def bake(
     normal: NormalConvention = "opengl",
     backend: Backend = "auto",
     name: str | None = None,
+    antialias: bool = False,
 ) -> BakeResult:
     """Bake a spec's texture set and glTF plane into ``directory`` (created if missing).
 
@@ -393,6 +398,9 @@ def bake(
     name : str, optional
         File name stem; default the spec's name with characters other than letters, digits,
         ``-``, ``_`` and ``.`` replaced by ``_``.
+    antialias : bool
+        Bake the height with the analytic pixel filter (as :func:`designer.render`); the other
+        maps follow from it.
 
     Returns
     -------
@@ -411,7 +419,7 @@ def bake(
 
     if normal not in ("opengl", "directx"):
         raise ValueError(f"normal: {normal!r} is not allowed; expected opengl or directx")
-    maps = bake_maps(spec, size, tile=tile, backend=backend)
+    maps = bake_maps(spec, size, tile=tile, backend=backend, antialias=antialias)
     stem = name if name is not None else _file_stem(spec.name)
     folder = Path(directory)
     folder.mkdir(parents=True, exist_ok=True)

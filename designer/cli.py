@@ -200,6 +200,14 @@ BackendOption = Annotated[
 SeedOption = Annotated[
     int | None, typer.Option(help="Override the spec's seed (0 to 2^32-1).", show_default=False)
 ]
+AntialiasOption = Annotated[
+    bool,
+    typer.Option(
+        "--antialias/--no-antialias",
+        help="Filter each kernel analytically with a Gaussian pixel filter (std half a pixel): "
+        "no aliasing of content above the Nyquist frequency.",
+    ),
+]
 WindowOption = Annotated[
     tuple[float, float, float, float] | None,
     typer.Option(
@@ -338,6 +346,7 @@ def _render(
     height: int,
     window: Sequence[float],
     backend: BackendName,
+    antialias: bool = False,
 ) -> tuple[NDArray[np.float32], float]:
     """Render and time it; the CPU-fallback warning of backend "auto" goes to stderr."""
     from .api import render
@@ -345,7 +354,9 @@ def _render(
     start = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        image = render(spec, width, height, window=tuple(window), backend=backend.value)
+        image = render(
+            spec, width, height, window=tuple(window), backend=backend.value, antialias=antialias
+        )
     elapsed = time.perf_counter() - start
     for warning in caught:
         sys.stderr.write(f"warning: {_one_line(str(warning.message))}\n")
@@ -403,6 +414,16 @@ def render(
     backend: BackendOption = BackendName.auto,
     seed: SeedOption = None,
     bits: Annotated[int, typer.Option(help="Bits per channel of PNG outputs: 8 or 16.")] = 8,
+    antialias: Annotated[
+        bool | None,
+        typer.Option(
+            "--antialias/--no-antialias",
+            help="Filter each kernel analytically with a Gaussian pixel filter (std half a "
+            "pixel): no aliasing above the Nyquist frequency (default off, or as the --from "
+            "image was rendered).",
+            show_default=False,
+        ),
+    ] = None,
     from_image: Annotated[
         str | None,
         typer.Option(
@@ -439,6 +460,7 @@ def render(
         info = read_render_info(from_image)
         default_size = (int(info["width"]), int(info["height"]))
         default_window: Sequence[float] = spec.view.window
+        default_antialias = info.get("antialias") is True
         if isinstance(info.get("window"), list):
             with contextlib.suppress(typer.BadParameter, TypeError, ValueError):
                 default_window = parse_window(info["window"])
@@ -448,6 +470,7 @@ def render(
         spec = load_spec(spec_path)
         default_size = DEFAULT_RENDER_SIZE
         default_window = spec.view.window
+        default_antialias = False
 
     width, height = requested_size or default_size
     effective_window = requested_window or tuple(default_window)
@@ -455,23 +478,25 @@ def render(
         spec = _override(spec, "--seed", seed=seed)
     spec = _with_window(spec, effective_window, "--window")
 
-    image, render_seconds = _render(spec, width, height, effective_window, backend)
+    filtered = default_antialias if antialias is None else antialias
+    image, render_seconds = _render(spec, width, height, effective_window, backend, filtered)
     start = time.perf_counter()
+    written_info: dict[str, object] = {
+        "window": list(effective_window),
+        "backend": backend.value,
+    }
+    if filtered:
+        written_info["antialias"] = True
     with _output_directories(outputs):
-        write_images(
-            outputs,
-            image,
-            spec,
-            bits,
-            render_info={"window": list(effective_window), "backend": backend.value},
-        )
+        write_images(outputs, image, spec, bits, render_info=written_info)
     write_seconds = time.perf_counter() - start
 
     console = _console()
     console.print(
         Text(
             f"rendered {spec.name!r} {width}x{height} over {_format_window(effective_window)} "
-            f"(seed {spec.seed}, backend {backend.value}) in {render_seconds:.3f} s"
+            f"(seed {spec.seed}, backend {backend.value}{', anti-aliased' if filtered else ''}) "
+            f"in {render_seconds:.3f} s"
         )
     )
     for path in outputs:
@@ -635,6 +660,7 @@ def spectrum(
     segment: Annotated[
         int, typer.Option(help="Welch segment side in pixels (finer spectrum, more noise).")
     ] = 64,
+    antialias: AntialiasOption = False,
 ) -> None:
     """Plot the noise with its measured and analytic spectra and the fidelity score.
 
@@ -661,10 +687,12 @@ def spectrum(
     effective_window = requested_window or spec.view.window
     spec = _with_window(spec, effective_window, "--window")
 
-    image, render_seconds = _render(spec, width, height, effective_window, backend)
+    image, render_seconds = _render(spec, width, height, effective_window, backend, antialias)
     x0, y0, x1, y1 = effective_window
     start = time.perf_counter()
-    report = spectrum_report(spec, image, ((x1 - x0) / width, (y1 - y0) / height), segment)
+    spacing = ((x1 - x0) / width, (y1 - y0) / height)
+    pixel_filter = (spacing[0] / 2, spacing[1] / 2) if antialias else None
+    report = spectrum_report(spec, image, spacing, segment, pixel_filter=pixel_filter)
     figure = spectrum_figure(spec, image, report, effective_window)
     metadata = {
         META_SOFTWARE: software_name(),
@@ -744,6 +772,7 @@ def gallery(
     ] = 1,
     force: Annotated[bool, typer.Option(help="Render again even if nothing changed.")] = False,
     backend: BackendOption = BackendName.auto,
+    antialias: AntialiasOption = False,
 ) -> None:
     """Batch-render presets: EXR, PNG and spectrum per preset, a contact sheet and a web page.
 
@@ -754,7 +783,7 @@ def gallery(
     from .gallery import gallery_command
 
     status = gallery_command(
-        [Path(item) for item in inputs], Path(output), size, jobs, force, backend.value
+        [Path(item) for item in inputs], Path(output), size, jobs, force, backend.value, antialias
     )
     if status:
         raise typer.Exit(status)
@@ -794,6 +823,7 @@ def bake(
     ] = NormalName.opengl,
     backend: BackendOption = BackendName.auto,
     seed: SeedOption = None,
+    antialias: AntialiasOption = False,
 ) -> None:
     """Bake a texture set: NAME_height.exr, _albedo/_roughness/_metalness/_orm/_normal.png,
     NAME.gltf (a plane with the PBR material) and NAME.json (the effective spec).
@@ -832,6 +862,7 @@ def bake(
                 tile=tile,
                 normal=normal.value,
                 backend=backend.value,
+                antialias=antialias,
             )
     for warning in caught:
         sys.stderr.write(f"warning: {_one_line(str(warning.message))}\n")

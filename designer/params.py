@@ -23,11 +23,13 @@ __all__ = [
     "DRAWS_PER_IMPULSE",
     "MAX_POISSON_TABLE",
     "NoiseParams",
+    "PixelFilter",
     "RegionTable",
     "kernel_radius",
     "noise_params",
     "periodic_grid",
     "pixel_centers",
+    "pixel_filter",
     "poisson_cdf_table",
     "split_axis",
     "split_coordinates",
@@ -418,3 +420,89 @@ def pixel_centers(
     columns = np.arange(width, dtype=np.float64)
     rows = np.arange(height, dtype=np.float64)
     return x0 + (columns + 0.5) * (x1 - x0) / width, y1 - (rows + 0.5) * (y1 - y0) / height
+
+
+@dataclass(frozen=True)
+class PixelFilter:
+    """The Gaussian pixel filter of an anti-aliased render, in the terms the kernels need.
+
+    The contract's filter has standard deviation ``h / 2`` along each image axis (``h`` the
+    pixel spacing). Convolving a kernel ``exp(-q d^2) cos(2 pi <f, d>)`` (cell units) with it
+    gives, per filtered axis, ``sqrt(m) exp(-pi^2 f^2 (1 - m) / q) exp(-q m d^2)
+    cos(2 pi m f d)`` with ``m = 1 / (1 + 2 q sigma^2)`` (``docs/ALGORITHM.md``, "Anti-aliasing").
+    The filtered kernel is truncated where its own envelope falls to ``t``:
+    ``m_x dx^2 + m_y dy^2 (+ dz^2) < R^2``.
+
+    Attributes
+    ----------
+    sigma : (float, float)
+        Filter standard deviation along x and y, nominal cell units (``h / 2 / s``).
+    shrink : (float, float)
+        Float32-exact ``m = 1 / (1 + 2 q sigma^2)`` along x and y, in (0, 1]: the factor of
+        the envelope rate and of the frequency. The CPU and the shaders use these same bits.
+    reach : (int, int)
+        Cell offsets to visit along x and y (``-reach .. reach``): ``ceil(R / sqrt(m))`` cells
+        of the nominal side (2 when unfiltered), enough for every impulse whose filtered
+        envelope exceeds ``t`` (periodic cells are at least as wide, so also enough there).
+    """
+
+    sigma: tuple[float, float]
+    shrink: tuple[float, float]
+    reach: tuple[int, int]
+
+    def amplitude(
+        self, frequency: NDArray[np.float64], envelope_rate: float
+    ) -> NDArray[np.float64]:
+        """Amplitude factor of filtered kernels.
+
+        Parameters
+        ----------
+        frequency : ndarray of float64, shape (K, D)
+            Impulse frequency vectors, cycles per nominal cell (only x and y are filtered).
+        envelope_rate : float
+            ``q`` of :class:`NoiseParams`.
+
+        Returns
+        -------
+        factor : ndarray of float64, shape (K,)
+            ``prod_axis sqrt(m) exp(-pi^2 f_axis^2 (1 - m) / q)`` over x and y.
+        """
+        m_x, m_y = (float(value) for value in self.shrink)
+        exponent = (frequency[:, 0] ** 2 * (1.0 - m_x) + frequency[:, 1] ** 2 * (1.0 - m_y)) * (
+            math.pi**2 / envelope_rate
+        )
+        return math.sqrt(m_x * m_y) * np.exp(-exponent)
+
+
+def pixel_filter(params: NoiseParams, spacing: tuple[float, float]) -> PixelFilter:
+    """The contract's anti-aliasing filter for pixels of the given spacing.
+
+    Parameters
+    ----------
+    params : NoiseParams
+    spacing : (float, float)
+        Pixel spacing ``(h_x, h_y)`` along x and y, noise units (> 0).
+
+    Returns
+    -------
+    filter : PixelFilter
+        Standard deviation ``h / 2`` per axis.
+    """
+    sigmas = []
+    for label, value in zip(("x", "y"), spacing, strict=True):
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"spacing {label}: {value} is out of range; allowed: > 0")
+        sigmas.append(0.5 * value / params.cell_size)
+    shrinks = tuple(
+        float(np.float32(1.0 / (1.0 + 2.0 * params.envelope_rate * sigma * sigma)))
+        for sigma in sigmas
+    )
+    # ceil(R / sqrt(m)); exactly R = CELLS_PER_RADIUS for m = 1, as unfiltered
+    reach = tuple(
+        max(CELLS_PER_RADIUS, math.ceil(CELLS_PER_RADIUS / math.sqrt(shrink))) for shrink in shrinks
+    )
+    return PixelFilter(
+        sigma=(sigmas[0], sigmas[1]),
+        shrink=(shrinks[0], shrinks[1]),
+        reach=(reach[0], reach[1]),
+    )

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .params import CELLS_PER_RADIUS, NoiseParams, split_axis
+from .params import CELLS_PER_RADIUS, NoiseParams, PixelFilter, split_axis
 from .prng import cell_seed, lcg_jump, pcg, to_unit_float
 
 __all__ = [
@@ -247,10 +247,13 @@ def _unit_normals(normals: ArrayLike | None, count: int) -> NDArray[np.float64]:
 
 
 def _stamp_ranges(
-    centers: NDArray[np.float64], impulse_coordinate: NDArray[np.float64], decreasing: bool
+    centers: NDArray[np.float64],
+    impulse_coordinate: NDArray[np.float64],
+    decreasing: bool,
+    reach: float = float(CELLS_PER_RADIUS),
 ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """Index range of sample centres within ``R + margin`` cells of each impulse."""
-    reach = CELLS_PER_RADIUS + _MARGIN
+    """Index range of sample centres within ``reach + margin`` cells of each impulse."""
+    reach = reach + _MARGIN
     if decreasing:
         keys = -centers
         low = np.searchsorted(keys, -(impulse_coordinate + reach), side="left")
@@ -284,13 +287,13 @@ def _splat_block(
     row_fractions: NDArray[np.float32],
     row_centers: NDArray[np.float64],
     depth: tuple[int, np.float32] | None,
+    antialias: PixelFilter | None = None,
 ) -> NDArray[np.float64]:
     """Sum of all impulse contributions over one block of rows (un-normalised)."""
     width, height = len(column_cells), len(row_cells)
-    x_range = np.arange(
-        column_cells.min() - CELLS_PER_RADIUS, column_cells.max() + CELLS_PER_RADIUS + 1
-    )
-    y_range = np.arange(row_cells.min() - CELLS_PER_RADIUS, row_cells.max() + CELLS_PER_RADIUS + 1)
+    reach_x, reach_y = (CELLS_PER_RADIUS,) * 2 if antialias is None else antialias.reach
+    x_range = np.arange(column_cells.min() - reach_x, column_cells.max() + reach_x + 1)
+    y_range = np.arange(row_cells.min() - reach_y, row_cells.max() + reach_y + 1)
     axes = [x_range, y_range]
     if depth is not None:
         axes.append(np.arange(depth[0] - CELLS_PER_RADIUS, depth[0] + CELLS_PER_RADIUS + 1))
@@ -300,6 +303,11 @@ def _splat_block(
     if params.surface:  # the plane z = const with normal +z
         frequencies = project_to_tangent_plane(frequencies, np.array([0.0, 0.0, 1.0]))
     weight = impulses.weight.copy()
+    if antialias is not None:  # the filtered kernel's amplitude, then its frequency
+        weight *= antialias.amplitude(frequencies, params.envelope_rate)
+        shrink = np.ones(frequencies.shape[1])
+        shrink[:2] = antialias.shrink
+        frequencies = frequencies * shrink
     phase_const = np.zeros(len(weight))
     if depth is not None:
         depth_cell, depth_fraction = depth
@@ -314,8 +322,14 @@ def _splat_block(
         dz2 = np.zeros(len(weight), dtype=np.float32)
     impulse_x = impulses.cell[:, 0].astype(np.float64) + impulses.position[:, 0].astype(np.float64)
     impulse_y = impulses.cell[:, 1].astype(np.float64) + impulses.position[:, 1].astype(np.float64)
-    col_lo, col_hi = _stamp_ranges(column_centers, impulse_x, decreasing=False)
-    row_lo, row_hi = _stamp_ranges(row_centers, impulse_y, decreasing=True)
+    # reach of the (filtered) kernel in nominal cells; periodic cells are no smaller
+    stamp_x, stamp_y = (
+        (float(CELLS_PER_RADIUS),) * 2
+        if antialias is None
+        else tuple(CELLS_PER_RADIUS / math.sqrt(m) for m in antialias.shrink)
+    )
+    col_lo, col_hi = _stamp_ranges(column_centers, impulse_x, False, stamp_x)
+    row_lo, row_hi = _stamp_ranges(row_centers, impulse_y, True, stamp_y)
     keep = (col_hi > col_lo) & (row_hi > row_lo) & (np.abs(dz2) < _RADIUS2)
     order = np.nonzero(keep)[0]
     accumulator = np.zeros(height * width + 1, dtype=np.float64)  # last slot: discarded pairs
@@ -350,6 +364,9 @@ def _splat_block(
             dx = dx * np.float32(params.cell_scale[0])
             dy = dy * np.float32(params.cell_scale[1])
         dx2, dy2 = dx * dx, dy * dy
+        if antialias is not None:  # float32, as the shader: (dx * dx) * m_x
+            dx2 = dx2 * np.float32(antialias.shrink[0])
+            dy2 = dy2 * np.float32(antialias.shrink[1])
         distance2 = dx2[:, None, :] + dy2[:, :, None]
         if depth is not None:
             distance2 = distance2 + dz2[batch, None, None]
@@ -357,11 +374,13 @@ def _splat_block(
 
         dx64, dy64 = dx.astype(np.float64), dy.astype(np.float64)
         frequency = frequencies[batch]
-        column_term = np.exp(
-            -params.envelope_rate * dx64 * dx64 + 1j * _TWO_PI * frequency[:, 0, None] * dx64
-        )
+        rate_x = rate_y = params.envelope_rate
+        if antialias is not None:
+            rate_x *= antialias.shrink[0]
+            rate_y *= antialias.shrink[1]
+        column_term = np.exp(-rate_x * dx64 * dx64 + 1j * _TWO_PI * frequency[:, 0, None] * dx64)
         row_term = weight[batch, None] * np.exp(
-            -params.envelope_rate * dy64 * dy64
+            -rate_y * dy64 * dy64
             + 1j * (_TWO_PI * frequency[:, 1, None] * dy64 + phase_const[batch, None])
         )
         values = (
@@ -385,6 +404,7 @@ def render_slice(
     x_centers: ArrayLike,
     y_centers: ArrayLike,
     z: float | None = None,
+    antialias: PixelFilter | None = None,
 ) -> NDArray[np.float32]:
     """Render the normalised noise on a grid of sample centres.
 
@@ -398,6 +418,10 @@ def render_slice(
     z : float, optional
         Slice depth for 3D noise; required when ``params.dims == 3``. Surface noise renders
         the plane ``z`` with normal +z.
+    antialias : PixelFilter, optional
+        Render the noise convolved with this Gaussian pixel filter (contract: Anti-aliasing;
+        :func:`designer.params.pixel_filter`), each kernel filtered analytically. Still
+        divided by the unfiltered sigma. Default: exact point samples.
 
     Returns
     -------
@@ -429,6 +453,7 @@ def render_slice(
             row_fractions[rows],
             row_centers[rows],
             depth,
+            antialias,
         )
         image[rows] = (block / params.sigma).astype(np.float32)
     return image

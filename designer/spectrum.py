@@ -101,6 +101,7 @@ __all__ = [
     "dominant_orientation",
     "expected_welch_spectrum",
     "fidelity",
+    "filtered_variance",
     "frequency_grid",
     "mean_radial_frequency",
     "measured_spectrum",
@@ -343,6 +344,7 @@ def analytic_spectrum(
     normalised: bool = True,
     alias: bool = True,
     spacing: float | Sequence[float] | None = None,
+    pixel_filter: Sequence[float] | None = None,
 ) -> FloatArray:
     """The contract's analytic power spectrum on a grid.
 
@@ -366,6 +368,10 @@ def analytic_spectrum(
     spacing : float or (dx, dy), optional
         Sample spacing for ``alias``, noise units. Default: inferred from the grid assuming
         it is an fftfreq grid (``1 / dx = len(fx) * (fx[1] - fx[0])``).
+    pixel_filter : (sigma_x, sigma_y), optional
+        Standard deviations of the anti-aliasing filter, noise units (contract:
+        Anti-aliasing, ``h / 2``): the spectrum of the filtered render,
+        ``S(f) exp(-4 pi^2 (sigma_x^2 f_x^2 + sigma_y^2 f_y^2))`` (before aliasing).
 
     Returns
     -------
@@ -392,19 +398,26 @@ def analytic_spectrum(
     rate = 2.0 * math.pi / (a * a)
     x_shifts = [k * period_x for k in (-1, 0, 1)] if alias else [0.0]
     y_shifts = [k * period_y for k in (-1, 0, 1)] if alias else [0.0]
+    sigma_x, sigma_y = (0.0, 0.0) if pixel_filter is None else _filter_pair(pixel_filter)
+    beta_x, beta_y = 4.0 * math.pi**2 * sigma_x**2, 4.0 * math.pi**2 * sigma_y**2
 
-    def aliased_gaussians(axis: FloatArray, centre: FloatArray, shifts: list[float]) -> FloatArray:
-        """``sum_k exp(-rate (axis + shift_k - centre)^2)``, shape (len(centre), len(axis))."""
+    def aliased_gaussians(
+        axis: FloatArray, centre: FloatArray, shifts: list[float], beta: float
+    ) -> FloatArray:
+        """``sum_k exp(-rate (axis + shift_k - centre)^2 - beta (axis + shift_k)^2)``, shape
+        (len(centre), len(axis)); the second factor is the pixel filter's transfer."""
         out = np.zeros((len(centre), len(axis)))
         for shift in shifts:
-            out += np.exp(-rate * (axis[None, :] + shift - centre[:, None]) ** 2)
+            shifted = axis + shift
+            out += np.exp(-rate * (shifted[None, :] - centre[:, None]) ** 2 - beta * shifted**2)
         return out
 
     # cross term and directional peaks are separable Gaussians in fx and fy: the aliased grid
     # sum is a product of 1-D aliased sums, and the node sum a matrix product
     zero = np.zeros(1)
     total = (2.0 * nodes.cross) * (
-        aliased_gaussians(fy, zero, y_shifts).T @ aliased_gaussians(fx, zero, x_shifts)
+        aliased_gaussians(fy, zero, y_shifts, beta_y).T
+        @ aliased_gaussians(fx, zero, x_shifts, beta_x)
     )
     vx, vy = nodes.vector[:, 0], nodes.vector[:, 1]
     block = max(1, _POINTS_PER_CHUNK_BUDGET // max(len(fx), len(fy), 1))
@@ -412,8 +425,8 @@ def analytic_spectrum(
         part = slice(start, start + block)
         weight = nodes.vector_weight[part, None]
         for sign in (1.0, -1.0):
-            along_x = aliased_gaussians(fx, sign * vx[part], x_shifts)
-            along_y = aliased_gaussians(fy, sign * vy[part], y_shifts)
+            along_x = aliased_gaussians(fx, sign * vx[part], x_shifts, beta_x)
+            along_y = aliased_gaussians(fy, sign * vy[part], y_shifts, beta_y)
             total += along_y.T @ (weight * along_x)
     ring, ring_weight = nodes.ring_radius, nodes.ring_weight
     if len(ring_weight):
@@ -437,12 +450,34 @@ def analytic_spectrum(
             for sy in y_shifts:
                 modulus = np.hypot(fx[None, :] + sx, fy[:, None] + sy)
                 near = modulus < reach
-                total[near] += np.interp(modulus[near], radii, profile)
+                transfer = np.exp(
+                    -4.0
+                    * math.pi**2
+                    * (sigma_x**2 * (fx[None, :] + sx) ** 2 + sigma_y**2 * (fy[:, None] + sy) ** 2)
+                )
+                total[near] += np.interp(modulus[near], radii, profile) * transfer[near]
     return (constant / (a * a)) * total
 
 
+def _filter_pair(pixel_filter: Sequence[float]) -> tuple[float, float]:
+    """Validated ``(sigma_x, sigma_y)`` of a pixel filter, noise units (>= 0)."""
+    values = tuple(float(value) for value in pixel_filter)
+    if len(values) != 2 or not all(math.isfinite(v) and v >= 0.0 for v in values):
+        raise ValueError(f"pixel_filter: {pixel_filter!r} must be two finite numbers >= 0")
+    return values[0], values[1]
+
+
+_RING_EXPANSION = 128
+"""Theta nodes (trapezoid over a full turn, spectrally exact for smooth periodic integrands)
+replacing a ring node when an anisotropic pixel filter breaks its rotational symmetry."""
+
+
 def analytic_autocorrelation(
-    spec: NoiseSpec, dx: ArrayLike, dy: ArrayLike, normalised: bool = True
+    spec: NoiseSpec,
+    dx: ArrayLike,
+    dy: ArrayLike,
+    normalised: bool = True,
+    pixel_filter: Sequence[float] | None = None,
 ) -> FloatArray:
     """Analytic autocorrelation ``R(d) = E[n(x) n(x + d)]`` on a grid of lags.
 
@@ -456,35 +491,88 @@ def analytic_autocorrelation(
         Lags along y (up), noise units.
     normalised : bool
         As in :func:`analytic_spectrum` (``R(0)`` is then ~1).
+    pixel_filter : (sigma_x, sigma_y), optional
+        Anti-aliasing filter standard deviations, noise units: the autocorrelation of the
+        filtered noise, ``R`` convolved with the filter's autocorrelation (a Gaussian of
+        twice its covariance). Per quadrature node that is again a Gaussian times a cosine:
+        along an axis with ``m = 1 / (1 + 2 pi sigma^2 a^2)`` the envelope rate is multiplied
+        by ``m``, the node frequency ``v`` by ``m``, and the amplitude by
+        ``sqrt(m) exp(-2 pi v^2 (1 - m) / a^2)`` (``docs/ALGORITHM.md``, "Anti-aliasing").
 
     Returns
     -------
     R : ndarray of float64, shape (H, W)
         ``R[i, j]`` at lag ``(dx[j], dy[i])``; the inverse Fourier transform of
-        :func:`analytic_spectrum` (unaliased).
+        :func:`analytic_spectrum` (unaliased, with the same ``pixel_filter``).
     """
     dx = np.asarray(dx, dtype=np.float64).ravel()
     dy = np.asarray(dy, dtype=np.float64).ravel()
     constant, a = _scale(spec, normalised)
     nodes = _quadrature(spec)
-    total = np.full((len(dy), len(dx)), nodes.cross)
+    m_x = m_y = 1.0
+    if pixel_filter is not None:
+        sigma_x, sigma_y = _filter_pair(pixel_filter)
+        m_x = 1.0 / (1.0 + 2.0 * math.pi * sigma_x**2 * a * a)
+        m_y = 1.0 / (1.0 + 2.0 * math.pi * sigma_y**2 * a * a)
+    vectors, vector_weights = nodes.vector, nodes.vector_weight
+    ring_radius, ring_weight = nodes.ring_radius, nodes.ring_weight
+    if m_x != m_y and len(ring_weight):  # the filter breaks the rings' symmetry: expand them
+        theta = 2.0 * math.pi * np.arange(_RING_EXPANSION) / _RING_EXPANSION
+        rr, tt = np.meshgrid(ring_radius, theta, indexing="ij")
+        ring_vectors = np.stack([(rr * np.cos(tt)).ravel(), (rr * np.sin(tt)).ravel()], axis=1)
+        vectors = np.concatenate([vectors, ring_vectors])
+        vector_weights = np.concatenate(
+            [vector_weights, np.repeat(ring_weight / _RING_EXPANSION, _RING_EXPANSION)]
+        )
+        ring_radius, ring_weight = ring_radius[:0], ring_weight[:0]
+    damping = 2.0 * math.pi / (a * a)  # amplitude exp(-damping v^2 (1 - m)) per axis
+    amplitude = np.sqrt(m_x * m_y) * np.exp(
+        -damping * (vectors[:, 0] ** 2 * (1.0 - m_x) + vectors[:, 1] ** 2 * (1.0 - m_y))
+    )
+    total = np.full((len(dy), len(dx)), nodes.cross * math.sqrt(m_x * m_y))
     # cos(2 pi (vx dx + vy dy)) = Re(exp(2 pi i vx dx) exp(2 pi i vy dy)): a matrix product
     block = max(1, _POINTS_PER_CHUNK_BUDGET // max(len(dx), len(dy), 1))
-    for start in range(0, len(nodes.vector_weight), block):
+    for start in range(0, len(vector_weights), block):
         part = slice(start, start + block)
-        along_x = np.exp(2j * math.pi * nodes.vector[part, 0, None] * dx[None, :])
-        along_y = np.exp(2j * math.pi * nodes.vector[part, 1, None] * dy[None, :])
-        total += (along_y.T @ (nodes.vector_weight[part, None] * along_x)).real
+        along_x = np.exp(2j * math.pi * m_x * vectors[part, 0, None] * dx[None, :])
+        along_y = np.exp(2j * math.pi * m_y * vectors[part, 1, None] * dy[None, :])
+        weight = (vector_weights[part] * amplitude[part])[:, None]
+        total += (along_y.T @ (weight * along_x)).real
     distance = np.hypot(dx[None, :], dy[:, None])
-    if len(nodes.ring_weight):
+    if len(ring_weight):  # m_x == m_y: the filtered rings are rings of radius m rho
+        ring_amplitude = ring_weight * m_x * np.exp(-damping * ring_radius**2 * (1.0 - m_x))
         flat_distance, flat = distance.ravel(), total.ravel()
-        chunk = max(1, _POINTS_PER_CHUNK_BUDGET // len(nodes.ring_weight))
+        chunk = max(1, _POINTS_PER_CHUNK_BUDGET // len(ring_weight))
         for start in range(0, len(flat), chunk):
             part = slice(start, start + chunk)
-            argument = 2.0 * math.pi * flat_distance[part, None] * nodes.ring_radius[None, :]
-            flat[part] += special.j0(argument) @ nodes.ring_weight
-    envelope = np.exp(-0.5 * math.pi * a * a * distance**2)
+            argument = 2.0 * math.pi * m_x * flat_distance[part, None] * ring_radius[None, :]
+            flat[part] += special.j0(argument) @ ring_amplitude
+    envelope = np.exp(-0.5 * math.pi * a * a * (m_x * dx[None, :] ** 2 + m_y * dy[:, None] ** 2))
     return constant * envelope * total
+
+
+def filtered_variance(
+    spec: NoiseSpec, pixel_filter: Sequence[float], normalised: bool = True
+) -> float:
+    """Variance of the anti-aliased noise: the integral of the filtered spectrum.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    pixel_filter : (sigma_x, sigma_y)
+        Filter standard deviations, noise units (``h / 2`` for pixel spacing ``h``).
+    normalised : bool
+        Of the output ``n`` (divided by the *unfiltered* noise variance, as renders are),
+        else of the raw sum.
+
+    Returns
+    -------
+    variance : float
+        ``R(0)`` of :func:`analytic_autocorrelation` with the filter; 1.000-1.003 for a zero
+        filter (the contract's untruncated integral over the truncated variance), falling to
+        0 for a noise far above the filter's cut-off.
+    """
+    return float(analytic_autocorrelation(spec, [0.0], [0.0], normalised, pixel_filter)[0, 0])
 
 
 _CORRELATION_CUTOFF = math.sqrt(2.0 * math.log(1e12) / math.pi)
@@ -492,11 +580,15 @@ _CORRELATION_CUTOFF = math.sqrt(2.0 * math.log(1e12) / math.pi)
 
 
 def _lag_correlation(
-    spec: NoiseSpec, lags_x: NDArray[np.floating], lags_y: NDArray[np.floating], normalised: bool
+    spec: NoiseSpec,
+    lags_x: NDArray[np.floating],
+    lags_y: NDArray[np.floating],
+    normalised: bool,
+    pixel_filter: Sequence[float] | None = None,
 ) -> FloatArray:
     """``R`` on a lag grid, periodised over ``spec.view.period`` when the noise is periodic."""
     if not spec.view.periodic:
-        return analytic_autocorrelation(spec, lags_x, lags_y, normalised)
+        return analytic_autocorrelation(spec, lags_x, lags_y, normalised, pixel_filter)
     period_x, period_y = spec.view.period
     reach = _CORRELATION_CUTOFF / spec.kernel.bandwidth
     total = np.zeros((len(lags_y), len(lags_x)))
@@ -505,7 +597,11 @@ def _lag_correlation(
     for shift_y in shifts_y:
         for shift_x in shifts_x:
             total += analytic_autocorrelation(
-                spec, lags_x + shift_x * period_x, lags_y + shift_y * period_y, normalised
+                spec,
+                lags_x + shift_x * period_x,
+                lags_y + shift_y * period_y,
+                normalised,
+                pixel_filter,
             )
     return total
 
@@ -542,6 +638,7 @@ def expected_welch_spectrum(
     segment_shape: tuple[int, int],
     spacing: float | Sequence[float],
     normalised: bool = True,
+    pixel_filter: Sequence[float] | None = None,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Expectation of :func:`measured_spectrum` for a noise that follows ``spec``.
 
@@ -564,6 +661,8 @@ def expected_welch_spectrum(
         Pixel spacing, noise units.
     normalised : bool
         As in :func:`analytic_spectrum`.
+    pixel_filter : (sigma_x, sigma_y), optional
+        Of an anti-aliased render (noise units); see :func:`analytic_autocorrelation`.
 
     Returns
     -------
@@ -576,7 +675,7 @@ def expected_welch_spectrum(
     dx, dy = _spacing_pair(spacing)
     lag_x = np.arange(-(cols - 1), cols)
     lag_y = np.arange(-(rows - 1), rows)
-    correlation = _lag_correlation(spec, lag_x * dx, lag_y * dy, normalised)
+    correlation = _lag_correlation(spec, lag_x * dx, lag_y * dy, normalised, pixel_filter)
     wx, wy = _hann(cols), _hann(rows)
     window = wy[:, None] * wx[None, :]
     # E|X_k|^2 = sum over lags of R(tau) c_w(tau) exp(-2 pi i k tau / M): fold the lags mod M
@@ -885,6 +984,7 @@ def spectrum_report(
     image: ArrayLike,
     spacing: float | Sequence[float],
     segment: int | None = DEFAULT_SEGMENT,
+    pixel_filter: Sequence[float] | None = None,
 ) -> SpectrumReport:
     """Compare the measured spectrum of ``image`` with the theory of ``spec``.
 
@@ -898,13 +998,18 @@ def spectrum_report(
         Pixel spacing, noise units: ``((x1 - x0) / W, (y1 - y0) / H)`` for the window.
     segment : int or None
         Welch segment side, pixels (see :func:`measured_spectrum`).
+    pixel_filter : (sigma_x, sigma_y), optional
+        The image is an anti-aliased render with this filter (noise units): compare with the
+        filtered theory.
 
     Returns
     -------
     report : SpectrumReport
     """
     fx, fy, measured = measured_spectrum(image, spacing, segment)
-    _, _, expected = expected_welch_spectrum(spec, (len(fy), len(fx)), spacing)
+    _, _, expected = expected_welch_spectrum(
+        spec, (len(fy), len(fx)), spacing, pixel_filter=pixel_filter
+    )
     return SpectrumReport(
         fx=fx,
         fy=fy,

@@ -68,6 +68,7 @@ def build_gallery(
     progress: bool = True,
     *,
     console: Console | None = None,
+    antialias: bool = False,
 ) -> GalleryResult:
     """Render presets into a gallery: images, spectra, specs, a contact sheet and a web page.
 
@@ -93,6 +94,9 @@ def build_gallery(
     console : rich.console.Console, optional
         Where progress and the summary go; default a console on stderr for the bar and
         failures and stdout for the table.
+    antialias : bool
+        Render with the analytic pixel filter (as :func:`designer.render`); the spectra are
+        then scored against the filtered theory. Part of the cache key.
 
     Returns
     -------
@@ -148,7 +152,8 @@ def build_gallery(
             directory=str(out / entry.name),
             size=size,
             backend=backend,
-            key=cache_key(entry.spec, size),
+            key=cache_key(entry.spec, size, antialias),
+            antialias=antialias,
         )
         record = None if force else _cached(task)
         if record is not None:
@@ -314,12 +319,13 @@ def gallery_command(
     jobs: int,
     force: bool,
     backend: str,
+    antialias: bool = False,
 ) -> int:
     """``gabor-designer gallery``: build a gallery and return the exit status.
 
     Parameters
     ----------
-    inputs, out_dir, size, jobs, force, backend
+    inputs, out_dir, size, jobs, force, backend, antialias
         As in :func:`build_gallery` (progress bar and summary table shown).
 
     Returns
@@ -339,7 +345,13 @@ def gallery_command(
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # the fallback note is printed
             result = build_gallery(
-                inputs, out_dir, size=size, jobs=jobs, force=force, backend=backend
+                inputs,
+                out_dir,
+                size=size,
+                jobs=jobs,
+                force=force,
+                backend=backend,
+                antialias=antialias,
             )
     except ValueError as error:
         stderr.print(

@@ -112,7 +112,7 @@ def canonical_json(spec: NoiseSpec) -> str:
     )
 
 
-def cache_key(spec: NoiseSpec, size: int) -> str:
+def cache_key(spec: NoiseSpec, size: int, antialias: bool = False) -> str:
     """The cache key of a preset's outputs.
 
     Parameters
@@ -120,17 +120,23 @@ def cache_key(spec: NoiseSpec, size: int) -> str:
     spec : NoiseSpec
     size : int
         Render size (longer side), pixels.
+    antialias : bool
+        Anti-aliased renders (``--antialias``) are other images: part of the key (absent
+        from the payload when False, so the keys of plain galleries are unchanged).
 
     Returns
     -------
     str
         Hex SHA-256 of the canonical spec JSON, :data:`RENDERER_ID` and ``size``.
     """
-    payload = json.dumps(
-        {"spec": canonical_json(spec), "renderer": RENDERER_ID, "size": int(size)},
-        sort_keys=True,
-        separators=(",", ":"),
-    )
+    fields: dict[str, object] = {
+        "spec": canonical_json(spec),
+        "renderer": RENDERER_ID,
+        "size": int(size),
+    }
+    if antialias:
+        fields["antialias"] = True
+    payload = json.dumps(fields, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(payload.encode("utf-8")).hexdigest()
 
 

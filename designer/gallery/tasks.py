@@ -38,6 +38,7 @@ def _write_periodic_outputs(
     files: dict[str, Path],
     backend: str,
     info: dict[str, Any],
+    antialias: bool = False,
 ) -> None:
     """The 2 x 2 tiled colormapped render, and the texture set baked at the render size."""
     from ..baking import bake
@@ -54,6 +55,7 @@ def _write_periodic_outputs(
         (width, height),
         backend="gpu" if backend == "gpu" else "cpu",
         name=files["bake"].stem,
+        antialias=antialias,
     )
 
 
@@ -100,6 +102,7 @@ class _Task:
     size: int
     backend: str
     key: str
+    antialias: bool = False
 
 
 @dataclass(frozen=True)
@@ -204,20 +207,24 @@ def _render_files(task: _Task, start: float) -> _Outcome:
 
     width, height = image_size(spec, task.size)
     backend: api.Backend = "gpu" if task.backend == "gpu" else "cpu"
-    noise = api.render(spec, width, height, backend=backend)
+    noise = api.render(spec, width, height, backend=backend, antialias=task.antialias)
     if not np.all(np.isfinite(noise)):
         raise ValueError("render produced non-finite values")
     x0, y0, x1, y1 = spec.view.window
-    report = spectrum_report(spec, noise, ((x1 - x0) / width, (y1 - y0) / height))
+    spacing = ((x1 - x0) / width, (y1 - y0) / height)
+    pixel_filter = (spacing[0] / 2, spacing[1] / 2) if task.antialias else None
+    report = spectrum_report(spec, noise, spacing, pixel_filter=pixel_filter)
 
-    info = {"backend": task.backend, "gallery": RENDERER_ID}
+    info: dict[str, Any] = {"backend": task.backend, "gallery": RENDERER_ID}
+    if task.antialias:
+        info["antialias"] = True
     write_images([files["exr"], files["png"]], noise, spec, 8, render_info=info)
     figure = spectrum_thumbnail(spec, report)
     with _atomic(files["spectrum"]) as temp:
         figure.savefig(temp, format="png", dpi=SPECTRUM_DPI, metadata={"Software": RENDERER_ID})
     write_text(files["json"], dumps_spec(spec))
     if spec.view.periodic:
-        _write_periodic_outputs(spec, noise, files, task.backend, info)
+        _write_periodic_outputs(spec, noise, files, task.backend, info, task.antialias)
     if "material" in files:
         from ..imageio import write_display_image
 

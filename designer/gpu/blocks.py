@@ -12,7 +12,14 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..params import CELLS_PER_RADIUS, MAX_POISSON_TABLE, NoiseParams, split_axis, split_coordinates
+from ..params import (
+    CELLS_PER_RADIUS,
+    MAX_POISSON_TABLE,
+    NoiseParams,
+    PixelFilter,
+    split_axis,
+    split_coordinates,
+)
 from ..prng import pcg
 
 __all__ = [
@@ -21,6 +28,7 @@ __all__ = [
     "POISSON_GUIDE",
     "REGIONS_BLOCK_BYTES",
     "axis_table",
+    "filter_uniforms",
     "pixel_table",
     "poisson_block",
     "program_switches",
@@ -160,6 +168,28 @@ def scalar_uniforms(params: NoiseParams) -> dict[str, float | int | tuple[float,
         values["u_period_cells"] = params.period_cells
         values["u_cell_scale"] = params.cell_scale
     return values
+
+
+def filter_uniforms(
+    params: NoiseParams, pixel_filter: PixelFilter
+) -> dict[str, float | tuple[float, ...] | tuple[int, ...]]:
+    """Uniforms of ``GN_ANTIALIAS`` (``lib/kernel.glsl``) for an anti-aliased render.
+
+    Returns
+    -------
+    values : dict
+        ``u_filter_shrink`` = m (float32 bits of :class:`designer.params.PixelFilter`),
+        ``u_filter_reach`` = cell offsets visited, ``u_filter_damping`` = ``pi^2 (1 - m) / q``,
+        ``u_filter_gain`` = ``sqrt(m_x m_y)``.
+    """
+    m_x, m_y = pixel_filter.shrink
+    rate = float(params.envelope_rate)
+    return {
+        "u_filter_shrink": (m_x, m_y),
+        "u_filter_reach": pixel_filter.reach,
+        "u_filter_damping": (math.pi**2 * (1.0 - m_x) / rate, math.pi**2 * (1.0 - m_y) / rate),
+        "u_filter_gain": math.sqrt(m_x * m_y),
+    }
 
 
 def pixel_table(coordinates: ArrayLike, cell_size: float) -> NDArray[np.int32]:

@@ -36,11 +36,20 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..colormap import Stops, stop_arrays
-from ..params import CELLS_PER_RADIUS, NoiseParams, noise_params, pixel_centers, split_axis
+from ..params import (
+    CELLS_PER_RADIUS,
+    NoiseParams,
+    PixelFilter,
+    noise_params,
+    pixel_centers,
+    pixel_filter,
+    split_axis,
+)
 from .blocks import (
     POISSON_BLOCK_BYTES,
     REGIONS_BLOCK_BYTES,
     axis_table,
+    filter_uniforms,
     poisson_block,
     program_switches,
     regions_block,
@@ -210,6 +219,8 @@ class GpuRenderer:
         width: int,
         height: int,
         window: ArrayLike | None = None,
+        *,
+        antialias: bool = False,
     ) -> NDArray[np.float32]:
         """Render unit-variance noise on a W x H pixel grid.
 
@@ -221,6 +232,10 @@ class GpuRenderer:
         window : (x0, y0, x1, y1), optional
             Region shown, noise units; default ``spec.view.window``. Pixel (row r, column c)
             samples ``x = x0 + (c + 0.5)(x1 - x0)/W``, ``y = y1 - (r + 0.5)(y1 - y0)/H``.
+        antialias : bool
+            Return the noise filtered by the contract's Gaussian pixel filter (standard
+            deviation half the pixel spacing per axis), each kernel filtered analytically
+            (:class:`designer.params.PixelFilter`); always the direct method.
 
         Returns
         -------
@@ -241,7 +256,12 @@ class GpuRenderer:
         params = self._params_of(spec)
         x_centers, y_centers = pixel_centers((x0, y0, x1, y1), int(width), int(height))
         depth = float(spec.view.z) if params.dims == 3 else None
-        return self.render_grid(params, x_centers, y_centers, depth)
+        filtered = (
+            pixel_filter(params, ((x1 - x0) / int(width), (y1 - y0) / int(height)))
+            if antialias
+            else None
+        )
+        return self.render_grid(params, x_centers, y_centers, depth, antialias=filtered)
 
     def _params_of(self, spec: NoiseSpec) -> NoiseParams:
         """``noise_params(spec)``, cached for the last few specs (specs are immutable)."""
@@ -266,6 +286,7 @@ class GpuRenderer:
         z: float | None = None,
         *,
         out: NDArray[np.float32] | None = None,
+        antialias: PixelFilter | None = None,
     ) -> NDArray[np.float32]:
         """Render on an arbitrary grid of sample centres (the GPU twin of ``render_slice``).
 
@@ -280,6 +301,9 @@ class GpuRenderer:
             Slice depth, required for 3D noise.
         out : ndarray of float32, shape (H, W), optional
             C-contiguous array to fill (e.g. a memory map); allocated when omitted.
+        antialias : PixelFilter, optional
+            Filter every kernel with this pixel filter (``render_slice``'s twin); the binned
+            method has no filtered variant, so such renders always use the direct one.
 
         Returns
         -------
@@ -302,6 +326,8 @@ class GpuRenderer:
             depth_cells, depth_fracs = split_axis(params, 2, np.array([z]))
             depth = (int(depth_cells[0]), float(depth_fracs[0]))
         method, bins = self._choose(params, xs, ys)
+        if antialias is not None:
+            method = "direct"
         tile = self._tile_shape(params, method, bins, xs, ys)
         self.last_tile, self.last_method = tile, method
         self._poisson.write(poisson_block(params))
@@ -316,7 +342,7 @@ class GpuRenderer:
             if method == "binned":
                 self._render_binned(params, bins, part, columns, rows, depth, fbo)
             else:
-                self._render_direct(params, part, depth, fbo)
+                self._render_direct(params, part, depth, fbo, antialias)
             viewport = (0, 0, part.width, part.height)
             if part.width == len(xs):  # full-width strip: contiguous rows, read in place
                 target = out[part.y0 : part.y0 + part.height]
@@ -588,14 +614,19 @@ class GpuRenderer:
         part: _Tile,
         depth: tuple[int, float] | None,
         fbo: moderngl.Framebuffer,
+        antialias: PixelFilter | None = None,
     ) -> None:
         name = "noise2d.glsl" if depth is None else "solid_slice.glsl"
         defines: dict[str, DefineValue] = dict(program_switches(params))
         if params.surface:
             defines["GN_SURFACE_PLANE"] = None
+        if antialias is not None:
+            defines["GN_ANTIALIAS"] = None
         program = self._program(name, defines)
         assert isinstance(program, moderngl.Program)
         values: dict[str, object] = dict(scalar_uniforms(params))
+        if antialias is not None:
+            values.update(filter_uniforms(params, antialias))
         if depth is not None:
             values["u_depth_cell"], values["u_depth_frac"] = depth
         self._set(program, values)

@@ -38,6 +38,44 @@ uniform float u_inv_cell_size;
 // fx, fy / f the point relative to that cell's origin (frac - offset, each coordinate rounded
 // once, as the truncation test needs). GLSL has no function-valued arguments, hence macros:
 // a user #defines its VISIT just before the loop and #undefs it after (gn_gabor3d_cell below).
+#if defined GN_ANTIALIAS
+// Anti-aliased: the filtered kernel reaches R / sqrt(m) nominal cells along x and y
+// (u_filter_reach cells visited); the culling below leaves gaps in (periodic) cell units,
+// which are never wider than nominal units, so it stays conservative.
+#define GN_FOR_NEAR_CELLS2(CELL, FRAC, VISIT) \
+    for (int oy = -u_filter_reach.y; oy <= u_filter_reach.y; ++oy) { \
+        float gap_y = gn_axis_gap((FRAC).y, oy); \
+        float rest_y = GN_RADIUS2 + GN_CULL_MARGIN2 - u_filter_shrink.y * gap_y * gap_y; \
+        ivec2 range_x = gn_cell_range_to((FRAC).x, rest_y / u_filter_shrink.x, \
+                                         u_filter_reach.x); \
+        precise float fy = (FRAC).y - float(oy); \
+        for (int ox = range_x.x; ox <= range_x.y; ++ox) { \
+            precise float fx = (FRAC).x - float(ox); \
+            VISIT(gn_cell_seed2_hashed(u_seed_hash, (CELL) + ivec2(ox, oy)), fx, fy); \
+        } \
+    }
+
+#define GN_FOR_NEAR_CELLS3(CELL, FRAC, VISIT) \
+    for (int oz = -GN_R; oz <= GN_R; ++oz) { \
+        float gap_z = gn_axis_gap((FRAC).z, oz); \
+        float reach_z = GN_RADIUS2 + GN_CULL_MARGIN2 - gap_z * gap_z; \
+        ivec2 range_y = gn_cell_range_to((FRAC).y, reach_z / u_filter_shrink.y, \
+                                         u_filter_reach.y); \
+        precise float fz = (FRAC).z - float(oz); \
+        for (int oy = range_y.x; oy <= range_y.y; ++oy) { \
+            float gap_y = gn_axis_gap((FRAC).y, oy); \
+            float rest_y = reach_z - u_filter_shrink.y * gap_y * gap_y; \
+            ivec2 range_x = gn_cell_range_to((FRAC).x, rest_y / u_filter_shrink.x, \
+                                             u_filter_reach.x); \
+            precise float fy = (FRAC).y - float(oy); \
+            for (int ox = range_x.x; ox <= range_x.y; ++ox) { \
+                precise float fx = (FRAC).x - float(ox); \
+                VISIT(gn_cell_seed3_hashed(u_seed_hash, (CELL) + ivec3(ox, oy, oz)), \
+                      vec3(fx, fy, fz)); \
+            } \
+        } \
+    }
+#else
 #define GN_FOR_NEAR_CELLS2(CELL, FRAC, VISIT) \
     for (int oy = -GN_R; oy <= GN_R; ++oy) { \
         float gap_y = gn_axis_gap((FRAC).y, oy); \
@@ -66,6 +104,7 @@ uniform float u_inv_cell_size;
             } \
         } \
     }
+#endif
 
 // Un-normalised sum over the impulses of one 2D cell, for the point at (fx, fy) relative to
 // the cell's origin (fx = frac.x - float(ox), already rounded as the truncation test needs).
@@ -79,7 +118,11 @@ float gn_gabor2d_impulse(uint state, float fx, float fy) {
     dx = dx * u_cell_scale.x;
     dy = dy * u_cell_scale.y;
 #endif
+#if defined GN_ANTIALIAS
+    precise float d2 = dx * dx * u_filter_shrink.x + dy * dy * u_filter_shrink.y;
+#else
     precise float d2 = dx * dx + dy * dy;
+#endif
     float value = 0.0;
     if (gn_kernel_inside(d2)) {
         float weight = 2.0 * gn_stream_float_at(state, GN_JUMP3_MUL, GN_JUMP3_ADD) - 1.0;
@@ -87,6 +130,10 @@ float gn_gabor2d_impulse(uint state, float fx, float fy) {
         float u_f = gn_stream_float_at(state, GN_JUMP5_MUL, GN_JUMP5_ADD);
         float u_theta = gn_stream_float_at(state, GN_JUMP6_MUL, GN_JUMP6_ADD);
         vec2 frequency = gn_region_frequency2(region, u_f, u_theta);
+#if defined GN_ANTIALIAS
+        weight *= gn_filter_amplitude(frequency);
+        frequency *= u_filter_shrink;
+#endif
         value = weight * gn_kernel(d2, dot(frequency, vec2(dx, dy)));
     }
     return value;
@@ -125,7 +172,12 @@ float gn_gabor3d_cell_sum(uint state, vec3 f) {
 #if defined GN_PERIODIC
         d.xy = d.xy * u_cell_scale;
 #endif
+#if defined GN_ANTIALIAS
+        precise float d2 =
+            d.x * d.x * u_filter_shrink.x + d.y * d.y * u_filter_shrink.y + d.z * d.z;
+#else
         precise float d2 = d.x * d.x + d.y * d.y + d.z * d.z;
+#endif
         if (gn_kernel_inside(d2)) {
             float weight = 2.0 * gn_stream_float_at(state, GN_JUMP4_MUL, GN_JUMP4_ADD) - 1.0;
             int region = gn_region_choose(gn_stream_float_at(state, GN_JUMP5_MUL, GN_JUMP5_ADD));
@@ -133,6 +185,10 @@ float gn_gabor3d_cell_sum(uint state, vec3 f) {
             float u_theta = gn_stream_float_at(state, GN_JUMP7_MUL, GN_JUMP7_ADD);
             float u_phi = gn_stream_float_at(state, GN_JUMP8_MUL, GN_JUMP8_ADD);
             vec3 frequency = gn_region_frequency3(region, u_f, u_theta, u_phi);
+#if defined GN_ANTIALIAS
+            weight *= gn_filter_amplitude(frequency.xy);
+            frequency.xy *= u_filter_shrink;
+#endif
             sum += weight * gn_kernel(d2, dot(frequency, d));
         }
         gn_stream_jump(state, GN_JUMP8_MUL, GN_JUMP8_ADD);

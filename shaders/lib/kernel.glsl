@@ -22,12 +22,31 @@
 //                                           (lo, hi) of the cell offsets in [-R, R] along an
 //                                           axis whose gap is below sqrt(reach2) (+ margin);
 //                                           lo > hi when none
+//   GN_ANTIALIAS only (designer.params.PixelFilter; docs/ALGORITHM.md, "Anti-aliasing"):
+//   uniform vec2  u_filter_shrink;          m = 1 / (1 + 2 q sigma^2) along x and y (float32,
+//                                           the CPU's bits): the filtered kernel's envelope
+//                                           rate and frequency are multiplied by it, and its
+//                                           truncation test is m_x dx^2 + m_y dy^2 [+ dz^2]
+//                                           < R^2 (computed `precise`, left to right)
+//   uniform ivec2 u_filter_reach;           cell offsets visited along x and y
+//   uniform vec2  u_filter_damping;         pi^2 (1 - m) / q along x and y
+//   uniform float u_filter_gain;            sqrt(m_x m_y)
+//   float gn_filter_amplitude(vec2 f)       sqrt(m_x m_y) exp(-pi^2 sum (1 - m) f^2 / q) of a
+//                                           kernel of frequency f (x, y; cycles per cell)
+//   ivec2 gn_cell_range_to(float frac, float reach2, int limit)
+//                                           gn_cell_range with the offsets in [-limit, limit]
 
 #include "lib/trig.glsl"
 
 uniform float u_envelope_rate;
 #if defined GN_PERIODIC
 uniform vec2 u_cell_scale;
+#endif
+#if defined GN_ANTIALIAS
+uniform vec2 u_filter_shrink;
+uniform ivec2 u_filter_reach;
+uniform vec2 u_filter_damping;
+uniform float u_filter_gain;
 #endif
 
 const int GN_R = GN_CELLS_PER_RADIUS;
@@ -60,3 +79,18 @@ ivec2 gn_cell_range(float frac, float reach2) {
     return ivec2(max(-GN_R, int(floor(frac - 1.0 - reach)) + 1),
                  min(GN_R, int(ceil(frac + reach)) - 1));
 }
+
+#if defined GN_ANTIALIAS
+float gn_filter_amplitude(vec2 f) {
+    return u_filter_gain * exp(-dot(u_filter_damping, f * f));
+}
+
+ivec2 gn_cell_range_to(float frac, float reach2, int limit) {
+    if (reach2 < 0.0) {
+        return ivec2(1, 0);
+    }
+    float reach = sqrt(reach2) + GN_CULL_MARGIN;
+    return ivec2(max(-limit, int(floor(frac - 1.0 - reach)) + 1),
+                 min(limit, int(ceil(frac + reach)) - 1));
+}
+#endif

@@ -58,7 +58,11 @@ float gn_surface3d_cell_sum(uint state, vec3 f, vec3 normal) {
 #if defined GN_PERIODIC
             d.xy = d.xy * u_cell_scale;
 #endif
+#if defined GN_ANTIALIAS
+            d2 = d.x * d.x * u_filter_shrink.x + d.y * d.y * u_filter_shrink.y + d.z * d.z;
+#else
             d2 = d.x * d.x + d.y * d.y + d.z * d.z;
+#endif
             if (gn_kernel_inside(d2)) {
                 break;
             }
@@ -68,8 +72,13 @@ float gn_surface3d_cell_sum(uint state, vec3 f, vec3 normal) {
             break;
         }
         float weight;
-        vec3 frequency = gn_draw_kernel3(state, weight);
-        sum += weight * gn_kernel(d2, dot(gn_project_frequency(frequency, normal), d));
+        vec3 frequency = gn_project_frequency(gn_draw_kernel3(state, weight), normal);
+#if defined GN_ANTIALIAS
+        // the plane render's axis-aligned filter (x, y in the plane of normal +z)
+        weight *= gn_filter_amplitude(frequency.xy);
+        frequency.xy *= u_filter_shrink;
+#endif
+        sum += weight * gn_kernel(d2, dot(frequency, d));
     }
     return sum;
 }
