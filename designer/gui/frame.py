@@ -23,7 +23,7 @@ from designer.gui.jobs import (
     PreviewJob,
     measured_heat_segment,
 )
-from designer.gui.preview import PreviewRequest, rgba8, spectrum_rgba
+from designer.gui.preview import PreviewRequest, aliases, rgba8, spectrum_rgba
 from designer.gui.session import HEAT_GRID, HEAT_GRID_DRAG, Session, Window
 from designer.gui.state import AppState
 from designer.spec import NoiseSpec
@@ -33,12 +33,29 @@ def _preview_key(state: AppState) -> tuple[NoiseSpec, Window]:
     return state.spec, state.shown_window
 
 
+def _filtered(session: Session, spec: NoiseSpec, window: Window) -> bool:
+    """Render the preview anti-aliased: ``flags.antialias`` and the *full* render would alias
+    (the view is zoomed out). Drafts follow the full render's choice, so a drag looks like its
+    result, and a draft of a view that is fine at full size stays the cheap exact samples."""
+    return session.state.flags.antialias and aliases(spec, window, session.scheduler.full)
+
+
 def _show_preview(
-    session: Session, request: PreviewRequest, spec: NoiseSpec, window: Window, image: Any
+    session: Session,
+    request: PreviewRequest,
+    spec: NoiseSpec,
+    window: Window,
+    image: Any,
+    antialiased: bool = False,
 ) -> None:
     from designer.colormap import apply_colormap
 
     array = np.asarray(image, dtype=np.float32)
+    if antialiased:
+        spacing = _spacing(array, window)
+        session.preview_filter = (spacing[0] / 2.0, spacing[1] / 2.0)
+    else:
+        session.preview_filter = None
     rgb = apply_colormap(array, spec.colormap.resolved_stops())
     session.gl.upload("preview", array.shape[1], array.shape[0], rgba8(rgb))
     session.preview_image = array
@@ -59,7 +76,9 @@ def update_preview(session: Session) -> None:
         if result is not None:
             job = result.key
             if result.value is not None:
-                _show_preview(session, job.request, job.spec, job.window, result.value)
+                _show_preview(
+                    session, job.request, job.spec, job.window, result.value, job.antialias
+                )
                 session.preview_seconds = result.seconds
             else:
                 session.preview_error = result.error
@@ -74,7 +93,8 @@ def update_preview(session: Session) -> None:
         _update_preview_gpu(session, request)
     elif request is not None and worker is not None:
         spec, window = key
-        worker.submit(PreviewJob(request, spec, window))
+        filtered = _filtered(session, spec, window)
+        worker.submit(PreviewJob(request, spec, window, filtered))
 
 
 def _update_preview_gpu(session: Session, request: PreviewRequest | None) -> None:
@@ -96,14 +116,15 @@ def render_gpu(session: Session, request: PreviewRequest, spec: NoiseSpec, windo
     """Render ``request`` of ``spec`` over ``window`` on the GUI's renderer and show it; a
     failure (an invalid design, a GL error) is shown in the panel and not retried."""
     start = time.perf_counter()
+    size = request.size
+    filtered = _filtered(session, spec, window)
     try:
-        size = request.size
-        image = session.gl.gpu.render(spec, size, size, window)
+        image = session.gl.gpu.render(spec, size, size, window, antialias=filtered)
     except Exception as error:  # shown in the panel; the app keeps running
         session.preview_error = f"{type(error).__name__}: {error}"
         session.scheduler.shown(request)
     else:
-        _show_preview(session, request, spec, window, image)
+        _show_preview(session, request, spec, window, image, filtered)
         session.preview_seconds = time.perf_counter() - start
         if size < session.scheduler.full:
             session.draft_sizer.measured(size, session.preview_seconds)
@@ -165,7 +186,9 @@ def _request_measure(session: Session) -> None:
         return
     if min(image.shape) < FFT_SEGMENT:
         return
-    session.measure_worker.submit(MeasureJob(spec, image, _spacing(image, window)))
+    session.measure_worker.submit(
+        MeasureJob(spec, image, _spacing(image, window), session.preview_filter)
+    )
 
 
 def update_fft(session: Session) -> None:
@@ -178,7 +201,7 @@ def update_fft(session: Session) -> None:
     decades = session.state.flags.log_floor_decades
     if result is not None and result.value is not None:
         job = result.key
-        session.measured = (job.spec, job.spacing, result.value)
+        session.measured = (job.spec, job.spacing, job.pixel_filter, result.value)
         session.gl.upload(
             "fft_measured", FFT_SEGMENT, FFT_SEGMENT, spectrum_rgba(result.value, decades)
         )
@@ -186,7 +209,7 @@ def update_fft(session: Session) -> None:
         del session.fft_stamps[:-20]
         if session.state.drag is not None:
             session.drag_fft_updates += 1
-        session.measured_pending_expected = (job.spec, job.spacing)
+        session.measured_pending_expected = (job.spec, job.spacing, job.pixel_filter)
     wanted = session.measured_pending_expected
     # The expectation (~1 s) is asked for once the design is still, not for every drag step.
     if wanted is not None and session.state.drag is None and session.scheduler.is_final:
@@ -195,16 +218,16 @@ def update_fft(session: Session) -> None:
             session.expected_worker.submit(wanted)
     expected = session.expected_worker.take()
     if expected is not None and expected.value is not None:
-        spec, spacing = expected.key
-        session.expected = (spec, spacing, expected.value)
+        spec, spacing, pixel_filter = expected.key
+        session.expected = (spec, spacing, pixel_filter, expected.value)
         session.gl.upload(
             "fft_analytic", FFT_SEGMENT, FFT_SEGMENT, spectrum_rgba(expected.value, decades)
         )
     session.fidelity = None
     if session.measured is not None and session.expected is not None:
-        m_spec, m_spacing, m_values = session.measured
-        e_spec, e_spacing, e_values = session.expected
-        if m_spec == e_spec and m_spacing == e_spacing and m_values.shape == e_values.shape:
+        *measured_key, m_values = session.measured
+        *expected_key, e_values = session.expected
+        if measured_key == expected_key and m_values.shape == e_values.shape:
             from designer.spectrum import fidelity
 
             try:

@@ -53,6 +53,7 @@ class PreviewJob:
     request: PreviewRequest
     spec: NoiseSpec
     window: Window
+    antialias: bool = False
 
 
 @dataclass(frozen=True, eq=False)
@@ -82,6 +83,8 @@ class MeasureJob:
     spec: NoiseSpec
     image: NDArray[np.float32]
     spacing: tuple[float, float]
+    pixel_filter: tuple[float, float] | None = None
+    """The image's anti-aliasing filter (sigma_x, sigma_y), noise units; None: unfiltered."""
 
 
 @dataclass(frozen=True)
@@ -107,7 +110,7 @@ def render_preview(job: PreviewJob) -> NDArray[np.float32]:
     from designer.api import render
 
     size = job.request.size
-    return render(job.spec, size, size, job.window, backend="cpu")
+    return render(job.spec, size, size, job.window, backend="cpu", antialias=job.antialias)
 
 
 def heat_map(job: HeatJob) -> bytes:
@@ -159,12 +162,17 @@ def measured_heat(job: MeasuredHeatJob) -> tuple[bytes, int, int, Window]:
     return spectrum_rgba(spectrum, job.decades), width, height, (left, bottom, right, top)
 
 
-def expected_spectrum(key: tuple[NoiseSpec, tuple[float, float]]) -> NDArray[np.float64]:
-    """Expected Welch spectrum of ``spec`` at pixel ``spacing``, same grid as :func:`measure`."""
+def expected_spectrum(
+    key: tuple[NoiseSpec, tuple[float, float], tuple[float, float] | None],
+) -> NDArray[np.float64]:
+    """Expected Welch spectrum of ``spec`` at pixel ``spacing`` (filtered by ``pixel_filter``
+    when not None), on the same grid as :func:`measure`."""
     from designer.spectrum import expected_welch_spectrum
 
-    spec, spacing = key
-    _, _, spectrum = expected_welch_spectrum(spec, (FFT_SEGMENT, FFT_SEGMENT), spacing)
+    spec, spacing, pixel_filter = key
+    _, _, spectrum = expected_welch_spectrum(
+        spec, (FFT_SEGMENT, FFT_SEGMENT), spacing, pixel_filter=pixel_filter
+    )
     return spectrum
 
 

@@ -21,13 +21,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from designer.colormap import apply_colormap
-from designer.spec import NAMED_COLORMAPS, Colormap
+from designer.spec import NAMED_COLORMAPS, Colormap, NoiseSpec
 
 __all__ = [
     "DraftSizer",
     "PreviewRequest",
     "PreviewScheduler",
     "Throttle",
+    "aliases",
     "frame_stats",
     "log_unit",
     "rgba8",
@@ -368,3 +369,33 @@ def frame_stats(intervals: list[float]) -> tuple[float, float]:
         return float("nan"), float("nan")
     data = np.asarray(intervals, dtype=np.float64)
     return float(data.mean()), float(np.percentile(data, 95))
+
+
+ALIAS_REACH = 1.5
+"""Spectral reach of a kernel beyond its frequency, in units of the bandwidth ``a``: a kernel's
+spectrum ``exp(-pi (f - F)^2 / a^2)`` is below 1e-3 of its peak beyond ``1.5 a``."""
+
+
+def aliases(spec: NoiseSpec, window: tuple[float, float, float, float], size: int) -> bool:
+    """Whether a ``size`` x ``size`` render of ``spec`` over ``window`` would alias.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    window : (x0, y0, x1, y1)
+        Noise units.
+    size : int
+        Pixels per side.
+
+    Returns
+    -------
+    bool
+        True when the design has power above the render's Nyquist frequency
+        ``size / (2 * side)`` along the longer side of the window: its largest frequency plus
+        :data:`ALIAS_REACH` bandwidths. The GUI then renders the preview anti-aliased
+        (zoomed out, the noise fades to grey instead of showing moire).
+    """
+    x0, y0, x1, y1 = window
+    nyquist = size / (2.0 * max(x1 - x0, y1 - y0))
+    highest = max(float(region.frequency[1]) for region in spec.regions)
+    return highest + ALIAS_REACH * float(spec.kernel.bandwidth) > nyquist

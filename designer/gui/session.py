@@ -36,6 +36,10 @@ from designer.gui.worker import LatestWorker
 from designer.spec import NoiseSpec
 
 Window = tuple[float, float, float, float]
+SpectrumKey = tuple[NoiseSpec, tuple[float, float], tuple[float, float] | None]
+"""A preview's spectrum identity: (spec, pixel spacing, pixel filter or None)."""
+Spectrum = tuple[NoiseSpec, tuple[float, float], tuple[float, float] | None, NDArray[np.float64]]
+"""A spectrum of the FFT panel: its :data:`SpectrumKey` and the (FFT_SEGMENT^2) values."""
 
 
 BACKEND_ENV = "GABOR_DESIGNER_GUI_BACKEND"
@@ -174,9 +178,7 @@ class Session:
         None
     )
     measure_worker: LatestWorker[MeasureJob, NDArray[np.float64]] | None = None
-    expected_worker: (
-        LatestWorker[tuple[NoiseSpec, tuple[float, float]], NDArray[np.float64]] | None
-    ) = None
+    expected_worker: LatestWorker[SpectrumKey, NDArray[np.float64]] | None = None
     thumb_worker: LatestWorker[tuple[files.Preset, ...], dict[str, bytes]] | None = None
     bake_worker: LatestWorker[BakeJob, tuple[str, ...]] | None = None
     preview_image: NDArray[np.float32] | None = None
@@ -186,11 +188,13 @@ class Session:
     preview_window: Window | None = None
     preview_error: str | None = None
     preview_seconds: float = 0.0
+    preview_filter: tuple[float, float] | None = None
+    """The pixel filter (sigma_x, sigma_y, noise units) of the image shown; None: unfiltered."""
     heat_bounds: Window | None = None
     heat_key: tuple[Any, ...] | None = None
-    measured: tuple[NoiseSpec, tuple[float, float], NDArray[np.float64]] | None = None
-    expected: tuple[NoiseSpec, tuple[float, float], NDArray[np.float64]] | None = None
-    expected_requested: tuple[NoiseSpec, tuple[float, float]] | None = None
+    measured: Spectrum | None = None
+    expected: Spectrum | None = None
+    expected_requested: SpectrumKey | None = None
     fidelity: float | None = None
     fft_stamps: list[float] = field(default_factory=list)
     autosaver: files.Autosaver = field(default_factory=files.Autosaver)
@@ -220,7 +224,7 @@ class Session:
     menu_window: str = ""
     seed_text: str | None = None
     draft_sizer: DraftSizer = field(default_factory=DraftSizer)
-    measured_pending_expected: tuple[NoiseSpec, tuple[float, float]] | None = None
+    measured_pending_expected: SpectrumKey | None = None
     drag_fft_updates: int = 0
     python_times: list[float] = field(default_factory=list)
     heat_throttle: Throttle = field(default_factory=lambda: Throttle(HEAT_INTERVAL_DRAG))

@@ -104,6 +104,10 @@ class UiFlags:
     tile_preview : bool
         Show the preview as 2 x 2 copies of its window, so that a seam would show (a periodic
         design tiles without one).
+    antialias : bool
+        Render the preview with the analytic pixel filter whenever its full-size render would
+        alias (:func:`designer.gui.preview.aliases`: zoomed out; drafts follow that choice),
+        and compare its FFT estimate with the filtered theory.
     """
 
     snap: bool = False
@@ -112,6 +116,7 @@ class UiFlags:
     heatmap_measured: bool = False
     log_floor_decades: float = 4.0
     tile_preview: bool = False
+    antialias: bool = True
 
 
 @dataclass

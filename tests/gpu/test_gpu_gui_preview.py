@@ -38,3 +38,35 @@ def test_gpu_preview_matches_reference(
     assert float(np.std(expected)) > 0.3  # a real image, not a blank one
     np.testing.assert_allclose(session.preview_image, expected, atol=1e-3)
     assert session.scheduler.current_shown == request
+
+
+@pytest.mark.gl
+def test_zoomed_out_preview_is_anti_aliased(
+    renderer: GpuRenderer, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Zoomed out 16 times, the default design (F up to 32 cycles/unit, a = 16) is far above
+    the 64-pixel preview's Nyquist frequency (2 cycles/unit): the preview is the filtered
+    render (a fading grey), and with the flag off the aliased point samples."""
+    monkeypatch.setenv(files.STATE_DIR_ENV, str(tmp_path))
+    spec = load_spec(PRESETS / "default.json")
+    session = make_session(str(PRESETS / "default.json"))
+    session.gl.gpu = renderer
+    x0, y0, x1, y1 = spec.view.window
+    window = (x0, y0, x0 + 16 * (x1 - x0), y0 + 16 * (y1 - y0))
+    request = PreviewRequest((spec, window), 64)
+    render_gpu(session, request, spec, window)
+    filtered = session.preview_image
+    assert filtered is not None
+    expected = render(spec, 64, 64, window, backend="cpu", antialias=True)
+    np.testing.assert_allclose(filtered, expected, atol=1e-4)
+    assert float(np.var(filtered)) < 0.01
+    spacing = (window[2] - window[0]) / 64
+    assert session.preview_filter == pytest.approx((spacing / 2, spacing / 2))
+    session.state.flags.antialias = False
+    render_gpu(session, PreviewRequest((spec, window), 64), spec, window)
+    assert session.preview_image is not None and float(np.var(session.preview_image)) > 0.5
+    assert session.preview_filter is None
+    # at the design's own window the 64-pixel draft does not alias: no filter, exact samples
+    session.state.flags.antialias = True
+    render_gpu(session, PreviewRequest((spec, spec.view.window), 512), spec, spec.view.window)
+    assert session.preview_filter is None

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -184,3 +186,16 @@ def test_tile_rects_cover_the_square_without_gaps() -> None:
     area = sum((x1 - x0) * (y1 - y0) for x0, y0, x1, y1 in rects)
     assert area == pytest.approx(101.0**2)
     assert tile_rects(0.0, 0.0, 30.0, 3)[4] == (10.0, 10.0, 20.0, 20.0)
+
+
+def test_aliases_compares_the_design_with_the_nyquist_frequency() -> None:
+    from designer.gui.preview import ALIAS_REACH, aliases
+    from designer.spec import load_spec
+
+    spec = load_spec(Path(__file__).resolve().parents[2] / "presets" / "default.json")
+    highest = max(r.frequency[1] for r in spec.regions) + ALIAS_REACH * spec.kernel.bandwidth
+    size = 512
+    side = size / (2.0 * highest)  # the window side at which Nyquist equals that frequency
+    assert not aliases(spec, (0.0, 0.0, 0.99 * side, 0.5 * side), size)
+    assert aliases(spec, (0.0, 0.0, 1.01 * side, 0.5 * side), size)  # the longer side counts
+    assert aliases(spec, (0.0, 0.0, 0.5 * side, 1.01 * side), size)

@@ -28,6 +28,8 @@ def gui_fft(session: Session) -> None:
             f"{'<' if ok else '>='} {FIDELITY_THRESHOLD}",
         )
     imgui.text_disabled(f"{FFT_SEGMENT}^2 Welch segments, log scale, {rate:.1f} updates/s (2 s)")
+    if session.measured is not None and session.measured[2] is not None:
+        imgui.text_disabled("anti-aliased preview: theory with the same pixel filter")
     # Show |f| up to 1.4 x the largest region frequency (or the Nyquist limit if lower).
     half = 0.5
     if session.measured is not None:

@@ -52,6 +52,14 @@ def gui_preview(session: Session) -> Edit | None:
     if imgui.is_item_hovered():
         periodic = "periodic: no seam expected" if state.spec.view.periodic else "not periodic"
         imgui.set_tooltip(f"2 x 2 copies of view.window ({periodic})")
+    imgui.same_line()
+    _, flags.antialias = imgui.checkbox("Anti-alias", flags.antialias)
+    if imgui.is_item_hovered():
+        now = "filtered now" if session.preview_filter is not None else "not needed now"
+        imgui.set_tooltip(
+            "Filter the kernels analytically (Gaussian of half a pixel) when the view would "
+            f"alias: zoomed out, fine noise fades to grey instead of moire ({now})"
+        )
     if session.preview_error:
         imgui.text_colored(imgui.ImVec4(1, 0.45, 0.4, 1), session.preview_error)
     avail = imgui.get_content_region_avail()
