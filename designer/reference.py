@@ -26,6 +26,7 @@ from .prng import cell_seed, lcg_jump, pcg, to_unit_float
 
 __all__ = [
     "Impulses",
+    "evaluate_filtered",
     "evaluate_points",
     "generate_impulses",
     "project_to_tangent_plane",
@@ -457,3 +458,91 @@ def render_slice(
         )
         image[rows] = (block / params.sigma).astype(np.float32)
     return image
+
+
+def evaluate_filtered(
+    params: NoiseParams,
+    points: ArrayLike,
+    covariance: ArrayLike,
+    normals: ArrayLike | None = None,
+) -> NDArray[np.float32]:
+    """The noise at points, each convolved with its own Gaussian footprint (analytically).
+
+    The general form of the anti-aliasing filter (``docs/ALGORITHM.md``, "Anti-aliasing"), for
+    footprints that are not axis-aligned, e.g. a pixel projected onto a mesh (the material
+    preview): with ``Sigma`` the footprint's covariance in nominal cell units and
+    ``M = I + 2 q Sigma``, each kernel becomes ``det(M)^(-1/2) exp(-pi^2 f^T (I - M^-1) f / q)
+    exp(-q d^T M^-1 d) cos(2 pi <M^-1 f, d>)``, truncated where ``d^T M^-1 d >= R^2``. For a
+    diagonal ``Sigma`` this is :class:`~designer.params.PixelFilter`'s kernel.
+
+    Parameters
+    ----------
+    params : NoiseParams
+    points : array_like of float, shape (N, D)
+        Noise-unit coordinates.
+    covariance : array_like of float, shape (D, D) or (N, D, D)
+        Footprint covariance of each point, noise units squared (symmetric, positive
+        semi-definite; rank 2 for a footprint on a surface in 3D).
+    normals : array_like of float, shape (N, 3) or (3,), optional
+        Surface noise only: normals at the points (default +z).
+
+    Returns
+    -------
+    values : ndarray of float32, shape (N,)
+        ``n = N / sigma`` (the unfiltered sigma). The truncation test is computed in float64
+        here, so a kernel right at its edge may be cut differently from the shaders' float32
+        (a rare step of at most ``t / sigma`` times its amplitude).
+    """
+    points = np.asarray(points, dtype=np.float64)
+    dims = params.dims
+    if points.ndim != 2 or points.shape[1] != dims:
+        raise ValueError(
+            f"points: expected shape (N, {dims}) for {dims}D noise, got {points.shape}"
+        )
+    sigma = np.broadcast_to(np.asarray(covariance, dtype=np.float64), (len(points), dims, dims))
+    if not np.all(np.isfinite(sigma)):
+        raise ValueError("covariance: must be finite")
+    cell2 = params.cell_size**2
+    matrix = np.eye(dims)[None] + 2.0 * params.envelope_rate * (sigma / cell2)
+    inverse = np.linalg.inv(matrix)
+    gain = 1.0 / np.sqrt(np.linalg.det(matrix))
+    point_normals = _unit_normals(normals, len(points)) if params.surface else None
+    # reach along each axis: the ellipsoid d^T M^-1 d < R^2 extends R sqrt(M_ii) cells
+    reach = np.ceil(CELLS_PER_RADIUS * np.sqrt(np.diagonal(matrix, axis1=1, axis2=2)) - 1e-9)
+    reach = np.maximum(reach, CELLS_PER_RADIUS).astype(np.int64).max(axis=0)
+    splits = [split_axis(params, axis, points[:, axis]) for axis in range(dims)]
+    point_cells = np.stack([cells for cells, _ in splits], axis=1)
+    fractions = np.stack([fracs for _, fracs in splits], axis=1)
+    scale = _offset_scale(params)
+    spans = [range(-int(k), int(k) + 1) for k in reach]
+    offsets = np.array(list(itertools.product(*spans)), dtype=np.int64)
+    total = np.zeros(len(points), dtype=np.float64)
+    for offset in offsets:
+        cells = point_cells + offset[None, :]
+        unique_cells, inverse_index = np.unique(cells, axis=0, return_inverse=True)
+        impulses = generate_impulses(params, unique_cells)
+        start = impulses.cell_start[inverse_index.ravel()]
+        count = impulses.cell_count[inverse_index.ravel()]
+        shifted = fractions - offset.astype(np.float32)
+        for slot in range(int(count.max(initial=0))):
+            live = np.nonzero(slot < count)[0]
+            impulse = start[live] + slot
+            delta = shifted[live] - impulses.position[impulse]
+            if scale is not None:
+                delta = delta * scale
+            delta64 = delta.astype(np.float64)
+            m_inv = inverse[live]
+            quadratic = np.einsum("ni,nij,nj->n", delta64, m_inv, delta64)
+            inside = quadratic < float(CELLS_PER_RADIUS**2)
+            live, impulse, delta64 = live[inside], impulse[inside], delta64[inside]
+            m_inv, quadratic = m_inv[inside], quadratic[inside]
+            frequency = impulses.frequency[impulse]
+            if point_normals is not None:
+                frequency = project_to_tangent_plane(frequency, point_normals[live])
+            filtered = np.einsum("nij,nj->ni", m_inv, frequency)
+            lost = np.sum(frequency * frequency, axis=1) - np.sum(frequency * filtered, axis=1)
+            amplitude = gain[live] * np.exp(-(math.pi**2) * lost / params.envelope_rate)
+            phase = _TWO_PI * np.sum(filtered * delta64, axis=1)
+            envelope = np.exp(-params.envelope_rate * quadratic)
+            total[live] += impulses.weight[impulse] * amplitude * envelope * np.cos(phase)
+    return (total / params.sigma).astype(np.float32)

@@ -16,7 +16,7 @@ from spec_helpers import make_spec
 
 import designer
 from designer.params import CELLS_PER_RADIUS, noise_params, pixel_centers, pixel_filter
-from designer.reference import render_slice
+from designer.reference import evaluate_points, render_slice
 from designer.spec import parse_spec
 from designer.spectrum import (
     analytic_autocorrelation,
@@ -282,3 +282,46 @@ def test_bake_antialias_filters_the_height_and_keeps_it_tileable() -> None:
     assert np.array_equal(maps.height, expected)
     plain = bake_maps(spec, 32, backend="cpu")
     assert maps.height.var() < 0.5 * plain.height.var()
+
+
+def test_general_footprint_filter_equals_the_axis_aligned_one() -> None:
+    from designer.reference import evaluate_filtered
+
+    spec = make_spec([((10, 20), (30, 60), 1.0)], bandwidth=8.0, seed=3)
+    params = noise_params(spec)
+    width, height, window = 48, 32, (0.0, 0.0, 3.0, 1.0)
+    h_x, h_y = 3.0 / width, 1.0 / height
+    xs, ys = pixel_centers(window, width, height)
+    grid = render_slice(params, xs, ys, None, pixel_filter(params, (h_x, h_y)))
+    columns, rows = np.meshgrid(xs, ys)
+    points = np.stack([columns.ravel(), rows.ravel()], axis=1)
+    values = evaluate_filtered(params, points, np.diag([(h_x / 2) ** 2, (h_y / 2) ** 2]))
+    # float64 vs float32 truncation tests and kernels: ~1e-7 (measured 6e-8)
+    assert np.abs(values.reshape(height, width) - grid).max() < 1e-5
+    assert grid.std() > 0.1
+
+
+def test_general_footprint_filter_matches_brute_force_convolution() -> None:
+    from designer.reference import evaluate_filtered
+
+    # A rotated, elongated footprint (what a pixel on a tilted surface covers). Brute force:
+    # the unfiltered noise averaged over a 24 x 24 Gauss-Hermite rule of the same Gaussian.
+    # t = 0.001 so that filtering before or after the truncation agree (see the test above
+    # with the supersampled render): measured 8e-4.
+    spec = make_spec([((10, 20), (30, 60), 1.0)], bandwidth=8.0, seed=3, truncation=0.001)
+    params = noise_params(spec)
+    theta = 0.6
+    rotation = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
+    covariance = rotation @ np.diag([0.03**2, 0.008**2]) @ rotation.T
+    points = np.random.default_rng(0).uniform(0.0, 2.0, (50, 2))
+    filtered = evaluate_filtered(params, points, covariance)
+    nodes, weights = np.polynomial.hermite_e.hermegauss(24)
+    weights = weights / weights.sum()
+    factor = np.linalg.cholesky(covariance)
+    grid_i, grid_j = np.meshgrid(nodes, nodes, indexing="ij")
+    shifts = np.stack([grid_i.ravel(), grid_j.ravel()], axis=1) @ factor.T  # (576, 2)
+    products = np.outer(weights, weights).ravel()
+    samples = evaluate_points(params, (points[:, None, :] + shifts[None]).reshape(-1, 2))
+    brute = samples.reshape(len(points), -1).astype(np.float64) @ products
+    assert np.abs(filtered - brute).max() < 3e-3
+    assert filtered.std() < 0.3 * evaluate_points(params, points).std()  # it did filter
