@@ -38,6 +38,7 @@ _TWO_PI = 2.0 * math.pi
 _PAIRS_PER_BATCH = 1 << 20
 _PIXELS_PER_BLOCK = 1 << 20
 _MARGIN = 1e-3  # cells; stamps are widened by this so no pixel with exact d2 < R^2 is missed
+_REACH_SLACK = 0.05  # cells; shaders/lib/footprint.glsl's GN_REACH_SLACK
 
 
 @dataclass(frozen=True)
@@ -465,6 +466,7 @@ def evaluate_filtered(
     points: ArrayLike,
     covariance: ArrayLike,
     normals: ArrayLike | None = None,
+    max_reach: int | None = None,
 ) -> NDArray[np.float32]:
     """The noise at points, each convolved with its own Gaussian footprint (analytically).
 
@@ -485,6 +487,12 @@ def evaluate_filtered(
         semi-definite; rank 2 for a footprint on a surface in 3D).
     normals : array_like of float, shape (N, 3) or (3,), optional
         Surface noise only: normals at the points (default +z).
+    max_reach : int, optional
+        None: every kernel is cut exactly where its filtered envelope falls to ``t`` (however
+        many cells that takes). An int ``K_max``: the material shader's bounded rule
+        (``shaders/lib/footprint.glsl``): ``K_i = clip(ceil(R sqrt(M_ii) - 0.05), R, K_max)``
+        cells per axis, and the kernel cut at ``d^T M^-1 d < R_eff^2`` with
+        ``R_eff = min(R, min_i K_i / sqrt(M_ii))``.
 
     Returns
     -------
@@ -508,8 +516,17 @@ def evaluate_filtered(
     gain = 1.0 / np.sqrt(np.linalg.det(matrix))
     point_normals = _unit_normals(normals, len(points)) if params.surface else None
     # reach along each axis: the ellipsoid d^T M^-1 d < R^2 extends R sqrt(M_ii) cells
-    reach = np.ceil(CELLS_PER_RADIUS * np.sqrt(np.diagonal(matrix, axis1=1, axis2=2)) - 1e-9)
-    reach = np.maximum(reach, CELLS_PER_RADIUS).astype(np.int64).max(axis=0)
+    spread = np.sqrt(np.diagonal(matrix, axis1=1, axis2=2))  # (N, D)
+    radius2 = np.full(len(points), float(CELLS_PER_RADIUS**2))
+    if max_reach is None:
+        per_point = np.maximum(np.ceil(CELLS_PER_RADIUS * spread - 1e-9), CELLS_PER_RADIUS)
+    else:
+        per_point = np.clip(
+            np.ceil(CELLS_PER_RADIUS * spread - _REACH_SLACK), CELLS_PER_RADIUS, max_reach
+        )
+        radius = np.minimum(CELLS_PER_RADIUS, np.min(per_point / spread, axis=1))
+        radius2 = radius * radius
+    reach = per_point.astype(np.int64).max(axis=0)
     splits = [split_axis(params, axis, points[:, axis]) for axis in range(dims)]
     point_cells = np.stack([cells for cells, _ in splits], axis=1)
     fractions = np.stack([fracs for _, fracs in splits], axis=1)
@@ -533,7 +550,7 @@ def evaluate_filtered(
             delta64 = delta.astype(np.float64)
             m_inv = inverse[live]
             quadratic = np.einsum("ni,nij,nj->n", delta64, m_inv, delta64)
-            inside = quadratic < float(CELLS_PER_RADIUS**2)
+            inside = quadratic < radius2[live]
             live, impulse, delta64 = live[inside], impulse[inside], delta64[inside]
             m_inv, quadratic = m_inv[inside], quadratic[inside]
             frequency = impulses.frequency[impulse]
