@@ -18,13 +18,17 @@ from designer.spec import (
     CURRENT_VERSION,
     DEFAULT_COLORMAP,
     DEFAULT_MATERIAL,
+    DEFAULT_OUTPUT,
     MIGRATIONS,
     NAMED_COLORMAPS,
+    OUTPUT_MODES,
+    PHASOR_PROFILES,
     SCHEMA_PATH,
     Colormap,
     Kernel,
     Material,
     NoiseSpec,
+    Output,
     Region,
     SpecError,
     document,
@@ -55,6 +59,7 @@ CONTRACT_KEYS = [
     "colormap",
     "view",
     "material",
+    "output",
 ]
 
 
@@ -243,7 +248,7 @@ BAD_CASES: dict[str, str] = {
     ),
     "top_unknown_field.json": (
         "top_unknown_field.json: colour: unknown field; allowed fields: format, version, name, "
-        "description, seed, dimension, kernel, regions, colormap, view, material"
+        "description, seed, dimension, kernel, regions, colormap, view, material, output"
     ),
     "region_unknown_field.json": (
         "region_unknown_field.json: regions[1].freqency: unknown field; "
@@ -350,6 +355,22 @@ BAD_CASES: dict[str, str] = {
     "periodic_not_bool.json": (
         "periodic_not_bool.json: view.periodic: wrong type int (1); expected a boolean "
         "(true or false)"
+    ),
+    "output_mode.json": (
+        "output_mode.json: output.mode: 'phasr' is not allowed; expected 'gabor' or 'phasor'"
+    ),
+    "output_profile.json": (
+        "output_profile.json: output.profile: 'saw' is not allowed; "
+        "expected 'sine', 'square', 'triangle' or 'sawtooth'"
+    ),
+    "output_unknown_field.json": (
+        "output_unknown_field.json: output.contrast: unknown field; allowed fields: mode, profile"
+    ),
+    "output_not_object.json": (
+        "output_not_object.json: output: wrong type str ('phasor'); expected an object"
+    ),
+    "output_in_v2.json": (
+        "output_in_v2.json: output: unknown field in version 2; output needs version 3"
     ),
     # r = sqrt(-ln 0.05 / pi) / 8 = 0.12206..., shown rounded up so that the bound passes
     "period_too_small.json": (
@@ -868,3 +889,41 @@ def test_schema_has_periodic() -> None:
     assert view["properties"]["periodic"]["default"] is False
     assert view["properties"]["periodic"]["type"] == "boolean"
     assert (SCHEMA_PATH.parent / "noise-spec-v2.schema.json").exists()  # older ones kept
+
+
+def test_output_defaults_and_round_trip() -> None:
+    spec = parse_spec(minimal())
+    assert spec.output == DEFAULT_OUTPUT
+    assert (spec.output.mode, spec.output.profile) == ("gabor", "sine")
+    assert not spec.output.phasor
+    assert spec.output.display_span == 6.0
+    assert spec_to_dict(spec)["output"] == {"mode": "gabor", "profile": "sine"}
+    for profile in PHASOR_PROFILES:
+        phasor = parse_spec(minimal(output={"mode": "phasor", "profile": profile}))
+        assert phasor.output.phasor
+        assert phasor.output.profile == profile
+        assert phasor.output.display_span == 2.0
+        assert parse_spec(dumps_spec(phasor)) == phasor
+    # profile alone keeps the mode "gabor" (the profile is then unused, but kept)
+    kept = parse_spec(minimal(output={"profile": "square"}))
+    assert (kept.output.mode, kept.output.profile) == ("gabor", "square")
+    assert replace(spec, output={"mode": "phasor"}).output == Output(mode="phasor")
+
+
+def test_v1_and_v2_files_migrate_to_the_gabor_output() -> None:
+    for version in (1, 2):
+        spec = parse_spec(minimal(version=version))
+        assert spec.version == 3
+        assert spec.output == DEFAULT_OUTPUT
+    with pytest.raises(SpecError, match=r"^x\.json: output: unknown field in version 2"):
+        parse_spec(minimal(version=1, output={"mode": "phasor"}), "x.json")
+
+
+def test_schema_has_output() -> None:
+    schema = json_schema()
+    output = schema["$defs"]["Output"]
+    assert output["additionalProperties"] is False
+    assert output["properties"]["mode"]["enum"] == list(OUTPUT_MODES)
+    assert output["properties"]["mode"]["default"] == "gabor"
+    assert output["properties"]["profile"]["enum"] == list(PHASOR_PROFILES)
+    assert "output" not in schema["required"]

@@ -42,6 +42,7 @@ there are more. :meth:`SpecError.lines` gives one such line per problem. Example
     x.json: invalid JSON at line 3 column 5: Expecting ',' delimiter
     x.json: version: 3 is newer than this tool supports (2)
     x.json: material.roughness: r_max 1.5 is out of range; allowed: 0 to 1
+    x.json: output.mode: 'phasr' is not allowed; expected 'gabor' or 'phasor'
 
 Versions
 --------
@@ -56,8 +57,10 @@ Version history:
 - **2**: adds the optional ``material`` section (:class:`Material`: how the noise drives a
   physically based material on a 3D object, for the material preview). A version 1 file is
   migrated by giving it the default material; version 1 files load unchanged otherwise.
-- **3**: adds ``view.periodic`` (tileable noise, periodic over ``view.window``; default false).
-  Version 1 and 2 files are migrated unchanged (they are not periodic); saving writes version 3.
+- **3**: adds ``view.periodic`` (tileable noise, periodic over ``view.window``; default false)
+  and the optional ``output`` section (:class:`Output`: mode ``"gabor"`` or ``"phasor"`` with
+  a profile; default ``{"mode": "gabor"}``). Version 1 and 2 files are migrated unchanged
+  (they are not periodic and output the Gabor noise); saving writes version 3.
 
 The JSON Schema of the format is :func:`json_schema`; the committed copy lives at
 ``designer/schema/noise-spec-v3.schema.json`` (the older versions' schemas are kept beside
@@ -80,15 +83,21 @@ from .models import (
     CURRENT_VERSION,
     DEFAULT_COLORMAP,
     DEFAULT_MATERIAL,
+    DEFAULT_OUTPUT,
     FORMAT,
+    GABOR_DISPLAY_SPAN,
     MAPPINGS,
     MAX_REGIONS,
     NAMED_COLORMAPS,
+    OUTPUT_MODES,
+    PHASOR_DISPLAY_SPAN,
+    PHASOR_PROFILES,
     UINT32_MAX,
     Colormap,
     Kernel,
     Material,
     NoiseSpec,
+    Output,
     Region,
     View,
 )
@@ -99,11 +108,16 @@ __all__ = [
     "CURRENT_VERSION",
     "DEFAULT_COLORMAP",
     "DEFAULT_MATERIAL",
+    "DEFAULT_OUTPUT",
     "FORMAT",
+    "GABOR_DISPLAY_SPAN",
     "MAPPINGS",
     "MAX_REGIONS",
     "MIGRATIONS",
     "NAMED_COLORMAPS",
+    "OUTPUT_MODES",
+    "PHASOR_DISPLAY_SPAN",
+    "PHASOR_PROFILES",
     "SCHEMA_ID",
     "SCHEMA_PATH",
     "UINT32_MAX",
@@ -112,6 +126,7 @@ __all__ = [
     "Material",
     "MigrationProblem",
     "NoiseSpec",
+    "Output",
     "Region",
     "SpecError",
     "SpecProblem",

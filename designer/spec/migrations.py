@@ -14,7 +14,7 @@ MIGRATIONS: dict[int, Callable[[dict[str, Any]], dict[str, Any]]] = {}
 ``v + 1``. It receives a private deep copy it may modify and return; :func:`migrate` sets
 ``"version"`` of the result to ``v + 1`` itself. A step may raise :class:`MigrationProblem`.
 Registered: ``1 -> 2`` (adds the default ``material``), ``2 -> 3`` (``view.periodic``
-appears, false)."""
+appears, false; ``output`` appears, mode "gabor")."""
 
 
 def migrate(raw: dict[str, Any], source: str = "<spec>") -> dict[str, Any]:
@@ -85,13 +85,18 @@ MIGRATIONS[1] = _v1_to_v2
 
 
 def _v2_to_v3(raw: dict[str, Any]) -> dict[str, Any]:
-    """Version 2 -> 3: nothing changes (``view.periodic`` is new and defaults to false)."""
+    """Version 2 -> 3: nothing changes (``view.periodic`` is new and defaults to false,
+    ``output`` is new and defaults to mode "gabor")."""
     view = raw.get("view")
     if isinstance(view, dict) and "periodic" in view:
         raise MigrationProblem(
             "view.periodic",
             view["periodic"],
             "unknown field in version 2; periodic needs version 3",
+        )
+    if "output" in raw:
+        raise MigrationProblem(
+            "output", raw["output"], "unknown field in version 2; output needs version 3"
         )
     return raw
 

@@ -533,6 +533,71 @@ DEFAULT_MATERIAL = Material()
 """The material of a spec that gives none (and of every migrated version 1 file)."""
 
 
+OUTPUT_MODES = ("gabor", "phasor")
+"""Values of :attr:`Output.mode`."""
+
+PHASOR_PROFILES = ("sine", "square", "triangle", "sawtooth")
+"""Values of :attr:`Output.profile` (the periodic waves a phasor output applies to arg Z)."""
+
+GABOR_DISPLAY_SPAN = 6.0
+"""Width of the value range an 8/16-bit image spans for mode "gabor": +-3 sigma."""
+
+PHASOR_DISPLAY_SPAN = 2.0
+"""Width of the value range an 8/16-bit image spans for mode "phasor": [-1, 1]."""
+
+
+class Output(BaseModel):
+    """What a render outputs (format version 3): the Gabor noise or a phasor profile.
+
+    The complex sum ``Z(x) = sum_i w_i exp(-pi a^2 |x - x_i|^2) exp(i 2 pi F_i <x - x_i,
+    omega_i>)`` has ``Re Z = N``, the Gabor noise (Tricard et al. 2019, "Procedural phasor
+    noise"). With ``phi = arg Z`` in ``[-pi, pi]`` (``atan2(Im Z, Re Z)``; 0 where ``Z = 0``):
+
+    Attributes
+    ----------
+    mode : {"gabor", "phasor"}
+        ``"gabor"`` (default): the output is ``n = Re Z / sigma``, unit variance.
+        ``"phasor"``: the output is ``profile(phi)`` in ``[-1, 1]``, a wave of constant
+        contrast whatever the local intensity ``|Z|``; 8- and 16-bit images map it as
+        ``0.5 + 0.5 * value`` (the whole colormap) instead of ``0.5 + n / 6``.
+    profile : {"sine", "square", "triangle", "sawtooth"}
+        The wave of mode ``"phasor"`` (ignored by mode ``"gabor"``, kept so that switching
+        the mode back restores it). All are 2 pi-periodic, rise through 0 at ``phi = 0`` and
+        have the sign of ``sin(phi)``:
+        ``"sine"`` (default) ``sin(phi)`` (``= Im Z / |Z|``);
+        ``"square"`` ``+1`` where ``Im Z >= 0`` (``phi`` in ``[0, pi]``), else ``-1`` (so
+        ``sign(0)`` is ``+1``: the wave takes the values +-1 only);
+        ``"triangle"`` ``(2 / pi) asin(sin(phi))`` ``= (2 / pi) atan2(Im Z, |Re Z|)``: 0 at
+        ``phi = 0``, 1 at ``pi / 2``, -1 at ``-pi / 2``;
+        ``"sawtooth"`` ``phi / pi``, rising from -1 to 1 across one period, jumping at
+        ``phi = +-pi``.
+    """
+
+    model_config = _CONFIG
+
+    mode: Literal["gabor", "phasor"] = Field(
+        "gabor", description="'gabor' (n = Re Z / sigma) or 'phasor' (profile(arg Z))."
+    )
+    profile: Literal["sine", "square", "triangle", "sawtooth"] = Field(
+        "sine", description="Wave applied to arg Z in mode 'phasor'."
+    )
+
+    @property
+    def phasor(self) -> bool:
+        """True for mode ``"phasor"``."""
+        return self.mode == "phasor"
+
+    @property
+    def display_span(self) -> float:
+        """Width of the output range that 8- and 16-bit images spread over the colormap:
+        6 (+-3 sigma) for ``"gabor"``, 2 (``[-1, 1]``) for ``"phasor"``."""
+        return PHASOR_DISPLAY_SPAN if self.phasor else GABOR_DISPLAY_SPAN
+
+
+DEFAULT_OUTPUT = Output()
+"""The output of a spec that gives none (and of every migrated version 1 or 2 file)."""
+
+
 def _period_fits_kernel(spec: NoiseSpec) -> NoiseSpec:
     """Refuse a periodic window smaller than two nominal cells (``r``) along x or y."""
     if not spec.view.periodic:
@@ -581,6 +646,9 @@ class NoiseSpec(BaseModel):
         Default window and slice; ``view.periodic`` (version 3) makes the noise tileable.
     material : Material
         How the noise drives a material on 3D objects (version 2; defaults when absent).
+    output : Output
+        What a render outputs: the Gabor noise ``n`` or a phasor profile (version 3;
+        default mode ``"gabor"``).
     """
 
     model_config = _CONFIG
@@ -610,6 +678,9 @@ class NoiseSpec(BaseModel):
     view: View = Field(View(), description="Default window and slice.")
     material: Material = Field(
         DEFAULT_MATERIAL, description="Material preview on 3D objects (version 2)."
+    )
+    output: Output = Field(
+        DEFAULT_OUTPUT, description="Gabor noise or a phasor profile (version 3)."
     )
 
     @model_validator(mode="after")
