@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import threading
 import warnings
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .params import noise_params, pixel_centers
+from .phasor import check_channels
 from .reference import evaluate_points, render_slice
 
 if TYPE_CHECKING:
@@ -49,14 +51,19 @@ def _check_size(width: int, height: int) -> None:
 
 
 def render_cpu(
-    spec: NoiseSpec, width: int, height: int, window: ArrayLike | None = None
+    spec: NoiseSpec,
+    width: int,
+    height: int,
+    window: ArrayLike | None = None,
+    channels: Sequence[str] | None = None,
 ) -> NDArray[np.float32]:
     """Render with the numpy reference (see :func:`render`)."""
     _check_size(width, height)
+    names = None if channels is None else check_channels(channels)
     params = noise_params(spec)
     x_centers, y_centers = pixel_centers(_window(spec, window), width, height)
     depth = spec.view.z if params.dims == 3 else None
-    return render_slice(params, x_centers, y_centers, depth)
+    return render_slice(params, x_centers, y_centers, depth, channels=names)
 
 
 def _gpu() -> Any:
@@ -81,8 +88,9 @@ def render(
     height: int,
     window: ArrayLike | None = None,
     backend: Backend = "auto",
+    channels: Sequence[str] | None = None,
 ) -> NDArray[np.float32]:
-    """Render unit-variance noise ``n`` on a W x H pixel grid.
+    """Render unit-variance noise ``n`` (or a phasor output) on a W x H pixel grid.
 
     Parameters
     ----------
@@ -95,15 +103,22 @@ def render(
     backend : {"auto", "gpu", "cpu"}
         "cpu" is the numpy reference, "gpu" the GLSL renderer through a headless moderngl
         context, "auto" the GPU when a context can be made, else the CPU with one warning.
+    channels : sequence of str, optional
+        Any of ``"value"``, ``"phase"``, ``"intensity"`` (:mod:`designer.phasor`), in the
+        order wanted: the value (below), ``arg Z / (2 pi) + 0.5`` in [0, 1] and ``|Z| /
+        sigma``, all from one render. Default: the value alone, shape (H, W).
 
     Returns
     -------
-    image : ndarray of float32, shape (H, W)
-        Row 0 is the top of the window. Solid noise shows the slice ``z = spec.view.z``.
+    image : ndarray of float32, shape (H, W), or (H, W, C) when ``channels`` is given
+        Row 0 is the top of the window. Solid noise shows the slice ``z = spec.view.z``. The
+        value is ``n`` for ``spec.output.mode == "gabor"`` and ``profile(arg Z)`` in
+        [-1, 1] for ``"phasor"``.
     """
     _check_size(width, height)
+    names = None if channels is None else check_channels(channels)
     if backend == "cpu":
-        return render_cpu(spec, width, height, window)
+        return render_cpu(spec, width, height, window, names)
     if backend not in ("gpu", "auto"):
         raise ValueError(f"backend: {backend!r} is not allowed; expected 'auto', 'gpu' or 'cpu'")
     try:
@@ -115,15 +130,20 @@ def render(
         if not _fallback_warned:
             _fallback_warned = True
             warnings.warn(f"{error}; using the CPU reference", RuntimeWarning, stacklevel=2)
-        return render_cpu(spec, width, height, window)
-    result: NDArray[np.float32] = renderer.render(spec, width, height, _window(spec, window))
+        return render_cpu(spec, width, height, window, names)
+    result: NDArray[np.float32] = renderer.render(
+        spec, width, height, _window(spec, window), channels=names
+    )
     return result
 
 
 def evaluate(
-    spec: NoiseSpec, points: ArrayLike, normals: ArrayLike | None = None
+    spec: NoiseSpec,
+    points: ArrayLike,
+    normals: ArrayLike | None = None,
+    channels: Sequence[str] | None = None,
 ) -> NDArray[np.float32]:
-    """Evaluate unit-variance noise at arbitrary points (numpy reference).
+    """Evaluate unit-variance noise (or a phasor output) at arbitrary points (numpy reference).
 
     Parameters
     ----------
@@ -133,11 +153,15 @@ def evaluate(
         those, (N, 2) points are taken on the plane ``z = spec.view.z``.
     normals : array_like of float, shape (N, 3) or (3,), optional
         Surface noise only: the surface normal at each point (default +z, the plane).
+    channels : sequence of str, optional
+        As for :func:`render`; default the value alone.
 
     Returns
     -------
-    values : ndarray of float32, shape (N,)
+    values : ndarray of float32, shape (N,), or (N, C) when ``channels`` is given
+        The value: ``n``, or ``profile(arg Z)`` for ``spec.output.mode == "phasor"``.
     """
+    names = None if channels is None else check_channels(channels)
     params = noise_params(spec)
     array = np.asarray(points, dtype=np.float64)
     if array.ndim != 2 or array.shape[1] not in (2, 3):
@@ -146,4 +170,4 @@ def evaluate(
         array = np.column_stack([array, np.full(len(array), spec.view.z)])
     if normals is not None and not params.surface:
         raise ValueError("normals: only surface noise takes normals")
-    return evaluate_points(params, array, normals)
+    return evaluate_points(params, array, normals, names)

@@ -144,6 +144,10 @@ class NoiseParams:
         computed in (anisotropic) cell units and multiplied by ``c`` (float32) before the
         truncation test, so that ``d2`` is in units of ``s`` as for non-periodic noise.
         ``(1.0, 1.0)`` when not periodic (then no multiplication is done at all).
+    output_profile : str or None
+        Mode "phasor" of ``spec.output``: the profile (``"sine"``, ``"square"``,
+        ``"triangle"``, ``"sawtooth"``) applied to ``arg Z``, the output value; None for mode
+        "gabor" (the value is ``n``). See :mod:`designer.phasor`.
     """
 
     dims: int
@@ -162,6 +166,7 @@ class NoiseParams:
     period_cells: tuple[int, int] | None = None
     period: tuple[float, float] | None = None
     cell_scale: tuple[float, float] = (1.0, 1.0)
+    output_profile: str | None = None
 
     @property
     def draws_per_impulse(self) -> int:
@@ -279,7 +284,17 @@ def noise_params(spec: NoiseSpec, *, periodic: bool | None = None) -> NoiseParam
         period_cells=period_cells,
         period=period,
         cell_scale=cell_scale,
+        output_profile=_output_profile(spec),
     )
+
+
+def _output_profile(spec: NoiseSpec) -> str | None:
+    """The phasor profile of ``spec.output``, None for mode "gabor" (or a stand-in spec
+    without an output)."""
+    output = getattr(spec, "output", None)
+    if output is None or getattr(output, "mode", "gabor") != "phasor":
+        return None
+    return str(output.profile)
 
 
 def split_coordinates(

@@ -7,6 +7,9 @@ Two evaluation strategies compute the same function (``docs/ALGORITHM.md``):
 - :func:`render_slice` splats every impulse onto the pixels within its radius, using the
   separability of the Gaussian envelope and of ``cos(a + b)`` on a pixel grid.
 
+Both sum the complex ``Z`` (``Re Z = N``) when a phasor output or a phase/intensity channel is
+asked for (:mod:`designer.phasor`); otherwise only ``Re Z``, exactly as before.
+
 Both take the in/out truncation decision with the same float32 arithmetic as the shaders, so
 the three agree to floating-point rounding of the kernel values (~1e-6), not just
 statistically. No GL is imported here.
@@ -16,12 +19,14 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .params import CELLS_PER_RADIUS, NoiseParams, split_axis
+from .phasor import check_channels, needs_complex, output_channels
 from .prng import cell_seed, lcg_jump, pcg, to_unit_float
 
 __all__ = [
@@ -170,7 +175,10 @@ def _neighbour_offsets(dims: int) -> NDArray[np.int64]:
 
 
 def evaluate_points(
-    params: NoiseParams, points: ArrayLike, normals: ArrayLike | None = None
+    params: NoiseParams,
+    points: ArrayLike,
+    normals: ArrayLike | None = None,
+    channels: Sequence[str] | None = None,
 ) -> NDArray[np.float32]:
     """Evaluate the normalised noise at arbitrary points.
 
@@ -181,12 +189,18 @@ def evaluate_points(
         Noise-unit coordinates (float64 precision is used).
     normals : array_like of float, shape (N, 3) or (3,), optional
         Surface noise only: surface normals at the points (normalised here); default +z.
+    channels : sequence of str, optional
+        Names from :data:`designer.phasor.CHANNELS` (``"value"``, ``"phase"``,
+        ``"intensity"``); default only the value.
 
     Returns
     -------
-    values : ndarray of float32, shape (N,)
-        ``n = N / sigma``.
+    values : ndarray of float32, shape (N,), or (N, C) when ``channels`` is given
+        The value: ``n = N / sigma``, or ``profile(arg Z)`` for a phasor output
+        (``params.output_profile``); then the channels asked for.
     """
+    names = ("value",) if channels is None else check_channels(channels)
+    profile = params.output_profile
     points = np.asarray(points, dtype=np.float64)
     if points.ndim != 2 or points.shape[1] != params.dims:
         raise ValueError(
@@ -206,6 +220,7 @@ def evaluate_points(
     inverse = inverse.reshape(len(points), len(offsets))
     impulses = generate_impulses(params, unique_cells)
     total = np.zeros(len(points), dtype=np.float64)
+    imag = np.zeros(len(points), dtype=np.float64) if needs_complex(profile, names) else None
     max_count = int(impulses.cell_count.max(initial=0))
     for offset_index, offset in enumerate(offsets):
         cell_index = inverse[:, offset_index]
@@ -231,8 +246,14 @@ def evaluate_points(
             if point_normals is not None:
                 frequency = project_to_tangent_plane(frequency, point_normals[live])
             phase = _TWO_PI * np.sum(frequency * delta64, axis=1)
-            total[live] += impulses.weight[impulse] * envelope * np.cos(phase)
-    return (total / params.sigma).astype(np.float32)
+            amplitude = impulses.weight[impulse] * envelope
+            total[live] += amplitude * np.cos(phase)
+            if imag is not None:
+                imag[live] += amplitude * np.sin(phase)
+    if channels is None and profile is None:
+        return (total / params.sigma).astype(np.float32)
+    out = output_channels(total, imag, params.sigma, profile, names)
+    return out[:, 0] if channels is None else out
 
 
 def _unit_normals(normals: ArrayLike | None, count: int) -> NDArray[np.float64]:
@@ -284,8 +305,10 @@ def _splat_block(
     row_fractions: NDArray[np.float32],
     row_centers: NDArray[np.float64],
     depth: tuple[int, np.float32] | None,
-) -> NDArray[np.float64]:
-    """Sum of all impulse contributions over one block of rows (un-normalised)."""
+    imaginary: bool = False,
+) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+    """Sum of all impulse contributions over one block of rows (un-normalised): ``Re Z``, and
+    ``Im Z`` when ``imaginary`` (else None)."""
     width, height = len(column_cells), len(row_cells)
     x_range = np.arange(
         column_cells.min() - CELLS_PER_RADIUS, column_cells.max() + CELLS_PER_RADIUS + 1
@@ -319,8 +342,16 @@ def _splat_block(
     keep = (col_hi > col_lo) & (row_hi > row_lo) & (np.abs(dz2) < _RADIUS2)
     order = np.nonzero(keep)[0]
     accumulator = np.zeros(height * width + 1, dtype=np.float64)  # last slot: discarded pairs
+    imag_accumulator = np.zeros_like(accumulator) if imaginary else None
+
+    def result() -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+        real = accumulator[:-1].reshape(height, width)
+        if imag_accumulator is None:
+            return real, None
+        return real, imag_accumulator[:-1].reshape(height, width)
+
     if len(order) == 0:
-        return accumulator[:-1].reshape(height, width)
+        return result()
     max_cols = int((col_hi - col_lo)[order].max())
     max_rows = int((row_hi - row_lo)[order].max())
     batch_size = max(1, _PAIRS_PER_BATCH // (max_cols * max_rows))
@@ -377,7 +408,15 @@ def _splat_block(
         accumulator += np.bincount(
             flat.ravel(), weights=values.ravel(), minlength=height * width + 1
         )
-    return accumulator[:-1].reshape(height, width)
+        if imag_accumulator is not None:
+            imag_values = (
+                row_term.real[:, :, None] * column_term.imag[:, None, :]
+                + row_term.imag[:, :, None] * column_term.real[:, None, :]
+            )
+            imag_accumulator += np.bincount(
+                flat.ravel(), weights=imag_values.ravel(), minlength=height * width + 1
+            )
+    return result()
 
 
 def render_slice(
@@ -385,6 +424,7 @@ def render_slice(
     x_centers: ArrayLike,
     y_centers: ArrayLike,
     z: float | None = None,
+    channels: Sequence[str] | None = None,
 ) -> NDArray[np.float32]:
     """Render the normalised noise on a grid of sample centres.
 
@@ -398,12 +438,18 @@ def render_slice(
     z : float, optional
         Slice depth for 3D noise; required when ``params.dims == 3``. Surface noise renders
         the plane ``z`` with normal +z.
+    channels : sequence of str, optional
+        Names from :data:`designer.phasor.CHANNELS`; default only the value.
 
     Returns
     -------
-    image : ndarray of float32, shape (H, W)
-        ``n = N / sigma``. Large images are processed in row blocks of bounded memory.
+    image : ndarray of float32, shape (H, W), or (H, W, C) when ``channels`` is given
+        The value, ``n = N / sigma`` (or ``profile(arg Z)`` for a phasor output), then the
+        channels asked for. Large images are processed in row blocks of bounded memory.
     """
+    names = ("value",) if channels is None else check_channels(channels)
+    profile = params.output_profile
+    plain = channels is None and profile is None  # the Gabor noise alone, as ever
     xs = np.asarray(x_centers, dtype=np.float64)
     ys = np.asarray(y_centers, dtype=np.float64)
     if params.dims == 3 and z is None:
@@ -416,11 +462,12 @@ def render_slice(
         depth = (int(depth_cells[0]), depth_fractions[0])
     column_centers = column_cells.astype(np.float64) + column_fractions.astype(np.float64)
     row_centers = row_cells.astype(np.float64) + row_fractions.astype(np.float64)
-    image = np.empty((len(ys), len(xs)), dtype=np.float32)
+    shape = (len(ys), len(xs)) if channels is None else (len(ys), len(xs), len(names))
+    image = np.empty(shape, dtype=np.float32)
     rows_per_block = max(1, _PIXELS_PER_BLOCK // max(1, len(xs)))
     for first in range(0, len(ys), rows_per_block):
         rows = slice(first, min(len(ys), first + rows_per_block))
-        block = _splat_block(
+        block, imag_block = _splat_block(
             params,
             column_cells,
             column_fractions,
@@ -429,6 +476,11 @@ def render_slice(
             row_fractions[rows],
             row_centers[rows],
             depth,
+            imaginary=needs_complex(profile, names),
         )
-        image[rows] = (block / params.sigma).astype(np.float32)
+        if plain:
+            image[rows] = (block / params.sigma).astype(np.float32)
+        else:
+            values = output_channels(block, imag_block, params.sigma, profile, names)
+            image[rows] = values if channels is not None else values[:, :, 0]
     return image

@@ -8,7 +8,7 @@ bottom (a module may import its own layer's modules and any below, never one abo
 4     the facade ``designer``, ``__main__``, ``cli``, ``gui``, ``gallery``
 3     ``material``, ``spectrum``, ``api``, ``export``, ``baking``
 2     ``gpu``, ``reference``
-1     ``params``, ``normalization``, ``imageio``
+1     ``params``, ``phasor``, ``normalization``, ``imageio``
 0     ``spec``, ``prng``, ``colormap``, ``atomic``, ``tiling``, ``schema``, ``version``,
       ``templates`` (data)
 ====  ===============================================================================
@@ -40,6 +40,7 @@ LAYERS: dict[str, int] = {
     "gpu": 2,
     "reference": 2,
     "params": 1,
+    "phasor": 1,
     "normalization": 1,
     "imageio": 1,
     "spec": 0,
