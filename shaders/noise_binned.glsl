@@ -1,6 +1,7 @@
 // Program: the second pass of the binned renderer: per pixel, the impulses of the bins within
 // the kernel radius, read from the records of impulse_bins.glsl (2D noise, or the slice of
-// solid noise with GN_SLICE3D). Output: R32F, the normalised noise n.
+// solid noise with GN_SLICE3D). Output: R32F, the normalised noise n; with GN_COMPLEX
+// (phasor outputs, phase and intensity channels) RGBA32F, lib/phasor.glsl's channels of Z.
 //
 // The truncation test is the exact one of docs/ALGORITHM.md: dx = (frac.x - float(o.x)) - px
 // with o the impulse's cell minus the pixel's, dy likewise, d2 = dx*dx + dy*dy (+ dz2) in
@@ -24,6 +25,9 @@
 #include "lib/kernel.glsl"
 #include "lib/pixel.glsl"
 #include "lib/impulse_record.glsl"
+#if defined GN_COMPLEX
+#include "lib/phasor.glsl"
+#endif
 
 layout(r32ui, binding = 1) uniform readonly uimage2D u_offsets;
 layout(rgba32ui, binding = 2) uniform readonly uimage2D u_impulse_a;
@@ -34,12 +38,16 @@ layout(rg32f, binding = 3) uniform readonly image2D u_impulse_b;
 uniform ivec2 u_grid_origin;
 uniform float u_inv_sigma;
 
+#if defined GN_COMPLEX
+layout(location = 0) out vec4 f_noise;
+#else
 layout(location = 0) out float f_noise;
+#endif
 
 const float GN_BIN_HEIGHT = 1.0 / float(GN_BINS_Y);
 
 // Contribution of impulse record i to the pixel (0 outside the kernel radius).
-float gn_binned_term(uint i, int pixel_cell_x, float frac_x, float fy, float rate) {
+GN_SUM_T gn_binned_term(uint i, int pixel_cell_x, float frac_x, float fy, float rate) {
     ivec2 texel = ivec2(int(i % uint(GN_IMPULSE_WIDTH)), int(i / uint(GN_IMPULSE_WIDTH)));
     uvec4 record = imageLoad(u_impulse_a, texel);
     int o = gn_record_offset(record, pixel_cell_x);
@@ -59,8 +67,8 @@ float gn_binned_term(uint i, int pixel_cell_x, float frac_x, float fy, float rat
 #else
     float d3 = d2;
 #endif
-    float value = gn_record_weight(record) * exp2(rate * d2) * gn_cos_cycles(phase);
-    return gn_kernel_inside(d3) ? value : 0.0;
+    GN_SUM_T value = gn_record_weight(record) * exp2(rate * d2) * GN_WAVE(phase);
+    return gn_kernel_inside(d3) ? value : GN_SUM_T(0.0);
 }
 
 void main() {
@@ -69,7 +77,7 @@ void main() {
     gn_pixel_position(cell, frac);
     ivec2 grid_cell = cell - u_grid_origin;
     float rate = -GN_LOG2E * u_envelope_rate;
-    float sum = 0.0;
+    GN_SUM_T sum = GN_SUM_T(0.0);
     for (int oy = -GN_R; oy <= GN_R; ++oy) {
         precise float fy = frac.y - float(oy);
         for (int sub = 0; sub < GN_BINS_Y; ++sub) {
@@ -92,12 +100,16 @@ void main() {
             // one may lie past the range (then it is read, possibly as zeros, and dropped)
             for (uint i = start; i < end; i += 2u) {
                 sum += gn_binned_term(i, grid_cell.x, frac.x, fy, rate);
-                float second = gn_binned_term(i + 1u, grid_cell.x, frac.x, fy, rate);
-                sum += i + 1u < end ? second : 0.0;
+                GN_SUM_T second = gn_binned_term(i + 1u, grid_cell.x, frac.x, fy, rate);
+                sum += i + 1u < end ? second : GN_SUM_T(0.0);
             }
         }
     }
+#if defined GN_COMPLEX
+    f_noise = gn_phasor_channels(sum * u_inv_sigma);
+#else
     f_noise = sum * u_inv_sigma;
+#endif
 }
 
 #endif

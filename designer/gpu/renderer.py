@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -37,6 +37,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..colormap import Stops, stop_arrays
 from ..params import CELLS_PER_RADIUS, NoiseParams, noise_params, pixel_centers, split_axis
+from ..phasor import CHANNELS, check_channels, needs_complex, profile_index
 from .blocks import (
     POISSON_BLOCK_BYTES,
     REGIONS_BLOCK_BYTES,
@@ -106,6 +107,14 @@ class _Tile:
     y0: int
     width: int
     height: int
+
+
+def _output_defines(params: NoiseParams, complex_sum: bool) -> dict[str, DefineValue]:
+    """Defines of the noise programs' output: none for the plain noise (R32F), else
+    ``GN_COMPLEX`` (sum Z, write lib/phasor.glsl's channels to RGBA32F) and ``GN_PROFILE``."""
+    if not complex_sum:
+        return {}
+    return {"GN_COMPLEX": None, "GN_PROFILE": profile_index(params.output_profile)}
 
 
 def _tiles(width: int, height: int, tile: tuple[int, int]) -> Iterator[_Tile]:
@@ -210,8 +219,10 @@ class GpuRenderer:
         width: int,
         height: int,
         window: ArrayLike | None = None,
+        *,
+        channels: Sequence[str] | None = None,
     ) -> NDArray[np.float32]:
-        """Render unit-variance noise on a W x H pixel grid.
+        """Render unit-variance noise (or a phasor output) on a W x H pixel grid.
 
         Parameters
         ----------
@@ -221,11 +232,15 @@ class GpuRenderer:
         window : (x0, y0, x1, y1), optional
             Region shown, noise units; default ``spec.view.window``. Pixel (row r, column c)
             samples ``x = x0 + (c + 0.5)(x1 - x0)/W``, ``y = y1 - (r + 0.5)(y1 - y0)/H``.
+        channels : sequence of str, optional
+            Names from :data:`designer.phasor.CHANNELS` (see :func:`designer.render`); all
+            come from one pass into an RGBA32F target. Default: the value alone.
 
         Returns
         -------
-        image : ndarray of float32, shape (H, W)
-            ``n``, row 0 at the top. Solid noise shows the slice ``z = spec.view.z``.
+        image : ndarray of float32, shape (H, W), or (H, W, C) when ``channels`` is given
+            The value (``n``, or ``profile(arg Z)`` for a phasor output), row 0 at the top.
+            Solid noise shows the slice ``z = spec.view.z``.
 
             Surface noise shows the plane ``z = spec.view.z`` with normal +z.
         """
@@ -241,7 +256,7 @@ class GpuRenderer:
         params = self._params_of(spec)
         x_centers, y_centers = pixel_centers((x0, y0, x1, y1), int(width), int(height))
         depth = float(spec.view.z) if params.dims == 3 else None
-        return self.render_grid(params, x_centers, y_centers, depth)
+        return self.render_grid(params, x_centers, y_centers, depth, channels=channels)
 
     def _params_of(self, spec: NoiseSpec) -> NoiseParams:
         """``noise_params(spec)``, cached for the last few specs (specs are immutable)."""
@@ -266,6 +281,7 @@ class GpuRenderer:
         z: float | None = None,
         *,
         out: NDArray[np.float32] | None = None,
+        channels: Sequence[str] | None = None,
     ) -> NDArray[np.float32]:
         """Render on an arbitrary grid of sample centres (the GPU twin of ``render_slice``).
 
@@ -278,21 +294,28 @@ class GpuRenderer:
             Row centres, noise units (row 0 first).
         z : float, optional
             Slice depth, required for 3D noise.
-        out : ndarray of float32, shape (H, W), optional
+        out : ndarray of float32, shape (H, W) or (H, W, C), optional
             C-contiguous array to fill (e.g. a memory map); allocated when omitted.
+        channels : sequence of str, optional
+            Names from :data:`designer.phasor.CHANNELS`; default the value alone.
 
         Returns
         -------
-        image : ndarray of float32, shape (H, W)
+        image : ndarray of float32, shape (H, W), or (H, W, C) when ``channels`` is given
         """
         xs = np.asarray(x_centers, dtype=np.float64).ravel()
         ys = np.asarray(y_centers, dtype=np.float64).ravel()
         if params.dims == 3 and z is None:
             raise ValueError("z: a slice depth is required for 3D noise")
+        names = ("value",) if channels is None else check_channels(channels)
+        complex_sum = needs_complex(params.output_profile, names)
+        shape: tuple[int, ...] = (len(ys), len(xs))
+        if channels is not None:
+            shape = (*shape, len(names))
         if out is None:
-            out = np.empty((len(ys), len(xs)), dtype=np.float32)
-        elif out.shape != (len(ys), len(xs)) or out.dtype != np.float32:
-            raise ValueError(f"out: expected float32 {(len(ys), len(xs))}, got {out.shape}")
+            out = np.empty(shape, dtype=np.float32)
+        elif out.shape != shape or out.dtype != np.float32:
+            raise ValueError(f"out: expected float32 {shape}, got {out.shape}")
         elif not out.flags.c_contiguous:
             raise ValueError("out: must be C-contiguous")
         columns = axis_table(params, 0, xs)
@@ -302,23 +325,34 @@ class GpuRenderer:
             depth_cells, depth_fracs = split_axis(params, 2, np.array([z]))
             depth = (int(depth_cells[0]), float(depth_fracs[0]))
         method, bins = self._choose(params, xs, ys)
-        tile = self._tile_shape(params, method, bins, xs, ys)
+        components = 4 if complex_sum else 1
+        tile = self._tile_shape(params, method, bins, xs, ys, components)
         self.last_tile, self.last_method = tile, method
         self._poisson.write(poisson_block(params))
         self._regions.write(regions_block(params))
         self._poisson.bind_to_uniform_block(_BINDING_POISSON)
         self._regions.bind_to_uniform_block(_BINDING_REGIONS)
+        output = _output_defines(params, complex_sum)
+        picked = [CHANNELS.index(name) for name in names]  # RGBA32F: value, phase, intensity
         scratch: NDArray[np.float32] | None = None
         for part in _tiles(len(xs), len(ys), tile):
             self._upload_table("columns", columns[part.x0 : part.x0 + part.width], _UNIT_COLUMNS)
             self._upload_table("rows", rows[part.y0 : part.y0 + part.height], _UNIT_ROWS)
-            fbo = self._framebuffer(tile)
+            fbo = self._framebuffer(tile, components, "channels" if complex_sum else "noise")
             if method == "binned":
-                self._render_binned(params, bins, part, columns, rows, depth, fbo)
+                self._render_binned(params, bins, part, columns, rows, depth, fbo, output)
             else:
-                self._render_direct(params, part, depth, fbo)
+                self._render_direct(params, part, depth, fbo, output)
             viewport = (0, 0, part.width, part.height)
-            if part.width == len(xs):  # full-width strip: contiguous rows, read in place
+            if complex_sum:
+                if scratch is None or scratch.size < 4 * part.width * part.height:
+                    scratch = np.empty(4 * tile[0] * tile[1], dtype=np.float32)
+                view = scratch[: 4 * part.width * part.height]
+                fbo.read_into(view, viewport=viewport, components=4, dtype="f4")
+                texels = view.reshape(part.height, part.width, 4)
+                block = texels[:, :, picked] if channels is not None else texels[:, :, 0]
+                out[part.y0 : part.y0 + part.height, part.x0 : part.x0 + part.width] = block
+            elif part.width == len(xs) and channels is None:  # full-width strip, read in place
                 target = out[part.y0 : part.y0 + part.height]
                 fbo.read_into(target, viewport=viewport, components=1, dtype="f4")
             else:
@@ -326,9 +360,12 @@ class GpuRenderer:
                     scratch = np.empty(tile[0] * tile[1], dtype=np.float32)
                 view = scratch[: part.width * part.height]
                 fbo.read_into(view, viewport=viewport, components=1, dtype="f4")
-                out[part.y0 : part.y0 + part.height, part.x0 : part.x0 + part.width] = view.reshape(
-                    part.height, part.width
-                )
+                block = view.reshape(part.height, part.width)
+                target = out[part.y0 : part.y0 + part.height, part.x0 : part.x0 + part.width]
+                if channels is None:
+                    target[...] = block
+                else:
+                    target[...] = block[:, :, None]
         return out
 
     @in_own_context
@@ -438,13 +475,14 @@ class GpuRenderer:
         bins: tuple[int, int],
         xs: NDArray[np.float64],
         ys: NDArray[np.float64],
+        components: int = 1,
     ) -> tuple[int, int]:
         """Tile size within the texture limit and the memory budget."""
         tile_w = min(self.tile_size[0], len(xs))
         tile_h = min(self.tile_size[1], len(ys))
         while (
             tile_w * tile_h > 1
-            and self._tile_bytes(params, method, bins, xs, ys, (tile_w, tile_h))
+            and self._tile_bytes(params, method, bins, xs, ys, (tile_w, tile_h), components)
             > self.memory_budget
         ):
             if tile_w >= tile_h:
@@ -461,9 +499,10 @@ class GpuRenderer:
         xs: NDArray[np.float64],
         ys: NDArray[np.float64],
         tile: tuple[int, int],
+        components: int = 1,
     ) -> int:
-        """Estimated GPU memory of one tile, bytes."""
-        total = tile[0] * tile[1] * 4 + (tile[0] + tile[1]) * 8
+        """Estimated GPU memory of one tile, bytes (a framebuffer of ``components`` floats)."""
+        total = tile[0] * tile[1] * 4 * components + (tile[0] + tile[1]) * 8
         if method == "binned":
             cells_x, cells_y = (
                 self._cells_across(axis, count, params.axis_cell_size(index))
@@ -588,9 +627,10 @@ class GpuRenderer:
         part: _Tile,
         depth: tuple[int, float] | None,
         fbo: moderngl.Framebuffer,
+        output: Mapping[str, DefineValue],
     ) -> None:
         name = "noise2d.glsl" if depth is None else "solid_slice.glsl"
-        defines: dict[str, DefineValue] = dict(program_switches(params))
+        defines: dict[str, DefineValue] = {**program_switches(params), **output}
         if params.surface:
             defines["GN_SURFACE_PLANE"] = None
         program = self._program(name, defines)
@@ -614,6 +654,7 @@ class GpuRenderer:
         rows: NDArray[np.int32],
         depth: tuple[int, float] | None,
         fbo: moderngl.Framebuffer,
+        output: Mapping[str, DefineValue],
     ) -> None:
         ctx = self.ctx
         column_cells = columns[part.x0 : part.x0 + part.width, 0]
@@ -688,7 +729,7 @@ class GpuRenderer:
             impulse_b.bind_to_image(3, read=False, write=True)
         dispatch("GN_KERNEL_SCATTER", grid[0] * grid[1])
 
-        program = self._program("noise_binned.glsl", defines)
+        program = self._program("noise_binned.glsl", {**defines, **output})
         assert isinstance(program, moderngl.Program)
         self._set(program, values)
         offsets.bind_to_image(1, read=True, write=False)

@@ -5,6 +5,7 @@
 //   uniform uint  u_seed_hash;      gn_pcg(seed) (designer.prng.pcg of the spec's seed)
 //   uniform float u_inv_sigma;      1 / sigma (designer.normalization.noise_sigma)
 //   uniform float u_inv_cell_size;  1 / s, per noise unit (only for gn_gabor2d / gn_gabor3d)
+//   (with GN_COMPLEX defined, every float result below is a vec2: Z / sigma, (Re, Im))
 //   float gn_gabor2d_cell(ivec2 cell, vec2 frac)   normalised noise n = N / sigma at the
 //                                                  point cell + frac (cell units, frac in
 //                                                  [0, 1) as designer.params.split_coordinates
@@ -70,7 +71,7 @@ uniform float u_inv_cell_size;
 // Un-normalised sum over the impulses of one 2D cell, for the point at (fx, fy) relative to
 // the cell's origin (fx = frac.x - float(ox), already rounded as the truncation test needs).
 // Contribution of the impulse whose draws follow `state` (0 when outside the radius).
-float gn_gabor2d_impulse(uint state, float fx, float fy) {
+GN_SUM_T gn_gabor2d_impulse(uint state, float fx, float fy) {
     float px = gn_stream_float_at(state, GN_JUMP1_MUL, GN_JUMP1_ADD);
     float py = gn_stream_float_at(state, GN_JUMP2_MUL, GN_JUMP2_ADD);
     precise float dx = fx - px;
@@ -80,20 +81,20 @@ float gn_gabor2d_impulse(uint state, float fx, float fy) {
     dy = dy * u_cell_scale.y;
 #endif
     precise float d2 = dx * dx + dy * dy;
-    float value = 0.0;
+    GN_SUM_T value = GN_SUM_T(0.0);
     if (gn_kernel_inside(d2)) {
         float weight = 2.0 * gn_stream_float_at(state, GN_JUMP3_MUL, GN_JUMP3_ADD) - 1.0;
         int region = gn_region_choose(gn_stream_float_at(state, GN_JUMP4_MUL, GN_JUMP4_ADD));
         float u_f = gn_stream_float_at(state, GN_JUMP5_MUL, GN_JUMP5_ADD);
         float u_theta = gn_stream_float_at(state, GN_JUMP6_MUL, GN_JUMP6_ADD);
         vec2 frequency = gn_region_frequency2(region, u_f, u_theta);
-        value = weight * gn_kernel(d2, dot(frequency, vec2(dx, dy)));
+        value = weight * GN_TERM(d2, dot(frequency, vec2(dx, dy)));
     }
     return value;
 }
 
-float gn_gabor2d_cell_sum(uint state, float fx, float fy) {
-    float sum = 0.0;
+GN_SUM_T gn_gabor2d_cell_sum(uint state, float fx, float fy) {
+    GN_SUM_T sum = GN_SUM_T(0.0);
     // `state` is positioned after the count draw; impulse j's draws k = 1..6 are read at
     // LCG^k of its base state, and the base advances by one 6-step jump per impulse.
     // (Unrolling this loop by two was measured slower on llvmpipe: the masked second
@@ -106,8 +107,8 @@ float gn_gabor2d_cell_sum(uint state, float fx, float fy) {
     return sum;
 }
 
-float gn_gabor2d_cell(ivec2 cell, vec2 frac) {
-    float sum = 0.0;
+GN_SUM_T gn_gabor2d_cell(ivec2 cell, vec2 frac) {
+    GN_SUM_T sum = GN_SUM_T(0.0);
 #define GN_VISIT(state, fx, fy) sum += gn_gabor2d_cell_sum(state, fx, fy)
     GN_FOR_NEAR_CELLS2(cell, frac, GN_VISIT)
 #undef GN_VISIT
@@ -115,8 +116,8 @@ float gn_gabor2d_cell(ivec2 cell, vec2 frac) {
 }
 
 // Un-normalised sum over the impulses of one 3D cell (see gn_gabor2d_cell_sum).
-float gn_gabor3d_cell_sum(uint state, vec3 f) {
-    float sum = 0.0;
+GN_SUM_T gn_gabor3d_cell_sum(uint state, vec3 f) {
+    GN_SUM_T sum = GN_SUM_T(0.0);
     for (int left = gn_poisson_count(gn_stream_float(state)); left > 0; --left) {
         float px = gn_stream_float_at(state, GN_JUMP1_MUL, GN_JUMP1_ADD);
         float py = gn_stream_float_at(state, GN_JUMP2_MUL, GN_JUMP2_ADD);
@@ -133,15 +134,15 @@ float gn_gabor3d_cell_sum(uint state, vec3 f) {
             float u_theta = gn_stream_float_at(state, GN_JUMP7_MUL, GN_JUMP7_ADD);
             float u_phi = gn_stream_float_at(state, GN_JUMP8_MUL, GN_JUMP8_ADD);
             vec3 frequency = gn_region_frequency3(region, u_f, u_theta, u_phi);
-            sum += weight * gn_kernel(d2, dot(frequency, d));
+            sum += weight * GN_TERM(d2, dot(frequency, d));
         }
         gn_stream_jump(state, GN_JUMP8_MUL, GN_JUMP8_ADD);
     }
     return sum;
 }
 
-float gn_gabor3d_cell(ivec3 cell, vec3 frac) {
-    float sum = 0.0;
+GN_SUM_T gn_gabor3d_cell(ivec3 cell, vec3 frac) {
+    GN_SUM_T sum = GN_SUM_T(0.0);
 #define GN_VISIT(state, f) sum += gn_gabor3d_cell_sum(state, f)
     GN_FOR_NEAR_CELLS3(cell, frac, GN_VISIT)
 #undef GN_VISIT
@@ -160,14 +161,14 @@ void gn_split(vec3 p, out ivec3 cell, out vec3 frac) {
     frac = mix(frac, vec3(0.0), wrapped);
 }
 
-float gn_gabor2d(vec2 p) {
+GN_SUM_T gn_gabor2d(vec2 p) {
     ivec3 cell;
     vec3 frac;
     gn_split(vec3(p, 0.0), cell, frac);
     return gn_gabor2d_cell(cell.xy, frac.xy);
 }
 
-float gn_gabor3d(vec3 p) {
+GN_SUM_T gn_gabor3d(vec3 p) {
     ivec3 cell;
     vec3 frac;
     gn_split(p, cell, frac);

@@ -9,6 +9,15 @@
 //   const   float GN_CULL_MARGIN2;          slack added to R^2 when culling whole cells/bins
 //   bool  gn_kernel_inside(float d2)        the truncation test, d2 < R^2
 //   float gn_kernel(float d2, float phase)  exp(-q d2) * cos(2 pi phase), phase = <f, d> (cycles)
+//   vec2  gn_kernel_complex(float d2, float phase)
+//                                           exp(-q d2) * exp(i 2 pi phase) as (re, im): the
+//                                           complex kernel of phasor outputs (re = gn_kernel)
+//   GN_SUM_T, GN_TERM(d2, phase), GN_WAVE(phase)
+//                                           the sum's type and one kernel term: float,
+//                                           gn_kernel and gn_cos_cycles; with GN_COMPLEX
+//                                           defined (phasor outputs, phase and intensity
+//                                           channels) vec2 (Re Z, Im Z), gn_kernel_complex
+//                                           and gn_cis_cycles
 //   float gn_axis_gap(float frac, int offset)
 //                                           distance along one axis from frac in [0, 1) to the
 //                                           cell [offset, offset + 1), cell units (>= 0)
@@ -47,6 +56,20 @@ bool gn_kernel_inside(float d2) {
 float gn_kernel(float d2, float phase) {
     return exp2((-GN_LOG2E * u_envelope_rate) * d2) * gn_cos_cycles(phase);
 }
+
+vec2 gn_kernel_complex(float d2, float phase) {
+    return exp2((-GN_LOG2E * u_envelope_rate) * d2) * gn_cis_cycles(phase);
+}
+
+#if defined GN_COMPLEX
+#define GN_SUM_T vec2
+#define GN_TERM(d2, phase) gn_kernel_complex(d2, phase)
+#define GN_WAVE(phase) gn_cis_cycles(phase)
+#else
+#define GN_SUM_T float
+#define GN_TERM(d2, phase) gn_kernel(d2, phase)
+#define GN_WAVE(phase) gn_cos_cycles(phase)
+#endif
 
 float gn_axis_gap(float frac, int offset) {
     return max(max(float(offset) - frac, frac - float(offset + 1)), 0.0);

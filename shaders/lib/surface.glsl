@@ -9,7 +9,7 @@
 //   float gn_surface3d_cell(ivec3 cell, vec3 frac, vec3 normal)
 //       normalised surface noise n = N / sigma at the point cell + frac (cell units, frac in
 //       [0, 1)) with unit normal `normal`; sigma is the solid-noise sigma (u_inv_sigma), see
-//       designer.normalization
+//       designer.normalization (a vec2, Z / sigma, with GN_COMPLEX defined)
 //   vec3 gn_project_frequency(vec3 frequency, vec3 normal)
 //       the projected frequency vector (cycles per cell)
 //   vec3 gn_draw_kernel3(inout uint state, out float weight)
@@ -43,9 +43,9 @@ vec3 gn_draw_kernel3(inout uint state, out float weight) {
 }
 
 // Un-normalised sum over the impulses of one 3D cell (see gn_gabor3d_cell_sum in gabor.glsl).
-float gn_surface3d_cell_sum(uint state, vec3 f, vec3 normal) {
+GN_SUM_T gn_surface3d_cell_sum(uint state, vec3 f, vec3 normal) {
     int left = gn_poisson_count(gn_stream_float(state));
-    float sum = 0.0;
+    GN_SUM_T sum = GN_SUM_T(0.0);
     while (left > 0) {
         precise vec3 d;
         precise float d2 = GN_RADIUS2;
@@ -69,13 +69,13 @@ float gn_surface3d_cell_sum(uint state, vec3 f, vec3 normal) {
         }
         float weight;
         vec3 frequency = gn_draw_kernel3(state, weight);
-        sum += weight * gn_kernel(d2, dot(gn_project_frequency(frequency, normal), d));
+        sum += weight * GN_TERM(d2, dot(gn_project_frequency(frequency, normal), d));
     }
     return sum;
 }
 
-float gn_surface3d_cell(ivec3 cell, vec3 frac, vec3 normal) {
-    float sum = 0.0;
+GN_SUM_T gn_surface3d_cell(ivec3 cell, vec3 frac, vec3 normal) {
+    GN_SUM_T sum = GN_SUM_T(0.0);
 #define GN_VISIT(state, f) sum += gn_surface3d_cell_sum(state, f, normal)
     GN_FOR_NEAR_CELLS3(cell, frac, GN_VISIT)
 #undef GN_VISIT

@@ -5,6 +5,7 @@
 // Public:
 //   float gn_cos_cycles(float t)     cos(2 pi t)
 //   float gn_sin_cycles(float t)     sin(2 pi t)
+//   vec2  gn_cis_cycles(float t)     (cos(2 pi t), sin(2 pi t)) = exp(i 2 pi t)
 
 // cos(2 pi t) = sin(2 pi s) with s = 1/4 - |t - round(t)| in [-1/4, 1/4]: an odd minimax
 // polynomial of degree 9 in s (max error 2e-7 in float32).
@@ -21,4 +22,8 @@ float gn_cos_cycles(float t) {
 
 float gn_sin_cycles(float t) {
     return gn_cos_cycles(t - 0.25);
+}
+
+vec2 gn_cis_cycles(float t) {
+    return vec2(gn_cos_cycles(t), gn_sin_cycles(t));
 }
