@@ -3,7 +3,8 @@
 
 :func:`bake` renders the noise over ``view.window`` (periodic by default, so every map tiles)
 and derives the maps from it with the material's ramps (README, material table), with
-``t = clamp(0.5 + n / 6, 0, 1)``:
+``t = clamp(0.5 + n / 6, 0, 1)`` (a phasor output, ``spec.output.mode == "phasor"``: its value
+``v = profile(arg Z)`` in [-1, 1] in place of ``n``, ``t = 0.5 + 0.5 v``):
 
 ==========================  ==================================================================
 ``NAME_height.exr``         float32 ``n`` itself (one channel ``Y``), the spec embedded
@@ -206,11 +207,12 @@ def bake_maps(
     view = {**spec.view.model_dump(mode="json"), "periodic": bool(tile)}
     effective = replace(spec, view=view)
     noise = render(effective, width, height, backend=backend)
-    unit = to_display_unit(noise)
+    span = effective.output.display_span
+    unit = to_display_unit(noise, span)
     material = effective.material
     fixed = material.albedo_rgb
     if fixed is None:
-        albedo = apply_colormap(noise, effective.colormap.resolved_stops())
+        albedo = apply_colormap(noise, effective.colormap.resolved_stops(), span)
     else:
         albedo = np.broadcast_to(np.asarray(fixed, dtype=np.float32), (height, width, 3)).copy()
     r_min, r_max = material.roughness

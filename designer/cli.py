@@ -5,7 +5,8 @@ Commands
 ``render SPEC -o OUT [-o OUT2 ...]``
     Render a spec to images; the type comes from each OUT's extension (``.png`` colormapped
     8/16-bit, ``.exr`` / ``.tif`` / ``.tiff`` float32 ``n``). ``--from IMAGE`` re-renders from
-    the spec embedded in an image written by this tool.
+    the spec embedded in an image written by this tool. ``--channels value,phase,intensity``
+    writes those float channels (named so) into the EXR outputs.
 ``validate SPEC...``
     Check spec files (or images with an embedded spec); every problem is reported.
 ``spectrum SPEC -o plot.png``
@@ -338,6 +339,7 @@ def _render(
     height: int,
     window: Sequence[float],
     backend: BackendName,
+    channels: Sequence[str] | None = None,
 ) -> tuple[NDArray[np.float32], float]:
     """Render and time it; the CPU-fallback warning of backend "auto" goes to stderr."""
     from .api import render
@@ -345,7 +347,9 @@ def _render(
     start = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        image = render(spec, width, height, window=tuple(window), backend=backend.value)
+        image = render(
+            spec, width, height, window=tuple(window), backend=backend.value, channels=channels
+        )
     elapsed = time.perf_counter() - start
     for warning in caught:
         sys.stderr.write(f"warning: {_one_line(str(warning.message))}\n")
@@ -356,12 +360,27 @@ def _format_window(window: Sequence[float]) -> str:
     return "[" + ", ".join(f"{v:g}" for v in window) + "]"
 
 
-def _describe_output(path: str, bits: int) -> str:
+def _describe_output(
+    path: str, bits: int, spec: NoiseSpec, channels: Sequence[str] | None = None
+) -> str:
     from .imageio import image_kind
 
+    value = f"phasor {spec.output.profile}" if spec.output.phasor else "n"
     if image_kind(path) == "float":
-        return "float32 n"
-    return f"{bits}-bit colormapped"
+        if channels is not None:
+            return f"float32 channels {', '.join(channels)} (value: {value})"
+        return f"float32 {value}"
+    return f"{bits}-bit colormapped {value}"
+
+
+def _parse_channels(text: str) -> tuple[str, ...]:
+    from .phasor import check_channels
+
+    try:
+        return check_channels(text)
+    except ValueError as error:
+        message = str(error).removeprefix("channels: ")
+        raise typer.BadParameter(message, param_hint="'--channels'") from None
 
 
 # --------------------------------------------------------------------------------------------
@@ -403,6 +422,18 @@ def render(
     backend: BackendOption = BackendName.auto,
     seed: SeedOption = None,
     bits: Annotated[int, typer.Option(help="Bits per channel of PNG outputs: 8 or 16.")] = 8,
+    channels: Annotated[
+        str | None,
+        typer.Option(
+            "--channels",
+            metavar="LIST",
+            help="Float channels of the EXR outputs, comma-separated from value, phase, "
+            "intensity (e.g. value,phase,intensity): the value, arg Z / 2 pi + 0.5 and "
+            "|Z| / sigma, as EXR channels of those names (default: one channel Y, the value). "
+            "PNGs show the value.",
+            show_default=False,
+        ),
+    ] = None,
     from_image: Annotated[
         str | None,
         typer.Option(
@@ -426,6 +457,7 @@ def render(
         image_kind(path)
         _check_output_path(path)
     _check_bits(bits)
+    requested_channels = _parse_channels(channels) if channels is not None else None
     requested_size = parse_size(size) if size is not None else None
     requested_window = parse_window(window) if window is not None else None
 
@@ -438,6 +470,9 @@ def render(
         spec = read_spec_from_image(from_image)
         info = read_render_info(from_image)
         default_size = (int(info["width"]), int(info["height"]))
+        if requested_channels is None and isinstance(info.get("channels"), list):
+            with contextlib.suppress(typer.BadParameter, TypeError):
+                requested_channels = _parse_channels(",".join(info["channels"]))
         default_window: Sequence[float] = spec.view.window
         if isinstance(info.get("window"), list):
             with contextlib.suppress(typer.BadParameter, TypeError, ValueError):
@@ -454,9 +489,23 @@ def render(
     if seed is not None:
         spec = _override(spec, "--seed", seed=seed)
     spec = _with_window(spec, effective_window, "--window")
+    for path in outputs:
+        if requested_channels is not None and image_kind(path) == "float":
+            if os.path.splitext(path)[1].lower() != ".exr":
+                raise typer.BadParameter(
+                    f"{path}: a TIFF holds one float channel; write the channels to an .exr",
+                    param_hint="'--channels'",
+                )
 
-    image, render_seconds = _render(spec, width, height, effective_window, backend)
+    rendered: tuple[str, ...] | None = requested_channels
+    if requested_channels is not None and "value" not in requested_channels:
+        if any(image_kind(path) == "display" for path in outputs):
+            rendered = (*requested_channels, "value")  # what the PNGs show
+    image, render_seconds = _render(spec, width, height, effective_window, backend, rendered)
     start = time.perf_counter()
+    value = None
+    if requested_channels is not None and rendered != requested_channels:
+        image, value = image[:, :, : len(requested_channels)], image[:, :, -1]
     with _output_directories(outputs):
         write_images(
             outputs,
@@ -464,6 +513,8 @@ def render(
             spec,
             bits,
             render_info={"window": list(effective_window), "backend": backend.value},
+            channels=requested_channels,
+            value=value,
         )
     write_seconds = time.perf_counter() - start
 
@@ -475,7 +526,8 @@ def render(
         )
     )
     for path in outputs:
-        console.print(Text(f"wrote {path} ({_describe_output(path, bits)})"))
+        described = _describe_output(path, bits, spec, requested_channels)
+        console.print(Text(f"wrote {path} ({described})"))
     console.print(Text(f"written in {write_seconds:.3f} s"), style="dim")
 
 
@@ -562,7 +614,11 @@ def spectrum_figure(
     figure = Figure(figsize=(15.0, 5.2), dpi=100, layout="constrained")
     noise_axes, measured_axes, analytic_axes = figure.subplots(1, 3)
 
-    rgb = apply_colormap(np.asarray(image, dtype=np.float32), spec.colormap.resolved_stops())
+    rgb = apply_colormap(
+        np.asarray(image, dtype=np.float32),
+        spec.colormap.resolved_stops(),
+        spec.output.display_span,
+    )
     noise_axes.imshow(rgb, extent=(x0, x1, y0, y1), origin="upper", interpolation="nearest")
     noise_axes.set_label("noise")
     height, width = np.shape(image)

@@ -2,7 +2,10 @@
 
 An 8- or 16-bit image holds ``colormap(clamp(0.5 + n / 6, 0, 1))``: the unit-variance noise
 ``n`` is mapped so that +-3 sigma spans [0, 1], then looked up in the spec's colormap and
-quantized. The lookup is piecewise linear between stops, in the stored (sRGB-encoded) values:
+quantized. A phasor output (values in [-1, 1]) is mapped as ``0.5 + 0.5 * value``: the
+``span`` argument below is the width of the range spread over [0, 1], 6 for the noise and 2
+for a phasor output (``spec.output.display_span``). The lookup is piecewise linear between
+stops, in the stored (sRGB-encoded) values:
 
 - below the first stop's position the first colour is used, above the last stop's the last;
 - between stops ``i`` and ``i + 1`` with ``p_i < p_{i+1}`` the colour is
@@ -27,13 +30,16 @@ Stops = Sequence[tuple[float, Sequence[float]]]
 """Colormap stops ``(position, (r, g, b))``, as :meth:`Colormap.resolved_stops` gives them."""
 
 
-def to_display_unit(n: ArrayLike) -> NDArray[np.float32]:
+def to_display_unit(n: ArrayLike, span: float = 6.0) -> NDArray[np.float32]:
     """Map noise to the unit interval: ``clamp(0.5 + n / 6, 0, 1)`` (+-3 sigma to [0, 1]).
 
     Parameters
     ----------
     n : array_like of float, any shape
-        Unit-variance noise values.
+        Unit-variance noise values (or phasor values in [-1, 1] with ``span`` 2).
+    span : float
+        Width of the value range mapped onto [0, 1], centred on 0: ``0.5 + n / span``.
+        6 (+-3 sigma) for the noise, 2 for a phasor output (``0.5 + 0.5 * value``).
 
     Returns
     -------
@@ -41,7 +47,7 @@ def to_display_unit(n: ArrayLike) -> NDArray[np.float32]:
         NaN maps to 0.
     """
     values = np.asarray(n, dtype=np.float32)
-    unit = np.float32(0.5) + values / np.float32(6.0)
+    unit = np.float32(0.5) + values / np.float32(span)
     return np.nan_to_num(np.clip(unit, 0.0, 1.0), nan=0.0).astype(np.float32, copy=False)
 
 
@@ -106,7 +112,7 @@ def lookup(u: ArrayLike, stops: Stops) -> NDArray[np.float32]:
     return rgb.astype(np.float32)
 
 
-def apply_colormap(n: ArrayLike, stops: Stops) -> NDArray[np.float32]:
+def apply_colormap(n: ArrayLike, stops: Stops, span: float = 6.0) -> NDArray[np.float32]:
     """Colour noise for display: ``colormap(clamp(0.5 + n / 6, 0, 1))``.
 
     Matches ``shaders/lib/colormap.glsl`` (same piecewise-linear rule, see the module
@@ -118,6 +124,9 @@ def apply_colormap(n: ArrayLike, stops: Stops) -> NDArray[np.float32]:
         Unit-variance noise.
     stops : sequence of (float, (float, float, float))
         Colormap stops, e.g. ``spec.colormap.resolved_stops()``; colours sRGB-encoded in [0, 1].
+    span : float
+        See :func:`to_display_unit`: 6 for the noise, 2 for a phasor output
+        (``spec.output.display_span``).
 
     Returns
     -------
@@ -130,7 +139,7 @@ def apply_colormap(n: ArrayLike, stops: Stops) -> NDArray[np.float32]:
     >>> apply_colormap(np.array([[-3.0, 0.0, 3.0]]), grey)[0, :, 0].tolist()
     [0.0, 0.5, 1.0]
     """
-    return lookup(to_display_unit(n), stops)
+    return lookup(to_display_unit(n, span), stops)
 
 
 def quantize(values: ArrayLike, bits: int) -> NDArray[np.uint8] | NDArray[np.uint16]:

@@ -3,9 +3,13 @@
 Outputs (contract: Images)
 --------------------------
 - ``.exr``, ``.tif``, ``.tiff``: one float32 channel ``"Y"`` holding ``n`` itself, unmapped,
-  zip-compressed.
+  zip-compressed (a phasor output: its value, ``profile(arg Z)``). An EXR may instead hold
+  several named float channels (``value``, ``phase``, ``intensity``; :func:`write_images`
+  with ``channels``); OpenEXR keeps them sorted by name, so :func:`read_channels` reads them
+  by name.
 - ``.png``: ``colormap(clamp(0.5 + n / 6, 0, 1))`` as RGB (or grey), 8 or 16 bits per channel,
-  rounded half up (:mod:`designer.colormap`).
+  rounded half up (:mod:`designer.colormap`); a phasor output maps ``0.5 + 0.5 * value``
+  (``spec.output.display_span``).
 
 Metadata
 --------
@@ -23,8 +27,9 @@ attribute                     EXR      TIFF     PNG
 TIFF keeps only its standard tags, so the spec travels there in ``ImageDescription``;
 :func:`read_spec_from_image` reads ``gabor:spec`` first and falls back to ``ImageDescription``.
 ``gabor:render`` records how the image was made: ``width``, ``height``, ``window`` (noise units),
-``encoding`` (``"n"`` or ``"colormap"``), ``bits`` and whatever the caller adds (the command
-line adds ``backend``). A TIFF's render size is its pixel size.
+``encoding`` (``"n"`` or ``"colormap"``), ``bits``, ``channels`` (the channel names of a
+multi-channel EXR) and whatever the caller adds (the command line adds ``backend``). A TIFF's
+render size is its pixel size.
 
 Writes are atomic: the image goes to a temporary file in the destination's directory (same
 extension, so OpenImageIO picks the same format) and is renamed over the destination only once
@@ -63,6 +68,7 @@ __all__ = [
     "UnsupportedFormatError",
     "atomic_output",
     "image_kind",
+    "read_channels",
     "read_image",
     "read_render_info",
     "read_spec_from_image",
@@ -239,13 +245,19 @@ def _metadata(spec: NoiseSpec, render_json: str) -> dict[str, str]:
 
 
 def _prepare_float(
-    n: ArrayLike, spec: NoiseSpec, render_info: Mapping[str, Any] | None
+    n: ArrayLike,
+    spec: NoiseSpec,
+    render_info: Mapping[str, Any] | None,
+    channels: Sequence[str] | None = None,
 ) -> tuple[NDArray[np.float32], dict[str, str]]:
     pixels = _as_hwc(np.asarray(n, dtype=np.float32), "n")
-    if pixels.shape[2] != 1:
-        raise ValueError(f"n: expected one channel, got shape {pixels.shape}")
+    expected = 1 if channels is None else len(channels)
+    if pixels.shape[2] != expected:
+        raise ValueError(f"n: expected {expected} channel(s), got shape {pixels.shape}")
     height, width = pixels.shape[:2]
-    base = {"width": width, "height": height, "encoding": "n", "bits": 32}
+    base: dict[str, Any] = {"width": width, "height": height, "encoding": "n", "bits": 32}
+    if channels is not None:
+        base["channels"] = list(channels)
     return pixels, _metadata(spec, _render_info(base, spec, render_info))
 
 
@@ -281,10 +293,16 @@ def _check_bits(bits: int) -> int:
 
 
 def _write_float_to(
-    temp: str, shown: str, n: ArrayLike, spec: NoiseSpec, render_info: Mapping[str, Any] | None
+    temp: str,
+    shown: str,
+    n: ArrayLike,
+    spec: NoiseSpec,
+    render_info: Mapping[str, Any] | None,
+    channels: Sequence[str] | None = None,
 ) -> None:
-    pixels, attributes = _prepare_float(n, spec, render_info)
-    _write_oiio(temp, shown, pixels, oiio.FLOAT, (FLOAT_CHANNEL,), attributes, "zip")
+    pixels, attributes = _prepare_float(n, spec, render_info, channels)
+    names = (FLOAT_CHANNEL,) if channels is None else tuple(channels)
+    _write_oiio(temp, shown, pixels, oiio.FLOAT, names, attributes, "zip")
 
 
 def _write_display_to(
@@ -386,6 +404,8 @@ def write_images(
     bits: int = 8,
     *,
     render_info: Mapping[str, Any] | None = None,
+    channels: Sequence[str] | None = None,
+    value: ArrayLike | None = None,
 ) -> None:
     """Write one render to several files, all or nothing.
 
@@ -395,38 +415,71 @@ def write_images(
     Parameters
     ----------
     paths : sequence of str or path-like
-    n : array_like of float, shape (H, W)
-        The noise; PNGs get ``spec.colormap`` applied.
+    n : array_like of float, shape (H, W), or (H, W, C) with ``channels``
+        The noise (or a phasor output's value); PNGs get ``spec.colormap`` applied, with
+        ``spec.output.display_span``. With ``channels``: the channels of an EXR.
     spec : NoiseSpec
     bits : {8, 16}
         Bit depth of PNG outputs.
     render_info : mapping, optional
         Extra JSON-ready entries for ``gabor:render``.
+    channels : sequence of str, optional
+        Names of the C channels of ``n`` (e.g. ``"value"``, ``"phase"``, ``"intensity"``);
+        EXRs hold them all under these names. TIFFs hold one channel, so they are refused
+        with more than one; PNGs show the ``value`` (below).
+    value : array_like of float, shape (H, W), optional
+        What PNGs show when ``channels`` is given; default the channel named ``"value"``.
 
     Raises
     ------
     UnsupportedFormatError
-        If an extension is not supported (checked before anything is written).
+        If an extension is not supported, or a TIFF is asked for several channels (checked
+        before anything is written).
     ImageIOError
         If OpenImageIO fails; no destination is then changed.
     """
     bits = _check_bits(bits)
     kinds = [image_kind(path) for path in paths]
     noise = np.asarray(n, dtype=np.float32)
+    shown = noise
+    if channels is not None:
+        channels = tuple(channels)
+        if noise.ndim != 3 or noise.shape[2] != len(channels):
+            raise ValueError(f"n: expected shape (H, W, {len(channels)}), got {noise.shape}")
+        for path in paths:
+            if Path(path).suffix.lower() != ".exr" and image_kind(path) == "float":
+                raise UnsupportedFormatError(
+                    f"{os.fspath(path)}: a TIFF holds one float channel; write the channels "
+                    f"{', '.join(channels)} to an .exr"
+                )
+        if value is not None:
+            shown = np.asarray(value, dtype=np.float32)
+        elif "value" in channels:
+            shown = noise[:, :, channels.index("value")]
+        elif any(kind == "display" for kind in kinds):
+            raise ValueError("value: a PNG shows the value; render the channel 'value' too")
     rgb: NDArray[np.float32] | None = None
     with contextlib.ExitStack() as stack:
         staged: list[tuple[str, str]] = []
         for path, kind in zip(paths, kinds, strict=True):
             temp = stack.enter_context(_staged(path))
             if kind == "float":
-                _write_float_to(temp, os.fspath(path), noise, spec, render_info)
+                _write_float_to(temp, os.fspath(path), noise, spec, render_info, channels)
             else:
                 if rgb is None:
-                    rgb = apply_colormap(noise, spec.colormap.resolved_stops())
+                    rgb = apply_colormap(
+                        shown, spec.colormap.resolved_stops(), _display_span(spec)
+                    )
                 _write_display_to(temp, os.fspath(path), rgb, spec, bits, render_info)
             staged.append((temp, os.fspath(path)))
         for temp, target in staged:
             commit(temp, target)
+
+
+def _display_span(spec: NoiseSpec) -> float:
+    """``spec.output.display_span`` (6 for a stand-in spec without an output)."""
+    output = getattr(spec, "output", None)
+    return float(output.display_span) if output is not None else 6.0
 
 
 def write_image(
@@ -440,8 +493,8 @@ def write_image(
     """Write noise to an image file, its type chosen by the extension, atomically.
 
     ``.exr`` / ``.tif`` / ``.tiff``: float32 ``n`` (:func:`write_float_image`); ``.png``:
-    ``spec.colormap`` applied to ``clamp(0.5 + n / 6, 0, 1)``, quantized to ``bits``
-    (:func:`write_display_image`).
+    ``spec.colormap`` applied to ``clamp(0.5 + n / 6, 0, 1)`` (``0.5 + 0.5 * value`` for a
+    phasor output), quantized to ``bits`` (:func:`write_display_image`).
 
     Parameters
     ----------
@@ -515,6 +568,31 @@ def read_image(path: str | os.PathLike[str]) -> tuple[NDArray[np.float32], dict[
     if array.ndim == 2:
         array = array[:, :, np.newaxis]
     return np.ascontiguousarray(array), metadata
+
+
+def read_channels(path: str | os.PathLike[str]) -> dict[str, NDArray[np.float32]]:
+    """The float channels of an image by name (an EXR written with ``channels``).
+
+    OpenEXR stores channels sorted by name (``intensity``, ``phase``, ``value``), whatever
+    order they were written in, so read them by name.
+
+    Parameters
+    ----------
+    path : str or path-like
+
+    Returns
+    -------
+    dict of str to ndarray of float32, shape (H, W)
+        One entry per channel name of the file (``{"Y": n}`` for a one-channel image).
+
+    Raises
+    ------
+    ImageIOError
+        If the image cannot be read.
+    """
+    pixels, metadata = read_image(path)
+    names = metadata["channelnames"]
+    return {str(name): np.ascontiguousarray(pixels[:, :, i]) for i, name in enumerate(names)}
 
 
 def _embedded_spec_text(metadata: Mapping[str, Any]) -> str | None:

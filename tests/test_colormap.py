@@ -147,3 +147,16 @@ def test_stop_checks() -> None:
     positions, colours = stop_arrays(GREY)
     assert positions.tolist() == [0.0, 1.0]
     assert colours.shape == (2, 3)
+
+
+def test_span_maps_a_phasor_output_onto_the_whole_colormap() -> None:
+    grey = ((0.0, (0.0, 0.0, 0.0)), (1.0, (1.0, 1.0, 1.0)))
+    values = np.array([-1.0, -0.5, 0.0, 0.5, 1.0], dtype=np.float32)
+    # phasor values: 0.5 + 0.5 * value (span 2), exactly
+    assert to_display_unit(values, span=2.0).tolist() == [0.0, 0.25, 0.5, 0.75, 1.0]
+    assert apply_colormap(values[None], grey, span=2.0)[0, :, 0].tolist() == [0, 0.25, 0.5, 0.75, 1]
+    # the default span is the noise's +-3 sigma, bit for bit the old mapping
+    noise = np.random.default_rng(1).normal(size=1000).astype(np.float32)
+    expected = np.clip(np.float32(0.5) + noise / np.float32(6.0), 0.0, 1.0)
+    assert np.array_equal(to_display_unit(noise), expected)
+    assert np.array_equal(to_display_unit(noise, span=6.0), expected)

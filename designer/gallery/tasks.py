@@ -45,7 +45,7 @@ def _write_periodic_outputs(
     from ..imageio import write_display_image
     from ..tiling import tile_image
 
-    rgb = apply_colormap(noise, spec.colormap.resolved_stops())
+    rgb = apply_colormap(noise, spec.colormap.resolved_stops(), spec.output.display_span)
     write_display_image(files["tiled"], tile_image(rgb), spec, 8, render_info=info)
     height, width = noise.shape
     bake(

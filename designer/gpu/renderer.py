@@ -369,7 +369,9 @@ class GpuRenderer:
         return out
 
     @in_own_context
-    def colorize(self, values: ArrayLike, stops: Stops) -> NDArray[np.float32]:
+    def colorize(
+        self, values: ArrayLike, stops: Stops, span: float = 6.0
+    ) -> NDArray[np.float32]:
         """Colour noise on the GPU with ``shaders/display.glsl`` (what the GUI shows).
 
         Parameters
@@ -378,6 +380,10 @@ class GpuRenderer:
             Unit-variance noise ``n``, row 0 at the top.
         stops : sequence of (float, (float, float, float))
             Colormap stops, e.g. ``spec.colormap.resolved_stops()``.
+        span : float
+            Width of the value range spread over the colormap (``spec.output.display_span``):
+            6 for the noise, 2 for a phasor output (values are scaled by ``6 / span`` before
+            the shader's ``0.5 + n / 6``).
 
         Returns
         -------
@@ -386,6 +392,8 @@ class GpuRenderer:
             :func:`designer.colormap.apply_colormap` to float32 rounding.
         """
         image = np.ascontiguousarray(values, dtype=np.float32)
+        if span != 6.0:
+            image = (image * np.float32(6.0 / span)).astype(np.float32)
         if image.ndim != 2:
             raise ValueError(f"values: expected shape (H, W), got {image.shape}")
         height, width = image.shape

@@ -39,7 +39,7 @@ def _show_preview(
     from designer.colormap import apply_colormap
 
     array = np.asarray(image, dtype=np.float32)
-    rgb = apply_colormap(array, spec.colormap.resolved_stops())
+    rgb = apply_colormap(array, spec.colormap.resolved_stops(), spec.output.display_span)
     session.gl.upload("preview", array.shape[1], array.shape[0], rgba8(rgb))
     session.preview_image = array
     session.preview_serial += 1

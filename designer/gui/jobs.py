@@ -181,7 +181,8 @@ def thumbnails(presets: tuple[files.Preset, ...]) -> dict[str, bytes]:
             n = render(preset.spec, THUMB_SIZE, THUMB_SIZE, backend="cpu")
         except Exception:  # a preset that fails to render gets no thumbnail (it is listed)
             continue
-        out[str(preset.path)] = rgba8(apply_colormap(n, preset.spec.colormap.resolved_stops()))
+        stops, span = preset.spec.colormap.resolved_stops(), preset.spec.output.display_span
+        out[str(preset.path)] = rgba8(apply_colormap(n, stops, span))
     return out
 
 

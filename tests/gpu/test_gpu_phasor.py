@@ -91,9 +91,7 @@ def _jump_distance(angle: NDArray[np.float64], jumps: tuple[float, ...]) -> NDAr
 
 @pytest.mark.parametrize("method", ["binned", "direct"])
 @pytest.mark.parametrize("name", list(SPECS))
-def test_channels_match_the_reference(
-    gl_context: Any, name: str, method: str
-) -> None:
+def test_channels_match_the_reference(gl_context: Any, name: str, method: str) -> None:
     renderer = GpuRenderer(gl_context, method=method)  # type: ignore[arg-type]
     try:
         for profile in PROFILES:
