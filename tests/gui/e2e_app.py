@@ -382,6 +382,29 @@ def main(argv: list[str]) -> int:
         rec.check(session.gl.material.error is None, f"panel error {session.gl.material.error}")
         rec.check("internal error" not in session.state.status, session.state.status)
 
+    def t_output(ctx: Any) -> None:
+        import numpy as np
+
+        ctx.set_ref("//Kernel")
+        ctx.combo_click("output mode/phasor")
+        ctx.yield_(2)
+        ctx.combo_click("profile/square")
+        ctx.yield_(3)
+        output = session.state.spec.output
+        rec.check((output.mode, output.profile) == ("phasor", "square"), f"output {output}")
+        wait_preview(ctx)
+        shown = session.preview_spec
+        rec.check(shown == session.state.spec, "preview not of the phasor design")
+        image = session.preview_image
+        values = set() if image is None else set(np.unique(image).tolist())
+        rec.check(values == {-1.0, 1.0}, f"square preview values {sorted(values)[:6]}")
+        ctx.combo_click("output mode/gabor")
+        ctx.yield_(3)
+        rec.check(not session.state.spec.output.phasor, "mode not back to gabor")
+        wait_preview(ctx)
+        image = session.preview_image
+        rec.check(image is not None and len(np.unique(image)) > 100, "gabor preview not back")
+
     tests: list[tuple[str, TestFunc]] = [
         ("paint", t_paint),
         ("screenshot", t_screenshot),
@@ -400,6 +423,7 @@ def main(argv: list[str]) -> int:
         ("tile", t_tile),
         ("seed", t_seed),
         ("material", t_material),
+        ("output", t_output),
         ("randomise_seed", t_randomise_seed),
     ]
 

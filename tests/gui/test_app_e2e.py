@@ -120,7 +120,7 @@ def _check(results: dict[str, Any], name: str) -> None:
 
 def test_app_exits_by_itself(results: dict[str, Any]) -> None:
     assert results["returncode"] == 0, results["log"][-3000:]
-    assert len(results["done"]) == len(results["statuses"]) == 18
+    assert len(results["done"]) == len(results["statuses"]) == 19
 
 
 @pytest.mark.parametrize(
@@ -142,6 +142,7 @@ def test_app_exits_by_itself(results: dict[str, Any]) -> None:
         "tile",
         "seed",
         "material",
+        "output",
         "randomise_seed",
     ],
 )

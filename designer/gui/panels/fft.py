@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 
 from designer.gui.jobs import FFT_SEGMENT
+from designer.gui.output import fft_verdict
 from designer.gui.session import Session
 
 
@@ -17,16 +18,15 @@ def gui_fft(session: Session) -> None:
     now = time.perf_counter()
     recent = [t for t in session.fft_stamps if now - t <= 2.0]
     rate = len(recent) / 2.0  # updates come with new preview images, i.e. while editing
-    if session.fidelity is None:
-        imgui.text("fidelity: computing...")
-    else:
-        ok = session.fidelity < FIDELITY_THRESHOLD
+    verdict = fft_verdict(session.state.spec, session.fidelity, FIDELITY_THRESHOLD)
+    if verdict.tone in ("ok", "bad"):
+        ok = verdict.tone == "ok"
         colour = imgui.ImVec4(0.5, 1, 0.5, 1) if ok else imgui.ImVec4(1, 0.55, 0.4, 1)
-        imgui.text_colored(
-            colour,
-            f"fidelity (TV distance) {session.fidelity:.3f} "
-            f"{'<' if ok else '>='} {FIDELITY_THRESHOLD}",
-        )
+        imgui.text_colored(colour, verdict.text)
+    elif verdict.tone == "note":
+        imgui.text_wrapped(verdict.text)
+    else:
+        imgui.text(verdict.text)
     imgui.text_disabled(f"{FFT_SEGMENT}^2 Welch segments, log scale, {rate:.1f} updates/s (2 s)")
     # Show |f| up to 1.4 x the largest region frequency (or the Nyquist limit if lower).
     half = 0.5

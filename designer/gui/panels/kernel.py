@@ -1,10 +1,12 @@
-"""The Kernel panel: kernel, seed, dimension, name, description and view fields."""
+"""The Kernel panel: kernel, seed, dimension, name, description, view fields and the Output
+box (Gabor noise or a phasor profile)."""
 
 from __future__ import annotations
 
 import random
 from functools import partial
 
+from designer.gui.output import MODES, PROFILES, output_note, with_output
 from designer.gui.session import Session
 from designer.gui.state import Edit
 from designer.gui.widgets import end_gesture, field_edit, show_field_errors
@@ -130,6 +132,42 @@ def gui_kernel(session: Session) -> Edit | None:
                 or edit
             )
         end_gesture(session)
-    for prefix in ("kernel", "seed", "dimension", "name", "description", "view"):
+    edit = _output_box(session) or edit
+    for prefix in ("kernel", "seed", "dimension", "name", "description", "view", "output"):
         show_field_errors(state, prefix)
+    return edit
+
+
+def _output_box(session: Session) -> Edit | None:
+    """Output: mode combo (gabor / phasor), profile combo (phasor only), a one-line note."""
+    from imgui_bundle import imgui
+
+    state = session.state
+    output = state.spec.output
+    edit: Edit | None = None
+    imgui.separator_text("Output")
+    changed, mode_index = imgui.combo("output mode", MODES.index(output.mode), list(MODES))
+    if changed:
+        mode = MODES[mode_index]
+        edit = field_edit(
+            session, "output", lambda: with_output(state.spec, mode=mode), f"output {mode}", False
+        )
+    imgui.begin_disabled(not output.phasor)
+    changed, profile_index = imgui.combo(
+        "profile", PROFILES.index(output.profile), list(PROFILES)
+    )
+    imgui.end_disabled()
+    if changed:
+        profile = PROFILES[profile_index]
+        edit = (
+            field_edit(
+                session,
+                "output",
+                lambda: with_output(state.spec, profile=profile),
+                f"profile {profile}",
+                False,
+            )
+            or edit
+        )
+    imgui.text_disabled(output_note(state.spec))
     return edit
