@@ -661,11 +661,12 @@ def spectrum_figure(
     figure.colorbar(
         shown, ax=[measured_axes, analytic_axes], label="power spectral density", shrink=0.9
     )
-    verdict = (
-        "matches theory"
-        if report.fidelity < FIDELITY_THRESHOLD
-        else f"does not match theory (threshold {FIDELITY_THRESHOLD:g})"
-    )
+    if not report.comparable:
+        verdict = report.verdict
+    elif report.fidelity < FIDELITY_THRESHOLD:
+        verdict = "matches theory"
+    else:
+        verdict = f"does not match theory (threshold {FIDELITY_THRESHOLD:g})"
     figure.suptitle(f"fidelity (TV distance) {report.fidelity:.3f} — {verdict}")
     return figure
 
@@ -731,7 +732,10 @@ def spectrum(
         figure.savefig(temp, format="png", metadata=metadata)
     plot_seconds = time.perf_counter() - start
 
-    verdict = "matches theory" if report.matches else "does NOT match theory"
+    if not report.comparable:
+        verdict = report.verdict
+    else:
+        verdict = "matches theory" if report.matches else "does NOT match theory"
     console = _console()
     console.print(
         Text(
@@ -744,7 +748,7 @@ def spectrum(
             f"fidelity (TV distance) {report.fidelity:.3f} — {verdict} "
             f"(threshold {FIDELITY_THRESHOLD:g})"
         ),
-        style="green" if report.matches else "yellow",
+        style="green" if report.matches else ("yellow" if report.comparable else "default"),
     )
     console.print(Text(f"wrote {output} in {plot_seconds:.3f} s"))
 

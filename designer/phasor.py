@@ -48,6 +48,7 @@ __all__ = [
     "output_channels",
     "profile_index",
     "profile_wave",
+    "real_part",
 ]
 
 CHANNELS = ("value", "phase", "intensity")
@@ -146,6 +147,24 @@ def profile_wave(real: ArrayLike, imag: ArrayLike, profile: str) -> NDArray[np.f
     if profile == "sawtooth":
         return np.arctan2(im, re) * (1.0 / math.pi)
     raise ValueError(f"profile: {profile!r} is not allowed; allowed: {', '.join(PROFILES)}")
+
+
+def real_part(phase: ArrayLike, intensity: ArrayLike) -> NDArray[np.float32]:
+    """``Re Z / sigma`` (the Gabor noise ``n``) from the phase and intensity channels.
+
+    Parameters
+    ----------
+    phase, intensity : array_like of float, same shape
+        The ``phase`` (``arg Z / (2 pi) + 0.5``) and ``intensity`` (``|Z| / sigma``) channels.
+
+    Returns
+    -------
+    n : ndarray of float32, same shape
+        ``intensity * cos(2 pi (phase - 0.5))``: the noise to float32 rounding of the channels
+        (~1e-6 relative), e.g. to check a phasor render's spectrum against the Gabor theory.
+    """
+    angle = 2.0 * math.pi * (np.asarray(phase, dtype=np.float64) - 0.5)
+    return (np.asarray(intensity, dtype=np.float64) * np.cos(angle)).astype(np.float32)
 
 
 def output_channels(

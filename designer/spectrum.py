@@ -92,6 +92,7 @@ if TYPE_CHECKING:
 __all__ = [
     "DEFAULT_SEGMENT",
     "FIDELITY_THRESHOLD",
+    "PHASOR_NOTE",
     "SpectrumReport",
     "analytic_autocorrelation",
     "analytic_spectrum",
@@ -108,6 +109,9 @@ __all__ = [
     "spectral_anisotropy",
     "spectrum_report",
 ]
+
+PHASOR_NOTE = "phasor output: no verdict (the analytic spectrum is the Gabor noise's, Re Z)"
+"""What a spectrum report of a phasor output says instead of a verdict."""
 
 FIDELITY_THRESHOLD = 0.15
 """Largest :func:`fidelity` score (TV distance) for which a measured spectrum "matches theory".
@@ -859,6 +863,11 @@ class SpectrumReport:
         Second-moment coherence in [0, 1]; orientations mean little below ~0.1.
     segment : (My, Mx)
         Welch segment shape used, pixels.
+    comparable : bool
+        Whether the analytic spectrum is the image's theory: False for a phasor output
+        (``spec.output.mode == "phasor"``), whose spectrum is not the Gabor noise's; the
+        analytic spectrum is then that of ``Re Z``, shown for reference, and there is no
+        verdict (:attr:`matches` is False, :attr:`verdict` says so).
     """
 
     fx: FloatArray
@@ -873,11 +882,21 @@ class SpectrumReport:
     measured_anisotropy: float
     analytic_anisotropy: float
     segment: tuple[int, int]
+    comparable: bool = True
 
     @property
     def matches(self) -> bool:
-        """Whether the measured spectrum matches theory (``fidelity < FIDELITY_THRESHOLD``)."""
-        return self.fidelity < FIDELITY_THRESHOLD
+        """Whether the measured spectrum matches theory (``fidelity < FIDELITY_THRESHOLD``);
+        always False when the theory does not apply (:attr:`comparable`)."""
+        return self.comparable and self.fidelity < FIDELITY_THRESHOLD
+
+    @property
+    def verdict(self) -> str:
+        """``"matches theory"``, ``"does not match theory"`` or, for a phasor output,
+        :data:`PHASOR_NOTE`."""
+        if not self.comparable:
+            return PHASOR_NOTE
+        return "matches theory" if self.matches else "does not match theory"
 
 
 def spectrum_report(
@@ -918,7 +937,13 @@ def spectrum_report(
         measured_anisotropy=spectral_anisotropy(fx, fy, measured),
         analytic_anisotropy=spectral_anisotropy(fx, fy, expected),
         segment=(len(fy), len(fx)),
+        comparable=not _phasor_output(spec),
     )
+
+
+def _phasor_output(spec: NoiseSpec) -> bool:
+    output = getattr(spec, "output", None)
+    return bool(output is not None and getattr(output, "phasor", False))
 
 
 def display_extent(

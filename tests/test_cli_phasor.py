@@ -23,6 +23,7 @@ from designer.imageio import (
     write_images,
 )
 from designer.spec import NoiseSpec, parse_spec
+from designer.spectrum import PHASOR_NOTE, spectrum_report
 
 SPEC: dict[str, Any] = {
     "format": "gabor-noise-spec",
@@ -154,3 +155,16 @@ def test_write_images_checks_channels_before_writing(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="a PNG shows the value"):
         write_images([tmp_path / "a.png"], data, spec, channels=("phase", "intensity"))
     assert _files(tmp_path) == set()
+
+
+def test_spectrum_of_a_phasor_output_gives_no_verdict(spec_file: Path, tmp_path: Path) -> None:
+    plot = tmp_path / "s.png"
+    result = _invoke("spectrum", spec_file, "-o", plot, "-s", "128", "--backend", "cpu")
+    assert result.exit_code == 0, result.output
+    assert PHASOR_NOTE in result.stdout
+    assert "match theory" not in result.stdout and plot.is_file()
+    image = api.render(_spec(), 128, 128, backend="cpu")
+    report = spectrum_report(_spec(), image, 1 / 128)
+    assert not report.comparable and not report.matches and report.verdict == PHASOR_NOTE
+    gabor = spectrum_report(_spec(output={"mode": "gabor"}), image, 1 / 128)
+    assert gabor.comparable and gabor.verdict in ("matches theory", "does not match theory")

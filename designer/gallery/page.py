@@ -86,6 +86,8 @@ class _Card:
     """``"P_x × P_y"`` of a periodic preset (its image is then shown tiled 2 x 2), else None."""
     baked: tuple[tuple[str, str], ...] = ()
     """(label, link) of a periodic preset's baked glTF and maps."""
+    phasor: bool = False
+    """A phasor output: the images show its profile, the fidelity is that of ``Re Z``."""
 
 
 def _card(preset: PresetResult) -> _Card:
@@ -105,6 +107,8 @@ def _card(preset: PresetResult) -> _Card:
     ]
     if spec.dims == 3:
         rows.insert(5, ("slice", (f"z = {_number(spec.view.z)}",)))
+    if spec.output.phasor:
+        rows.insert(1, ("output", (f"phasor, {spec.output.profile} profile of arg Z",)))
     if preset.width >= preset.height:
         display_w = _DISPLAY_WIDTH
     else:
@@ -131,6 +135,7 @@ def _card(preset: PresetResult) -> _Card:
         rows=tuple(rows),
         fidelity=preset.fidelity,
         matches=preset.matches,
+        phasor=spec.output.phasor,
         width=preset.width,
         height=preset.height,
         display_width=display_w,

@@ -166,7 +166,8 @@ class GalleryResult:
                 kind = "invalid input" if preset.failure == "invalid" else "render failed"
                 note = Text(f"{kind}: {preset.error}", style="red")
             elif preset.matches:
-                note = Text("matches theory")
+                phasor = preset.spec is not None and preset.spec.output.phasor
+                note = Text("Re Z matches theory" if phasor else "matches theory")
             else:
                 note = Text(f"above threshold {FIDELITY_THRESHOLD:g}", style="yellow")
             table.add_row(

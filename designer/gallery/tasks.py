@@ -171,7 +171,8 @@ def spectrum_thumbnail(spec: NoiseSpec, report: SpectrumReport) -> Figure:
     bar.set_label("log$_{10}$ power", fontsize=8)
     bar.ax.tick_params(labelsize=6.5)
     verdict = "matches theory" if report.fidelity < FIDELITY_THRESHOLD else "differs from theory"
-    figure.suptitle(f"{spec.name}: fidelity {report.fidelity:.3f} ({verdict})", fontsize=10)
+    of = "Re Z " if spec.output.phasor else ""  # a phasor preset: the Gabor noise under it
+    figure.suptitle(f"{spec.name}: {of}fidelity {report.fidelity:.3f} ({verdict})", fontsize=10)
     return figure
 
 
@@ -193,7 +194,8 @@ def _render_task(task: _Task) -> _Outcome:
 def _render_files(task: _Task, start: float) -> _Outcome:
     from .. import api
     from ..imageio import write_images
-    from ..spec import dumps_spec, parse_spec
+    from ..phasor import real_part
+    from ..spec import dumps_spec, parse_spec, replace
     from ..spectrum import spectrum_report
 
     spec = parse_spec(task.spec_json, source=task.source)
@@ -204,11 +206,24 @@ def _render_files(task: _Task, start: float) -> _Outcome:
 
     width, height = image_size(spec, task.size)
     backend: api.Backend = "gpu" if task.backend == "gpu" else "cpu"
-    noise = api.render(spec, width, height, backend=backend)
-    if not np.all(np.isfinite(noise)):
-        raise ValueError("render produced non-finite values")
     x0, y0, x1, y1 = spec.view.window
-    report = spectrum_report(spec, noise, ((x1 - x0) / width, (y1 - y0) / height))
+    spacing = ((x1 - x0) / width, (y1 - y0) / height)
+    if spec.output.phasor:
+        # One render of (value, phase, intensity): the images show the value, the spectrum
+        # check is of Re Z, the Gabor noise the phase comes from (its theory is known).
+        channels = api.render(
+            spec, width, height, backend=backend, channels=("value", "phase", "intensity")
+        )
+        if not np.all(np.isfinite(channels)):
+            raise ValueError("render produced non-finite values")
+        noise = np.ascontiguousarray(channels[:, :, 0])
+        gabor = replace(spec, output={"mode": "gabor"})
+        report = spectrum_report(gabor, real_part(channels[:, :, 1], channels[:, :, 2]), spacing)
+    else:
+        noise = api.render(spec, width, height, backend=backend)
+        if not np.all(np.isfinite(noise)):
+            raise ValueError("render produced non-finite values")
+        report = spectrum_report(spec, noise, spacing)
 
     info = {"backend": task.backend, "gallery": RENDERER_ID}
     write_images([files["exr"], files["png"]], noise, spec, 8, render_info=info)

@@ -16,6 +16,10 @@ Tolerances (units of sigma; the contract asks for CPU/GPU parity within 1e-3):
   impulses reaching a pixel add up: measured at most 4.5e-5 over the same renders (documented
   as ~5e-5 in ``designer/gpu/renderer.py``). 1e-5 does not hold for it; 1e-4 leaves a factor
   2 of margin and is still ten times tighter than the contract.
+- phasor presets (``output.mode == "phasor"``): the value is a profile of ``arg Z``, whose
+  error grows where ``|Z|`` is small and which jumps (square, sawtooth); it is held to the
+  phasor parity rule of ``tests/phasor_helpers.py`` with the same bounds on ``Z / sigma``,
+  against the golden value and the reference's phase and intensity.
 """
 
 from __future__ import annotations
@@ -36,6 +40,7 @@ from goldens import (
     load_vectors,
     preset_paths,
 )
+from phasor_helpers import check_value_parity
 
 import designer
 from designer.gpu import GpuRenderer
@@ -120,6 +125,16 @@ def test_gpu_preset_render_matches_golden(method_renderer: GpuRenderer, path: Pa
     spec = designer.load_spec(path)
     image = method_renderer.render(spec, PRESET_SIZE, PRESET_SIZE)
     assert method_renderer.last_method == method_renderer.method
+    if spec.output.phasor:
+        channels = ("value", "phase", "intensity")
+        cpu = designer.render(spec, PRESET_SIZE, PRESET_SIZE, backend="cpu", channels=channels)
+        assert np.array_equal(cpu[..., 0], golden)  # the reference is the golden, bit for bit
+        eps = TOLERANCE[method_renderer.method]
+        compared = check_value_parity(
+            image, golden, cpu[..., 1], cpu[..., 2], spec.output.profile, eps
+        )
+        assert compared > 0.99, f"{path.name}: {1 - compared:.2%} of the pixels near a jump"
+        return
     worst = float(np.max(np.abs(image.astype(np.float64) - golden)))
     print(f"{method_renderer.method} {path.stem}: max |gpu - golden| = {worst:.3g}")
     assert worst <= TOLERANCE[method_renderer.method], (

@@ -13,7 +13,9 @@ that). An error ``EPS`` in ``Z`` moves ``arg Z`` by at most ``EPS / |Z|``, so:
   times that angle; square and sawtooth are discontinuous where ``arg Z`` crosses a jump
   (``+-pi``, and 0 for square), so their value is compared only where the reference's
   ``arg Z`` is farther than twice that angle from every jump (elsewhere the two may fall on
-  either side), and must then agree to rounding; the excluded points are checked to be rare.
+  either side), and must then agree to rounding; the excluded points are checked to be rare
+  (``tests/phasor_helpers.py`` holds this rule; the GPU goldens test of the phasor presets
+  uses it too).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from typing import Any
 import numpy as np
 import pytest
 from numpy.typing import NDArray
+from phasor_helpers import check_value_parity
 
 import designer
 from designer.gpu import GpuRenderer
@@ -34,8 +37,6 @@ pytestmark = pytest.mark.gl
 
 ALL = ("value", "phase", "intensity")
 EPS = {"binned": 1e-4, "direct": 3e-5}
-SLOPE = {"sine": 1.0, "square": 0.0, "triangle": 2 / math.pi, "sawtooth": 1 / math.pi}
-JUMPS = {"sine": (), "square": (0.0, math.pi), "triangle": (), "sawtooth": (math.pi,)}
 
 SPECS: dict[str, dict[str, Any]] = {
     "ring": {
@@ -80,15 +81,6 @@ def _spec(name: str, profile: str | None = None) -> NoiseSpec:
     return spec
 
 
-def _jump_distance(angle: NDArray[np.float64], jumps: tuple[float, ...]) -> NDArray[np.float64]:
-    """Circular distance (radians) from ``angle`` to the nearest of ``jumps`` (inf if none)."""
-    distance = np.full(angle.shape, np.inf)
-    for jump in jumps:
-        gap = np.abs(np.angle(np.exp(1j * (angle - jump))))
-        distance = np.minimum(distance, gap)
-    return distance
-
-
 @pytest.mark.parametrize("method", ["binned", "direct"])
 @pytest.mark.parametrize("name", list(SPECS))
 def test_channels_match_the_reference(gl_context: Any, name: str, method: str) -> None:
@@ -113,15 +105,10 @@ def _check_parity(
     turns = (gpu[..., 1] - cpu[..., 1]).astype(np.float64)
     circular = np.abs(turns - np.round(turns))
     assert np.max(2 * math.pi * circular * intensity) < eps
-    # the angle the error in Z allows, and the value it allows
-    allowed = eps / np.maximum(intensity, 1e-30)
-    value_error = np.abs(gpu[..., 0] - cpu[..., 0]).astype(np.float64)
-    angle = 2 * math.pi * (cpu[..., 1].astype(np.float64) - 0.5)
-    comparable = _jump_distance(angle, JUMPS[profile]) > 2 * allowed
-    assert np.mean(comparable) > 0.99, f"{profile}: too many points near a jump"
-    bound = SLOPE[profile] * allowed + 1e-6
-    worst = np.max((value_error - bound)[comparable])
-    assert worst <= 0.0, f"{profile}: value differs by {worst:.3g} beyond the bound"
+    compared = check_value_parity(
+        gpu[..., 0], cpu[..., 0], cpu[..., 1], cpu[..., 2], profile, eps
+    )
+    assert compared > 0.99, f"{profile}: too many points near a jump ({1 - compared:.2%})"
     values = gpu[..., 0]
     assert values.min() >= -1.0 and values.max() <= 1.0
     if profile == "square":
