@@ -843,8 +843,9 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
     Raises
     ------
     ValueError
-        For an unknown target, or a view too far out for 32-bit cell indices (one line,
-        naming the field).
+        For an unknown target, a view too far out for 32-bit cell indices, or a phasor
+        output (``output.mode == "phasor"``: exported shaders compute the Gabor noise only);
+        one line, naming the field.
 
     Examples
     --------
@@ -853,6 +854,11 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
     >>> glsl = designer.export_shader(spec, "glsl")  # doctest: +SKIP
     """
     chosen = _target(target)
+    if spec.output.phasor:
+        raise ValueError(
+            "output.mode: 'phasor' is not supported by exported shaders (they compute the "
+            "Gabor noise n); allowed: 'gabor'"
+        )
     params = noise_params(spec)
     if chosen.name == "glsl":
         return _export_glsl(spec, params)

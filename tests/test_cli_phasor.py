@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+import designer
 from designer import api
 from designer.cli import app
 from designer.colormap import apply_colormap, quantize
@@ -168,3 +169,20 @@ def test_spectrum_of_a_phasor_output_gives_no_verdict(spec_file: Path, tmp_path:
     assert not report.comparable and not report.matches and report.verdict == PHASOR_NOTE
     gabor = spectrum_report(_spec(output={"mode": "gabor"}), image, 1 / 128)
     assert gabor.comparable and gabor.verdict in ("matches theory", "does not match theory")
+
+
+@pytest.mark.parametrize("target", ["glsl", "shadertoy", "webgl"])
+def test_export_refuses_a_phasor_spec(spec_file: Path, tmp_path: Path, target: str) -> None:
+    with pytest.raises(ValueError, match=r"^output\.mode: 'phasor' is not supported"):
+        designer.export_shader(_spec(), target)
+    out = tmp_path / "new" / "noise.txt"
+    result = _invoke("export", spec_file, "-o", out, "--target", target)
+    assert result.exit_code == 2
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert lines == [
+        f"error: {spec_file}: output.mode: 'phasor' is not supported by exported shaders "
+        "(they compute the Gabor noise n); allowed: 'gabor'"
+    ]
+    assert not (tmp_path / "new").exists()
+    # the same design in mode "gabor" exports
+    assert "gn_noise" in designer.export_shader(_spec(output={"mode": "gabor"}), target)
