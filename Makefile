@@ -64,6 +64,7 @@ goldens: $(STAMP)
 bench: system-deps $(STAMP)
 	$(BIN)/python bench/bench_reference.py
 	$(BIN)/python bench/bench_render.py
+	$(BIN)/python bench/bench_phasor.py
 	$(BIN)/python bench/bench_export.py
 	$(BIN)/python bench/bench_gallery.py
 	$(BIN)/python bench/bench_gui.py
