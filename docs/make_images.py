@@ -6,7 +6,9 @@
   screen (``python -m designer.gui --frames N --screenshot``; under ``xvfb-run`` without a
   display);
 - ``docs/images/mappings.png``: the stripes preset as a material on a sphere, uv | surface |
-  solid mappings (``gabor-designer preview --mapping all``).
+  solid mappings (``gabor-designer preview --mapping all``);
+- ``docs/images/phasor.png``: each ``presets/phasor-*.json`` as its Gabor noise (``Re Z``,
+  the same spec in mode "gabor") beside its phasor output.
 
 Each image is written atomically (to a temporary name, then renamed); a failing step stops
 the script with its output and leaves the old image in place.
@@ -26,7 +28,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 IMAGES = ROOT / "docs" / "images"
-NAMES = ("contact-sheet", "gui", "mappings")
+NAMES = ("contact-sheet", "gui", "mappings", "phasor")
+PHASOR_PANEL = 224  # pixels per side of each panel of phasor.png
+PHASOR_GAP = 8
 
 
 def _run(command: list[str], display: bool = False) -> None:
@@ -112,6 +116,33 @@ def mappings(work: Path) -> None:
     _install(shot, "mappings")
 
 
+def phasor(work: Path) -> None:
+    """The phasor presets: Gabor noise (Re Z) | phasor output, one pair per preset."""
+    import numpy as np
+
+    import designer
+    from designer.colormap import apply_colormap
+    from designer.imageio import write_display_image
+    from designer.spec import replace
+
+    panels = []
+    spec = None
+    for path in sorted((ROOT / "presets").glob("phasor-*.json")):
+        spec = designer.load_spec(path)
+        stops = spec.colormap.resolved_stops()
+        gabor = replace(spec, output={"mode": "gabor"})
+        for shown in (gabor, spec):
+            values = designer.render(shown, PHASOR_PANEL, PHASOR_PANEL)
+            panels.append(apply_colormap(values, stops, shown.output.display_span))
+    if spec is None:
+        raise SystemExit("docs images: no presets/phasor-*.json")
+    gap = np.ones((PHASOR_PANEL, PHASOR_GAP, 3), dtype=np.float32)
+    row = [part for panel in panels for part in (panel, gap)][:-1]
+    shot = work / "phasor.png"
+    write_display_image(shot, np.concatenate(row, axis=1), spec)
+    _install(shot, "phasor")
+
+
 def main() -> int:
     """Regenerate the images named by ``--only`` (default all)."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -127,6 +158,8 @@ def main() -> int:
             gui(work)
         if "mappings" in args.only:
             mappings(work)
+        if "phasor" in args.only:
+            phasor(work)
     return 0
 
 
