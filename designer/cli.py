@@ -5,7 +5,8 @@ Commands
 ``render SPEC -o OUT [-o OUT2 ...]``
     Render a spec to images; the type comes from each OUT's extension (``.png`` colormapped
     8/16-bit, ``.exr`` / ``.tif`` / ``.tiff`` float32 ``n``). ``--from IMAGE`` re-renders from
-    the spec embedded in an image written by this tool.
+    the spec embedded in an image written by this tool. ``--channels value,phase,intensity``
+    writes those float channels (named so) into the EXR outputs.
 ``validate SPEC...``
     Check spec files (or images with an embedded spec); every problem is reported.
 ``spectrum SPEC -o plot.png``
@@ -347,6 +348,7 @@ def _render(
     window: Sequence[float],
     backend: BackendName,
     antialias: bool = False,
+    channels: Sequence[str] | None = None,
 ) -> tuple[NDArray[np.float32], float]:
     """Render and time it; the CPU-fallback warning of backend "auto" goes to stderr."""
     from .api import render
@@ -355,7 +357,13 @@ def _render(
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         image = render(
-            spec, width, height, window=tuple(window), backend=backend.value, antialias=antialias
+            spec,
+            width,
+            height,
+            window=tuple(window),
+            backend=backend.value,
+            antialias=antialias,
+            channels=channels,
         )
     elapsed = time.perf_counter() - start
     for warning in caught:
@@ -367,12 +375,27 @@ def _format_window(window: Sequence[float]) -> str:
     return "[" + ", ".join(f"{v:g}" for v in window) + "]"
 
 
-def _describe_output(path: str, bits: int) -> str:
+def _describe_output(
+    path: str, bits: int, spec: NoiseSpec, channels: Sequence[str] | None = None
+) -> str:
     from .imageio import image_kind
 
+    value = f"phasor {spec.output.profile}" if spec.output.phasor else "n"
     if image_kind(path) == "float":
-        return "float32 n"
-    return f"{bits}-bit colormapped"
+        if channels is not None:
+            return f"float32 channels {', '.join(channels)} (value: {value})"
+        return f"float32 {value}"
+    return f"{bits}-bit colormapped {value}"
+
+
+def _parse_channels(text: str) -> tuple[str, ...]:
+    from .phasor import check_channels
+
+    try:
+        return check_channels(text)
+    except ValueError as error:
+        message = str(error).removeprefix("channels: ")
+        raise typer.BadParameter(message, param_hint="'--channels'") from None
 
 
 # --------------------------------------------------------------------------------------------
@@ -424,6 +447,18 @@ def render(
             show_default=False,
         ),
     ] = None,
+    channels: Annotated[
+        str | None,
+        typer.Option(
+            "--channels",
+            metavar="LIST",
+            help="Float channels of the EXR outputs, comma-separated from value, phase, "
+            "intensity (e.g. value,phase,intensity): the value, arg Z / 2 pi + 0.5 and "
+            "|Z| / sigma, as EXR channels of those names (default: one channel Y, the value). "
+            "PNGs show the value.",
+            show_default=False,
+        ),
+    ] = None,
     from_image: Annotated[
         str | None,
         typer.Option(
@@ -447,6 +482,7 @@ def render(
         image_kind(path)
         _check_output_path(path)
     _check_bits(bits)
+    requested_channels = _parse_channels(channels) if channels is not None else None
     requested_size = parse_size(size) if size is not None else None
     requested_window = parse_window(window) if window is not None else None
 
@@ -459,6 +495,9 @@ def render(
         spec = read_spec_from_image(from_image)
         info = read_render_info(from_image)
         default_size = (int(info["width"]), int(info["height"]))
+        if requested_channels is None and isinstance(info.get("channels"), list):
+            with contextlib.suppress(typer.BadParameter, TypeError):
+                requested_channels = _parse_channels(",".join(info["channels"]))
         default_window: Sequence[float] = spec.view.window
         default_antialias = info.get("antialias") is True
         if isinstance(info.get("window"), list):
@@ -477,10 +516,26 @@ def render(
     if seed is not None:
         spec = _override(spec, "--seed", seed=seed)
     spec = _with_window(spec, effective_window, "--window")
+    for path in outputs:
+        if requested_channels is not None and image_kind(path) == "float":
+            if os.path.splitext(path)[1].lower() != ".exr":
+                raise typer.BadParameter(
+                    f"{path}: a TIFF holds one float channel; write the channels to an .exr",
+                    param_hint="'--channels'",
+                )
 
     filtered = default_antialias if antialias is None else antialias
-    image, render_seconds = _render(spec, width, height, effective_window, backend, filtered)
+    rendered: tuple[str, ...] | None = requested_channels
+    if requested_channels is not None and "value" not in requested_channels:
+        if any(image_kind(path) == "display" for path in outputs):
+            rendered = (*requested_channels, "value")  # what the PNGs show
+    image, render_seconds = _render(
+        spec, width, height, effective_window, backend, filtered, rendered
+    )
     start = time.perf_counter()
+    value = None
+    if requested_channels is not None and rendered != requested_channels:
+        image, value = image[:, :, : len(requested_channels)], image[:, :, -1]
     written_info: dict[str, object] = {
         "window": list(effective_window),
         "backend": backend.value,
@@ -488,7 +543,15 @@ def render(
     if filtered:
         written_info["antialias"] = True
     with _output_directories(outputs):
-        write_images(outputs, image, spec, bits, render_info=written_info)
+        write_images(
+            outputs,
+            image,
+            spec,
+            bits,
+            render_info=written_info,
+            channels=requested_channels,
+            value=value,
+        )
     write_seconds = time.perf_counter() - start
 
     console = _console()
@@ -500,7 +563,8 @@ def render(
         )
     )
     for path in outputs:
-        console.print(Text(f"wrote {path} ({_describe_output(path, bits)})"))
+        described = _describe_output(path, bits, spec, requested_channels)
+        console.print(Text(f"wrote {path} ({described})"))
     console.print(Text(f"written in {write_seconds:.3f} s"), style="dim")
 
 
@@ -587,7 +651,11 @@ def spectrum_figure(
     figure = Figure(figsize=(15.0, 5.2), dpi=100, layout="constrained")
     noise_axes, measured_axes, analytic_axes = figure.subplots(1, 3)
 
-    rgb = apply_colormap(np.asarray(image, dtype=np.float32), spec.colormap.resolved_stops())
+    rgb = apply_colormap(
+        np.asarray(image, dtype=np.float32),
+        spec.colormap.resolved_stops(),
+        spec.output.display_span,
+    )
     noise_axes.imshow(rgb, extent=(x0, x1, y0, y1), origin="upper", interpolation="nearest")
     noise_axes.set_label("noise")
     height, width = np.shape(image)
@@ -630,11 +698,12 @@ def spectrum_figure(
     figure.colorbar(
         shown, ax=[measured_axes, analytic_axes], label="power spectral density", shrink=0.9
     )
-    verdict = (
-        "matches theory"
-        if report.fidelity < FIDELITY_THRESHOLD
-        else f"does not match theory (threshold {FIDELITY_THRESHOLD:g})"
-    )
+    if not report.comparable:
+        verdict = report.verdict
+    elif report.fidelity < FIDELITY_THRESHOLD:
+        verdict = "matches theory"
+    else:
+        verdict = f"does not match theory (threshold {FIDELITY_THRESHOLD:g})"
     figure.suptitle(f"fidelity (TV distance) {report.fidelity:.3f} — {verdict}")
     return figure
 
@@ -703,7 +772,10 @@ def spectrum(
         figure.savefig(temp, format="png", metadata=metadata)
     plot_seconds = time.perf_counter() - start
 
-    verdict = "matches theory" if report.matches else "does NOT match theory"
+    if not report.comparable:
+        verdict = report.verdict
+    else:
+        verdict = "matches theory" if report.matches else "does NOT match theory"
     console = _console()
     console.print(
         Text(
@@ -716,7 +788,7 @@ def spectrum(
             f"fidelity (TV distance) {report.fidelity:.3f} — {verdict} "
             f"(threshold {FIDELITY_THRESHOLD:g})"
         ),
-        style="green" if report.matches else "yellow",
+        style="green" if report.matches else ("yellow" if report.comparable else "default"),
     )
     console.print(Text(f"wrote {output} in {plot_seconds:.3f} s"))
 

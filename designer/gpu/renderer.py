@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -45,6 +45,7 @@ from ..params import (
     pixel_filter,
     split_axis,
 )
+from ..phasor import CHANNELS, check_channels, needs_complex, profile_index
 from .blocks import (
     POISSON_BLOCK_BYTES,
     REGIONS_BLOCK_BYTES,
@@ -115,6 +116,14 @@ class _Tile:
     y0: int
     width: int
     height: int
+
+
+def _output_defines(params: NoiseParams, complex_sum: bool) -> dict[str, DefineValue]:
+    """Defines of the noise programs' output: none for the plain noise (R32F), else
+    ``GN_COMPLEX`` (sum Z, write lib/phasor.glsl's channels to RGBA32F) and ``GN_PROFILE``."""
+    if not complex_sum:
+        return {}
+    return {"GN_COMPLEX": None, "GN_PROFILE": profile_index(params.output_profile)}
 
 
 def _tiles(width: int, height: int, tile: tuple[int, int]) -> Iterator[_Tile]:
@@ -221,8 +230,9 @@ class GpuRenderer:
         window: ArrayLike | None = None,
         *,
         antialias: bool = False,
+        channels: Sequence[str] | None = None,
     ) -> NDArray[np.float32]:
-        """Render unit-variance noise on a W x H pixel grid.
+        """Render unit-variance noise (or a phasor output) on a W x H pixel grid.
 
         Parameters
         ----------
@@ -236,11 +246,15 @@ class GpuRenderer:
             Return the noise filtered by the contract's Gaussian pixel filter (standard
             deviation half the pixel spacing per axis), each kernel filtered analytically
             (:class:`designer.params.PixelFilter`); always the direct method.
+        channels : sequence of str, optional
+            Names from :data:`designer.phasor.CHANNELS` (see :func:`designer.render`); all
+            come from one pass into an RGBA32F target. Default: the value alone.
 
         Returns
         -------
-        image : ndarray of float32, shape (H, W)
-            ``n``, row 0 at the top. Solid noise shows the slice ``z = spec.view.z``.
+        image : ndarray of float32, shape (H, W), or (H, W, C) when ``channels`` is given
+            The value (``n``, or ``profile(arg Z)`` for a phasor output), row 0 at the top.
+            Solid noise shows the slice ``z = spec.view.z``.
 
             Surface noise shows the plane ``z = spec.view.z`` with normal +z.
         """
@@ -261,7 +275,9 @@ class GpuRenderer:
             if antialias
             else None
         )
-        return self.render_grid(params, x_centers, y_centers, depth, antialias=filtered)
+        return self.render_grid(
+            params, x_centers, y_centers, depth, antialias=filtered, channels=channels
+        )
 
     def _params_of(self, spec: NoiseSpec) -> NoiseParams:
         """``noise_params(spec)``, cached for the last few specs (specs are immutable)."""
@@ -287,6 +303,7 @@ class GpuRenderer:
         *,
         out: NDArray[np.float32] | None = None,
         antialias: PixelFilter | None = None,
+        channels: Sequence[str] | None = None,
     ) -> NDArray[np.float32]:
         """Render on an arbitrary grid of sample centres (the GPU twin of ``render_slice``).
 
@@ -299,24 +316,31 @@ class GpuRenderer:
             Row centres, noise units (row 0 first).
         z : float, optional
             Slice depth, required for 3D noise.
-        out : ndarray of float32, shape (H, W), optional
+        out : ndarray of float32, shape (H, W) or (H, W, C), optional
             C-contiguous array to fill (e.g. a memory map); allocated when omitted.
         antialias : PixelFilter, optional
             Filter every kernel with this pixel filter (``render_slice``'s twin); the binned
             method has no filtered variant, so such renders always use the direct one.
+        channels : sequence of str, optional
+            Names from :data:`designer.phasor.CHANNELS`; default the value alone.
 
         Returns
         -------
-        image : ndarray of float32, shape (H, W)
+        image : ndarray of float32, shape (H, W), or (H, W, C) when ``channels`` is given
         """
         xs = np.asarray(x_centers, dtype=np.float64).ravel()
         ys = np.asarray(y_centers, dtype=np.float64).ravel()
         if params.dims == 3 and z is None:
             raise ValueError("z: a slice depth is required for 3D noise")
+        names = ("value",) if channels is None else check_channels(channels)
+        complex_sum = needs_complex(params.output_profile, names)
+        shape: tuple[int, ...] = (len(ys), len(xs))
+        if channels is not None:
+            shape = (*shape, len(names))
         if out is None:
-            out = np.empty((len(ys), len(xs)), dtype=np.float32)
-        elif out.shape != (len(ys), len(xs)) or out.dtype != np.float32:
-            raise ValueError(f"out: expected float32 {(len(ys), len(xs))}, got {out.shape}")
+            out = np.empty(shape, dtype=np.float32)
+        elif out.shape != shape or out.dtype != np.float32:
+            raise ValueError(f"out: expected float32 {shape}, got {out.shape}")
         elif not out.flags.c_contiguous:
             raise ValueError("out: must be C-contiguous")
         columns = axis_table(params, 0, xs)
@@ -328,23 +352,34 @@ class GpuRenderer:
         method, bins = self._choose(params, xs, ys)
         if antialias is not None:
             method = "direct"
-        tile = self._tile_shape(params, method, bins, xs, ys)
+        components = 4 if complex_sum else 1
+        tile = self._tile_shape(params, method, bins, xs, ys, components)
         self.last_tile, self.last_method = tile, method
         self._poisson.write(poisson_block(params))
         self._regions.write(regions_block(params))
         self._poisson.bind_to_uniform_block(_BINDING_POISSON)
         self._regions.bind_to_uniform_block(_BINDING_REGIONS)
+        output = _output_defines(params, complex_sum)
+        picked = [CHANNELS.index(name) for name in names]  # RGBA32F: value, phase, intensity
         scratch: NDArray[np.float32] | None = None
         for part in _tiles(len(xs), len(ys), tile):
             self._upload_table("columns", columns[part.x0 : part.x0 + part.width], _UNIT_COLUMNS)
             self._upload_table("rows", rows[part.y0 : part.y0 + part.height], _UNIT_ROWS)
-            fbo = self._framebuffer(tile)
+            fbo = self._framebuffer(tile, components, "channels" if complex_sum else "noise")
             if method == "binned":
-                self._render_binned(params, bins, part, columns, rows, depth, fbo)
+                self._render_binned(params, bins, part, columns, rows, depth, fbo, output)
             else:
-                self._render_direct(params, part, depth, fbo, antialias)
+                self._render_direct(params, part, depth, fbo, output, antialias)
             viewport = (0, 0, part.width, part.height)
-            if part.width == len(xs):  # full-width strip: contiguous rows, read in place
+            if complex_sum:
+                if scratch is None or scratch.size < 4 * part.width * part.height:
+                    scratch = np.empty(4 * tile[0] * tile[1], dtype=np.float32)
+                view = scratch[: 4 * part.width * part.height]
+                fbo.read_into(view, viewport=viewport, components=4, dtype="f4")
+                texels = view.reshape(part.height, part.width, 4)
+                block = texels[:, :, picked] if channels is not None else texels[:, :, 0]
+                out[part.y0 : part.y0 + part.height, part.x0 : part.x0 + part.width] = block
+            elif part.width == len(xs) and channels is None:  # full-width strip, read in place
                 target = out[part.y0 : part.y0 + part.height]
                 fbo.read_into(target, viewport=viewport, components=1, dtype="f4")
             else:
@@ -352,13 +387,18 @@ class GpuRenderer:
                     scratch = np.empty(tile[0] * tile[1], dtype=np.float32)
                 view = scratch[: part.width * part.height]
                 fbo.read_into(view, viewport=viewport, components=1, dtype="f4")
-                out[part.y0 : part.y0 + part.height, part.x0 : part.x0 + part.width] = view.reshape(
-                    part.height, part.width
-                )
+                block = view.reshape(part.height, part.width)
+                target = out[part.y0 : part.y0 + part.height, part.x0 : part.x0 + part.width]
+                if channels is None:
+                    target[...] = block
+                else:
+                    target[...] = block[:, :, None]
         return out
 
     @in_own_context
-    def colorize(self, values: ArrayLike, stops: Stops) -> NDArray[np.float32]:
+    def colorize(
+        self, values: ArrayLike, stops: Stops, span: float = 6.0
+    ) -> NDArray[np.float32]:
         """Colour noise on the GPU with ``shaders/display.glsl`` (what the GUI shows).
 
         Parameters
@@ -367,6 +407,10 @@ class GpuRenderer:
             Unit-variance noise ``n``, row 0 at the top.
         stops : sequence of (float, (float, float, float))
             Colormap stops, e.g. ``spec.colormap.resolved_stops()``.
+        span : float
+            Width of the value range spread over the colormap (``spec.output.display_span``):
+            6 for the noise, 2 for a phasor output (values are scaled by ``6 / span`` before
+            the shader's ``0.5 + n / 6``).
 
         Returns
         -------
@@ -375,6 +419,8 @@ class GpuRenderer:
             :func:`designer.colormap.apply_colormap` to float32 rounding.
         """
         image = np.ascontiguousarray(values, dtype=np.float32)
+        if span != 6.0:
+            image = (image * np.float32(6.0 / span)).astype(np.float32)
         if image.ndim != 2:
             raise ValueError(f"values: expected shape (H, W), got {image.shape}")
         height, width = image.shape
@@ -464,13 +510,14 @@ class GpuRenderer:
         bins: tuple[int, int],
         xs: NDArray[np.float64],
         ys: NDArray[np.float64],
+        components: int = 1,
     ) -> tuple[int, int]:
         """Tile size within the texture limit and the memory budget."""
         tile_w = min(self.tile_size[0], len(xs))
         tile_h = min(self.tile_size[1], len(ys))
         while (
             tile_w * tile_h > 1
-            and self._tile_bytes(params, method, bins, xs, ys, (tile_w, tile_h))
+            and self._tile_bytes(params, method, bins, xs, ys, (tile_w, tile_h), components)
             > self.memory_budget
         ):
             if tile_w >= tile_h:
@@ -487,9 +534,10 @@ class GpuRenderer:
         xs: NDArray[np.float64],
         ys: NDArray[np.float64],
         tile: tuple[int, int],
+        components: int = 1,
     ) -> int:
-        """Estimated GPU memory of one tile, bytes."""
-        total = tile[0] * tile[1] * 4 + (tile[0] + tile[1]) * 8
+        """Estimated GPU memory of one tile, bytes (a framebuffer of ``components`` floats)."""
+        total = tile[0] * tile[1] * 4 * components + (tile[0] + tile[1]) * 8
         if method == "binned":
             cells_x, cells_y = (
                 self._cells_across(axis, count, params.axis_cell_size(index))
@@ -614,10 +662,11 @@ class GpuRenderer:
         part: _Tile,
         depth: tuple[int, float] | None,
         fbo: moderngl.Framebuffer,
+        output: Mapping[str, DefineValue],
         antialias: PixelFilter | None = None,
     ) -> None:
         name = "noise2d.glsl" if depth is None else "solid_slice.glsl"
-        defines: dict[str, DefineValue] = dict(program_switches(params))
+        defines: dict[str, DefineValue] = {**program_switches(params), **output}
         if params.surface:
             defines["GN_SURFACE_PLANE"] = None
         if antialias is not None:
@@ -645,6 +694,7 @@ class GpuRenderer:
         rows: NDArray[np.int32],
         depth: tuple[int, float] | None,
         fbo: moderngl.Framebuffer,
+        output: Mapping[str, DefineValue],
     ) -> None:
         ctx = self.ctx
         column_cells = columns[part.x0 : part.x0 + part.width, 0]
@@ -719,7 +769,7 @@ class GpuRenderer:
             impulse_b.bind_to_image(3, read=False, write=True)
         dispatch("GN_KERNEL_SCATTER", grid[0] * grid[1])
 
-        program = self._program("noise_binned.glsl", defines)
+        program = self._program("noise_binned.glsl", {**defines, **output})
         assert isinstance(program, moderngl.Program)
         self._set(program, values)
         offsets.bind_to_image(1, read=True, write=False)

@@ -56,7 +56,7 @@ def _show_preview(
         session.preview_filter = (spacing[0] / 2.0, spacing[1] / 2.0)
     else:
         session.preview_filter = None
-    rgb = apply_colormap(array, spec.colormap.resolved_stops())
+    rgb = apply_colormap(array, spec.colormap.resolved_stops(), spec.output.display_span)
     session.gl.upload("preview", array.shape[1], array.shape[0], rgba8(rgb))
     session.preview_image = array
     session.preview_serial += 1
