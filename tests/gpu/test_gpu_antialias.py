@@ -97,3 +97,26 @@ def test_far_above_nyquist_fades(renderer: GpuRenderer) -> None:
     filtered = renderer.render(spec, 256, 256, window, antialias=True)
     assert 0.8 < aliased.var() < 1.2
     assert filtered.var() <= 0.01
+
+
+def test_filtered_phasor_channels_match_reference(renderer: GpuRenderer) -> None:
+    """The filter acts on the complex kernel, so phasor outputs filter too: the intensity
+    (|Z| / sigma) of both backends agrees as the Gabor value does, and it is lower than the
+    unfiltered intensity on average (the filter removes energy)."""
+    from pathlib import Path
+
+    from designer.spec import load_spec
+
+    presets = Path(__file__).resolve().parents[2] / "presets"
+    spec = load_spec(presets / "phasor-square-stripes.json")
+    x0, y0, x1, y1 = spec.view.window
+    window = (x0, y0, x0 + 8 * (x1 - x0), y0 + 8 * (y1 - y0))  # zoomed out 8 times
+    params = noise_params(spec)
+    pixel = pixel_filter(params, ((window[2] - window[0]) / 64, (window[3] - window[1]) / 64))
+    xs, ys = pixel_centers(window, 64, 64)
+    channels = ("intensity", "phase")
+    cpu = render_slice(params, xs, ys, None, pixel, channels=channels)
+    gpu = renderer.render(spec, 64, 64, window, antialias=True, channels=channels)
+    assert np.abs(cpu[..., 0] - gpu[..., 0]).max() <= PARITY_TOLERANCE
+    plain = renderer.render(spec, 64, 64, window, channels=channels)
+    assert gpu[..., 0].mean() < 0.7 * plain[..., 0].mean()
