@@ -257,3 +257,23 @@ def test_square_profile_takes_two_values() -> None:
     assert set(np.unique(values).tolist()) == {-1.0, 1.0}
     # P(+1) = 1/2 with a uniform phase: binomial standard error 0.005, bound 4 of them
     assert abs(float(np.mean(values > 0)) - 0.5) < 0.02
+
+
+@pytest.mark.parametrize("profile", PROFILES)
+def test_evaluate_returns_the_phasor_value(profile: str) -> None:
+    spec = _phasor(make_spec(RING, bandwidth=BANDWIDTH, seed=6), profile)
+    xs, ys = pixel_centers((0.0, 0.0, 1.0, 1.0), 20, 16)
+    grid = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
+    values = designer.evaluate(spec, grid)
+    assert values.shape == (len(grid),) and values.dtype == np.float32
+    channels = designer.evaluate(spec, grid, channels=ALL)
+    assert np.array_equal(values, channels[:, 0])
+    expected = profile_wave(
+        *(channels[:, 2] * f(2 * np.pi * (channels[:, 1] - 0.5)) for f in (np.cos, np.sin)),
+        profile,
+    )
+    away = _away_from_jumps(channels[:, 1], profile, 1e-4)
+    assert np.max(np.abs(values - expected)[away]) < 1e-4
+    # and the render's value at the same pixel centres (splat vs gather)
+    image = designer.render(spec, 20, 16, window=(0, 0, 1, 1), backend="cpu").reshape(-1)
+    assert np.max(np.abs(image - values)[away]) < 1e-4

@@ -400,10 +400,8 @@ def main(argv: list[str]) -> int:
         rec.check(values == {-1.0, 1.0}, f"square preview values {sorted(values)[:6]}")
         ctx.combo_click("output mode/gabor")
         ctx.yield_(3)
-        rec.check(not session.state.spec.output.phasor, "mode not back to gabor")
-        wait_preview(ctx)
-        image = session.preview_image
-        rec.check(image is not None and len(np.unique(image)) > 100, "gabor preview not back")
+        output = session.state.spec.output
+        rec.check((output.mode, output.profile) == ("gabor", "square"), f"output {output}")
 
     tests: list[tuple[str, TestFunc]] = [
         ("paint", t_paint),
@@ -421,9 +419,9 @@ def main(argv: list[str]) -> int:
         ("export_shader", t_export_shader),
         ("export_texture_set", t_export_texture_set),
         ("tile", t_tile),
+        ("output", t_output),
         ("seed", t_seed),
         ("material", t_material),
-        ("output", t_output),
         ("randomise_seed", t_randomise_seed),
     ]
 

@@ -140,9 +140,9 @@ def test_app_exits_by_itself(results: dict[str, Any]) -> None:
         "export_shader",
         "export_texture_set",
         "tile",
+        "output",
         "seed",
         "material",
-        "output",
         "randomise_seed",
     ],
 )
