@@ -1,7 +1,12 @@
 // Program: Gabor noise on a mesh, shaded as a physically based material (material preview).
 //
 // One of three mappings (compile-time define), at each fragment:
-//   MAPPING_UV       2D noise at c_xy + (uv - 0.5) * uv_scale * k * e  (lib/gabor.glsl, 2D)
+//   MAPPING_UV       2D noise at c_xy + (uv - 0.5) * uv_scale * k * e  (lib/gabor.glsl, 2D);
+//                    with GN_PERIODIC (a periodic design) the baked texture set's mapping
+//                    (x0, y0) + uv * uv_scale * P of the exact periodic noise: the cells are
+//                    the periodic ones (side P / k), u_center_* the split of (x0, y0),
+//                    u_uv_to_cells = uv_scale * k, and the cells are wrapped for the hash
+//                    (gn_periodic_cells), so u and u + 1 give the same noise
 //   MAPPING_SURFACE  setup-free surface noise at c + k x with the interpolated normal
 //                    (lib/surface.glsl)
 //   MAPPING_SOLID    solid noise at c + k x (lib/gabor.glsl, 3D)
@@ -17,8 +22,9 @@
 // mix(m_min, m_max, t) and a bump height `height * t` (object units) whose gradient along the
 // tangent plane (forward differences of step u_fd_step, lib/noise_fd.glsl) tilts the normal.
 //
-// OUTPUT_VALUES: three float targets instead: location 0 R32F the noise n, location 1 RGBA32F
-// the object-space point (w = 1 on the mesh), location 2 RGBA32F the unit normal used.
+// OUTPUT_VALUES: four float targets instead: location 0 R32F the noise n, location 1 RGBA32F
+// the object-space point (w = 1 on the mesh), location 2 RGBA32F the unit normal used,
+// location 3 RG32F the interpolated texture coordinate.
 //
 // Vertex attributes: in_position (object units), in_normal, in_uv, in_dpdu, in_dpdv
 // (designer.material.meshes.Mesh.interleaved).
@@ -61,7 +67,8 @@ in vec3 v_dpdv;
 uniform ivec3 u_center_cell;     // cell of the noise point c of the object's centre
 uniform vec3 u_center_frac;      // its frac (cell units); 2D mapping: .xy only
 uniform float u_object_to_cells; // k / s: cells per object unit (surface, solid)
-uniform vec2 u_uv_to_cells;      // uv_scale * k * e / s: cells per UV unit (uv)
+uniform vec2 u_uv_to_cells;      // uv_scale * k * e / s: cells per UV unit (uv; periodic:
+                                 // uv_scale * (k_x, k_y) periodic cells per UV unit)
 uniform float u_fd_step;         // finite-difference step, object units
 
 #if !defined OUTPUT_VALUES
@@ -81,6 +88,7 @@ layout(location = 0) out vec4 f_colour;
 layout(location = 0) out float f_noise;
 layout(location = 1) out vec4 f_position;
 layout(location = 2) out vec4 f_normal;
+layout(location = 3) out vec2 f_uv;
 #endif
 
 // ---- noise through the mapping -------------------------------------------------------------
@@ -88,13 +96,20 @@ layout(location = 2) out vec4 f_normal;
 // The point's (cell, frac), as designer.params.split_coordinates makes them (in float32 here).
 #if defined MAPPING_UV
 void mapped_cell(vec3 point, vec2 uv, out ivec2 cell, out vec2 frac) {
+#if defined GN_PERIODIC
+    vec2 q = u_center_frac.xy + uv * u_uv_to_cells;  // uv (0, 0) at (x0, y0)
+#else
     vec2 q = u_center_frac.xy + (uv - 0.5) * u_uv_to_cells;
+#endif
     vec2 base = floor(q);
     frac = q - base;
     cell = u_center_cell.xy + ivec2(base);
     bvec2 wrapped = greaterThanEqual(frac, vec2(1.0));
     cell += ivec2(wrapped);
     frac = mix(frac, vec2(0.0), wrapped);
+#if defined GN_PERIODIC
+    cell = gn_periodic_cells(cell);  // any uv: cells >= 0 for the hash, hashed as cell mod k
+#endif
 }
 #else
 void mapped_cell(vec3 point, vec2 uv, out ivec3 cell, out vec3 frac) {
@@ -159,6 +174,7 @@ void main() {
     f_noise = mapped_noise(v_position, normal, v_uv);
     f_position = vec4(v_position, 1.0);
     f_normal = vec4(normal, 1.0);
+    f_uv = v_uv;
 }
 
 #else

@@ -10,6 +10,17 @@ window, at ``view.z``; ``k = scale * (x1 - x0) / 2`` noise units per object unit
 
 The pure functions :func:`mapping_setup`, :func:`noise_points` and :func:`reference_values`
 describe the same mapping on the CPU (numpy reference) for checking the GPU values.
+
+Periodic designs (``view.periodic``) in the ``"uv"`` mapping use the baked texture set's
+mapping (:mod:`designer.baking`): texture coordinate ``(u, v)`` (OpenGL / OBJ convention, v up;
+glTF's ``TEXCOORD_0`` is ``(u, 1 - v)``) is the noise point
+``(x0, y0) + uv_scale * (u P_x, v P_y)``, one period ``P`` of the window per UV unit
+(``uv_scale`` repeats), evaluated with the exact periodic noise. So the noise is continuous
+across every UV seam where u (or v) jumps by a whole number of UV units (the torus at u = 0 / 1
+and v = 0 / 1, the sphere's back meridian) when ``uv_scale`` is a whole number; a fractional
+``uv_scale`` shows a seam there, as a baked texture repeated a fractional number of times
+would. The ``"surface"`` and ``"solid"`` mappings and non-periodic designs are unchanged (3D
+points have no window to repeat).
 """
 
 from __future__ import annotations
@@ -22,7 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..colormap import lookup
 from ..gpu.context import in_own_context
-from ..params import NoiseParams, noise_params, split_coordinates
+from ..params import NoiseParams, noise_params, split_axis, split_coordinates
 from ..reference import evaluate_points
 from ..spec import MAPPINGS, NoiseSpec, replace
 from .camera import OrbitCamera
@@ -41,6 +52,7 @@ __all__ = [
     "mapping_spec",
     "noise_points",
     "reference_values",
+    "shader_cells",
 ]
 
 BACKGROUND = (0.16, 0.17, 0.19)
@@ -115,13 +127,19 @@ class MappingSetup:
     params : NoiseParams
         Its evaluation parameters.
     center : ndarray of float64, shape (D,)
-        Noise point of the object's centre (D = 2 for ``"uv"``, else 3), noise units.
+        Noise point of the object's centre (D = 3), noise units; for ``"uv"`` (D = 2) the
+        noise point at ``uv = (uv_origin, uv_origin)``: the window's centre, or for a
+        periodic design its corner ``(x0, y0)``.
     object_scale : float
         ``k``, noise units per object unit.
     uv_scale : ndarray of float64, shape (2,)
-        Noise units per UV unit along u and v (``"uv"``): ``uv_scale * k * mesh.uv_extent``.
+        Noise units per UV unit along u and v (``"uv"``): ``uv_scale * k * mesh.uv_extent``,
+        or for a periodic design ``uv_scale * P`` (one period per UV unit).
     fd_step : float
         Finite-difference step of the bump gradient, object units.
+    uv_origin : float
+        The UV coordinate (along u and v) of ``center`` for ``"uv"``: 0.5, or 0.0 for a
+        periodic design (the bake's mapping: uv (0, 0) is the window's corner).
     """
 
     mapping: str
@@ -131,6 +149,12 @@ class MappingSetup:
     object_scale: float
     uv_scale: NDArray[np.float64]
     fd_step: float
+    uv_origin: float = 0.5
+
+    @property
+    def periodic_uv(self) -> bool:
+        """True when the ``"uv"`` mapping evaluates the periodic noise (a periodic design)."""
+        return self.mapping == "uv" and self.params.periodic
 
 
 def mapping_setup(spec: NoiseSpec, mesh: Mesh, mapping: str) -> MappingSetup:
@@ -145,16 +169,37 @@ def mapping_setup(spec: NoiseSpec, mesh: Mesh, mapping: str) -> MappingSetup:
     Returns
     -------
     MappingSetup
+
+    Notes
+    -----
+    A periodic design in the ``"uv"`` mapping gets the periodic parameters and the bake's
+    mapping (module docstring); every other case evaluates the non-periodic noise (the 3D
+    mappings have no window to repeat).
     """
     evaluated = mapping_spec(spec, mapping)
-    params = noise_params(evaluated, periodic=False)  # meshes: no periodic grid
     x0, y0, x1, y1 = spec.view.window
     material = spec.material
     k = material.scale * (x1 - x0) / 2.0
+    top = max(region.frequency[1] for region in evaluated.regions) + evaluated.kernel.bandwidth
+    if mapping == "uv" and spec.view.periodic:  # the bake's mapping, the exact periodic noise
+        uv_period = material.uv_scale * np.asarray(spec.view.period, dtype=np.float64)
+        extent = np.asarray(mesh.uv_extent, dtype=np.float64)
+        # cycles per object unit: cycles per UV unit over object units per UV unit
+        per_uv_object = top * float(np.max(uv_period / extent))
+        return MappingSetup(
+            mapping=mapping,
+            spec=evaluated,
+            params=noise_params(evaluated, periodic=True),
+            center=np.array([x0, y0], dtype=np.float64),
+            object_scale=k,
+            uv_scale=uv_period,
+            fd_step=min(_MAX_FD_STEP, _FD_FRACTION / per_uv_object),
+            uv_origin=0.0,
+        )
+    params = noise_params(evaluated, periodic=False)  # 3D points, or a non-periodic design
     center3 = np.array([(x0 + x1) / 2.0, (y0 + y1) / 2.0, spec.view.z])
     center = center3[:2] if mapping == "uv" else center3
     uv_scale = material.uv_scale * k * np.asarray(mesh.uv_extent, dtype=np.float64)
-    top = max(region.frequency[1] for region in evaluated.regions) + evaluated.kernel.bandwidth
     per_object = top * k * (material.uv_scale if mapping == "uv" else 1.0)
     fd_step = min(_MAX_FD_STEP, _FD_FRACTION / per_object)
     return MappingSetup(
@@ -184,12 +229,14 @@ def noise_points(
     Returns
     -------
     points : ndarray of float64, shape (N, 3) or (N, 2) for ``"uv"``
-        ``c + k x``, or ``c_xy + (uv - 0.5) * uv_scale`` for ``"uv"``.
+        ``c + k x``, or ``center + (uv - uv_origin) * uv_scale`` for ``"uv"``: the window's
+        centre at uv 0.5, or for a periodic design ``(x0, y0) + uv * material.uv_scale * P``.
     """
     if setup.mapping == "uv":
         if uvs is None:
             raise ValueError("uvs: required for the 'uv' mapping")
-        return setup.center + (np.asarray(uvs, dtype=np.float64) - 0.5) * setup.uv_scale
+        uv = np.asarray(uvs, dtype=np.float64)
+        return setup.center + (uv - setup.uv_origin) * setup.uv_scale
     return setup.center + setup.object_scale * np.asarray(positions, dtype=np.float64)
 
 
@@ -217,6 +264,40 @@ def reference_values(
     """
     points = noise_points(setup, positions, uvs)
     return evaluate_points(setup.params, points, normals if setup.params.surface else None)
+
+
+def shader_cells(
+    setup: MappingSetup,
+) -> tuple[NDArray[np.int64], NDArray[np.float32], NDArray[np.float64]]:
+    """The cell-unit form of the mapping that ``shaders/material.glsl`` receives.
+
+    Parameters
+    ----------
+    setup : MappingSetup
+
+    Returns
+    -------
+    cells : ndarray of int64, shape (D,)
+        Cell of ``setup.center`` (``u_center_cell``); for the periodic ``"uv"`` mapping the
+        periodic cell (side ``P / k``) taken modulo ``k``, in ``0 .. k - 1``.
+    fractions : ndarray of float32, shape (D,)
+        Its position in that cell, cell units in [0, 1) (``u_center_frac``).
+    uv_to_cells : ndarray of float64, shape (2,)
+        Cells per UV unit (``u_uv_to_cells``): ``uv_scale / s``, or for the periodic
+        ``"uv"`` mapping ``material.uv_scale * k`` periodic cells (a whole number of cells
+        per period exactly, so that u and u + 1 land on the same cell and fraction).
+    """
+    params = setup.params
+    if setup.periodic_uv:
+        assert params.period_cells is not None
+        splits = [split_axis(params, axis, setup.center[axis : axis + 1]) for axis in (0, 1)]
+        period_cells = np.asarray(params.period_cells, dtype=np.int64)
+        cells = np.concatenate([c for c, _ in splits]) % period_cells
+        fractions = np.concatenate([f for _, f in splits]).astype(np.float32)
+        uv_scale = setup.spec.material.uv_scale
+        return cells, fractions, uv_scale * period_cells.astype(np.float64)
+    cells, fractions = split_coordinates(setup.center, params.cell_size)
+    return cells, fractions, setup.uv_scale / params.cell_size
 
 
 # --------------------------------------------------------------------------------------------
@@ -250,6 +331,9 @@ class MeshSamples:
         Unit normal used there.
     mask : ndarray of bool, shape (H, W)
         True on the mesh.
+    uv : ndarray of float32, shape (H, W, 2)
+        Interpolated texture coordinate of each pixel centre (what the ``"uv"`` mapping
+        evaluates; 0 off the mesh).
 
     Rows are top first, as an image is shown.
     """
@@ -258,6 +342,7 @@ class MeshSamples:
     position: NDArray[np.float32]
     normal: NDArray[np.float32]
     mask: NDArray[np.bool_]
+    uv: NDArray[np.float32]
 
 
 def _size(size: int | tuple[int, int]) -> tuple[int, int]:
@@ -387,13 +472,13 @@ class MaterialPreviewRenderer:
         self._regions.bind_to_uniform_block(_BINDING_REGIONS)
         for name, value in scalar_uniforms(params).items():
             _set(program, name, value)
-        cells, fracs = split_coordinates(setup.center, params.cell_size)
+        cells, fracs, uv_to_cells = shader_cells(setup)
         cell3 = [int(c) for c in cells] + [0] * (3 - len(cells))
         frac3 = [float(f) for f in fracs] + [0.0] * (3 - len(fracs))
         _set(program, "u_center_cell", tuple(cell3))
         _set(program, "u_center_frac", tuple(frac3))
         _set(program, "u_object_to_cells", setup.object_scale / params.cell_size)
-        _set(program, "u_uv_to_cells", tuple(float(v) for v in setup.uv_scale / params.cell_size))
+        _set(program, "u_uv_to_cells", tuple(float(v) for v in uv_to_cells))
         _set(program, "u_fd_step", setup.fd_step)
         view_projection = camera.view_projection(aspect)
         _set(program, "u_view_projection", tuple(view_projection.T.astype(np.float32).ravel()))
@@ -482,7 +567,7 @@ class MaterialPreviewRenderer:
         size: int | tuple[int, int] = 128,
         camera: OrbitCamera | None = None,
     ) -> MeshSamples:
-        """Render the raw noise of a mapping (not shaded), with the points and normals used.
+        """Render the raw noise of a mapping (not shaded), with the points, normals and UVs.
 
         Parameters
         ----------
@@ -500,8 +585,9 @@ class MaterialPreviewRenderer:
         noise = self.ctx.renderbuffer((width, height), 1, dtype="f4")
         position = self.ctx.renderbuffer((width, height), 4, dtype="f4")
         normal = self.ctx.renderbuffer((width, height), 4, dtype="f4")
+        uv = self.ctx.renderbuffer((width, height), 2, dtype="f4")
         depth = self.ctx.depth_renderbuffer((width, height))
-        target = self.ctx.framebuffer([noise, position, normal], depth)
+        target = self.ctx.framebuffer([noise, position, normal, uv], depth)
         try:
             with self.ctx.scope(target, enable_only=moderngl.DEPTH_TEST):
                 target.viewport = (0, 0, width, height)
@@ -509,19 +595,21 @@ class MaterialPreviewRenderer:
                 array.render(moderngl.TRIANGLES)
             reads = [
                 target.read(components=c, attachment=i, dtype="f4", alignment=1)
-                for i, c in ((0, 1), (1, 4), (2, 4))
+                for i, c in ((0, 1), (1, 4), (2, 4), (3, 2))
             ]
         finally:
-            for item in (target, noise, position, normal, depth):
+            for item in (target, noise, position, normal, uv, depth):
                 item.release()
         n = np.frombuffer(reads[0], dtype=np.float32).reshape(height, width)[::-1]
         p = np.frombuffer(reads[1], dtype=np.float32).reshape(height, width, 4)[::-1]
         q = np.frombuffer(reads[2], dtype=np.float32).reshape(height, width, 4)[::-1]
+        t = np.frombuffer(reads[3], dtype=np.float32).reshape(height, width, 2)[::-1]
         return MeshSamples(
             noise=np.ascontiguousarray(n),
             position=np.ascontiguousarray(p[..., :3]),
             normal=np.ascontiguousarray(q[..., :3]),
             mask=np.ascontiguousarray(p[..., 3] > 0.5),
+            uv=np.ascontiguousarray(t),
         )
 
     @in_own_context

@@ -12,29 +12,13 @@
 //   uniform vec2 u_period;                    P = (P_x, P_y), noise units (view.window's size)
 //   uniform vec2 u_periodic_cell_size;        P / k, noise units: the periodic cell sides
 //   uniform vec2 u_inv_periodic_cell_size;    k / P, per noise unit
-//   ivec2 gn_periodic_cells(ivec2 cell)
-//       cell mod k + a multiple of k (k * ceil((2R + 1) / k)) for every int32 cell, so that
-//       every neighbour cell of the result is >= 0 (the `uvec2(cell) % k` of lib/hash.glsl)
-//       and hashes as cell mod k
+//   (gn_periodic_cells, which wraps any int32 cell for the hash, is in lib/hash.glsl)
 
 #if defined GN_PERIODIC
 uniform vec2 u_period;
 uniform vec2 u_periodic_cell_size;
 uniform vec2 u_inv_periodic_cell_size;
 
-// cell mod k in [0, k) for every int32 cell (GLSL's % is undefined for negative operands)
-int gn_wrap_cell(int cell, int k) {
-    if (cell >= 0) {
-        return int(uint(cell) % uint(k));
-    }
-    return k - 1 - int(uint(-(cell + 1)) % uint(k));
-}
-
-ivec2 gn_periodic_cells(ivec2 cell) {
-    ivec2 k = u_period_cells;
-    ivec2 shift = k * ((2 * GN_R + 1 + k - 1) / k);  // k * ceil((2R + 1) / k), all positive
-    return ivec2(gn_wrap_cell(cell.x, k.x), gn_wrap_cell(cell.y, k.y)) + shift;
-}
 #endif
 
 void gn_export_split(vec3 p, out ivec3 cell, out vec3 frac) {

@@ -14,7 +14,10 @@
 //   uniform ivec2 u_period_cells;   k = (k_x, k_y), cells per period along x and y
 //   the cell seeds then hash (cell.x mod k_x, cell.y mod k_y); cell.xy must be >= 0 (the
 //   CPU's pixel tables, designer.gpu.blocks.axis_table, shift the cells by a multiple of k
-//   to make sure of it)
+//   to make sure of it; a shader that forms cells itself wraps them with gn_periodic_cells)
+//   ivec2 gn_periodic_cells(ivec2 cell)
+//       cell mod k + a multiple of k (k * ceil((2R + 1) / k)) for every int32 cell, so that
+//       every neighbour cell of the result (offsets -R .. R) is >= 0 and hashes as cell mod k
 
 #ifndef GN_CELLS_PER_RADIUS
 #error "designer shader library: compile through designer.gpu.shaderlib (library_defines())"
@@ -35,6 +38,21 @@ uint gn_pcg(uint v) {
 
 #if defined GN_PERIODIC
 uniform ivec2 u_period_cells;
+
+// cell mod k in [0, k) for every int32 cell (GLSL's % is undefined for negative operands)
+int gn_wrap_cell(int cell, int k) {
+    if (cell >= 0) {
+        return int(uint(cell) % uint(k));
+    }
+    return k - 1 - int(uint(-(cell + 1)) % uint(k));
+}
+
+ivec2 gn_periodic_cells(ivec2 cell) {
+    ivec2 k = u_period_cells;
+    const int reach = 2 * GN_CELLS_PER_RADIUS + 1;
+    ivec2 shift = k * ((reach + k - 1) / k);  // k * ceil((2R + 1) / k), all positive
+    return ivec2(gn_wrap_cell(cell.x, k.x), gn_wrap_cell(cell.y, k.y)) + shift;
+}
 #endif
 
 // uint(int) keeps the bit pattern, so a negative cell index hashes as its two's complement.

@@ -14,6 +14,12 @@
 //       (n(p), n(p + e1), n(p + e2)), normalised; offsets e1, e2 in cell units (small: at
 //       most a fraction of a cell). `surface` selects setup-free surface noise with the unit
 //       `normal` (the same normal at all three points); otherwise solid noise.
+//
+// Periodic noise (GN_PERIODIC): cell, frac and the offsets are in the periodic cells (sides
+// u_cell_scale in nominal cells, lib/kernel.glsl); the offsets from the impulses and e1, e2
+// are scaled by u_cell_scale (float32, as gn_gabor2d_cell does) before the truncation test,
+// envelope and phase, so the first value is gn_gabor2d_cell's / gn_gabor3d_cell's noise at p
+// and the three values are of the periodic noise.
 
 #include "lib/surface.glsl"
 
@@ -34,6 +40,10 @@ vec3 gn_gabor2d_fd_cell_sum(uint state, float fx, float fy, vec2 e1, vec2 e2) {
         float py = gn_stream_float(state);
         precise float dx = fx - px;
         precise float dy = fy - py;
+#if defined GN_PERIODIC
+        dx = dx * u_cell_scale.x;
+        dy = dy * u_cell_scale.y;
+#endif
         precise float d2 = dx * dx + dy * dy;
         if (gn_kernel_inside(d2)) {
             float weight = 2.0 * gn_stream_float(state) - 1.0;
@@ -57,6 +67,9 @@ vec3 gn_gabor3d_fd_cell_sum(uint state, vec3 f, vec3 normal, vec3 e1, vec3 e2, b
         float py = gn_stream_float(state);
         float pz = gn_stream_float(state);
         precise vec3 d = f - vec3(px, py, pz);
+#if defined GN_PERIODIC
+        d.xy = d.xy * u_cell_scale;
+#endif
         precise float d2 = d.x * d.x + d.y * d.y + d.z * d.z;
         if (gn_kernel_inside(d2)) {
             float weight;
@@ -74,6 +87,10 @@ vec3 gn_gabor3d_fd_cell_sum(uint state, vec3 f, vec3 normal, vec3 e1, vec3 e2, b
 
 vec3 gn_gabor2d_fd(ivec2 cell, vec2 frac, vec2 e1, vec2 e2) {
     vec3 sum = vec3(0.0);
+#if defined GN_PERIODIC
+    e1 = e1 * u_cell_scale;  // periodic cell units -> nominal cell units, as the offsets
+    e2 = e2 * u_cell_scale;
+#endif
 #define GN_VISIT(state, fx, fy) sum += gn_gabor2d_fd_cell_sum(state, fx, fy, e1, e2)
     GN_FOR_NEAR_CELLS2(cell, frac, GN_VISIT)
 #undef GN_VISIT
@@ -82,6 +99,10 @@ vec3 gn_gabor2d_fd(ivec2 cell, vec2 frac, vec2 e1, vec2 e2) {
 
 vec3 gn_gabor3d_fd(ivec3 cell, vec3 frac, vec3 normal, vec3 e1, vec3 e2, bool surface) {
     vec3 sum = vec3(0.0);
+#if defined GN_PERIODIC
+    e1.xy = e1.xy * u_cell_scale;
+    e2.xy = e2.xy * u_cell_scale;
+#endif
 #define GN_VISIT(state, f) sum += gn_gabor3d_fd_cell_sum(state, f, normal, e1, e2, surface)
     GN_FOR_NEAR_CELLS3(cell, frac, GN_VISIT)
 #undef GN_VISIT
