@@ -16,7 +16,7 @@ from designer.params import noise_params, pixel_centers
 from designer.reference import evaluate_points, generate_impulses, render_slice
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from test_periodic import SPECS, make_spec
+from test_periodic import SPECS, dyadic_points, make_spec
 
 pytestmark = pytest.mark.gl
 
@@ -126,3 +126,131 @@ def test_non_periodic_programs_carry_no_periodic_switch() -> None:
     reference = axis_table(params, 0, np.array([-7.25 + 11, -0.5 + 11, 11.0, 3.5 + 11]))
     np.testing.assert_array_equal(table[:, 1], reference[:, 1])  # same fractions
     np.testing.assert_array_equal((table[:, 0] - reference[:, 0]) % kx, 0)  # same cells mod k
+
+
+_FD_KERNEL = """
+#if defined COMPUTE_SHADER
+#include "lib/noise_fd.glsl"
+layout(local_size_x = 64) in;
+layout(std430, binding = 0) readonly buffer Cells { ivec4 b_cell[]; };
+layout(std430, binding = 1) readonly buffer Fracs { vec4 b_frac[]; };
+layout(std430, binding = 2) writeonly buffer Values { vec4 b_value[]; };
+uniform uint u_count;
+uniform vec3 u_e1;
+uniform vec3 u_e2;
+uniform vec3 u_normal;
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    if (i >= u_count) {
+        return;
+    }
+#if defined FD_2D
+    vec3 values = gn_gabor2d_fd(b_cell[i].xy, b_frac[i].xy, u_e1.xy, u_e2.xy);
+#else
+    vec3 values = gn_gabor3d_fd(b_cell[i].xyz, b_frac[i].xyz, u_normal, u_e1, u_e2, FD_SURFACE);
+#endif
+    b_value[i] = vec4(values, 0.0);
+}
+#endif
+"""
+
+
+def _run_fd(
+    ctx: moderngl.Context,
+    params: Any,
+    points: np.ndarray,
+    offsets: tuple[np.ndarray, np.ndarray],
+    normal: np.ndarray,
+) -> np.ndarray:
+    """``gn_gabor*_fd`` at noise points (split on the CPU as the renderers do; periodic cells
+    shifted by whole periods to be >= 0), offsets in the periodic cells' units."""
+    from designer.gpu.blocks import poisson_block, regions_block
+    from designer.gpu.shaderlib import compile_program, read_shader
+    from designer.params import split_axis
+
+    defines: dict[str, Any] = dict(program_switches(params))
+    if params.dims == 2:
+        defines["FD_2D"] = None
+    else:
+        defines["FD_SURFACE"] = "true" if params.surface else "false"
+    program = compile_program(
+        ctx,
+        "fd_kernel.glsl",
+        defines,
+        kind="compute",
+        read=lambda name: _FD_KERNEL if name == "fd_kernel.glsl" else read_shader(name),
+    )
+    splits = [split_axis(params, axis, points[:, axis]) for axis in range(params.dims)]
+    cells = np.zeros((len(points), 4), dtype=np.int32)
+    fracs = np.zeros((len(points), 4), dtype=np.float32)
+    for axis, (axis_cells, axis_fracs) in enumerate(splits):
+        if axis < 2 and params.period_cells is not None:
+            k = params.period_cells[axis]
+            axis_cells = axis_cells % k + 3 * k  # >= 6 > 2R + 1: every neighbour >= 0
+        cells[:, axis], fracs[:, axis] = axis_cells, axis_fracs
+    buffers = [ctx.buffer(cells.tobytes()), ctx.buffer(fracs.tobytes())]
+    target = ctx.buffer(reserve=16 * len(points))
+    blocks = [ctx.buffer(poisson_block(params)), ctx.buffer(regions_block(params))]
+    try:
+        for binding, buffer in enumerate([*buffers, target]):
+            buffer.bind_to_storage_buffer(binding)
+        for binding, block in enumerate(blocks):
+            block.bind_to_uniform_block(binding)
+        values: dict[str, Any] = {
+            **scalar_uniforms(params),
+            "u_count": len(points),
+            "u_e1": tuple(float(v) for v in offsets[0]),
+            "u_e2": tuple(float(v) for v in offsets[1]),
+            "u_normal": tuple(float(v) for v in normal),
+        }
+        for name, value in values.items():
+            if name in program:
+                program[name].value = value  # type: ignore[union-attr]
+        program.run(group_x=-(-len(points) // 64))  # type: ignore[union-attr]
+        ctx.memory_barrier()
+        return np.frombuffer(target.read(), dtype=np.float32).reshape(-1, 4)[:, :3].copy()
+    finally:
+        for item in (*buffers, target, *blocks, program):
+            item.release()
+
+
+@pytest.mark.parametrize("name", ["2d", "anisotropic", "solid", "surface"])
+def test_finite_difference_library_evaluates_the_periodic_noise(
+    gl_context: moderngl.Context, name: str
+) -> None:
+    """``lib/noise_fd.glsl`` under GN_PERIODIC (the bump gradient of the material preview's
+    periodic uv mapping) on the four periodic test specs (periodic cells 2 - 12 % larger than
+    nominal, so a missing ``u_cell_scale`` shows).
+
+    - Its first value is the periodic noise at the point: the reference within the parity
+      tolerance at every point.
+    - Its offset values, minus the first, are the noise's differences over the offsets
+      (given in periodic cell units, 1e-3 cells): the reference's differences
+      ``n(p + e) - n(p)`` to 0.2 % of their mean size at the median (measured: 0.01 %; the
+      offsets scaled as nominal cells instead give 1 - 9 %), and to 1 % at 90 % of the points
+      (measured 93 - 97 %: the library keeps the impulses of p for p + e, which differs from
+      a fresh evaluation where a truncation edge passes between them).
+    - The points moved by whole periods give the same three values.
+    """
+    spec = make_spec(name)
+    params = noise_params(spec)
+    points = dyadic_points(spec, 400, seed=9)
+    sides = np.array([params.axis_cell_size(axis) for axis in range(params.dims)])
+    step = 1e-3  # periodic cell units
+    e1 = step * np.array([1.0, 0.0, 0.5])[: params.dims]
+    e2 = step * np.array([-0.25, 1.0, -0.75])[: params.dims]
+    normal = np.array([0.3, -0.2, 1.0]) / np.linalg.norm([0.3, -0.2, 1.0])
+    offsets = (np.pad(e1, (0, 3 - params.dims)), np.pad(e2, (0, 3 - params.dims)))
+    gpu = _run_fd(gl_context, params, points, offsets, normal).astype(np.float64)
+    normals = np.tile(normal, (len(points), 1)) if params.surface else None
+    centre = evaluate_points(params, points, normals).astype(np.float64)
+    assert np.abs(gpu[:, 0] - centre).max() <= PARITY_TOLERANCE
+    for column, offset in ((1, e1), (2, e2)):
+        expected = evaluate_points(params, points + offset * sides, normals) - centre
+        error = np.abs((gpu[:, column] - gpu[:, 0]) - expected) / np.abs(expected).mean()
+        assert float(np.median(error)) < 2e-3, f"offset {column}: median {np.median(error):.4f}"
+        assert float(np.mean(error < 0.01)) >= 0.9, f"offset {column}: {np.mean(error < 0.01)}"
+    shift = np.zeros(params.dims)
+    shift[:2] = np.array(spec.view.period) * np.array([3, -2])
+    moved = _run_fd(gl_context, params, points + shift, offsets, normal)
+    assert np.abs(moved - gpu).max() <= 1e-6
