@@ -23,9 +23,11 @@ __all__ = ["RENDERER_VERSION", "__version__"]
 __version__ = "0.1.0"
 """The version of the gabor-designer package (``pyproject.toml`` has the same)."""
 
-RENDERER_VERSION = 2
+RENDERER_VERSION = 3
 """Version of the rendered output; bump it on every deliberate change of the values that any
 spec renders to (CPU or GPU) or of the gallery's outputs, and run ``make goldens``.
 
 History: 1, the first gallery; 2, material previews of 3D presets in the gallery (the version
-the goldens were first made with)."""
+the goldens were first made with); 3, the material preview's uv mapping of periodic specs is
+the bake's (the uv panel of a periodic 3D preset's gallery preview changes; no golden value
+changed)."""
