@@ -470,7 +470,9 @@ class Material(BaseModel):
         ``"uv"``: the 2D noise of the spec (for a solid or surface spec, its regions' ``theta``
         ranges as a 2D spec) through the mesh's texture coordinates, at
         ``c_xy + uv_scale * k * e * (uv - 0.5)`` where ``e`` is the mesh's *UV extent* (object
-        units per UV unit along u and v, e.g. ``(2 pi, pi)`` for the unit sphere);
+        units per UV unit along u and v, e.g. ``(2 pi, pi)`` for the unit sphere); for a
+        periodic spec (``view.periodic``) at ``(x0, y0) + uv_scale * P * uv`` instead, the
+        texture-set bake's mapping (one period per UV unit, seamless where UVs wrap);
         ``"surface"``: setup-free surface noise at the object point with its normal;
         ``"solid"``: solid noise at the object point. A 2D spec shown with ``"surface"`` or
         ``"solid"`` uses its regions with elevation 0. Default ``"surface"``.
@@ -492,7 +494,9 @@ class Material(BaseModel):
         > 0 (at most 1e6). Default 1: the object's diameter spans the view window's width.
     uv_scale : float
         Multiplier of the automatic UV scale of the ``"uv"`` mapping, > 0 (at most 1e6).
-        Default 1: on the sphere's equator UV noise has the feature size of solid noise.
+        Default 1: on the sphere's equator UV noise has the feature size of solid noise. For a
+        periodic spec, the number of periods per UV unit (whole numbers keep UV seams
+        seamless).
     """
 
     model_config = _CONFIG
