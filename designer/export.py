@@ -66,7 +66,7 @@ from .gpu.blocks import (
     scalar_uniforms,
 )
 from .gpu.shaderlib import DefineValue, flatten, library_defines, read_shader
-from .params import MAX_POISSON_TABLE, NoiseParams, noise_params, split_axis
+from .params import CELLS_PER_RADIUS, MAX_POISSON_TABLE, NoiseParams, noise_params, split_axis
 
 if TYPE_CHECKING:
     from .spec import NoiseSpec
@@ -296,6 +296,12 @@ def _baked_values(spec: NoiseSpec, params: NoiseParams) -> dict[str, Value]:
     values.setdefault("u_period", (1.0, 1.0))
     values.setdefault("u_periodic_cell_size", (1.0, 1.0))
     values.setdefault("u_inv_periodic_cell_size", (1.0, 1.0))
+    # Likewise the anti-aliasing filter's uniforms (GN_ANTIALIAS, never defined in an export:
+    # exported functions evaluate points, which have no pixel footprint): the identity filter.
+    values.setdefault("u_filter_shrink", (1.0, 1.0))
+    values.setdefault("u_filter_reach", (CELLS_PER_RADIUS, CELLS_PER_RADIUS))
+    values.setdefault("u_filter_damping", (0.0, 0.0))
+    values.setdefault("u_filter_gain", 1.0)
     values["u_cell_size"] = float(params.cell_size)
     positions, colours = stop_arrays(spec.colormap.resolved_stops())
     values["u_colormap_size"] = len(positions)

@@ -43,7 +43,7 @@ _TWO_PI = 2.0 * math.pi
 _PAIRS_PER_BATCH = 1 << 20
 _PIXELS_PER_BLOCK = 1 << 20
 _MARGIN = 1e-3  # cells; stamps are widened by this so no pixel with exact d2 < R^2 is missed
-_REACH_SLACK = 0.05  # cells; shaders/lib/footprint.glsl's GN_REACH_SLACK
+_REACH_SLACK = 0.1  # cells; shaders/lib/footprint.glsl's GN_REACH_SLACK
 
 
 @dataclass(frozen=True)
@@ -543,7 +543,7 @@ def evaluate_filtered(
     max_reach : int, optional
         None: every kernel is cut exactly where its filtered envelope falls to ``t`` (however
         many cells that takes). An int ``K_max``: the material shader's bounded rule
-        (``shaders/lib/footprint.glsl``): ``K_i = clip(ceil(R sqrt(M_ii) - 0.05), R, K_max)``
+        (``shaders/lib/footprint.glsl``): ``K_i = clip(ceil(R sqrt(M_ii) - 0.1), R, K_max)``
         cells per axis, and the kernel cut at ``d^T M^-1 d < R_eff^2`` with
         ``R_eff = min(R, min_i K_i / sqrt(M_ii))``.
 

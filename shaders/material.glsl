@@ -22,6 +22,13 @@
 // mix(m_min, m_max, t) and a bump height `height * t` (object units) whose gradient along the
 // tangent plane (forward differences of step u_fd_step, lib/noise_fd.glsl) tilts the normal.
 //
+// GN_FOOTPRINT: anti-aliased: every kernel is filtered with the shaded point's screen-space
+// footprint (lib/footprint.glsl): a Gaussian of a quarter of J J^T, J the derivatives of the
+// noise point per pixel (dFdx, dFdy; half a pixel's standard deviation, as the renders'
+// filter), so a far or grazing view of fine noise fades to its mean instead of aliasing.
+// Footprints under 0.1 % of a cell's envelope use the unfiltered functions. Tests can fix
+// the covariance (u_footprint_fixed).
+//
 // OUTPUT_VALUES: four float targets instead: location 0 R32F the noise n, location 1 RGBA32F
 // the object-space point (w = 1 on the mesh), location 2 RGBA32F the unit normal used,
 // location 3 RG32F the interpolated texture coordinate.
@@ -57,6 +64,12 @@ void main() {
 #elif defined FRAGMENT_SHADER
 
 #include "lib/noise_fd.glsl"
+#if defined GN_FOOTPRINT
+#include "lib/footprint.glsl"
+uniform int u_footprint_fixed;        // 1: u_footprint_covariance at every point (tests)
+uniform mat3 u_footprint_covariance;  // nominal cell units^2
+uniform int u_footprint_max_reach;    // cells per axis at most (lib/footprint.glsl)
+#endif
 
 in vec3 v_position;
 in vec3 v_normal;
@@ -123,7 +136,45 @@ void mapped_cell(vec3 point, vec2 uv, out ivec3 cell, out vec3 frac) {
 }
 #endif
 
+vec3 mapped_noise_fd(vec3 point, vec3 normal, vec2 uv, vec3 o1, vec3 o2);
+
+#if defined GN_FOOTPRINT
+// The footprint covariance (nominal cell units^2) of this fragment's noise point. Called at
+// the top of main (uniform control flow, where derivatives are defined).
+mat3 footprint_covariance(vec3 point, vec2 uv) {
+    if (u_footprint_fixed != 0) {
+        return u_footprint_covariance;
+    }
+#if defined MAPPING_UV
+    vec2 jx = dFdx(uv) * u_uv_to_cells;
+    vec2 jy = dFdy(uv) * u_uv_to_cells;
+#if defined GN_PERIODIC
+    jx = jx * u_cell_scale;  // periodic cells -> nominal cells, as the kernel offsets
+    jy = jy * u_cell_scale;
+#endif
+    vec3 ax = vec3(jx, 0.0);
+    vec3 ay = vec3(jy, 0.0);
+#else
+    vec3 ax = dFdx(point) * u_object_to_cells;
+    vec3 ay = dFdy(point) * u_object_to_cells;
+#endif
+    return 0.25 * (outerProduct(ax, ax) + outerProduct(ay, ay));
+}
+
+mat3 g_covariance;  // set by main before any noise is evaluated
+
+bool footprint_matters() {
+    float largest = max(max(g_covariance[0][0], g_covariance[1][1]), g_covariance[2][2]);
+    return 2.0 * u_envelope_rate * largest > 1.0e-3;
+}
+#endif
+
 float mapped_noise(vec3 point, vec3 normal, vec2 uv) {
+#if defined GN_FOOTPRINT
+    if (footprint_matters()) {
+        return mapped_noise_fd(point, normal, uv, vec3(0.0), vec3(0.0)).x;
+    }
+#endif
 #if defined MAPPING_UV
     ivec2 cell;
     vec2 frac;
@@ -148,7 +199,19 @@ vec3 mapped_noise_fd(vec3 point, vec3 normal, vec2 uv, vec3 o1, vec3 o2) {
     ivec2 cell;
     vec2 frac;
     mapped_cell(point, uv, cell, frac);
-    return gn_gabor2d_fd(cell, frac, o1.xy * u_uv_to_cells, o2.xy * u_uv_to_cells);
+    vec2 e1 = o1.xy * u_uv_to_cells;
+    vec2 e2 = o2.xy * u_uv_to_cells;
+#if defined GN_FOOTPRINT
+    if (footprint_matters()) {
+        GnFootprint fp = gn_footprint(g_covariance, 2, u_footprint_max_reach);
+#if defined GN_PERIODIC
+        e1 = e1 * u_cell_scale;  // as gn_gabor2d_fd does
+        e2 = e2 * u_cell_scale;
+#endif
+        return gn_gabor2d_fd_filtered(cell, frac, e1, e2, fp);
+    }
+#endif
+    return gn_gabor2d_fd(cell, frac, e1, e2);
 #else
     ivec3 cell;
     vec3 frac;
@@ -158,8 +221,15 @@ vec3 mapped_noise_fd(vec3 point, vec3 normal, vec2 uv, vec3 o1, vec3 o2) {
 #else
     bool surface = false;
 #endif
-    return gn_gabor3d_fd(cell, frac, normal, o1 * u_object_to_cells, o2 * u_object_to_cells,
-                         surface);
+    vec3 e1 = o1 * u_object_to_cells;
+    vec3 e2 = o2 * u_object_to_cells;
+#if defined GN_FOOTPRINT
+    if (footprint_matters()) {
+        GnFootprint fp = gn_footprint(g_covariance, 3, u_footprint_max_reach);
+        return gn_gabor3d_fd_filtered(cell, frac, normal, e1, e2, surface, fp);
+    }
+#endif
+    return gn_gabor3d_fd(cell, frac, normal, e1, e2, surface);
 #endif
 }
 
@@ -171,6 +241,9 @@ float unit_of(float n) {
 
 void main() {
     vec3 normal = normalize(v_normal);
+#if defined GN_FOOTPRINT
+    g_covariance = footprint_covariance(v_position, v_uv);
+#endif
     f_noise = mapped_noise(v_position, normal, v_uv);
     f_position = vec4(v_position, 1.0);
     f_normal = vec4(normal, 1.0);
@@ -251,6 +324,9 @@ vec2 uv_offset(vec3 delta, out bool ok) {
 
 void main() {
     vec3 normal = normalize(v_normal);
+#if defined GN_FOOTPRINT
+    g_covariance = footprint_covariance(v_position, v_uv);
+#endif
     vec3 view = normalize(u_eye - v_position);
     float t;
     vec3 shading_normal = normal;

@@ -305,6 +305,9 @@ def shader_cells(
 
 
 _ProgramKey = tuple[str, bool, tuple[str, ...]]  # (mapping, values output, library switches)
+FOOTPRINT_REACH = {"uv": 6, "3d": 3}
+"""Cells per axis the footprint-filtered kernels may reach (``lib/footprint.glsl``): beyond
+that (far or grazing views) they are cut at the envelope level that fits."""
 _PROBE_PARAMS = noise_params(
     NoiseSpec.model_validate(
         {
@@ -458,12 +461,17 @@ class MaterialPreviewRenderer:
         values: bool,
         camera: OrbitCamera,
         aspect: float,
+        antialias: bool = False,
+        footprint: ArrayLike | None = None,
     ) -> moderngl.VertexArray:
         from ..gpu.blocks import poisson_block, program_switches, regions_block, scalar_uniforms
 
         setup = mapping_setup(spec, mesh, mapping)
         params = setup.params
-        key: _ProgramKey = (mapping, values, tuple(sorted(program_switches(params))))
+        switches = set(program_switches(params))
+        if antialias:
+            switches.add("GN_FOOTPRINT")
+        key: _ProgramKey = (mapping, values, tuple(sorted(switches)))
         array = self._vertex_array(mesh, key)
         program = self._program(key)
         self._poisson.write(poisson_block(params))
@@ -480,6 +488,20 @@ class MaterialPreviewRenderer:
         _set(program, "u_object_to_cells", setup.object_scale / params.cell_size)
         _set(program, "u_uv_to_cells", tuple(float(v) for v in uv_to_cells))
         _set(program, "u_fd_step", setup.fd_step)
+        if antialias:
+            reach = FOOTPRINT_REACH["uv" if mapping == "uv" else "3d"]
+            _set(program, "u_footprint_max_reach", reach)
+            _set(program, "u_footprint_fixed", 0 if footprint is None else 1)
+            fixed = np.zeros((3, 3))
+            if footprint is not None:
+                given = np.asarray(footprint, dtype=np.float64)
+                dims = 2 if mapping == "uv" else 3
+                if given.shape != (dims, dims):
+                    raise ValueError(
+                        f"footprint: expected shape ({dims}, {dims}), got {given.shape}"
+                    )
+                fixed[:dims, :dims] = given / params.cell_size**2  # nominal cell units^2
+            _set(program, "u_footprint_covariance", tuple(fixed.T.astype(np.float32).ravel()))
         view_projection = camera.view_projection(aspect)
         _set(program, "u_view_projection", tuple(view_projection.T.astype(np.float32).ravel()))
         if not values:
@@ -515,6 +537,7 @@ class MaterialPreviewRenderer:
         mapping: str | None = None,
         size: int | tuple[int, int] = 256,
         camera: OrbitCamera | None = None,
+        antialias: bool = True,
     ) -> NDArray[np.uint8]:
         """Render a shaded preview.
 
@@ -528,6 +551,10 @@ class MaterialPreviewRenderer:
             ``N`` for N x N pixels, or ``(width, height)``.
         camera : OrbitCamera, optional
             Default ``OrbitCamera()``.
+        antialias : bool
+            Filter every kernel with the shaded point's screen-space footprint
+            (``shaders/lib/footprint.glsl``), so distant and grazing parts of the mesh show
+            the noise's mean instead of moire (default); False: point samples.
 
         Returns
         -------
@@ -538,7 +565,9 @@ class MaterialPreviewRenderer:
 
         width, height = _size(size)
         chosen = spec.material.mapping if mapping is None else mapping
-        array = self._prepare(spec, mesh, chosen, False, camera or OrbitCamera(), width / height)
+        array = self._prepare(
+            spec, mesh, chosen, False, camera or OrbitCamera(), width / height, antialias
+        )
         samples = min(4, int(self.ctx.info.get("GL_MAX_SAMPLES", 4) or 0))
         colour_ms = self.ctx.renderbuffer((width, height), 4, samples=samples)
         depth_ms = self.ctx.depth_renderbuffer((width, height), samples=samples)
@@ -566,6 +595,8 @@ class MaterialPreviewRenderer:
         mapping: str,
         size: int | tuple[int, int] = 128,
         camera: OrbitCamera | None = None,
+        antialias: bool = False,
+        footprint: ArrayLike | None = None,
     ) -> MeshSamples:
         """Render the raw noise of a mapping (not shaded), with the points, normals and UVs.
 
@@ -573,6 +604,12 @@ class MaterialPreviewRenderer:
         ----------
         spec, mesh, mapping, size, camera
             As for :meth:`render`; no multisampling (one sample at each pixel centre).
+        antialias : bool
+            Filter with the screen-space footprint, as :meth:`render` does by default
+            (default False here: the point samples the reference checks).
+        footprint : array_like of float, shape (2, 2) ("uv") or (3, 3), optional
+            With ``antialias``: this covariance (noise units^2) at every pixel instead of the
+            screen-space one (to compare with :func:`designer.reference.evaluate_filtered`).
 
         Returns
         -------
@@ -581,7 +618,16 @@ class MaterialPreviewRenderer:
         import moderngl
 
         width, height = _size(size)
-        array = self._prepare(spec, mesh, mapping, True, camera or OrbitCamera(), width / height)
+        array = self._prepare(
+            spec,
+            mesh,
+            mapping,
+            True,
+            camera or OrbitCamera(),
+            width / height,
+            antialias,
+            footprint,
+        )
         noise = self.ctx.renderbuffer((width, height), 1, dtype="f4")
         position = self.ctx.renderbuffer((width, height), 4, dtype="f4")
         normal = self.ctx.renderbuffer((width, height), 4, dtype="f4")

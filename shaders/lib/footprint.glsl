@@ -12,7 +12,10 @@
 //     K_i = clamp(ceil(R sqrt(M_ii) - GN_REACH_SLACK), R, max_reach),
 //     R_eff = min(R, min_i K_i / sqrt(M_ii)),   contributes iff d^T M^-1 d < R_eff^2
 // i.e. at an envelope value t_eff = t^((R_eff / R)^2) >= t: for a footprint of 1 % of a cell
-// t_eff = 1.02 t, and the loop stays 5 cells wide.
+// t_eff = 1.02 t, and the loop stays 5 cells wide (up to M_ii = 1.1, t_eff <= t^0.91).
+// Whole cells are culled as in lib/gabor.glsl, against the sphere of radius
+// R_eff sqrt(lambda_max(M)) that holds the ellipse (lambda_max bounded by the largest row sum
+// of |M|), so a small footprint costs about what the unfiltered loop does.
 //
 // Public:
 //   struct GnFootprint { mat3 inv; float gain; float radius2; ivec3 reach; };
@@ -28,14 +31,25 @@
 
 #include "lib/surface.glsl"
 
-const float GN_REACH_SLACK = 0.05;
+const float GN_REACH_SLACK = 0.1;
 
 struct GnFootprint {
     mat3 inv;
     float gain;
     float radius2;
     ivec3 reach;
+    float cull2;  // squared radius of a sphere holding the ellipse, cell units (+ margin)
 };
+
+// Offsets in [-limit, limit] along an axis whose gap from frac is below sqrt(reach2).
+ivec2 gn_footprint_range(float frac, float reach2, int limit) {
+    if (reach2 < 0.0) {
+        return ivec2(1, 0);
+    }
+    float reach = sqrt(reach2) + GN_CULL_MARGIN;
+    return ivec2(max(-limit, int(floor(frac - 1.0 - reach)) + 1),
+                 min(limit, int(ceil(frac + reach)) - 1));
+}
 
 GnFootprint gn_footprint(mat3 covariance, int dims, int max_reach) {
     mat3 m = mat3(1.0) + (2.0 * u_envelope_rate) * covariance;
@@ -53,6 +67,9 @@ GnFootprint gn_footprint(mat3 covariance, int dims, int max_reach) {
     vec3 fits = vec3(fp.reach) / spread;
     float radius = min(float(GN_R), min(min(fits.x, fits.y), dims == 3 ? fits.z : fits.x));
     fp.radius2 = radius * radius;
+    vec3 rows = abs(m[0]) + abs(m[1]) + abs(m[2]);  // symmetric: row sums = column sums
+    float lambda_max = max(max(rows.x, rows.y), dims == 3 ? rows.z : 0.0);
+    fp.cull2 = fp.radius2 * lambda_max + GN_CULL_MARGIN2;
     return fp;
 }
 
@@ -121,7 +138,9 @@ vec3 gn_gabor3d_fd_filtered_cell(uint state, vec3 f, vec3 normal, vec3 e1, vec3 
 vec3 gn_gabor2d_fd_filtered(ivec2 cell, vec2 frac, vec2 e1, vec2 e2, GnFootprint fp) {
     vec3 sum = vec3(0.0);
     for (int oy = -fp.reach.y; oy <= fp.reach.y; ++oy) {
-        for (int ox = -fp.reach.x; ox <= fp.reach.x; ++ox) {
+        float gap_y = gn_axis_gap(frac.y, oy);
+        ivec2 range_x = gn_footprint_range(frac.x, fp.cull2 - gap_y * gap_y, fp.reach.x);
+        for (int ox = range_x.x; ox <= range_x.y; ++ox) {
             uint state = gn_cell_seed2_hashed(u_seed_hash, cell + ivec2(ox, oy));
             sum += gn_gabor2d_fd_filtered_cell(state, frac - vec2(ox, oy), e1, e2, fp);
         }
@@ -133,8 +152,13 @@ vec3 gn_gabor3d_fd_filtered(ivec3 cell, vec3 frac, vec3 normal, vec3 e1, vec3 e2
                             bool surface, GnFootprint fp) {
     vec3 sum = vec3(0.0);
     for (int oz = -fp.reach.z; oz <= fp.reach.z; ++oz) {
-        for (int oy = -fp.reach.y; oy <= fp.reach.y; ++oy) {
-            for (int ox = -fp.reach.x; ox <= fp.reach.x; ++ox) {
+        float gap_z = gn_axis_gap(frac.z, oz);
+        float rest_z = fp.cull2 - gap_z * gap_z;
+        ivec2 range_y = gn_footprint_range(frac.y, rest_z, fp.reach.y);
+        for (int oy = range_y.x; oy <= range_y.y; ++oy) {
+            float gap_y = gn_axis_gap(frac.y, oy);
+            ivec2 range_x = gn_footprint_range(frac.x, rest_z - gap_y * gap_y, fp.reach.x);
+            for (int ox = range_x.x; ox <= range_x.y; ++ox) {
                 uint state = gn_cell_seed3_hashed(u_seed_hash, cell + ivec3(ox, oy, oz));
                 sum += gn_gabor3d_fd_filtered_cell(state, frac - vec3(ox, oy, oz), normal, e1,
                                                    e2, surface, fp);

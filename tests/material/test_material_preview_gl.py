@@ -317,7 +317,11 @@ def seam_scores(preview_renderer: MaterialPreviewRenderer) -> dict[tuple[str, bo
                     line_differences(samples.noise, samples.uv, samples.mask, axis, lines)
                 )
                 if axis == 0:
-                    image = preview_renderer.render(seeded, mesh, "uv", size, camera)
+                    # point samples: the footprint filter (on by default) also blurs the
+                    # non-periodic design's seam (score 5 instead of 12), blunting the check
+                    image = preview_renderer.render(
+                        seeded, mesh, "uv", size, camera, antialias=False
+                    )
                     luminance = image.astype(np.float64).mean(axis=2) / 255.0
                     pooled["shading"].append(
                         line_differences(luminance, samples.uv, samples.mask, axis, lines)
@@ -435,11 +439,14 @@ def test_comparison_is_the_three_renders_side_by_side(
 
 def test_material_channels_change_the_image(preview_renderer: MaterialPreviewRenderer) -> None:
     spec, mesh = preset("stripes"), builtin_mesh("sphere")
-    base = preview_renderer.render(spec, mesh, "surface", 48).astype(np.float64)
+    # point samples: at 48 pixels the footprint filter (on by default) fades these fine
+    # stripes, and with them the bump, to their mean
+    base = preview_renderer.render(spec, mesh, "surface", 48, antialias=False).astype(np.float64)
 
     def changed(**material: Any) -> float:
         edited = replace(spec, material={**spec.material.model_dump(mode="json"), **material})
-        image = preview_renderer.render(edited, mesh, "surface", 48).astype(np.float64)
+        image = preview_renderer.render(edited, mesh, "surface", 48, antialias=False)
+        image = image.astype(np.float64)
         return float(np.abs(image - base).mean())
 
     assert changed(height=0.0) > 0.3  # the bump shading
