@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: run test lint typecheck pytest bench schema docs-images clean system-deps venv goldens node-deps
+.PHONY: run test lint typecheck pytest bench schema docs docs-images clean system-deps venv goldens node-deps
 NODE_DIR := tests/node
 NODE_STAMP := $(NODE_DIR)/node_modules/.package-lock.json
 
@@ -14,7 +14,7 @@ system-deps:
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[gui,dev]'
+	$(BIN)/python -m pip install --quiet -e '.[gui,dev,docs]'
 	@touch $(STAMP)
 
 venv: $(STAMP)
@@ -69,6 +69,12 @@ bench: system-deps $(STAMP)
 	$(BIN)/python bench/bench_gui.py
 	$(BIN)/python bench/bench_bake.py
 
+# The documentation site, into site/ (open site/index.html; offline, no server). Warnings are
+# errors. The executed notebooks and the gallery renders are cached in build/docs/, so a
+# rebuild with nothing changed takes seconds. The GL renders need EGL (system-deps).
+docs: system-deps $(STAMP)
+	$(BIN)/sphinx-build -W --keep-going -b html -d build/docs/doctrees docs site
+
 # The README's figures, regenerated from the code (contact sheet of every preset, GUI
 # screenshot, material mappings).
 docs-images: system-deps $(STAMP)
@@ -78,4 +84,4 @@ schema: $(STAMP)
 	$(BIN)/python -c "import designer.spec as s; s.write_schema()"
 
 clean:
-	rm -rf $(VENV) out build *.egg-info .pytest_cache .mypy_cache .ruff_cache $(NODE_DIR)/node_modules
+	rm -rf $(VENV) out build site *.egg-info .pytest_cache .mypy_cache .ruff_cache $(NODE_DIR)/node_modules

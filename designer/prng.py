@@ -2,7 +2,9 @@
 
 Every function here has a line-for-line GLSL twin in ``shaders/lib/hash.glsl`` and
 ``shaders/lib/prng.glsl``; ``docs/ALGORITHM.md`` is the normative description. All arithmetic
-is on ``numpy.uint32`` arrays, which wrap modulo 2**32 exactly as GLSL ``uint`` does.
+is on ``numpy.uint32`` arrays, which wrap modulo 2**32 exactly as GLSL ``uint`` does. The hash
+is PCG-RXS-M-XS as recommended for GPUs by Jarzynski and Olano [1]_, from O'Neill's PCG
+family [2]_.
 
 References
 ----------

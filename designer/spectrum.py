@@ -122,13 +122,13 @@ band, isotropic solid slice, solid slice of a sector and elevation band, Lagae's
 theory              256 x 256               512 x 512
 ==================  ======================  ======================
 correct             0.032 - 0.086           0.016 - 0.052
-frequency x 1.3     0.36 - 0.81 [1]_        0.36 - 0.80 [1]_
-rotated 30 degrees  0.27 - 0.97 [2]_        0.26 - 0.97 [2]_
+frequency x 1.3     0.36 - 0.81 (a)         0.36 - 0.80 (a)
+rotated 30 degrees  0.27 - 0.97 (b)         0.26 - 0.97 (b)
 bandwidth x 2       0.11 - 0.46             0.10 - 0.46
 ==================  ======================  ======================
 
-.. [1] except the low-pass band [0, 4] with a = 8, whose shape hardly changes: 0.08 - 0.14.
-.. [2] anisotropic specs only.
+(a) except the low-pass band [0, 4] with a = 8, whose shape hardly changes: 0.08 - 0.14.
+(b) anisotropic specs only.
 
 The worst correct score at 256 x 256 (0.086, Lagae's demo, whose seed-to-seed spread is 0.017;
 the other specs spread by <= 0.008) is ~4 of its standard deviations below 0.15, and the gross

@@ -1,0 +1,159 @@
+"""Sphinx configuration of the Gabor Designer documentation site (``make docs``).
+
+The site is built offline into ``site/`` with warnings as errors::
+
+    sphinx-build -W --keep-going -b html -d build/docs/doctrees docs site
+
+- Markdown pages through MyST (myst-nb), the notebooks of ``notebooks/`` (``docs/notebooks``
+  is a link to it) executed at build time, cached by jupyter-cache;
+- the API reference from the numpydoc docstrings (autodoc + numpydoc), public names only;
+- three generated pages, each from a small extension in ``docs/_ext``: the spec reference
+  (from the JSON Schemas), the CLI reference (from the typer app) and the preset gallery
+  (rendered at build time through :func:`designer.gallery.build_gallery`).
+
+``GABOR_DOCS_CACHE`` (default ``build/docs``) is where the notebook cache, the gallery renders
+and the private Jupyter kernel spec are kept between builds.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+DOCS = Path(__file__).resolve().parent
+ROOT = DOCS.parent
+sys.path.insert(0, str(DOCS / "_ext"))
+
+import designer  # noqa: E402
+
+CACHE = Path(os.environ.get("GABOR_DOCS_CACHE", ROOT / "build" / "docs")).resolve()
+CACHE.mkdir(parents=True, exist_ok=True)
+
+project = "Gabor Designer"
+author = "Gabor Designer developers"
+copyright = "the Gabor Designer developers"  # noqa: A001
+release = designer.__version__
+version = release
+
+extensions = [
+    "sphinx.ext.autodoc",
+    "numpydoc",
+    "myst_nb",
+    "gabor_spec_reference",
+    "gabor_cli_reference",
+    "gabor_gallery",
+]
+
+root_doc = "index"
+exclude_patterns = ["_ext", "images/README.md", "**/.ipynb_checkpoints"]
+source_suffix = {".md": "myst-nb", ".ipynb": "myst-nb", ".rst": "restructuredtext"}
+nitpicky = False
+suppress_warnings: list[str] = []
+
+# --- HTML (furo; every asset is local: no CDN, no fonts from the network) -------------------
+html_theme = "furo"
+html_title = f"Gabor Designer {release}"
+html_static_path: list[str] = []
+html_show_sourcelink = False
+html_copy_source = False
+html_last_updated_fmt = None
+
+# --- MyST -----------------------------------------------------------------------------------
+myst_enable_extensions = ["colon_fence", "deflist"]
+myst_heading_anchors = 3
+
+# --- Notebooks (myst-nb): executed with a private kernel on this interpreter, cached ---------
+KERNEL = "gabor-designer-docs"
+_kernel_dir = CACHE / "jupyter" / "kernels" / KERNEL
+_kernel_dir.mkdir(parents=True, exist_ok=True)
+(_kernel_dir / "kernel.json").write_text(
+    json.dumps(
+        {
+            "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+            "display_name": "gabor-designer (docs)",
+            "language": "python",
+            "env": {
+                "MPLBACKEND": "module://matplotlib_inline.backend_inline",
+                "PYDEVD_DISABLE_FILE_VALIDATION": "1",
+            },
+        }
+    ),
+    encoding="utf-8",
+)
+os.environ["JUPYTER_PATH"] = os.pathsep.join(
+    filter(None, [str(CACHE / "jupyter"), os.environ.get("JUPYTER_PATH")])
+)
+nb_execution_mode = "cache"
+nb_execution_cache_path = str(CACHE / "jupyter-cache")
+nb_execution_timeout = 300
+nb_execution_raise_on_error = True
+nb_execution_show_tb = True
+nb_kernel_rgx_aliases = {".*": KERNEL}
+nb_merge_streams = True
+
+# --- autodoc + numpydoc ---------------------------------------------------------------------
+autodoc_default_options = {"members": True, "member-order": "bysource"}
+autodoc_typehints = "none"  # numpydoc's Parameters sections give the types
+autodoc_class_signature = "separated"
+add_module_names = False
+numpydoc_show_class_members = False
+numpydoc_xref_param_type = False
+numpydoc_class_members_toctree = False
+
+# --- our extensions -------------------------------------------------------------------------
+gabor_schema_dir = str(ROOT / "designer" / "schema")
+gabor_presets_dir = str(ROOT / "presets")
+gabor_gallery_dir = str(CACHE / "gallery")
+gabor_gallery_size = 256
+
+
+def _module_headings_to_rubrics(
+    app: Any, what: str, name: str, obj: object, options: object, lines: list[str]
+) -> None:
+    """Turn the underlined headings of a module docstring into rubrics, in place.
+
+    Module docstrings use headings (``Units``, ``Errors``, ``Public names``, ...) to structure
+    their text; as sections inside autodoc's output they would become document sections with
+    clashing labels. Runs after numpydoc (which has already made its own sections rubrics).
+    """
+    if what != "module":
+        return
+    out: list[str] = []
+    index = 0
+    while index < len(lines):
+        line = lines[index]
+        following = lines[index + 1] if index + 1 < len(lines) else ""
+        underline = following.strip()
+        if (
+            line.strip()
+            and not line.startswith(" ")
+            and len(underline) >= len(line.strip())
+            and set(underline) <= set("-=~^")
+            and len(set(underline)) == 1
+        ):
+            out.extend([f".. rubric:: {line.strip()}", ""])
+            index += 2
+            continue
+        out.append(line)
+        index += 1
+    lines[:] = out
+
+
+def _notebook_outputs_in_cache(app: Any) -> None:
+    """Write myst-nb's notebook outputs under CACHE, not beside ``site/`` (the repository root).
+
+    myst-nb puts them in ``<outdir>/../jupyter_execute`` and has no setting for it; this runs
+    after its own ``builder-inited`` handler and moves the folder.
+    """
+    app.env.mystnb_config = app.env.mystnb_config.copy(
+        output_folder=str(CACHE / "jupyter_execute")
+    )
+
+
+def setup(app: Any) -> None:
+    """Project hooks, run after the extensions' own (priority 600)."""
+    app.connect("autodoc-process-docstring", _module_headings_to_rubrics, priority=600)
+    app.connect("builder-inited", _notebook_outputs_in_cache, priority=600)
