@@ -34,7 +34,7 @@ CACHE.mkdir(parents=True, exist_ok=True)
 
 project = "Gabor Designer"
 author = "Gabor Designer developers"
-copyright = "the Gabor Designer developers"  # noqa: A001
+copyright = "the Gabor Designer developers"
 release = designer.__version__
 version = release
 
@@ -148,9 +148,7 @@ def _notebook_outputs_in_cache(app: Any) -> None:
     myst-nb puts them in ``<outdir>/../jupyter_execute`` and has no setting for it; this runs
     after its own ``builder-inited`` handler and moves the folder.
     """
-    app.env.mystnb_config = app.env.mystnb_config.copy(
-        output_folder=str(CACHE / "jupyter_execute")
-    )
+    app.env.mystnb_config = app.env.mystnb_config.copy(output_folder=str(CACHE / "jupyter_execute"))
 
 
 def setup(app: Any) -> None:

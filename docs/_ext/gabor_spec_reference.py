@@ -221,9 +221,7 @@ def range_text(schema: dict[str, Any], root: dict[str, Any]) -> str:
             if len(set(item_bounds)) == 1 and item_bounds[0]:
                 parts.append(f"each {item_bounds[0]}")
             else:
-                parts.extend(
-                    f"item {i}: {text}" for i, text in enumerate(item_bounds) if text
-                )
+                parts.extend(f"item {i}: {text}" for i, text in enumerate(item_bounds) if text)
         items = schema.get("items")
         if isinstance(items, dict) and "properties" not in _resolve(items, root):
             inner = range_text(_resolve(items, root), root)
