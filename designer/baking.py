@@ -68,6 +68,7 @@ __all__ = [
 ]
 
 NormalConvention = Literal["opengl", "directx"]
+"""Normal-map conventions: ``"opengl"`` (+Y up, what glTF uses) or ``"directx"`` (G flipped)."""
 
 _GL_FLOAT = 5126
 _GL_UNSIGNED_SHORT = 5123

@@ -45,18 +45,22 @@ extensions = [
     "gabor_spec_reference",
     "gabor_cli_reference",
     "gabor_gallery",
+    "gabor_api",
 ]
 
 root_doc = "index"
-exclude_patterns = ["_ext", "images/README.md", "**/.ipynb_checkpoints"]
+# ALGORITHM.md is included by algorithm.md (with the README's normalisation), not a page itself.
+exclude_patterns = ["_ext", "ALGORITHM.md", "**/.ipynb_checkpoints"]
 source_suffix = {".md": "myst-nb", ".ipynb": "myst-nb", ".rst": "restructuredtext"}
 nitpicky = False
+smartquotes = False  # quotes in field values and code-like text stay as typed
 suppress_warnings: list[str] = []
 
 # --- HTML (furo; every asset is local: no CDN, no fonts from the network) -------------------
 html_theme = "furo"
 html_title = f"Gabor Designer {release}"
-html_static_path: list[str] = []
+html_static_path = ["_static"]
+html_css_files = ["gabor.css"]
 html_show_sourcelink = False
 html_copy_source = False
 html_last_updated_fmt = None

@@ -58,17 +58,14 @@ class PresetGallery(SphinxDirective):
 
     has_content = False
 
-    def _image(self, path: Path, alt: str, width: str | None = None) -> nodes.image:
+    def _image(self, path: Path, alt: str) -> nodes.image:
         """An image node for a file outside the source tree (relative to this document)."""
         here = Path(self.env.doc2path(self.env.docname)).parent
         uri = os.path.relpath(path, here).replace(os.sep, "/")
-        image = nodes.image(uri=uri, alt=alt, candidates={"*": uri})
-        if width is not None:
-            image["width"] = width
-        return image
+        return nodes.image(uri=uri, alt=alt, candidates={"*": uri})
 
     def run(self) -> list[nodes.Node]:
-        from designer.gallery import build_gallery, regions_summary
+        from designer.gallery import RELIABLE_SIZE, build_gallery, regions_summary
         from designer.spectrum import FIDELITY_THRESHOLD
 
         presets = sorted(Path(self.config.gabor_presets_dir).glob("*.json"))
@@ -92,14 +89,19 @@ class PresetGallery(SphinxDirective):
         )
 
         nodes_out: list[nodes.Node] = []
+        size = self.config.gabor_gallery_size
+        caveat = (
+            f" At {size} pixels the score is noisier than from {RELIABLE_SIZE} pixels up, where"
+            " the verdict is reliable."
+            if size < RELIABLE_SIZE
+            else ""
+        )
         intro = nodes.paragraph(
             text=(
-                f"{len(result.presets)} presets, each rendered at "
-                f"{self.config.gabor_gallery_size} pixels (the longer side) over its "
-                f"view.window by the {result.backend.upper()} backend when this site was built. "
-                f"A fidelity score below {FIDELITY_THRESHOLD:g} means the measured spectrum "
-                "matches theory; at this small size the score is noisier than at 256 pixels "
-                "and up."
+                f"{len(result.presets)} presets, each rendered at {size} pixels (the longer "
+                f"side) over its view.window by the {result.backend.upper()} backend when this "
+                f"site was built. A fidelity score below {FIDELITY_THRESHOLD:g} means that the "
+                f"measured spectrum matches theory.{caveat}"
             )
         )
         nodes_out.append(intro)
@@ -121,7 +123,7 @@ class PresetGallery(SphinxDirective):
                 section += nodes.paragraph(text=spec.description)
             figures = nodes.container(classes=["gabor-preset-images"])
             noise = files["tiled"] if "tiled" in files else files["png"]
-            figures += self._image(noise, f"{spec.name}: the noise", width="256px")
+            figures += self._image(noise, f"{spec.name}: the noise")
             if "material" in files:
                 figures += self._image(files["material"], f"{spec.name} on a sphere")
             figures += self._image(files["spectrum"], f"{spec.name}: spectra")
