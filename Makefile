@@ -25,6 +25,12 @@ $(NODE_STAMP): $(NODE_DIR)/package.json $(NODE_DIR)/package-lock.json
 
 node-deps: $(NODE_STAMP)
 
+# MathJax for the documentation site (npm package mathjax, copied into site/_static).
+DOCS_NODE_DIR := docs/node
+DOCS_NODE_STAMP := $(DOCS_NODE_DIR)/node_modules/.package-lock.json
+$(DOCS_NODE_STAMP): $(DOCS_NODE_DIR)/package.json $(DOCS_NODE_DIR)/package-lock.json
+	cd $(DOCS_NODE_DIR) && npm ci --no-audit --no-fund --loglevel=error
+
 # The GUI on the default preset; without a display, one line says so and the default preset is
 # rendered headlessly instead (out/default.png and out/default.exr).
 run: system-deps $(STAMP)
@@ -41,7 +47,7 @@ typecheck: $(STAMP)
 # Under xvfb-run for the GUI tests. Without it the GUI tests skip, unless CI is set (to
 # anything but "", 0, false, no, off): CI promises Xvfb, so its absence fails the run, and
 # pytest itself then fails every skip (tests/ci_guard.py).
-pytest: system-deps $(STAMP) $(NODE_STAMP)
+pytest: system-deps $(STAMP) $(NODE_STAMP) $(DOCS_NODE_STAMP)
 	@if command -v xvfb-run >/dev/null 2>&1; then \
 		xvfb-run -a -s '-screen 0 1600x1000x24' $(BIN)/python -m pytest; \
 	else \
@@ -72,7 +78,7 @@ bench: system-deps $(STAMP)
 # The documentation site, into site/ (open site/index.html; offline, no server). Warnings are
 # errors. The executed notebooks and the gallery renders are cached in build/docs/, so a
 # rebuild with nothing changed takes seconds. The GL renders need EGL (system-deps).
-docs: system-deps $(STAMP)
+docs: system-deps $(STAMP) $(DOCS_NODE_STAMP)
 	$(BIN)/sphinx-build -W --keep-going -b html -d build/docs/doctrees docs site
 
 # The README's figures, regenerated from the code (contact sheet of every preset, GUI
@@ -84,4 +90,5 @@ schema: $(STAMP)
 	$(BIN)/python -c "import designer.spec as s; s.write_schema()"
 
 clean:
-	rm -rf $(VENV) out build site *.egg-info .pytest_cache .mypy_cache .ruff_cache $(NODE_DIR)/node_modules
+	rm -rf $(VENV) out build site *.egg-info .pytest_cache .mypy_cache .ruff_cache $(NODE_DIR)/node_modules \
+		$(DOCS_NODE_DIR)/node_modules

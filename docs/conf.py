@@ -7,6 +7,7 @@ The site is built offline into ``site/`` with warnings as errors::
 - Markdown pages through MyST (myst-nb), the notebooks of ``notebooks/`` (``docs/notebooks``
   is a link to it) executed at build time, cached by jupyter-cache;
 - the API reference from the numpydoc docstrings (autodoc + numpydoc), public names only;
+- math by MathJax 3, copied from the npm package in ``docs/node`` into the site (no CDN);
 - three generated pages, each from a small extension in ``docs/_ext``: the spec reference
   (from the JSON Schemas), the CLI reference (from the typer app) and the preset gallery
   (rendered at build time through :func:`designer.gallery.build_gallery`).
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import sys
 from pathlib import Path
 from typing import Any
@@ -50,7 +52,7 @@ extensions = [
 
 root_doc = "index"
 # ALGORITHM.md is included by algorithm.md (with the README's normalisation), not a page itself.
-exclude_patterns = ["_ext", "ALGORITHM.md", "**/.ipynb_checkpoints"]
+exclude_patterns = ["_ext", "_static", "node", "ALGORITHM.md", "**/.ipynb_checkpoints"]
 source_suffix = {".md": "myst-nb", ".ipynb": "myst-nb", ".rst": "restructuredtext"}
 nitpicky = False
 smartquotes = False  # quotes in field values and code-like text stay as typed
@@ -64,6 +66,21 @@ html_css_files = ["gabor.css"]
 html_show_sourcelink = False
 html_copy_source = False
 html_last_updated_fmt = None
+
+# --- Math: MathJax 3 from the site itself (npm package in docs/node, `make docs` installs it) --
+MATHJAX = DOCS / "node" / "node_modules" / "mathjax" / "es5"
+if not (MATHJAX / "tex-chtml.js").is_file():
+    raise FileNotFoundError(
+        f"{MATHJAX / 'tex-chtml.js'} is missing: run `make docs` (or `npm ci` in docs/node)"
+    )
+_mathjax_static = CACHE / "mathjax-static"
+_fonts = Path("output") / "chtml" / "fonts" / "woff-v2"
+(_mathjax_static / "mathjax" / _fonts).mkdir(parents=True, exist_ok=True)
+shutil.copyfile(MATHJAX / "tex-chtml.js", _mathjax_static / "mathjax" / "tex-chtml.js")
+for _font in (MATHJAX / _fonts).glob("*.woff"):
+    shutil.copyfile(_font, _mathjax_static / "mathjax" / _fonts / _font.name)
+html_static_path.append(str(_mathjax_static))
+mathjax_path = "mathjax/tex-chtml.js"
 
 # --- MyST -----------------------------------------------------------------------------------
 myst_enable_extensions = ["colon_fence", "deflist"]

@@ -108,6 +108,8 @@ class Page:
     links: list[str] = field(default_factory=list)
     images: list[dict[str, Any]] = field(default_factory=list)
     errors: list[str] = field(default_factory=list)
+    formulas: int = 0
+    typeset: int = 0
 
 
 @dataclass
@@ -175,6 +177,12 @@ def crawl(site: Path) -> Crawl:
                     "Array.from(document.images).every(image => image.complete)",
                     timeout=30_000,
                 )
+                record.formulas = page.evaluate("document.querySelectorAll('.math').length")
+                if record.formulas:  # MathJax typesets them asynchronously
+                    record.typeset = page.evaluate(
+                        """() => window.MathJax.startup.promise.then(
+                            () => document.querySelectorAll('.math mjx-container').length)"""
+                    )
                 data = _collect(page)
                 record.ids = set(data["ids"]) | set(data["names"])
                 record.links = data["links"]
@@ -192,6 +200,15 @@ def test_every_page_loads_offline_without_errors(site: Path, crawl: Crawl) -> No
     assert crawl.failed == []
     errors = {str(path.relative_to(site)): p.errors for path, p in crawl.pages.items() if p.errors}
     assert errors == {}
+
+
+def test_formulas_are_typeset_offline(site: Path, crawl: Crawl) -> None:
+    pages = {str(path.relative_to(site)): p for path, p in crawl.pages.items() if p.formulas}
+    assert "api/spectrum.html" in pages  # its docstrings have ``.. math::`` blocks
+    untypeset = {
+        name: (p.formulas, p.typeset) for name, p in pages.items() if p.typeset < p.formulas
+    }
+    assert untypeset == {}
 
 
 def test_every_image_loads(site: Path, crawl: Crawl) -> None:
@@ -337,7 +354,9 @@ def test_cli_page_names_every_command_and_option(site: Path) -> None:
         for parameter in command.params:
             names = parameter.opts + parameter.secondary_opts
             if parameter.param_type_name == "argument":
-                assert parameter.human_readable_name.strip("[]").upper() in section.upper()
+                record = parameter.get_help_record(command.context_class(command))
+                label = record[0].split()[0]  # "SPEC", "SPEC...", "[SPEC]"
+                assert label in shown, f"{name}: argument {label} is not on the page"
             else:
                 for option in names:
                     assert option in shown, f"{name}: {option} is not on the page"

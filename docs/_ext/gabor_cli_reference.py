@@ -105,6 +105,7 @@ class CliReference(SphinxDirective):
     has_content = False
 
     def run(self) -> list[nodes.Node]:
+        self.env.note_dependency(__file__)  # a changed extension re-renders its page
         import designer.cli
 
         self.env.note_dependency(designer.cli.__file__)

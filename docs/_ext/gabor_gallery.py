@@ -65,6 +65,7 @@ class PresetGallery(SphinxDirective):
         return nodes.image(uri=uri, alt=alt, candidates={"*": uri})
 
     def run(self) -> list[nodes.Node]:
+        self.env.note_dependency(__file__)  # a changed extension re-renders its page
         from designer.gallery import RELIABLE_SIZE, build_gallery, regions_summary
         from designer.spectrum import FIDELITY_THRESHOLD
 

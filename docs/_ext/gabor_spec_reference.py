@@ -300,6 +300,7 @@ class SpecReference(SphinxDirective):
     has_content = False
 
     def run(self) -> list[nodes.Node]:
+        self.env.note_dependency(__file__)  # a changed extension re-renders its page
         directory = Path(self.config.gabor_schema_dir)
         schemas = load_schemas(directory)
         newest = max(schemas)
@@ -320,17 +321,15 @@ class SpecReference(SphinxDirective):
         )
         result.append(intro)
 
-        parents = [""] + [f.path for f in fields if f.path in {g.parent for g in fields}]
+        parents = list(dict.fromkeys(f.parent for f in fields))  # "", "kernel", "regions[]", ...
         for parent in parents:
             members = [f for f in fields if f.parent == parent]
-            if not members:
-                continue
             title = "Top level" if not parent else parent
             section = nodes.section(ids=[f"spec-{anchor(parent or 'top')}"])
             section_title = nodes.title()
             section_title += nodes.literal(text=title) if parent else nodes.Text(title)
             section += section_title
-            holder = next((f for f in fields if f.path == parent), None)
+            holder = next((f for f in fields if f.path == parent.removesuffix("[]")), None)
             if holder is not None and holder.schema.get("description"):
                 section += nodes.paragraph(text=holder.schema["description"])
             rows = []
