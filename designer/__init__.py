@@ -40,6 +40,18 @@ def export_shader(spec: NoiseSpec, target: "str | ExportTarget" = "glsl") -> str
 
     See :func:`designer.export.export_shader` (imported on first use, so that ``import
     designer`` stays free of the GL modules).
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+        The design.
+    target : {"glsl", "shadertoy", "webgl"} or ExportTarget
+        What to write (see :data:`designer.export.TARGETS`).
+
+    Returns
+    -------
+    str
+        The shader (or page) text.
     """
     from .export import export_shader as export
 

@@ -125,11 +125,27 @@ def atomic_output(path: str | os.PathLike[str]) -> Iterator[str]:
 
 
 def write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically."""
+    """Write ``data`` to ``path`` atomically.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Destination file; replaced only once ``data`` is completely written.
+    data : bytes
+        The file's content.
+    """
     with atomic_output(path) as temp, open(temp, "wb") as handle:
         handle.write(data)
 
 
 def write_text(path: str | os.PathLike[str], text: str) -> None:
-    """Write ``text`` to ``path`` atomically, UTF-8 with ``\\n`` line ends."""
+    """Write ``text`` to ``path`` atomically, UTF-8 with ``\\n`` line ends.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Destination file; replaced only once ``text`` is completely written.
+    text : str
+        The file's content.
+    """
     write_bytes(path, text.encode("utf-8"))

@@ -207,6 +207,18 @@ def target_for_path(path: str | os.PathLike[str]) -> ExportTarget:
 def default_filename(spec: NoiseSpec, target: str | ExportTarget) -> str:
     """A file name for an export: the spec's name made file-safe, plus the target's suffix.
 
+    Parameters
+    ----------
+    spec : NoiseSpec
+        The design (its ``name`` is used).
+    target : str or ExportTarget
+        ``"glsl"``, ``"shadertoy"`` or ``"webgl"`` (see :data:`TARGETS`).
+
+    Returns
+    -------
+    str
+        A bare file name, e.g. ``"wood-grain.glsl"``.
+
     Examples
     --------
     >>> default_filename(spec, "shadertoy")  # doctest: +SKIP

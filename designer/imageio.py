@@ -113,7 +113,12 @@ class ImageIOError(OSError):
 
 
 def software_name() -> str:
-    """``"gabor-designer <version>"`` (the ``Software`` attribute of written images)."""
+    """``"gabor-designer <version>"`` (the ``Software`` attribute of written images).
+
+    Returns
+    -------
+    str
+    """
     try:
         from importlib.metadata import version
 
@@ -167,6 +172,16 @@ def atomic_output(path: str | os.PathLike[str]) -> Iterator[str]:
     """:func:`designer.atomic.atomic_output` (write to the yielded temporary path; it is renamed
     over ``path`` when the block completes, removed on any exception), with a temporary file
     that cannot be created reported as :class:`ImageIOError`, one line naming ``path``.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The final image file.
+
+    Yields
+    ------
+    str
+        The temporary path to write to.
     """
     with _staged(path) as temp:
         yield temp

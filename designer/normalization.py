@@ -71,7 +71,17 @@ _F_NODES = 48
 
 @functools.lru_cache(maxsize=64)
 def gauss_legendre(count: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Gauss-Legendre nodes and weights on [-1, 1] (cached: solving them costs ~1 ms each)."""
+    """Gauss-Legendre nodes and weights on [-1, 1] (cached: solving them costs ~1 ms each).
+
+    Parameters
+    ----------
+    count : int
+        Number of nodes.
+
+    Returns
+    -------
+    nodes, weights : ndarray of float64, shape (count,)
+    """
     nodes, weights = np.polynomial.legendre.leggauss(count)
     nodes.setflags(write=False)
     weights.setflags(write=False)
@@ -104,6 +114,10 @@ def _dims(spec: NoiseSpec) -> int:
 
 def impulse_density(spec: NoiseSpec) -> float:
     """Poisson density ``lambda``: ``n / (pi r^2)`` in 2D, ``n / (4/3 pi r^3)`` in 3D.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
 
     Returns
     -------
@@ -190,6 +204,10 @@ def _mixture_energy(spec: NoiseSpec, truncated: bool) -> float:
 def noise_variance(spec: NoiseSpec) -> float:
     """Variance of the un-normalised noise ``N`` with the truncated kernel (what is rendered).
 
+    Parameters
+    ----------
+    spec : NoiseSpec
+
     Returns
     -------
     variance : float
@@ -198,10 +216,30 @@ def noise_variance(spec: NoiseSpec) -> float:
 
 
 def contract_variance(spec: NoiseSpec) -> float:
-    """The contract's untruncated closed form of ``sigma^2`` (for comparison)."""
+    """The contract's untruncated closed form of ``sigma^2`` (for comparison).
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+
+    Returns
+    -------
+    float
+        ``sigma^2`` of the untruncated kernel (dimensionless).
+    """
     return impulse_density(spec) / 3.0 * _mixture_energy(spec, truncated=False)
 
 
 def noise_sigma(spec: NoiseSpec) -> float:
-    """``sigma`` such that ``N / sigma`` has unit variance."""
+    """``sigma`` such that ``N / sigma`` has unit variance.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+
+    Returns
+    -------
+    float
+        The square root of :func:`noise_variance`.
+    """
     return math.sqrt(noise_variance(spec))

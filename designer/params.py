@@ -177,7 +177,17 @@ class NoiseParams:
 
     def axis_cell_size(self, axis: int) -> float:
         """Cell side along ``axis`` (0 = x, 1 = y, 2 = z), noise units: ``P / k`` for a
-        periodic axis, else the nominal ``s``."""
+        periodic axis, else the nominal ``s``.
+
+        Parameters
+        ----------
+        axis : int
+            0, 1 or 2.
+
+        Returns
+        -------
+        float
+        """
         if self.period is not None and self.period_cells is not None and axis < 2:
             return self.period[axis] / self.period_cells[axis]
         return self.cell_size

@@ -868,7 +868,20 @@ def angular_profile(
 
 
 def mean_radial_frequency(fx: ArrayLike, fy: ArrayLike, spectrum: ArrayLike) -> float:
-    """Power-weighted mean ``|f|`` of a spectrum, cycles per noise unit."""
+    """Power-weighted mean ``|f|`` of a spectrum, cycles per noise unit.
+
+    Parameters
+    ----------
+    fx, fy : array_like, shape (W,) and (H,)
+        The grid's frequencies, cycles per noise unit.
+    spectrum : array_like, shape (H, W)
+        Power on that grid (``spectrum[i, j]`` at ``(fx[j], fy[i])``).
+
+    Returns
+    -------
+    float
+        Cycles per noise unit.
+    """
     values = _check_spectrum(fx, fy, spectrum)
     _, _, radius = _polar(fx, fy)
     return float(np.sum(radius * values) / np.sum(values))
@@ -893,6 +906,18 @@ def dominant_orientation(fx: ArrayLike, fy: ArrayLike, spectrum: ArrayLike) -> f
     weighted by ``S |f|^2``. Equal to the structure-tensor orientation of the image's
     gradients (the direction of the wave vectors, across the stripes). Meaningless for an
     isotropic spectrum (see :func:`spectral_anisotropy`).
+
+    Parameters
+    ----------
+    fx, fy : array_like, shape (W,) and (H,)
+        The grid's frequencies, cycles per noise unit.
+    spectrum : array_like, shape (H, W)
+        Power on that grid (``spectrum[i, j]`` at ``(fx[j], fy[i])``).
+
+    Returns
+    -------
+    float
+        Degrees in [0, 180).
     """
     txx, txy, tyy = _moments(fx, fy, spectrum)
     angle = 0.5 * math.degrees(math.atan2(2.0 * txy, txx - tyy))
@@ -904,6 +929,18 @@ def spectral_anisotropy(fx: ArrayLike, fy: ArrayLike, spectrum: ArrayLike) -> fl
     """Coherence of the second-moment tensor: ``(l1 - l2) / (l1 + l2)`` in [0, 1].
 
     0 for an isotropic spectrum, 1 for one concentrated on a line through the origin.
+
+    Parameters
+    ----------
+    fx, fy : array_like, shape (W,) and (H,)
+        The grid's frequencies, cycles per noise unit.
+    spectrum : array_like, shape (H, W)
+        Power on that grid (``spectrum[i, j]`` at ``(fx[j], fy[i])``).
+
+    Returns
+    -------
+    float
+        In [0, 1].
     """
     txx, txy, tyy = _moments(fx, fy, spectrum)
     return float(math.hypot(txx - tyy, 2.0 * txy) / (txx + tyy))
@@ -1032,6 +1069,16 @@ def display_extent(
     """``imshow`` extent (left, right, bottom, top) of a spectrum on the grid ``fx``, ``fy``.
 
     Pixel edges, half a frequency step beyond the first and last centres (cycles per unit).
+
+    Parameters
+    ----------
+    fx, fy : ndarray of float64, shape (W,) and (H,)
+        The grid's frequencies, cycles per noise unit (:func:`frequency_grid`).
+
+    Returns
+    -------
+    tuple of float
+        ``(left, right, bottom, top)``, cycles per noise unit.
     """
     step_x = float(fx[1] - fx[0]) if len(fx) > 1 else 1.0
     step_y = float(fy[1] - fy[0]) if len(fy) > 1 else 1.0
@@ -1050,6 +1097,18 @@ def display_limits(
 
     The view reaches 1.25 times the farthest frequency holding at least 1e-3 of the peak,
     plus two grid steps, and never beyond the grid.
+
+    Parameters
+    ----------
+    fx, fy : ndarray of float64, shape (W,) and (H,)
+        The grid's frequencies, cycles per noise unit.
+    analytic : ndarray of float64, shape (H, W)
+        The analytic spectrum on that grid.
+
+    Returns
+    -------
+    tuple of float
+        Half-widths along f_x and f_y, cycles per noise unit.
     """
     step_x = float(fx[1] - fx[0]) if len(fx) > 1 else 1.0
     step_y = float(fy[1] - fy[0]) if len(fy) > 1 else 1.0

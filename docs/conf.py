@@ -176,3 +176,23 @@ def setup(app: Any) -> None:
     """Project hooks, run after the extensions' own (priority 600)."""
     app.connect("autodoc-process-docstring", _module_headings_to_rubrics, priority=600)
     app.connect("builder-inited", _notebook_outputs_in_cache, priority=600)
+
+
+# Every public function and method documented here has a docstring (GL08), a Returns section
+# when it returns something (RT01) and every parameter described (PR01). Classes whose fields
+# are their parameters (dataclasses, pydantic models) describe them under Attributes instead.
+numpydoc_validation_checks = {"GL08", "RT01", "PR01"}
+numpydoc_validation_exclude = {
+    r"\.__init__$",  # dataclass and pydantic constructors: the class documents its fields
+    r"\.NormalConvention$",  # a typing.Literal alias (its doc comment is shown)
+    # classes whose constructor parameters are their fields, listed under Attributes
+    r"^designer\.spec\.(NoiseSpec|Colormap|Kernel|Material|Region|View|SpecProblem)$",
+    r"^designer\.spectrum\.SpectrumReport$",
+    r"^designer\.params\.(NoiseParams|PixelFilter|RegionTable)$",
+    r"^designer\.reference\.Impulses$",
+    r"^designer\.gpu\.(ShaderError|ShaderSource)$",
+    r"^designer\.export\.ExportTarget$",
+    r"^designer\.baking\.(BakeResult|BakedMaps)$",
+    r"^designer\.gallery\.(GalleryResult|PresetResult|SheetLayout)$",
+    r"^designer\.material\.(MappingSetup|Mesh|MeshSamples|OrbitCamera)$",
+}

@@ -100,7 +100,17 @@ def _safe_name(text: str) -> str:
 
 
 def canonical_json(spec: NoiseSpec) -> str:
-    """The spec as canonical JSON: sorted keys, no whitespace (the cache key's spec part)."""
+    """The spec as canonical JSON: sorted keys, no whitespace (the cache key's spec part).
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+
+    Returns
+    -------
+    str
+        The JSON text, equal for equal specs.
+    """
     from ..spec import spec_to_dict
 
     return json.dumps(

@@ -140,11 +140,26 @@ class GalleryResult:
         return EXIT_OK
 
     def by_status(self, status: Status) -> list[PresetResult]:
-        """The presets with the given status, in input order."""
+        """The presets with the given status, in input order.
+
+        Parameters
+        ----------
+        status : {"rendered", "cached", "failed"}
+
+        Returns
+        -------
+        list of PresetResult
+        """
         return [preset for preset in self.presets if preset.status == status]
 
     def summary_table(self) -> Table:
-        """A rich table: preset, status, time, fidelity, and a note (verdict or error)."""
+        """A rich table: preset, status, time, fidelity, and a note (verdict or error).
+
+        Returns
+        -------
+        rich.table.Table
+            One row per preset, in input order.
+        """
         from rich.table import Table
         from rich.text import Text
 

@@ -48,7 +48,18 @@ class SheetLayout:
     height: int
 
     def tile_origin(self, index: int) -> tuple[int, int]:
-        """Top-left pixel ``(x, y)`` of tile ``index``'s image square (row-major order)."""
+        """Top-left pixel ``(x, y)`` of tile ``index``'s image square (row-major order).
+
+        Parameters
+        ----------
+        index : int
+            Tile number, 0 to ``count - 1``.
+
+        Returns
+        -------
+        tuple of int
+            ``(x, y)`` in pixels of the sheet, x to the right, y down.
+        """
         row, column = divmod(index, self.columns)
         return column * self.cell_width + _SHEET_PAD, row * self.cell_height + _SHEET_PAD
 

@@ -70,6 +70,13 @@ def material_preview(spec: NoiseSpec, panel: int = MATERIAL_PANEL) -> NDArray[np
 
     Needs an OpenGL 4.3 context (made once per process, headless through EGL).
 
+    Parameters
+    ----------
+    spec : NoiseSpec
+        A solid or surface spec (its ``material`` drives the shading).
+    panel : int
+        Side of each of the three square panels, pixels.
+
     Returns
     -------
     image : ndarray of uint8, shape (panel, 3 * panel, 3)

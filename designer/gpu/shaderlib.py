@@ -129,7 +129,18 @@ class ShaderSource:
     files: tuple[str, ...]
 
     def locate(self, source: int, line: int) -> tuple[str, int]:
-        """Map a driver ``(source-string number, line)`` to ``(file, line)``."""
+        """Map a driver ``(source-string number, line)`` to ``(file, line)``.
+
+        Parameters
+        ----------
+        source, line : int
+            The source-string number and line of a driver message (``#line`` numbering).
+
+        Returns
+        -------
+        tuple of (str, int)
+            The shader file and its line number.
+        """
         if line > LINE_STRIDE:
             source, line = divmod(line, LINE_STRIDE)
         if 0 <= source < len(self.files):

@@ -144,16 +144,41 @@ class OrbitCamera:
         return np.asarray(self.target, dtype=np.float64) + self.distance * offset
 
     def view_matrix(self) -> NDArray[np.float64]:
-        """World-to-camera matrix, shape (4, 4) (see :func:`look_at`)."""
+        """World-to-camera matrix, shape (4, 4) (see :func:`look_at`).
+
+        Returns
+        -------
+        ndarray of float64, shape (4, 4)
+        """
         return look_at(self.eye, self.target)
 
     def projection_matrix(self, aspect: float = 1.0) -> NDArray[np.float64]:
-        """Perspective projection, shape (4, 4), near/far bracketing the unit sphere."""
+        """Perspective projection, shape (4, 4), near/far bracketing the unit sphere.
+
+        Parameters
+        ----------
+        aspect : float
+            Width / height of the viewport.
+
+        Returns
+        -------
+        ndarray of float64, shape (4, 4)
+        """
         near = max(0.05, self.distance - 2.0)
         return perspective(self.fov_y, aspect, near, self.distance + 2.0)
 
     def view_projection(self, aspect: float = 1.0) -> NDArray[np.float64]:
-        """``projection @ view``, shape (4, 4)."""
+        """``projection @ view``, shape (4, 4).
+
+        Parameters
+        ----------
+        aspect : float
+            Width / height of the viewport.
+
+        Returns
+        -------
+        ndarray of float64, shape (4, 4)
+        """
         return self.projection_matrix(aspect) @ self.view_matrix()
 
 

@@ -101,7 +101,12 @@ class Mesh:
         return len(self.indices)
 
     def interleaved(self) -> NDArray[np.float32]:
-        """Vertex data for a GL buffer, shape (V, 14): position, normal, uv, dpdu, dpdv."""
+        """Vertex data for a GL buffer, shape (V, 14): position, normal, uv, dpdu, dpdv.
+
+        Returns
+        -------
+        ndarray of float32, shape (V, 14)
+        """
         return np.ascontiguousarray(
             np.hstack([self.positions, self.normals, self.uvs, self.dpdu, self.dpdv]),
             dtype=np.float32,
@@ -350,6 +355,10 @@ def load_mesh(name_or_path: str | os.PathLike[str]) -> Mesh:
     ----------
     name_or_path : str or path-like
         ``"sphere"``, ``"torus"``, ``"plane"`` or a path ending in ``.obj``.
+
+    Returns
+    -------
+    Mesh
 
     Raises
     ------

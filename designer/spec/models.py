@@ -629,7 +629,17 @@ class NoiseSpec(BaseModel):
 
     def with_changes(self, **changes: Any) -> NoiseSpec:
         """A re-validated copy with some top-level fields replaced; see
-        :func:`designer.spec.replace`."""
+        :func:`designer.spec.replace`.
+
+        Parameters
+        ----------
+        **changes
+            Top-level fields and their new values (JSON-like).
+
+        Returns
+        -------
+        NoiseSpec
+        """
         data = self.model_dump(mode="json")
         data.update(changes)
         return validate_current(data, "<spec>")
