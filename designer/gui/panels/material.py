@@ -413,7 +413,10 @@ class MaterialPanel:
             return
         mapping, size = job
         try:
-            image = self._renderer.render(spec, mesh, mapping, size, self.camera)
+            # drafts (shown enlarged while the view moves) are point-sampled, for speed; the
+            # full-size image is filtered with each pixel's footprint
+            filtered = size >= self.queue.full
+            image = self._renderer.render(spec, mesh, mapping, size, self.camera, filtered)
         except Exception as error:  # a driver or shader failure: show it, keep the app alive
             self.render_failures += 1
             self.error = f"material preview failed ({type(error).__name__}: {error})"
