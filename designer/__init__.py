@@ -7,12 +7,16 @@ Public entry points (stable, see the README and ``CONTRACT.md``):
 - :func:`export_shader` (a self-contained GLSL, ShaderToy or WebGL shader of a design;
   :mod:`designer.export` also writes files and lists the targets)
 - :func:`bake`: a tileable texture set and a glTF 2.0 plane (``designer.baking``)
+- :func:`fit`: a spec (regions, bandwidth, colormap) fitted to an exemplar image (noise by
+  example; the module ``designer.fit``, reached with ``from designer.fit import ...``: the
+  name ``designer.fit`` itself is this function)
 """
 
 from typing import TYPE_CHECKING
 
 from .api import BackendUnavailable, evaluate, render
 from .baking import bake
+from .fit import fit
 from .spec import NoiseSpec, SpecError, load_spec, parse_spec, save_spec
 from .version import __version__
 
@@ -27,6 +31,7 @@ __all__ = [
     "bake",
     "evaluate",
     "export_shader",
+    "fit",
     "load_spec",
     "parse_spec",
     "render",
