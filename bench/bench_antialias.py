@@ -67,7 +67,7 @@ def main() -> None:
             figures = []
             for antialias in (False, True):
                 seconds = best_seconds(
-                    lambda antialias=antialias: designer.render(
+                    lambda antialias=antialias, window=window, backend=backend: designer.render(
                         spec, size, size, window, backend=backend, antialias=antialias
                     ),
                     args.repeats,

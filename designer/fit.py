@@ -116,6 +116,7 @@ _PURSUIT_GAIN = 0.03  # a new region must cut the residual by at least this shar
 _MERGE_TOLERANCE = 0.02  # a merge may raise the refined objective by at most this share
 _MERGE_SCREEN = 0.25  # ... and is not refitted if it raises it by more before refitting
 _ISOTROPIC_SPAN = 170.0  # degrees: a wider sector becomes isotropic
+_POINT_WIDTHS = 2.5  # sides narrower than this many kernel widths are tried as single values
 _MIN_SHARE = 0.01  # regions below this share of the weight are dropped
 _COARSE_BANDWIDTHS = 4
 _REFINED_CANDIDATES = 2
@@ -339,7 +340,7 @@ def load_exemplar(
             f"{source}: image has no texture (a smooth gradient: constant once its trend is "
             f"removed); nothing to fit"
         )
-    bounds = default_window(shape) if window is None else _check_window(window, source)
+    bounds = default_window((height, width)) if window is None else _check_window(window, source)
     return Exemplar(
         source=source,
         colours=colours.astype(np.float32),
@@ -623,9 +624,15 @@ class _Design:
     bandwidth: float
     isotropic: tuple[bool, ...]
     objective: float = math.inf
+    points: tuple[tuple[bool, bool], ...] | None = None
+    """Per region, whether its frequency and its orientation are single values (kept so by the
+    refinement); None: neither, for every region."""
 
     def __len__(self) -> int:
         return len(self.weights)
+
+    def point(self, region: int) -> tuple[bool, bool]:
+        return (False, False) if self.points is None else self.points[region]
 
     def subset(self, keep: Sequence[int]) -> _Design:
         keep = list(keep)
@@ -634,6 +641,7 @@ class _Design:
             self.weights[keep],
             self.bandwidth,
             tuple(self.isotropic[i] for i in keep),
+            points=tuple(self.point(i) for i in keep),
         )
 
 
@@ -966,11 +974,14 @@ def _refine(target: _Target, design: _Design, max_evaluations: int = 30) -> _Des
         upper.append(high)
 
     for region, (f_lo, f_hi, t_lo, t_hi) in enumerate(design.sectors):
+        single_f, single_t = design.point(region)
         add("f", region, f_lo, 0.0, top)
-        add("w", region, f_hi - f_lo, 0.0, top)
+        if not single_f:
+            add("w", region, f_hi - f_lo, 0.0, top)
         if not design.isotropic[region]:
             add("c", region, 0.5 * (t_lo + t_hi), -math.inf, math.inf)
-            add("h", region, 0.5 * (t_hi - t_lo), 0.0, 90.0)
+            if not single_t:
+                add("h", region, 0.5 * (t_hi - t_lo), 0.0, 90.0)
     for region, weight in enumerate(design.weights):
         add("rho", region, float(weight), 0.0, math.inf)
     log_a = math.log(design.bandwidth)
@@ -986,10 +997,14 @@ def _refine(target: _Target, design: _Design, max_evaluations: int = 30) -> _Des
         for (kind, region), value in zip(layout, x, strict=True):
             if kind == "f":
                 sectors[region, 0] = value
+                if design.point(region)[0]:
+                    sectors[region, 1] = value
             elif kind == "w":
                 sectors[region, 1] = sectors[region, 0] + value
             elif kind == "c":
                 centres[region] = value
+                if design.point(region)[1]:
+                    sectors[region, 2] = sectors[region, 3] = value
             elif kind == "h":
                 sectors[region, 2] = centres[region] - value
                 sectors[region, 3] = centres[region] + value
@@ -1029,21 +1044,22 @@ def _refine(target: _Target, design: _Design, max_evaluations: int = 30) -> _Des
             lo, hi = bounds[region, 0], bounds[region, 1]
             if kind == "rho":
                 columns[:, column] = values[region]
-            elif kind == "f":
-                columns[:, column] = weights[region] * (lo + hi)
-            elif kind == "w":
-                if sectors[region, 1] > sectors[region, 0]:
-                    columns[:, column] = weights[region] * hi
-                else:
+            elif kind in ("f", "w"):
+                if sectors[region, 1] <= sectors[region, 0]:  # a single F: no boundary strip
                     degenerate.append((column, region, step_f))
-            elif kind == "c":
-                columns[:, column] = weights[region] * (bounds[region, 2] + bounds[region, 3])
-            elif kind == "h":
-                if sectors[region, 3] > sectors[region, 2]:
-                    columns[:, column] = weights[region] * (bounds[region, 3] - bounds[region, 2])
+                elif kind == "f":
+                    columns[:, column] = weights[region] * (lo + hi)
                 else:
+                    columns[:, column] = weights[region] * hi
+            elif kind in ("c", "h"):
+                t_lo, t_hi = bounds[region, 2], bounds[region, 3]
+                if sectors[region, 3] <= sectors[region, 2]:  # a single direction
                     degenerate.append((column, region, 0.02))
-        if degenerate:  # a side of width 0: one-sided finite differences
+                elif kind == "c":
+                    columns[:, column] = weights[region] * (t_lo + t_hi)
+                else:
+                    columns[:, column] = weights[region] * (t_hi - t_lo)
+        if degenerate:  # sides of width 0: one-sided finite differences
             moved_sectors = []
             for column, region, step in degenerate:
                 moved = x.copy()
@@ -1156,6 +1172,55 @@ def _merge_neighbours(target: _Target, design: _Design, max_regions: int, gap_f:
             break
         design = refined
     return design
+
+
+def _simplify(target: _Target, design: _Design) -> _Design:
+    """Collapse narrow sides to single values where that costs little.
+
+    A region narrower than :data:`_POINT_WIDTHS` kernel widths along F (or along its arc) is
+    tried as a single frequency (its mean F) or direction (its centre), refitted with that side
+    kept single; it is kept so if the objective rises by at most :data:`_MERGE_TOLERANCE`. A
+    blob of width ``w`` is equally a point seen through a kernel of width ``w`` or a small
+    sector seen through a narrower kernel; the simpler description pins the bandwidth down.
+    """
+    for region in np.argsort(-design.weights, kind="stable"):
+        f_lo, f_hi, t_lo, t_hi = design.sectors[region]
+        width = target.model(design.bandwidth).width
+        single_f, single_t = design.point(region)
+        narrow_f = not single_f and f_hi - f_lo < _POINT_WIDTHS * width
+        arc = f_hi * math.radians(t_hi - t_lo)
+        narrow_t = not (single_t or design.isotropic[region]) and arc < _POINT_WIDTHS * width
+        options = [(narrow_f, narrow_t)]
+        if narrow_f and narrow_t:
+            options += [(True, False), (False, True)]
+        for collapse_f, collapse_t in options:
+            if not (collapse_f or collapse_t):
+                continue
+            sectors = np.array(design.sectors)
+            if collapse_f:
+                mean = _area_mean_frequency(f_lo, f_hi)
+                sectors[region, :2] = mean
+            if collapse_t:
+                sectors[region, 2:] = 0.5 * (t_lo + t_hi)
+            points = [design.point(i) for i in range(len(design))]
+            points[region] = (single_f or collapse_f, single_t or collapse_t)
+            trial = _refine(
+                target,
+                _Design(sectors, design.weights, design.bandwidth, design.isotropic,
+                        points=tuple(points)),
+                max_evaluations=12,
+            )
+            if trial.objective <= design.objective * (1.0 + _MERGE_TOLERANCE):
+                design = trial
+                break
+    return design
+
+
+def _area_mean_frequency(f_lo: float, f_hi: float) -> float:
+    """Mean F of an area-uniform band: ``2/3 (b^3 - a^3) / (b^2 - a^2)``."""
+    if f_hi <= f_lo:
+        return float(f_hi)
+    return float(2.0 / 3.0 * (f_hi**3 - f_lo**3) / (f_hi**2 - f_lo**2))
 
 
 def _tidy(target: _Target, design: _Design) -> _Design:
@@ -1311,8 +1376,11 @@ def _fit_designs(
     gap = 2.0 * float(grid.edges[1] - grid.edges[0])
     design = _merge_neighbours(target, design, regions, gap)
     design = _tidy(target, design)
+    design = _simplify(target, design)
     best_band = min(coarse, key=lambda c: c.baseline_residual)
     band = _refine(target, best_band.baseline, max_evaluations=20)
+    if band.objective < design.objective:  # the band is a design too: never return worse
+        design = band
     return design, band
 
 

@@ -123,6 +123,20 @@ def export_texture_set(session: Session, directory: str, size: int) -> bool:
     return True
 
 
+def import_image(session: Session, path: str, regions: int = 8) -> bool:
+    """Start fitting a design to the exemplar image at ``path`` (``designer.fit``) in a worker
+    process; :func:`designer.gui.frame.update_fit` applies it as one undoable edit."""
+    from designer.gui.jobs import FitJob
+
+    worker = session.fit_worker
+    if worker is None:
+        session.show_error("import from image is unavailable (no worker process)")
+        return False
+    worker.submit(FitJob(path, int(regions), session.state.spec.seed))
+    session.state.status = f"fitting a design to {path} ..."
+    return True
+
+
 def undo_edit(session: Session) -> None:
     if not undo(session.state):
         session.state.status = "nothing to undo"
@@ -135,8 +149,14 @@ def redo_edit(session: Session) -> None:
 
 def open_material_panel() -> None:
     """Show and focus the (initially hidden) Material window from the next frame on."""
+    open_window("Material")
+
+
+def open_window(label: str) -> None:
+    """Show and focus the dockable window ``label`` from the next frame on."""
     from imgui_bundle import hello_imgui
 
-    window = hello_imgui.get_runner_params().docking_params.dockable_window_of_name("Material")
+    window = hello_imgui.get_runner_params().docking_params.dockable_window_of_name(label)
     if window is not None:
+        window.is_visible = True
         window.focus_window_at_next_frame = True

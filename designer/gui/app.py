@@ -44,6 +44,7 @@ from designer.gui.dialogs import gui_popups
 from designer.gui.frame import (
     update_bake,
     update_fft,
+    update_fit,
     update_heat,
     update_preview,
     update_thumbnails,
@@ -100,6 +101,7 @@ def _frame_tick(session: Session) -> None:
     update_fft(session)
     update_thumbnails(session)
     update_bake(session)
+    update_fit(session)
     session.autosaver.update(state.spec, state.path, state.dirty)
     update_title(session)
     if session.replay is not None:
@@ -121,6 +123,9 @@ def gui_menus(session: Session) -> None:
             save_file(session)
         if imgui.menu_item_simple("Save As...", "Ctrl+Shift+S"):
             session.dialog = DialogState("save_as", state.path or "", True)
+        imgui.separator()
+        if imgui.menu_item_simple("Import from image..."):
+            session.dialog = DialogState("import_image", "", True)
         imgui.separator()
         if imgui.menu_item_simple("Export JSON..."):
             session.dialog = DialogState("export_json", "", True)

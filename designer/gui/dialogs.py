@@ -10,6 +10,7 @@ from designer.gui.actions import (
     export_image,
     export_shader,
     export_texture_set,
+    import_image,
     open_file,
     save_file,
 )
@@ -23,6 +24,7 @@ _DIALOG_TITLES = {
     "export_image": "Export image",
     "export_shader": "Export shader",
     "export_texture_set": "Export texture set (directory)",
+    "import_image": "Import from image: fit a design to an exemplar (PNG, JPEG, TIFF, EXR, ...)",
 }
 
 TEXTURE_SIZES = (256, 512, 1024, 2048, 4096)
@@ -53,6 +55,13 @@ def _export_options(session: Session) -> None:
             dialog.size = TEXTURE_SIZES[index]
         imgui.text_disabled(
             "height EXR, albedo / normal / roughness / metalness PNG, glTF; tileable"
+        )
+    elif dialog.mode == "import_image":
+        imgui.set_next_item_width(200)
+        _, dialog.regions = imgui.slider_int("most regions", dialog.regions, 1, 16)
+        imgui.text_disabled(
+            "replaces the regions, bandwidth and colormap (one undo step); the fit runs in "
+            "the background"
         )
 
 
@@ -97,6 +106,8 @@ def gui_popups(session: Session) -> None:
                 export_shader(session, path, dialog.target)
             elif dialog.mode == "export_texture_set":
                 export_texture_set(session, path, dialog.size)
+            elif dialog.mode == "import_image":
+                import_image(session, path, dialog.regions)
         imgui.end_popup()
 
     if session.error_open_requested:

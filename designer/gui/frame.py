@@ -133,13 +133,74 @@ def render_gpu(session: Session, request: PreviewRequest, spec: NoiseSpec, windo
             session.gl.ctx.screen.use()
 
 
-def update_heat(session: Session) -> None:
-    """The canvas heat map: the analytic spectrum of the design, or the measured one of the
-    preview (``flags.heatmap_measured``), each from its worker, throttled while dragging."""
+def update_fit(session: Session) -> None:
+    """Apply a finished File > Import from image: the fitted design as one undoable edit, the
+    exemplar shown in its panel (and its spectrum on the canvas with *Exemplar*)."""
+    from designer.gui.actions import open_window
+    from designer.gui.state import Edit
+
+    worker = session.fit_worker
+    result = worker.take() if worker is not None else None
+    if result is None:
+        return
+    fitted = result.value
+    if fitted is None:
+        session.show_error(f"{result.key.path}: import failed: {result.error}")
+        return
     state = session.state
-    measured = state.flags.heatmap_measured
+    session.apply(Edit(fitted.spec, "import from image"))
+    state.selection = 0
+    state.preview_window = None
+    state.fit_canvas = True
+    state.disabled_weights.clear()
+    state.field_errors.clear()
+    session.exemplar = fitted
+    session.exemplar_serial += 1
+    colours = fitted.exemplar.colours
+    session.gl.upload("exemplar", colours.shape[1], colours.shape[0], rgba8(colours))
+    state.status = (
+        f"imported {result.key.path}: {len(fitted.spec.regions)} regions, spectrum TV "
+        f"{fitted.fidelity:.3f} (isotropic band {fitted.baseline_fidelity:.3f}), "
+        f"{result.seconds:.1f} s"
+    )
+    open_window("Exemplar")
+
+
+def _exemplar_heat(session: Session) -> None:
+    """The exemplar's measured spectrum as the canvas heat map (computed here: 128^2 bins)."""
+    from designer.spectrum import display_extent
+
+    fitted = session.exemplar
+    if fitted is None:
+        return
+    decades = session.state.flags.log_floor_decades
+    key = ("exemplar", session.exemplar_serial, decades)
+    if key == session.heat_key:
+        return
+    session.heat_key = key
+    spectrum = fitted.exemplar_spectrum
+    session.gl.upload(
+        "heat", spectrum.shape[1], spectrum.shape[0], spectrum_rgba(spectrum, decades)
+    )
+    left, right, bottom, top = display_extent(fitted.fx, fitted.fy)
+    session.heat_bounds = (left, bottom, right, top)
+
+
+def update_heat(session: Session) -> None:
+    """The canvas heat map: the analytic spectrum of the design, the measured one of the
+    preview (``flags.heatmap_measured``) or that of the imported exemplar
+    (``flags.heatmap_exemplar``), the first two from their workers, throttled while dragging."""
+    state = session.state
+    if state.flags.heatmap_exemplar and session.exemplar is None:
+        state.flags.heatmap_exemplar = False
+    exemplar = state.flags.heatmap_exemplar
+    measured = state.flags.heatmap_measured and not exemplar
     analytic_result = session.heat_worker.take() if session.heat_worker else None
     measured_result = session.measured_heat_worker.take() if session.measured_heat_worker else None
+    if exemplar:
+        if state.flags.show_heatmap:
+            _exemplar_heat(session)
+        return
     if not measured and analytic_result is not None and analytic_result.value is not None:
         job = analytic_result.key
         session.gl.upload("heat", job.grid, job.grid, analytic_result.value)

@@ -10,6 +10,7 @@ import os
 import threading
 import time
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -18,16 +19,21 @@ from designer.gui import files
 from designer.gui.preview import PreviewRequest, rgba8, spectrum_axis, spectrum_rgba
 from designer.spec import NoiseSpec
 
+if TYPE_CHECKING:
+    from designer.fit import FitResult
+
 __all__ = [
     "FFT_SEGMENT",
     "THUMB_SIZE",
     "BakeJob",
+    "FitJob",
     "HeatJob",
     "MeasureJob",
     "MeasuredHeatJob",
     "PreviewJob",
     "bake_texture_set",
     "expected_spectrum",
+    "fit_exemplar",
     "heat_map",
     "measure",
     "measured_heat",
@@ -94,6 +100,23 @@ class BakeJob:
     spec: NoiseSpec
     directory: str
     size: int
+
+
+@dataclass(frozen=True)
+class FitJob:
+    """File > Import from image: fit a design to the exemplar at ``path`` (``designer.fit``)."""
+
+    path: str
+    regions: int = 8
+    seed: int = 0
+
+
+def fit_exemplar(job: FitJob) -> FitResult:
+    """Fit a spec to an exemplar image (in a worker process): the whole
+    :class:`designer.fit.FitResult`, exemplar pixels and spectra included."""
+    from designer.fit import fit
+
+    return fit(job.path, regions=job.regions, seed=job.seed)
 
 
 def bake_texture_set(job: BakeJob) -> tuple[str, ...]:

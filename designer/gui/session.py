@@ -9,7 +9,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -17,12 +17,14 @@ from numpy.typing import NDArray
 from designer.gui import files
 from designer.gui.jobs import (
     BakeJob,
+    FitJob,
     HeatJob,
     MeasuredHeatJob,
     MeasureJob,
     PreviewJob,
     bake_texture_set,
     expected_spectrum,
+    fit_exemplar,
     heat_map,
     measure,
     measured_heat,
@@ -34,6 +36,9 @@ from designer.gui.preview import DraftSizer, PreviewScheduler, Throttle
 from designer.gui.state import AppState, Edit, apply_edit
 from designer.gui.worker import LatestWorker
 from designer.spec import NoiseSpec
+
+if TYPE_CHECKING:
+    from designer.fit import FitResult
 
 Window = tuple[float, float, float, float]
 SpectrumKey = tuple[NoiseSpec, tuple[float, float], tuple[float, float] | None]
@@ -155,6 +160,8 @@ class DialogState:
     """Export Shader: the target (``designer.export.TARGET_NAMES``)."""
     size: int = 1024
     """Export Texture Set: the texture side, pixels."""
+    regions: int = 8
+    """Import from image: the most regions of the fitted design."""
 
 
 @dataclass
@@ -181,6 +188,11 @@ class Session:
     expected_worker: LatestWorker[SpectrumKey, NDArray[np.float64]] | None = None
     thumb_worker: LatestWorker[tuple[files.Preset, ...], dict[str, bytes]] | None = None
     bake_worker: LatestWorker[BakeJob, tuple[str, ...]] | None = None
+    fit_worker: LatestWorker[FitJob, FitResult] | None = None
+    exemplar: FitResult | None = None
+    """The last design imported from an image: its exemplar, spectra and fit figures."""
+    exemplar_serial: int = 0
+    """Counts the imports (the exemplar heat map's identity)."""
     preview_image: NDArray[np.float32] | None = None
     preview_serial: int = 0
     """Counts the images shown in the preview (what the measured heat map was made from)."""
@@ -264,6 +276,7 @@ class Session:
         self.expected_worker = LatestWorker(expected_spectrum, "gui-expected", aux_pool)
         self.thumb_worker = LatestWorker(thumbnails, "gui-thumbs", aux_pool)
         self.bake_worker = LatestWorker(bake_texture_set, "gui-bake", aux_pool)
+        self.fit_worker = LatestWorker(fit_exemplar, "gui-fit", aux_pool)
 
     def heat_worker_idle(self) -> bool:
         """Whether both heat-map workers (analytic and measured) are idle."""
@@ -280,6 +293,7 @@ class Session:
             self.expected_worker,
             self.thumb_worker,
             self.bake_worker,
+            self.fit_worker,
         )
 
     def workers_idle(self) -> bool:

@@ -99,6 +99,9 @@ class UiFlags:
         Draw the power spectrum under the regions.
     heatmap_measured : bool
         That spectrum is the measured (Welch) one of the preview, not the analytic one.
+    heatmap_exemplar : bool
+        That spectrum is the measured one of the last imported exemplar (File > Import from
+        image), under the regions fitted to it; excludes ``heatmap_measured``.
     log_floor_decades : float
         Decades shown below the maximum on log-scaled spectra.
     tile_preview : bool
@@ -114,6 +117,7 @@ class UiFlags:
     show_twins: bool = True
     show_heatmap: bool = True
     heatmap_measured: bool = False
+    heatmap_exemplar: bool = False
     log_floor_decades: float = 4.0
     tile_preview: bool = False
     antialias: bool = True

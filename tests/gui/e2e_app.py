@@ -356,6 +356,68 @@ def main(argv: list[str]) -> int:
         ctx.yield_(3)  # the widget must keep drawing (no exception with a large seed)
         rec.check("internal error" not in session.state.status, session.state.status)
 
+    def t_import_image(ctx: Any) -> None:
+        import OpenImageIO as oiio
+        from skimage import data
+
+        from designer.spectrum import display_extent
+
+        exemplar = results_path.with_name("gravel.png")
+        pixels = data.gravel()[:256, :320]  # 8-bit grey, not square
+        output = oiio.ImageOutput.create(str(exemplar))
+        output.open(str(exemplar), oiio.ImageSpec(320, 256, 1, oiio.UINT8))
+        output.write_image(pixels[:, :, None].copy())
+        output.close()
+        before = session.state.spec
+        ctx.set_ref(f"//{session.menu_window}")
+        ctx.menu_click("File/Import from image...")
+        ctx.yield_(2)
+        rec.check(session.dialog.mode == "import_image", f"dialog {session.dialog.mode}")
+        ctx.item_input_value("//File path/##path", str(exemplar))
+        for _ in range(3000):  # fitted in a worker process (a few seconds)
+            if "imported" in session.state.status:
+                break
+            ctx.yield_()
+        rec.check("imported" in session.state.status, session.state.status)
+        fitted = session.state.spec
+        rec.check(fitted != before, "design unchanged by the import")
+        rec.check(1 <= len(fitted.regions) <= 8, f"{len(fitted.regions)} regions")
+        rec.check(fitted.view.window == (0.0, 0.0, 1.0, 0.8), f"window {fitted.view.window}")
+        rec.check(fitted.name == "gravel", f"name {fitted.name!r}")
+        label = session.state.history.undo_label
+        rec.check(label == "import from image", f"undo label {label!r}")
+        texture = session.gl.textures.get("exemplar")
+        rec.check(texture is not None and texture.size == (320, 256), f"texture {texture}")
+        ctx.yield_(3)
+        rec.check(ctx.window_info("//Exemplar").window is not None, "Exemplar window not shown")
+        ctx.item_click("//Spectrum/Exemplar")
+        ctx.yield_(3)
+        flags = session.state.flags
+        rec.check(flags.heatmap_exemplar and not flags.heatmap_measured, "Exemplar not ticked")
+        key = session.heat_key
+        rec.check(key is not None and key[0] == "exemplar", f"heat key {key}")
+        if session.exemplar is not None and session.heat_bounds is not None:
+            left, right, bottom, top = display_extent(session.exemplar.fx, session.exemplar.fy)
+            got = session.heat_bounds
+            rec.check(near(got, (left, bottom, right, top), 1e-9), f"heat bounds {got}")
+            size = session.gl.textures["heat"].size
+            rec.check(size == (session.exemplar.segment,) * 2, f"heat texture {size}")
+        wait_preview(ctx)
+        ctx.yield_(3)
+        ctx.capture_reset()
+        ctx.capture_set_filename(str(results_path.with_name("e2e-import.png")))
+        rec.check(bool(ctx.capture_screenshot(0)), "capture_screenshot failed")
+        ctrl, shift = imgui.Key.mod_ctrl, imgui.Key.mod_shift
+        ctx.key_press(ctrl | imgui.Key.z)  # the import is one undo step
+        ctx.yield_(2)
+        rec.check(session.state.spec == before, "undo did not restore the design")
+        ctx.key_press(ctrl | shift | imgui.Key.z)
+        ctx.yield_(2)
+        rec.check(session.state.spec == fitted, "redo did not re-apply the import")
+        ctx.item_click("//Spectrum/Exemplar")
+        ctx.yield_(2)
+        rec.check(not session.state.flags.heatmap_exemplar, "Exemplar not unticked")
+
     def t_randomise_seed(ctx: Any) -> None:
         # Leaves the design unsaved on purpose: the "recovery" run expects it to be offered.
         before = session.state.spec.seed
@@ -400,6 +462,7 @@ def main(argv: list[str]) -> int:
         ("tile", t_tile),
         ("seed", t_seed),
         ("material", t_material),
+        ("import_image", t_import_image),
         ("randomise_seed", t_randomise_seed),
     ]
 

@@ -6,7 +6,9 @@ killing pytest. They need a display: ``make test`` runs pytest under ``xvfb-run`
 failure, see ``tests/ci_guard.py``).
 
 The screenshot taken after painting a region is kept at ``out/gui/e2e-after-paint.png``
-(override with ``$GABOR_DESIGNER_E2E_SCREENSHOT``).
+(override with ``$GABOR_DESIGNER_E2E_SCREENSHOT``); the one after File > Import from image
+(the exemplar's spectrum under the fitted regions, the exemplar beside the preview) is
+written beside the results file, ``e2e-import.png``.
 """
 
 from __future__ import annotations
@@ -120,7 +122,7 @@ def _check(results: dict[str, Any], name: str) -> None:
 
 def test_app_exits_by_itself(results: dict[str, Any]) -> None:
     assert results["returncode"] == 0, results["log"][-3000:]
-    assert len(results["done"]) == len(results["statuses"]) == 18
+    assert len(results["done"]) == len(results["statuses"]) == 19
 
 
 @pytest.mark.parametrize(
@@ -142,6 +144,7 @@ def test_app_exits_by_itself(results: dict[str, Any]) -> None:
         "tile",
         "seed",
         "material",
+        "import_image",
         "randomise_seed",
     ],
 )

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from designer.gui.panels.colormap import gui_colormap
+from designer.gui.panels.exemplar import gui_exemplar
 from designer.gui.panels.fft import gui_fft
 from designer.gui.panels.kernel import gui_kernel
 from designer.gui.panels.material import gui_material
@@ -38,6 +39,7 @@ __all__ = [
     "PANELS",
     "Panel",
     "gui_colormap",
+    "gui_exemplar",
     "gui_fft",
     "gui_kernel",
     "gui_material",
@@ -80,5 +82,7 @@ PANELS: tuple[Panel, ...] = (
     Panel("Presets", "PresetsSpace", gui_presets),
     # The material preview is heavy on llvmpipe: hidden until opened (Preview: Material...).
     Panel("Material", "RightSpace", gui_material, visible=False),
+    # The image a design was fitted to (File > Import from image), beside the preview.
+    Panel("Exemplar", "FftSpace", gui_exemplar, visible=False),
 )
 """The app's panels, in docking order (the first one in a space is its front tab)."""

@@ -37,12 +37,25 @@ def gui_spectrum_canvas(session: Session) -> Edit | None:
     _, flags.show_heatmap = imgui.checkbox("Spectrum", flags.show_heatmap)
     imgui.same_line()
     imgui.begin_disabled(not flags.show_heatmap)
-    _, flags.heatmap_measured = imgui.checkbox("Measured", flags.heatmap_measured)
+    changed, flags.heatmap_measured = imgui.checkbox("Measured", flags.heatmap_measured)
+    if changed and flags.heatmap_measured:
+        flags.heatmap_exemplar = False
     imgui.end_disabled()
     if imgui.is_item_hovered(imgui.HoveredFlags_.allow_when_disabled):
         imgui.set_tooltip(
             "Heat map: the measured (Welch) spectrum of the preview image instead of the\n"
             "analytic spectrum of the design"
+        )
+    imgui.same_line()
+    imgui.begin_disabled(not flags.show_heatmap or session.exemplar is None)
+    changed, flags.heatmap_exemplar = imgui.checkbox("Exemplar", flags.heatmap_exemplar)
+    if changed and flags.heatmap_exemplar:
+        flags.heatmap_measured = False
+    imgui.end_disabled()
+    if imgui.is_item_hovered(imgui.HoveredFlags_.allow_when_disabled):
+        imgui.set_tooltip(
+            "Heat map: the measured spectrum of the exemplar imported with\n"
+            "File > Import from image, under the regions fitted to it"
         )
     imgui.same_line()
     if imgui.button("Fit"):
