@@ -68,6 +68,7 @@ bench: system-deps $(STAMP)
 	$(BIN)/python bench/bench_gallery.py
 	$(BIN)/python bench/bench_gui.py
 	$(BIN)/python bench/bench_bake.py
+	$(BIN)/python bench/bench_fit.py
 
 # The README's figures, regenerated from the code (contact sheet of every preset, GUI
 # screenshot, material mappings).

@@ -1206,8 +1206,13 @@ def _simplify(target: _Target, design: _Design) -> _Design:
             points[region] = (single_f or collapse_f, single_t or collapse_t)
             trial = _refine(
                 target,
-                _Design(sectors, design.weights, design.bandwidth, design.isotropic,
-                        points=tuple(points)),
+                _Design(
+                    sectors,
+                    design.weights,
+                    design.bandwidth,
+                    design.isotropic,
+                    points=tuple(points),
+                ),
                 max_evaluations=12,
             )
             if trial.objective <= design.objective * (1.0 + _MERGE_TOLERANCE):
