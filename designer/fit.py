@@ -20,24 +20,27 @@ Method (``docs/ALGORITHM.md``, "Noise by example", has the derivations)
    :func:`designer.spectrum.expected_welch_spectrum` except the 3 x 3 bins around DC that the
    per-segment mean removal changes, which the fit leaves out). It is evaluated as a sum over
    quadrature nodes of one tabulated 1-D kernel per axis (:class:`SectorModel`).
-4. **Sparse non-negative fit over candidate sectors.** For each of a few bandwidths, the
+4. **Sparse non-negative fit over candidate sectors.** For each of four bandwidths, the
    frequency plane (up to the radius holding 99 % of the power) is cut into a polar grid of
    cells (at most 20 radial x 18 angular, 10 degrees); every grid-aligned sector (a run of
    rings times an arc of cells, full turns included) is a candidate. A non-negative
-   orthogonal matching pursuit adds the candidate that best reduces the least-squares
-   residual, re-solving all weights by NNLS (:func:`scipy.optimize.nnls`), until ``regions``
-   are chosen or a new one gains less than 3 %; each region is then exchanged once for the
-   best candidate given the others. Inner products come from prefix sums of the cells' Gram
-   matrix, so all ~70 000 candidates are scored in one pass.
+   orthogonal matching pursuit adds the candidate that best reduces the (weighted)
+   least-squares residual, re-solving all weights by NNLS (:func:`scipy.optimize.nnls`),
+   until ``regions`` are chosen or a new one gains less than 3 %; each region is then
+   exchanged once for the best candidate given the others. Inner products come from prefix
+   sums of the cells' Gram matrix, so all ~70 000 candidates are scored in one pass. This
+   coarse stage uses a Welch spectrum with half the segment side.
 5. **Refinement.** The two best bandwidths' designs are refined continuously (region
    bounds, weights and ``a`` together) by :func:`scipy.optimize.least_squares` on the square
    roots of the spectra (a Hellinger-type distance: it weighs the blobs' flanks, which carry
    the bandwidth, more than a linear fit does, and it tracks the TV distance that is
-   reported). The better one is kept.
-6. **Merge neighbours.** Pairs of regions that touch in (F, theta) are merged into their
-   bounding sector and refitted while that costs less than 2 % of the objective, and always
-   while there are more than ``regions``; a sector spanning >= 170 degrees becomes isotropic;
-   regions below 1 % of the weight are dropped.
+   reported), with analytic derivatives for the bounds (boundary arcs and rays). The better
+   one is kept.
+6. **Merge neighbours, simplify.** Pairs of regions that touch in (F, theta) are merged into
+   their bounding sector and refitted while that costs less than 2 % of the objective, and
+   always while there are more than ``regions``; a sector spanning >= 170 degrees becomes
+   isotropic; regions below 1 % of the weight are dropped; a side narrower than 2.5 kernel
+   widths becomes a single frequency or direction where that costs less than 2 %.
 7. **Colormap** (:func:`exemplar_colormap`): the noise is shown as ``colormap(0.5 + n / 6)``
    with ``n`` about standard normal, so the stop at position ``u`` gets the mean colour of the
    exemplar's pixels ranked (along the principal component) near the normal quantile
@@ -119,10 +122,11 @@ _ISOTROPIC_SPAN = 170.0  # degrees: a wider sector becomes isotropic
 _POINT_WIDTHS = 2.5  # sides narrower than this many kernel widths are tried as single values
 _MIN_SHARE = 0.01  # regions below this share of the weight are dropped
 _COARSE_BANDWIDTHS = 4
+_REFINE_TOLERANCE = 1e-4  # least_squares stops when the cost or the step changes less
 _REFINED_CANDIDATES = 2
 _SQRT_FLOOR = 1e-3  # of the target's peak, added under the square roots of the objective
 _PURSUIT_FLOOR = 1e-2  # of the peak, in the pursuit's weights 1 / (target + floor)
-_NODES_PER_WIDTH = 1.0  # quadrature nodes per kernel width along a sector's extent
+_NODES_PER_WIDTH = 0.8  # quadrature nodes per kernel width along a sector's extent
 _CELL_NODES_PER_WIDTH = 0.75  # the same for the candidate cells (ranking only)
 
 FloatArray = NDArray[np.float64]
@@ -459,6 +463,7 @@ class SectorModel:
             self._tables.append(np.append(table, table[:1]))  # one period and its wrap
             half = self._points // 2
             self._extended.append(np.concatenate([table[half:], table, table[: half + 2]]))
+        self._extended32 = [table.astype(np.float32) for table in self._extended]
         self._scale = self.dx * self.dy / float(np.sum(window * window)) ** 2
         self._mirror = (size - np.arange(size)) % size
         bin_width = max(1.0 / (size * self.dx), 1.0 / (size * self.dy))
@@ -475,16 +480,16 @@ class SectorModel:
         low = table[index]
         return low + fraction * (table[index + 1] - low)
 
-    def _shifted(self, axis: int, shifts: FloatArray) -> FloatArray:
+    def _shifted(self, axis: int, shifts: FloatArray, dtype: type = np.float64) -> NDArray[Any]:
         """``G(k / M - shift)`` at every bin ``k`` for an array of shifts (cycles per sample):
         shape ``shifts.shape + (M,)``. The bins are whole table steps apart (64 each), so the
         interpolation fraction is one number per shift, and the indices need no wrapping in
         the table extended by half a period on each side."""
-        table = self._extended[axis]
+        table = self._extended[axis] if dtype == np.float64 else self._extended32[axis]
         points = self._points
         scaled = -np.asarray(shifts, dtype=np.float64) * points
         whole = np.floor(scaled)
-        fraction = (scaled - whole)[..., None]
+        fraction = (scaled - whole)[..., None].astype(dtype)
         start = np.mod(whole.astype(np.int64), points)[..., None]
         index = start + self._bin_steps  # in [0, 2 points)
         low = table[index]
@@ -499,7 +504,9 @@ class SectorModel:
         n_t = np.where(arc > 0, 2 + np.ceil(per_width * arc), 1)
         return np.minimum(n_f, 32).astype(np.int64), np.minimum(n_t, 64).astype(np.int64)
 
-    def spectra(self, sectors: ArrayLike, dtype: type = np.float64) -> NDArray[Any]:
+    def spectra(
+        self, sectors: ArrayLike, dtype: type = np.float64, rows: ArrayLike | None = None
+    ) -> NDArray[Any]:
         """Expected Welch spectra of sectors, per unit impulse probability (``C0`` left out).
 
         Parameters
@@ -509,16 +516,20 @@ class SectorModel:
             area-uniformly (``theta_max - theta_min >= 180`` is isotropic).
         dtype : numpy float type
             Of the result (float32 halves the time of large batches).
+        rows : array_like of int, optional
+            Only these rows (``f_y`` indices); default all.
 
         Returns
         -------
-        ndarray, shape (K, M, M)
+        ndarray, shape (K, M, M) or (K, len(rows), M)
             Fftshifted, ``[k, i, j]`` at ``(fx[j], fy[i])`` of
             :func:`designer.spectrum.frequency_grid`.
         """
         boxes = np.atleast_2d(np.asarray(sectors, dtype=np.float64))
         n_f, n_t = self.node_counts(boxes)
-        out: NDArray[Any] = np.empty((len(boxes), self.segment, self.segment), dtype=dtype)
+        chosen = np.arange(self.segment) if rows is None else np.asarray(rows, dtype=np.int64)
+        out: NDArray[Any] = np.empty((len(boxes), len(chosen), self.segment), dtype=dtype)
+        dc = self._dc[chosen].astype(dtype)
         groups: dict[tuple[int, int], list[int]] = {}
         for index, key in enumerate(zip(n_f.tolist(), n_t.tolist(), strict=True)):
             groups.setdefault(key, []).append(index)
@@ -544,15 +555,16 @@ class SectorModel:
             angle = np.tile(theta, (1, freq.shape[1]))
             weight = (w_f[:, :, None] * w_t[:, None, :]).reshape(len(members), -1)
             cross = np.sum(weight * np.exp(-rate * radius * radius), axis=1)
-            along_x = self._shifted(0, radius * np.cos(angle) * self.dx)  # (K, q, M)
-            along_y = self._shifted(1, radius * np.sin(angle) * self.dy)
-            along_y *= weight[:, :, None]
-            power = np.matmul(
-                np.swapaxes(along_y.astype(dtype), 1, 2), along_x.astype(dtype)
-            )  # (K, M, M): rows f_y, columns f_x
-            power = 0.5 * (power + power[:, self._mirror][:, :, self._mirror])  # +v and -v
-            power += (cross[:, None, None] * self._dc[None]).astype(dtype)
-            out[members] = power * self._scale
+            along_x = self._shifted(0, radius * np.cos(angle) * self.dx, dtype)  # (K, q, M)
+            along_y = self._shifted(1, radius * np.sin(angle) * self.dy, dtype)
+            along_y *= (0.5 * weight[:, :, None]).astype(dtype)
+            # the mirror node -v: G is even, so its lookups are those of v at bins -k
+            both_x = np.concatenate([along_x, along_x[:, :, self._mirror]], axis=1)
+            both_y = np.concatenate([along_y[:, :, chosen], along_y[:, :, self._mirror[chosen]]],
+                                    axis=1)
+            power = np.matmul(np.swapaxes(both_y, 1, 2), both_x)  # (K, rows, M): f_y, f_x
+            power += cross[:, None, None].astype(dtype) * dc[None]
+            out[members] = power * dtype(self._scale)
         return out
 
 
@@ -905,6 +917,15 @@ def _coarse(target: _Target, grid: _Grid, bandwidth: float, max_regions: int) ->
 # -- continuous refinement ---------------------------------------------------------------------
 
 
+def _masked(model: SectorModel, sectors: FloatArray, target: Any) -> FloatArray:
+    """Spectra of sectors on the fit's bins, (K, P) float64, computed in float32 (the
+    refinement's differences are >= 1e-4 of the values; float32 resolves 6e-8) and only on
+    the rows the mask uses."""
+    rows = np.flatnonzero(target.mask.any(axis=1))
+    partial = model.spectra(sectors, np.float32, rows)
+    return np.asarray(partial[:, target.mask[rows]], dtype=np.float64)
+
+
 def _boundary_derivatives(
     model: SectorModel, target: _Target, sectors: FloatArray, values: FloatArray
 ) -> FloatArray:
@@ -938,7 +959,7 @@ def _boundary_derivatives(
             (f_lo, f_hi, t_lo, t_lo),
             (f_lo, f_hi, t_hi, t_hi),
         ]
-    strips = model.spectra(np.array(boundaries))[:, target.mask].reshape(count, 4, -1)
+    strips = _masked(model, np.array(boundaries), target).reshape(count, 4, -1)
     out = np.zeros_like(strips)
     for region, (f_lo, f_hi, t_lo, t_hi) in enumerate(sectors):
         ring = f_hi * f_hi - f_lo * f_lo
@@ -1022,7 +1043,7 @@ def _refine(target: _Target, design: _Design, max_evaluations: int = 30) -> _Des
             sectors, _, bandwidth = unpack(x)
             model = target.model(bandwidth)
             cache.clear()
-            cache[key] = (model.spectra(sectors)[:, target.mask], model)
+            cache[key] = (_masked(model, sectors, target), model)
         return cache[key]
 
     def root(values: FloatArray) -> FloatArray:
@@ -1065,12 +1086,12 @@ def _refine(target: _Target, design: _Design, max_evaluations: int = 30) -> _Des
                 moved = x.copy()
                 moved[column] += step
                 moved_sectors.append(unpack(moved)[0][region])
-            moved_values = model.spectra(np.array(moved_sectors))[:, target.mask]
+            moved_values = _masked(model, np.array(moved_sectors), target)
             for (column, region, step), row in zip(degenerate, moved_values, strict=True):
                 columns[:, column] = weights[region] * (row - values[region]) / step
         step_a = 1e-3
         moved_model = target.model(bandwidth * math.exp(step_a))
-        moved_mixture = weights @ moved_model.spectra(sectors)[:, target.mask]
+        moved_mixture = weights @ _masked(moved_model, sectors, target)
         columns[:, -1] = (moved_mixture - mixture) / step_a
         return columns / (2.0 * root(mixture))[:, None]
 
@@ -1082,6 +1103,8 @@ def _refine(target: _Target, design: _Design, max_evaluations: int = 30) -> _Des
         method="trf",
         x_scale="jac",
         max_nfev=max_evaluations,
+        ftol=_REFINE_TOLERANCE,
+        xtol=_REFINE_TOLERANCE,
     )
     sectors, weights, bandwidth = unpack(result.x)
     return _Design(sectors, weights, bandwidth, design.isotropic, float(np.sum(result.fun**2)))
@@ -1449,8 +1472,8 @@ def fit(
 
     Notes
     -----
-    About 1-3 s for a 512 x 512 exemplar (``bench/bench_fit.py``). The method is in the
-    module docstring.
+    About 2-3 s of CPU for a 512 x 512 exemplar (``bench/bench_fit.py``), on one BLAS thread
+    (threadpoolctl). The method is in the module docstring.
     """
     from threadpoolctl import threadpool_limits
 

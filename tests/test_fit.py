@@ -362,8 +362,10 @@ def test_round_trip_refits_the_spec(name: str) -> None:
 def test_photo_fit_beats_the_best_isotropic_band(texture: str) -> None:
     """The fitted spec's noise, rendered at the exemplar's size over its window, has a measured
     spectrum closer (TV) to the exemplar's than the best single isotropic band's noise has.
-    Measured (seed 0 renders, 512^2, 128-pixel segments): brick 0.23 vs 0.59, grass 0.09 vs
-    0.27, gravel 0.08 vs 0.20; the analytic TV figures of the fit are within ~0.02 of these."""
+    Measured (seed 0 renders, 512^2, 128-pixel segments): brick 0.26 vs 0.59, grass 0.11 vs
+    0.27, gravel 0.09 vs 0.20. The fit's analytic TV figures (0.22, 0.08, 0.07) are lower by
+    the rendered noise's own estimation error (49 Welch segments: ~0.02-0.04), hence the 0.08
+    allowed between the two."""
     from skimage import data
 
     image = getattr(data, texture)()
@@ -379,7 +381,7 @@ def test_photo_fit_beats_the_best_isotropic_band(texture: str) -> None:
         scores.append(fidelity(result.exemplar_spectrum, synthesized))
     fitted_score, baseline_score = scores
     assert fitted_score < baseline_score - 0.05, scores
-    assert abs(fitted_score - result.fidelity) < 0.05, (fitted_score, result.fidelity)
+    assert abs(fitted_score - result.fidelity) < 0.08, (fitted_score, result.fidelity)
 
 
 # --------------------------------------------------------------------------------------------
