@@ -156,6 +156,8 @@ def update_fit(session: Session) -> None:
     state.field_errors.clear()
     session.exemplar = fitted
     session.exemplar_serial += 1
+    flags = state.flags  # the fitted regions over the spectrum they were fitted to
+    flags.show_heatmap, flags.heatmap_exemplar, flags.heatmap_measured = True, True, False
     colours = fitted.exemplar.colours
     session.gl.upload("exemplar", colours.shape[1], colours.shape[0], rgba8(colours))
     state.status = (

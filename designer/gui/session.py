@@ -245,11 +245,12 @@ class Session:
     was_dragging: bool = False
 
     def start_workers(self) -> None:
-        """Start the background threads and their two worker processes.
+        """Start the background threads and their worker processes.
 
         The preview (when rendered on the CPU) has a process of its own so that a slow heat
         map never delays it; the heat map, the expected spectrum and the thumbnails share the
-        other. The measured spectrum (one FFT, numpy releases the GIL) runs on its thread.
+        second; fits to an exemplar have a third, started at the first import. The measured
+        spectrum (one FFT, numpy releases the GIL) runs on its thread.
         """
         from concurrent.futures import ProcessPoolExecutor
         from multiprocessing import get_context
@@ -268,7 +269,12 @@ class Session:
         aux_pool = ProcessPoolExecutor(
             1, mp_context=context, initializer=watch_parent, initargs=parent
         )
-        self.pools = [preview_pool, aux_pool]
+        # Fits (File > Import from image, seconds each) get their own process, so that the heat
+        # map and the FFT expectation go on meanwhile; it is spawned on the first import only.
+        fit_pool = ProcessPoolExecutor(
+            1, mp_context=context, initializer=watch_parent, initargs=parent
+        )
+        self.pools = [preview_pool, aux_pool, fit_pool]
         self.preview_worker = LatestWorker(render_preview, "gui-preview", preview_pool)
         self.heat_worker = LatestWorker(heat_map, "gui-heat", aux_pool)
         self.measure_worker = LatestWorker(measure, "gui-measure")
@@ -276,7 +282,7 @@ class Session:
         self.expected_worker = LatestWorker(expected_spectrum, "gui-expected", aux_pool)
         self.thumb_worker = LatestWorker(thumbnails, "gui-thumbs", aux_pool)
         self.bake_worker = LatestWorker(bake_texture_set, "gui-bake", aux_pool)
-        self.fit_worker = LatestWorker(fit_exemplar, "gui-fit", aux_pool)
+        self.fit_worker = LatestWorker(fit_exemplar, "gui-fit", fit_pool)
 
     def heat_worker_idle(self) -> bool:
         """Whether both heat-map workers (analytic and measured) are idle."""

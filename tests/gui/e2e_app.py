@@ -390,10 +390,19 @@ def main(argv: list[str]) -> int:
         rec.check(texture is not None and texture.size == (320, 256), f"texture {texture}")
         ctx.yield_(3)
         rec.check(ctx.window_info("//Exemplar").window is not None, "Exemplar window not shown")
-        ctx.item_click("//Spectrum/Exemplar")
-        ctx.yield_(3)
         flags = session.state.flags
-        rec.check(flags.heatmap_exemplar and not flags.heatmap_measured, "Exemplar not ticked")
+        rec.check(flags.heatmap_exemplar and not flags.heatmap_measured, "Exemplar not shown")
+        ctx.item_click("//Spectrum/Exemplar")  # off: the analytic spectrum again
+        ctx.yield_(3)
+        rec.check(not flags.heatmap_exemplar, "Exemplar not unticked")
+        for _ in range(300):
+            if session.heat_key is not None and session.heat_key[0] == "analytic":
+                break
+            ctx.yield_()
+        rec.check(session.heat_key is not None and session.heat_key[0] == "analytic", "heat")
+        ctx.item_click("//Spectrum/Exemplar")  # on again
+        ctx.yield_(3)
+        rec.check(flags.heatmap_exemplar, "Exemplar not ticked")
         key = session.heat_key
         rec.check(key is not None and key[0] == "exemplar", f"heat key {key}")
         if session.exemplar is not None and session.heat_bounds is not None:
