@@ -489,7 +489,7 @@ class SectorModel:
         points = self._points
         scaled = -np.asarray(shifts, dtype=np.float64) * points
         whole = np.floor(scaled)
-        fraction = (scaled - whole)[..., None].astype(dtype)
+        fraction: NDArray[Any] = (scaled - whole)[..., None].astype(dtype)
         start = np.mod(whole.astype(np.int64), points)[..., None]
         index = start + self._bin_steps  # in [0, 2 points)
         low = table[index]
@@ -529,7 +529,7 @@ class SectorModel:
         n_f, n_t = self.node_counts(boxes)
         chosen = np.arange(self.segment) if rows is None else np.asarray(rows, dtype=np.int64)
         out: NDArray[Any] = np.empty((len(boxes), len(chosen), self.segment), dtype=dtype)
-        dc = self._dc[chosen].astype(dtype)
+        dc: NDArray[Any] = self._dc[chosen].astype(dtype)
         groups: dict[tuple[int, int], list[int]] = {}
         for index, key in enumerate(zip(n_f.tolist(), n_t.tolist(), strict=True)):
             groups.setdefault(key, []).append(index)
