@@ -153,10 +153,15 @@ def open_material_panel() -> None:
 
 
 def open_window(label: str) -> None:
-    """Show and focus the dockable window ``label`` from the next frame on."""
+    """Show and focus the dockable window ``label`` from the next frame on (nothing when no
+    app is running, as in the unit tests)."""
     from imgui_bundle import hello_imgui
 
-    window = hello_imgui.get_runner_params().docking_params.dockable_window_of_name(label)
+    try:
+        params = hello_imgui.get_runner_params()
+    except RuntimeError:  # "would return null": hello_imgui.run is not running
+        return
+    window = params.docking_params.dockable_window_of_name(label)
     if window is not None:
         window.is_visible = True
         window.focus_window_at_next_frame = True

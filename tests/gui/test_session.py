@@ -199,3 +199,73 @@ def test_runner_params_avoid_costly_fill_on_software_gl() -> None:
         assert style.color_(imgui.Col_.popup_bg).w > 0.9  # menus and popups stay opaque
     finally:
         imgui.destroy_context()
+
+
+class _DoneWorker:
+    """A worker whose job is already finished (what ``LatestWorker.take`` hands the frame)."""
+
+    def __init__(self, result: object) -> None:
+        self.result: object | None = result
+
+    def take(self) -> object | None:
+        result, self.result = self.result, None
+        return result
+
+
+def test_import_from_image_is_one_undoable_edit(tmp_path: Path) -> None:
+    """The fit job (as the worker process runs it) and its application in the frame: the
+    fitted spec replaces the design as one undo step, the exemplar's spectrum is the heat map,
+    the panel's lines give the figures; undo restores the design."""
+    import OpenImageIO as oiio
+
+    from designer import render
+    from designer.gui.frame import update_fit, update_heat
+    from designer.gui.jobs import FitJob, fit_exemplar
+    from designer.gui.panels.exemplar import exemplar_lines
+    from designer.gui.worker import Result
+    from designer.spec import parse_spec
+
+    spec = parse_spec(
+        {
+            "format": "gabor-noise-spec",
+            "version": 3,
+            "name": "x",
+            "seed": 2,
+            "kernel": {"bandwidth": 10},
+            "regions": [{"frequency": [30, 36], "orientation": [40, 70]}],
+        }
+    )
+    unit = np.clip(0.5 + render(spec, 192, 128, window=[0, 0, 1.5, 1], backend="cpu") / 6, 0, 1)
+    path = tmp_path / "ex.png"
+    output = oiio.ImageOutput.create(str(path))
+    output.open(str(path), oiio.ImageSpec(192, 128, 1, oiio.UINT8))
+    output.write_image(np.round(unit * 255).astype(np.uint8)[:, :, None])
+    output.close()
+    job = FitJob(str(path), regions=2)
+    fitted = fit_exemplar(job)
+    assert 1 <= len(fitted.spec.regions) <= 2 and fitted.spec.view.window == (0, 0, 1, 128 / 192)
+
+    session = make_session(None)
+    before = session.state.spec
+    session.fit_worker = _DoneWorker(Result(job, fitted, None, 1.0))  # type: ignore[assignment]
+    update_fit(session)
+    state = session.state
+    assert state.spec == fitted.spec and state.history.undo_label == "import from image"
+    assert state.flags.heatmap_exemplar and not state.flags.heatmap_measured
+    assert session.exemplar is fitted and "imported" in state.status
+    lines = exemplar_lines(session)
+    assert str(path) in lines[0] and f"{fitted.fidelity:.3f}" in lines[1]
+    state.canvas = state.canvas.with_rect(0, 0, 400, 400)
+    update_heat(session)
+    assert session.heat_key is not None and session.heat_key[0] == "exemplar"
+    from designer.gui.state import undo
+
+    assert undo(state) and state.spec == before
+
+    failed = FitJob(str(tmp_path / "missing.png"))
+    session.fit_worker = _DoneWorker(  # type: ignore[assignment]
+        Result(failed, None, "ImageIOError: cannot read", 0.1)
+    )
+    update_fit(session)
+    assert session.error_open_requested and "missing.png" in (state.error or "")
+    assert state.spec == before
