@@ -657,12 +657,6 @@ class _Design:
         )
 
 
-def _evaluate(target: _Target, design: _Design) -> tuple[FloatArray, float]:
-    """Masked model spectra (R, P) of a design and its objective."""
-    values = target.model(design.bandwidth).spectra(design.sectors)[:, target.mask]
-    return values, target.objective(design.weights @ values)
-
-
 def _nnls_gram(gram: FloatArray, rhs: FloatArray) -> FloatArray:
     """``argmin_{c >= 0} c^T G c - 2 rhs^T c`` (NNLS on the Cholesky factor of ``G``)."""
     count = len(rhs)
@@ -1159,7 +1153,7 @@ def _merged(design: _Design, first: int, second: int) -> _Design:
 
 
 def _with_linear_weights(target: _Target, design: _Design) -> _Design:
-    values = target.model(design.bandwidth).spectra(design.sectors)[:, target.mask]
+    values = _masked(target.model(design.bandwidth), design.sectors, target)
     weights = _linear_weights(target, values)
     return _Design(
         design.sectors,

@@ -411,7 +411,6 @@ def main(argv: list[str]) -> int:
             rec.check(near(got, (left, bottom, right, top), 1e-9), f"heat bounds {got}")
             size = session.gl.textures["heat"].size
             rec.check(size == (session.exemplar.segment,) * 2, f"heat texture {size}")
-        wait_preview(ctx)
         ctx.yield_(3)
         ctx.capture_reset()
         ctx.capture_set_filename(str(results_path.with_name("e2e-import.png")))
@@ -465,13 +464,14 @@ def main(argv: list[str]) -> int:
         ("delete_key", t_delete_key),
         ("colormap", t_colormap),
         ("measured_heatmap", t_measured_heatmap),
+        # before the (heavy on llvmpipe) Material window opens: the engine's watchdog is 60 s
+        ("import_image", t_import_image),
         ("export_image", t_export_image),
         ("export_shader", t_export_shader),
         ("export_texture_set", t_export_texture_set),
         ("tile", t_tile),
         ("seed", t_seed),
         ("material", t_material),
-        ("import_image", t_import_image),
         ("randomise_seed", t_randomise_seed),
     ]
 
