@@ -9,7 +9,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -17,12 +17,14 @@ from numpy.typing import NDArray
 from designer.gui import files
 from designer.gui.jobs import (
     BakeJob,
+    FitJob,
     HeatJob,
     MeasuredHeatJob,
     MeasureJob,
     PreviewJob,
     bake_texture_set,
     expected_spectrum,
+    fit_exemplar,
     heat_map,
     measure,
     measured_heat,
@@ -34,6 +36,9 @@ from designer.gui.preview import DraftSizer, PreviewScheduler, Throttle
 from designer.gui.state import AppState, Edit, apply_edit
 from designer.gui.worker import LatestWorker
 from designer.spec import NoiseSpec
+
+if TYPE_CHECKING:
+    from designer.fit import FitResult
 
 Window = tuple[float, float, float, float]
 SpectrumKey = tuple[NoiseSpec, tuple[float, float], tuple[float, float] | None]
@@ -155,6 +160,8 @@ class DialogState:
     """Export Shader: the target (``designer.export.TARGET_NAMES``)."""
     size: int = 1024
     """Export Texture Set: the texture side, pixels."""
+    regions: int = 8
+    """Import from image: the most regions of the fitted design."""
 
 
 @dataclass
@@ -181,6 +188,11 @@ class Session:
     expected_worker: LatestWorker[SpectrumKey, NDArray[np.float64]] | None = None
     thumb_worker: LatestWorker[tuple[files.Preset, ...], dict[str, bytes]] | None = None
     bake_worker: LatestWorker[BakeJob, tuple[str, ...]] | None = None
+    fit_worker: LatestWorker[FitJob, FitResult] | None = None
+    exemplar: FitResult | None = None
+    """The last design imported from an image: its exemplar, spectra and fit figures."""
+    exemplar_serial: int = 0
+    """Counts the imports (the exemplar heat map's identity)."""
     preview_image: NDArray[np.float32] | None = None
     preview_serial: int = 0
     """Counts the images shown in the preview (what the measured heat map was made from)."""
@@ -233,11 +245,12 @@ class Session:
     was_dragging: bool = False
 
     def start_workers(self) -> None:
-        """Start the background threads and their two worker processes.
+        """Start the background threads and their worker processes.
 
         The preview (when rendered on the CPU) has a process of its own so that a slow heat
         map never delays it; the heat map, the expected spectrum and the thumbnails share the
-        other. The measured spectrum (one FFT, numpy releases the GIL) runs on its thread.
+        second; fits to an exemplar have a third, started at the first import. The measured
+        spectrum (one FFT, numpy releases the GIL) runs on its thread.
         """
         from concurrent.futures import ProcessPoolExecutor
         from multiprocessing import get_context
@@ -256,7 +269,12 @@ class Session:
         aux_pool = ProcessPoolExecutor(
             1, mp_context=context, initializer=watch_parent, initargs=parent
         )
-        self.pools = [preview_pool, aux_pool]
+        # Fits (File > Import from image, seconds each) get their own process, so that the heat
+        # map and the FFT expectation go on meanwhile; it is spawned on the first import only.
+        fit_pool = ProcessPoolExecutor(
+            1, mp_context=context, initializer=watch_parent, initargs=parent
+        )
+        self.pools = [preview_pool, aux_pool, fit_pool]
         self.preview_worker = LatestWorker(render_preview, "gui-preview", preview_pool)
         self.heat_worker = LatestWorker(heat_map, "gui-heat", aux_pool)
         self.measure_worker = LatestWorker(measure, "gui-measure")
@@ -264,6 +282,7 @@ class Session:
         self.expected_worker = LatestWorker(expected_spectrum, "gui-expected", aux_pool)
         self.thumb_worker = LatestWorker(thumbnails, "gui-thumbs", aux_pool)
         self.bake_worker = LatestWorker(bake_texture_set, "gui-bake", aux_pool)
+        self.fit_worker = LatestWorker(fit_exemplar, "gui-fit", fit_pool)
 
     def heat_worker_idle(self) -> bool:
         """Whether both heat-map workers (analytic and measured) are idle."""
@@ -280,6 +299,7 @@ class Session:
             self.expected_worker,
             self.thumb_worker,
             self.bake_worker,
+            self.fit_worker,
         )
 
     def workers_idle(self) -> bool:

@@ -6,7 +6,9 @@ killing pytest. They need a display: ``make test`` runs pytest under ``xvfb-run`
 failure, see ``tests/ci_guard.py``).
 
 The screenshot taken after painting a region is kept at ``out/gui/e2e-after-paint.png``
-(override with ``$GABOR_DESIGNER_E2E_SCREENSHOT``).
+(override with ``$GABOR_DESIGNER_E2E_SCREENSHOT``); the one after File > Import from image
+(the exemplar's spectrum under the fitted regions, the exemplar beside the preview) is
+written beside the results file, ``e2e-import.png``.
 """
 
 from __future__ import annotations
@@ -136,6 +138,7 @@ def test_app_exits_by_itself(results: dict[str, Any]) -> None:
         "delete_key",
         "colormap",
         "measured_heatmap",
+        "import_image",
         "export_image",
         "export_shader",
         "export_texture_set",
