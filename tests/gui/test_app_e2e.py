@@ -122,7 +122,7 @@ def _check(results: dict[str, Any], name: str) -> None:
 
 def test_app_exits_by_itself(results: dict[str, Any]) -> None:
     assert results["returncode"] == 0, results["log"][-3000:]
-    assert len(results["done"]) == len(results["statuses"]) == 19
+    assert len(results["done"]) == len(results["statuses"]) == 20
 
 
 @pytest.mark.parametrize(
