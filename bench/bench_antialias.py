@@ -16,25 +16,12 @@ import argparse
 import time
 from collections.abc import Callable
 
+from bench_reference import lagae_spec  # the Lagae demo spec, one definition
 from rich.console import Console
 from rich.table import Table
 
 import designer
 from designer.params import noise_params, pixel_filter
-from designer.spec import NoiseSpec, parse_spec
-
-
-def lagae_spec() -> NoiseSpec:
-    """The 2009 demo in noise units (pixels), isotropic."""
-    return parse_spec(
-        {
-            "format": "gabor-noise-spec",
-            "version": 1,
-            "name": "lagae-demo",
-            "kernel": {"bandwidth": 0.05, "truncation": 0.05, "impulses_per_kernel": 64},
-            "regions": [{"frequency": [0.0625, 0.0625], "orientation": [0, 360]}],
-        }
-    )
 
 
 def best_seconds(run: Callable[[], object], repeats: int) -> float:
@@ -53,7 +40,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--no-gpu", action="store_true")
     args = parser.parse_args()
-    spec = lagae_spec()
+    spec = lagae_spec((0.0, 360.0))
     params = noise_params(spec)
     size = args.size
     backends = ["cpu"] if args.no_gpu else ["cpu", "gpu"]

@@ -23,28 +23,17 @@ import os
 import time
 from collections.abc import Callable, Sequence
 
+from bench_reference import lagae_spec  # the Lagae demo spec, one definition
 from rich.console import Console
 from rich.table import Table
 
 from designer.gpu import GpuRenderer, create_headless_context
 from designer.params import noise_params, pixel_centers
 from designer.reference import render_slice
-from designer.spec import NoiseSpec, parse_spec, replace
+from designer.spec import NoiseSpec, replace
 
 CHANNELS = ("value", "phase", "intensity")
 
-
-def lagae_spec() -> NoiseSpec:
-    """The 2009 demo in noise units (pixels): a = 0.05, F0 = 0.0625 at 45 degrees."""
-    return parse_spec(
-        {
-            "format": "gabor-noise-spec",
-            "version": 3,
-            "name": "lagae-demo",
-            "kernel": {"bandwidth": 0.05, "truncation": 0.05, "impulses_per_kernel": 64},
-            "regions": [{"frequency": [0.0625, 0.0625], "orientation": [45, 45]}],
-        }
-    )
 
 
 def best_rate(render: Callable[[], object], samples: int, repeats: int) -> float:
@@ -91,7 +80,7 @@ def main() -> None:
         table.add_column(column, justify="right")
     base: dict[str, float] = {}
     xs, ys = pixel_centers(window, size, size)
-    for label, spec, channels in cases(lagae_spec()):
+    for label, spec, channels in cases(lagae_spec((45.0, 45.0))):
         rates: dict[str, float] = {}
         for method, renderer in renderers.items():
             render = functools.partial(renderer.render, spec, size, size, window, channels=channels)
