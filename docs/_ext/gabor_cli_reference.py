@@ -106,9 +106,12 @@ class CliReference(SphinxDirective):
 
     def run(self) -> list[nodes.Node]:
         self.env.note_dependency(__file__)  # a changed extension re-renders its page
+        from pathlib import Path
+
         import designer.cli
 
-        self.env.note_dependency(designer.cli.__file__)
+        for source in sorted(Path(designer.cli.__file__).parent.glob("*.py")):
+            self.env.note_dependency(str(source))  # the package's command modules
         group, context, commands = command_tree()
         result: list[nodes.Node] = []
         usage = f"{PROGRAM} [OPTIONS] COMMAND [ARGS]..."

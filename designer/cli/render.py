@@ -1,0 +1,249 @@
+"""``render`` and ``validate``: spec files to images, and checking spec files."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import time
+from collections.abc import Sequence
+from typing import Annotated
+
+import typer
+from rich.text import Text
+
+from .base import (
+    DEFAULT_RENDER_SIZE,
+    EXIT_BAD_INPUT,
+    BackendName,
+    BackendOption,
+    SeedOption,
+    WindowOption,
+    _check_bits,
+    _check_output_path,
+    _console,
+    _describe_output,
+    _error_line,
+    _format_window,
+    _os_error_message,
+    _output_directories,
+    _override,
+    _parse_channels,
+    _render,
+    _with_window,
+    app,
+    parse_size,
+    parse_window,
+)
+
+__all__ = ["render", "validate"]
+
+
+@app.command()
+def render(
+    output: Annotated[
+        list[str],
+        typer.Option(
+            "--output",
+            "-o",
+            metavar="OUT",
+            help="Output image: .png (colormapped 8/16-bit) or .exr/.tif/.tiff (float32 n). "
+            "Repeat for several outputs of one render.",
+            show_default=False,
+        ),
+    ],
+    spec_path: Annotated[
+        str | None,
+        typer.Argument(
+            metavar="SPEC",
+            help="Spec file (JSON). Omit it with --from.",
+            show_default=False,
+        ),
+    ] = None,
+    size: Annotated[
+        str | None,
+        typer.Option(
+            "--size",
+            "-s",
+            metavar="WxH",
+            help="Image size in pixels, WxH or N (default 512x512, or the --from image's size).",
+            show_default=False,
+        ),
+    ] = None,
+    window: WindowOption = None,
+    backend: BackendOption = BackendName.auto,
+    seed: SeedOption = None,
+    bits: Annotated[int, typer.Option(help="Bits per channel of PNG outputs: 8 or 16.")] = 8,
+    antialias: Annotated[
+        bool | None,
+        typer.Option(
+            "--antialias/--no-antialias",
+            help="Filter each kernel analytically with a Gaussian pixel filter (std half a "
+            "pixel): no aliasing above the Nyquist frequency (default off, or as the --from "
+            "image was rendered).",
+            show_default=False,
+        ),
+    ] = None,
+    channels: Annotated[
+        str | None,
+        typer.Option(
+            "--channels",
+            metavar="LIST",
+            help="Float channels of the EXR outputs, comma-separated from value, phase, "
+            "intensity (e.g. value,phase,intensity): the value, arg Z / 2 pi + 0.5 and "
+            "|Z| / sigma, as EXR channels of those names (default: one channel Y, the value). "
+            "PNGs show the value.",
+            show_default=False,
+        ),
+    ] = None,
+    from_image: Annotated[
+        str | None,
+        typer.Option(
+            "--from",
+            metavar="IMAGE",
+            help="Re-render from the spec embedded in an image written by this tool "
+            "(its size and window are the defaults).",
+            show_default=False,
+        ),
+    ] = None,
+) -> None:
+    """Render a spec to image files (type from each OUT's extension).
+
+    Example: gabor-designer render presets/default.json -o out/default.png --size 1024
+    """
+    from ..imageio import image_kind, read_render_info, read_spec_from_image, write_images
+    from ..spec import load_spec
+
+    outputs = list(output)
+    for path in outputs:
+        image_kind(path)
+        _check_output_path(path)
+    _check_bits(bits)
+    requested_channels = _parse_channels(channels) if channels is not None else None
+    requested_size = parse_size(size) if size is not None else None
+    requested_window = parse_window(window) if window is not None else None
+
+    if from_image is not None:
+        if spec_path is not None:
+            raise typer.BadParameter(
+                f"give a SPEC or --from IMAGE, not both (got {spec_path} and {from_image})",
+                param_hint="'--from'",
+            )
+        spec = read_spec_from_image(from_image)
+        info = read_render_info(from_image)
+        default_size = (int(info["width"]), int(info["height"]))
+        if requested_channels is None and isinstance(info.get("channels"), list):
+            with contextlib.suppress(typer.BadParameter, TypeError):
+                requested_channels = _parse_channels(",".join(info["channels"]))
+        default_window: Sequence[float] = spec.view.window
+        default_antialias = info.get("antialias") is True
+        if isinstance(info.get("window"), list):
+            with contextlib.suppress(typer.BadParameter, TypeError, ValueError):
+                default_window = parse_window(info["window"])
+    elif spec_path is None:
+        raise typer.BadParameter("missing SPEC (or --from IMAGE)", param_hint="'SPEC'")
+    else:
+        spec = load_spec(spec_path)
+        default_size = DEFAULT_RENDER_SIZE
+        default_window = spec.view.window
+        default_antialias = False
+
+    width, height = requested_size or default_size
+    effective_window = requested_window or tuple(default_window)
+    if seed is not None:
+        spec = _override(spec, "--seed", seed=seed)
+    spec = _with_window(spec, effective_window, "--window")
+    for path in outputs:
+        if requested_channels is not None and image_kind(path) == "float":
+            if os.path.splitext(path)[1].lower() != ".exr":
+                raise typer.BadParameter(
+                    f"{path}: a TIFF holds one float channel; write the channels to an .exr",
+                    param_hint="'--channels'",
+                )
+
+    filtered = default_antialias if antialias is None else antialias
+    rendered: tuple[str, ...] | None = requested_channels
+    if requested_channels is not None and "value" not in requested_channels:
+        if any(image_kind(path) == "display" for path in outputs):
+            rendered = (*requested_channels, "value")  # what the PNGs show
+    image, render_seconds = _render(
+        spec, width, height, effective_window, backend, filtered, rendered
+    )
+    start = time.perf_counter()
+    value = None
+    if requested_channels is not None and rendered != requested_channels:
+        image, value = image[:, :, : len(requested_channels)], image[:, :, -1]
+    written_info: dict[str, object] = {
+        "window": list(effective_window),
+        "backend": backend.value,
+    }
+    if filtered:
+        written_info["antialias"] = True
+    with _output_directories(outputs):
+        write_images(
+            outputs,
+            image,
+            spec,
+            bits,
+            render_info=written_info,
+            channels=requested_channels,
+            value=value,
+        )
+    write_seconds = time.perf_counter() - start
+
+    console = _console()
+    console.print(
+        Text(
+            f"rendered {spec.name!r} {width}x{height} over {_format_window(effective_window)} "
+            f"(seed {spec.seed}, backend {backend.value}{', anti-aliased' if filtered else ''}) "
+            f"in {render_seconds:.3f} s"
+        )
+    )
+    for path in outputs:
+        described = _describe_output(path, bits, spec, requested_channels)
+        console.print(Text(f"wrote {path} ({described})"))
+    console.print(Text(f"written in {write_seconds:.3f} s"), style="dim")
+
+
+# --------------------------------------------------------------------------------------------
+# validate
+
+
+@app.command()
+def validate(
+    files: Annotated[
+        list[str],
+        typer.Argument(
+            metavar="SPEC...",
+            help="Spec files (JSON), or images with an embedded spec (.png/.exr/.tif/.tiff).",
+            show_default=False,
+        ),
+    ],
+) -> None:
+    """Check spec files; print every problem, one line each, and "ok: FILE" for good ones.
+
+    Exit status 2 if any file is bad. Example: gabor-designer validate presets/*.json
+    """
+    from ..imageio import SUPPORTED_EXTENSIONS, read_spec_from_image
+    from ..spec import SpecError, load_spec
+
+    bad = 0
+    for path in files:
+        try:
+            if os.path.splitext(path)[1].lower() in SUPPORTED_EXTENSIONS:
+                read_spec_from_image(path)
+            else:
+                load_spec(path)
+        except SpecError as error:
+            bad += 1
+            for line in error.lines():
+                _error_line(line)
+        except (OSError, ValueError) as error:
+            bad += 1
+            message = _os_error_message(error) if isinstance(error, OSError) else str(error)
+            _error_line(message)
+        else:
+            sys.stdout.write(f"ok: {path}\n")
+    sys.stdout.flush()
+    if bad:
+        raise typer.Exit(EXIT_BAD_INPUT)
