@@ -14,7 +14,7 @@ system-deps:
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[gui,dev,docs]'
+	$(BIN)/python -m pip install --quiet -e '.[gui,dev,docs,cluster]'
 	@touch $(STAMP)
 
 venv: $(STAMP)

@@ -73,6 +73,7 @@ __all__ = [
     "read_render_info",
     "read_spec_from_image",
     "software_name",
+    "tiled_float_output",
     "write_display_image",
     "write_float_image",
     "write_image",
@@ -368,6 +369,95 @@ def write_float_image(
         )
     with _staged(path) as temp:
         _write_float_to(temp, os.fspath(path), n, spec, render_info)
+        commit(temp, path)
+
+
+
+@contextlib.contextmanager
+def tiled_float_output(
+    path: str | os.PathLike[str],
+    width: int,
+    height: int,
+    tile: tuple[int, int],
+    spec: NoiseSpec,
+    *,
+    render_info: Mapping[str, Any] | None = None,
+    channels: Sequence[str] | None = None,
+) -> Iterator[Any]:
+    """Write a float32 EXR tile by tile (tiled, zip-compressed), atomically.
+
+    The image is never held whole: each call of the yielded ``write(x, y, pixels)`` hands one
+    block to OpenImageIO, which encodes it into the file. The metadata (embedded spec, render
+    info) is that of :func:`write_float_image` plus ``"tile": [tw, th]`` in the render info.
+
+    Parameters
+    ----------
+    path : str or path-like
+        An ``.exr`` file; its directory must exist.
+    width, height : int
+        Image size, pixels.
+    tile : (int, int)
+        The EXR's tile size (tw, th), pixels; every block written starts on a tile corner
+        and spans whole tiles (or reaches the image's edge).
+    spec : NoiseSpec
+        Embedded as JSON.
+    render_info : mapping, optional
+        Extra JSON-ready entries for ``gabor:render``.
+    channels : sequence of str, optional
+        Channel names (default one channel ``Y``); blocks are then (h, w, C).
+
+    Yields
+    ------
+    write : callable ``(x, y, pixels) -> None``
+        ``pixels`` float32 of shape (h, w) or (h, w, C): the block whose top-left pixel is
+        column ``x``, row ``y``.
+
+    Raises
+    ------
+    UnsupportedFormatError
+        If ``path`` is not an ``.exr``.
+    ImageIOError
+        If OpenImageIO fails; ``path`` is then unchanged (the temporary file is removed, as
+        on any exception in the block).
+    """
+    shown = os.fspath(path)
+    if os.path.splitext(shown)[1].lower() != ".exr":
+        raise UnsupportedFormatError(f"{shown}: a tiled render writes EXR only (.exr)")
+    names = (FLOAT_CHANNEL,) if channels is None else tuple(channels)
+    base: dict[str, Any] = {"width": int(width), "height": int(height), "encoding": "n"}
+    base["bits"] = 32
+    if channels is not None:
+        base["channels"] = list(channels)
+    extra = {**(render_info or {}), "tile": [int(tile[0]), int(tile[1])]}
+    attributes = _metadata(spec, _render_info(base, spec, extra))
+    with _staged(path) as temp:
+        output = oiio.ImageOutput.create(temp)
+        if output is None or not output.supports("tiles"):
+            raise ImageIOError(f"cannot write {shown}: {oiio.geterror() or 'no tiled writer'}")
+        image_spec = oiio.ImageSpec(int(width), int(height), len(names), oiio.FLOAT)
+        image_spec.channelnames = names
+        image_spec.tile_width, image_spec.tile_height = int(tile[0]), int(tile[1])
+        image_spec.tile_depth = 1
+        image_spec.attribute("compression", "zip")
+        for key, value in attributes.items():
+            image_spec.attribute(key, value)
+        if not output.open(temp, image_spec):
+            raise ImageIOError(f"cannot write {shown}: {output.geterror() or 'open failed'}")
+
+        def write(x: int, y: int, pixels: ArrayLike) -> None:
+            # an aligned C-contiguous copy: arrays unpickled from a Dask message may be unaligned
+            block = np.require(_as_hwc(pixels, "pixels"), np.float32, ["C", "A", "W", "O"])
+            rows, columns = block.shape[:2]
+            if not output.write_tiles(x, x + columns, y, y + rows, 0, 1, block):
+                message = output.geterror() or oiio.geterror() or "write failed"
+                raise ImageIOError(f"cannot write {shown}: {message}")
+
+        try:
+            yield write
+        finally:
+            closed = output.close()
+        if not closed:
+            raise ImageIOError(f"cannot write {shown}: {output.geterror() or 'close failed'}")
         commit(temp, path)
 
 

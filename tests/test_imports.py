@@ -6,7 +6,7 @@ bottom (a module may import its own layer's modules and any below, never one abo
 
 ====  ===============================================================================
 4     the facade ``designer``, ``__main__``, ``cli``, ``gui``, ``gallery``
-3     ``material``, ``spectrum``, ``api``, ``export``, ``baking``, ``fit``
+3     ``material``, ``spectrum``, ``api``, ``export``, ``baking``, ``fit``, ``scaleout``
 2     ``gpu``, ``reference``
 1     ``params``, ``phasor``, ``normalization``, ``imageio``
 0     ``spec``, ``prng``, ``colormap``, ``atomic``, ``tiling``, ``schema``, ``version``,
@@ -38,6 +38,7 @@ LAYERS: dict[str, int] = {
     "export": 3,
     "baking": 3,
     "fit": 3,
+    "scaleout": 3,
     "gpu": 2,
     "reference": 2,
     "params": 1,

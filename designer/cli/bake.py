@@ -6,18 +6,24 @@ import os
 import sys
 import time
 import warnings
+from collections.abc import Sequence
 from enum import StrEnum
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
+from rich.console import Console
 from rich.text import Text
 
 from .base import (
+    EXIT_FAILURE,
     AntialiasOption,
     BackendName,
     BackendOption,
+    JobsOption,
+    SchedulerOption,
     SeedOption,
     _check_output_path,
+    _connect,
     _console,
     _one_line,
     _output_directories,
@@ -25,6 +31,9 @@ from .base import (
     app,
     parse_size,
 )
+
+if TYPE_CHECKING:
+    from ..spec import NoiseSpec
 
 __all__ = ["ExportTargetName", "NormalName", "bake", "export_command", "preview"]
 
@@ -38,7 +47,13 @@ class NormalName(StrEnum):
 
 @app.command()
 def bake(
-    spec_path: Annotated[str, typer.Argument(metavar="SPEC", help="The noise spec.")],
+    spec_paths: Annotated[
+        list[str],
+        typer.Argument(
+            metavar="SPEC...",
+            help="The noise spec, or several (each baked into DIR under its own name).",
+        ),
+    ],
     output: Annotated[
         str, typer.Option("--output", "-o", metavar="DIR", help="Output folder (created).")
     ],
@@ -60,33 +75,43 @@ def bake(
     backend: BackendOption = BackendName.auto,
     seed: SeedOption = None,
     antialias: AntialiasOption = False,
+    jobs: JobsOption = 1,
+    scheduler: SchedulerOption = None,
 ) -> None:
     """Bake a texture set: NAME_height.exr, _albedo/_roughness/_metalness/_orm/_normal.png,
     NAME.gltf (a plane with the PBR material) and NAME.json (the effective spec).
 
+    Several specs are baked as a batch (a progress bar; a failed bake is reported, the others
+    go on, exit 1): on --jobs local processes, or on a Dask cluster with --scheduler.
+
     Example: gabor-designer bake presets/stone-floor.json -o out/stone --size 2048
     """
     from ..baking import bake as bake_texture_set
-    from ..spec import load_spec
+    from ..scaleout import scheduler_address
 
     width, height = parse_size(size)
     if min(width, height) < 2:
         raise typer.BadParameter(f"{size!r}: each side must be >= 2", param_hint="'--size'")
     if os.path.exists(output) and not os.path.isdir(output):
         raise typer.BadParameter(f"{output} is a file; expected a folder", param_hint="'-o'")
-    spec = load_spec(spec_path)
-    if seed is not None:
-        spec = _override(spec, "--seed", seed=seed)
-    if tile:
-        from ..spec import SpecError, replace
-
-        try:  # a period too small for the kernel: the file's view.window is at fault
-            replace(spec, view={**spec.view.model_dump(mode="json"), "periodic": True})
-        except SpecError as error:
-            problem = error.problems[0]
-            raise ValueError(
-                f"{spec_path}: {problem.field}: {problem.message} (or bake with --no-tile)"
-            ) from None
+    specs = [_bake_spec(path, seed, tile) for path in spec_paths]  # all checked first
+    if len(specs) > 1 or scheduler_address(scheduler) is not None or jobs != 1:
+        status = _bake_batch(
+            spec_paths,
+            specs,
+            output,
+            (width, height),
+            tile,
+            normal,
+            backend,
+            antialias,
+            jobs,
+            scheduler,
+        )
+        if status:
+            raise typer.Exit(status)
+        return
+    spec = specs[0]
     start = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -112,6 +137,121 @@ def bake(
     )
     for role, path in result.files.items():
         console.print(Text(f"wrote {path} ({role})"))
+
+
+def _bake_spec(spec_path: str, seed: int | None, tile: bool) -> NoiseSpec:
+    """The spec of one SPEC argument, ``--seed`` folded in, its period checked for ``--tile``."""
+    from ..spec import SpecError, load_spec, replace
+
+    spec = load_spec(spec_path)
+    if seed is not None:
+        spec = _override(spec, "--seed", seed=seed)
+    if tile:
+        try:  # a period too small for the kernel: the file's view.window is at fault
+            replace(spec, view={**spec.view.model_dump(mode="json"), "periodic": True})
+        except SpecError as error:
+            problem = error.problems[0]
+            raise ValueError(
+                f"{spec_path}: {problem.field}: {problem.message} (or bake with --no-tile)"
+            ) from None
+    return spec
+
+
+def _bake_batch(
+    spec_paths: Sequence[str],
+    specs: Sequence[NoiseSpec],
+    output: str,
+    size: tuple[int, int],
+    tile: bool,
+    normal: NormalName,
+    backend: BackendName,
+    antialias: bool,
+    jobs: int,
+    scheduler: str | None,
+) -> int:
+    """Bake several specs (or one on a pool or cluster); returns the exit status (0 or 1)."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+    from ..baking import _file_stem
+    from ..scaleout import BakeRequest, bake_one, run_tasks, worker_count
+    from ..spec import dumps_spec
+
+    if jobs < 0:
+        raise typer.BadParameter(f"{jobs} is out of range; allowed: >= 0", param_hint="'--jobs'")
+    stems: dict[str, str] = {}
+    for path, spec in zip(spec_paths, specs, strict=True):
+        stem = _file_stem(spec.name)
+        if stem in stems:
+            raise ValueError(
+                f"{path}: name {spec.name!r} gives the same files ({stem}_*) as {stems[stem]}; "
+                "rename one or bake them into different folders"
+            )
+        stems[stem] = path
+    client = _connect(scheduler)  # before anything is written
+    try:
+        workers = worker_count(client, jobs)
+        directory = os.path.abspath(output)
+        requests = [
+            (
+                BakeRequest(
+                    dumps_spec(spec),
+                    path,
+                    directory,
+                    size[0],
+                    size[1],
+                    tile,
+                    normal.value,
+                    backend.value,
+                    antialias,
+                ),
+            )
+            for path, spec in zip(spec_paths, specs, strict=True)
+        ]
+        where = f"cluster, {workers} worker threads" if client is not None else f"{workers} jobs"
+        start = time.perf_counter()
+        failed = 0
+        console = _console()
+        errors = Console(stderr=True, soft_wrap=True, highlight=False)
+        with _output_directories([os.path.join(output, "x")]):
+            columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn())
+            with Progress(*columns, console=errors) as bar:
+                task = bar.add_task(f"bake ({where})", total=len(requests))
+                for index, outcome, error in run_tasks(
+                    bake_one,
+                    requests,
+                    jobs=jobs,
+                    client=client,
+                    names=[f"bake-{stem}" for stem in stems],
+                ):
+                    path, spec = spec_paths[index], specs[index]
+                    message = (
+                        outcome.error
+                        if error is None
+                        else (_one_line(f"worker failed: {type(error).__name__}: {error}"))
+                    )
+                    if message is not None:
+                        failed += 1
+                        errors.print(Text(f"bake failed: {spec.name} ({path}): {message}"))
+                    else:
+                        console.print(
+                            Text(
+                                f"baked {spec.name!r} {size[0]}x{size[1]} (backend "
+                                f"{outcome.backend}) in {outcome.seconds:.3f} s: "
+                                f"{len(outcome.files)} files"
+                            )
+                        )
+                    bar.advance(task)
+    finally:
+        if client is not None:
+            client.close()
+    elapsed = time.perf_counter() - start
+    console.print(
+        Text(
+            f"baked {len(specs) - failed} of {len(specs)} texture sets into {output} "
+            f"({where}) in {elapsed:.3f} s"
+        )
+    )
+    return EXIT_FAILURE if failed else 0
 
 
 # --------------------------------------------------------------------------------------------

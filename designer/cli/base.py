@@ -167,6 +167,25 @@ AntialiasOption = Annotated[
         "no aliasing of content above the Nyquist frequency.",
     ),
 ]
+SchedulerOption = Annotated[
+    str | None,
+    typer.Option(
+        "--scheduler",
+        metavar="ADDRESS",
+        envvar="DASK_SCHEDULER_ADDRESS",
+        show_envvar=True,
+        help="Run the tasks on the Dask distributed cluster of this scheduler (e.g. "
+        "tcp://10.0.0.5:8786) instead of the local process pool; same files, bit for bit. "
+        "Workers need gabor-designer[cluster] installed and the output folder at the same path.",
+        show_default=False,
+    ),
+]
+JobsOption = Annotated[
+    int,
+    typer.Option(
+        "--jobs", "-j", help="Local parallel processes (0: one per core); ignored with --scheduler."
+    ),
+]
 WindowOption = Annotated[
     tuple[float, float, float, float] | None,
     typer.Option(
@@ -293,6 +312,14 @@ def _output_directories(paths: Sequence[str]) -> Iterator[None]:
             with contextlib.suppress(OSError):
                 os.rmdir(folder)  # only if still empty
         raise
+
+
+def _connect(scheduler: str | None) -> Any:
+    """A Dask client for ``--scheduler`` (None without one); SchedulerUnreachable, exit 2."""
+    from ..scaleout import connect, scheduler_address
+
+    address = scheduler_address(scheduler)
+    return connect(address) if address is not None else None
 
 
 def _console() -> Console:

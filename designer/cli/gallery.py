@@ -10,6 +10,8 @@ from .base import (
     AntialiasOption,
     BackendName,
     BackendOption,
+    JobsOption,
+    SchedulerOption,
     app,
 )
 
@@ -25,23 +27,32 @@ def gallery(
         str, typer.Option("--output", "-o", metavar="OUT_DIR", help="Output folder.")
     ] = "out/gallery",
     size: Annotated[int, typer.Option(help="Longer side of each render, pixels.")] = 512,
-    jobs: Annotated[
-        int, typer.Option("--jobs", "-j", help="Parallel render processes (0: one per core).")
-    ] = 1,
+    jobs: JobsOption = 1,
     force: Annotated[bool, typer.Option(help="Render again even if nothing changed.")] = False,
     backend: BackendOption = BackendName.auto,
     antialias: AntialiasOption = False,
+    scheduler: SchedulerOption = None,
 ) -> None:
     """Batch-render presets: EXR, PNG and spectrum per preset, a contact sheet and a web page.
+
+    With --scheduler the presets render on a Dask cluster's workers (same files, same cache).
 
     Example: gabor-designer gallery presets -o out/gallery --size 512
     """
     from pathlib import Path
 
     from ..gallery import gallery_command
+    from ..scaleout import scheduler_address
 
     status = gallery_command(
-        [Path(item) for item in inputs], Path(output), size, jobs, force, backend.value, antialias
+        [Path(item) for item in inputs],
+        Path(output),
+        size,
+        jobs,
+        force,
+        backend.value,
+        antialias,
+        scheduler=scheduler_address(scheduler),
     )
     if status:
         raise typer.Exit(status)

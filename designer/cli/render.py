@@ -7,9 +7,10 @@ import os
 import sys
 import time
 from collections.abc import Sequence
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
+from rich.console import Console
 from rich.text import Text
 
 from .base import (
@@ -17,6 +18,8 @@ from .base import (
     EXIT_BAD_INPUT,
     BackendName,
     BackendOption,
+    JobsOption,
+    SchedulerOption,
     SeedOption,
     WindowOption,
     _check_bits,
@@ -35,6 +38,9 @@ from .base import (
     parse_size,
     parse_window,
 )
+
+if TYPE_CHECKING:
+    from ..spec import NoiseSpec
 
 __all__ = ["render", "validate"]
 
@@ -96,6 +102,19 @@ def render(
             show_default=False,
         ),
     ] = None,
+    tile: Annotated[
+        int | None,
+        typer.Option(
+            "--tile",
+            metavar="N",
+            help="Render in N x N pixel tiles (64 to 8192, a multiple of 64) into tiled, "
+            "zip-compressed EXRs, never holding the whole image (EXR outputs only; default "
+            "1024 with --scheduler or --jobs).",
+            show_default=False,
+        ),
+    ] = None,
+    jobs: JobsOption = 1,
+    scheduler: SchedulerOption = None,
     from_image: Annotated[
         str | None,
         typer.Option(
@@ -109,9 +128,13 @@ def render(
 ) -> None:
     """Render a spec to image files (type from each OUT's extension).
 
+    With --tile, --jobs or --scheduler the image is rendered in tiles (locally, or on a Dask
+    cluster's workers) and assembled into tiled EXRs: same pixels wherever it runs.
+
     Example: gabor-designer render presets/default.json -o out/default.png --size 1024
     """
     from ..imageio import image_kind, read_render_info, read_spec_from_image, write_images
+    from ..scaleout import scheduler_address
     from ..spec import load_spec
 
     outputs = list(output)
@@ -162,6 +185,22 @@ def render(
                 )
 
     filtered = default_antialias if antialias is None else antialias
+    address = scheduler_address(scheduler)
+    if tile is not None or address is not None or jobs != 1:
+        _render_in_tiles(
+            spec,
+            width,
+            height,
+            effective_window,
+            outputs,
+            tile,
+            jobs,
+            address,
+            backend,
+            filtered,
+            requested_channels,
+        )
+        return
     rendered: tuple[str, ...] | None = requested_channels
     if requested_channels is not None and "value" not in requested_channels:
         if any(image_kind(path) == "display" for path in outputs):
@@ -247,3 +286,84 @@ def validate(
     sys.stdout.flush()
     if bad:
         raise typer.Exit(EXIT_BAD_INPUT)
+
+
+def _render_in_tiles(
+    spec: NoiseSpec,
+    width: int,
+    height: int,
+    window: Sequence[float],
+    outputs: Sequence[str],
+    tile: int | None,
+    jobs: int,
+    address: str | None,
+    backend: BackendName,
+    antialias: bool,
+    channels: tuple[str, ...] | None,
+) -> None:
+    """``render`` in tiles (``--tile``/``--jobs``/``--scheduler``), into tiled EXRs."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+    from ..scaleout import DEFAULT_TILE, check_tile, connect, render_tiled
+
+    for path in outputs:
+        if os.path.splitext(path)[1].lower() != ".exr":
+            raise typer.BadParameter(
+                f"{path}: a tiled render writes EXR only (.exr); render PNGs without --tile, "
+                "--jobs and --scheduler",
+                param_hint="'-o'",
+            )
+    side = DEFAULT_TILE if tile is None else tile
+    try:
+        check_tile(side)
+    except ValueError as error:
+        raise typer.BadParameter(str(error).removeprefix("tile: "), param_hint="'--tile'") from None
+    if jobs < 0:
+        raise typer.BadParameter(f"{jobs} is out of range; allowed: >= 0", param_hint="'--jobs'")
+    client = connect(address) if address is not None else None  # before anything is written
+    info: dict[str, object] = {"window": list(window)}
+    if antialias:
+        info["antialias"] = True
+    errors = Console(stderr=True, soft_wrap=True, highlight=False)
+    try:
+        columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn())
+        with _output_directories(outputs), Progress(*columns, console=errors) as bar:
+            where = "cluster" if client is not None else f"{jobs} job{'s' * (jobs != 1)}"
+            task = bar.add_task(f"tiles ({where})", total=None)
+
+            def advance(done: int, total: int) -> None:
+                bar.update(task, completed=done, total=total)
+
+            result = render_tiled(
+                spec,
+                width,
+                height,
+                window,
+                outputs,
+                tile=side,
+                backend=backend.value,
+                antialias=antialias,
+                channels=channels,
+                render_info=info,
+                jobs=jobs,
+                client=client,
+                progress=advance,
+            )
+    finally:
+        if client is not None:
+            client.close()
+    console = _console()
+    used = "+".join(result.backends)
+    console.print(
+        Text(
+            f"rendered {spec.name!r} {width}x{height} over {_format_window(window)} "
+            f"(seed {spec.seed}, backend {used}{', anti-aliased' if antialias else ''}) in "
+            f"{result.tiles} tiles of {side}x{side} ({where}) in {result.seconds:.3f} s"
+        )
+    )
+    if len(result.backends) > 1:
+        sys.stderr.write("warning: the workers rendered tiles on both backends (they agree to ")
+        sys.stderr.write(f"rounding); the EXR's render info names {result.backends[0]}\n")
+    for path in outputs:
+        described = _describe_output(path, 8, spec, channels)
+        console.print(Text(f"wrote {path} ({described}, tiled)"))

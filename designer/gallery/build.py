@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import concurrent.futures
 import dataclasses
-import multiprocessing
-import os
 import sys
 import time
 import warnings
@@ -17,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..atomic import write_text
+from ..scaleout import connect, cpu_count, run_tasks, worker_count
 from .page import render_index
 from .plan import (
     CONTACT_SHEET,
@@ -36,26 +34,15 @@ from .sheet import _read_rgb, write_contact_sheet
 from .tasks import _cached, _Outcome, _render_task, _resolve_backend, _Task
 
 if TYPE_CHECKING:
+    from distributed import Client
     from rich.console import Console
-
-
-def _pool(jobs: int) -> concurrent.futures.ProcessPoolExecutor:
-    context = multiprocessing.get_context("spawn")
-    return concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=context)
 
 
 def _job_count(jobs: int, pending: int) -> int:
     if jobs < 0:
         raise ValueError(f"jobs: {jobs} is out of range; allowed: >= 0 (0: one per CPU core)")
-    wanted = _cpu_count() if jobs == 0 else jobs
+    wanted = cpu_count() if jobs == 0 else jobs
     return max(1, min(wanted, pending))
-
-
-def _cpu_count() -> int:
-    """CPU cores this process may run on (its affinity mask where the OS has one)."""
-    if hasattr(os, "sched_getaffinity"):
-        return max(1, len(os.sched_getaffinity(0)))
-    return os.cpu_count() or 1
 
 
 def build_gallery(
@@ -69,6 +56,7 @@ def build_gallery(
     *,
     console: Console | None = None,
     antialias: bool = False,
+    scheduler: str | None = None,
 ) -> GalleryResult:
     """Render presets into a gallery: images, spectra, specs, a contact sheet and a web page.
 
@@ -97,6 +85,11 @@ def build_gallery(
     antialias : bool
         Render with the analytic pixel filter (as :func:`designer.render`); the spectra are
         then scored against the filtered theory. Part of the cache key.
+    scheduler : str, optional
+        Address of a Dask scheduler (``tcp://HOST:8786``): the presets render on its workers
+        (``jobs`` is then ignored), each resolving backend "auto" itself, and write their files
+        into ``out_dir``, which must be the same path on every worker (:mod:`designer.scaleout`).
+        Same files, same cache as a local build.
 
     Returns
     -------
@@ -107,17 +100,11 @@ def build_gallery(
     ------
     ValueError
         If ``size``, ``jobs`` or ``backend`` is out of range, or ``inputs`` names no preset.
+    designer.scaleout.SchedulerUnreachable
+        (a ValueError) If no scheduler answers at ``scheduler``; nothing is written then.
     designer.BackendUnavailable
         If ``backend="gpu"`` and no GPU context can be made.
     """
-    from rich.console import Console
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-    )
 
     started = time.perf_counter()
     if isinstance(size, bool) or not isinstance(size, int) or not MIN_SIZE <= size <= MAX_SIZE:
@@ -130,7 +117,48 @@ def build_gallery(
     if not files:
         shown = ", ".join(str(item) for item in inputs) or "(nothing)"
         raise ValueError(f"no presets found in {shown}")
-    out = Path(out_dir)
+    client = connect(scheduler) if scheduler is not None else None  # before anything is written
+    try:
+        return _build(
+            files,
+            Path(out_dir),
+            size,
+            jobs,
+            force,
+            backend,
+            progress,
+            console,
+            antialias,
+            client,
+            started,
+        )
+    finally:
+        if client is not None:
+            client.close()
+
+
+def _build(
+    files: list[Path],
+    out: Path,
+    size: int,
+    jobs: int,
+    force: bool,
+    backend: str,
+    progress: bool,
+    console: Console | None,
+    antialias: bool,
+    client: Client | None,
+    started: float,
+) -> GalleryResult:
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+    )
+
     out.mkdir(parents=True, exist_ok=True)
     err_console = console or Console(stderr=True)
     out_console = console or Console()
@@ -149,7 +177,7 @@ def build_gallery(
             name=entry.name,
             spec_json=canonical_json(entry.spec),
             source=str(entry.source),
-            directory=str(out / entry.name),
+            directory=str((out / entry.name).resolve()),  # the same path on every worker
             size=size,
             backend=backend,
             key=cache_key(entry.spec, size, antialias),
@@ -175,13 +203,15 @@ def build_gallery(
     cached_backends = {result.backend for result in results.values() if result.status == "cached"}
     if backend == "auto" and len(cached_backends) == 1:
         used_backend = str(cached_backends.pop())
-    if tasks:
+    if tasks and client is None:  # on a cluster each worker resolves "auto" itself
         used_backend, note = _resolve_backend(backend)
         if note is not None:
             notes.append(note)
             warnings.warn(note, RuntimeWarning, stacklevel=2)
         tasks = [dataclasses.replace(task, backend=used_backend) for task in tasks]
     workers = _job_count(jobs, len(tasks)) if tasks else 1
+    if client is not None:
+        workers = worker_count(client, jobs)
 
     for entry in entries:
         if entry.error is not None and progress:
@@ -201,7 +231,7 @@ def build_gallery(
                 spec=spec,
                 width=outcome.width,
                 height=outcome.height,
-                backend=task.backend,
+                backend=outcome.backend or task.backend,
             )
         else:
             results[task.index] = PresetResult(
@@ -212,7 +242,7 @@ def build_gallery(
                 failure="render",
                 error=outcome.error,
                 spec=spec,
-                backend=task.backend,
+                backend=outcome.backend or task.backend,
             )
             if progress:
                 err_console.print(
@@ -229,41 +259,42 @@ def build_gallery(
         TimeElapsedColumn(),
     )
     with Progress(*columns, console=err_console, disable=not progress, transient=False) as bar:
-        bar_task = bar.add_task(
-            f"gallery ({used_backend}, {workers} job{'s' * (workers > 1)})", total=len(entries)
+        where = (
+            f"cluster, {workers} worker thread{'s' * (workers > 1)}"
+            if client
+            else (f"{used_backend}, {workers} job{'s' * (workers > 1)}")
         )
+        bar_task = bar.add_task(f"gallery ({where})", total=len(entries))
         bar.advance(bar_task, len(entries) - len(tasks))
-        if workers == 1:
-            for task in tasks:
-                bar.update(bar_task, description=f"rendering {task.name}")
-                finish(task, _render_task(task))
-                bar.advance(bar_task)
-        else:
-            with _pool(workers) as pool:
-                try:
-                    futures = {pool.submit(_render_task, task): task for task in tasks}
-                    for future in concurrent.futures.as_completed(futures):
-                        task = futures[future]
-                        try:
-                            outcome = future.result()
-                        except Exception as error:  # the worker died
-                            outcome = _Outcome(
-                                task.index,
-                                0.0,
-                                error=_one_line(f"worker failed: {type(error).__name__}: {error}"),
-                            )
-                        finish(task, outcome)
-                        bar.update(bar_task, description=f"rendered {task.name}")
-                        bar.advance(bar_task)
-                except BaseException:
-                    pool.shutdown(wait=True, cancel_futures=True)
-                    raise
+        for position, outcome, error in run_tasks(
+            _render_task,
+            [(task,) for task in tasks],
+            jobs=workers,
+            client=client,
+            names=[f"gallery-{task.name}" for task in tasks],
+        ):
+            task = tasks[position]
+            if error is not None:  # the worker died (or the cluster gave up on it)
+                outcome = _Outcome(
+                    task.index,
+                    0.0,
+                    error=_one_line(f"worker failed: {type(error).__name__}: {error}"),
+                )
+            finish(task, outcome)
+            bar.update(bar_task, description=f"rendered {task.name}")
+            bar.advance(bar_task)
         bar.update(bar_task, description="writing contact sheet and page")
         ordered, sheet = _write_sheet(out, [results[i] for i in range(len(entries))], size)
         index_path = out / INDEX_HTML
         write_text(index_path, render_index(ordered, size, sheet is not None, used_backend))
         bar.update(bar_task, description="gallery done")
 
+    if client is not None:
+        rendered = sorted(
+            {r.backend for r in results.values() if r.status != "cached" and r.backend}
+        )
+        if rendered:
+            used_backend = "+".join(rendered)
     result = GalleryResult(
         out_dir=out,
         presets=ordered,
@@ -320,12 +351,13 @@ def gallery_command(
     force: bool,
     backend: str,
     antialias: bool = False,
+    scheduler: str | None = None,
 ) -> int:
     """``gabor-designer gallery``: build a gallery and return the exit status.
 
     Parameters
     ----------
-    inputs, out_dir, size, jobs, force, backend, antialias
+    inputs, out_dir, size, jobs, force, backend, antialias, scheduler
         As in :func:`build_gallery` (progress bar and summary table shown).
 
     Returns
@@ -352,6 +384,7 @@ def gallery_command(
                 force=force,
                 backend=backend,
                 antialias=antialias,
+                scheduler=scheduler,
             )
     except ValueError as error:
         stderr.print(

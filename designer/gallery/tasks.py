@@ -121,6 +121,7 @@ class _Outcome:
     height: int = 0
     error: str | None = None
     detail: str | None = None
+    backend: str | None = None
 
 
 def _log_spectrum(values: NDArray[np.float64], floor: float) -> NDArray[np.float64]:
@@ -215,7 +216,8 @@ def _render_files(task: _Task, start: float) -> _Outcome:
     files["key"].unlink(missing_ok=True)  # stale until everything below is written
 
     width, height = image_size(spec, task.size)
-    backend: api.Backend = "gpu" if task.backend == "gpu" else "cpu"
+    used = _process_backend() if task.backend == "auto" else task.backend
+    backend: api.Backend = "gpu" if used == "gpu" else "cpu"
     x0, y0, x1, y1 = spec.view.window
     spacing = ((x1 - x0) / width, (y1 - y0) / height)
     pixel_filter = (spacing[0] / 2, spacing[1] / 2) if task.antialias else None
@@ -242,7 +244,7 @@ def _render_files(task: _Task, start: float) -> _Outcome:
             raise ValueError("render produced non-finite values")
         report = spectrum_report(spec, noise, spacing, pixel_filter=pixel_filter)
 
-    info: dict[str, Any] = {"backend": task.backend, "gallery": RENDERER_ID}
+    info: dict[str, Any] = {"backend": backend, "gallery": RENDERER_ID}
     if task.antialias:
         info["antialias"] = True
     write_images([files["exr"], files["png"]], noise, spec, 8, render_info=info)
@@ -251,7 +253,7 @@ def _render_files(task: _Task, start: float) -> _Outcome:
         figure.savefig(temp, format="png", dpi=SPECTRUM_DPI, metadata={"Software": RENDERER_ID})
     write_text(files["json"], dumps_spec(spec))
     if spec.view.periodic:
-        _write_periodic_outputs(spec, noise, files, task.backend, info, task.antialias)
+        _write_periodic_outputs(spec, noise, files, backend, info, task.antialias)
     if "material" in files:
         from ..imageio import write_display_image
 
@@ -266,12 +268,14 @@ def _render_files(task: _Task, start: float) -> _Outcome:
         "size": task.size,
         "width": width,
         "height": height,
-        "backend": task.backend,
+        "backend": backend,
         "fidelity": report.fidelity,
         "render_seconds": round(seconds, 4),
     }
     write_text(files["key"], json.dumps(record, indent=2) + "\n")
-    return _Outcome(task.index, seconds, fidelity=report.fidelity, width=width, height=height)
+    return _Outcome(
+        task.index, seconds, fidelity=report.fidelity, width=width, height=height, backend=backend
+    )
 
 
 def _cached(task: _Task) -> dict[str, Any] | None:
@@ -294,6 +298,18 @@ def _cached(task: _Task) -> dict[str, Any] | None:
 
 # --------------------------------------------------------------------------------------------
 # Backend selection
+
+
+def _process_backend() -> str:
+    """Backend "auto" resolved in this process (a cluster worker): "gpu" if it can make a GL 4.3
+    context, else "cpu" (no warning: the outcome records the backend)."""
+    from .. import api
+
+    try:
+        api._gpu()
+    except api.BackendUnavailable:
+        return "cpu"
+    return "gpu"
 
 
 def _resolve_backend(backend: str) -> tuple[str, str | None]:
