@@ -76,6 +76,7 @@ bench: system-deps $(STAMP)
 	$(BIN)/python bench/bench_gui.py
 	$(BIN)/python bench/bench_bake.py
 	$(BIN)/python bench/bench_fit.py
+	$(BIN)/python bench/bench_cluster.py
 
 # The documentation site, into site/ (open site/index.html; offline, no server). Warnings are
 # errors. The executed notebooks and the gallery renders are cached in build/docs/, so a

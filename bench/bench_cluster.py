@@ -1,0 +1,143 @@
+"""Scale-out figures: a gallery on the local pool vs a local 2-worker Dask cluster, and a huge
+tiled render (seconds, peak memory per process).
+
+Run: ``.venv/bin/python bench/bench_cluster.py [--size 256] [--side 16384] [--tile 1024]``.
+Everything runs on this machine (the cluster is ``LocalCluster(host="127.0.0.1")``), so the
+cluster cannot be faster than the pool here: the figures show its overhead. Peak memory is
+each process's ``ru_maxrss`` (Linux: KiB), the client's and every worker's.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _peak_mib() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def _children_peak_mib() -> float:
+    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--size", type=int, default=256, help="gallery render size, pixels")
+    parser.add_argument("--side", type=int, default=16384, help="tiled render side, pixels")
+    parser.add_argument("--tile", type=int, default=1024, help="tile side, pixels")
+    parser.add_argument("--backend", default="auto", help="auto, gpu or cpu")
+    parser.add_argument("--skip-gallery", action="store_true")
+    args = parser.parse_args()
+
+    from distributed import Client, LocalCluster
+
+    import designer
+    from designer.gallery import build_gallery
+    from designer.scaleout import render_tiled
+
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores", flush=True)
+    presets = sorted((ROOT / "presets").glob("*.json"))
+    with tempfile.TemporaryDirectory() as scratch:
+        out = Path(scratch)
+        with (
+            LocalCluster(
+                n_workers=2,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address=None,
+            ) as cluster,
+            Client(cluster) as client,
+        ):
+            if not args.skip_gallery:
+                start = time.perf_counter()
+                build_gallery(
+                    presets,
+                    out / "pool",
+                    args.size,
+                    jobs=2,
+                    force=True,
+                    backend=args.backend,
+                    progress=False,
+                )
+                pool = time.perf_counter() - start
+                start = time.perf_counter()
+                build_gallery(
+                    presets,
+                    out / "cluster",
+                    args.size,
+                    force=True,
+                    backend=args.backend,
+                    progress=False,
+                    scheduler=cluster.scheduler_address,
+                )
+                remote = time.perf_counter() - start
+                print(
+                    f"gallery of {len(presets)} presets at {args.size} px: local pool (2 jobs) "
+                    f"{pool:.1f} s, local 2-worker cluster {remote:.1f} s "
+                    f"({remote / pool:.2f}x)",
+                    flush=True,
+                )
+
+            spec = designer.load_spec(ROOT / "presets" / "default.json")
+            path = out / "huge.exr"
+            start = time.perf_counter()
+            result = render_tiled(
+                spec,
+                args.side,
+                args.side,
+                spec.view.window,
+                [path],
+                tile=args.tile,
+                backend=args.backend,
+                client=client,
+            )
+            seconds = time.perf_counter() - start
+            workers = client.run(_peak_mib)
+            size = path.stat().st_size / 2**20
+            whole = args.side * args.side * 4 / 2**20
+            print(
+                f"tiled render {args.side}x{args.side} ({result.tiles} tiles of {args.tile}, "
+                f"backend {'+'.join(result.backends)}) on the 2-worker cluster: {seconds:.1f} s "
+                f"({args.side**2 / seconds / 1e6:.2f} Msamples/s), EXR {size:.0f} MiB; "
+                f"the whole image would be {whole:.0f} MiB of float32",
+                flush=True,
+            )
+            print(
+                f"  peak RSS: client {_peak_mib():.0f} MiB, workers "
+                + ", ".join(f"{mib:.0f} MiB" for mib in workers.values()),
+                flush=True,
+            )
+            path.unlink()
+        client_before = _peak_mib()
+        start = time.perf_counter()
+        result = render_tiled(
+            spec,
+            args.side,
+            args.side,
+            spec.view.window,
+            [path],
+            tile=args.tile,
+            backend=args.backend,
+            jobs=2,
+        )
+        seconds = time.perf_counter() - start
+        print(
+            f"tiled render {args.side}x{args.side} on the local pool (2 jobs): {seconds:.1f} s; "
+            f"peak RSS: client {max(client_before, _peak_mib()):.0f} MiB, largest pool process "
+            f"{_children_peak_mib():.0f} MiB",
+            flush=True,
+        )
+    sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    main()
