@@ -362,8 +362,10 @@ def _render_in_tiles(
         )
     )
     if len(result.backends) > 1:
-        sys.stderr.write("warning: the workers rendered tiles on both backends (they agree to ")
-        sys.stderr.write(f"rounding); the EXR's render info names {result.backends[0]}\n")
+        sys.stderr.write(
+            "warning: the workers rendered tiles on both backends (they agree to rounding, "
+            "not bit for bit); the EXR's render info names the first tile's backend\n"
+        )
     for path in outputs:
         described = _describe_output(path, 8, spec, channels)
         console.print(Text(f"wrote {path} ({described}, tiled)"))
