@@ -6,8 +6,11 @@ user's mistake (a bad file, an unwritable path): the design is kept.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from designer.gui import files
 from designer.gui.session import DialogState, Session
+from designer.gui.shortcuts import shortcut_text
 from designer.gui.state import Edit, redo, remap_after_remove, remove_region, undo
 from designer.gui.widgets import try_edit
 from designer.spec import SpecError, load_spec, save_spec
@@ -165,3 +168,77 @@ def open_window(label: str) -> None:
     if window is not None:
         window.is_visible = True
         window.focus_window_at_next_frame = True
+
+
+def hold_as_b(session: Session) -> None:
+    """Compare > Hold as B: snapshot the current design as B (rendered once, then cached)."""
+    session.compare.hold(session.state.spec)
+    open_window("Compare")
+    session.state.status = (
+        f"held the design as B; {shortcut_text('flip_ab')} shows A / B, "
+        f"{shortcut_text('split_ab')} splits"
+    )
+
+
+def release_b(session: Session) -> None:
+    """Compare > Release B: only A is shown again."""
+    session.compare.release()
+    session.state.status = "released B"
+
+
+def _needs_b(session: Session) -> bool:
+    if session.compare.held is None:
+        session.state.status = f"nothing held as B: Hold as B ({shortcut_text('hold_b')}) first"
+        return False
+    return True
+
+
+def flip_ab(session: Session) -> None:
+    """Show B if A (or the split) is shown, else A."""
+    if _needs_b(session):
+        mode = session.compare.flip()
+        session.state.status = "showing B (read-only; edits act on A)" if mode == "b" else "A"
+
+
+def split_ab(session: Session) -> None:
+    """Show A and B side by side (split line), or A again."""
+    if _needs_b(session):
+        mode = session.compare.toggle_split()
+        session.state.status = "A | B split" if mode == "split" else "showing A"
+
+
+def toggle_help(session: Session) -> None:
+    """Show or hide the Help window (keys and mouse gestures)."""
+    session.help_open = not session.help_open
+
+
+def _save(session: Session) -> None:
+    save_file(session)
+
+
+def _save_as_prompt(session: Session) -> None:
+    session.dialog = DialogState("save_as", session.state.path or "", True)
+
+
+def _open_prompt(session: Session) -> None:
+    session.dialog = DialogState("open", session.state.path or "", True)
+
+
+def _delete_selected(session: Session) -> None:
+    if session.state.selection is not None:
+        session.apply(remove_region_edit(session, session.state.selection))
+
+
+SHORTCUT_ACTIONS: dict[str, Callable[[Session], None]] = {
+    "undo": undo_edit,
+    "redo": redo_edit,
+    "save": _save,
+    "save_as": _save_as_prompt,
+    "open": _open_prompt,
+    "delete_region": _delete_selected,
+    "hold_b": hold_as_b,
+    "flip_ab": flip_ab,
+    "split_ab": split_ab,
+    "help": toggle_help,
+}
+"""What each action of :data:`designer.gui.shortcuts.SHORTCUTS` does (keys and menus)."""

@@ -32,9 +32,11 @@ import numpy as np
 
 from designer.gui import files
 from designer.gui.actions import (
+    SHORTCUT_ACTIONS,
     export_image,
     open_file,
     redo_edit,
+    release_b,
     remove_region_edit,
     request_exit,
     save_file,
@@ -43,6 +45,7 @@ from designer.gui.actions import (
 from designer.gui.dialogs import gui_popups
 from designer.gui.frame import (
     update_bake,
+    update_compare,
     update_fft,
     update_fit,
     update_heat,
@@ -50,10 +53,12 @@ from designer.gui.frame import (
     update_thumbnails,
     update_title,
 )
+from designer.gui.help import gui_help
 from designer.gui.panels import PANELS, Panel
 from designer.gui.preview import frame_stats
 from designer.gui.replay import ReplayDrag
 from designer.gui.session import BACKEND_ENV, PRESETS_ENV, DialogState, Options, Session
+from designer.gui.shortcuts import SHORTCUTS, imgui_key_names, shortcut_text
 from designer.gui.state import AppState
 from designer.gui.widgets import u32
 from designer.spec import NoiseSpec, SpecError, load_spec, parse_spec
@@ -102,6 +107,7 @@ def _frame_tick(session: Session) -> None:
     update_thumbnails(session)
     update_bake(session)
     update_fit(session)
+    update_compare(session)
     session.autosaver.update(state.spec, state.path, state.dirty)
     update_title(session)
     if session.replay is not None:
@@ -117,11 +123,11 @@ def gui_menus(session: Session) -> None:
     state = session.state
     session.menu_window = imgui.internal.get_current_window().name  # for scripted tests
     if imgui.begin_menu("File"):
-        if imgui.menu_item_simple("Open...", "Ctrl+O"):
+        if imgui.menu_item_simple("Open...", shortcut_text("open")):
             session.dialog = DialogState("open", state.path or "", True)
-        if imgui.menu_item_simple("Save", "Ctrl+S"):
+        if imgui.menu_item_simple("Save", shortcut_text("save")):
             save_file(session)
-        if imgui.menu_item_simple("Save As...", "Ctrl+Shift+S"):
+        if imgui.menu_item_simple("Save As...", shortcut_text("save_as")):
             session.dialog = DialogState("save_as", state.path or "", True)
         imgui.separator()
         if imgui.menu_item_simple("Import from image..."):
@@ -143,16 +149,24 @@ def gui_menus(session: Session) -> None:
         undo_label = state.history.undo_label
         redo_label = state.history.redo_label
         if imgui.menu_item_simple(
-            f"Undo {undo_label or ''}".strip(), "Ctrl+Z", False, undo_label is not None
+            f"Undo {undo_label or ''}".strip(),
+            shortcut_text("undo"),
+            False,
+            undo_label is not None,
         ):
             undo_edit(session)
         if imgui.menu_item_simple(
-            f"Redo {redo_label or ''}".strip(), "Ctrl+Shift+Z", False, redo_label is not None
+            f"Redo {redo_label or ''}".strip(),
+            shortcut_text("redo"),
+            False,
+            redo_label is not None,
         ):
             redo_edit(session)
         imgui.separator()
         selected = state.selection is not None
-        if imgui.menu_item_simple("Delete region", "Delete", False, selected):
+        if imgui.menu_item_simple(
+            "Delete region", shortcut_text("delete_region"), False, selected
+        ):
             session.apply(remove_region_edit(session, state.selection or 0))
         imgui.end_menu()
     if imgui.begin_menu("Canvas"):
@@ -162,7 +176,32 @@ def gui_menus(session: Session) -> None:
         if imgui.menu_item_simple("Fit view"):
             state.fit_canvas = True
         imgui.end_menu()
+    _compare_menu(session)
+    if imgui.begin_menu("Help"):
+        if imgui.menu_item_simple("Keys and mouse", shortcut_text("help"), session.help_open):
+            SHORTCUT_ACTIONS["help"](session)
+        imgui.end_menu()
     imgui.text_disabled(f"   {state.title}")
+
+
+def _compare_menu(session: Session) -> None:
+    """Compare: Hold as B, show A / B, the split, Release B (the keys from SHORTCUTS)."""
+    from imgui_bundle import imgui
+
+    compare = session.compare
+    held = compare.held is not None
+    if imgui.begin_menu("Compare"):
+        if imgui.menu_item_simple("Hold as B", shortcut_text("hold_b")):
+            SHORTCUT_ACTIONS["hold_b"](session)
+        if imgui.menu_item_simple("Show B", shortcut_text("flip_ab"), compare.mode == "b", held):
+            SHORTCUT_ACTIONS["flip_ab"](session)
+        if imgui.menu_item_simple(
+            "A | B split", shortcut_text("split_ab"), compare.mode == "split", held
+        ):
+            SHORTCUT_ACTIONS["split_ab"](session)
+        if imgui.menu_item_simple("Release B", "", False, held):
+            release_b(session)
+        imgui.end_menu()
 
 
 def _shader_name(spec: NoiseSpec, target: str) -> str:
@@ -177,27 +216,23 @@ def _bake_dir(spec: NoiseSpec) -> str:
     return f"{_file_stem(spec.name)}-textures"
 
 
-def _shortcuts(session: Session) -> None:
+def handle_shortcuts(session: Session) -> str | None:
+    """Run the action of the first chord of :data:`~designer.gui.shortcuts.SHORTCUTS`
+    pressed this frame (none while a text field has the keyboard); returns its name."""
     from imgui_bundle import imgui
 
-    io = imgui.get_io()
-    if io.want_text_input:
-        return
-    ctrl, shift = imgui.Key.mod_ctrl, imgui.Key.mod_shift
-    if imgui.is_key_chord_pressed(ctrl | imgui.Key.z):
-        undo_edit(session)
-    elif imgui.is_key_chord_pressed(ctrl | shift | imgui.Key.z) or imgui.is_key_chord_pressed(
-        ctrl | imgui.Key.y
-    ):
-        redo_edit(session)
-    elif imgui.is_key_chord_pressed(ctrl | imgui.Key.s):
-        save_file(session)
-    elif imgui.is_key_chord_pressed(ctrl | shift | imgui.Key.s):
-        session.dialog = DialogState("save_as", session.state.path or "", True)
-    elif imgui.is_key_chord_pressed(ctrl | imgui.Key.o):
-        session.dialog = DialogState("open", session.state.path or "", True)
-    elif imgui.is_key_pressed(imgui.Key.delete) and session.state.selection is not None:
-        session.apply(remove_region_edit(session, session.state.selection))
+    if imgui.get_io().want_text_input:
+        return None
+    for row in SHORTCUTS:
+        for chord in row.chords:
+            key, mods = imgui_key_names(chord)
+            combined = getattr(imgui.Key, key)
+            for mod in mods:
+                combined = combined | getattr(imgui.Key, mod)
+            if imgui.is_key_chord_pressed(combined):
+                SHORTCUT_ACTIONS[row.action](session)
+                return row.action
+    return None
 
 
 def gui_status(session: Session) -> None:
@@ -317,8 +352,9 @@ def _window(session: Session, panel: Panel) -> Any:
 
 
 def _shortcuts_and_popups(session: Session) -> None:
-    _shortcuts(session)
+    handle_shortcuts(session)
     gui_popups(session)
+    gui_help(session)
 
 
 def _split(initial: str, new: str, direction: Any, ratio: float) -> Any:

@@ -16,6 +16,7 @@ from designer.gui.actions import (
 )
 from designer.gui.session import Session
 from designer.gui.state import Edit
+from designer.gui.widgets import number
 
 _DIALOG_TITLES = {
     "open": "Open spec",
@@ -58,7 +59,9 @@ def _export_options(session: Session) -> None:
         )
     elif dialog.mode == "import_image":
         imgui.set_next_item_width(200)
-        _, dialog.regions = imgui.slider_int("most regions", dialog.regions, 1, 16)
+        _, dialog.regions = number(
+            "import.regions", imgui.slider_int, "most regions", dialog.regions, 1, 16
+        )
         imgui.text_disabled(
             "replaces the regions, bandwidth and colormap (one undo step); the fit runs in "
             "the background"

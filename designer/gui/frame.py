@@ -17,6 +17,7 @@ from designer.gui import files
 from designer.gui.jobs import (
     FFT_SEGMENT,
     THUMB_SIZE,
+    CompareJob,
     HeatJob,
     MeasuredHeatJob,
     MeasureJob,
@@ -297,6 +298,96 @@ def update_fft(session: Session) -> None:
                 session.fidelity = fidelity(m_values, e_values)
             except ValueError:
                 session.fidelity = None
+
+
+def _colour_upload(session: Session, name: str, spec: NoiseSpec, image: Any) -> None:
+    from designer.colormap import apply_colormap
+
+    array = np.asarray(image, dtype=np.float32)
+    rgb = apply_colormap(array, spec.colormap.resolved_stops(), spec.output.display_span)
+    session.gl.upload(name, array.shape[1], array.shape[0], rgba8(rgb))
+
+
+def update_compare(session: Session) -> None:
+    """A/B compare: B's preview, FFT estimate and canvas heat map (textures ``preview_b``,
+    ``fft_measured_b``, ``fft_analytic_b``, ``heat_b``).
+
+    B is rendered once when held and again when the view (window, anti-aliasing) changes, at
+    the full preview size, and only while A is still (no drag, A's full preview on screen), so
+    B never slows A's drag frames; on the GPU the render runs here (one frame), its FFT
+    estimate and the CPU fallback's render in a worker process. The heat map of B is made
+    while B is on screen, for the canvas's view, when not dragging.
+    """
+    compare = session.compare
+    held = compare.held
+    view = compare.view
+    worker, heat_worker = session.compare_worker, session.compare_heat_worker
+    result = worker.take() if worker is not None else None
+    heat_result = heat_worker.take() if heat_worker is not None else None
+    if held is None:
+        return
+    decades = session.state.flags.log_floor_decades
+    if result is not None and result.key.key == view.requested:
+        spec, window = result.key.key[0], result.key.key[1]
+        if result.value is None:
+            session.state.status = f"B: render failed: {result.error}"
+        else:
+            image, measured, expected = result.value
+            if result.key.image is None:  # rendered by the worker (CPU)
+                _colour_upload(session, "preview_b", spec, image)
+                view.window = window
+            view.key, view.requested = result.key.key, None
+            view.measured, view.expected = measured, expected
+            session.gl.upload(
+                "fft_measured_b", FFT_SEGMENT, FFT_SEGMENT, spectrum_rgba(measured, decades)
+            )
+            session.gl.upload(
+                "fft_analytic_b", FFT_SEGMENT, FFT_SEGMENT, spectrum_rgba(expected, decades)
+            )
+            from designer.spectrum import fidelity
+
+            try:
+                view.fidelity = fidelity(measured, expected)
+            except ValueError:
+                view.fidelity = None
+    if heat_result is not None and heat_result.value is not None:
+        job = heat_result.key
+        if job.spec == held:
+            session.gl.upload("heat_b", job.grid, job.grid, heat_result.value)
+            view.heat_bounds = job.bounds
+    state = session.state
+    if state.drag is not None or not session.scheduler.is_final:
+        return  # A first: B waits until A is still
+    window = state.shown_window
+    filtered = _filtered(session, held, window)
+    key = (held, window, session.scheduler.full, filtered)
+    if worker is not None and key not in (view.key, view.requested):
+        view.requested = key
+        rendered: NDArray[np.float32] | None = None
+        if session.gl.gpu is not None:
+            size = session.scheduler.full
+            try:
+                rendered = session.gl.gpu.render(held, size, size, window, antialias=filtered)
+            except Exception as error:  # shown on the status line; the CPU worker tries
+                state.status = f"B: GPU render failed ({type(error).__name__}: {error})"
+            else:
+                _colour_upload(session, "preview_b", held, rendered)
+                view.window = window
+            finally:
+                if session.gl.ctx is not None:
+                    session.gl.ctx.screen.use()
+        worker.submit(CompareJob(key, rendered))
+    if (
+        heat_worker is not None
+        and compare.shows_b
+        and state.flags.show_heatmap
+        and state.canvas.width >= 2
+    ):
+        visible = tuple(round(v, 6) for v in state.canvas.bounds())
+        heat_key = (held, visible, decades, HEAT_GRID)
+        if heat_key != view.heat_key:
+            view.heat_key = heat_key
+            heat_worker.submit(HeatJob(held, visible, HEAT_GRID, decades))  # type: ignore[arg-type]
 
 
 def update_thumbnails(session: Session) -> None:

@@ -15,14 +15,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from designer.gui import files
+from designer.gui.compare import Compare
 from designer.gui.jobs import (
     BakeJob,
+    CompareJob,
     FitJob,
     HeatJob,
     MeasuredHeatJob,
     MeasureJob,
     PreviewJob,
     bake_texture_set,
+    compare_b,
     expected_spectrum,
     fit_exemplar,
     heat_map,
@@ -243,6 +246,22 @@ class Session:
     measure_throttle: Throttle = field(default_factory=lambda: Throttle(MEASURE_INTERVAL_DRAG))
     measure_pending: bool = False
     was_dragging: bool = False
+    compare: Compare = field(default_factory=Compare)
+    """A/B compare: the design held as B, what is shown, B's images and figures."""
+    compare_worker: (
+        LatestWorker[CompareJob, tuple[NDArray[np.float32], NDArray[Any], NDArray[Any]]] | None
+    ) = None
+    compare_heat_worker: LatestWorker[HeatJob, bytes] | None = None
+    help_open: bool = False
+    """Whether the Help window (F1) is shown."""
+    drawn_lines: dict[str, list[str]] = field(default_factory=dict)
+    """The text lines the Help window and the Compare panel drew in the last frame, by window
+    (what the end-to-end tests read)."""
+    preview_split_x: float | None = None
+    """Screen x of the A | B split line in the preview, when drawn."""
+    preview_texture_drawn: str = ""
+    """Texture(s) the Preview panel drew this frame: "preview", "preview_b" or both
+    ("preview|preview_b", the split)."""
 
     def start_workers(self) -> None:
         """Start the background threads and their worker processes.
@@ -283,6 +302,9 @@ class Session:
         self.thumb_worker = LatestWorker(thumbnails, "gui-thumbs", aux_pool)
         self.bake_worker = LatestWorker(bake_texture_set, "gui-bake", aux_pool)
         self.fit_worker = LatestWorker(fit_exemplar, "gui-fit", fit_pool)
+        # B of the A/B compare: asked for only while A is still (see frame.update_compare).
+        self.compare_worker = LatestWorker(compare_b, "gui-compare", aux_pool)
+        self.compare_heat_worker = LatestWorker(heat_map, "gui-heat-b", aux_pool)
 
     def heat_worker_idle(self) -> bool:
         """Whether both heat-map workers (analytic and measured) are idle."""
@@ -300,6 +322,8 @@ class Session:
             self.thumb_worker,
             self.bake_worker,
             self.fit_worker,
+            self.compare_worker,
+            self.compare_heat_worker,
         )
 
     def workers_idle(self) -> bool:

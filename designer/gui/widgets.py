@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
+from designer.gui.fields import FIELDS, tooltip
 from designer.gui.messages import refusal
 from designer.gui.session import Session
 from designer.gui.state import AppState, Edit
@@ -24,6 +26,43 @@ def u32(r: float, g: float, b: float, a: float = 1.0) -> int:
     from imgui_bundle import imgui
 
     return int(imgui.color_convert_float4_to_u32(imgui.ImVec4(r, g, b, a)))
+
+
+def number(key: str, widget: Callable[..., Any], *args: Any) -> Any:
+    """Draw the numeric imgui widget ``widget(*args)`` with the tooltip of field ``key``.
+
+    Every number field of the GUI is drawn through here, so that each has its unit on hover
+    (:data:`designer.gui.fields.FIELDS`; ``tests/gui/test_fields.py`` checks that no numeric
+    widget bypasses it). The widget stays the last item (``is_item_active`` and the like still
+    refer to it).
+
+    Parameters
+    ----------
+    key : str
+        The field's key in :data:`~designer.gui.fields.FIELDS`.
+    widget : callable
+        ``imgui.drag_float``, ``imgui.slider_int``, ... (a seed's ``imgui.input_text``).
+    *args
+        Its arguments.
+
+    Returns
+    -------
+    object
+        What the widget returns (``(changed, value)``).
+
+    Raises
+    ------
+    KeyError
+        For a key the table does not have (before anything is drawn).
+    """
+    from imgui_bundle import imgui
+
+    if key not in FIELDS:  # fails at once, not only when hovered
+        raise KeyError(f"no field {key!r} in designer.gui.fields.FIELDS")
+    result = widget(*args)
+    if imgui.is_item_hovered(imgui.HoveredFlags_.allow_when_disabled):
+        imgui.set_tooltip(tooltip(key))
+    return result
 
 
 def try_edit(session: Session, make: Callable[[], NoiseSpec], label: str) -> Edit | None:

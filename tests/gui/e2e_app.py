@@ -93,6 +93,34 @@ def main(argv: list[str]) -> int:
                 return
             ctx.yield_()
 
+    gl_calls: list[tuple[Callable[[], Any], list[Any]]] = []
+
+    def on_gl_thread(ctx: Any, func: Callable[[], Any]) -> Any:
+        """Run ``func`` on the app's thread (the GL context's; test functions run on the
+        engine's own thread) before the next render, and return its result."""
+        box: list[Any] = []
+        gl_calls.append((func, box))
+        for _ in range(100):
+            if box:
+                break
+            ctx.yield_()
+        if not box:
+            raise RuntimeError("the GL call did not run")
+        if isinstance(box[0], BaseException):
+            raise box[0]
+        return box[0]
+
+    def run_gl_calls() -> None:
+        while gl_calls:
+            func, box = gl_calls.pop(0)
+            try:
+                box.append(func())
+            except Exception as error:  # handed to the test thread
+                box.append(error)
+            finally:
+                if session.gl.ctx is not None:
+                    session.gl.ctx.screen.use()
+
     def near(a: tuple[float, ...], b: tuple[float, ...], tol: float) -> bool:
         return all(abs(x - y) <= tol for x, y in zip(a, b, strict=True))
 
@@ -473,6 +501,149 @@ def main(argv: list[str]) -> int:
         output = session.state.spec.output
         rec.check((output.mode, output.profile) == ("gabor", "square"), f"output {output}")
 
+    def t_help(ctx: Any) -> None:
+        from designer.gui.shortcuts import GESTURES, SHORTCUTS, chord_text
+
+        ctx.key_press(imgui.Key.f1)
+        ctx.yield_(3)
+        rec.check(session.help_open, "F1 did not open Help")
+        rec.check(ctx.window_info("//Help").window is not None, "Help window not shown")
+        lines = session.drawn_lines.get("Help", [])
+        for row in SHORTCUTS:  # every key of the table, with what it does
+            for chord in row.chords:
+                text = chord_text(chord)
+                rec.check(
+                    any(text in line and row.label in line for line in lines),
+                    f"Help does not list {text} ({row.label})",
+                )
+        for gesture in GESTURES:
+            rec.check(
+                any(gesture.gesture in line and gesture.panel in line for line in lines),
+                f"Help does not list {gesture.panel}: {gesture.gesture}",
+            )
+        ctx.capture_reset()
+        ctx.capture_set_filename(str(results_path.with_name("e2e-help.png")))
+        rec.check(bool(ctx.capture_screenshot(0)), "capture_screenshot failed")
+        ctx.key_press(imgui.Key.f1)
+        ctx.yield_(3)
+        rec.check(not session.help_open, "F1 did not close Help")
+        rec.check("Help" not in session.drawn_lines, "Help still drawn")
+
+    def t_compare(ctx: Any) -> None:
+        import numpy as np
+
+        from designer.colormap import apply_colormap
+        from designer.gui.preview import rgba8
+
+        compare = session.compare
+        wait_preview(ctx)
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.b)  # Hold as B
+        ctx.yield_(2)
+        held = session.state.spec
+        rec.check(compare.held == held, "Hold as B did not hold the design")
+
+        def wait_b(frames: int = 600) -> None:
+            for _ in range(frames):
+                view = compare.view
+                if view.key is not None and view.key[0] == compare.held and view.requested is None:
+                    if view.key[1] == session.state.shown_window and view.fidelity is not None:
+                        return
+                ctx.yield_()
+
+        wait_b()
+        rec.check(compare.view.fidelity is not None, "no fidelity for B")
+        # Edit A: region 1's F max. B stays as held.
+        ref = imgui.test_engine.TestRef(session.widget_ids.get("fmax0", 0))
+        f_min, f_max = held.regions[0].frequency
+        ctx.item_input_value(ref, f_max + 12.0)
+        ctx.yield_(2)
+        rec.check(session.state.spec != held, "the edit did not change A")
+        rec.check(compare.held == held, "editing A changed B")
+        wait_preview(ctx)
+        ctx.key_press(imgui.Key.backslash)
+        ctx.yield_(3)
+        rec.check(compare.mode == "b", f"backslash: mode {compare.mode}")
+        rec.check(session.preview_texture_drawn == "preview_b", session.preview_texture_drawn)
+        wait_b()
+        ctx.yield_(2)
+        tex_a, tex_b = session.gl.textures.get("preview"), session.gl.textures.get("preview_b")
+        rec.check(tex_a is not None and tex_b is not None, "no A or B texture")
+        if tex_a is not None and tex_b is not None:
+            data_a, data_b = on_gl_thread(ctx, lambda: (tex_a.read(), tex_b.read()))
+            pixels_a = np.frombuffer(data_a, np.uint8).astype(np.int64)
+            pixels_b = np.frombuffer(data_b, np.uint8).astype(np.int64)
+            rec.check(pixels_a.shape == pixels_b.shape, f"sizes {tex_a.size} {tex_b.size}")
+            if pixels_a.shape == pixels_b.shape:
+                moved = float(np.abs(pixels_a - pixels_b).mean())
+                rec.check(moved > 5.0, f"B's texture is A's (mean difference {moved:.2f})")
+            # The texture on screen is a render of B over the shown window, read back from GL.
+            size = tex_b.size[0]
+            window = session.state.shown_window
+            filtered = compare.view.key[3] if compare.view.key else False
+            if session.gl.gpu is not None:
+                gpu = session.gl.gpu
+                image = on_gl_thread(
+                    ctx, lambda: gpu.render(held, size, size, window, antialias=filtered)
+                )
+            else:
+                from designer.api import render
+
+                image = render(held, size, size, window, backend="cpu", antialias=filtered)
+            stops, span = held.colormap.resolved_stops(), held.output.display_span
+            expected = np.frombuffer(
+                rgba8(apply_colormap(np.asarray(image), stops, span)), np.uint8
+            ).astype(np.int64)
+            if expected.shape == pixels_b.shape:
+                worst = int(np.abs(expected - pixels_b).max())
+                rec.check(worst <= 1, f"B's texture is not a render of B (max diff {worst})")
+            else:
+                rec.check(False, f"render of B {expected.shape} vs texture {pixels_b.shape}")
+        # B is read-only: a paint on the canvas does nothing while B is shown.
+        before = session.state.spec
+        drag(ctx, (10.0, 100.0), (14.0, 130.0))
+        rec.check(session.state.spec == before, "the canvas edited while B was shown")
+        ctx.key_press(imgui.Key.y)
+        ctx.yield_(3)
+        rec.check(compare.mode == "split", f"Y: mode {compare.mode}")
+        for _ in range(300):  # B's heat map for the canvas
+            if compare.view.heat_bounds is not None and "heat_b" in session.gl.textures:
+                break
+            ctx.yield_()
+        rec.check(compare.view.heat_bounds is not None, "no heat map of B")
+        rec.check(
+            session.preview_texture_drawn == "preview|preview_b", session.preview_texture_drawn
+        )
+        lines = session.drawn_lines.get("Compare", [])
+        want = f"region 1 changed: frequency [{f_min:.4g}, {f_max:.4g}] -> "
+        rec.check(any(line.startswith(want) for line in lines), f"Compare lines {lines}")
+        rec.check(any(line.startswith("fidelity") and "B 0." in line for line in lines), "B fid")
+        # Drag the split line 60 pixels to the right.
+        x = session.preview_split_x
+        rect = session.preview_rect
+        rec.check(x is not None and rect is not None, "no split line")
+        if x is not None and rect is not None:
+            before_split = compare.split
+            y = rect[1] + rect[3] * 0.5
+            ctx.mouse_move_to_pos(imgui.ImVec2(x, y))
+            ctx.mouse_down(0)
+            for step in range(1, 7):
+                ctx.mouse_move_to_pos(imgui.ImVec2(x + 10 * step, y))
+            ctx.mouse_up(0)
+            ctx.yield_(2)
+            moved = (compare.split - before_split) * rect[2]
+            rec.check(abs(moved - 60.0) <= 3.0, f"split moved {moved:.1f} px, not 60")
+            rec.check(session.state.preview_window is None, "the split drag panned the preview")
+        ctx.yield_(3)
+        ctx.capture_reset()
+        ctx.capture_set_filename(str(results_path.with_name("e2e-compare.png")))
+        rec.check(bool(ctx.capture_screenshot(0)), "capture_screenshot failed")
+        rec.notes["compare_preview_rect"] = list(session.preview_rect or ())
+        rec.notes["compare_split_x"] = session.preview_split_x
+        ctx.item_click("//Compare/Release B")
+        ctx.yield_(2)
+        rec.check(compare.held is None and compare.mode == "a", "Release B")
+        rec.check("internal error" not in session.state.status, session.state.status)
+
     tests: list[tuple[str, TestFunc]] = [
         ("paint", t_paint),
         ("screenshot", t_screenshot),
@@ -493,6 +664,8 @@ def main(argv: list[str]) -> int:
         ("tile", t_tile),
         ("output", t_output),
         ("seed", t_seed),
+        ("help", t_help),
+        ("compare", t_compare),
         ("material", t_material),
         ("randomise_seed", t_randomise_seed),
     ]
@@ -544,6 +717,7 @@ def main(argv: list[str]) -> int:
     statuses: dict[str, str] = {}
 
     def exit_when_done() -> None:
+        run_gl_calls()
         if len(rec.done) < len(tests):
             return
         engine = hello_imgui.get_imgui_test_engine()

@@ -122,7 +122,7 @@ def _check(results: dict[str, Any], name: str) -> None:
 
 def test_app_exits_by_itself(results: dict[str, Any]) -> None:
     assert results["returncode"] == 0, results["log"][-3000:]
-    assert len(results["done"]) == len(results["statuses"]) == 20
+    assert len(results["done"]) == len(results["statuses"]) == 22
 
 
 @pytest.mark.parametrize(
@@ -145,6 +145,8 @@ def test_app_exits_by_itself(results: dict[str, Any]) -> None:
         "tile",
         "output",
         "seed",
+        "help",
+        "compare",
         "material",
         "randomise_seed",
     ],

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from designer.gui.panels.colormap import gui_colormap
+from designer.gui.panels.compare import gui_compare
 from designer.gui.panels.exemplar import gui_exemplar
 from designer.gui.panels.fft import gui_fft
 from designer.gui.panels.kernel import gui_kernel
@@ -39,6 +40,7 @@ __all__ = [
     "PANELS",
     "Panel",
     "gui_colormap",
+    "gui_compare",
     "gui_exemplar",
     "gui_fft",
     "gui_kernel",
@@ -80,6 +82,8 @@ PANELS: tuple[Panel, ...] = (
     Panel("Kernel", "KernelSpace", gui_kernel),
     Panel("Colormap", "ColormapSpace", gui_colormap),
     Panel("Presets", "PresetsSpace", gui_presets),
+    # A/B compare (Hold as B): behind the presets until a design is held.
+    Panel("Compare", "PresetsSpace", gui_compare),
     # The material preview is heavy on llvmpipe: hidden until opened (Preview: Material...).
     Panel("Material", "RightSpace", gui_material, visible=False),
     # The image a design was fitted to (File > Import from image), beside the preview.

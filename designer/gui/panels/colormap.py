@@ -7,7 +7,7 @@ from functools import partial
 
 from designer.gui.session import Session
 from designer.gui.state import Edit
-from designer.gui.widgets import end_gesture, field_edit, show_field_errors, u32
+from designer.gui.widgets import end_gesture, field_edit, number, show_field_errors, u32
 from designer.spec import NAMED_COLORMAPS, NoiseSpec, replace
 
 
@@ -72,7 +72,9 @@ def gui_colormap(session: Session) -> Edit | None:
     for i, (position, rgb) in enumerate(stops):
         imgui.push_id(i)
         imgui.set_next_item_width(70)
-        changed, p = imgui.drag_float("##pos", position, 0.005, 0.0, 1.0, "%.3f")
+        changed, p = number(
+            "colormap.position", imgui.drag_float, "##pos", position, 0.005, 0.0, 1.0, "%.3f"
+        )
         active = imgui.is_item_active()
         if changed:
             new = list(stops)

@@ -10,7 +10,11 @@ from designer.gui.session import Session
 
 
 def gui_fft(session: Session) -> None:
-    """Measured (Welch) spectrum of the preview beside its expectation, with the fidelity."""
+    """Measured (Welch) spectrum of the preview beside its expectation, with the fidelity.
+
+    With a design held as B (A/B compare), the panel shows B's instead when B is shown, and
+    both (A above B) in the split; the fidelity of both is on top whenever B is held.
+    """
     from imgui_bundle import imgui
 
     from designer.spectrum import FIDELITY_THRESHOLD
@@ -18,15 +22,24 @@ def gui_fft(session: Session) -> None:
     now = time.perf_counter()
     recent = [t for t in session.fft_stamps if now - t <= 2.0]
     rate = len(recent) / 2.0  # updates come with new preview images, i.e. while editing
-    verdict = fft_verdict(session.state.spec, session.fidelity, FIDELITY_THRESHOLD)
-    if verdict.tone in ("ok", "bad"):
-        ok = verdict.tone == "ok"
-        colour = imgui.ImVec4(0.5, 1, 0.5, 1) if ok else imgui.ImVec4(1, 0.55, 0.4, 1)
-        imgui.text_colored(colour, verdict.text)
-    elif verdict.tone == "note":
-        imgui.text_wrapped(verdict.text)
-    else:
-        imgui.text(verdict.text)
+    compare = session.compare
+    rows: list[tuple[str, str]] = [("fft_measured", "fft_analytic")]
+    if compare.held is not None:
+        b_fid = compare.view.fidelity
+        a_text = "-" if session.fidelity is None else f"{session.fidelity:.3f}"
+        b_text = "-" if b_fid is None else f"{b_fid:.3f}"
+        imgui.text(f"fidelity (TV distance): A {a_text} | B {b_text}")
+        if compare.mode == "b":
+            rows = [("fft_measured_b", "fft_analytic_b")]
+            verdict = fft_verdict(compare.held, b_fid, FIDELITY_THRESHOLD)
+            imgui.text("B (held):")
+            imgui.same_line()
+            _verdict(verdict.tone, verdict.text)
+        elif compare.mode == "split":
+            rows.append(("fft_measured_b", "fft_analytic_b"))
+    if compare.held is None or compare.mode != "b":
+        verdict = fft_verdict(session.state.spec, session.fidelity, FIDELITY_THRESHOLD)
+        _verdict(verdict.tone, verdict.text)
     imgui.text_disabled(f"{FFT_SEGMENT}^2 Welch segments, log scale, {rate:.1f} updates/s (2 s)")
     if session.measured is not None and session.measured[2] is not None:
         imgui.text_disabled("anti-aliased preview: theory with the same pixel filter")
@@ -38,16 +51,33 @@ def gui_fft(session: Session) -> None:
         half = min(0.5, max(f_show * spacing, 2.0 / FFT_SEGMENT))
         imgui.text_disabled(f"|f_x|, |f_y| <= {half / spacing:.3g} cycles/unit")
     avail = imgui.get_content_region_avail()
-    side = max(32.0, min(avail.x * 0.5 - 8, avail.y - 24))
+    side = max(32.0, min(avail.x * 0.5 - 8, avail.y / len(rows) - 24))
     uv0, uv1 = imgui.ImVec2(0.5 - half, 0.5 - half), imgui.ImVec2(0.5 + half, 0.5 + half)
-    for name, title in (("fft_measured", "measured"), ("fft_analytic", "analytic")):
-        imgui.begin_group()
-        imgui.text(title)
-        ref = session.gl.ref(name)
-        if ref is not None:
-            imgui.image(ref, imgui.ImVec2(side, side), uv0, uv1)
-        else:
-            imgui.dummy(imgui.ImVec2(side, side))
-        imgui.end_group()
-        imgui.same_line()
-    imgui.new_line()
+    for row, names in enumerate(rows):
+        prefix = ("A " if row == 0 else "B ") if len(rows) > 1 else ""
+        if compare.mode == "b" and compare.held is not None:
+            prefix = "B "
+        for name, title in zip(names, ("measured", "analytic"), strict=True):
+            imgui.begin_group()
+            imgui.text(prefix + title)
+            ref = session.gl.ref(name)
+            if ref is not None:
+                imgui.image(ref, imgui.ImVec2(side, side), uv0, uv1)
+            else:
+                imgui.dummy(imgui.ImVec2(side, side))
+            imgui.end_group()
+            imgui.same_line()
+        imgui.new_line()
+
+
+def _verdict(tone: str, text: str) -> None:
+    from imgui_bundle import imgui
+
+    if tone in ("ok", "bad"):
+        ok = tone == "ok"
+        colour = imgui.ImVec4(0.5, 1, 0.5, 1) if ok else imgui.ImVec4(1, 0.55, 0.4, 1)
+        imgui.text_colored(colour, text)
+    elif tone == "note":
+        imgui.text_wrapped(text)
+    else:
+        imgui.text(text)

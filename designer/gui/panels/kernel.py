@@ -9,7 +9,7 @@ from functools import partial
 from designer.gui.output import MODES, PROFILES, output_note, with_output
 from designer.gui.session import Session
 from designer.gui.state import Edit
-from designer.gui.widgets import end_gesture, field_edit, show_field_errors
+from designer.gui.widgets import end_gesture, field_edit, number, show_field_errors
 from designer.spec import UINT32_MAX, NoiseSpec, replace, spec_to_dict
 
 
@@ -35,7 +35,9 @@ def gui_kernel(session: Session) -> Edit | None:
         ("truncation", "truncation t", 0.002),
         ("impulses_per_kernel", "impulses / kernel", 0.5),
     ):
-        changed, value = imgui.drag_float(label, float(kernel[key]), speed, 0, 0, "%.4g")
+        changed, value = number(
+            f"kernel.{key}", imgui.drag_float, label, float(kernel[key]), speed, 0, 0, "%.4g"
+        )
         active = imgui.is_item_active()
         if changed:
             new_kernel = dict(kernel, **{key: value})
@@ -52,7 +54,9 @@ def gui_kernel(session: Session) -> Edit | None:
         end_gesture(session)
     # A text field: seeds go up to 2**32 - 1, past imgui's int widgets.
     imgui.set_next_item_width(imgui.calc_item_width() - 90)
-    entered, seed_text = imgui.input_text(
+    entered, seed_text = number(
+        "seed",
+        imgui.input_text,
         "seed",
         session.seed_text if session.seed_text is not None else str(spec.seed),
         imgui.InputTextFlags_.chars_decimal | imgui.InputTextFlags_.enter_returns_true,
@@ -105,7 +109,9 @@ def gui_kernel(session: Session) -> Edit | None:
         )
     end_gesture(session)
     view = spec_to_dict(spec)["view"]
-    changed, window = imgui.input_float4("view window", [float(v) for v in view["window"]])
+    changed, window = number(
+        "view.window", imgui.input_float4, "view window", [float(v) for v in view["window"]]
+    )
     if changed:
         edit = (
             field_edit(
@@ -118,7 +124,7 @@ def gui_kernel(session: Session) -> Edit | None:
             or edit
         )
     if spec.dimension != "2d":
-        changed, z = imgui.drag_float("view z", float(view["z"]), 0.01)
+        changed, z = number("view.z", imgui.drag_float, "view z", float(view["z"]), 0.01)
         active = imgui.is_item_active()
         if changed:
             edit = (

@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from designer.gui.state import Edit
+from designer.gui.widgets import number
 from designer.material.camera import OrbitCamera, orbit_drag, zoom
 from designer.material.meshes import BUILTIN_MESHES, Mesh, MeshError, builtin_mesh, load_obj
 from designer.spec import MAPPINGS, NoiseSpec, SpecError, replace, spec_to_dict
@@ -338,7 +339,9 @@ class MaterialPanel:
             ("Metalness", "metalness", material.metalness),
         ):
             imgui.set_next_item_width(220)
-            changed, low, high = imgui.drag_float_range2(
+            changed, low, high = number(
+                f"material.{name}",
+                imgui.drag_float_range2,
                 label,
                 pair[0],
                 pair[1],
@@ -352,7 +355,9 @@ class MaterialPanel:
             if changed:
                 changes[name] = (min(low, high), max(low, high))
         imgui.set_next_item_width(220)
-        changed, height = imgui.slider_float("Height", material.height, 0.0, 0.1, "%.4f")
+        changed, height = number(
+            "material.height", imgui.slider_float, "Height", material.height, 0.0, 0.1, "%.4f"
+        )
         if changed:
             changes["height"] = height
         for label, name, value in (
@@ -360,8 +365,15 @@ class MaterialPanel:
             ("UV scale", "uv_scale", material.uv_scale),
         ):
             imgui.set_next_item_width(220)
-            changed, value = imgui.slider_float(
-                label, value, 0.05, 20.0, "%.3f", imgui.SliderFlags_.logarithmic
+            changed, value = number(
+                f"material.{name}",
+                imgui.slider_float,
+                label,
+                value,
+                0.05,
+                20.0,
+                "%.3f",
+                imgui.SliderFlags_.logarithmic,
             )
             if changed and value > 0:
                 changes[name] = value

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from designer.gui.actions import open_material_panel
+from designer.gui.compare import image_uv, move_split
 from designer.gui.preview import tile_rects, zoom_window
 from designer.gui.session import Session
 from designer.gui.state import Edit
@@ -69,7 +72,22 @@ def gui_preview(session: Session) -> Edit | None:
     ref = session.gl.ref("preview")
     tiled = flags.tile_preview
     session.preview_tiles = tile_rects(pos.x, pos.y, side, 2) if ref is not None and tiled else []
-    if session.preview_tiles:
+    compare = session.compare
+    ref_b = session.gl.ref("preview_b")
+    b_window = compare.view.window
+    session.preview_texture_drawn = "preview" if ref is not None else ""
+    splitting = False
+    if not tiled and compare.shows_b and ref_b is not None and b_window is not None:
+        uv = image_uv(state.shown_window, b_window)
+        imgui.dummy(imgui.ImVec2(side, side))
+        draw = imgui.get_window_draw_list()
+        if compare.mode == "b":
+            _image(draw, ref_b, pos, (0.0, 1.0), side, uv)
+            session.preview_texture_drawn = "preview_b"
+            _label(draw, pos, "B (held, read-only)")
+        else:
+            splitting = _split_view(session, draw, ref, ref_b, pos, side, uv)
+    elif session.preview_tiles:
         # Four copies, each the whole texture: independent of the texture's wrap mode.
         imgui.dummy(imgui.ImVec2(side, side))
         draw = imgui.get_window_draw_list()
@@ -79,7 +97,7 @@ def gui_preview(session: Session) -> Edit | None:
         imgui.image(ref, imgui.ImVec2(side, side))
     else:
         imgui.dummy(imgui.ImVec2(side, side))
-    if imgui.is_item_hovered() and not tiled:
+    if imgui.is_item_hovered() and not tiled and not splitting:
         io = imgui.get_io()
         u = (io.mouse_pos.x - pos.x) / side
         v = 1.0 - (io.mouse_pos.y - pos.y) / side
@@ -92,3 +110,83 @@ def gui_preview(session: Session) -> Edit | None:
             dy = io.mouse_delta.y / side * (y1 - y0)
             state.preview_window = (x0 + dx, y0 + dy, x1 + dx, y1 + dy)
     return edit
+
+
+SPLIT_GRAB = 6.0
+"""Pixels either side of the A | B split line where a press grabs it."""
+
+
+def _image(
+    draw: Any,
+    ref: Any,
+    pos: Any,
+    span: tuple[float, float],
+    side: float,
+    uv: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 1.0),
+) -> None:
+    """Draw the part ``span`` (fractions of the width) of the image ``ref`` at its place."""
+    from imgui_bundle import imgui
+
+    u0, v0, u1, v1 = uv
+    a, b = span
+    draw.add_image(
+        ref,
+        imgui.ImVec2(pos.x + a * side, pos.y),
+        imgui.ImVec2(pos.x + b * side, pos.y + side),
+        imgui.ImVec2(u0 + a * (u1 - u0), v0),
+        imgui.ImVec2(u0 + b * (u1 - u0), v1),
+    )
+
+
+def _label(draw: Any, pos: Any, text: str) -> None:
+    from imgui_bundle import imgui
+
+    from designer.gui.widgets import u32
+
+    draw.add_rect_filled(
+        imgui.ImVec2(pos.x + 4, pos.y + 4),
+        imgui.ImVec2(pos.x + 10 + 7.5 * len(text), pos.y + 24),
+        u32(0, 0, 0, 0.6),
+    )
+    draw.add_text(imgui.ImVec2(pos.x + 8, pos.y + 6), u32(1, 1, 1, 1), text)
+
+
+def _split_view(
+    session: Session,
+    draw: Any,
+    ref: Any,
+    ref_b: Any,
+    pos: Any,
+    side: float,
+    uv: tuple[float, float, float, float],
+) -> bool:
+    """A left and B right of the split line, which a left drag on it moves; returns whether
+    the split is being dragged (then the drag does not pan)."""
+    from imgui_bundle import imgui
+
+    from designer.gui.widgets import u32
+
+    compare = session.compare
+    split = compare.split
+    if ref is not None:
+        _image(draw, ref, pos, (0.0, split), side)
+    _image(draw, ref_b, pos, (split, 1.0), side, uv)
+    session.preview_texture_drawn = "preview|preview_b"
+    x = pos.x + split * side
+    io = imgui.get_io()
+    near = abs(io.mouse_pos.x - x) <= SPLIT_GRAB and pos.y <= io.mouse_pos.y <= pos.y + side
+    if imgui.is_item_hovered() and near and imgui.is_mouse_clicked(imgui.MouseButton_.left):
+        compare.dragging_split = True
+    if compare.dragging_split:
+        if imgui.is_mouse_down(imgui.MouseButton_.left):
+            compare.split = move_split(split, io.mouse_delta.x, side)
+        else:
+            compare.dragging_split = False
+    if near or compare.dragging_split:
+        imgui.set_mouse_cursor(imgui.MouseCursor_.resize_ew)
+    x = pos.x + compare.split * side
+    draw.add_line(imgui.ImVec2(x, pos.y), imgui.ImVec2(x, pos.y + side), u32(1, 1, 1, 0.9), 2.0)
+    _label(draw, pos, "A")
+    _label(draw, imgui.ImVec2(pos.x + side - 60, pos.y), "B")
+    session.preview_split_x = x
+    return compare.dragging_split

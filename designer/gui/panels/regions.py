@@ -16,7 +16,7 @@ from designer.gui.state import (
     set_region_enabled,
     set_region_field,
 )
-from designer.gui.widgets import end_gesture, field_edit, show_field_errors, try_edit
+from designer.gui.widgets import end_gesture, field_edit, number, show_field_errors, try_edit
 from designer.spec import SpecError
 
 
@@ -75,8 +75,15 @@ def gui_regions(session: Session) -> Edit | None:
             for wid, name, slot, pair, speed in pairs:
                 imgui.table_next_column()
                 imgui.set_next_item_width(-1)
-                changed, value = imgui.drag_float(
-                    f"##{wid}{i}", float(pair[slot]), speed, 0, 0, "%.4g"
+                changed, value = number(
+                    f"regions.{name}",
+                    imgui.drag_float,
+                    f"##{wid}{i}",
+                    float(pair[slot]),
+                    speed,
+                    0,
+                    0,
+                    "%.4g",
                 )
                 session.widget_ids[f"{wid}{i}"] = imgui.get_item_id()
                 active = imgui.is_item_active()
@@ -96,7 +103,16 @@ def gui_regions(session: Session) -> Edit | None:
                 end_gesture(session)
             imgui.table_next_column()
             imgui.set_next_item_width(-1)
-            changed, weight = imgui.drag_float(f"##w{i}", float(region.weight), 0.01, 0, 0, "%.3g")
+            changed, weight = number(
+                "regions.weight",
+                imgui.drag_float,
+                f"##w{i}",
+                float(region.weight),
+                0.01,
+                0,
+                0,
+                "%.3g",
+            )
             active = imgui.is_item_active()
             if changed:
                 edit = (
@@ -113,8 +129,15 @@ def gui_regions(session: Session) -> Edit | None:
             if solid:
                 imgui.table_next_column()
                 imgui.set_next_item_width(-1)
-                changed, values = imgui.drag_float2(
-                    f"##el{i}", [float(v) for v in region.elevation], 0.5, -90, 90, "%.3g"
+                changed, values = number(
+                    "regions.elevation",
+                    imgui.drag_float2,
+                    f"##el{i}",
+                    [float(v) for v in region.elevation],
+                    0.5,
+                    -90,
+                    90,
+                    "%.3g",
                 )
                 active = imgui.is_item_active()
                 if changed:

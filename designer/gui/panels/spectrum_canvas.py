@@ -6,6 +6,7 @@ window); this module reads imgui's input into a :class:`PointerInput` and draws.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 from designer.gui.actions import remove_region_edit
@@ -82,13 +83,14 @@ def gui_spectrum_canvas(session: Session) -> Edit | None:
 
     io = imgui.get_io()
     mouse = (io.mouse_pos.x, io.mouse_pos.y)
+    showing_b = session.compare.shows_b and session.compare.mode == "b"  # read-only
     pan = (0.0, 0.0)
     if imgui.is_item_active() and imgui.is_mouse_down(imgui.MouseButton_.middle):
         pan = (io.mouse_delta.x, io.mouse_delta.y)
     pointer = PointerInput(
         mouse,
         hovered=hovered,
-        pressed=hovered and imgui.is_mouse_clicked(imgui.MouseButton_.left),
+        pressed=hovered and imgui.is_mouse_clicked(imgui.MouseButton_.left) and not showing_b,
         down=imgui.is_mouse_down(imgui.MouseButton_.left),
         released=imgui.is_mouse_released(imgui.MouseButton_.left),
         wheel=io.mouse_wheel if hovered else 0.0,
@@ -103,7 +105,7 @@ def gui_spectrum_canvas(session: Session) -> Edit | None:
 
     if hovered and state.drag is None:
         _canvas_tooltip(state, mouse)
-    if hovered and imgui.is_mouse_clicked(imgui.MouseButton_.right):
+    if hovered and imgui.is_mouse_clicked(imgui.MouseButton_.right) and not showing_b:
         hit = hit_test(sectors_of(state), state.canvas, *mouse, prefer=state.selection)
         if hit.index >= 0:
             state.selection = hit.index
@@ -122,29 +124,66 @@ def gui_spectrum_canvas(session: Session) -> Edit | None:
 
 
 def _draw_canvas(session: Session) -> None:
+    """The canvas of A, of B (read-only) or both, A left and B right of the split line."""
     from imgui_bundle import imgui
+
+    from designer.gui.widgets import u32
 
     state = session.state
     view = state.canvas
+    compare = session.compare
     draw = imgui.get_window_draw_list()
-    p0 = imgui.ImVec2(view.x, view.y)
-    p1 = imgui.ImVec2(view.x + view.width, view.y + view.height)
-    draw.push_clip_rect(p0, p1, True)
-    try:
-        _draw_canvas_content(session, draw)
-    finally:
-        draw.pop_clip_rect()
+    Part = tuple[AppState, str, tuple[float, float, float, float] | None]
+    a_part: Part = (state, "heat", session.heat_bounds)
+    b_part: Part | None = None
+    if compare.shows_b and compare.held is not None:
+        b_state = dataclasses.replace(state, spec=compare.held, selection=None, drag=None)
+        b_part = (b_state, "heat_b", compare.view.heat_bounds)
+    split = compare.split if compare.mode == "split" else (0.0 if b_part else 1.0)
+    x_split = view.x + split * view.width
+    parts: list[tuple[Part | None, float, float]] = [
+        (a_part, view.x, x_split),
+        (b_part, x_split, view.x + view.width),
+    ]
+    for part, x0, x1 in parts:
+        if part is None or x1 <= x0:
+            continue
+        shown, heat, bounds = part
+        draw.push_clip_rect(imgui.ImVec2(x0, view.y), imgui.ImVec2(x1, view.y + view.height), True)
+        try:
+            _draw_canvas_content(session, draw, shown, heat, bounds)
+        finally:
+            draw.pop_clip_rect()
+    if b_part is not None:
+        if compare.mode == "split":
+            draw.add_line(
+                imgui.ImVec2(x_split, view.y),
+                imgui.ImVec2(x_split, view.y + view.height),
+                u32(1, 1, 1, 0.9),
+                2.0,
+            )
+            draw.add_text(imgui.ImVec2(x_split - 20, view.y + 4), u32(1, 1, 1, 1), "A")
+            draw.add_text(imgui.ImVec2(x_split + 10, view.y + 4), u32(1, 1, 1, 1), "B")
+        else:
+            draw.add_text(
+                imgui.ImVec2(view.x + 8, view.y + 4), u32(1, 1, 1, 1), "B (held, read-only)"
+            )
 
 
-def _draw_canvas_content(session: Session, draw: Any) -> None:
+def _draw_canvas_content(
+    session: Session,
+    draw: Any,
+    state: AppState,
+    heat_name: str,
+    heat_bounds: tuple[float, float, float, float] | None,
+) -> None:
     from imgui_bundle import imgui
 
-    state = session.state
     view = state.canvas
     # No background rectangle: the window background (the cleared framebuffer) is the canvas's.
-    heat = session.gl.ref("heat")
-    if state.flags.show_heatmap and heat is not None and session.heat_bounds is not None:
-        fx0, fy0, fx1, fy1 = session.heat_bounds
+    heat = session.gl.ref(heat_name)
+    if state.flags.show_heatmap and heat is not None and heat_bounds is not None:
+        fx0, fy0, fx1, fy1 = heat_bounds
         a = view.to_screen(fx0, fy1)
         b = view.to_screen(fx1, fy0)
         draw.add_image(heat, imgui.ImVec2(*a), imgui.ImVec2(*b))
