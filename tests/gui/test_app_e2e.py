@@ -8,7 +8,8 @@ failure, see ``tests/ci_guard.py``).
 The screenshot taken after painting a region is kept at ``out/gui/e2e-after-paint.png``
 (override with ``$GABOR_DESIGNER_E2E_SCREENSHOT``); the one after File > Import from image
 (the exemplar's spectrum under the fitted regions, the exemplar beside the preview) is
-written beside the results file, ``e2e-import.png``.
+written beside the results file, ``e2e-import.png``, as are those of the Help window
+(``e2e-help.png``) and of the A | B split (``e2e-compare.png``).
 """
 
 from __future__ import annotations
