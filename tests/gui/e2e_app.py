@@ -529,6 +529,27 @@ def main(argv: list[str]) -> int:
         rec.check(not session.help_open, "F1 did not close Help")
         rec.check("Help" not in session.drawn_lines, "Help still drawn")
 
+    def wait_b(ctx: Any, frames: int = 400) -> None:
+        compare = session.compare
+        for _ in range(frames):
+            view = compare.view
+            if view.key is not None and view.key[0] == compare.held and view.requested is None:
+                if view.key[1] == session.state.shown_window and view.fidelity is not None:
+                    return
+            ctx.yield_()
+
+    def t_compare_hold(ctx: Any) -> None:
+        # Its own test: B's render and FFT estimate wait for A to be still and share a worker
+        # process with the heat map; on a loaded machine that alone can take tens of seconds
+        # (the engine's watchdog stops a test after 60 s).
+        compare = session.compare
+        wait_preview(ctx)
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.b)  # Hold as B
+        ctx.yield_(2)
+        rec.check(compare.held == session.state.spec, "Hold as B did not hold the design")
+        wait_b(ctx)
+        rec.check(compare.view.fidelity is not None, "no fidelity for B")
+
     def t_compare(ctx: Any) -> None:
         import numpy as np
 
@@ -536,22 +557,10 @@ def main(argv: list[str]) -> int:
         from designer.gui.preview import rgba8
 
         compare = session.compare
-        wait_preview(ctx)
-        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.b)  # Hold as B
-        ctx.yield_(2)
-        held = session.state.spec
-        rec.check(compare.held == held, "Hold as B did not hold the design")
-
-        def wait_b(frames: int = 600) -> None:
-            for _ in range(frames):
-                view = compare.view
-                if view.key is not None and view.key[0] == compare.held and view.requested is None:
-                    if view.key[1] == session.state.shown_window and view.fidelity is not None:
-                        return
-                ctx.yield_()
-
-        wait_b()
-        rec.check(compare.view.fidelity is not None, "no fidelity for B")
+        held = compare.held
+        rec.check(held is not None, "nothing held (compare_hold)")
+        if held is None:
+            return
         # Edit A: region 1's F max. B stays as held.
         ref = imgui.test_engine.TestRef(session.widget_ids.get("fmax0", 0))
         f_min, f_max = held.regions[0].frequency
@@ -564,7 +573,7 @@ def main(argv: list[str]) -> int:
         ctx.yield_(3)
         rec.check(compare.mode == "b", f"backslash: mode {compare.mode}")
         rec.check(session.preview_texture_drawn == "preview_b", session.preview_texture_drawn)
-        wait_b()
+        wait_b(ctx)
         ctx.yield_(2)
         tex_a, tex_b = session.gl.textures.get("preview"), session.gl.textures.get("preview_b")
         rec.check(tex_a is not None and tex_b is not None, "no A or B texture")
@@ -665,6 +674,7 @@ def main(argv: list[str]) -> int:
         ("output", t_output),
         ("seed", t_seed),
         ("help", t_help),
+        ("compare_hold", t_compare_hold),
         ("compare", t_compare),
         ("material", t_material),
         ("randomise_seed", t_randomise_seed),

@@ -123,7 +123,7 @@ def _check(results: dict[str, Any], name: str) -> None:
 
 def test_app_exits_by_itself(results: dict[str, Any]) -> None:
     assert results["returncode"] == 0, results["log"][-3000:]
-    assert len(results["done"]) == len(results["statuses"]) == 22
+    assert len(results["done"]) == len(results["statuses"]) == 23
 
 
 @pytest.mark.parametrize(
@@ -147,6 +147,7 @@ def test_app_exits_by_itself(results: dict[str, Any]) -> None:
         "output",
         "seed",
         "help",
+        "compare_hold",
         "compare",
         "material",
         "randomise_seed",
