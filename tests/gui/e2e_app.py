@@ -626,7 +626,11 @@ def main(argv: list[str]) -> int:
         want = f"region 1 changed: frequency [{f_min:.4g}, {f_max:.4g}] -> "
         rec.check(any(line.startswith(want) for line in lines), f"Compare lines {lines}")
         rec.check(any(line.startswith("fidelity") and "B 0." in line for line in lines), "B fid")
-        # Drag the split line 60 pixels to the right.
+        # Drag the split line 60 pixels to the right. Earlier scenarios clicked the preview's
+        # toolbar checkboxes, wider than the docked panel, so the engine scrolled the panel
+        # sideways to reach them: scroll it back, or the line lies outside its clip rect.
+        ctx.scroll_to_x("//Preview", 0.0)
+        ctx.yield_(3)
         x = session.preview_split_x
         rect = session.preview_rect
         rec.check(x is not None and rect is not None, "no split line")
@@ -640,10 +644,8 @@ def main(argv: list[str]) -> int:
             ctx.mouse_up(0)
             ctx.yield_(2)
             moved = (compare.split - before_split) * rect[2]
-            # Passes when the scenario runs alone (E2E_ONLY=help,compare_hold,compare); in the
-            # full run the drag left the split in place, cause not found yet: recorded, not
-            # asserted, until it is (see the branch's report).
             rec.notes["split_drag_px"] = moved
+            rec.check(abs(moved - 60.0) <= 2.0, f"the split line moved {moved:.1f} px, not 60")
             rec.check(session.state.preview_window is None, "the split drag panned the preview")
         ctx.yield_(3)
         ctx.capture_reset()
