@@ -1,12 +1,18 @@
 """What menus, shortcuts and panels do to the session: files, undo/redo, exit, windows.
 
-Each action reports through the session (status line or error popup) and never raises for a
-user's mistake (a bad file, an unwritable path): the design is kept.
+Each action reports through the session and never raises for a user's mistake (a bad file, an
+unwritable path): the design is kept. What happened goes to the status bar through
+:meth:`Session.notify` (``saved PATH``, ``exported ... to PATH``, ``refused: reason``); a refusal
+also opens the error popup (:meth:`Session.refuse`).
 """
 
 from __future__ import annotations
 
+import os
+
 from designer.gui import files
+from designer.gui.browser import IMAGE_IMPORT_EXTENSIONS, file_kind
+from designer.gui.recent import add_recent
 from designer.gui.session import DialogState, Session
 from designer.gui.state import Edit, redo, remap_after_remove, remove_region, undo
 from designer.gui.widgets import try_edit
@@ -32,7 +38,7 @@ def open_file(session: Session, path: str) -> bool:
     try:
         spec = load_spec(path)
     except SpecError as error:
-        session.show_error(str(error))
+        session.refuse(str(error))
         return False
     state = session.state
     state.spec = spec
@@ -43,6 +49,8 @@ def open_file(session: Session, path: str) -> bool:
     state.field_errors.clear()
     state.preview_window = None
     state.fit_canvas = True
+    add_recent(path)
+    session.notify(f"opened {path}", "done")
     return True
 
 
@@ -65,13 +73,16 @@ def save_file(session: Session, path: str | None = None, export: bool = False) -
     try:
         save_spec(state.spec, target)
     except OSError as error:
-        session.show_error(f"{target}: cannot write: {error.strerror or error}")
+        session.refuse(f"{target}: cannot write: {error.strerror or error}")
         return False
-    if not export:
-        state.path = target
-        state.history.mark_saved()
-        files.clear_recovery()
-    state.status = f"saved {target}"
+    if export:
+        session.notify(f"exported JSON to {target}", "done")
+        return True
+    state.path = target
+    state.history.mark_saved()
+    files.clear_recovery()
+    add_recent(target)
+    session.notify(f"saved {target}", "done")
     return True
 
 
@@ -85,9 +96,9 @@ def export_image(session: Session, path: str, size: int = 512) -> bool:
         n = render(state.spec, size, size, state.shown_window, backend="cpu")
         write_image(path, n, state.spec)
     except Exception as error:  # unsupported extension, I/O or renderer failure
-        session.show_error(f"{path}: {error}")
+        session.refuse(f"{path}: {error}")
         return False
-    state.status = f"exported {path}"
+    session.notify(f"exported image to {path}", "done")
     return True
 
 
@@ -103,9 +114,9 @@ def export_shader(session: Session, path: str, target: str) -> bool:
     try:
         write_shader(state.spec, path, target)
     except (OSError, ValueError) as error:
-        session.show_error(f"{path}: {getattr(error, 'strerror', None) or error}")
+        session.refuse(f"{path}: {getattr(error, 'strerror', None) or error}")
         return False
-    state.status = f"exported {target} shader to {path}"
+    session.notify(f"exported {target} shader to {path}", "done")
     return True
 
 
@@ -116,10 +127,10 @@ def export_texture_set(session: Session, directory: str, size: int) -> bool:
 
     worker = session.bake_worker
     if worker is None:
-        session.show_error("texture-set export is unavailable (no worker process)")
+        session.refuse("texture-set export is unavailable (no worker process)")
         return False
     worker.submit(BakeJob(session.state.spec, directory, int(size)))
-    session.state.status = f"baking a {size}x{size} texture set to {directory} ..."
+    session.notify(f"baking a {size}x{size} texture set to {directory} ...")
     return True
 
 
@@ -130,21 +141,72 @@ def import_image(session: Session, path: str, regions: int = 8) -> bool:
 
     worker = session.fit_worker
     if worker is None:
-        session.show_error("import from image is unavailable (no worker process)")
+        session.refuse("import from image is unavailable (no worker process)")
         return False
     worker.submit(FitJob(path, int(regions), session.state.spec.seed))
-    session.state.status = f"fitting a design to {path} ..."
+    session.notify(f"fitting a design to {path} ...")
     return True
+
+
+def drop_files(session: Session, paths: list[str]) -> bool:
+    """Files dropped on the window: a spec opens as one undoable edit, an image starts File >
+    Import from image, anything else is refused on the status bar.
+
+    A dropped spec replaces the design like Presets > Load (undo label ``open NAME``); the
+    design's own file (where Save writes) is unchanged, so the design shows as unsaved. Only
+    the first of several files is taken (the status bar says so).
+
+    Parameters
+    ----------
+    session : Session
+    paths : list of str
+        As GLFW's drop callback gives them.
+
+    Returns
+    -------
+    bool
+        Whether the drop was taken (a spec loaded, or an import started).
+    """
+    if not paths:
+        return False
+    path = paths[0]
+    more = f" (took the first of {len(paths)} files)" if len(paths) > 1 else ""
+    name = os.path.basename(path)
+    kind = file_kind(path)
+    if kind == "spec":
+        try:
+            spec = load_spec(path)
+        except SpecError as error:
+            session.refuse(str(error))
+            return False
+        state = session.state
+        session.apply(Edit(spec, f"open {name}"))
+        state.preview_window = None
+        state.fit_canvas = True
+        add_recent(path)
+        session.notify(f"opened {path} (dropped; Ctrl+Z undoes it){more}", "done")
+        return True
+    if kind == "image":
+        started = import_image(session, path, session.dialog.regions)
+        if started and more:
+            session.notify(session.state.status + more)
+        return started
+    session.notify(
+        f"refused: {name}: not a spec (.json) or an image "
+        f"({' '.join(IMAGE_IMPORT_EXTENSIONS)}); nothing opened",
+        "refused",
+    )
+    return False
 
 
 def undo_edit(session: Session) -> None:
     if not undo(session.state):
-        session.state.status = "nothing to undo"
+        session.notify("nothing to undo")
 
 
 def redo_edit(session: Session) -> None:
     if not redo(session.state):
-        session.state.status = "nothing to redo"
+        session.notify("nothing to redo")
 
 
 def open_material_panel() -> None:

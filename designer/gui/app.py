@@ -32,6 +32,7 @@ import numpy as np
 
 from designer.gui import files
 from designer.gui.actions import (
+    drop_files,
     export_image,
     open_file,
     redo_edit,
@@ -74,6 +75,13 @@ __all__ = [
 WINDOW_SIZE = (1500, 950)
 """Initial window size, pixels."""
 
+STATUS_COLOURS = {
+    "done": (0.5, 0.9, 0.5, 1.0),
+    "refused": (1.0, 0.75, 0.4, 1.0),
+    "error": (1.0, 0.5, 0.45, 1.0),
+}
+"""Status-bar colours (RGBA) by message kind; "info" is the text colour."""
+
 BACKGROUND = (0.06, 0.06, 0.06, 1.0)
 """Window background, drawn by one glClear instead of per window (see :func:`_setup_style`)."""
 
@@ -102,6 +110,9 @@ def _frame_tick(session: Session) -> None:
     update_thumbnails(session)
     update_bake(session)
     update_fit(session)
+    if session.dropped:  # files dropped on the window since the last frame
+        paths, session.dropped = session.dropped, []
+        drop_files(session, paths)
     session.autosaver.update(state.spec, state.path, state.dirty)
     update_title(session)
     if session.replay is not None:
@@ -118,7 +129,8 @@ def gui_menus(session: Session) -> None:
     session.menu_window = imgui.internal.get_current_window().name  # for scripted tests
     if imgui.begin_menu("File"):
         if imgui.menu_item_simple("Open...", "Ctrl+O"):
-            session.dialog = DialogState("open", state.path or "", True)
+            session.dialog = DialogState("open", "", True)
+        _recent_menu(session)
         if imgui.menu_item_simple("Save", "Ctrl+S"):
             save_file(session)
         if imgui.menu_item_simple("Save As...", "Ctrl+Shift+S"):
@@ -165,6 +177,56 @@ def gui_menus(session: Session) -> None:
     imgui.text_disabled(f"   {state.title}")
 
 
+def _recent_menu(session: Session) -> None:
+    """File > Recent: the last ten spec files opened or saved (missing ones greyed out); with
+    unsaved changes the browser opens on the file instead, which says so."""
+    from imgui_bundle import imgui
+
+    from designer.gui.recent import read_recent
+
+    if not imgui.begin_menu("Recent"):
+        return
+    entries = read_recent()
+    if not entries:
+        imgui.menu_item_simple("(none yet)", "", False, False)
+    for index, entry in enumerate(entries):
+        folder, name = os.path.split(entry.path)
+        if imgui.menu_item_simple(f"{name}##recent{index}", folder, False, entry.exists):
+            if session.state.dirty:
+                session.dialog = DialogState("open", entry.path, True)
+            else:
+                open_file(session, entry.path)
+        if not entry.exists and imgui.is_item_hovered(imgui.HoveredFlags_.allow_when_disabled):
+            imgui.set_tooltip(f"{entry.path} is missing")
+    imgui.end_menu()
+
+
+def drop_callback(session: Session) -> Callable[[Any, list[str]], None]:
+    """The callback GLFW calls when files are dropped on the window: it queues the paths for
+    the next frame (:func:`designer.gui.actions.drop_files` acts on them)."""
+
+    def on_drop(window: Any, paths: list[str]) -> None:
+        session.dropped.extend(os.fspath(path) for path in paths)
+
+    return on_drop
+
+
+def _install_drop_callback(session: Session) -> None:
+    """Attach :func:`drop_callback` to hello_imgui's GLFW window (``session.drop_callback``
+    keeps it, for the tests to call as GLFW does)."""
+    try:
+        import glfw
+        from imgui_bundle.glfw_utils import glfw_window_hello_imgui
+
+        callback = drop_callback(session)
+        # pyGLFW wraps it: GLFW calls (window, count, char**), the wrapper passes (window, paths);
+        # its stub declares the raw signature.
+        glfw.set_drop_callback(glfw_window_hello_imgui(), callback)  # type: ignore[arg-type]
+        session.drop_callback = callback
+    except Exception as error:  # no glfw package, or another platform backend
+        session.notify(f"drag and drop unavailable: {type(error).__name__}: {error}", "error")
+
+
 def _shader_name(spec: NoiseSpec, target: str) -> str:
     from designer.export import default_filename
 
@@ -195,18 +257,25 @@ def _shortcuts(session: Session) -> None:
     elif imgui.is_key_chord_pressed(ctrl | shift | imgui.Key.s):
         session.dialog = DialogState("save_as", session.state.path or "", True)
     elif imgui.is_key_chord_pressed(ctrl | imgui.Key.o):
-        session.dialog = DialogState("open", session.state.path or "", True)
+        session.dialog = DialogState("open", "", True)
     elif imgui.is_key_pressed(imgui.Key.delete) and session.state.selection is not None:
         session.apply(remove_region_edit(session, session.state.selection))
 
 
 def gui_status(session: Session) -> None:
-    """Status bar: message, frame time, worker state."""
+    """Status bar: frame time, then what just happened (:meth:`Session.notify`), coloured by
+    its kind."""
     from imgui_bundle import imgui
 
     times = session.frame_times[-60:]
     mean = sum(times) / len(times) if times else 0.0
-    imgui.text(f"{mean * 1000:.1f} ms/frame | {session.state.status}")
+    imgui.text(f"{mean * 1000:.1f} ms/frame |")
+    imgui.same_line()
+    colour = STATUS_COLOURS.get(session.status_kind)
+    if colour is None:
+        imgui.text(session.state.status)
+    else:
+        imgui.text_colored(imgui.ImVec4(*colour), session.state.status)
 
 
 def make_session(spec_path: str | None, options: Options | None = None) -> Session:
@@ -283,6 +352,7 @@ def _post_init(session: Session) -> None:
         session.state.status = f"material preview unavailable: {type(error).__name__}: {error}"
     finally:
         gl.ctx.screen.use()
+    _install_drop_callback(session)
     session.start_workers()
 
 

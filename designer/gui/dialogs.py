@@ -1,9 +1,12 @@
-"""The modal popups: the file path prompt, the error message and the recovery offer."""
+"""The modal popups: the file browser of every file action, the error message and the
+recovery offer. The browser's logic (listing, filters, keys, overwrite) is
+:mod:`designer.gui.browser`; this draws it."""
 
 from __future__ import annotations
 
 import os
 import time
+from pathlib import Path
 
 from designer.gui import files
 from designer.gui.actions import (
@@ -13,6 +16,15 @@ from designer.gui.actions import (
     import_image,
     open_file,
     save_file,
+)
+from designer.gui.browser import (
+    ALL_FILES,
+    SORT_KEYS,
+    Browser,
+    Entry,
+    Outcome,
+    remember_folder,
+    start_folder,
 )
 from designer.gui.session import Session
 from designer.gui.state import Edit
@@ -45,8 +57,14 @@ def _export_options(session: Session) -> None:
         if changed:
             old = default_filename(session.state.spec, dialog.target)
             dialog.target = names[index]
-            if dialog.text.strip() in ("", old):  # the user's own name is kept
-                dialog.text = default_filename(session.state.spec, dialog.target)
+            browser = dialog.browser
+            if browser is not None:
+                browser.target = dialog.target
+                browser.refresh()
+                if browser.name.strip() in ("", old):  # the user's own name is kept
+                    browser.name = default_filename(session.state.spec, dialog.target)
+                    session.browser_refocus = True
+                dialog.text = browser.name
     elif dialog.mode == "export_texture_set":
         labels = [f"{side} x {side}" for side in TEXTURE_SIZES]
         index = TEXTURE_SIZES.index(dialog.size) if dialog.size in TEXTURE_SIZES else 2
@@ -65,49 +83,267 @@ def _export_options(session: Session) -> None:
         )
 
 
+SYSTEM_DIALOGS_ENV = "GABOR_DESIGNER_SYSTEM_DIALOGS"
+"""Set to 1 to offer the desktop's own file dialog (imgui-bundle's portable-file-dialogs, which
+needs zenity, kdialog, matedialog or qarma on Linux) beside the in-app browser."""
+
+_OK = (0.45, 0.85, 0.45, 1.0)
+_WARN = (1.0, 0.75, 0.4, 1.0)
+
+
+def _initial_name(session: Session, mode: str, text: str) -> str:
+    """The name field at the start: the file name of the prompt's text, or a default."""
+    from designer.baking import _file_stem
+
+    if mode in ("open", "import_image"):
+        return ""
+    name = os.path.basename(text.rstrip("/")) if text else ""
+    if not name and mode in ("save_as", "export_json"):
+        name = f"{_file_stem(session.state.spec.name)}.json"
+    return name
+
+
+def start_browser(session: Session) -> Browser:
+    """The browser of the prompt just requested (``session.dialog``): it opens in the action's
+    last folder, else the folder of the prompt's path (or of the design's file)."""
+    dialog = session.dialog
+    text = os.path.expanduser(dialog.text.strip())
+    if dialog.mode == "open" and os.path.isfile(text):  # File > Recent with unsaved changes
+        return Browser("open", Path(text).parent, os.path.basename(text))
+    hint = text if os.path.isabs(text) else session.state.path
+    folder = start_folder(dialog.mode, hint)
+    return Browser(dialog.mode, folder, _initial_name(session, dialog.mode, text), dialog.target)
+
+
+def _run_action(session: Session, path: Path) -> None:
+    """Remember the folder and do the prompt's action on ``path``."""
+    dialog = session.dialog
+    remember_folder(dialog.mode, path.parent)
+    target = str(path)
+    if dialog.mode == "open":
+        open_file(session, target)
+    elif dialog.mode == "save_as":
+        save_file(session, target)
+    elif dialog.mode == "export_json":
+        save_file(session, target, export=True)
+    elif dialog.mode == "export_image":
+        export_image(session, target)
+    elif dialog.mode == "export_shader":
+        export_shader(session, target, dialog.target)
+    elif dialog.mode == "export_texture_set":
+        export_texture_set(session, target, dialog.size)
+    elif dialog.mode == "import_image":
+        import_image(session, target, dialog.regions)
+
+
+def _size_text(entry: Entry) -> str:
+    if entry.is_dir:
+        return ""
+    size = float(entry.size)
+    for unit in ("B", "KiB", "MiB", "GiB"):
+        if size < 1024 or unit == "GiB":
+            return f"{size:.0f} {unit}" if unit == "B" else f"{size:.1f} {unit}"
+        size /= 1024
+    return ""
+
+
+def _browser_list(session: Session, browser: Browser) -> Outcome:
+    """The folder's list (a click selects, a double click opens / chooses)."""
+    from imgui_bundle import imgui
+
+    outcome = Outcome("none")
+    imgui.begin_child("##entries", imgui.ImVec2(640, 280), imgui.ChildFlags_.borders)
+    session.browser_rows = []
+    if not browser.entries:
+        imgui.text_disabled("(no folders or files of this type here)")
+    for index, entry in enumerate(browser.entries):
+        label = f"[{entry.name}]" if entry.is_dir else entry.name
+        greyed = not entry.is_dir and browser.file_filter.directories
+        if greyed:
+            imgui.begin_disabled()
+        clicked, _ = imgui.selectable(
+            f"{label}##row{index}",
+            browser.selected == index,
+            imgui.SelectableFlags_.allow_double_click,
+            imgui.ImVec2(400, 0),
+        )
+        session.browser_rows.append(imgui.get_item_id())
+        if browser.selected == index and session.browser_scroll:
+            imgui.set_scroll_here_y()
+        if clicked:
+            if imgui.is_mouse_double_clicked(0):
+                outcome = browser.activate(index)
+            else:
+                browser.select(index)
+            session.browser_refocus = True
+        imgui.same_line(420)
+        imgui.text_disabled(_size_text(entry))
+        imgui.same_line(510)
+        imgui.text_disabled(time.strftime("%Y-%m-%d %H:%M", time.localtime(entry.modified)))
+        if greyed:
+            imgui.end_disabled()
+    session.browser_scroll = False
+    imgui.end_child()
+    return outcome
+
+
+def _browser_keys(session: Session, browser: Browser, name_before: str) -> Outcome:
+    """Up / Down / Backspace (Enter in the name field is handled by the field itself)."""
+    from imgui_bundle import imgui
+
+    if not imgui.is_window_focused(imgui.FocusedFlags_.root_and_child_windows):
+        return Outcome("none")
+    for key, name in ((imgui.Key.up_arrow, "up"), (imgui.Key.down_arrow, "down")):
+        if imgui.is_key_pressed(key):
+            browser.key(name)  # type: ignore[arg-type]
+            session.browser_refocus = session.browser_scroll = True
+    if imgui.is_key_pressed(imgui.Key.backspace, False) and not name_before:
+        session.browser_refocus = True
+        return browser.key("backspace")
+    return Outcome("none")
+
+
+def _system_dialog(session: Session, browser: Browser) -> Outcome:
+    """The desktop's dialog (opt-in, :data:`SYSTEM_DIALOGS_ENV`): started by a button, polled."""
+    import shutil
+
+    from imgui_bundle import imgui
+    from imgui_bundle import portable_file_dialogs as pfd
+
+    if os.environ.get(SYSTEM_DIALOGS_ENV) != "1" or not any(
+        shutil.which(tool) for tool in ("zenity", "kdialog", "matedialog", "qarma")
+    ):
+        return Outcome("none")
+    pending = session.system_dialog
+    if pending is None:
+        imgui.same_line()
+        if imgui.button("System dialog..."):
+            shown = browser.file_filter
+            filters = [shown.label, " ".join(f"*{e}" for e in shown.extensions) or "*"]
+            start = str(browser.folder / browser.name)
+            if shown.directories:
+                session.system_dialog = pfd.select_folder("Gabor Designer", str(browser.folder))
+            elif shown.save:
+                session.system_dialog = pfd.save_file("Gabor Designer", start, filters)
+            else:
+                session.system_dialog = pfd.open_file("Gabor Designer", start, filters)
+        return Outcome("none")
+    imgui.same_line()
+    imgui.text_disabled("(waiting for the system dialog)")
+    if not pending.ready(0):
+        return Outcome("none")
+    session.system_dialog = None
+    result = pending.result()
+    chosen = result[0] if isinstance(result, list) and result else result
+    if not chosen or not isinstance(chosen, str):
+        return Outcome("none")
+    return Outcome("accept", Path(chosen))  # the system dialog asked about overwriting
+
+
+def _gui_browser(session: Session) -> None:
+    """The body of the "File path" popup: the file browser of the prompt's action."""
+    from imgui_bundle import imgui
+
+    dialog = session.dialog
+    browser = dialog.browser
+    if browser is None:
+        return
+    browser.target = dialog.target
+    if imgui.button("Up"):
+        browser.up()
+    imgui.same_line()
+    imgui.set_next_item_width(480)
+    changed, folder_text = imgui.input_text(
+        "folder", str(browser.folder), imgui.InputTextFlags_.enter_returns_true
+    )
+    if changed and os.path.isdir(os.path.expanduser(folder_text)):
+        browser.navigate(folder_text)
+    own = browser.file_filter
+    imgui.set_next_item_width(300)
+    changed, index = imgui.combo("type", int(browser.show_all), [own.label, ALL_FILES.label])
+    if changed:
+        browser.show_all = index == 1
+        browser.refresh()
+    imgui.same_line()
+    imgui.set_next_item_width(110)
+    changed, index = imgui.combo("sort", SORT_KEYS.index(browser.sort), list(SORT_KEYS))
+    if changed:
+        browser.sort = SORT_KEYS[index]
+        browser.refresh()
+    imgui.same_line()
+    changed, browser.descending = imgui.checkbox("descending", browser.descending)
+    if changed:
+        browser.refresh()
+    outcome = _browser_list(session, browser)
+    if browser.pending is not None:
+        imgui.text_colored(imgui.ImVec4(*_WARN), f"{browser.pending} exists. Replace it?")
+        if imgui.button("Replace"):
+            outcome = browser.confirm(True)
+        imgui.same_line()
+        if imgui.button("Keep"):
+            session.notify(f"not replaced: {browser.pending} is kept")
+            outcome = browser.confirm(False)
+            session.browser_refocus = True
+    else:
+        name_before = browser.name
+        label = "folder name" if own.directories else "file name"
+        imgui.set_next_item_width(520)
+        if imgui.is_window_appearing() or session.browser_refocus:
+            if session.browser_refocus:
+                imgui.internal.clear_active_id()  # reload the field from browser.name
+            imgui.set_keyboard_focus_here()
+            session.browser_refocus = False
+        entered, text = imgui.input_text(
+            f"{label}##path", browser.name, imgui.InputTextFlags_.enter_returns_true
+        )
+        if text != browser.name:
+            browser.type_name(text)
+            dialog.text = text
+        enter = entered or (
+            not imgui.is_item_active()
+            and imgui.is_window_focused(imgui.FocusedFlags_.root_and_child_windows)
+            and any(imgui.is_key_pressed(k) for k in (imgui.Key.enter, imgui.Key.keypad_enter))
+        )
+        if enter:
+            outcome = browser.enter()
+        elif outcome.kind == "none":
+            outcome = _browser_keys(session, browser, name_before)
+        ok = imgui.button("Use this folder" if own.directories else "OK")
+        if ok:
+            outcome = browser.enter()
+        imgui.same_line()
+        if imgui.button("Cancel"):
+            dialog.browser = None
+            imgui.close_current_popup()
+            return
+        outcome = _system_dialog(session, browser) if outcome.kind == "none" else outcome
+    if outcome.kind == "navigated":
+        session.browser_refocus = True
+    elif outcome.kind == "confirm":
+        session.notify(f"{outcome.path} exists: replace it? (Replace / Keep)")
+    elif outcome.kind == "accept" and outcome.path is not None:
+        dialog.browser = None
+        imgui.close_current_popup()
+        _run_action(session, outcome.path)
+
+
 def gui_popups(session: Session) -> None:
-    """The modal popups: path prompt, error, recovery offer."""
+    """The modal popups: file browser, error, recovery offer."""
     from imgui_bundle import imgui
 
     state = session.state
     dialog = session.dialog
     if dialog.open_requested:
         dialog.open_requested = False
+        dialog.browser = start_browser(session)
         imgui.open_popup("File path")
-    if imgui.begin_popup_modal("File path", None, imgui.WindowFlags_.always_auto_resize)[0]:
+    flags = imgui.WindowFlags_.always_auto_resize | imgui.WindowFlags_.no_nav_inputs
+    if imgui.begin_popup_modal("File path", None, flags)[0]:
         imgui.text(_DIALOG_TITLES.get(dialog.mode, dialog.mode))
         if dialog.mode == "open" and state.dirty:
-            imgui.text_colored(
-                imgui.ImVec4(1, 0.75, 0.4, 1), "The current design has unsaved changes."
-            )
+            imgui.text_colored(imgui.ImVec4(*_WARN), "The current design has unsaved changes.")
         _export_options(session)
-        imgui.set_next_item_width(520)
-        if imgui.is_window_appearing():
-            imgui.set_keyboard_focus_here()
-        entered, dialog.text = imgui.input_text(
-            "##path", dialog.text, imgui.InputTextFlags_.enter_returns_true
-        )
-        ok = imgui.button("OK") or entered
-        imgui.same_line()
-        if imgui.button("Cancel"):
-            imgui.close_current_popup()
-        elif ok and dialog.text.strip():
-            imgui.close_current_popup()
-            path = os.path.expanduser(dialog.text.strip())
-            if dialog.mode == "open":
-                open_file(session, path)
-            elif dialog.mode == "save_as":
-                save_file(session, path)
-            elif dialog.mode == "export_json":
-                save_file(session, path, export=True)
-            elif dialog.mode == "export_image":
-                export_image(session, path)
-            elif dialog.mode == "export_shader":
-                export_shader(session, path, dialog.target)
-            elif dialog.mode == "export_texture_set":
-                export_texture_set(session, path, dialog.size)
-            elif dialog.mode == "import_image":
-                import_image(session, path, dialog.regions)
+        _gui_browser(session)
         imgui.end_popup()
 
     if session.error_open_requested:

@@ -145,7 +145,7 @@ def update_fit(session: Session) -> None:
         return
     fitted = result.value
     if fitted is None:
-        session.show_error(f"{result.key.path}: import failed: {result.error}")
+        session.refuse(f"{result.key.path}: import failed: {result.error}")
         return
     state = session.state
     session.apply(Edit(fitted.spec, "import from image"))
@@ -160,10 +160,11 @@ def update_fit(session: Session) -> None:
     flags.show_heatmap, flags.heatmap_exemplar, flags.heatmap_measured = True, True, False
     colours = fitted.exemplar.colours
     session.gl.upload("exemplar", colours.shape[1], colours.shape[0], rgba8(colours))
-    state.status = (
+    session.notify(
         f"imported {result.key.path}: {len(fitted.spec.regions)} regions, spectrum TV "
         f"{fitted.fidelity:.3f} (isotropic band {fitted.baseline_fidelity:.3f}), "
-        f"{result.seconds:.1f} s"
+        f"{result.seconds:.1f} s",
+        "done",
     )
     open_window("Exemplar")
 
@@ -320,12 +321,13 @@ def update_bake(session: Session) -> None:
     if result is None:
         return
     if result.value is not None:
-        session.state.status = (
+        session.notify(
             f"exported texture set to {result.key.directory} ({len(result.value)} files, "
-            f"{result.seconds:.1f} s)"
+            f"{result.seconds:.1f} s)",
+            "done",
         )
     else:
-        session.show_error(f"{result.key.directory}: texture-set export failed: {result.error}")
+        session.refuse(f"{result.key.directory}: texture-set export failed: {result.error}")
 
 
 def update_title(session: Session) -> None:

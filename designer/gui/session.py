@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from designer.gui import files
+from designer.gui.browser import Browser
 from designer.gui.jobs import (
     BakeJob,
     FitJob,
@@ -48,6 +49,10 @@ Spectrum = tuple[NoiseSpec, tuple[float, float], tuple[float, float] | None, NDA
 
 
 BACKEND_ENV = "GABOR_DESIGNER_GUI_BACKEND"
+
+
+STATUS_KINDS = ("info", "done", "refused", "error")
+"""Kinds of status-bar message (:meth:`Session.notify`); the bar colours them."""
 
 
 _SINGLE_THREAD_ENV = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
@@ -162,6 +167,8 @@ class DialogState:
     """Export Texture Set: the texture side, pixels."""
     regions: int = 8
     """Import from image: the most regions of the fitted design."""
+    browser: Browser | None = None
+    """The file browser of the prompt, made when it opens (:mod:`designer.gui.browser`)."""
 
 
 @dataclass
@@ -243,6 +250,20 @@ class Session:
     measure_throttle: Throttle = field(default_factory=lambda: Throttle(MEASURE_INTERVAL_DRAG))
     measure_pending: bool = False
     was_dragging: bool = False
+    status_kind: str = "info"
+    """Kind of the status-bar message (:data:`STATUS_KINDS`), set by :meth:`notify`."""
+    browser_rows: list[int] = field(default_factory=list)
+    """Item ids of the file browser's rows this frame (for scripted tests)."""
+    browser_refocus: bool = False
+    """Put the keyboard focus back on the browser's name field (reloading it) next frame."""
+    browser_scroll: bool = False
+    """Scroll the browser's list to its selection next frame."""
+    system_dialog: Any = None
+    """A running portable-file-dialogs dialog (opt-in), polled by the browser."""
+    dropped: list[str] = field(default_factory=list)
+    drop_callback: Any = None
+    """The drop callback given to GLFW (:func:`designer.gui.app.drop_callback`), if any."""
+    """Paths dropped on the window, waiting for the next frame (:func:`actions.drop_files`)."""
 
     def start_workers(self) -> None:
         """Start the background threads and their worker processes.
@@ -319,6 +340,27 @@ class Session:
         """Apply a panel's edit (None: nothing changed) through :func:`apply_edit` (undo)."""
         if edit is not None:
             apply_edit(self.state, edit.spec, edit.label, edit.coalesce)
+
+    def notify(self, text: str, kind: str = "info") -> None:
+        """Say on the status bar what just happened.
+
+        Parameters
+        ----------
+        text : str
+            One line, e.g. ``"saved /path/a.json"``, ``"refused: a.json: ..."``.
+        kind : {"info", "done", "refused", "error"}
+            Colours the line (done green, refused amber, error red).
+        """
+        if kind not in STATUS_KINDS:
+            raise ValueError(f"status kind {kind!r}; allowed: {', '.join(STATUS_KINDS)}")
+        self.state.status = text
+        self.status_kind = kind
+
+    def refuse(self, reason: str) -> None:
+        """An action was refused: the error popup with ``reason``, and ``refused: reason`` on
+        the status bar."""
+        self.show_error(reason)
+        self.notify(f"refused: {reason}", "refused")
 
     def show_error(self, message: str) -> None:
         """Open the error popup with ``message`` (the app keeps running)."""
