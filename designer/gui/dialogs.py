@@ -170,11 +170,12 @@ def _browser_list(session: Session, browser: Browser) -> Outcome:
         session.browser_rows.append(imgui.get_item_id())
         if browser.selected == index and session.browser_scroll:
             imgui.set_scroll_here_y()
-        if clicked:
-            if imgui.is_mouse_double_clicked(0):
-                outcome = browser.activate(index)
-            else:
-                browser.select(index)
+        hovered = imgui.is_item_hovered(imgui.HoveredFlags_.allow_when_blocked_by_active_item)
+        if hovered and imgui.is_mouse_double_clicked(0):  # the name field may be active
+            outcome = browser.activate(index)
+            session.browser_refocus = True
+        elif clicked:
+            browser.select(index)
             session.browser_refocus = True
         imgui.same_line(420)
         imgui.text_disabled(_size_text(entry))
@@ -294,8 +295,10 @@ def _gui_browser(session: Session) -> None:
             imgui.set_keyboard_focus_here()
             session.browser_refocus = False
         entered, text = imgui.input_text(
-            f"{label}##path", browser.name, imgui.InputTextFlags_.enter_returns_true
+            "##path", browser.name, imgui.InputTextFlags_.enter_returns_true
         )
+        imgui.same_line()
+        imgui.text(label)
         if text != browser.name:
             browser.type_name(text)
             dialog.text = text
@@ -338,7 +341,12 @@ def gui_popups(session: Session) -> None:
         dialog.browser = start_browser(session)
         imgui.open_popup("File path")
     flags = imgui.WindowFlags_.always_auto_resize | imgui.WindowFlags_.no_nav_inputs
-    if imgui.begin_popup_modal("File path", None, flags)[0]:
+    # A modal takes WindowBg, which the app makes transparent (app._setup_style): give the
+    # browser the popups' opaque background so the list reads over the panels.
+    imgui.push_style_color(imgui.Col_.window_bg, imgui.get_style_color_vec4(imgui.Col_.popup_bg))
+    shown = imgui.begin_popup_modal("File path", None, flags)[0]
+    imgui.pop_style_color()
+    if shown:
         imgui.text(_DIALOG_TITLES.get(dialog.mode, dialog.mode))
         if dialog.mode == "open" and state.dirty:
             imgui.text_colored(imgui.ImVec4(*_WARN), "The current design has unsaved changes.")

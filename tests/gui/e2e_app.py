@@ -356,11 +356,9 @@ def main(argv: list[str]) -> int:
         ctx.yield_(3)  # the widget must keep drawing (no exception with a large seed)
         rec.check("internal error" not in session.state.status, session.state.status)
 
-    def t_import_image(ctx: Any) -> None:
+    def write_exemplar() -> Path:
         import OpenImageIO as oiio
         from skimage import data
-
-        from designer.spectrum import display_extent
 
         exemplar = results_path.with_name("gravel.png")
         pixels = data.gravel()[:256, :320]  # 8-bit grey, not square
@@ -368,6 +366,12 @@ def main(argv: list[str]) -> int:
         output.open(str(exemplar), oiio.ImageSpec(320, 256, 1, oiio.UINT8))
         output.write_image(pixels[:, :, None].copy())
         output.close()
+        return exemplar
+
+    def t_import_image(ctx: Any) -> None:
+        from designer.spectrum import display_extent
+
+        exemplar = write_exemplar()
         before = session.state.spec
         ctx.set_ref(f"//{session.menu_window}")
         ctx.menu_click("File/Import from image...")
@@ -473,6 +477,197 @@ def main(argv: list[str]) -> int:
         output = session.state.spec.output
         rec.check((output.mode, output.profile) == ("gabor", "square"), f"output {output}")
 
+    # -- the file browser, drag and drop, File > Recent, the status bar ------------------------
+
+    workdir = results_path.parent
+    specs_dir = workdir / "specs"
+
+    def browser() -> Any:
+        opened = session.dialog.browser
+        rec.check(opened is not None, "no file browser open")
+        return opened
+
+    def entry_names() -> list[str]:
+        opened = session.dialog.browser
+        return [e.name for e in opened.entries] if opened is not None else []
+
+    def press(ctx: Any, key: Any, times: int = 1) -> None:
+        for _ in range(times):
+            ctx.key_press(key)
+            ctx.yield_(1)
+        ctx.yield_(1)
+
+    def t_browser_open(ctx: Any) -> None:
+        from designer.spec import replace, save_spec
+
+        specs_dir.mkdir(exist_ok=True)
+        variant = replace(session.state.spec, name="variant", seed=4321)
+        save_spec(variant, specs_dir / "variant.json")
+        (specs_dir / "notes.txt").write_text("not a spec")
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.o)
+        ctx.yield_(3)
+        b = browser()
+        if b is None:
+            return
+        rec.check(b.folder == workdir, f"opened in {b.folder}, not the design's folder")
+        names = entry_names()
+        rec.check("specs" in names and "saved.json" in names, f"entries {names}")
+        rec.check(not any(n.endswith((".png", ".txt")) for n in names), f"not filtered: {names}")
+        rec.check(names.index("specs") < names.index("saved.json"), "folders not first")
+        press(ctx, imgui.Key.down_arrow, names.index("specs") + 1)
+        press(ctx, imgui.Key.enter)
+        rec.check(b.folder == specs_dir, f"Enter did not open the folder: {b.folder}")
+        rec.check(entry_names() == ["variant.json"], f"in specs/: {entry_names()}")
+        press(ctx, imgui.Key.backspace)  # empty name field: up one folder
+        rec.check(b.folder == workdir, f"Backspace did not go up: {b.folder}")
+        selected = entry_names()[b.selected] if b.selected is not None else None
+        rec.check(selected == "specs", f"the folder left is not selected: {selected}")
+        press(ctx, imgui.Key.enter)
+        rec.check(b.folder == specs_dir, f"Enter did not open the folder again: {b.folder}")
+        press(ctx, imgui.Key.down_arrow)
+        rec.check(b.name == "variant.json", f"name field {b.name!r}")
+        ctx.yield_(2)
+        ctx.capture_reset()
+        ctx.capture_set_filename(str(results_path.with_name("e2e-browser.png")))
+        rec.check(bool(ctx.capture_screenshot(0)), "capture_screenshot failed")
+        press(ctx, imgui.Key.enter)
+        rec.check(not ctx.item_exists("//File path/##path"), "browser still open")
+        rec.check(session.state.spec == variant, "the spec chosen was not opened")
+        rec.check(session.state.path == str(specs_dir / "variant.json"), f"{session.state.path}")
+        rec.check(session.state.status == f"opened {specs_dir / 'variant.json'}", "status")
+
+    def t_browser_save_overwrite(ctx: Any) -> None:
+        target = specs_dir / "variant.json"
+        seed_ref = imgui.test_engine.TestRef(session.widget_ids.get("seed", 0))
+        ctx.item_input_value(seed_ref, "777")
+        ctx.yield_(3)
+        rec.check(session.state.spec.seed == 777, f"seed {session.state.spec.seed}")
+        before = target.read_bytes()
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.mod_shift | imgui.Key.s)
+        ctx.yield_(3)
+        b = browser()
+        if b is None:
+            return
+        # Save As opens in its own last folder (the one t_save used), named as the design's file
+        rec.check(b.folder == workdir and b.name == "variant.json", f"{b.folder} {b.name!r}")
+        press(ctx, imgui.Key.down_arrow, entry_names().index("specs") + 1)
+        press(ctx, imgui.Key.enter)  # opens specs/, the name typed is kept
+        rec.check(b.folder == specs_dir and b.name == "variant.json", f"{b.folder} {b.name!r}")
+        press(ctx, imgui.Key.enter)
+        rec.check(ctx.item_exists("//File path/Replace"), "no overwrite confirmation")
+        ctx.capture_reset()
+        ctx.capture_set_filename(str(results_path.with_name("e2e-overwrite.png")))
+        rec.check(bool(ctx.capture_screenshot(0)), "capture_screenshot failed")
+        ctx.item_click("//File path/Keep")
+        ctx.yield_(3)
+        rec.check(target.read_bytes() == before, "Keep replaced the file")
+        rec.check(session.state.dirty, "Keep saved the design")
+        press(ctx, imgui.Key.enter)
+        ctx.item_click("//File path/Replace")
+        ctx.yield_(3)
+        rec.check(load_spec(target).seed == 777, "Replace did not write the design")
+        rec.check(not session.state.dirty, "still unsaved after Replace")
+        rec.check(session.state.status == f"saved {target}", f"status {session.state.status!r}")
+        rec.check(session.status_kind == "done", f"status kind {session.status_kind}")
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.mod_shift | imgui.Key.s)
+        ctx.yield_(3)
+        ctx.item_input_value("//File path/##path", "copy")  # a new name: no question
+        ctx.yield_(3)
+        copy = specs_dir / "copy.json"
+        rec.check(copy.is_file() and load_spec(copy) == session.state.spec, "copy.json")
+        rec.check(session.state.path == str(copy), f"path {session.state.path}")
+
+    def t_browser_export_image(ctx: Any) -> None:
+        import numpy as np
+
+        from designer.api import render
+        from designer.imageio import read_image
+
+        ctx.set_ref(f"//{session.menu_window}")
+        ctx.menu_click("File/Export Image...")
+        ctx.yield_(3)
+        b = browser()
+        if b is None:
+            return
+        rec.check(b.folder == workdir, f"export image opened in {b.folder}")  # its last folder
+        names = entry_names()
+        rec.check("export.png" in names and "saved.json" not in names, f"entries {names}")
+        ctx.item_input_value("//File path/##path", "specs/browser-export.exr")
+        target = specs_dir / "browser-export.exr"
+        for _ in range(100):
+            if target.is_file():
+                break
+            ctx.yield_()
+        rec.check(target.is_file(), f"{target} not written")
+        if target.is_file():
+            pixels, _ = read_image(target)
+            expected = render(session.state.spec, 512, 512, session.state.shown_window, "cpu")
+            rec.check(pixels.shape == (512, 512, 1), f"shape {pixels.shape}")
+            rec.check(bool(np.array_equal(pixels[..., 0], expected)), "EXR differs from render")
+        rec.check(session.state.status == f"exported image to {target}", session.state.status)
+
+    def drop(paths: list[Path]) -> None:
+        """Call the C callback GLFW holds for the window, as GLFW does on a drop."""
+        import ctypes
+
+        import glfw
+        from imgui_bundle.glfw_utils import glfw_window_hello_imgui
+
+        window = glfw_window_hello_imgui()
+        address = ctypes.cast(ctypes.pointer(window), ctypes.POINTER(ctypes.c_long)).contents
+        _, c_callback = glfw._window_drop_callback_repository[address.value]
+        names = (ctypes.c_char_p * len(paths))(*(str(p).encode() for p in paths))
+        c_callback(window, len(paths), names)
+
+    def t_drop(ctx: Any) -> None:
+        from designer.spec import replace, save_spec
+
+        rec.check(session.drop_callback is not None, f"no drop callback: {session.state.status}")
+        before = session.state.spec
+        dropped = replace(before, name="dropped", seed=99)
+        save_spec(dropped, workdir / "dropped.json")
+        drop([workdir / "dropped.json"])
+        ctx.yield_(3)
+        rec.check(session.state.spec == dropped, "dropped spec not loaded")
+        label = session.state.history.undo_label
+        rec.check(label == "open dropped.json", f"undo label {label!r}")
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.z)
+        ctx.yield_(2)
+        rec.check(session.state.spec == before, "undo did not restore the design")
+        drop([specs_dir / "notes.txt"])
+        ctx.yield_(2)
+        status = session.state.status
+        rec.check(status.startswith("refused: notes.txt: not a spec"), f"status {status!r}")
+        rec.check(session.state.spec == before, "a refused drop changed the design")
+        drop([write_exemplar()])  # an image: the File > Import from image flow
+        ctx.yield_(2)
+        rec.check(session.state.status.startswith("fitting a design to"), session.state.status)
+        for _ in range(3000):
+            if "imported" in session.state.status:
+                break
+            ctx.yield_()
+        rec.check(session.state.history.undo_label == "import from image", "no import")
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.z)
+        ctx.yield_(2)
+        rec.check(session.state.spec == before, "undo did not undo the dropped image")
+
+    def t_recent(ctx: Any) -> None:
+        from designer.gui.recent import read_recent
+
+        listed = [r.path for r in read_recent()]
+        # newest first: the dropped spec, Save As copy.json, the replaced and opened variant
+        expected = [str(workdir / "dropped.json"), str(specs_dir / "copy.json")]
+        expected.append(str(specs_dir / "variant.json"))
+        rec.check(listed[:3] == expected, f"recent {listed}")
+        (workdir / "dropped.json").unlink()  # greyed out from now on (and after the restart)
+        rec.notes["recent"] = [r.path for r in read_recent()]
+        rec.notes["recent_exists"] = [r.exists for r in read_recent()]
+        ctx.set_ref(f"//{session.menu_window}")
+        ctx.menu_click("File/Recent/variant.json##recent2")
+        ctx.yield_(3)
+        rec.check(session.state.path == expected[2], f"Recent did not open: {session.state.path}")
+        rec.check(session.state.spec == load_spec(expected[2]), "Recent opened another design")
+
     tests: list[tuple[str, TestFunc]] = [
         ("paint", t_paint),
         ("screenshot", t_screenshot),
@@ -493,6 +688,11 @@ def main(argv: list[str]) -> int:
         ("tile", t_tile),
         ("output", t_output),
         ("seed", t_seed),
+        ("browser_open", t_browser_open),
+        ("browser_save_overwrite", t_browser_save_overwrite),
+        ("browser_export_image", t_browser_export_image),
+        ("drop", t_drop),
+        ("recent", t_recent),
         ("material", t_material),
         ("randomise_seed", t_randomise_seed),
     ]
@@ -523,8 +723,26 @@ def main(argv: list[str]) -> int:
         rec.check(session.state.dirty, "a restored design must count as unsaved")
         rec.check(session.state.recovery_offer is None, "offer not cleared")
 
+    def t_recent_after_restart(ctx: Any) -> None:
+        from designer.gui.recent import read_recent
+
+        rec.notes["recent"] = [r.path for r in read_recent()]
+        rec.notes["recent_exists"] = [r.exists for r in read_recent()]
+        rec.check(bool(rec.notes["recent"]), "no recent files after the restart")
+        ctx.set_ref(f"//{session.menu_window}")
+        ctx.menu_click("File/Recent")  # opens the submenu
+        ctx.yield_(3)
+        first = Path(rec.notes["recent"][0]).name if rec.notes["recent"] else ""
+        rec.check(ctx.item_exists(f"//###Menu_01/{first}##recent0"), "File > Recent not listed")
+        ctx.capture_reset()
+        ctx.capture_set_filename(str(results_path.with_name("e2e-recent.png")))
+        rec.check(bool(ctx.capture_screenshot(0)), "capture_screenshot failed")
+        ctx.key_press(imgui.Key.escape)
+        ctx.key_press(imgui.Key.escape)
+        ctx.yield_(2)
+
     if mode == "recovery":
-        tests = [("recovery", t_recovery)]
+        tests = [("recovery", t_recovery), ("recent_after_restart", t_recent_after_restart)]
 
     only = os.environ.get("E2E_ONLY")
     if only:

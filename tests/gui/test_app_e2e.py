@@ -8,7 +8,9 @@ failure, see ``tests/ci_guard.py``).
 The screenshot taken after painting a region is kept at ``out/gui/e2e-after-paint.png``
 (override with ``$GABOR_DESIGNER_E2E_SCREENSHOT``); the one after File > Import from image
 (the exemplar's spectrum under the fitted regions, the exemplar beside the preview) is
-written beside the results file, ``e2e-import.png``.
+written beside the results file, ``e2e-import.png``, and so are the file browser's
+(``e2e-browser.png``, ``e2e-overwrite.png``: the overwrite question) and File > Recent after the
+restart (``e2e-recent.png``, a missing file greyed out).
 """
 
 from __future__ import annotations
@@ -122,7 +124,7 @@ def _check(results: dict[str, Any], name: str) -> None:
 
 def test_app_exits_by_itself(results: dict[str, Any]) -> None:
     assert results["returncode"] == 0, results["log"][-3000:]
-    assert len(results["done"]) == len(results["statuses"]) == 20
+    assert len(results["done"]) == len(results["statuses"]) == 25
 
 
 @pytest.mark.parametrize(
@@ -145,6 +147,11 @@ def test_app_exits_by_itself(results: dict[str, Any]) -> None:
         "tile",
         "output",
         "seed",
+        "browser_open",
+        "browser_save_overwrite",
+        "browser_export_image",
+        "drop",
+        "recent",
         "material",
         "randomise_seed",
     ],
@@ -182,16 +189,44 @@ def test_screenshot_after_painting_is_not_degenerate(results: dict[str, Any]) ->
     assert canvas.std() > 10
 
 
-def test_recovery_offered_on_next_start(results: dict[str, Any], workdir: Path) -> None:
+@pytest.fixture(scope="module")
+def restart(results: dict[str, Any], workdir: Path) -> dict[str, Any]:
+    """The second start, with the state directory the first left: recovery, File > Recent."""
     out = workdir / "recovery.json"
     proc = _run(
         [sys.executable, str(DRIVER), "recovery", str(out), str(workdir / "unused.png")],
         _env(workdir / "state", workdir / "presets"),
     )
     assert out.is_file(), proc.stdout[-4000:]
-    data = json.loads(out.read_text())
+    data: dict[str, Any] = json.loads(out.read_text())
     data["log"] = proc.stdout
-    _check(data, "recovery")
+    return data
+
+
+def test_recovery_offered_on_next_start(restart: dict[str, Any]) -> None:
+    _check(restart, "recovery")
+
+
+def test_recent_files_survive_a_restart(results: dict[str, Any], restart: dict[str, Any]) -> None:
+    _check(results, "recent")
+    _check(restart, "recent_after_restart")
+    # The first run opened a Recent entry after taking its note: that entry moved to the top.
+    before = results["notes"]["recent"]
+    after = restart["notes"]["recent"]
+    assert sorted(after) == sorted(before) and len(after) >= 4
+    assert dict(zip(after, restart["notes"]["recent_exists"], strict=True)) == dict(
+        zip(before, results["notes"]["recent_exists"], strict=True)
+    )
+    assert False in restart["notes"]["recent_exists"]  # the deleted file is still listed
+
+
+def test_browser_screenshots_written(results: dict[str, Any], workdir: Path) -> None:
+    from PIL import Image
+
+    _check(results, "browser_open")
+    for name in ("e2e-browser.png", "e2e-overwrite.png"):
+        with Image.open(workdir / name) as image:
+            assert image.size[0] >= 900 and image.size[1] >= 600, name
 
 
 def test_frames_and_screenshot_flags(tmp_path: Path, workdir: Path) -> None:
