@@ -699,7 +699,10 @@ def main(argv: list[str]) -> int:
 
     def wrap(name: str, func: TestFunc) -> TestFunc:
         def run(ctx: Any) -> None:
+            import time
+
             rec.current = name
+            start = time.perf_counter()
             try:
                 func(ctx)
             except Exception:
@@ -708,6 +711,8 @@ def main(argv: list[str]) -> int:
                 if ctx.is_error():
                     rec.errors.setdefault(name, "test engine error (see log)")
                 rec.done.append(name)
+                seconds = rec.notes.setdefault("seconds", {})
+                seconds[name] = round(time.perf_counter() - start, 2)
 
         return run
 

@@ -215,3 +215,24 @@ def test_drop_opens_a_spec_as_one_undo_step_and_refuses_other_files(tmp_path: Pa
     assert session.state.spec == base
     with pytest.raises(ValueError, match="status kind 'loud'"):
         session.notify("x", "loud")
+
+
+def test_where_each_prompt_starts(tree: Path) -> None:
+    from designer.gui.dialogs import start_browser
+    from designer.gui.session import DialogState, Session
+    from designer.gui.state import AppState
+    from designer.spec import load_spec
+
+    spec = load_spec(Path(__file__).resolve().parents[2] / "presets" / "default.json")
+    session = Session(state=AppState.new(spec, path=str(tree / "zeta.json")))
+    session.dialog = DialogState("save_as", str(tree / "zeta.json"), True)
+    b = start_browser(session)
+    assert (b.folder, b.name) == (tree, "zeta.json")  # the design's folder and file name
+    session.dialog = DialogState("export_json", "", True)
+    assert start_browser(session).name == "default.json"  # from the spec's name
+    session.dialog = DialogState("open", str(tree / "b-folder" / ".." / "mid.json"), True)
+    b = start_browser(session)  # File > Recent with unsaved changes: on that file
+    assert (b.folder, b.name) == (tree, "mid.json")
+    br.remember_folder("open", tree / "A-folder")
+    session.dialog = DialogState("open", "", True)
+    assert start_browser(session).folder == tree / "A-folder"
