@@ -330,6 +330,21 @@ def _gui_browser(session: Session) -> None:
         _run_action(session, outcome.path)
 
 
+def _opaque_body() -> None:
+    """Fill the current popup's body with an opaque background: the theme's popup background
+    lets the panels show through, which makes the browser's list hard to read."""
+    from imgui_bundle import imgui
+
+    colour = imgui.get_style_color_vec4(imgui.Col_.popup_bg)
+    pos, size = imgui.get_window_pos(), imgui.get_window_size()
+    top = pos.y + imgui.get_frame_height()  # below the title bar
+    imgui.get_window_draw_list().add_rect_filled(
+        imgui.ImVec2(pos.x, top),
+        imgui.ImVec2(pos.x + size.x, pos.y + size.y),
+        imgui.get_color_u32(imgui.ImVec4(colour.x, colour.y, colour.z, 1.0)),
+    )
+
+
 def gui_popups(session: Session) -> None:
     """The modal popups: file browser, error, recovery offer."""
     from imgui_bundle import imgui
@@ -341,12 +356,8 @@ def gui_popups(session: Session) -> None:
         dialog.browser = start_browser(session)
         imgui.open_popup("File path")
     flags = imgui.WindowFlags_.always_auto_resize | imgui.WindowFlags_.no_nav_inputs
-    # A modal takes WindowBg, which the app makes transparent (app._setup_style): give the
-    # browser the popups' opaque background so the list reads over the panels.
-    imgui.push_style_color(imgui.Col_.window_bg, imgui.get_style_color_vec4(imgui.Col_.popup_bg))
-    shown = imgui.begin_popup_modal("File path", None, flags)[0]
-    imgui.pop_style_color()
-    if shown:
+    if imgui.begin_popup_modal("File path", None, flags)[0]:
+        _opaque_body()
         imgui.text(_DIALOG_TITLES.get(dialog.mode, dialog.mode))
         if dialog.mode == "open" and state.dirty:
             imgui.text_colored(imgui.ImVec4(*_WARN), "The current design has unsaved changes.")

@@ -650,6 +650,10 @@ def main(argv: list[str]) -> int:
         ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.z)
         ctx.yield_(2)
         rec.check(session.state.spec == before, "undo did not undo the dropped image")
+        if session.state.flags.heatmap_exemplar:  # as t_import_image leaves it: unticked
+            ctx.item_click("//Spectrum/Exemplar")
+            ctx.yield_(2)
+        rec.check(not session.state.flags.heatmap_exemplar, "Exemplar not unticked")
 
     def t_recent(ctx: Any) -> None:
         from designer.gui.recent import read_recent
