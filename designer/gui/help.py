@@ -1,7 +1,8 @@
 """The Help window (F1): every key and mouse gesture, drawn from the shortcut tables.
 
-The rows come from :data:`designer.gui.shortcuts.SHORTCUTS` and
-:data:`designer.gui.shortcuts.GESTURES` (the tables the key handling and the menus read), and
+The rows come from :data:`designer.gui.shortcuts.SHORTCUTS`,
+:data:`designer.gui.shortcuts.BROWSER_KEYS` and :data:`designer.gui.shortcuts.GESTURES` (the
+tables the key handling and the menus read), and
 the units of the number fields from :data:`designer.gui.fields.FIELDS`; nothing is written
 twice. The lines drawn are kept in ``session.drawn_lines["Help"]`` for the end-to-end test.
 """
@@ -10,7 +11,7 @@ from __future__ import annotations
 
 from designer.gui.fields import FIELDS
 from designer.gui.session import Session
-from designer.gui.shortcuts import GESTURES, SHORTCUTS, chord_text
+from designer.gui.shortcuts import BROWSER_KEYS, GESTURES, SHORTCUTS, chord_text
 
 HELP_WINDOW = "Help"
 """The window's title (and imgui ID)."""
@@ -23,6 +24,10 @@ def help_rows() -> list[tuple[str, str, str]]:
         keys = ", ".join(chord_text(chord) for chord in row.chords)
         what = f"{row.label} ({row.when})" if row.when else row.label
         rows.append(("Keys", keys, what))
+    for row in BROWSER_KEYS:
+        keys = ", ".join(chord_text(chord) for chord in row.chords)
+        what = f"{row.label} ({row.when})" if row.when else row.label
+        rows.append(("Keys: file browser", keys, what))
     rows += [(f"Mouse: {g.panel}", g.gesture, g.effect) for g in GESTURES]
     rows += [("Units", info.label, info.unit) for info in FIELDS.values()]
     return rows

@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = [
+    "BROWSER_KEYS",
     "GESTURES",
     "SHORTCUTS",
     "Chord",
@@ -52,7 +53,15 @@ class Chord:
             raise ValueError(f"chord {self.key}: modifiers {self.mods}; allowed: {MODIFIERS}")
 
 
-_KEY_NAMES = {"\\": "backslash", "Delete": "delete"}
+_KEY_NAMES = {
+    "\\": "backslash",
+    "Delete": "delete",
+    "Up": "up_arrow",
+    "Down": "down_arrow",
+    "Enter": "enter",
+    "Keypad Enter": "keypad_enter",
+    "Backspace": "backspace",
+}
 """imgui ``Key`` names of keys whose printed name is not the lower-cased imgui name."""
 
 
@@ -91,6 +100,23 @@ SHORTCUTS: tuple[Shortcut, ...] = (
     Shortcut("help", "Help: keys and mouse", (Chord("F1"),)),
 )
 """Every key the app handles (while no text field has the keyboard)."""
+
+BROWSER_KEYS: tuple[Shortcut, ...] = (
+    Shortcut(
+        "browser_up", "Select the previous row", (Chord("Up"),), "its name fills the name field"
+    ),
+    Shortcut(
+        "browser_down", "Select the next row", (Chord("Down"),), "its name fills the name field"
+    ),
+    Shortcut(
+        "browser_enter",
+        "Open the folder / accept the file",
+        (Chord("Enter"), Chord("Keypad Enter")),
+        "after typing: act on the name typed",
+    ),
+    Shortcut("browser_parent", "Go up one folder", (Chord("Backspace"),), "name field empty"),
+)
+"""The keys of the file browser (:mod:`designer.gui.dialogs`), while it is open."""
 
 
 @dataclass(frozen=True)
@@ -138,14 +164,14 @@ def chord_text(chord: Chord) -> str:
 
 
 def shortcut(action: str) -> Shortcut:
-    """The table row of ``action``.
+    """The table row of ``action`` (:data:`SHORTCUTS`, then :data:`BROWSER_KEYS`).
 
     Raises
     ------
     KeyError
         When the table has no such action.
     """
-    for row in SHORTCUTS:
+    for row in (*SHORTCUTS, *BROWSER_KEYS):
         if row.action == action:
             return row
     raise KeyError(f"no shortcut for action {action!r}")

@@ -13,6 +13,7 @@ from designer.gui.compare import Compare, field_changes, image_uv, move_split, r
 from designer.gui.fields import DIMENSIONLESS, FIELDS, UNITS, tooltip
 from designer.gui.help import help_rows
 from designer.gui.shortcuts import (
+    BROWSER_KEYS,
     GESTURES,
     SHORTCUTS,
     Chord,
@@ -150,7 +151,7 @@ def test_no_two_actions_share_a_chord() -> None:
 
 def test_chords_name_real_imgui_keys() -> None:
     imgui = pytest.importorskip("imgui_bundle").imgui
-    for row in SHORTCUTS:
+    for row in (*SHORTCUTS, *BROWSER_KEYS):
         for chord in row.chords:
             key, mods = imgui_key_names(chord)
             assert hasattr(imgui.Key, key), chord
@@ -189,23 +190,30 @@ _KEY_QUERIES = ("is_key_pressed", "is_key_chord_pressed", "is_key_down", "is_key
 
 
 def test_keys_are_handled_only_through_the_table() -> None:
-    """No module of the GUI asks imgui about a key except the table-driven handler, and no
-    ``imgui.Key.<name>`` appears outside it: every key the code handles is in SHORTCUTS."""
+    """No module of the GUI asks imgui about a key except ``keys.py``, which presses the
+    chords of the tables, and no ``imgui.Key.<name>`` appears anywhere: every key the code
+    handles is a row of SHORTCUTS or BROWSER_KEYS (and so in Help)."""
     offenders = []
     for path in sorted(GUI.rglob("*.py")):
         source = path.read_text(encoding="utf-8")
         for node, name in _calls(path):
-            if name.split(".")[-1] in _KEY_QUERIES and path.name != "app.py":
+            if name.split(".")[-1] in _KEY_QUERIES and path.name != "keys.py":
                 offenders.append(f"{path.name}:{node.lineno} {name}")
         if "imgui.Key." in source:
             offenders.append(f"{path.name}: names an imgui key directly")
     assert offenders == []
-    # ... and in app.py the key queries are in handle_shortcuts alone.
-    tree = ast.parse((GUI / "app.py").read_text(encoding="utf-8"))
-    for function in (n for n in ast.walk(tree) if isinstance(n, ast.FunctionDef)):
-        names = [ast.unparse(c.func) for c in ast.walk(function) if isinstance(c, ast.Call)]
-        if any(n.split(".")[-1] in _KEY_QUERIES for n in names):
-            assert function.name == "handle_shortcuts"
+    # ... and keys.py asks only for the chords it is given (imgui names from the table).
+    source = (GUI / "keys.py").read_text(encoding="utf-8")
+    assert "imgui_key_names(chord)" in source
+
+
+def test_every_browser_key_is_in_help_and_used() -> None:
+    rows = help_rows()
+    dialogs = (GUI / "dialogs.py").read_text(encoding="utf-8")
+    for row in BROWSER_KEYS:
+        keys = ", ".join(chord_text(c) for c in row.chords)
+        assert ("Keys: file browser", keys, f"{row.label} ({row.when})") in rows, row
+        assert f'action_pressed("{row.action}"' in dialogs, f"{row.action} is not handled"
 
 
 def test_the_docs_page_lists_every_shortcut() -> None:
