@@ -67,6 +67,7 @@ __all__ = [
 ]
 
 _F_NODES = 48
+_RHO_NODE_STEP = 64  # the radial rule of kernel_energy has a multiple of this many nodes
 
 
 @functools.lru_cache(maxsize=64)
@@ -157,9 +158,13 @@ def kernel_energy(
         gauss = 1.0 / (2 * a**2) if dims == 2 else 1.0 / (2 * a**2) ** 1.5
         return 0.5 * gauss * (1.0 + np.exp(-2 * math.pi * frequency**2 / a**2))
     radius = math.sqrt(-math.log(truncation) / math.pi) / a
-    # quadrature over rho in [0, r]: 24 nodes per oscillation of the Bessel/sinc factor
+    # quadrature over rho in [0, r]: 24 nodes per oscillation of the Bessel/sinc factor, the
+    # count rounded up to a multiple of _RHO_NODE_STEP so that specs of nearby frequencies
+    # (every frame of a GUI drag) share one cached rule instead of solving a new one each
+    # (~10-30 ms for a few hundred nodes); more nodes only make the integral more exact
     periods = 2.0 * float(np.max(frequency, initial=0.0)) * radius
-    nodes, quad_weights = gauss_legendre(int(96 + 24 * periods))
+    count = int(96 + 24 * periods)
+    nodes, quad_weights = gauss_legendre(-(-count // _RHO_NODE_STEP) * _RHO_NODE_STEP)
     rho = 0.5 * radius * (nodes + 1.0)
     quad_weights = 0.5 * radius * quad_weights
     gauss_r = np.exp(-2 * math.pi * a**2 * rho**2)
