@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Generator, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -62,7 +62,7 @@ from .shaderlib import DefineValue, compile_program
 if TYPE_CHECKING:
     from ..spec import NoiseSpec
 
-__all__ = ["GpuRenderer", "Method", "create_headless_context"]
+__all__ = ["GpuRenderer", "Method", "PendingRender", "create_headless_context"]
 
 Method = Literal["auto", "binned", "direct"]
 
@@ -131,6 +131,56 @@ def _tiles(width: int, height: int, tile: tuple[int, int]) -> Iterator[_Tile]:
     for y0 in range(0, height, tile_h):
         for x0 in range(0, width, tile_w):
             yield _Tile(x0, y0, min(tile_w, width - x0), min(tile_h, height - y0))
+
+
+class PendingRender:
+    """A render started by :meth:`GpuRenderer.render_later`; :meth:`result` finishes it."""
+
+    def __init__(
+        self,
+        renderer: GpuRenderer,
+        steps: Generator[None, None, NDArray[np.float32]] | None,
+        image: NDArray[np.float32] | None,
+    ) -> None:
+        self._renderer = renderer
+        self._steps = steps
+        self._image = image
+
+    def result(self) -> NDArray[np.float32]:
+        """The image (float32, shape (H, W)), read back now (waiting for the driver if it has
+        not finished); the renderer's context is made current."""
+        if self._image is None:
+            assert self._steps is not None
+            self._image = self._renderer._finish(self._steps)
+            self._steps = None
+        return self._image
+
+
+_GL_FLUSH: list[Any] = []  # [glFlush or None], looked up once
+
+
+def _flush() -> None:
+    """``glFlush`` on the current context: start the queued commands without waiting.
+
+    moderngl has ``finish`` (which waits) but no flush, so the function is taken from the
+    system's GL dispatch library (GLVND's ``libGL.so.1`` or ``libOpenGL.so.0``, which route
+    it to the current context). Best effort: without it the work starts at the read-back.
+    """
+    if not _GL_FLUSH:
+        import ctypes
+
+        function = None
+        for name in ("libGL.so.1", "libOpenGL.so.0"):
+            try:
+                function = ctypes.CDLL(name).glFlush
+            except (OSError, AttributeError):
+                continue
+            function.restype = None
+            function.argtypes = []
+            break
+        _GL_FLUSH.append(function)
+    if _GL_FLUSH[0] is not None:
+        _GL_FLUSH[0]()
 
 
 class GpuRenderer:
@@ -258,6 +308,57 @@ class GpuRenderer:
 
             Surface noise shows the plane ``z = spec.view.z`` with normal +z.
         """
+        grid = self._grid_of(spec, width, height, window, antialias)
+        return self.render_grid(*grid[:4], antialias=grid[4], channels=channels)
+
+    @in_own_context
+    def render_later(
+        self,
+        spec: NoiseSpec,
+        width: int,
+        height: int,
+        window: ArrayLike | None = None,
+        *,
+        antialias: bool = False,
+    ) -> PendingRender:
+        """Start :meth:`render` and return before reading the pixels back.
+
+        The draw of the first tile is queued and flushed (``glFlush``), so that the driver
+        renders it while the caller does other work (on a software rasteriser such as Mesa's
+        llvmpipe its threads render it meanwhile; a read right after the draw would wait for
+        them instead). :meth:`PendingRender.result` reads it back and renders any further
+        tiles; until then nothing else may be drawn with this renderer.
+
+        Parameters
+        ----------
+        spec, width, height, window, antialias
+            As for :meth:`render`.
+
+        Returns
+        -------
+        PendingRender
+            ``result()`` gives the image of :meth:`render`, bit for bit.
+        """
+        grid = self._grid_of(spec, width, height, window, antialias)
+        steps = self._render_steps(*grid[:4], None, grid[4], None)
+        try:
+            next(steps)
+        except StopIteration as done:  # nothing was deferred
+            return PendingRender(self, None, done.value)
+        _flush()
+        return PendingRender(self, steps, None)
+
+    def _grid_of(
+        self,
+        spec: NoiseSpec,
+        width: int,
+        height: int,
+        window: ArrayLike | None,
+        antialias: bool,
+    ) -> tuple[
+        NoiseParams, NDArray[np.float64], NDArray[np.float64], float | None, PixelFilter | None
+    ]:
+        """``(params, x_centers, y_centers, depth, pixel filter)`` of a :meth:`render`."""
         for label, value in (("width", width), ("height", height)):
             if not isinstance(value, int | np.integer) or value < 1:
                 raise ValueError(f"{label}: {value!r} is out of range; allowed: integer >= 1")
@@ -275,9 +376,17 @@ class GpuRenderer:
             if antialias
             else None
         )
-        return self.render_grid(
-            params, x_centers, y_centers, depth, antialias=filtered, channels=channels
-        )
+        return params, x_centers, y_centers, depth, filtered
+
+    @in_own_context
+    def _finish(self, steps: Generator[None, None, NDArray[np.float32]]) -> NDArray[np.float32]:
+        """Run a :meth:`_render_steps` generator to its end; its image."""
+        while True:
+            try:
+                next(steps)
+            except StopIteration as done:
+                image: NDArray[np.float32] = done.value
+                return image
 
     def _params_of(self, spec: NoiseSpec) -> NoiseParams:
         """``noise_params(spec)``, cached for the last few specs (specs are immutable)."""
@@ -328,6 +437,26 @@ class GpuRenderer:
         -------
         image : ndarray of float32, shape (H, W), or (H, W, C) when ``channels`` is given
         """
+        steps = self._render_steps(params, x_centers, y_centers, z, out, antialias, channels)
+        while True:
+            try:
+                next(steps)
+            except StopIteration as done:
+                image: NDArray[np.float32] = done.value
+                return image
+
+    def _render_steps(
+        self,
+        params: NoiseParams,
+        x_centers: ArrayLike,
+        y_centers: ArrayLike,
+        z: float | None,
+        out: NDArray[np.float32] | None,
+        antialias: PixelFilter | None,
+        channels: Sequence[str] | None,
+    ) -> Generator[None, None, NDArray[np.float32]]:
+        """:meth:`render_grid` as a generator: it pauses after queueing each tile's draw,
+        before reading it back, and returns the image (see :meth:`render_later`)."""
         xs = np.asarray(x_centers, dtype=np.float64).ravel()
         ys = np.asarray(y_centers, dtype=np.float64).ravel()
         if params.dims == 3 and z is None:
@@ -357,12 +486,13 @@ class GpuRenderer:
         self.last_tile, self.last_method = tile, method
         self._poisson.write(poisson_block(params))
         self._regions.write(regions_block(params))
-        self._poisson.bind_to_uniform_block(_BINDING_POISSON)
-        self._regions.bind_to_uniform_block(_BINDING_REGIONS)
         output = _output_defines(params, complex_sum)
         picked = [CHANNELS.index(name) for name in names]  # RGBA32F: value, phase, intensity
         scratch: NDArray[np.float32] | None = None
         for part in _tiles(len(xs), len(ys), tile):
+            # bound per tile: other GL work may run while the generator is paused
+            self._poisson.bind_to_uniform_block(_BINDING_POISSON)
+            self._regions.bind_to_uniform_block(_BINDING_REGIONS)
             self._upload_table("columns", columns[part.x0 : part.x0 + part.width], _UNIT_COLUMNS)
             self._upload_table("rows", rows[part.y0 : part.y0 + part.height], _UNIT_ROWS)
             fbo = self._framebuffer(tile, components, "channels" if complex_sum else "noise")
@@ -370,6 +500,7 @@ class GpuRenderer:
                 self._render_binned(params, bins, part, columns, rows, depth, fbo, output)
             else:
                 self._render_direct(params, part, depth, fbo, output, antialias)
+            yield
             viewport = (0, 0, part.width, part.height)
             if complex_sum:
                 if scratch is None or scratch.size < 4 * part.width * part.height:

@@ -42,6 +42,7 @@ from designer.gui.actions import (
 )
 from designer.gui.dialogs import gui_popups
 from designer.gui.frame import (
+    finish_preview,
     update_bake,
     update_fft,
     update_fit,
@@ -430,6 +431,7 @@ def build_runner_params(session: Session) -> Any:
     params.callbacks.post_init = lambda: _post_init(session)
     params.callbacks.before_exit = lambda: _before_exit(session)
     params.callbacks.pre_new_frame = _guarded(session, lambda: _frame_tick(session))
+    params.callbacks.before_imgui_render = _guarded(session, lambda: finish_preview(session))
     return params
 
 

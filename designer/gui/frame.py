@@ -7,6 +7,7 @@ from __future__ import annotations
 import ctypes
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -100,16 +101,92 @@ def update_preview(session: Session) -> None:
 def _update_preview_gpu(session: Session, request: PreviewRequest | None) -> None:
     """GPU preview: the render runs here, on imgui's context, for the design now shown.
 
-    ``GpuRenderer.render`` computes the spec's parameters (``noise_params``: ~1-5 ms of
+    ``GpuRenderer.render`` computes the spec's parameters (``noise_params``: ~1 ms of
     quadrature) and caches them per spec, so every draft is of the current design (no stale
     interim frames, no round trip to a worker process competing with the rasteriser for the
     cores). Drafts are sized by :class:`~designer.gui.preview.DraftSizer` to fit the frame
-    budget.
+    budget; one that fits the preview texture is started now and shown before imgui renders
+    (:func:`start_render_gpu`, :func:`finish_preview`), the others are rendered here.
     """
     if request is not None:
         spec: NoiseSpec = request.key[0]  # type: ignore[index]
         window: Window = request.key[1]  # type: ignore[index]
-        render_gpu(session, request, spec, window)
+        if _deferrable(session, request):
+            start_render_gpu(session, request, spec, window)
+        else:
+            render_gpu(session, request, spec, window)
+
+
+@dataclass
+class PendingPreview:
+    """A draft preview whose render was started this frame (:func:`start_render_gpu`)."""
+
+    request: PreviewRequest
+    spec: NoiseSpec
+    window: Window
+    antialiased: bool
+    render: Any  # designer.gpu.renderer.PendingRender
+    seconds: float  # spent in starting it
+
+
+def _deferrable(session: Session, request: PreviewRequest) -> bool:
+    """Whether ``request`` is a draft that fits the preview texture as it is, so that it can be
+    shown later this frame (the panels have already referenced that texture)."""
+    texture = session.gl.textures.get("preview")
+    size = request.size
+    return size < session.scheduler.full and texture is not None and texture.size == (size, size)
+
+
+def start_render_gpu(
+    session: Session, request: PreviewRequest, spec: NoiseSpec, window: Window
+) -> None:
+    """Start the draft ``request`` on the GUI's renderer; :func:`finish_preview` shows it.
+
+    The renderer queues the draw and flushes it (``GpuRenderer.render_later``), so a software
+    rasteriser renders it while this frame's panels run in Python; the pixels are read back,
+    coloured and uploaded just before imgui renders the frame, which then shows the draft of
+    the design drawn in the same frame, as a synchronous render would.
+    """
+    start = time.perf_counter()
+    filtered = _filtered(session, spec, window)
+    try:
+        pending = session.gl.gpu.render_later(
+            spec, request.size, request.size, window, antialias=filtered
+        )
+    except Exception as error:  # shown in the panel; the app keeps running
+        session.preview_error = f"{type(error).__name__}: {error}"
+        session.scheduler.shown(request)
+        return
+    finally:
+        if session.gl.ctx is not None:
+            session.gl.ctx.screen.use()
+    seconds = time.perf_counter() - start
+    session.pending_preview = PendingPreview(request, spec, window, filtered, pending, seconds)
+
+
+def finish_preview(session: Session) -> None:
+    """Show the draft started by :func:`start_render_gpu` this frame, if any (hello_imgui's
+    ``before_imgui_render``). The draft sizer is told the time the two halves took in the
+    frame (the start and the read-back), not the time the rasteriser worked meanwhile."""
+    pending: PendingPreview | None = session.pending_preview
+    if pending is None:
+        return
+    session.pending_preview = None
+    start = time.perf_counter()
+    try:
+        image = pending.render.result()
+    except Exception as error:  # shown in the panel; the app keeps running
+        session.preview_error = f"{type(error).__name__}: {error}"
+        session.scheduler.shown(pending.request)
+    else:
+        _show_preview(
+            session, pending.request, pending.spec, pending.window, image, pending.antialiased
+        )
+        session.preview_seconds = pending.seconds + time.perf_counter() - start
+        session.draft_sizer.measured(pending.request.size, session.preview_seconds)
+    finally:
+        if session.gl.ctx is not None:
+            session.gl.ctx.screen.use()
 
 
 def render_gpu(session: Session, request: PreviewRequest, spec: NoiseSpec, window: Window) -> None:
@@ -249,8 +326,9 @@ def _request_measure(session: Session) -> None:
         return
     if min(image.shape) < FFT_SEGMENT:
         return
+    decades = session.state.flags.log_floor_decades
     session.measure_worker.submit(
-        MeasureJob(spec, image, _spacing(image, window), session.preview_filter)
+        MeasureJob(spec, image, _spacing(image, window), session.preview_filter, decades)
     )
 
 
@@ -262,12 +340,15 @@ def update_fft(session: Session) -> None:
         _request_measure(session)
     result = session.measure_worker.take()
     decades = session.state.flags.log_floor_decades
+    changed = False
     if result is not None and result.value is not None:
         job = result.key
-        session.measured = (job.spec, job.spacing, job.pixel_filter, result.value)
-        session.gl.upload(
-            "fft_measured", FFT_SEGMENT, FFT_SEGMENT, spectrum_rgba(result.value, decades)
-        )
+        spectrum, rgba = result.value
+        if job.decades != decades:  # the range was changed meanwhile
+            rgba = spectrum_rgba(spectrum, decades)
+        session.measured = (job.spec, job.spacing, job.pixel_filter, spectrum)
+        session.gl.upload("fft_measured", FFT_SEGMENT, FFT_SEGMENT, rgba)
+        changed = True
         session.fft_stamps.append(time.perf_counter())
         del session.fft_stamps[:-20]
         if session.state.drag is not None:
@@ -286,7 +367,14 @@ def update_fft(session: Session) -> None:
         session.gl.upload(
             "fft_analytic", FFT_SEGMENT, FFT_SEGMENT, spectrum_rgba(expected.value, decades)
         )
-    session.fidelity = None
+        changed = True
+    if changed:  # the score of the pair shown, computed when one of them is new
+        session.fidelity = _fidelity(session)
+
+
+def _fidelity(session: Session) -> float | None:
+    """TV distance of the FFT panel's measured and expected spectra, when they are of the same
+    design, spacing and pixel filter; else None."""
     if session.measured is not None and session.expected is not None:
         *measured_key, m_values = session.measured
         *expected_key, e_values = session.expected
@@ -294,9 +382,10 @@ def update_fft(session: Session) -> None:
             from designer.spectrum import fidelity
 
             try:
-                session.fidelity = fidelity(m_values, e_values)
+                return fidelity(m_values, e_values)
             except ValueError:
-                session.fidelity = None
+                return None
+    return None
 
 
 def update_thumbnails(session: Session) -> None:

@@ -36,6 +36,7 @@ __all__ = [
     "fit_exemplar",
     "heat_map",
     "measure",
+    "measure_coloured",
     "measured_heat",
     "measured_heat_segment",
     "render_preview",
@@ -91,6 +92,8 @@ class MeasureJob:
     spacing: tuple[float, float]
     pixel_filter: tuple[float, float] | None = None
     """The image's anti-aliasing filter (sigma_x, sigma_y), noise units; None: unfiltered."""
+    decades: float = 4.0
+    """Dynamic range of the panel's image (:func:`measure_coloured`), decades."""
 
 
 @dataclass(frozen=True)
@@ -153,6 +156,13 @@ def measure(job: MeasureJob) -> NDArray[np.float64]:
 
     _, _, spectrum = measured_spectrum(job.image, job.spacing, segment=FFT_SEGMENT)
     return spectrum
+
+
+def measure_coloured(job: MeasureJob) -> tuple[NDArray[np.float64], bytes]:
+    """:func:`measure` and the FFT panel's RGBA8 image of it (``job.decades``), both made in
+    the worker process: the frame only uploads the image."""
+    spectrum = measure(job)
+    return spectrum, spectrum_rgba(spectrum, job.decades)
 
 
 def measured_heat_segment(size: int) -> int:

@@ -26,7 +26,7 @@ from designer.gui.jobs import (
     expected_spectrum,
     fit_exemplar,
     heat_map,
-    measure,
+    measure_coloured,
     measured_heat,
     render_preview,
     thumbnails,
@@ -184,7 +184,7 @@ class Session:
     measured_heat_worker: LatestWorker[MeasuredHeatJob, tuple[bytes, int, int, Window]] | None = (
         None
     )
-    measure_worker: LatestWorker[MeasureJob, NDArray[np.float64]] | None = None
+    measure_worker: LatestWorker[MeasureJob, tuple[NDArray[np.float64], bytes]] | None = None
     expected_worker: LatestWorker[SpectrumKey, NDArray[np.float64]] | None = None
     thumb_worker: LatestWorker[tuple[files.Preset, ...], dict[str, bytes]] | None = None
     bake_worker: LatestWorker[BakeJob, tuple[str, ...]] | None = None
@@ -200,6 +200,9 @@ class Session:
     preview_window: Window | None = None
     preview_error: str | None = None
     preview_seconds: float = 0.0
+    pending_preview: Any = None
+    """A draft started on the GPU this frame (``frame.PendingPreview``), shown by
+    ``frame.finish_preview`` before imgui renders; None when there is none."""
     preview_filter: tuple[float, float] | None = None
     """The pixel filter (sigma_x, sigma_y, noise units) of the image shown; None: unfiltered."""
     heat_bounds: Window | None = None
@@ -249,8 +252,9 @@ class Session:
 
         The preview (when rendered on the CPU) has a process of its own so that a slow heat
         map never delays it; the heat map, the expected spectrum and the thumbnails share the
-        second; fits to an exemplar have a third, started at the first import. The measured
-        spectrum (one FFT, numpy releases the GIL) runs on its thread.
+        second, with the FFT panel's measured spectrum (its image coloured there too, so the
+        frame only uploads it); fits to an exemplar have a third, started at the first import.
+        The measured heat map (*Measured*) runs on its thread.
         """
         from concurrent.futures import ProcessPoolExecutor
         from multiprocessing import get_context
@@ -277,7 +281,7 @@ class Session:
         self.pools = [preview_pool, aux_pool, fit_pool]
         self.preview_worker = LatestWorker(render_preview, "gui-preview", preview_pool)
         self.heat_worker = LatestWorker(heat_map, "gui-heat", aux_pool)
-        self.measure_worker = LatestWorker(measure, "gui-measure")
+        self.measure_worker = LatestWorker(measure_coloured, "gui-measure", aux_pool)
         self.measured_heat_worker = LatestWorker(measured_heat, "gui-measured-heat")
         self.expected_worker = LatestWorker(expected_spectrum, "gui-expected", aux_pool)
         self.thumb_worker = LatestWorker(thumbnails, "gui-thumbs", aux_pool)

@@ -330,3 +330,27 @@ def test_renderer_made_while_another_context_is_current(gl_context: moderngl.Con
         renderer.release()
     assert gl_context.error == "GL_NO_ERROR"
     np.testing.assert_array_equal(image, expected)
+
+
+@pytest.mark.parametrize("name", ["isotropic", "solid"])
+def test_render_later_is_render_bit_for_bit(gl_context: moderngl.Context, name: str) -> None:
+    """``render_later(...).result()`` (the GUI's drafts: draw, flush, read back later) gives
+    :meth:`render`'s image exactly: one tile (binned and, anti-aliased, direct) and several
+    tiles (the read-back of each but the first happens in ``result``), with other GL work
+    (another renderer's render) between the start and the read-back."""
+    spec = make_spec(name)
+    whole = GpuRenderer(gl_context)
+    tiled = GpuRenderer(gl_context, tile_size=(50, 40))
+    other = GpuRenderer(gl_context)
+    try:
+        for renderer, antialias in ((whole, False), (whole, True), (tiled, False)):
+            expected = renderer.render(spec, 96, 80, antialias=antialias)
+            pending = renderer.render_later(spec, 96, 80, antialias=antialias)
+            other.render(make_spec("anisotropic"), 33, 17)
+            image = pending.result()
+            assert image.shape == (80, 96) and float(np.std(image)) > 0.1
+            np.testing.assert_array_equal(image.view(np.uint32), expected.view(np.uint32))
+            assert pending.result() is image  # read once
+    finally:
+        for renderer in (whole, tiled, other):
+            renderer.release()
