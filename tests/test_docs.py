@@ -2,8 +2,7 @@
 
 One build of the whole site (``sphinx-build -W --keep-going``, as ``make docs``) into a
 temporary directory, with a fresh cache (``GABOR_DOCS_CACHE``): the notebooks are executed and
-the gallery rendered from scratch, so this is what a clean clone's ``make docs`` does, except
-that the gallery renders at :data:`GALLERY_SIZE` pixels instead of 256 (same page). Then
+the gallery rendered from scratch, so this is what a clean clone's ``make docs`` does. Then
 headless Chromium (Debian's ``chromium`` driven by Playwright, as in
 ``test_gallery_browser.py``) opens every HTML page from ``file://`` with every other request
 refused, and the tests fail on
@@ -19,8 +18,8 @@ extensions that made them: the spec reference names every field of the newest JS
 the typer app, the API pages every public name, the guide a page per GUI panel, the notebook
 pages their figures, the gallery a section per preset with its images.
 
-The build (about 4 minutes on the 2-core machine with the gallery at 256 pixels, most of it
-the gallery's renders and the notebooks) makes this a slow test; its time is written to
+The build (about 4 minutes on the 2-core machine, most of it the gallery's renders and the
+notebooks) makes this a slow test; its time is written to
 ``out/test-artifacts/docs-build.txt``.
 """
 
@@ -70,25 +69,10 @@ PUBLIC_MODULES = (
 pytestmark = pytest.mark.slow
 
 
-GALLERY_SIZE = 64
-"""Render size of the preset gallery in the test's build (``make docs``: 256 pixels).
-
-The gallery page has the same sections, images, tables and links at any size; rendering its
-presets (the 3D ones with a material preview, the tileable ones with a baked texture set) at
-256 pixels was about 170 of the build's 270 seconds on the 2-core machine, so the test renders
-them at 64 (as ``tests/test_gallery.py`` does) and checks the page the same way. The renders
-themselves are checked by the gallery's own tests."""
-
-
-def sphinx_build(
-    source: Path, out: Path, cache: Path, *settings: str
-) -> subprocess.CompletedProcess[str]:
-    """``sphinx-build -W --keep-going -b html`` of ``source`` into ``out``, in a subprocess;
-    ``settings`` are ``name=value`` overrides of ``conf.py`` (``-D``)."""
+def sphinx_build(source: Path, out: Path, cache: Path) -> subprocess.CompletedProcess[str]:
+    """``sphinx-build -W --keep-going -b html`` of ``source`` into ``out``, in a subprocess."""
     env = dict(os.environ, GABOR_DOCS_CACHE=str(cache))
     command = [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-b", "html"]
-    for setting in settings:
-        command += ["-D", setting]
     command += ["-d", str(cache / "doctrees"), str(source), str(out)]
     return subprocess.run(command, cwd=ROOT, env=env, capture_output=True, text=True, check=False)
 
@@ -98,7 +82,7 @@ def site(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The whole site, built once from scratch; fails with sphinx's output on any warning."""
     work = tmp_path_factory.mktemp("docs")
     start = time.perf_counter()
-    proc = sphinx_build(DOCS, work / "site", work / "cache", f"gabor_gallery_size={GALLERY_SIZE}")
+    proc = sphinx_build(DOCS, work / "site", work / "cache")
     seconds = time.perf_counter() - start
     load = os.getloadavg()
     (_artifacts() / "docs-build.txt").write_text(
