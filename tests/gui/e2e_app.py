@@ -962,7 +962,13 @@ def main(argv: list[str]) -> int:
 
     statuses: dict[str, str] = {}
 
+    # The app's own before-render step (it shows the draft preview started this frame) runs
+    # first: the scenarios exercise the app as it is, not with that step left out.
+    app_before_render = params.callbacks.before_imgui_render
+
     def exit_when_done() -> None:
+        if app_before_render is not None:
+            app_before_render()
         run_gl_calls()
         if len(rec.done) < len(tests):
             return
