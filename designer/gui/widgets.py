@@ -28,6 +28,32 @@ def u32(r: float, g: float, b: float, a: float = 1.0) -> int:
     return int(imgui.color_convert_float4_to_u32(imgui.ImVec4(r, g, b, a)))
 
 
+def same_line_if_fits(label: str, checkbox: bool = False) -> None:
+    """Keep the next toolbar item on this line when it fits the window, else let it wrap.
+
+    A docked panel narrower than its toolbar would otherwise clip the last items (and a
+    scripted click on them scrolls the panel sideways, off its image).
+
+    Parameters
+    ----------
+    label : str
+        The next item's label (a small button's, or a checkbox's with ``checkbox``).
+    checkbox : bool
+        The next item is a checkbox (its box and the inner spacing before the label).
+    """
+    from imgui_bundle import imgui
+
+    style = imgui.get_style()
+    text = imgui.calc_text_size(label.split("##")[0]).x
+    if checkbox:
+        width = imgui.get_frame_height() + style.item_inner_spacing.x + text
+    else:
+        width = text + 2 * style.frame_padding.x
+    right_edge = imgui.get_window_pos().x + imgui.get_window_width() - style.window_padding.x
+    if imgui.get_item_rect_max().x + style.item_spacing.x + width <= right_edge:
+        imgui.same_line()
+
+
 def number(key: str, widget: Callable[..., Any], *args: Any) -> Any:
     """Draw the numeric imgui widget ``widget(*args)`` with the tooltip of field ``key``.
 

@@ -630,11 +630,11 @@ def main(argv: list[str]) -> int:
         want = f"region 1 changed: frequency [{f_min:.4g}, {f_max:.4g}] -> "
         rec.check(any(line.startswith(want) for line in lines), f"Compare lines {lines}")
         rec.check(any(line.startswith("fidelity") and "B 0." in line for line in lines), "B fid")
-        # Drag the split line 60 pixels to the right. Earlier scenarios clicked the preview's
-        # toolbar checkboxes, wider than the docked panel, so the engine scrolled the panel
-        # sideways to reach them: scroll it back, or the line lies outside its clip rect.
-        ctx.scroll_to_x("//Preview", 0.0)
-        ctx.yield_(3)
+        # Drag the split line 60 pixels to the right. The preview's toolbar wraps to the
+        # panel's width, so no earlier click on it has scrolled the panel sideways.
+        rec.check(
+            ctx.window_info("//Preview").window.scroll.x == 0.0, "the Preview panel is scrolled"
+        )
         x = session.preview_split_x
         rect = session.preview_rect
         rec.check(x is not None and rect is not None, "no split line")

@@ -9,7 +9,7 @@ from designer.gui.compare import image_uv, move_split
 from designer.gui.preview import tile_rects, zoom_window
 from designer.gui.session import Session
 from designer.gui.state import Edit
-from designer.gui.widgets import field_edit
+from designer.gui.widgets import field_edit, same_line_if_fits
 from designer.spec import replace, spec_to_dict
 
 
@@ -28,10 +28,10 @@ def gui_preview(session: Session) -> Edit | None:
     final = "final" if session.scheduler.is_final else "draft"
     backend = "GPU" if session.gl.gpu is not None else "CPU"
     imgui.text(f"{backend} {size_text} ({final}) {session.preview_seconds * 1000:.0f} ms")
-    imgui.same_line()
+    same_line_if_fits("Reset view")
     if imgui.small_button("Reset view"):
         state.preview_window = None
-    imgui.same_line()
+    same_line_if_fits("Use as spec window")
     edit: Edit | None = None
     if imgui.small_button("Use as spec window"):
         edit = field_edit(
@@ -44,10 +44,10 @@ def gui_preview(session: Session) -> Edit | None:
             "view window",
             False,
         )
-    imgui.same_line()
+    same_line_if_fits("Material...")
     if imgui.small_button("Material..."):
         open_material_panel()
-    imgui.same_line()
+    same_line_if_fits("Tile", checkbox=True)
     flags = state.flags
     changed, flags.tile_preview = imgui.checkbox("Tile", flags.tile_preview)
     if changed and flags.tile_preview:
@@ -55,7 +55,7 @@ def gui_preview(session: Session) -> Edit | None:
     if imgui.is_item_hovered():
         periodic = "periodic: no seam expected" if state.spec.view.periodic else "not periodic"
         imgui.set_tooltip(f"2 x 2 copies of view.window ({periodic})")
-    imgui.same_line()
+    same_line_if_fits("Anti-alias", checkbox=True)
     _, flags.antialias = imgui.checkbox("Anti-alias", flags.antialias)
     if imgui.is_item_hovered():
         now = "filtered now" if session.preview_filter is not None else "not needed now"
