@@ -245,6 +245,52 @@ def test_unreachable_scheduler_is_one_line_exit_2_nothing_written(
     assert not out.exists()
 
 
+def test_ctrl_c_cancels_the_cluster_run_cleanly(cluster: Cluster, tmp_path: Path) -> None:
+    """SIGINT to ``gallery --scheduler`` while a preset renders on a worker: one line, exit
+    130, the cluster's queue emptied, and every file in the output whole (no temporary left;
+    a preset with its cache key has all of its files)."""
+    presets = _presets(tmp_path / "presets", SMALL)
+    out = tmp_path / "out"
+    command = [sys.executable, "-c", "from designer.cli import main; main()", "gallery"]
+    command += [*map(str, presets), "-o", str(out), "--size", "256", "--backend", "cpu"]
+    command += ["--scheduler", cluster.address]
+    with cluster.client() as watcher:
+        run = subprocess.Popen(
+            command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path
+        )
+        try:
+            deadline = time.monotonic() + 60
+            seen = False
+            while not seen and time.monotonic() < deadline and run.poll() is None:
+                keys = [str(k) for ks in watcher.processing().values() for k in ks]
+                seen = any(key.startswith("gallery-") for key in keys)
+                time.sleep(0.02)
+            assert seen, "no preset was seen running on a worker"
+            run.send_signal(signal.SIGINT)
+            _, stderr = run.communicate(timeout=30)
+        finally:
+            if run.poll() is None:
+                run.kill()
+                run.wait()
+        assert run.returncode == 130, stderr
+        lines = [line for line in stderr.splitlines() if line.startswith("error:")]
+        assert lines == [
+            "error: interrupted: queued work cancelled; the files written so far are complete"
+        ], stderr
+        assert "Traceback" not in stderr
+        for _ in range(100):  # the client's futures were released: nothing left queued
+            if not any(watcher.processing().values()):
+                break
+            time.sleep(0.1)
+        assert not any(watcher.processing().values()), watcher.processing()
+    time.sleep(2)  # a task that was already running finishes on its worker, atomically
+    assert not [p for p in out.rglob("*") if ".tmp" in p.name]
+    for key in out.rglob(".key"):
+        stem = key.parent.name
+        for suffix in (".exr", ".png", ".json"):
+            assert (key.parent / f"{stem}{suffix}").is_file(), (stem, suffix)
+
+
 def test_killed_worker_has_its_tasks_retried(cluster: Cluster, tmp_path: Path) -> None:
     """SIGKILL the worker running a preset mid-run: the run completes, same pixels as local."""
     presets = _presets(tmp_path / "presets", SMALL)

@@ -26,6 +26,7 @@ __all__ = [
     "DEFAULT_RENDER_SIZE",
     "EXIT_BAD_INPUT",
     "EXIT_FAILURE",
+    "EXIT_INTERRUPTED",
     "MAX_SIDE",
     "BackendName",
     "app",
@@ -40,6 +41,7 @@ MAX_SIDE = 16384
 DEFAULT_RENDER_SIZE = (512, 512)
 EXIT_BAD_INPUT = 2
 EXIT_FAILURE = 1
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report a command stopped by Ctrl-C
 DEBUG_VARIABLE = "GABOR_DESIGNER_DEBUG"
 
 
@@ -69,6 +71,14 @@ def _is_click_exception(error: BaseException) -> bool:
     )
 
 
+def _interrupted() -> int:
+    """Ctrl-C: one line, exit 130. The batch commands have cancelled their queued tasks on
+    the way out (pool futures, cluster futures); every file written so far is whole (each is
+    written to a temporary name and renamed)."""
+    _error_line("interrupted: queued work cancelled; the files written so far are complete")
+    return EXIT_INTERRUPTED
+
+
 def _report(error: BaseException) -> int:
     """Print ``error`` as one line on stderr and return the exit status for it."""
     from ..api import BackendUnavailable
@@ -84,6 +94,8 @@ def _report(error: BaseException) -> int:
             message = f"{_one_line(message)} (see '{ctx.command_path} --help')"
         _error_line(message)
         return int(click_error.exit_code)
+    if isinstance(error, typer.Abort) and isinstance(error.__cause__, KeyboardInterrupt):
+        return _interrupted()  # click turns Ctrl-C into Abort
     if isinstance(error, typer.Abort):
         _error_line("aborted")
         return EXIT_FAILURE
@@ -124,6 +136,10 @@ class _Group(TyperGroup):
                 **extra,
             )
             code = result if isinstance(result, int) and not isinstance(result, bool) else 0
+            if code == EXIT_INTERRUPTED:  # typer turns Ctrl-C into Exit(130)
+                _interrupted()
+        except KeyboardInterrupt:
+            code = _interrupted()
         except Exception as error:
             if os.environ.get(DEBUG_VARIABLE) and not _is_click_exception(error):
                 raise
