@@ -25,14 +25,13 @@ The last folder of each action is remembered in ``browser.json`` in the GUI's st
 
 from __future__ import annotations
 
-import json
+import contextlib
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
-from designer.atomic import write_text
-from designer.gui.files import state_dir
+from designer.gui.files import read_state_file, state_dir, write_state_file
 
 __all__ = [
     "ALL_FILES",
@@ -420,11 +419,8 @@ def last_folders_path() -> Path:
 
 def read_last_folders() -> dict[str, str]:
     """The last folder of each action (``{mode: folder}``); ``{}`` when none or unreadable."""
-    try:
-        data = json.loads(last_folders_path().read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return {}
-    if not isinstance(data, dict) or data.get("format") != BROWSER_FORMAT:
+    data = read_state_file(last_folders_path(), BROWSER_FORMAT)
+    if data is None:
         return {}
     folders = data.get("folders")
     if not isinstance(folders, dict):
@@ -437,12 +433,8 @@ def remember_folder(mode: str, folder: str | os.PathLike[str]) -> None:
     that cannot be written is not the user's problem)."""
     folders = read_last_folders()
     folders[mode] = os.path.abspath(folder)
-    envelope = {"format": BROWSER_FORMAT, "version": 1, "folders": folders}
-    try:
-        last_folders_path().parent.mkdir(parents=True, exist_ok=True)
-        write_text(last_folders_path(), json.dumps(envelope, indent=2) + "\n")
-    except OSError:
-        pass
+    with contextlib.suppress(OSError):
+        write_state_file(last_folders_path(), BROWSER_FORMAT, {"folders": folders})
 
 
 def start_folder(mode: str, path_hint: str | None) -> Path:

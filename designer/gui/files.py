@@ -39,9 +39,11 @@ __all__ = [
     "find_recovery",
     "list_presets",
     "read_recovery",
+    "read_state_file",
     "recovery_path",
     "state_dir",
     "write_recovery",
+    "write_state_file",
 ]
 
 STATE_DIR_ENV = "GABOR_DESIGNER_STATE_DIR"
@@ -66,6 +68,33 @@ def state_dir() -> Path:
     cache = os.environ.get("XDG_CACHE_HOME")
     base = Path(cache) if cache else Path.home() / ".cache"
     return base / "gabor-designer"
+
+
+def write_state_file(path: Path, file_format: str, fields: dict[str, Any]) -> None:
+    """Write one of the GUI's own files: ``{"format": file_format, "version": 1, **fields}``
+    as JSON, atomically, creating the state directory if needed.
+
+    Raises
+    ------
+    OSError
+        When it cannot be written (callers for whom it is best effort suppress it).
+    """
+    path.parent.mkdir(parents=True, exist_ok=True)
+    envelope = {"format": file_format, "version": 1, **fields}
+    write_text(path, json.dumps(envelope, indent=2) + "\n")
+
+
+def read_state_file(path: Path, file_format: str) -> dict[str, Any] | None:
+    """The envelope :func:`write_state_file` wrote at ``path``, or None when it is missing,
+    unreadable, not JSON or not of ``file_format`` (a damaged state file is ours, not the
+    user's problem: it is ignored)."""
+    try:
+        envelope = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not isinstance(envelope, dict) or envelope.get("format") != file_format:
+        return None
+    return envelope
 
 
 def recovery_path() -> Path:
@@ -108,15 +137,9 @@ def write_recovery(spec: NoiseSpec, source: str | None, now: float | None = None
         The recovery file.
     """
     path = recovery_path()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    envelope: dict[str, Any] = {
-        "format": RECOVERY_FORMAT,
-        "version": 1,
-        "source": source,
-        "written_at": time.time() if now is None else now,
-        "spec": spec_to_dict(spec),
-    }
-    write_text(path, json.dumps(envelope, indent=2) + "\n")
+    written_at = time.time() if now is None else now
+    fields = {"source": source, "written_at": written_at, "spec": spec_to_dict(spec)}
+    write_state_file(path, RECOVERY_FORMAT, fields)
     return path
 
 
@@ -127,11 +150,8 @@ def read_recovery() -> Recovery | None:
     ignored.
     """
     path = recovery_path()
-    try:
-        envelope = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    if not isinstance(envelope, dict) or envelope.get("format") != RECOVERY_FORMAT:
+    envelope = read_state_file(path, RECOVERY_FORMAT)
+    if envelope is None:
         return None
     try:
         spec = parse_spec(envelope.get("spec"), str(path))  # type: ignore[arg-type]

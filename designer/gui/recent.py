@@ -12,13 +12,12 @@ push it off. Pure: no imgui.
 
 from __future__ import annotations
 
-import json
+import contextlib
 import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from designer.atomic import write_text
-from designer.gui.files import state_dir
+from designer.gui.files import read_state_file, state_dir, write_state_file
 
 __all__ = ["MAX_RECENT", "RECENT_FORMAT", "RecentFile", "add_recent", "read_recent", "recent_path"]
 
@@ -57,11 +56,8 @@ def recent_path() -> Path:
 
 
 def _read_paths() -> list[str]:
-    try:
-        data = json.loads(recent_path().read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return []
-    if not isinstance(data, dict) or data.get("format") != RECENT_FORMAT:
+    data = read_state_file(recent_path(), RECENT_FORMAT)
+    if data is None:
         return []
     paths = data.get("paths")
     if not isinstance(paths, list):
@@ -86,10 +82,6 @@ def add_recent(path: str | os.PathLike[str]) -> list[str]:
     """
     entry = os.path.abspath(os.fspath(path))
     paths = [entry, *(p for p in _read_paths() if p != entry)][:MAX_RECENT]
-    envelope = {"format": RECENT_FORMAT, "version": 1, "paths": paths}
-    try:
-        recent_path().parent.mkdir(parents=True, exist_ok=True)
-        write_text(recent_path(), json.dumps(envelope, indent=2) + "\n")
-    except OSError:
-        pass
+    with contextlib.suppress(OSError):
+        write_state_file(recent_path(), RECENT_FORMAT, {"paths": paths})
     return paths
