@@ -82,6 +82,22 @@ def stop_arrays(stops: Stops) -> tuple[NDArray[np.float64], NDArray[np.float64]]
     return positions, colours
 
 
+def _stops_at_or_below(
+    positions: NDArray[np.float64], values: NDArray[np.float64]
+) -> NDArray[np.intp]:
+    """How many stop positions are ``<= value`` (NaN counts all): ``searchsorted(side="right")``.
+
+    For the few stops of a colormap one comparison pass per stop is several times faster than
+    ``np.searchsorted``; NaN sorts after every position there too.
+    """
+    if len(positions) > 32:
+        return np.searchsorted(positions, values, side="right")
+    count = np.zeros(values.shape, dtype=np.intp)
+    for position in positions:
+        count += ~(values < position)
+    return count
+
+
 def lookup(u: ArrayLike, stops: Stops) -> NDArray[np.float32]:
     """Look up unit values in a piecewise-linear colormap (the rule in the module docstring).
 
@@ -98,18 +114,24 @@ def lookup(u: ArrayLike, stops: Stops) -> NDArray[np.float32]:
     """
     positions, colours = stop_arrays(stops)
     values = np.asarray(u, dtype=np.float64)
-    # Index of the last stop whose position is <= u (-1 when u is before the first stop).
-    index = np.searchsorted(positions, values, side="right") - 1
     last = len(positions) - 1
-    low = np.clip(index, 0, last)
-    high = np.clip(index + 1, 0, last)
-    span = positions[high] - positions[low]
-    # Inside a segment p_low <= u < p_high, so span > 0; at the ends low == high (span 0).
-    safe_span = np.where(span > 0, span, 1.0)
-    t = np.where(span > 0, (values - positions[low]) / safe_span, 0.0)
-    t = np.clip(t, 0.0, 1.0)[..., None]
-    rgb = colours[low] + t * (colours[high] - colours[low])
-    return rgb.astype(np.float32)
+    # Segment k runs from stop k to stop min(k + 1, last); u picks the last stop whose position
+    # is <= u (stop 0 before the first). The per-segment tables keep the arithmetic per pixel
+    # to one searchsorted, small gathers and float64 scalars per channel (no (..., 3) index
+    # arrays): the same operations in the same order as indexing the stops directly.
+    low = np.clip(_stops_at_or_below(positions, values) - 1, 0, last)
+    high = np.minimum(np.arange(len(positions)) + 1, last)
+    span = positions[high] - positions
+    # Inside a segment p_low <= u < p_high, so span > 0; at the end span is 0 (t = 0).
+    flat = span <= 0
+    t = (values - positions[low]) / np.where(flat, 1.0, span)[low]
+    t = np.clip(np.where(flat[low], 0.0, t), 0.0, 1.0)
+    rgb = np.empty((*values.shape, 3), dtype=np.float32)
+    for channel in range(3):
+        start_colour = colours[:, channel]
+        rise = start_colour[high] - start_colour
+        rgb[..., channel] = start_colour[low] + t * rise[low]
+    return rgb
 
 
 def apply_colormap(n: ArrayLike, stops: Stops, span: float = 6.0) -> NDArray[np.float32]:

@@ -160,3 +160,18 @@ def test_span_maps_a_phasor_output_onto_the_whole_colormap() -> None:
     expected = np.clip(np.float32(0.5) + noise / np.float32(6.0), 0.0, 1.0)
     assert np.array_equal(to_display_unit(noise), expected)
     assert np.array_equal(to_display_unit(noise, span=6.0), expected)
+
+
+def test_stop_count_is_searchsorted_with_nan_after_every_stop() -> None:
+    """The per-stop comparison count (few stops) and ``np.searchsorted`` (many) agree, NaN and
+    infinities included, so both branches pick the same segment."""
+    from designer.colormap import _stops_at_or_below
+
+    rng = np.random.default_rng(5)
+    values = np.concatenate([rng.random(500) * 1.4 - 0.2, [np.nan, -np.inf, np.inf, 0.0, 1.0]])
+    for count in (1, 2, 5, 32, 33, 80):
+        positions = np.sort(np.round(rng.random(count), 2))  # rounding makes repeated stops
+        expected = np.searchsorted(positions, values, side="right")
+        np.testing.assert_array_equal(_stops_at_or_below(positions, values), expected)
+        at_stops = np.searchsorted(positions, positions, side="right")
+        np.testing.assert_array_equal(_stops_at_or_below(positions, positions), at_stops)
