@@ -157,27 +157,78 @@ def kernel_energy(
     if truncation is None:
         gauss = 1.0 / (2 * a**2) if dims == 2 else 1.0 / (2 * a**2) ** 1.5
         return 0.5 * gauss * (1.0 + np.exp(-2 * math.pi * frequency**2 / a**2))
+    rho, radial = _radial_rule(float(np.max(frequency, initial=0.0)), a, truncation, dims)
+    argument = 4 * math.pi * frequency[:, None] * rho[None, :]
+    if dims == 2:
+        oscillation = special.j0(argument)
+    else:
+        oscillation = np.sinc(argument / math.pi)
+    first = float(np.sum(radial))
+    second = (oscillation * radial[None, :]).sum(axis=1)
+    return 0.5 * (first + second)
+
+
+def _radial_rule(
+    max_frequency: float, bandwidth: float, truncation: float, dims: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Nodes ``rho`` on ``[0, r]`` and weights times ``e^{-2 pi a^2 rho^2}`` times the shell.
+
+    24 nodes per oscillation of the Bessel/sinc factor at ``max_frequency``, the count rounded
+    up to a multiple of ``_RHO_NODE_STEP`` so that specs of nearby frequencies (every frame of
+    a GUI drag) share one cached rule instead of solving a new one each (~10-30 ms for a few
+    hundred nodes); more nodes only make the integral more exact.
+    """
+    a = bandwidth
     radius = math.sqrt(-math.log(truncation) / math.pi) / a
-    # quadrature over rho in [0, r]: 24 nodes per oscillation of the Bessel/sinc factor, the
-    # count rounded up to a multiple of _RHO_NODE_STEP so that specs of nearby frequencies
-    # (every frame of a GUI drag) share one cached rule instead of solving a new one each
-    # (~10-30 ms for a few hundred nodes); more nodes only make the integral more exact
-    periods = 2.0 * float(np.max(frequency, initial=0.0)) * radius
+    periods = 2.0 * max_frequency * radius
     count = int(96 + 24 * periods)
     nodes, quad_weights = gauss_legendre(-(-count // _RHO_NODE_STEP) * _RHO_NODE_STEP)
     rho = 0.5 * radius * (nodes + 1.0)
-    quad_weights = 0.5 * radius * quad_weights
-    gauss_r = np.exp(-2 * math.pi * a**2 * rho**2)
-    argument = 4 * math.pi * frequency[:, None] * rho[None, :]
+    shell = 2 * math.pi * rho if dims == 2 else 4 * math.pi * rho**2
+    radial = 0.5 * radius * quad_weights * np.exp(-2 * math.pi * a**2 * rho**2) * shell
+    return rho, radial
+
+
+@functools.lru_cache(maxsize=256)
+def _band_energy(
+    f_min: float, f_max: float, bandwidth: float, truncation: float | None, dims: int
+) -> float:
+    """``E_F[integral g^2]`` for ``F^2 ~ U[f_min^2, f_max^2]`` (``F = f_min`` when equal).
+
+    Truncated, the average over F of the oscillation factor has a closed form (``F^2``
+    uniform is ``F dF`` on ``[f_min, f_max]``): with ``k = 4 pi rho``,
+
+    - 2D: ``E[J0(k F)] = 2 (f_max J1(k f_max) - f_min J1(k f_min)) / (k (f_max^2 - f_min^2))``
+      (``x J1(x)`` is the antiderivative of ``x J0(x)``);
+    - 3D: ``E[sin(k F) / (k F)] = 4 sin(k (f_max + f_min) / 2) sin(k (f_max - f_min) / 2)
+      / (k^2 (f_max^2 - f_min^2))`` (``cos a - cos b`` as a product: no cancellation),
+
+    so one radial rule does the whole band (a Gauss-Legendre rule in ``F^2`` needed 48 Bessel
+    rows). For a band narrower than ``1e-3 f_max`` the 2D difference would cancel, and there
+    (as for the untruncated kernel) the ``F^2`` rule is used. Cached: a drag that turns a
+    region, or edits one of several, recomputes only what changed.
+    """
+    narrow = f_max - f_min <= 1e-3 * f_max
+    if truncation is None or narrow:
+        if f_min == f_max:
+            frequencies = np.array([f_min], dtype=np.float64)
+            node_weights = np.array([1.0])
+        else:  # F^2 uniform on [f_min^2, f_max^2]: Gauss-Legendre in F^2
+            nodes, quad_weights = gauss_legendre(_F_NODES)
+            f2 = f_min**2 + 0.5 * (nodes + 1.0) * (f_max**2 - f_min**2)
+            frequencies = np.sqrt(f2)
+            node_weights = 0.5 * quad_weights
+        energy = kernel_energy(frequencies, bandwidth, truncation, dims)
+        return float(np.sum(node_weights * energy))
+    rho, radial = _radial_rule(f_max, bandwidth, truncation, dims)
+    k = 4 * math.pi * rho
+    band = f_max**2 - f_min**2
     if dims == 2:
-        shell = 2 * math.pi * rho
-        oscillation = special.j0(argument)
+        mean = 2 * (f_max * special.j1(k * f_max) - f_min * special.j1(k * f_min)) / (k * band)
     else:
-        shell = 4 * math.pi * rho**2
-        oscillation = np.sinc(argument / math.pi)
-    first = float(np.sum(quad_weights * gauss_r * shell))
-    second = (oscillation * (quad_weights * gauss_r * shell)[None, :]).sum(axis=1)
-    return 0.5 * (first + second)
+        mean = 4 * np.sin(0.5 * k * (f_max + f_min)) * np.sin(0.5 * k * (f_max - f_min))
+        mean /= k**2 * band
+    return 0.5 * float(np.sum(radial) + np.sum(radial * mean))
 
 
 def _mixture_energy(spec: NoiseSpec, truncated: bool) -> float:
@@ -186,23 +237,14 @@ def _mixture_energy(spec: NoiseSpec, truncated: bool) -> float:
     kernel = spec.kernel
     weights = np.array([region.weight for region in spec.regions], dtype=np.float64)
     probabilities = weights / weights.sum()
-    nodes, quad_weights = gauss_legendre(_F_NODES)
+    truncation = kernel.truncation if truncated else None
     total = 0.0
     for probability, region in zip(probabilities, spec.regions, strict=True):
         if probability == 0.0:
             continue
-        f_min, f_max = region.frequency
-        if f_min == f_max:
-            frequencies = np.array([f_min], dtype=np.float64)
-            node_weights = np.array([1.0])
-        else:  # F^2 uniform on [f_min^2, f_max^2]: Gauss-Legendre in F^2
-            f2 = f_min**2 + 0.5 * (nodes + 1.0) * (f_max**2 - f_min**2)
-            frequencies = np.sqrt(f2)
-            node_weights = 0.5 * quad_weights
-        energy = kernel_energy(
-            frequencies, kernel.bandwidth, kernel.truncation if truncated else None, dims
-        )
-        total += probability * float(np.sum(node_weights * energy))
+        f_min, f_max = (float(f) for f in region.frequency)
+        energy = _band_energy(f_min, f_max, float(kernel.bandwidth), truncation, dims)
+        total += probability * energy
     return total
 
 
