@@ -436,7 +436,7 @@ def _split(initial: str, new: str, direction: Any, ratio: float) -> Any:
 
 
 def _setup_style() -> None:
-    """hello_imgui's theme with see-through window backgrounds.
+    """hello_imgui's theme, flat and with see-through window backgrounds.
 
     On llvmpipe every blended full-window quad costs several milliseconds at this window size,
     and docked windows tile the whole screen on top of the cleared framebuffer. With
@@ -449,6 +449,20 @@ def _setup_style() -> None:
     style = imgui.get_style()
     for colour in (imgui.Col_.window_bg, imgui.Col_.docking_empty_bg, imgui.Col_.child_bg):
         style.set_color_(colour, imgui.ImVec4(*BACKGROUND[:3], 0.0))
+    # Square corners and no frame outlines: a rounded, outlined frame is ~40 anti-aliased
+    # triangles against 2 for a square one (the default design's frame: ~4700 -> ~2500), and
+    # on llvmpipe thin fringes and outlines cost more per pixel than solid fills.
+    for name in (
+        "window_rounding",
+        "child_rounding",
+        "frame_rounding",
+        "popup_rounding",
+        "scrollbar_rounding",
+        "grab_rounding",
+        "tab_rounding",
+    ):
+        setattr(style, name, 0.0)
+    style.frame_border_size = 0.0
 
 
 def _floating_background() -> None:

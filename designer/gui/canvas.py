@@ -42,6 +42,7 @@ __all__ = [
     "Sector",
     "angle_in_range",
     "angular_distance",
+    "arc_segments_per_turn",
     "fit_scale",
     "from_polar",
     "hit_test",
@@ -309,6 +310,35 @@ class Sector:
         """Whether polar point ``(frequency, theta)`` is inside (boundary included)."""
         f_lo, f_hi = self.frequency
         return f_lo <= frequency <= f_hi and angle_in_range(theta, *self.orientation)
+
+
+def arc_segments_per_turn(
+    radius_px: float, max_error_px: float = 0.25, smallest: int = 24, largest: int = 128
+) -> int:
+    """Segments per full turn so that chords stay within ``max_error_px`` of a circle.
+
+    A chord of a circle of radius ``r`` spanning ``2 pi / n`` strays ``r (1 - cos(pi / n))``
+    from the arc; this is the smallest ``n`` (clamped to ``[smallest, largest]``) that keeps
+    that under ``max_error_px``. On a software rasteriser every triangle costs, so a ring on
+    the canvas is drawn with as few as look round (~60 at a radius of 200 px, not 128).
+
+    Parameters
+    ----------
+    radius_px : float
+        Radius on screen, pixels.
+    max_error_px : float
+        Largest distance of a chord from the arc, pixels (> 0).
+    smallest, largest : int
+        Bounds of the count.
+
+    Returns
+    -------
+    int
+    """
+    if not radius_px > max_error_px:
+        return smallest
+    count = math.ceil(math.pi / math.acos(1.0 - max_error_px / radius_px))
+    return min(largest, max(smallest, count))
 
 
 def _arc_steps(span: float, segments_per_turn: int) -> int:

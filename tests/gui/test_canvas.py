@@ -15,6 +15,7 @@ from designer.gui.canvas import (
     HitKind,
     Sector,
     angle_in_range,
+    arc_segments_per_turn,
     fit_scale,
     from_polar,
     hit_test,
@@ -483,3 +484,15 @@ def test_drag_results_always_valid_for_spec() -> None:
 def test_drag_from_no_hit_is_refused() -> None:
     with pytest.raises(ValueError, match="NONE"):
         Drag.from_hit(Hit(), SECTOR, (0.0, 0.0))
+
+
+def test_arc_segments_keep_chords_within_the_error() -> None:
+    """The count is the smallest whose chords stay within max_error of the circle (between
+    the bounds): fewer segments at small radii, the cap at large ones."""
+    for radius in (5.0, 40.0, 120.0, 185.0, 300.0, 2000.0):
+        count = arc_segments_per_turn(radius, max_error_px=0.25, smallest=8, largest=4096)
+        assert radius * (1 - math.cos(math.pi / count)) <= 0.25 + 1e-12
+        assert radius * (1 - math.cos(math.pi / (count - 1))) > 0.25
+    assert arc_segments_per_turn(185.0) < 128  # the canvas ring: ~60, not 128
+    assert arc_segments_per_turn(1e6) == 128
+    assert arc_segments_per_turn(0.1) == 24  # below the error: the smallest

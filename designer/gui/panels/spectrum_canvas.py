@@ -12,6 +12,7 @@ from typing import Any
 from designer.gui.actions import remove_region_edit
 from designer.gui.canvas import (
     Sector,
+    arc_segments_per_turn,
     fit_scale,
     from_polar,
     hit_test,
@@ -242,27 +243,29 @@ def _draw_sector(
     line_alpha = 0.45 if twin else (1.0 if selected else 0.8)
     fill = u32(r, g, b, fill_alpha)
     line = u32(r, g, b, line_alpha)
-    thickness = 2.5 if selected and not twin else 1.2
+    # Integer widths: ImGui draws those as textured lines, 2 triangles a segment (6 otherwise).
+    thickness = 2.0 if selected and not twin else 1.0
     to_screen = view.to_screen
     point = not sector.is_ring and sector.frequency[0] == sector.frequency[1]
     point = point and sector.orientation[0] == sector.orientation[1]
+    segments = arc_segments_per_turn(sector.frequency[1] * view.scale)
     if sector.is_ring:
         # A thick circle fills the annulus without the seams of a quad strip.
         centre = imgui.ImVec2(*to_screen(0.0, 0.0))
         f_lo, f_hi = sector.frequency
         width = (f_hi - f_lo) * view.scale
         if width > 0.5:
-            draw.add_circle(centre, 0.5 * (f_lo + f_hi) * view.scale, fill, 128, width)
+            draw.add_circle(centre, 0.5 * (f_lo + f_hi) * view.scale, fill, segments, width)
         for radius in sector.frequency:
             if radius > 0:
-                draw.add_circle(centre, radius * view.scale, line, 128, thickness)
+                draw.add_circle(centre, radius * view.scale, line, segments, thickness)
     elif point:
         # A single frequency and direction (a line pattern): a point, drawn as a ring marker.
         centre = imgui.ImVec2(*to_screen(*from_polar(sector.frequency[0], sector.orientation[0])))
         draw.add_circle_filled(centre, 5.0, fill)
         draw.add_circle(centre, 5.0, line, 16, thickness)
     else:
-        points = [imgui.ImVec2(*to_screen(*p)) for p in sector_outline(sector, 96)]
+        points = [imgui.ImVec2(*to_screen(*p)) for p in sector_outline(sector, segments)]
         if len(points) >= 3:
             draw.add_concave_poly_filled(points, fill)
         draw.add_polyline(points, line, thickness, imgui.ImDrawFlags_.closed)
