@@ -2,8 +2,10 @@
 
 First the fill-rate floor of the machine: ``bench/empty_window.py``, an empty hello_imgui
 docking window of the same size and renderer options (no MSAA); every figure is also printed
-as a ratio to its frame time (and CPU time per frame), measured in the same run. Then it runs
-the app twice in a subprocess (under ``xvfb-run`` when there is no ``DISPLAY``):
+as a ratio to its frame time (and CPU time per frame), measured in the same run, before and
+after the designer (the floor is their mean: it moves by up to ~30 % from one run to the next).
+In between it runs the app twice in a subprocess (under ``xvfb-run`` when there is no
+``DISPLAY``):
 
 1. ``python -m designer.gui --frames N``: mean and 95th-percentile frame time with the
    default design on screen;
@@ -94,10 +96,14 @@ def main() -> int:
     args = parser.parse_args()
     load_before = _load()
     with tempfile.TemporaryDirectory() as tmp:
-        empty = empty_window(args.frames, Path(tmp))
+        # the floor is measured before and after the designer and averaged: from one run of
+        # the empty window to the next its frame time moves by up to ~30 % on this machine
+        empty_before = empty_window(args.frames, Path(tmp))
         idle = run(["--frames", str(args.frames)], args.backend, Path(tmp))
         drag = run(["--replay-drag"], args.backend, Path(tmp))
-    floor, cpu_floor = empty["frame_mean_ms"], empty["cpu_mean_ms"]
+        empty_after = empty_window(args.frames, Path(tmp))
+    floor = 0.5 * (empty_before["frame_mean_ms"] + empty_after["frame_mean_ms"])
+    cpu_floor = 0.5 * (empty_before["cpu_mean_ms"] + empty_after["cpu_mean_ms"])
 
     def ratio(value: float, base: float) -> str:
         return f"{value / base:.1f}x" if base > 0 else "-"
@@ -107,7 +113,15 @@ def main() -> int:
     table.add_column("measurement")
     table.add_column("value", justify="right")
     table.add_column("/ empty window", justify="right")
-    table.add_row("empty window frame time, mean", f"{floor:.1f} ms", "1.0x")
+    table.add_row(
+        "empty window frame time, mean",
+        f"{floor:.1f} ms",
+        "1.0x",
+    )
+    table.add_row(
+        "  (before / after the designer)",
+        f"{empty_before['frame_mean_ms']:.1f} / {empty_after['frame_mean_ms']:.1f} ms",
+    )
     table.add_row("empty window cpu time per frame", f"{cpu_floor:.1f} ms", "1.0x")
     table.add_row(
         "idle frame time, mean",
@@ -132,6 +146,9 @@ def main() -> int:
     )
     table.add_row(
         "FFT estimate updates/s while dragging", f"{drag.get('drag_fft_updates_per_s', 0):.1f}"
+    )
+    table.add_row(
+        "preview drafts/s while dragging", f"{drag.get('drag_preview_updates_per_s', 0):.1f}"
     )
     table.add_row("python time per frame, idle, mean", f"{idle['python_mean_ms']:.1f} ms")
     table.add_row("python time per frame, drag run, mean", f"{drag['python_mean_ms']:.1f} ms")

@@ -563,7 +563,9 @@ def report(session: Session) -> dict[str, float]:
         d_mean, d_p95 = frame_stats(session.drag_frame_times)
         metrics["drag_frame_mean_ms"] = d_mean * 1e3
         metrics["drag_frame_p95_ms"] = d_p95 * 1e3
-        metrics["drag_fft_updates_per_s"] = session.drag_fft_updates / sum(session.drag_frame_times)
+        drag_seconds = sum(session.drag_frame_times)
+        metrics["drag_fft_updates_per_s"] = session.drag_fft_updates / drag_seconds
+        metrics["drag_preview_updates_per_s"] = session.drag_preview_updates / drag_seconds
     metrics["cpu_mean_ms"] = frame_stats(session.frame_cpu_times[1:])[0] * 1e3
     if session.drag_frame_cpu_times:
         metrics["drag_cpu_mean_ms"] = frame_stats(session.drag_frame_cpu_times)[0] * 1e3

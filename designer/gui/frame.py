@@ -62,6 +62,8 @@ def _show_preview(
     session.gl.upload("preview", array.shape[1], array.shape[0], rgba8(rgb))
     session.preview_image = array
     session.preview_serial += 1
+    if session.state.drag is not None:
+        session.drag_preview_updates += 1
     session.preview_spec = spec
     session.preview_window = window
     session.preview_error = None
@@ -92,6 +94,11 @@ def update_preview(session: Session) -> None:
         session.scheduler.draft = session.draft_sizer.side
     request = session.scheduler.want(key, dragging=dragging, finished=finished)
     if session.gl.gpu is not None:
+        if request is not None and dragging and request.size < session.scheduler.full:
+            if session.frame - session.last_draft_frame < session.draft_sizer.interval:
+                session.scheduler.forget()  # asked again next frame, for the design then
+                return
+            session.last_draft_frame = session.frame
         _update_preview_gpu(session, request)
     elif request is not None and worker is not None:
         spec, window = key

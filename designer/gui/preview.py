@@ -13,6 +13,7 @@ what is on screen with :meth:`PreviewScheduler.shown`.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Hashable
 from dataclasses import dataclass
@@ -167,6 +168,8 @@ class DraftSizer:
         Side before any render was measured.
     smoothing : float
         Weight of the newest measurement in the average, in (0, 1].
+    max_interval : int
+        Most frames between two drafts (>= 1).
     """
 
     def __init__(
@@ -177,9 +180,14 @@ class DraftSizer:
         step: int = 16,
         start: int = 128,
         smoothing: float = 0.3,
+        max_interval: int = 3,
     ) -> None:
         if not 0 < smallest <= start <= largest or step <= 0 or not 0 < smoothing <= 1:
             raise ValueError("DraftSizer: need 0 < smallest <= start <= largest, step > 0")
+        if max_interval < 1:
+            raise ValueError("DraftSizer: need max_interval >= 1")
+        self.max_interval = max_interval
+        self._interval = 1
         self.budget = budget
         self.smallest = smallest
         self.largest = largest
@@ -193,6 +201,13 @@ class DraftSizer:
         """The draft side to render next, pixels."""
         return self._side
 
+    @property
+    def interval(self) -> int:
+        """Frames from one draft to the next while dragging: 1 when a draft of :attr:`side`
+        fits ``budget``, else the draft's estimated time over ``budget`` rounded up (at most
+        ``max_interval``)."""
+        return self._interval
+
     def measured(self, side: int, seconds: float) -> None:
         """Record that a ``side`` x ``side`` render took ``seconds``; update :attr:`side`."""
         if side <= 0 or not seconds > 0:
@@ -205,6 +220,8 @@ class DraftSizer:
         fitting = (self.budget / self._per_pixel) ** 0.5
         side_fit = int(fitting // self.step) * self.step
         self._side = min(self.largest, max(self.smallest, side_fit))
+        over = self._per_pixel * self._side * self._side / self.budget
+        self._interval = min(self.max_interval, max(1, math.ceil(over - 1e-9)))
 
 
 class Throttle:

@@ -251,6 +251,8 @@ class Session:
     draft_sizer: DraftSizer = field(default_factory=DraftSizer)
     measured_pending_expected: SpectrumKey | None = None
     drag_fft_updates: int = 0
+    drag_preview_updates: int = 0
+    last_draft_frame: int = -1_000_000  # session.frame of the last draft started while dragging
     python_times: list[float] = field(default_factory=list)
     heat_throttle: Throttle = field(default_factory=lambda: Throttle(HEAT_INTERVAL_DRAG))
     measure_throttle: Throttle = field(default_factory=lambda: Throttle(MEASURE_INTERVAL_DRAG))

@@ -177,6 +177,30 @@ def test_draft_sizer_averages_and_checks_its_bounds() -> None:
         DraftSizer(smallest=128, start=64)
 
 
+def test_draft_interval_spreads_a_slow_smallest_draft_over_frames() -> None:
+    """A draft that fits the budget is rendered every frame; when even the smallest draft is
+    over it (llvmpipe: ~6 ms for 64^2 against 4 ms) drafts come every ceil(time / budget)
+    frames, at most ``max_interval``, so the average cost per frame stays near the budget."""
+    sizer = DraftSizer(budget=0.004, smallest=64, largest=256, step=16, start=128, smoothing=1.0)
+    assert sizer.interval == 1
+    sizer.measured(128, 0.004)  # on budget at 128
+    assert (sizer.side, sizer.interval) == (128, 1)
+    sizer.measured(64, 0.006)  # smallest, 1.5x the budget: every other frame
+    assert (sizer.side, sizer.interval) == (64, 2)
+    sizer.measured(64, 0.010)  # 2.5x: every third frame
+    assert sizer.interval == 3
+    sizer.measured(64, 0.1)  # 25x: capped
+    assert sizer.interval == 3
+    sizer.measured(64, 0.0005)  # fast again: a bigger draft, every frame
+    assert sizer.side > 64 and sizer.interval == 1
+    assert DraftSizer(max_interval=1, smoothing=1.0).interval == 1
+    capped = DraftSizer(max_interval=2, smoothing=1.0)
+    capped.measured(64, 0.1)
+    assert capped.interval == 2
+    with pytest.raises(ValueError):
+        DraftSizer(max_interval=0)
+
+
 def test_tile_rects_cover_the_square_without_gaps() -> None:
     rects = tile_rects(10.0, 20.0, 101.0, 2)
     assert len(rects) == 4
