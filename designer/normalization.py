@@ -25,7 +25,9 @@ Truncated at radius :math:`r` (what is actually rendered), with :math:`e^{-2\pi 
 
 The expectation over F runs over the region mixture: region i with probability
 ``weight_i / sum(weights)`` and :math:`F^2 \sim U[F_{min}^2, F_{max}^2]` (area-uniform); the
-direction does not enter (the integrals are rotation invariant).
+direction does not enter (the integrals are rotation invariant). Over a band the average of
+the oscillating factor has a closed form (``_band_energy``), so the truncated second term is
+one radial quadrature per region.
 
 Surface noise (setup-free, Lagae et al. 2009, section 5): the impulses are the solid noise's 3D
 Poisson process; at a shaded point with unit normal :math:`n` each kernel keeps its 3D envelope
