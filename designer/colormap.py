@@ -116,9 +116,9 @@ def lookup(u: ArrayLike, stops: Stops) -> NDArray[np.float32]:
     values = np.asarray(u, dtype=np.float64)
     last = len(positions) - 1
     # Segment k runs from stop k to stop min(k + 1, last); u picks the last stop whose position
-    # is <= u (stop 0 before the first). The per-segment tables keep the arithmetic per pixel
-    # to one searchsorted, small gathers and float64 scalars per channel (no (..., 3) index
-    # arrays): the same operations in the same order as indexing the stops directly.
+    # is <= u (stop 0 before the first). Per-segment tables keep the work per pixel to a count
+    # of stops, small gathers and float64 arithmetic per channel (no (..., 3) index arrays):
+    # the same operations in the same order as indexing the stops directly.
     low = np.clip(_stops_at_or_below(positions, values) - 1, 0, last)
     high = np.minimum(np.arange(len(positions)) + 1, last)
     span = positions[high] - positions
