@@ -16,6 +16,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -26,6 +27,25 @@ def _peak_mib() -> float:
 
 def _children_peak_mib() -> float:
     return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+
+
+def _timed_tiled(spec: Any, path: Path, args: Any, **where: Any) -> tuple[Any, float]:
+    """``render_tiled`` of ``spec`` at ``args.side``^2 into ``path`` (``where``: ``client=`` or
+    ``jobs=``); its result and the seconds it took."""
+    from designer.scaleout import render_tiled
+
+    start = time.perf_counter()
+    result = render_tiled(
+        spec,
+        args.side,
+        args.side,
+        spec.view.window,
+        [path],
+        tile=args.tile,
+        backend=args.backend,
+        **where,
+    )
+    return result, time.perf_counter() - start
 
 
 def main() -> None:
@@ -41,7 +61,6 @@ def main() -> None:
 
     import designer
     from designer.gallery import build_gallery
-    from designer.scaleout import render_tiled
 
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores", flush=True)
     presets = sorted((ROOT / "presets").glob("*.json"))
@@ -89,18 +108,7 @@ def main() -> None:
 
             spec = designer.load_spec(ROOT / "presets" / "default.json")
             path = out / "huge.exr"
-            start = time.perf_counter()
-            result = render_tiled(
-                spec,
-                args.side,
-                args.side,
-                spec.view.window,
-                [path],
-                tile=args.tile,
-                backend=args.backend,
-                client=client,
-            )
-            seconds = time.perf_counter() - start
+            result, seconds = _timed_tiled(spec, path, args, client=client)
             workers = client.run(_peak_mib)
             size = path.stat().st_size / 2**20
             whole = args.side * args.side * 4 / 2**20
@@ -118,18 +126,7 @@ def main() -> None:
             )
             path.unlink()
         client_before = _peak_mib()
-        start = time.perf_counter()
-        result = render_tiled(
-            spec,
-            args.side,
-            args.side,
-            spec.view.window,
-            [path],
-            tile=args.tile,
-            backend=args.backend,
-            jobs=2,
-        )
-        seconds = time.perf_counter() - start
+        result, seconds = _timed_tiled(spec, path, args, jobs=2)
         print(
             f"tiled render {args.side}x{args.side} on the local pool (2 jobs): {seconds:.1f} s; "
             f"peak RSS: client {max(client_before, _peak_mib()):.0f} MiB, largest pool process "
