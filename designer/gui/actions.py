@@ -18,7 +18,7 @@ from designer.gui.session import DialogState, Session
 from designer.gui.shortcuts import shortcut_text
 from designer.gui.state import Edit, redo, remap_after_remove, remove_region, undo
 from designer.gui.widgets import try_edit
-from designer.spec import SpecError, load_spec, save_spec
+from designer.spec import NoiseSpec, SpecError, load_spec, save_spec
 
 
 def request_exit() -> None:
@@ -35,12 +35,19 @@ def remove_region_edit(session: Session, index: int) -> Edit | None:
     return edit
 
 
-def open_file(session: Session, path: str) -> bool:
-    """Open a spec file; on failure show the error and keep the current design."""
+def _load_or_refuse(session: Session, path: str) -> NoiseSpec | None:
+    """The spec in ``path``, or None after refusing it on the status line (the error's line)."""
     try:
-        spec = load_spec(path)
+        return load_spec(path)
     except SpecError as error:
         session.refuse(str(error))
+        return None
+
+
+def open_file(session: Session, path: str) -> bool:
+    """Open a spec file; on failure show the error and keep the current design."""
+    spec = _load_or_refuse(session, path)
+    if spec is None:
         return False
     state = session.state
     state.spec = spec
@@ -176,10 +183,8 @@ def drop_files(session: Session, paths: list[str]) -> bool:
     name = os.path.basename(path)
     kind = file_kind(path)
     if kind == "spec":
-        try:
-            spec = load_spec(path)
-        except SpecError as error:
-            session.refuse(str(error))
+        spec = _load_or_refuse(session, path)
+        if spec is None:
             return False
         state = session.state
         session.apply(Edit(spec, f"open {name}"))
