@@ -21,8 +21,13 @@ __all__ = ["gallery"]
 @app.command()
 def gallery(
     inputs: Annotated[
-        list[str], typer.Argument(metavar="PRESETS...", help="Preset files or folders of them.")
-    ],
+        list[str] | None,
+        typer.Argument(
+            metavar="[PRESETS]...",
+            help="Preset files or folders of them (default: the bundled presets).",
+            show_default=False,
+        ),
+    ] = None,
     output: Annotated[
         str, typer.Option("--output", "-o", metavar="OUT_DIR", help="Output folder.")
     ] = "out/gallery",
@@ -37,15 +42,18 @@ def gallery(
 
     With --scheduler the presets render on a Dask cluster's workers (same files, same cache).
 
+    With no PRESETS, the presets bundled with the package (the GUI's preset library).
+
     Example: gabor-designer gallery presets -o out/gallery --size 512
     """
     from pathlib import Path
 
     from ..gallery import gallery_command
+    from ..resources import presets_folder
     from ..scaleout import scheduler_address
 
     status = gallery_command(
-        [Path(item) for item in inputs],
+        [Path(item) for item in inputs] if inputs else [presets_folder()],
         Path(output),
         size,
         jobs,

@@ -28,15 +28,15 @@ The text part needs no OpenGL; only :func:`compile_program` touches a context.
 from __future__ import annotations
 
 import functools
-import importlib.resources
 import math
 import posixpath
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from importlib.resources.abc import Traversable
-from pathlib import Path
 from typing import TYPE_CHECKING, Literal
+
+from designer.resources import shaders_folder
 
 if TYPE_CHECKING:
     import moderngl
@@ -157,13 +157,7 @@ def shader_root() -> Traversable:
     root : importlib.resources.abc.Traversable
         A :class:`pathlib.Path` for files on disk.
     """
-    try:
-        installed = importlib.resources.files("designer.shaders")
-    except ModuleNotFoundError:
-        installed = None
-    if installed is not None and installed.joinpath("lib").is_dir():
-        return installed
-    return Path(__file__).resolve().parents[2] / "shaders"
+    return shaders_folder()
 
 
 def list_shaders() -> list[str]:

@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from designer.atomic import write_text
+from designer.resources import presets_folder
 from designer.spec import NoiseSpec, SpecError, load_spec, parse_spec, spec_to_dict
 
 __all__ = [
@@ -284,8 +285,8 @@ class Preset:
 
 
 def default_presets_dir() -> Path:
-    """The project's ``presets/`` folder (next to the ``designer`` package)."""
-    return Path(__file__).resolve().parents[2] / "presets"
+    """The bundled presets' folder (``presets/`` of a checkout, ``designer/presets`` installed)."""
+    return presets_folder()
 
 
 def list_presets(folder: str | os.PathLike[str]) -> list[Preset]:
