@@ -5,23 +5,22 @@ from __future__ import annotations
 import threading
 import warnings
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .params import noise_params, pixel_centers, pixel_filter
+from .params import SampleGrid, check_image_size, check_window, noise_params
 from .phasor import check_channels
 from .reference import evaluate_points, render_slice
 
 if TYPE_CHECKING:
+    from .gpu import GpuRenderer
     from .spec import NoiseSpec
 
 __all__ = ["Backend", "BackendUnavailable", "evaluate", "render", "render_cpu"]
 
 Backend = Literal["auto", "gpu", "cpu"]
-
-Window = tuple[float, float, float, float]
 
 
 class BackendUnavailable(RuntimeError):
@@ -29,25 +28,9 @@ class BackendUnavailable(RuntimeError):
 
 
 _gpu_lock = threading.Lock()
-_gpu_renderer: Any = None
+_gpu_renderer: GpuRenderer | None = None
 _gpu_failure: str | None = None
 _fallback_warned = False
-
-
-def _window(spec: NoiseSpec, window: ArrayLike | None) -> Window:
-    values = spec.view.window if window is None else tuple(float(v) for v in np.ravel(window))
-    if len(values) != 4:
-        raise ValueError(f"window: expected 4 numbers (x0, y0, x1, y1), got {len(values)}")
-    x0, y0, x1, y1 = values
-    if not (np.isfinite(values).all() and x0 < x1 and y0 < y1):
-        raise ValueError(f"window: {list(values)} must be finite with x0 < x1 and y0 < y1")
-    return (x0, y0, x1, y1)
-
-
-def _check_size(width: int, height: int) -> None:
-    for label, value in (("width", width), ("height", height)):
-        if not isinstance(value, int | np.integer) or value < 1:
-            raise ValueError(f"{label}: {value!r} is out of range; allowed: integer >= 1")
 
 
 def render_cpu(
@@ -59,21 +42,32 @@ def render_cpu(
     channels: Sequence[str] | None = None,
 ) -> NDArray[np.float32]:
     """Render with the numpy reference (see :func:`render`)."""
-    _check_size(width, height)
+    check_image_size(width, height)
     names = None if channels is None else check_channels(channels)
-    params = noise_params(spec)
-    bounds = _window(spec, window)
-    x_centers, y_centers = pixel_centers(bounds, width, height)
-    depth = spec.view.z if params.dims == 3 else None
-    filtered = None
-    if antialias:
-        spacing = ((bounds[2] - bounds[0]) / width, (bounds[3] - bounds[1]) / height)
-        filtered = pixel_filter(params, spacing)
-    return render_slice(params, x_centers, y_centers, depth, filtered, channels=names)
+    grid = SampleGrid.of(spec, width, height, window, antialias)
+    return render_slice(
+        grid.params, grid.x_centers, grid.y_centers, grid.depth, grid.pixel_filter, channels=names
+    )
 
 
-def _gpu() -> Any:
-    """The shared headless GPU renderer, created on first use."""
+def shared_gpu_renderer() -> GpuRenderer:
+    """The process's one headless GPU renderer, created on first use (thread-safe).
+
+    Everything in a process that renders on the GPU without a GL context of its own (``render``
+    with ``backend="gpu"`` or ``"auto"``, the gallery, bake and tile workers) shares it, so its
+    compiled programs and buffers are made once.
+
+    Returns
+    -------
+    renderer : designer.gpu.GpuRenderer
+        On its own headless EGL context.
+
+    Raises
+    ------
+    BackendUnavailable
+        No OpenGL 4.3 context can be made in this process (the first failure is kept and
+        raised again without retrying).
+    """
     global _gpu_renderer, _gpu_failure
     with _gpu_lock:
         if _gpu_renderer is None and _gpu_failure is None:
@@ -128,14 +122,14 @@ def render(
         value is ``n`` for ``spec.output.mode == "gabor"`` and ``profile(arg Z)`` in
         [-1, 1] for ``"phasor"``.
     """
-    _check_size(width, height)
+    check_image_size(width, height)
     names = None if channels is None else check_channels(channels)
     if backend == "cpu":
         return render_cpu(spec, width, height, window, antialias, names)
     if backend not in ("gpu", "auto"):
         raise ValueError(f"backend: {backend!r} is not allowed; expected 'auto', 'gpu' or 'cpu'")
     try:
-        renderer = _gpu()
+        renderer = shared_gpu_renderer()
     except BackendUnavailable as error:
         if backend == "gpu":
             raise
@@ -145,7 +139,7 @@ def render(
             warnings.warn(f"{error}; using the CPU reference", RuntimeWarning, stacklevel=2)
         return render_cpu(spec, width, height, window, antialias, names)
     result: NDArray[np.float32] = renderer.render(
-        spec, width, height, _window(spec, window), antialias=antialias, channels=names
+        spec, width, height, check_window(spec, window), antialias=antialias, channels=names
     )
     return result
 

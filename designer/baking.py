@@ -45,6 +45,7 @@ from __future__ import annotations
 import base64
 import contextlib
 import os
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -65,6 +66,7 @@ __all__ = [
     "bake",
     "bake_file_names",
     "bake_maps",
+    "file_stem",
     "normal_map",
 ]
 
@@ -423,7 +425,7 @@ def bake(
     if normal not in ("opengl", "directx"):
         raise ValueError(f"normal: {normal!r} is not allowed; expected opengl or directx")
     maps = bake_maps(spec, size, tile=tile, backend=backend, antialias=antialias)
-    stem = name if name is not None else _file_stem(spec.name)
+    stem = name if name is not None else file_stem(spec.name)
     folder = Path(directory)
     folder.mkdir(parents=True, exist_ok=True)
     names = bake_file_names(stem, normal)
@@ -458,6 +460,29 @@ def bake(
     return BakeResult(files={role: folder / file for role, file in names.items()}, maps=maps)
 
 
-def _file_stem(text: str) -> str:
-    cleaned = "".join(c if c.isalnum() or c in "-_." else "_" for c in text.strip())
-    return cleaned.strip(".") or "noise"
+def file_stem(text: str) -> str:
+    """A design's name made into a file-name stem, the one rule of every file we name.
+
+    Bake (``<stem>_albedo.png``, ``<stem>.gltf``), the gallery's bake folder, the GUI's default
+    file names and shader export (``<stem>.glsl``) all name their files with this.
+
+    Parameters
+    ----------
+    text : str
+        Usually ``spec.name``.
+
+    Returns
+    -------
+    str
+        Every run of characters other than ASCII letters, digits, ``.``, ``_`` and ``-``
+        replaced by one ``-``, then ``-`` and ``.`` stripped from both ends (no hidden files,
+        no ``..``); ``"noise"`` when nothing is left.
+
+    Examples
+    --------
+    >>> file_stem("my wood / grain")
+    'my-wood-grain'
+    >>> file_stem("../..")
+    'noise'
+    """
+    return re.sub(r"[^A-Za-z0-9._-]+", "-", text).strip("-.") or "noise"

@@ -49,6 +49,7 @@ import numpy as np
 import OpenImageIO as oiio
 from numpy.typing import ArrayLike, NDArray
 
+from . import jsontext
 from .atomic import commit, staged
 from .colormap import apply_colormap, quantize
 
@@ -760,7 +761,7 @@ def read_render_info(path: str | os.PathLike[str]) -> dict[str, Any]:
     text = metadata.get(META_RENDER)
     if isinstance(text, str):
         with contextlib.suppress(ValueError):
-            decoded = json.loads(text)
+            decoded = jsontext.loads(text)
             if isinstance(decoded, dict):
                 info.update(decoded)
     info.setdefault("width", int(pixels.shape[1]))

@@ -25,6 +25,10 @@ __all__ = [
     "NoiseParams",
     "PixelFilter",
     "RegionTable",
+    "SampleGrid",
+    "Window",
+    "check_image_size",
+    "check_window",
     "kernel_radius",
     "noise_params",
     "periodic_grid",
@@ -531,3 +535,119 @@ def pixel_filter(params: NoiseParams, spacing: tuple[float, float]) -> PixelFilt
         shrink=(shrinks[0], shrinks[1]),
         reach=(reach[0], reach[1]),
     )
+
+
+Window = tuple[float, float, float, float]
+"""A region of the plane ``(x0, y0, x1, y1)``, noise units."""
+
+
+def check_image_size(width: int, height: int) -> tuple[int, int]:
+    """``(width, height)`` as ints, or a ValueError naming the bad one and the allowed range."""
+    for label, value in (("width", width), ("height", height)):
+        if not isinstance(value, int | np.integer) or value < 1:
+            raise ValueError(f"{label}: {value!r} is out of range; allowed: integer >= 1")
+    return int(width), int(height)
+
+
+def check_window(spec: NoiseSpec, window: ArrayLike | None) -> Window:
+    """The window of a render: ``window``, else ``spec.view.window``; checked.
+
+    Raises
+    ------
+    ValueError
+        Not 4 numbers, not finite, or ``x0 >= x1`` or ``y0 >= y1``.
+    """
+    values = spec.view.window if window is None else tuple(float(v) for v in np.ravel(window))
+    if len(values) != 4:
+        raise ValueError(f"window: expected 4 numbers (x0, y0, x1, y1), got {len(values)}")
+    x0, y0, x1, y1 = (float(value) for value in values)
+    if not (all(math.isfinite(v) for v in (x0, y0, x1, y1)) and x0 < x1 and y0 < y1):
+        raise ValueError(f"window: {[x0, y0, x1, y1]} must be finite with x0 < x1 and y0 < y1")
+    return (x0, y0, x1, y1)
+
+
+@dataclass(frozen=True)
+class SampleGrid:
+    """Where a render samples the noise: the one spec-to-samples step of every backend.
+
+    The CPU reference (:func:`designer.render_cpu`), the GPU renderer
+    (:meth:`designer.gpu.GpuRenderer.render`) and the tiled renders
+    (:mod:`designer.scaleout.tiles`) all sample through this, so the same spec, size, window
+    and filter give the same sample points everywhere, and a tile of a large render
+    (:meth:`crop`) samples exactly the points of the whole image it covers.
+
+    Attributes
+    ----------
+    params : NoiseParams
+        The spec's derived parameters.
+    x_centers : ndarray of float64, shape (W,)
+        Column centres, noise units (:func:`pixel_centers`).
+    y_centers : ndarray of float64, shape (H,)
+        Row centres, noise units, row 0 at the top.
+    depth : float or None
+        The slice ``z = spec.view.z`` of 3D (solid and surface) noise; None in 2D.
+    pixel_filter : PixelFilter or None
+        The anti-aliasing filter of the whole image's pixel spacing; None for point samples.
+    """
+
+    params: NoiseParams
+    x_centers: NDArray[np.float64]
+    y_centers: NDArray[np.float64]
+    depth: float | None
+    pixel_filter: PixelFilter | None
+
+    @classmethod
+    def of(
+        cls,
+        spec: NoiseSpec,
+        width: int,
+        height: int,
+        window: ArrayLike | None = None,
+        antialias: bool = False,
+        params: NoiseParams | None = None,
+    ) -> SampleGrid:
+        """The grid of a W x H render of ``spec`` over ``window``.
+
+        Parameters
+        ----------
+        spec : NoiseSpec
+        width, height : int
+            Image size in pixels (>= 1).
+        window : (x0, y0, x1, y1), optional
+            Region shown, noise units; default ``spec.view.window``.
+        antialias : bool
+            Give the grid the contract's pixel filter (standard deviation half the spacing).
+        params : NoiseParams, optional
+            ``noise_params(spec)`` when the caller has it cached.
+
+        Raises
+        ------
+        ValueError
+            A size or window out of range (the message names it and the allowed range).
+        """
+        columns, rows = check_image_size(width, height)
+        x0, y0, x1, y1 = check_window(spec, window)
+        params = noise_params(spec) if params is None else params
+        x_centers, y_centers = pixel_centers((x0, y0, x1, y1), columns, rows)
+        depth = float(spec.view.z) if params.dims == 3 else None
+        spacing = ((x1 - x0) / columns, (y1 - y0) / rows)
+        filtered = pixel_filter(params, spacing) if antialias else None
+        return cls(params, x_centers, y_centers, depth, filtered)
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """``(W, H)``, pixels."""
+        return len(self.x_centers), len(self.y_centers)
+
+    def crop(self, x: int, y: int, columns: int, rows: int) -> SampleGrid:
+        """The tile of ``columns x rows`` pixels whose top-left pixel is (column x, row y).
+
+        The tile keeps the whole grid's pixel filter, so tiles put together equal the whole.
+        """
+        return SampleGrid(
+            self.params,
+            self.x_centers[x : x + columns],
+            self.y_centers[y : y + rows],
+            self.depth,
+            self.pixel_filter,
+        )

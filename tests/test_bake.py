@@ -17,7 +17,7 @@ from typer.testing import CliRunner
 
 import designer
 import designer.baking as bake_module
-from designer.baking import BakeResult, bake, bake_maps, normal_map
+from designer.baking import BakeResult, bake, bake_maps, file_stem, normal_map
 from designer.cli import app
 from designer.colormap import apply_colormap
 from designer.imageio import read_image
@@ -56,7 +56,7 @@ def pixels(path: Path) -> np.ndarray:
 
 def test_files_and_contents(baked: Any) -> None:
     files = baked.files
-    stem = "bake_test"
+    stem = "bake-test"  # baking.file_stem: one rule with export (was "bake_test")
     assert {role: path.name for role, path in files.items()} == {
         "height": f"{stem}_height.exr",
         "albedo": f"{stem}_albedo.png",
@@ -272,7 +272,7 @@ def test_cli_bake(tmp_path: Path) -> None:
         app, ["bake", str(spec_path), "-o", str(out), "--size", "24", "--backend", "cpu"]
     )
     assert result.exit_code == 0, result.output
-    assert (out / "bake_test.gltf").exists() and (out / "bake_test_normal.png").exists()
+    assert (out / "bake-test.gltf").exists() and (out / "bake-test_normal.png").exists()
     assert "baked 'bake test' 24x24 (tileable" in result.stdout
     # a window too small to be a period: one line naming the file and field, exit 2
     small = dict(SPEC, view={"window": [0, 0, 0.05, 1]})
@@ -287,3 +287,21 @@ def test_cli_bake(tmp_path: Path) -> None:
     assert not (tmp_path / "bad").exists()
     wrong = runner.invoke(app, ["bake", str(spec_path), "-o", str(tmp_path / "w"), "--normal", "x"])
     assert wrong.exit_code == 2 and not (tmp_path / "w").exists()
+
+
+@pytest.mark.parametrize(
+    ("name", "stem"),
+    [
+        ("wood-grain", "wood-grain"),
+        ("my wood / grain", "my-wood-grain"),
+        ("Stone_floor.v2", "Stone_floor.v2"),
+        ("../../etc/passwd", "etc-passwd"),
+        ("..", "noise"),
+        ("  \t", "noise"),
+        ("bois flotté", "bois-flott"),
+    ],
+)
+def test_file_stem_is_one_safe_rule(name: str, stem: str) -> None:
+    """One rule names every file we write (bake, gallery, GUI, export): safe on every OS."""
+    assert file_stem(name) == stem
+    assert "/" not in stem and not stem.startswith(".")

@@ -402,7 +402,7 @@ def test_gpu_backend_unavailable_exits_1(
     def no_gpu() -> None:
         raise api.BackendUnavailable("GPU backend unavailable (simulated)")
 
-    monkeypatch.setattr(api, "_gpu", no_gpu)
+    monkeypatch.setattr(api, "shared_gpu_renderer", no_gpu)
     result = invoke(runner, "render", spec_file, "-o", tmp_path / "n.exr", "--backend", "gpu")
     assert result.exit_code == 1
     assert error_lines(result) == ["error: GPU backend unavailable (simulated)"]

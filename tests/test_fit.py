@@ -26,17 +26,18 @@ from designer.fit import (
     Exemplar,
     FitError,
     SectorModel,
-    _boundary_derivatives,
-    _fit_mask,
     default_window,
     exemplar_colormap,
     fit,
     load_exemplar,
     segment_for,
 )
+from designer.fit.model import fit_mask
+from designer.fit.refine import boundary_derivatives
 from designer.imageio import ImageIOError
 from designer.spec import NAMED_COLORMAPS, load_spec
-from designer.spectrum import _scale, expected_welch_spectrum, fidelity, measured_spectrum
+from designer.spectrum import expected_welch_spectrum, fidelity, measured_spectrum
+from designer.spectrum.analytic import spectrum_scale
 
 
 def _write(path: Path, pixels: np.ndarray, kind: Any) -> Path:
@@ -79,7 +80,8 @@ def test_sector_model_is_the_expected_welch_spectrum(sector: tuple[float, ...]) 
     spec = make_spec([((f_lo, f_hi), (t_lo, t_hi), 1.0)], bandwidth=a)
     _, _, exact = expected_welch_spectrum(spec, (segment, segment), spacing, normalised=False)
     model = SectorModel(segment, spacing, a)
-    fast = model.spectra([(f_lo, f_hi, t_lo, min(t_hi, t_lo + 180.0))])[0] * _scale(spec, False)[0]
+    sector = (f_lo, f_hi, t_lo, min(t_hi, t_lo + 180.0))
+    fast = model.spectra([sector])[0] * spectrum_scale(spec, False)[0]
     outside = np.ones_like(exact, dtype=bool)
     centre = segment // 2
     outside[centre - 1 : centre + 2, centre - 1 : centre + 2] = False
@@ -99,7 +101,7 @@ def test_boundary_derivatives_match_finite_differences() -> None:
     agree with central differences to 2 % of the largest derivative (measured < 1 %)."""
     segment, spacing = 128, (1 / 512, 1 / 512)
     model = SectorModel(segment, spacing, 10.0)
-    mask = _fit_mask(segment)
+    mask = fit_mask(segment)
     sectors = np.array([[24.0, 40.0, 20.0, 70.0], [10.0, 30.0, 0.0, 180.0]])
 
     class Target:
@@ -108,7 +110,7 @@ def test_boundary_derivatives_match_finite_differences() -> None:
     target: Any = Target()
     target.mask = mask
     values = model.spectra(sectors)[:, mask]
-    analytic = _boundary_derivatives(model, target, sectors, values)
+    analytic = boundary_derivatives(model, target, sectors, values)
     step = 1e-3
     for region in range(len(sectors)):
         for bound in range(4):

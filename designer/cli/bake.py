@@ -22,13 +22,13 @@ from .base import (
     JobsOption,
     SchedulerOption,
     SeedOption,
-    _check_output_path,
-    _connect,
-    _console,
-    _one_line,
-    _output_directories,
-    _override,
     app,
+    check_output_path,
+    connect_scheduler,
+    make_console,
+    one_line,
+    output_directories,
+    override_spec,
     parse_size,
 )
 
@@ -115,7 +115,7 @@ def bake(
     start = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        with _output_directories([os.path.join(output, "x")]):
+        with output_directories([os.path.join(output, "x")]):
             result = bake_texture_set(
                 spec,
                 output,
@@ -126,9 +126,9 @@ def bake(
                 antialias=antialias,
             )
     for warning in caught:
-        sys.stderr.write(f"warning: {_one_line(str(warning.message))}\n")
+        sys.stderr.write(f"warning: {one_line(str(warning.message))}\n")
     elapsed = time.perf_counter() - start
-    console = _console()
+    console = make_console()
     console.print(
         Text(
             f"baked {spec.name!r} {width}x{height} ({'tileable' if tile else 'not tileable'}, "
@@ -145,7 +145,7 @@ def _bake_spec(spec_path: str, seed: int | None, tile: bool) -> NoiseSpec:
 
     spec = load_spec(spec_path)
     if seed is not None:
-        spec = _override(spec, "--seed", seed=seed)
+        spec = override_spec(spec, "--seed", seed=seed)
     if tile:
         try:  # a period too small for the kernel: the file's view.window is at fault
             replace(spec, view={**spec.view.model_dump(mode="json"), "periodic": True})
@@ -172,7 +172,7 @@ def _bake_batch(
     """Bake several specs (or one on a pool or cluster); returns the exit status (0 or 1)."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
 
-    from ..baking import _file_stem
+    from ..baking import file_stem
     from ..scaleout import BakeRequest, bake_one, run_tasks, worker_count
     from ..spec import dumps_spec
 
@@ -180,14 +180,14 @@ def _bake_batch(
         raise typer.BadParameter(f"{jobs} is out of range; allowed: >= 0", param_hint="'--jobs'")
     stems: dict[str, str] = {}
     for path, spec in zip(spec_paths, specs, strict=True):
-        stem = _file_stem(spec.name)
+        stem = file_stem(spec.name)
         if stem in stems:
             raise ValueError(
                 f"{path}: name {spec.name!r} gives the same files ({stem}_*) as {stems[stem]}; "
                 "rename one or bake them into different folders"
             )
         stems[stem] = path
-    client = _connect(scheduler)  # before anything is written
+    client = connect_scheduler(scheduler)  # before anything is written
     try:
         workers = worker_count(client, jobs)
         directory = os.path.abspath(output)
@@ -210,9 +210,9 @@ def _bake_batch(
         where = f"cluster, {workers} worker threads" if client is not None else f"{workers} jobs"
         start = time.perf_counter()
         failed = 0
-        console = _console()
+        console = make_console()
         errors = Console(stderr=True, soft_wrap=True, highlight=False)
-        with _output_directories([os.path.join(output, "x")]):
+        with output_directories([os.path.join(output, "x")]):
             columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn())
             with Progress(*columns, console=errors) as bar:
                 task = bar.add_task(f"bake ({where})", total=len(requests))
@@ -227,7 +227,7 @@ def _bake_batch(
                     message = (
                         outcome.error
                         if error is None
-                        else (_one_line(f"worker failed: {type(error).__name__}: {error}"))
+                        else (one_line(f"worker failed: {type(error).__name__}: {error}"))
                     )
                     if message is not None:
                         failed += 1
@@ -329,7 +329,7 @@ def export_command(
     from ..export import target_for_path, write_shader
     from ..spec import load_spec
 
-    _check_output_path(output)
+    check_output_path(output)
     if target is None:
         try:
             chosen = target_for_path(output).name
@@ -340,12 +340,12 @@ def export_command(
     spec = load_spec(spec_path)
     start = time.perf_counter()
     try:
-        with _output_directories([output]):
+        with output_directories([output]):
             write_shader(spec, output, chosen)
     except ValueError as error:  # e.g. a view beyond 32-bit cells
         raise ValueError(f"{spec_path}: {error}") from None
     elapsed = time.perf_counter() - start
     size = os.path.getsize(output)
-    _console().print(
+    make_console().print(
         Text(f"exported {spec.name!r} as {chosen} to {output} ({size} bytes) in {elapsed:.3f} s")
     )

@@ -19,6 +19,8 @@ from numpy.typing import NDArray
 from rich.console import Console
 from typer.core import TyperGroup
 
+from ..spec.errors import one_line
+
 if TYPE_CHECKING:
     from ..spec import NoiseSpec
 
@@ -49,16 +51,12 @@ DEBUG_VARIABLE = "GABOR_DESIGNER_DEBUG"
 # One-line errors
 
 
-def _one_line(text: str) -> str:
-    return " ".join(str(text).split())
-
-
-def _error_line(message: str) -> None:
-    sys.stderr.write(f"error: {_one_line(message)}\n")
+def error_line(message: str) -> None:
+    sys.stderr.write(f"error: {one_line(message)}\n")
     sys.stderr.flush()
 
 
-def _os_error_message(error: OSError) -> str:
+def os_error_message(error: OSError) -> str:
     if error.filename is not None and error.strerror:
         return f"{os.fsdecode(error.filename)}: {error.strerror}"
     return str(error)
@@ -75,7 +73,7 @@ def _interrupted() -> int:
     """Ctrl-C: one line, exit 130. The batch commands have cancelled their queued tasks on
     the way out (pool futures, cluster futures); every file written so far is whole (each is
     written to a temporary name and renamed)."""
-    _error_line("interrupted: queued work cancelled; the files written so far are complete")
+    error_line("interrupted: queued work cancelled; the files written so far are complete")
     return EXIT_INTERRUPTED
 
 
@@ -91,24 +89,24 @@ def _report(error: BaseException) -> int:
         message = click_error.format_message()
         ctx = getattr(error, "ctx", None)
         if ctx is not None and hasattr(ctx, "command_path"):
-            message = f"{_one_line(message)} (see '{ctx.command_path} --help')"
-        _error_line(message)
+            message = f"{one_line(message)} (see '{ctx.command_path} --help')"
+        error_line(message)
         return int(click_error.exit_code)
     if isinstance(error, typer.Abort) and isinstance(error.__cause__, KeyboardInterrupt):
         return _interrupted()  # click turns Ctrl-C into Abort
     if isinstance(error, typer.Abort):
-        _error_line("aborted")
+        error_line("aborted")
         return EXIT_FAILURE
     if isinstance(error, BackendUnavailable | NotImplementedError):
-        _error_line(str(error))
+        error_line(str(error))
         return EXIT_FAILURE
     if isinstance(error, OSError):
-        _error_line(_os_error_message(error))
+        error_line(os_error_message(error))
         return EXIT_BAD_INPUT
     if isinstance(error, ValueError):  # SpecError, unsupported extension, missing spec, ...
-        _error_line(str(error))
+        error_line(str(error))
         return EXIT_BAD_INPUT
-    _error_line(
+    error_line(
         f"unexpected {type(error).__name__}: {error} (set {DEBUG_VARIABLE}=1 for a traceback)"
     )
     return EXIT_FAILURE
@@ -274,13 +272,13 @@ def parse_window(values: Sequence[float], option: str = "--window") -> tuple[flo
     return window
 
 
-def _check_bits(bits: int) -> int:
+def check_bits(bits: int) -> int:
     if bits not in (8, 16):
         raise typer.BadParameter(f"{bits} is not allowed; expected 8 or 16", param_hint="'--bits'")
     return bits
 
 
-def _override(spec: NoiseSpec, option: str, **changes: Any) -> NoiseSpec:
+def override_spec(spec: NoiseSpec, option: str, **changes: Any) -> NoiseSpec:
     """``replace(spec, **changes)``, errors reported against the command-line option."""
     from ..spec import SpecError, replace
 
@@ -291,22 +289,22 @@ def _override(spec: NoiseSpec, option: str, **changes: Any) -> NoiseSpec:
         raise typer.BadParameter(message, param_hint=f"'{option}'") from None
 
 
-def _with_window(spec: NoiseSpec, window: Sequence[float], option: str) -> NoiseSpec:
+def with_window(spec: NoiseSpec, window: Sequence[float], option: str) -> NoiseSpec:
     if tuple(float(v) for v in window) == tuple(spec.view.window):
         return spec
     if spec.view.periodic:  # the window is the period: keep it, render over --window
         return spec
     view = {"window": [float(v) for v in window], "z": spec.view.z}
-    return _override(spec, option, view=view)
+    return override_spec(spec, option, view=view)
 
 
-def _check_output_path(path: str) -> None:
+def check_output_path(path: str) -> None:
     if os.path.isdir(path):
         raise typer.BadParameter(f"{path} is a directory; expected a file", param_hint="'-o'")
 
 
 @contextlib.contextmanager
-def _output_directories(paths: Sequence[str]) -> Iterator[None]:
+def output_directories(paths: Sequence[str]) -> Iterator[None]:
     """Create the outputs' missing directories; remove those created if the block fails."""
     created: list[str] = []
     try:
@@ -330,7 +328,7 @@ def _output_directories(paths: Sequence[str]) -> Iterator[None]:
         raise
 
 
-def _connect(scheduler: str | None) -> Any:
+def connect_scheduler(scheduler: str | None) -> Any:
     """A Dask client for ``--scheduler`` (None without one); SchedulerUnreachable, exit 2."""
     from ..scaleout import connect, scheduler_address
 
@@ -338,11 +336,11 @@ def _connect(scheduler: str | None) -> Any:
     return connect(address) if address is not None else None
 
 
-def _console() -> Console:
+def make_console() -> Console:
     return Console(file=sys.stdout, soft_wrap=True, highlight=False)
 
 
-def _render(
+def render_for_cli(
     spec: NoiseSpec,
     width: int,
     height: int,
@@ -368,15 +366,15 @@ def _render(
         )
     elapsed = time.perf_counter() - start
     for warning in caught:
-        sys.stderr.write(f"warning: {_one_line(str(warning.message))}\n")
+        sys.stderr.write(f"warning: {one_line(str(warning.message))}\n")
     return image, elapsed
 
 
-def _format_window(window: Sequence[float]) -> str:
+def format_window(window: Sequence[float]) -> str:
     return "[" + ", ".join(f"{v:g}" for v in window) + "]"
 
 
-def _describe_output(
+def describe_output(
     path: str, bits: int, spec: NoiseSpec, channels: Sequence[str] | None = None
 ) -> str:
     from ..imageio import image_kind
@@ -389,7 +387,7 @@ def _describe_output(
     return f"{bits}-bit colormapped {value}"
 
 
-def _parse_channels(text: str) -> tuple[str, ...]:
+def parse_channels(text: str) -> tuple[str, ...]:
     from ..phasor import check_channels
 
     try:

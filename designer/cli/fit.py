@@ -9,11 +9,11 @@ import typer
 from rich.text import Text
 
 from .base import (
-    _check_output_path,
-    _console,
-    _format_window,
-    _output_directories,
     app,
+    check_output_path,
+    format_window,
+    make_console,
+    output_directories,
     parse_window,
 )
 
@@ -72,7 +72,7 @@ def fit_command(
         raise typer.BadParameter(
             f"{output}: unsupported spec file type; supported: .json", param_hint="'-o'"
         )
-    _check_output_path(output)
+    check_output_path(output)
     if not 1 <= regions <= MAX_REGIONS:
         raise typer.BadParameter(
             f"{regions} is out of range; allowed: 1 to {MAX_REGIONS}", param_hint="'--regions'"
@@ -88,12 +88,12 @@ def fit_command(
         )
     bounds = parse_window(window) if window is not None else None
     result = fit(image_path, regions=regions, window=bounds, size=size, seed=seed)
-    with _output_directories([output]):
+    with output_directories([output]):
         save_spec(result.spec, output)
     exemplar = result.exemplar
     height, width = exemplar.source_shape
     analysed_h, analysed_w = exemplar.shape
-    console = _console()
+    console = make_console()
     resampled = (
         ""
         if (analysed_h, analysed_w) == (height, width)
@@ -102,7 +102,7 @@ def fit_command(
     console.print(
         Text(
             f"fitted {result.spec.name!r} to {image_path} ({width}x{height}{resampled}, window "
-            f"{_format_window(exemplar.window)}, Welch {result.segment}x{result.segment} "
+            f"{format_window(exemplar.window)}, Welch {result.segment}x{result.segment} "
             f"segments) in {result.seconds:.2f} s"
         )
     )

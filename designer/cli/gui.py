@@ -9,8 +9,8 @@ import typer
 
 from .base import (
     EXIT_BAD_INPUT,
-    _error_line,
     app,
+    error_line,
 )
 
 __all__ = ["HEADLESS_HINT", "gui"]
@@ -45,7 +45,7 @@ def gui(
     Example: gabor-designer gui presets/wood-grain.json
     """
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-        _error_line(HEADLESS_HINT)
+        error_line(HEADLESS_HINT)
         raise typer.Exit(EXIT_BAD_INPUT)
     if frames is not None and frames < 1:
         raise typer.BadParameter(f"{frames} is out of range; allowed: >= 1", param_hint="--frames")

@@ -22,21 +22,21 @@ from .base import (
     SchedulerOption,
     SeedOption,
     WindowOption,
-    _check_bits,
-    _check_output_path,
-    _console,
-    _describe_output,
-    _error_line,
-    _format_window,
-    _os_error_message,
-    _output_directories,
-    _override,
-    _parse_channels,
-    _render,
-    _with_window,
     app,
+    check_bits,
+    check_output_path,
+    describe_output,
+    error_line,
+    format_window,
+    make_console,
+    os_error_message,
+    output_directories,
+    override_spec,
+    parse_channels,
     parse_size,
     parse_window,
+    render_for_cli,
+    with_window,
 )
 
 if TYPE_CHECKING:
@@ -140,9 +140,9 @@ def render(
     outputs = list(output)
     for path in outputs:
         image_kind(path)
-        _check_output_path(path)
-    _check_bits(bits)
-    requested_channels = _parse_channels(channels) if channels is not None else None
+        check_output_path(path)
+    check_bits(bits)
+    requested_channels = parse_channels(channels) if channels is not None else None
     requested_size = parse_size(size) if size is not None else None
     requested_window = parse_window(window) if window is not None else None
 
@@ -157,7 +157,7 @@ def render(
         default_size = (int(info["width"]), int(info["height"]))
         if requested_channels is None and isinstance(info.get("channels"), list):
             with contextlib.suppress(typer.BadParameter, TypeError):
-                requested_channels = _parse_channels(",".join(info["channels"]))
+                requested_channels = parse_channels(",".join(info["channels"]))
         default_window: Sequence[float] = spec.view.window
         default_antialias = info.get("antialias") is True
         if isinstance(info.get("window"), list):
@@ -174,8 +174,8 @@ def render(
     width, height = requested_size or default_size
     effective_window = requested_window or tuple(default_window)
     if seed is not None:
-        spec = _override(spec, "--seed", seed=seed)
-    spec = _with_window(spec, effective_window, "--window")
+        spec = override_spec(spec, "--seed", seed=seed)
+    spec = with_window(spec, effective_window, "--window")
     for path in outputs:
         if requested_channels is not None and image_kind(path) == "float":
             if os.path.splitext(path)[1].lower() != ".exr":
@@ -205,7 +205,7 @@ def render(
     if requested_channels is not None and "value" not in requested_channels:
         if any(image_kind(path) == "display" for path in outputs):
             rendered = (*requested_channels, "value")  # what the PNGs show
-    image, render_seconds = _render(
+    image, render_seconds = render_for_cli(
         spec, width, height, effective_window, backend, filtered, rendered
     )
     start = time.perf_counter()
@@ -218,7 +218,7 @@ def render(
     }
     if filtered:
         written_info["antialias"] = True
-    with _output_directories(outputs):
+    with output_directories(outputs):
         write_images(
             outputs,
             image,
@@ -230,16 +230,16 @@ def render(
         )
     write_seconds = time.perf_counter() - start
 
-    console = _console()
+    console = make_console()
     console.print(
         Text(
-            f"rendered {spec.name!r} {width}x{height} over {_format_window(effective_window)} "
+            f"rendered {spec.name!r} {width}x{height} over {format_window(effective_window)} "
             f"(seed {spec.seed}, backend {backend.value}{', anti-aliased' if filtered else ''}) "
             f"in {render_seconds:.3f} s"
         )
     )
     for path in outputs:
-        described = _describe_output(path, bits, spec, requested_channels)
+        described = describe_output(path, bits, spec, requested_channels)
         console.print(Text(f"wrote {path} ({described})"))
     console.print(Text(f"written in {write_seconds:.3f} s"), style="dim")
 
@@ -276,11 +276,11 @@ def validate(
         except SpecError as error:
             bad += 1
             for line in error.lines():
-                _error_line(line)
+                error_line(line)
         except (OSError, ValueError) as error:
             bad += 1
-            message = _os_error_message(error) if isinstance(error, OSError) else str(error)
-            _error_line(message)
+            message = os_error_message(error) if isinstance(error, OSError) else str(error)
+            error_line(message)
         else:
             sys.stdout.write(f"ok: {path}\n")
     sys.stdout.flush()
@@ -327,7 +327,7 @@ def _render_in_tiles(
     errors = Console(stderr=True, soft_wrap=True, highlight=False)
     try:
         columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn())
-        with _output_directories(outputs), Progress(*columns, console=errors) as bar:
+        with output_directories(outputs), Progress(*columns, console=errors) as bar:
             where = "cluster" if client is not None else f"{jobs} job{'s' * (jobs != 1)}"
             task = bar.add_task(f"tiles ({where})", total=None)
 
@@ -352,11 +352,11 @@ def _render_in_tiles(
     finally:
         if client is not None:
             client.close()
-    console = _console()
+    console = make_console()
     used = "+".join(result.backends)
     console.print(
         Text(
-            f"rendered {spec.name!r} {width}x{height} over {_format_window(window)} "
+            f"rendered {spec.name!r} {width}x{height} over {format_window(window)} "
             f"(seed {spec.seed}, backend {used}{', anti-aliased' if antialias else ''}) in "
             f"{result.tiles} tiles of {side}x{side} ({where}) in {result.seconds:.3f} s"
         )
@@ -367,5 +367,5 @@ def _render_in_tiles(
             "not bit for bit); the EXR's render info names the first tile's backend\n"
         )
     for path in outputs:
-        described = _describe_output(path, 8, spec, channels)
+        described = describe_output(path, 8, spec, channels)
         console.print(Text(f"wrote {path} ({described}, tiled)"))

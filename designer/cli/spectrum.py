@@ -21,16 +21,16 @@ from .base import (
     BackendOption,
     SeedOption,
     WindowOption,
-    _check_output_path,
-    _console,
-    _format_window,
-    _output_directories,
-    _override,
-    _render,
-    _with_window,
     app,
+    check_output_path,
+    format_window,
+    make_console,
+    output_directories,
+    override_spec,
     parse_size,
     parse_window,
+    render_for_cli,
+    with_window,
 )
 
 if TYPE_CHECKING:
@@ -169,7 +169,7 @@ def spectrum(
         raise typer.BadParameter(
             f"{output}: unsupported plot type; supported: .png", param_hint="'-o'"
         )
-    _check_output_path(output)
+    check_output_path(output)
     width, height = parse_size(size)
     if not 2 <= segment <= MAX_SIDE:
         raise typer.BadParameter(
@@ -178,11 +178,13 @@ def spectrum(
     requested_window = parse_window(window) if window is not None else None
     spec = load_spec(spec_path)
     if seed is not None:
-        spec = _override(spec, "--seed", seed=seed)
+        spec = override_spec(spec, "--seed", seed=seed)
     effective_window = requested_window or spec.view.window
-    spec = _with_window(spec, effective_window, "--window")
+    spec = with_window(spec, effective_window, "--window")
 
-    image, render_seconds = _render(spec, width, height, effective_window, backend, antialias)
+    image, render_seconds = render_for_cli(
+        spec, width, height, effective_window, backend, antialias
+    )
     x0, y0, x1, y1 = effective_window
     start = time.perf_counter()
     spacing = ((x1 - x0) / width, (y1 - y0) / height)
@@ -194,7 +196,7 @@ def spectrum(
         META_SPEC: dumps_spec(spec),
         "gabor:fidelity": f"{report.fidelity:.6f}",
     }
-    with _output_directories([output]), atomic_output(output) as temp:
+    with output_directories([output]), atomic_output(output) as temp:
         figure.savefig(temp, format="png", metadata=metadata)
     plot_seconds = time.perf_counter() - start
 
@@ -202,10 +204,10 @@ def spectrum(
         verdict = report.verdict
     else:
         verdict = "matches theory" if report.matches else "does NOT match theory"
-    console = _console()
+    console = make_console()
     console.print(
         Text(
-            f"rendered {spec.name!r} {width}x{height} over {_format_window(effective_window)} "
+            f"rendered {spec.name!r} {width}x{height} over {format_window(effective_window)} "
             f"(seed {spec.seed}, backend {backend.value}) in {render_seconds:.3f} s"
         )
     )
@@ -246,7 +248,7 @@ def schema(
         sys.stdout.write(json.dumps(json_schema(), indent=2, ensure_ascii=False) + "\n")
         sys.stdout.flush()
         return
-    _check_output_path(output)
-    with _output_directories([output]):
+    check_output_path(output)
+    with output_directories([output]):
         write_schema(output)
-    _console().print(Text(f"wrote {output}"))
+    make_console().print(Text(f"wrote {output}"))

@@ -79,9 +79,7 @@ from .exemplar import (
 from .exemplar import default_window as default_window  # for the tests and the GUI
 from .fitting import DEFAULT_REGIONS, FitResult, fit
 from .model import SectorModel
-from .model import _fit_mask as _fit_mask  # for the tests
 from .pursuit import ANGULAR_CELLS
-from .refine import _boundary_derivatives as _boundary_derivatives  # for the tests
 
 __all__ = [
     "ANGULAR_CELLS",

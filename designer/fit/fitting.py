@@ -25,9 +25,9 @@ from .exemplar import (
     load_exemplar,
     segment_for,
 )
-from .model import _Design, _Target
-from .pursuit import _candidate_grid, _coarse, _coarse_bandwidths, _Grid
-from .refine import _merge_neighbours, _refine, _simplify, _tidy
+from .model import Design, Target
+from .pursuit import Grid, candidate_grid, coarse_bandwidths, coarse_fit
+from .refine import merge_neighbours, refine_design, simplify, tidy
 
 DEFAULT_REGIONS = 8
 """Default most regions of a fitted spec (the spec allows 1 to 16)."""
@@ -57,7 +57,7 @@ def _region_dict(sector: FloatArray, isotropic: bool, weight: float) -> dict[str
 
 
 def _design_spec(
-    design: _Design,
+    design: Design,
     name: str,
     description: str,
     colormap: Sequence[tuple[float, str]],
@@ -136,8 +136,8 @@ class FitResult:
 
 
 def _fit_designs(
-    exemplar: Exemplar, target: _Target, grid: _Grid, regions: int
-) -> tuple[_Design, _Design]:
+    exemplar: Exemplar, target: Target, grid: Grid, regions: int
+) -> tuple[Design, Design]:
     """The fitted design and the best single isotropic band (steps 4-6 of the module doc).
 
     The coarse pursuit runs on a Welch spectrum with half the segment side (4 times fewer
@@ -146,19 +146,21 @@ def _fit_designs(
     """
     coarse_segment = max(8, target.segment // 2)
     _, _, coarse_spectrum = measured_spectrum(exemplar.grey, target.spacing, coarse_segment)
-    coarse_target = _Target.of(coarse_spectrum, coarse_segment, target.spacing)
+    coarse_target = Target.of(coarse_spectrum, coarse_segment, target.spacing)
     coarse = [
-        _coarse(coarse_target, grid, a, regions) for a in _coarse_bandwidths(coarse_target, grid)
+        coarse_fit(coarse_target, grid, a, regions) for a in coarse_bandwidths(coarse_target, grid)
     ]
     coarse.sort(key=lambda c: c.residual)
-    starts = [_refine(target, c.design, max_evaluations=8) for c in coarse[:_REFINED_CANDIDATES]]
-    design = _refine(target, min(starts, key=lambda d: d.objective), max_evaluations=30)
+    starts = [
+        refine_design(target, c.design, max_evaluations=8) for c in coarse[:_REFINED_CANDIDATES]
+    ]
+    design = refine_design(target, min(starts, key=lambda d: d.objective), max_evaluations=30)
     gap = 2.0 * float(grid.edges[1] - grid.edges[0])
-    design = _merge_neighbours(target, design, regions, gap)
-    design = _tidy(target, design)
-    design = _simplify(target, design)
+    design = merge_neighbours(target, design, regions, gap)
+    design = tidy(target, design)
+    design = simplify(target, design)
     best_band = min(coarse, key=lambda c: c.baseline_residual)
-    band = _refine(target, best_band.baseline, max_evaluations=20)
+    band = refine_design(target, best_band.baseline, max_evaluations=20)
     if band.objective < design.objective:  # the band is a design too: never return worse
         design = band
     return design, band
@@ -252,8 +254,8 @@ def _fit(
     segment = segment_for(exemplar.shape)
     spacing = exemplar.spacing
     fx, fy, measured = measured_spectrum(exemplar.grey, spacing, segment)
-    target = _Target.of(measured, segment, spacing)
-    grid = _candidate_grid(target)
+    target = Target.of(measured, segment, spacing)
+    grid = candidate_grid(target)
     design, band = _fit_designs(exemplar, target, grid, regions)
 
     colormap = exemplar_colormap(exemplar)

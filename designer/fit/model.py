@@ -13,7 +13,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
 
 from ..normalization import gauss_legendre
-from ..spectrum.welch import _hann
+from ..spectrum.welch import hann_window
 from .exemplar import FloatArray
 
 _SQRT_FLOOR = 1e-3  # of the target's peak, added under the square roots of the objective
@@ -68,7 +68,7 @@ class SectorModel:
         self._nu = np.fft.fftshift(np.fft.fftfreq(size))  # cycles per sample of each bin
         # table steps of the bins, offset by half a period (see _shifted)
         self._bin_steps = np.round(self._nu * self._points).astype(np.int64) + self._points // 2
-        window = _hann(size)
+        window = hann_window(size)
         window_corr = np.correlate(window, window, "full")
         lags = np.arange(-(size - 1), size)
         self._tables: list[FloatArray] = []
@@ -191,7 +191,7 @@ class SectorModel:
 # The fit's target and designs
 
 
-def _fit_mask(size: int) -> NDArray[np.bool_]:
+def fit_mask(size: int) -> NDArray[np.bool_]:
     """Bins the fit uses: the upper half plane (spectra are point-symmetric) without the 3 x 3
     bins around DC (changed by the per-segment mean removal and the detrending)."""
     mask = np.zeros((size, size), dtype=bool)
@@ -203,7 +203,7 @@ def _fit_mask(size: int) -> NDArray[np.bool_]:
 
 
 @dataclass(frozen=True)
-class _Target:
+class Target:
     """The measured spectrum the fit matches, on the fit's bins."""
 
     spectrum: FloatArray  # (M, M), masked bins summing to 1
@@ -215,8 +215,8 @@ class _Target:
     root: FloatArray = field(repr=False)  # sqrt(values + floor)
 
     @classmethod
-    def of(cls, spectrum: FloatArray, segment: int, spacing: tuple[float, float]) -> _Target:
-        mask = _fit_mask(segment)
+    def of(cls, spectrum: FloatArray, segment: int, spacing: tuple[float, float]) -> Target:
+        mask = fit_mask(segment)
         total = float(spectrum[mask].sum())
         normalised = spectrum / total
         values = normalised[mask]
@@ -243,7 +243,7 @@ class _Target:
 
 
 @dataclass(frozen=True)
-class _Design:
+class Design:
     """Regions (sectors with raw weights) and a bandwidth.
 
     ``sectors[r] = (F_min, F_max, theta_min, theta_max)``; isotropic regions have
@@ -265,9 +265,9 @@ class _Design:
     def point(self, region: int) -> tuple[bool, bool]:
         return (False, False) if self.points is None else self.points[region]
 
-    def subset(self, keep: Sequence[int]) -> _Design:
+    def subset(self, keep: Sequence[int]) -> Design:
         keep = list(keep)
-        return _Design(
+        return Design(
             self.sectors[keep],
             self.weights[keep],
             self.bandwidth,
@@ -276,7 +276,7 @@ class _Design:
         )
 
 
-def _nnls_gram(gram: FloatArray, rhs: FloatArray) -> FloatArray:
+def nnls_gram(gram: FloatArray, rhs: FloatArray) -> FloatArray:
     """``argmin_{c >= 0} c^T G c - 2 rhs^T c`` (NNLS on the Cholesky factor of ``G``)."""
     count = len(rhs)
     ridge = 1e-10 * float(np.trace(gram)) / max(count, 1) + 1e-300
@@ -285,6 +285,6 @@ def _nnls_gram(gram: FloatArray, rhs: FloatArray) -> FloatArray:
     return np.asarray(solution, dtype=np.float64)
 
 
-def _linear_weights(target: _Target, values: FloatArray) -> FloatArray:
+def linear_weights(target: Target, values: FloatArray) -> FloatArray:
     """Non-negative least-squares weights of model spectra (R, P) against the target."""
-    return _nnls_gram(values @ values.T, values @ target.values)
+    return nnls_gram(values @ values.T, values @ target.values)

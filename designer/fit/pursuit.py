@@ -11,7 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .exemplar import FloatArray
-from .model import _Design, _nnls_gram, _Target
+from .model import Design, Target, nnls_gram
 
 ANGULAR_CELLS = 18
 """Cells of the candidate grid per half turn (10 degrees each; spectra are point-symmetric)."""
@@ -30,7 +30,7 @@ _CELL_NODES_PER_WIDTH = 0.75  # the same for the candidate cells (ranking only)
 
 
 @dataclass(frozen=True)
-class _Grid:
+class Grid:
     """A polar grid of cells: rings ``edges[i] .. edges[i + 1]`` times arcs of 180 / n degrees."""
 
     edges: FloatArray
@@ -54,7 +54,7 @@ class _Grid:
         return np.repeat(ring, self.arcs) / self.arcs
 
 
-def _candidate_grid(target: _Target) -> _Grid:
+def candidate_grid(target: Target) -> Grid:
     """Rings up to the radius holding :data:`_POWER_REACH` of the target's power."""
     size = target.segment
     fx = np.fft.fftshift(np.fft.fftfreq(size, target.spacing[0]))
@@ -67,7 +67,7 @@ def _candidate_grid(target: _Target) -> _Grid:
     step = target.bin_width
     top = min(target.nyquist, 1.15 * reach + 2.0 * step)
     rings = int(np.clip(math.ceil(top / (_RING_BINS * step)), _MIN_RINGS, _MAX_RINGS))
-    return _Grid(np.linspace(0.0, top, rings + 1))
+    return Grid(np.linspace(0.0, top, rings + 1))
 
 
 @functools.lru_cache(maxsize=8)
@@ -90,7 +90,7 @@ def _sector_indices(
 
 
 class _Dictionary:
-    """Every grid-aligned sector of a :class:`_Grid`, scored against a residual in one pass.
+    """Every grid-aligned sector of a :class:`Grid`, scored against a residual in one pass.
 
     A sector is rings ``i0 .. i1 - 1`` times arcs ``j0 .. j1 - 1`` (indices past the last arc
     wrap around; a full half turn is one sector, isotropic). Its spectrum is the area-weighted
@@ -98,7 +98,7 @@ class _Dictionary:
     area-weighted Gram matrix, read from 2-D and 4-D prefix sums.
     """
 
-    def __init__(self, gram: FloatArray, rhs: FloatArray, grid: _Grid) -> None:
+    def __init__(self, gram: FloatArray, rhs: FloatArray, grid: Grid) -> None:
         rings, arcs = grid.rings, grid.arcs
         self.grid, self.gram, self.rhs = grid, gram, rhs
         self.areas = grid.areas()
@@ -181,7 +181,7 @@ def _pursuit(dictionary: _Dictionary, max_regions: int) -> tuple[list[int], Floa
         units = np.stack([dictionary.unit(s) for s in chosen], axis=1)
         small = units.T @ gram @ units
         right = units.T @ rhs
-        weights = _nnls_gram(small, right)
+        weights = nnls_gram(small, right)
         return units, weights, float(weights @ small @ weights - 2.0 * right @ weights)
 
     chosen: list[int] = []
@@ -217,7 +217,7 @@ def _pursuit(dictionary: _Dictionary, max_regions: int) -> tuple[list[int], Floa
     return chosen, weights, residual
 
 
-def _coarse_bandwidths(target: _Target, grid: _Grid) -> FloatArray:
+def coarse_bandwidths(target: Target, grid: Grid) -> FloatArray:
     """Bandwidths of the coarse search: geometric from 1.5 bins (a blob narrower than that is
     mostly the window's leakage) to 0.6 times the grid's reach (at least 3 times that)."""
     low = 1.5 * target.bin_width
@@ -228,13 +228,13 @@ def _coarse_bandwidths(target: _Target, grid: _Grid) -> FloatArray:
 @dataclass(frozen=True)
 class _Coarse:
     bandwidth: float
-    design: _Design
+    design: Design
     residual: float
-    baseline: _Design
+    baseline: Design
     baseline_residual: float
 
 
-def _coarse(target: _Target, grid: _Grid, bandwidth: float, max_regions: int) -> _Coarse:
+def coarse_fit(target: Target, grid: Grid, bandwidth: float, max_regions: int) -> _Coarse:
     """Pursuit over the grid's sectors at one bandwidth, and the best single isotropic band."""
     cells = target.model(bandwidth, _CELL_NODES_PER_WIDTH).spectra(grid.cells(), np.float32)
     # least squares weighted by 1 / (target + floor): (x - y)^2 / y ~ 4 (sqrt(x) - sqrt(y))^2,
@@ -245,7 +245,7 @@ def _coarse(target: _Target, grid: _Grid, bandwidth: float, max_regions: int) ->
     rhs = basis.astype(np.float64) @ (target.values * scale)
     dictionary = _Dictionary(gram, rhs, grid)
     chosen, weights, residual = _pursuit(dictionary, max_regions)
-    design = _Design(
+    design = Design(
         np.array([dictionary.sector(s) for s in chosen]),
         weights,
         bandwidth,
@@ -254,7 +254,7 @@ def _coarse(target: _Target, grid: _Grid, bandwidth: float, max_regions: int) ->
     band, gain = dictionary.best(np.zeros(len(rhs)), isotropic_only=True)
     unit = dictionary.unit(band)
     norm = float(unit @ gram @ unit)
-    baseline = _Design(
+    baseline = Design(
         np.array([dictionary.sector(band)]),
         np.array([max(float(unit @ rhs), 0.0) / max(norm, 1e-300)]),
         bandwidth,

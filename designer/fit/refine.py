@@ -10,7 +10,7 @@ import numpy as np
 from scipy import optimize
 
 from .exemplar import FloatArray
-from .model import SectorModel, _Design, _linear_weights, _Target
+from .model import Design, SectorModel, Target, linear_weights
 
 _MERGE_TOLERANCE = 0.02  # a merge may raise the refined objective by at most this share
 _MERGE_SCREEN = 0.25  # ... and is not refitted if it raises it by more before refitting
@@ -32,8 +32,8 @@ def _masked(model: SectorModel, sectors: FloatArray, target: Any) -> FloatArray:
     return np.asarray(partial[:, target.mask[rows]], dtype=np.float64)
 
 
-def _boundary_derivatives(
-    model: SectorModel, target: _Target, sectors: FloatArray, values: FloatArray
+def boundary_derivatives(
+    model: SectorModel, target: Target, sectors: FloatArray, values: FloatArray
 ) -> FloatArray:
     r"""Derivatives of masked sector spectra with respect to their four bounds.
 
@@ -79,12 +79,12 @@ def _boundary_derivatives(
     return out
 
 
-def _refine(target: _Target, design: _Design, max_evaluations: int = 30) -> _Design:
+def refine_design(target: Target, design: Design, max_evaluations: int = 30) -> Design:
     """Refine bounds, weights and bandwidth of a design (square-root least squares).
 
     Parameters per region: ``F_min``, ``F_max - F_min`` (>= 0), and unless isotropic the
     orientation centre and half-width (0 to 90 degrees); its weight (>= 0); then ``log a``.
-    Jacobian: the boundary integrals of :func:`_boundary_derivatives` (finite differences
+    Jacobian: the boundary integrals of :func:`boundary_derivatives` (finite differences
     for degenerate sides and for ``a``).
     """
     step_f = 1e-3 * target.bin_width
@@ -164,7 +164,7 @@ def _refine(target: _Target, design: _Design, max_evaluations: int = 30) -> _Des
         values, model = spectra(x)
         sectors, weights, bandwidth = unpack(x)
         mixture = weights @ values
-        bounds = _boundary_derivatives(model, target, sectors, values)
+        bounds = boundary_derivatives(model, target, sectors, values)
         columns = np.zeros((len(target.values), len(x)))
         degenerate: list[tuple[int, int, float]] = []
         for column, (kind, region) in enumerate(layout):
@@ -213,7 +213,7 @@ def _refine(target: _Target, design: _Design, max_evaluations: int = 30) -> _Des
         xtol=_REFINE_TOLERANCE,
     )
     sectors, weights, bandwidth = unpack(result.x)
-    return _Design(sectors, weights, bandwidth, design.isotropic, float(np.sum(result.fun**2)))
+    return Design(sectors, weights, bandwidth, design.isotropic, float(np.sum(result.fun**2)))
 
 
 # -- merging, snapping, pruning ----------------------------------------------------------------
@@ -247,7 +247,7 @@ def _touch(first: FloatArray, second: FloatArray, iso: tuple[bool, bool], gap_f:
     return length <= one[1] + two[1] + 20.0
 
 
-def _merged(design: _Design, first: int, second: int) -> _Design:
+def _merged(design: Design, first: int, second: int) -> Design:
     """``design`` with regions ``first`` and ``second`` replaced by their bounding sector."""
     a, b = design.sectors[first], design.sectors[second]
     isotropic = design.isotropic[first] or design.isotropic[second]
@@ -256,7 +256,7 @@ def _merged(design: _Design, first: int, second: int) -> _Design:
         isotropic, start, length = True, 0.0, 180.0
     sector = np.array([min(a[0], b[0]), max(a[1], b[1]), start, start + length])
     keep = [i for i in range(len(design)) if i not in (first, second)]
-    return _Design(
+    return Design(
         np.vstack([design.sectors[keep], sector[None]]),
         np.append(design.weights[keep], design.weights[first] + design.weights[second]),
         design.bandwidth,
@@ -264,10 +264,10 @@ def _merged(design: _Design, first: int, second: int) -> _Design:
     )
 
 
-def _with_linear_weights(target: _Target, design: _Design) -> _Design:
+def _with_linear_weights(target: Target, design: Design) -> Design:
     values = _masked(target.model(design.bandwidth), design.sectors, target)
-    weights = _linear_weights(target, values)
-    return _Design(
+    weights = linear_weights(target, values)
+    return Design(
         design.sectors,
         weights,
         design.bandwidth,
@@ -276,7 +276,7 @@ def _with_linear_weights(target: _Target, design: _Design) -> _Design:
     )
 
 
-def _merge_neighbours(target: _Target, design: _Design, max_regions: int, gap_f: float) -> _Design:
+def merge_neighbours(target: Target, design: Design, max_regions: int, gap_f: float) -> Design:
     """Merge touching regions while it costs little (or while there are too many)."""
     while len(design) > 1:
         options = []
@@ -294,7 +294,7 @@ def _merge_neighbours(target: _Target, design: _Design, max_regions: int, gap_f:
         forced = len(design) > max_regions
         if not forced and options[0][0] > design.objective * (1.0 + _MERGE_SCREEN):
             break  # even the best merge is far worse before refitting
-        refined = _refine(target, options[0][3], max_evaluations=12)
+        refined = refine_design(target, options[0][3], max_evaluations=12)
         if len(design) <= max_regions and refined.objective > design.objective * (
             1.0 + _MERGE_TOLERANCE
         ):
@@ -303,7 +303,7 @@ def _merge_neighbours(target: _Target, design: _Design, max_regions: int, gap_f:
     return design
 
 
-def _simplify(target: _Target, design: _Design) -> _Design:
+def simplify(target: Target, design: Design) -> Design:
     """Collapse narrow sides to single values where that costs little.
 
     A region narrower than :data:`_POINT_WIDTHS` kernel widths along F (or along its arc) is
@@ -333,9 +333,9 @@ def _simplify(target: _Target, design: _Design) -> _Design:
                 sectors[region, 2:] = 0.5 * (t_lo + t_hi)
             points = [design.point(i) for i in range(len(design))]
             points[region] = (single_f or collapse_f, single_t or collapse_t)
-            trial = _refine(
+            trial = refine_design(
                 target,
-                _Design(
+                Design(
                     sectors,
                     design.weights,
                     design.bandwidth,
@@ -357,7 +357,7 @@ def _area_mean_frequency(f_lo: float, f_hi: float) -> float:
     return float(2.0 / 3.0 * (f_hi**3 - f_lo**3) / (f_hi**2 - f_lo**2))
 
 
-def _tidy(target: _Target, design: _Design) -> _Design:
+def tidy(target: Target, design: Design) -> Design:
     """Snap wide sectors to isotropic and tiny frequencies to 0 (a region within a quarter
     bin of DC is a blob at DC: ``[0, 0]``, isotropic), drop negligible regions, refit if
     anything changed."""
@@ -377,12 +377,12 @@ def _tidy(target: _Target, design: _Design) -> _Design:
             isotropic[region] = True
             sectors[region, 2:] = (0.0, 180.0)
             changed = True
-    design = _Design(sectors, design.weights, design.bandwidth, tuple(isotropic), design.objective)
+    design = Design(sectors, design.weights, design.bandwidth, tuple(isotropic), design.objective)
     share = design.weights / max(float(design.weights.sum()), 1e-300)
     keep = [i for i in range(len(design)) if share[i] >= _MIN_SHARE]
     if len(keep) < len(design):
         design = design.subset(keep)
         changed = True
     if changed:
-        design = _refine(target, design, max_evaluations=12)
+        design = refine_design(target, design, max_evaluations=12)
     return design

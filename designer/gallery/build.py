@@ -23,15 +23,15 @@ from .plan import (
     INDEX_HTML,
     MAX_SIZE,
     MIN_SIZE,
-    _load_entries,
-    _one_line,
     cache_key,
     canonical_json,
+    load_entries,
+    one_line,
     preset_files,
 )
 from .results import GalleryResult, PresetResult
-from .sheet import _read_rgb, write_contact_sheet
-from .tasks import _cached, _Outcome, _render_task, _resolve_backend, _Task
+from .sheet import read_rgb, write_contact_sheet
+from .tasks import Outcome, Task, cached_outcome, render_task, resolve_backend
 
 if TYPE_CHECKING:
     from distributed import Client
@@ -163,16 +163,16 @@ def _build(
     err_console = console or Console(stderr=True)
     out_console = console or Console()
 
-    entries = _load_entries(files)
+    entries = load_entries(files)
     results: dict[int, PresetResult] = {}
-    tasks: list[_Task] = []
+    tasks: list[Task] = []
     for entry in entries:
         if entry.spec is None:
             results[entry.index] = PresetResult(
                 entry.name, entry.source, "failed", failure="invalid", error=entry.error
             )
             continue
-        task = _Task(
+        task = Task(
             index=entry.index,
             name=entry.name,
             spec_json=canonical_json(entry.spec),
@@ -183,7 +183,7 @@ def _build(
             key=cache_key(entry.spec, size, antialias),
             antialias=antialias,
         )
-        record = None if force else _cached(task)
+        record = None if force else cached_outcome(task)
         if record is not None:
             results[entry.index] = PresetResult(
                 entry.name,
@@ -204,7 +204,7 @@ def _build(
     if backend == "auto" and len(cached_backends) == 1:
         used_backend = str(cached_backends.pop())
     if tasks and client is None:  # on a cluster each worker resolves "auto" itself
-        used_backend, note = _resolve_backend(backend)
+        used_backend, note = resolve_backend(backend)
         if note is not None:
             notes.append(note)
             warnings.warn(note, RuntimeWarning, stacklevel=2)
@@ -219,7 +219,7 @@ def _build(
                 f"invalid preset: {entry.error}", markup=False, highlight=False, soft_wrap=True
             )
 
-    def finish(task: _Task, outcome: _Outcome) -> None:
+    def finish(task: Task, outcome: Outcome) -> None:
         spec = entries[task.index].spec
         if outcome.error is None:
             results[task.index] = PresetResult(
@@ -267,7 +267,7 @@ def _build(
         bar_task = bar.add_task(f"gallery ({where})", total=len(entries))
         bar.advance(bar_task, len(entries) - len(tasks))
         for position, outcome, error in run_tasks(
-            _render_task,
+            render_task,
             [(task,) for task in tasks],
             jobs=workers,
             client=client,
@@ -275,10 +275,10 @@ def _build(
         ):
             task = tasks[position]
             if error is not None:  # the worker died (or the cluster gave up on it)
-                outcome = _Outcome(
+                outcome = Outcome(
                     task.index,
                     0.0,
-                    error=_one_line(f"worker failed: {type(error).__name__}: {error}"),
+                    error=one_line(f"worker failed: {type(error).__name__}: {error}"),
                 )
             finish(task, outcome)
             bar.update(bar_task, description=f"rendered {task.name}")
@@ -329,11 +329,11 @@ def _write_sheet(
         if preset.ok:
             try:
                 files = preset.files(out)
-                tiles.append((preset.name, _read_rgb(files.get("tiled", files["png"]))))
+                tiles.append((preset.name, read_rgb(files.get("tiled", files["png"]))))
             except (ImageIOError, OSError, ValueError) as error:
                 preset.files(out)["key"].unlink(missing_ok=True)  # render it next time
                 preset = dataclasses.replace(
-                    preset, status="failed", failure="render", error=_one_line(str(error))
+                    preset, status="failed", failure="render", error=one_line(str(error))
                 )
         updated.append(preset)
     if not tiles:
@@ -388,17 +388,17 @@ def gallery_command(
             )
     except ValueError as error:
         stderr.print(
-            f"error: {_one_line(str(error))}", markup=False, highlight=False, soft_wrap=True
+            f"error: {one_line(str(error))}", markup=False, highlight=False, soft_wrap=True
         )
         return EXIT_BAD_INPUT
     except BackendUnavailable as error:
         stderr.print(
-            f"error: {_one_line(str(error))}", markup=False, highlight=False, soft_wrap=True
+            f"error: {one_line(str(error))}", markup=False, highlight=False, soft_wrap=True
         )
         return EXIT_RENDER_FAILED
     except OSError as error:
         stderr.print(
-            f"error: {_one_line(str(error))}", markup=False, highlight=False, soft_wrap=True
+            f"error: {one_line(str(error))}", markup=False, highlight=False, soft_wrap=True
         )
         return EXIT_RENDER_FAILED
     for note in result.notes:

@@ -118,9 +118,9 @@ def _card(preset: PresetResult) -> _Card:
     period: str | None = None
     baked: tuple[tuple[str, str], ...] = ()
     if periodic:
-        from ..baking import _file_stem, bake_file_names
+        from ..baking import bake_file_names, file_stem
 
-        files = bake_file_names(_file_stem(name))
+        files = bake_file_names(file_stem(name))
         period = f"{_number(spec.view.period[0])} × {_number(spec.view.period[1])}"
         maps = ["height", "albedo", "normal", "roughness", "metalness"]
         baked = (

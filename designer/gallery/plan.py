@@ -13,6 +13,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
+from .. import jsontext
+from ..spec.errors import one_line
 from ..version import RENDERER_VERSION, __version__
 
 if TYPE_CHECKING:
@@ -170,7 +172,7 @@ def image_size(spec: NoiseSpec, size: int) -> tuple[int, int]:
     return max(1, round(size * aspect)), size
 
 
-def _preset_files(
+def find_preset_files(
     directory: Path, name: str, material: bool = False, periodic: bool = False
 ) -> dict[str, Path]:
     files = {
@@ -189,16 +191,16 @@ def _preset_files(
 
 def _periodic_files(directory: Path, name: str) -> dict[str, Path]:
     """Extra outputs of a periodic preset: the tiled PNG and the bake's glTF (in bake/)."""
-    from ..baking import _file_stem, bake_file_names
+    from ..baking import bake_file_names, file_stem
 
     return {
         "tiled": directory / f"{name}-tiled.png",
-        "bake": directory / "bake" / bake_file_names(_file_stem(name))["gltf"],
+        "bake": directory / "bake" / bake_file_names(file_stem(name))["gltf"],
     }
 
 
 @contextlib.contextmanager
-def _atomic(path: Path) -> Iterator[str]:
+def atomic_path(path: Path) -> Iterator[str]:
     """A temporary path beside ``path`` renamed over it on success, removed on failure."""
     from ..imageio import atomic_output
 
@@ -206,16 +208,12 @@ def _atomic(path: Path) -> Iterator[str]:
         yield temp
 
 
-def _read_key(path: Path) -> dict[str, Any] | None:
+def read_key(path: Path) -> dict[str, Any] | None:
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = jsontext.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
     return data if isinstance(data, dict) else None
-
-
-def _one_line(text: str) -> str:
-    return " ".join(str(text).split())
 
 
 # --------------------------------------------------------------------------------------------
@@ -233,7 +231,7 @@ class _Entry:
     error: str | None = None
 
 
-def _load_entries(files: Sequence[Path]) -> list[_Entry]:
+def load_entries(files: Sequence[Path]) -> list[_Entry]:
     from ..spec import SpecError, load_spec
 
     entries: list[_Entry] = []
@@ -246,9 +244,9 @@ def _load_entries(files: Sequence[Path]) -> list[_Entry]:
                 raise FileNotFoundError(errno.ENOENT, "no such file", str(path))
             spec = load_spec(path)
         except SpecError as problem:
-            error = _one_line(str(problem))
+            error = one_line(str(problem))
         except OSError as problem:
-            error = _one_line(f"{path}: {problem.strerror or problem}")
+            error = one_line(f"{path}: {problem.strerror or problem}")
         base = _safe_name(spec.name if spec is not None else path.stem)
         name, counter = base, 2
         while name.lower() in used:

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .plan import EXIT_BAD_INPUT, EXIT_OK, EXIT_RENDER_FAILED, Failure, Status, _preset_files
+from .plan import EXIT_BAD_INPUT, EXIT_OK, EXIT_RENDER_FAILED, Failure, Status, find_preset_files
 
 if TYPE_CHECKING:
     from rich.table import Table
@@ -90,7 +90,7 @@ class PresetResult:
         """
         solid = self.spec is not None and self.spec.dims == 3
         periodic = self.spec is not None and self.spec.view.periodic
-        return _preset_files(Path(out_dir) / self.name, self.name, solid, periodic)
+        return find_preset_files(Path(out_dir) / self.name, self.name, solid, periodic)
 
 
 @dataclass(frozen=True)

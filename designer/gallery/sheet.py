@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from .plan import RENDERER_ID, _atomic
+from .plan import RENDERER_ID, atomic_path
 
 _TILE_MIN = 96
 _TILE_MAX = 192
@@ -114,7 +114,7 @@ def _fit_tile(rgb: NDArray[np.float32], tile: int) -> NDArray[np.float32]:
     return np.clip(resized, 0.0, 1.0).astype(np.float32)
 
 
-def _read_rgb(path: Path) -> NDArray[np.float32]:
+def read_rgb(path: Path) -> NDArray[np.float32]:
     from ..imageio import read_image
 
     pixels, _ = read_image(path)
@@ -185,6 +185,6 @@ def write_contact_sheet(
                 text.set_text(label.rstrip() + "…")
             else:
                 break
-    with _atomic(path) as temp:
+    with atomic_path(path) as temp:
         figure.savefig(temp, format="png", dpi=dpi, metadata={"Software": RENDERER_ID})
     return layout

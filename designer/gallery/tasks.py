@@ -18,11 +18,11 @@ from .plan import (
     MIN_SIZE,
     RENDERER_ID,
     SPECTRUM_DPI,
-    _atomic,
-    _one_line,
-    _preset_files,
-    _read_key,
+    atomic_path,
+    find_preset_files,
     image_size,
+    one_line,
+    read_key,
 )
 
 if TYPE_CHECKING:
@@ -100,7 +100,7 @@ def material_preview(spec: NoiseSpec, panel: int = MATERIAL_PANEL) -> NDArray[np
 
 
 @dataclass(frozen=True)
-class _Task:
+class Task:
     index: int
     name: str
     spec_json: str
@@ -113,7 +113,7 @@ class _Task:
 
 
 @dataclass(frozen=True)
-class _Outcome:
+class Outcome:
     index: int
     seconds: float
     fidelity: float | None = None
@@ -187,14 +187,14 @@ def spectrum_thumbnail(spec: NoiseSpec, report: SpectrumReport) -> Figure:
     return figure
 
 
-def _render_task(task: _Task) -> _Outcome:
+def render_task(task: Task) -> Outcome:
     """Render one preset's files; never raises (errors come back in the outcome)."""
     start = time.perf_counter()
     try:
         return _render_files(task, start)
     except Exception as error:  # a failing preset must not stop the others
-        message = _one_line(f"{type(error).__name__}: {error}")
-        return _Outcome(
+        message = one_line(f"{type(error).__name__}: {error}")
+        return Outcome(
             task.index,
             time.perf_counter() - start,
             error=message,
@@ -202,7 +202,7 @@ def _render_task(task: _Task) -> _Outcome:
         )
 
 
-def _render_files(task: _Task, start: float) -> _Outcome:
+def _render_files(task: Task, start: float) -> Outcome:
     from .. import api
     from ..imageio import write_images
     from ..phasor import real_part
@@ -212,7 +212,7 @@ def _render_files(task: _Task, start: float) -> _Outcome:
     spec = parse_spec(task.spec_json, source=task.source)
     directory = Path(task.directory)
     directory.mkdir(parents=True, exist_ok=True)
-    files = _preset_files(directory, task.name, spec.dims == 3, spec.view.periodic)
+    files = find_preset_files(directory, task.name, spec.dims == 3, spec.view.periodic)
     files["key"].unlink(missing_ok=True)  # stale until everything below is written
 
     width, height = image_size(spec, task.size)
@@ -249,7 +249,7 @@ def _render_files(task: _Task, start: float) -> _Outcome:
         info["antialias"] = True
     write_images([files["exr"], files["png"]], noise, spec, 8, render_info=info)
     figure = spectrum_thumbnail(spec, report)
-    with _atomic(files["spectrum"]) as temp:
+    with atomic_path(files["spectrum"]) as temp:
         figure.savefig(temp, format="png", dpi=SPECTRUM_DPI, metadata={"Software": RENDERER_ID})
     write_text(files["json"], dumps_spec(spec))
     if spec.view.periodic:
@@ -273,21 +273,21 @@ def _render_files(task: _Task, start: float) -> _Outcome:
         "render_seconds": round(seconds, 4),
     }
     write_text(files["key"], json.dumps(record, indent=2) + "\n")
-    return _Outcome(
+    return Outcome(
         task.index, seconds, fidelity=report.fidelity, width=width, height=height, backend=backend
     )
 
 
-def _cached(task: _Task) -> dict[str, Any] | None:
+def cached_outcome(task: Task) -> dict[str, Any] | None:
     """The key record if the preset's outputs are complete and up to date, else None."""
     raw = json.loads(task.spec_json)
     solid = raw.get("dimension", "2d") != "2d"
     view = raw.get("view")
     periodic = isinstance(view, dict) and view.get("periodic") is True
-    files = _preset_files(Path(task.directory), task.name, solid, periodic)
+    files = find_preset_files(Path(task.directory), task.name, solid, periodic)
     if not all(path.is_file() for path in files.values()):
         return None
-    record = _read_key(files["key"])
+    record = read_key(files["key"])
     if record is None or record.get("key") != task.key:
         return None
     fidelity = record.get("fidelity")
@@ -306,13 +306,13 @@ def _process_backend() -> str:
     from .. import api
 
     try:
-        api._gpu()
+        api.shared_gpu_renderer()
     except api.BackendUnavailable:
         return "cpu"
     return "gpu"
 
 
-def _resolve_backend(backend: str) -> tuple[str, str | None]:
+def resolve_backend(backend: str) -> tuple[str, str | None]:
     """The backend actually used and a note: "auto" becomes "gpu" if a context can be made."""
     from .. import api
 

@@ -40,9 +40,8 @@ from ..params import (
     CELLS_PER_RADIUS,
     NoiseParams,
     PixelFilter,
+    SampleGrid,
     noise_params,
-    pixel_centers,
-    pixel_filter,
     split_axis,
 )
 from ..phasor import CHANNELS, check_channels, needs_complex, profile_index
@@ -308,8 +307,15 @@ class GpuRenderer:
 
             Surface noise shows the plane ``z = spec.view.z`` with normal +z.
         """
-        grid = self._grid_of(spec, width, height, window, antialias)
-        return self.render_grid(*grid[:4], antialias=grid[4], channels=channels)
+        grid = SampleGrid.of(spec, width, height, window, antialias, self.params_of(spec))
+        return self.render_grid(
+            grid.params,
+            grid.x_centers,
+            grid.y_centers,
+            grid.depth,
+            antialias=grid.pixel_filter,
+            channels=channels,
+        )
 
     @in_own_context
     def render_later(
@@ -339,44 +345,16 @@ class GpuRenderer:
         PendingRender
             ``result()`` gives the image of :meth:`render`, bit for bit.
         """
-        grid = self._grid_of(spec, width, height, window, antialias)
-        steps = self._render_steps(*grid[:4], None, grid[4], None)
+        grid = SampleGrid.of(spec, width, height, window, antialias, self.params_of(spec))
+        steps = self._render_steps(
+            grid.params, grid.x_centers, grid.y_centers, grid.depth, None, grid.pixel_filter, None
+        )
         try:
             next(steps)
         except StopIteration as done:  # nothing was deferred
             return PendingRender(self, None, done.value)
         _flush()
         return PendingRender(self, steps, None)
-
-    def _grid_of(
-        self,
-        spec: NoiseSpec,
-        width: int,
-        height: int,
-        window: ArrayLike | None,
-        antialias: bool,
-    ) -> tuple[
-        NoiseParams, NDArray[np.float64], NDArray[np.float64], float | None, PixelFilter | None
-    ]:
-        """``(params, x_centers, y_centers, depth, pixel filter)`` of a :meth:`render`."""
-        for label, value in (("width", width), ("height", height)):
-            if not isinstance(value, int | np.integer) or value < 1:
-                raise ValueError(f"{label}: {value!r} is out of range; allowed: integer >= 1")
-        bounds = spec.view.window if window is None else tuple(float(v) for v in np.ravel(window))
-        if len(bounds) != 4:
-            raise ValueError(f"window: expected 4 numbers (x0, y0, x1, y1), got {len(bounds)}")
-        x0, y0, x1, y1 = (float(v) for v in bounds)
-        if not (all(math.isfinite(v) for v in (x0, y0, x1, y1)) and x0 < x1 and y0 < y1):
-            raise ValueError(f"window: {[x0, y0, x1, y1]} must be finite with x0 < x1 and y0 < y1")
-        params = self._params_of(spec)
-        x_centers, y_centers = pixel_centers((x0, y0, x1, y1), int(width), int(height))
-        depth = float(spec.view.z) if params.dims == 3 else None
-        filtered = (
-            pixel_filter(params, ((x1 - x0) / int(width), (y1 - y0) / int(height)))
-            if antialias
-            else None
-        )
-        return params, x_centers, y_centers, depth, filtered
 
     @in_own_context
     def _finish(self, steps: Generator[None, None, NDArray[np.float32]]) -> NDArray[np.float32]:
@@ -388,7 +366,7 @@ class GpuRenderer:
                 image: NDArray[np.float32] = done.value
                 return image
 
-    def _params_of(self, spec: NoiseSpec) -> NoiseParams:
+    def params_of(self, spec: NoiseSpec) -> NoiseParams:
         """``noise_params(spec)``, cached for the last few specs (specs are immutable)."""
         try:
             params = self._params.pop(spec)

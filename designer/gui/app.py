@@ -275,9 +275,9 @@ def _shader_name(spec: NoiseSpec, target: str) -> str:
 
 
 def _bake_dir(spec: NoiseSpec) -> str:
-    from designer.baking import _file_stem
+    from designer.baking import file_stem
 
-    return f"{_file_stem(spec.name)}-textures"
+    return f"{file_stem(spec.name)}-textures"
 
 
 def handle_shortcuts(session: Session) -> str | None:

@@ -97,13 +97,13 @@ _WARN = (1.0, 0.75, 0.4, 1.0)
 
 def _initial_name(session: Session, mode: str, text: str) -> str:
     """The name field at the start: the file name of the prompt's text, or a default."""
-    from designer.baking import _file_stem
+    from designer.baking import file_stem
 
     if mode in ("open", "import_image"):
         return ""
     name = os.path.basename(text.rstrip("/")) if text else ""
     if not name and mode in ("save_as", "export_json"):
-        name = f"{_file_stem(session.state.spec.name)}.json"
+        name = f"{file_stem(session.state.spec.name)}.json"
     return name
 
 

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from designer import jsontext
 from designer.atomic import write_text
 from designer.resources import presets_folder
 from designer.spec import NoiseSpec, SpecError, load_spec, parse_spec, spec_to_dict
@@ -90,7 +91,7 @@ def read_state_file(path: Path, file_format: str) -> dict[str, Any] | None:
     unreadable, not JSON or not of ``file_format`` (a damaged state file is ours, not the
     user's problem: it is ignored)."""
     try:
-        envelope = json.loads(path.read_text(encoding="utf-8"))
+        envelope = jsontext.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
     if not isinstance(envelope, dict) or envelope.get("format") != file_format:

@@ -71,7 +71,7 @@ def bake_one(request: BakeRequest) -> BakeOutcome:
     try:
         if backend == "auto":
             try:
-                api._gpu()
+                api.shared_gpu_renderer()
                 backend = "gpu"
             except api.BackendUnavailable:
                 backend = "cpu"

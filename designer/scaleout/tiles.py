@@ -102,7 +102,7 @@ def render_tile(request: TileRequest) -> tuple[NDArray[np.float32], str]:
         If ``backend="gpu"`` and this process cannot make a GL 4.3 context.
     """
     from .. import api
-    from ..params import noise_params, pixel_centers, pixel_filter
+    from ..params import SampleGrid
     from ..reference import render_slice
     from ..spec import parse_spec
 
@@ -111,27 +111,25 @@ def render_tile(request: TileRequest) -> tuple[NDArray[np.float32], str]:
         spec = parse_spec(request.spec_json, source="<tile request>")
         _specs.clear()
         _specs[request.spec_json] = spec
-    x_all, y_all = pixel_centers(request.window, request.width, request.height)
-    x_centers = x_all[request.x : request.x + request.columns]
-    y_centers = y_all[request.y : request.y + request.rows]
-    x0, y0, x1, y1 = request.window
     renderer = None
     if request.backend in ("gpu", "auto"):
         try:
-            renderer = api._gpu()
+            renderer = api.shared_gpu_renderer()
         except api.BackendUnavailable:
             if request.backend == "gpu":
                 raise
-    params = renderer._params_of(spec) if renderer is not None else noise_params(spec)
-    depth = float(spec.view.z) if params.dims == 3 else None
-    spacing = ((x1 - x0) / request.width, (y1 - y0) / request.height)
-    filtered = pixel_filter(params, spacing) if request.antialias else None
+    params = renderer.params_of(spec) if renderer is not None else None
+    whole = SampleGrid.of(
+        spec, request.width, request.height, request.window, request.antialias, params
+    )
+    tile = whole.crop(request.x, request.y, request.columns, request.rows)
+    samples = (tile.params, tile.x_centers, tile.y_centers, tile.depth)
     if renderer is not None:
         pixels = renderer.render_grid(
-            params, x_centers, y_centers, depth, antialias=filtered, channels=request.channels
+            *samples, antialias=tile.pixel_filter, channels=request.channels
         )
         return np.asarray(pixels, dtype=np.float32), "gpu"
-    pixels = render_slice(params, x_centers, y_centers, depth, filtered, channels=request.channels)
+    pixels = render_slice(*samples, tile.pixel_filter, channels=request.channels)
     return np.asarray(pixels, dtype=np.float32), "cpu"
 
 

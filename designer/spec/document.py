@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from designer import jsontext
 from designer.atomic import write_text
 
 from .errors import SpecError, SpecProblem
@@ -47,10 +49,11 @@ def _json_type(value: object) -> str:
 
 def _decode(text: str, source: str) -> Any:
     try:
-        return json.loads(text, object_pairs_hook=_unique_keys)
-    except json.JSONDecodeError as exc:
+        return jsontext.loads(text, object_pairs_hook=_unique_keys)
+    except (json.JSONDecodeError, jsontext.JSONLimitError) as exc:
+        reason = exc.msg if isinstance(exc, json.JSONDecodeError) else exc.message
         problem = SpecProblem(
-            "", None, f"invalid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}"
+            "", None, f"invalid JSON at line {exc.lineno} column {exc.colno}: {reason}"
         )
         raise SpecError(source, [problem]) from exc
     except _DuplicateKey as exc:
@@ -59,10 +62,35 @@ def _decode(text: str, source: str) -> Any:
         raise SpecError(source, [problem]) from exc
 
 
+def _too_deep(raw: object, max_depth: int) -> str | None:
+    """The path of the first container nested deeper than ``max_depth`` (no recursion)."""
+    stack: list[tuple[object, str, int]] = [(raw, "", 1)]
+    while stack:
+        value, path, depth = stack.pop()
+        if isinstance(value, dict):
+            items = [(f"{path}.{key}" if path else str(key), item) for key, item in value.items()]
+        elif isinstance(value, list | tuple):
+            items = [(f"{path}[{index}]", item) for index, item in enumerate(value)]
+        else:
+            continue
+        if depth > max_depth:
+            return path
+        stack.extend((item, item_path, depth + 1) for item_path, item in items)
+    return None
+
+
 def _validate(raw: object, source: str) -> NoiseSpec:
     if not isinstance(raw, dict):
         message = f"top level is {_json_type(raw)}; expected a JSON object"
         raise SpecError(source, [SpecProblem("", raw, message)])
+    deep = _too_deep(raw, jsontext.MAX_DEPTH)
+    if deep is not None:
+        field = re.split(r"[.\[]", deep, maxsplit=1)[0]  # the top-level field it is under
+        message = (
+            f"nested deeper than {jsontext.MAX_DEPTH} levels "
+            f"(allowed: at most {jsontext.MAX_DEPTH})"
+        )
+        raise SpecError(source, [SpecProblem(field, None, message)])
     data = migrate(raw, source)
     return validate_current(data, source)
 

@@ -1,7 +1,7 @@
 """The one-line error machinery of spec validation.
 
 :class:`SpecError` and :class:`SpecProblem` are what callers see; the private helpers are the
-"before" validators' checks (they raise :class:`_Invalid` with a final message naming the value
+"before" validators' checks (they raise :class:`Invalid` with a final message naming the value
 and what is allowed) and the translation of pydantic's ``ValidationError`` into problems with
 field paths (``regions[2].frequency``).
 """
@@ -122,19 +122,28 @@ class MigrationProblem(ValueError):
         self.value = value
 
 
-_UNSET: Any = object()
+UNSET: Any = object()
 
 
-class _Invalid(ValueError):
+class Invalid(ValueError):
     """Raised by validators: ``message`` is final; ``at`` extends the field path."""
 
-    def __init__(self, message: str, value: object = _UNSET, at: tuple[int | str, ...] = ()):
+    def __init__(self, message: str, value: object = UNSET, at: tuple[int | str, ...] = ()):
         super().__init__(message)
         self.value = value
         self.at = at
 
 
-def _short(value: object, limit: int = 60) -> str:
+def one_line(text: object) -> str:
+    """``text`` as one line: every run of whitespace (newlines included) becomes one space.
+
+    The CLI's refusals and the gallery's failure notes are one line each, whatever an
+    underlying error (OpenImageIO, OSError, pydantic) put in its message.
+    """
+    return " ".join(str(text).split())
+
+
+def short_repr(value: object, limit: int = 60) -> str:
     text = repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
@@ -143,17 +152,17 @@ def _describe(value: object) -> str:
     """``str ('16')`` for a wrong-type message; ``null`` for None."""
     if value is None:
         return "null"
-    return f"{type(value).__name__} ({_short(value)})"
+    return f"{type(value).__name__} ({short_repr(value)})"
 
 
 def _join(label: str, text: str) -> str:
     return f"{label} {text}" if label else text
 
 
-def _wrong_type(value: object, expected: str, label: str = "") -> _Invalid:
+def wrong_type(value: object, expected: str, label: str = "") -> Invalid:
     if label:
-        return _Invalid(f"{label} has wrong type {_describe(value)}; expected {expected}", value)
-    return _Invalid(f"wrong type {_describe(value)}; expected {expected}", value)
+        return Invalid(f"{label} has wrong type {_describe(value)}; expected {expected}", value)
+    return Invalid(f"wrong type {_describe(value)}; expected {expected}", value)
 
 
 # --------------------------------------------------------------------------------------------
@@ -162,7 +171,7 @@ def _wrong_type(value: object, expected: str, label: str = "") -> _Invalid:
 
 
 @dataclass(frozen=True)
-class _Range:
+class Range:
     lo: float | None = None
     hi: float | None = None
     lo_open: bool = False
@@ -190,22 +199,22 @@ class _Range:
         return "any finite number"
 
 
-def _real(value: object, label: str = "", allowed: _Range | None = None) -> float:
+def real_value(value: object, label: str = "", allowed: Range | None = None) -> float:
     """Check a finite real (bool excluded) in ``allowed``; return it as a float."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise _wrong_type(value, "a number", label)
+        raise wrong_type(value, "a number", label)
     try:
         x = float(value)
     except OverflowError:
         x = math.inf
     if not math.isfinite(x):
-        raise _Invalid(_join(label, f"{_short(value)} is not allowed; expected a finite number"))
+        raise Invalid(_join(label, f"{short_repr(value)} is not allowed; expected a finite number"))
     if allowed is not None and x not in allowed:
-        raise _Invalid(_join(label, f"{_short(value)} is out of range; allowed: {allowed}"))
+        raise Invalid(_join(label, f"{short_repr(value)} is out of range; allowed: {allowed}"))
     return x
 
 
-def _whole(value: object) -> int | None:
+def whole_number(value: object) -> int | None:
     """``value`` as an int if it is an integer or a float with no fractional part (not bool)."""
     if isinstance(value, bool):
         return None
@@ -220,28 +229,28 @@ def _whole(value: object) -> int | None:
     return None
 
 
-def _integer(value: object, allowed: _Range | None = None) -> int:
+def integer_value(value: object, allowed: Range | None = None) -> int:
     """Check an integer (bool excluded; a float with no fractional part is accepted)."""
-    n = _whole(value)
+    n = whole_number(value)
     if n is None:
-        raise _wrong_type(value, "an integer")
+        raise wrong_type(value, "an integer")
     if allowed is not None and n not in allowed:
-        raise _Invalid(f"{_short(value)} is out of range; allowed: {allowed}")
+        raise Invalid(f"{short_repr(value)} is out of range; allowed: {allowed}")
     return n
 
 
-def _number(allowed: _Range | None = None) -> BeforeValidator:
-    return BeforeValidator(lambda value: _real(value, allowed=allowed))
+def number_field(allowed: Range | None = None) -> BeforeValidator:
+    return BeforeValidator(lambda value: real_value(value, allowed=allowed))
 
 
-def _items(value: object, names: Sequence[str]) -> Sequence[object]:
+def list_items(value: object, names: Sequence[str]) -> Sequence[object]:
     """Check a JSON array with one item per name."""
     expected = f"[{', '.join(names)}]"
     if not isinstance(value, list | tuple):
-        raise _wrong_type(value, f"a list {expected}")
+        raise wrong_type(value, f"a list {expected}")
     if len(value) != len(names):
-        raise _Invalid(
-            f"{_short(value)} has {len(value)} item{'s' if len(value) != 1 else ''}; "
+        raise Invalid(
+            f"{short_repr(value)} has {len(value)} item{'s' if len(value) != 1 else ''}; "
             f"expected {len(names)}: {expected}"
         )
     return value
@@ -254,27 +263,27 @@ def _difference(raw_lo: object, raw_hi: object, lo: float, hi: float) -> str:
     return f"{hi - lo:.10g}"
 
 
-def _ordered_pair(
-    names: tuple[str, str], allowed: _Range | None = None, max_span: float | None = None
+def ordered_pair(
+    names: tuple[str, str], allowed: Range | None = None, max_span: float | None = None
 ) -> BeforeValidator:
     def check(value: object) -> tuple[float, float]:
-        raw = _items(value, names)
-        lo, hi = (_real(v, name, allowed) for v, name in zip(raw, names, strict=True))
+        raw = list_items(value, names)
+        lo, hi = (real_value(v, name, allowed) for v, name in zip(raw, names, strict=True))
         if lo > hi:
-            raise _Invalid(f"{names[0]} {_short(raw[0])} > {names[1]} {_short(raw[1])}")
+            raise Invalid(f"{names[0]} {short_repr(raw[0])} > {names[1]} {short_repr(raw[1])}")
         if max_span is not None and hi - lo > max_span:
-            raise _Invalid(
+            raise Invalid(
                 f"span {_difference(raw[0], raw[1], lo, hi)} degrees > {max_span:g} "
-                f"({names[0]} {_short(raw[0])}, {names[1]} {_short(raw[1])})"
+                f"({names[0]} {short_repr(raw[0])}, {names[1]} {short_repr(raw[1])})"
             )
         return lo, hi
 
     return BeforeValidator(check)
 
 
-def _string(value: object) -> str:
+def string_value(value: object) -> str:
     if not isinstance(value, str):
-        raise _wrong_type(value, "a string")
+        raise wrong_type(value, "a string")
     return value
 
 
@@ -334,10 +343,10 @@ def _problem(error: Mapping[str, Any], root: type[BaseModel]) -> SpecProblem:
     value = error.get("input")
     ctx = error.get("ctx") or {}
     cause = ctx.get("error")
-    if isinstance(cause, _Invalid):
+    if isinstance(cause, Invalid):
         loc += cause.at
         message = str(cause)
-        if cause.value is not _UNSET:
+        if cause.value is not UNSET:
             value = cause.value
     elif kind == "value_error":
         message = str(cause) if cause is not None else error["msg"].removeprefix("Value error, ")
@@ -349,11 +358,11 @@ def _problem(error: Mapping[str, Any], root: type[BaseModel]) -> SpecProblem:
         allowed = ", ".join(model.model_fields) if model is not None else "?"
         message = f"unknown field; allowed fields: {allowed}"
     elif kind == "literal_error":
-        message = f"{_short(value)} is not allowed; expected {ctx.get('expected')}"
+        message = f"{short_repr(value)} is not allowed; expected {ctx.get('expected')}"
     elif kind in _TYPE_NAMES:
         message = f"wrong type {_describe(value)}; expected {_TYPE_NAMES[kind]}"
     else:
-        message = f"{_short(value)}: {error['msg']}"
+        message = f"{short_repr(value)}: {error['msg']}"
     return SpecProblem(_field_path(loc), value, message)
 
 

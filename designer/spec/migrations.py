@@ -6,7 +6,7 @@ import copy
 from collections.abc import Callable
 from typing import Any
 
-from .errors import MigrationProblem, SpecError, SpecProblem, _whole
+from .errors import MigrationProblem, SpecError, SpecProblem, whole_number
 from .models import CURRENT_VERSION, DEFAULT_MATERIAL
 
 MIGRATIONS: dict[int, Callable[[dict[str, Any]], dict[str, Any]]] = {}
@@ -40,7 +40,7 @@ def migrate(raw: dict[str, Any], source: str = "<spec>") -> dict[str, Any]:
         :data:`MIGRATIONS` leading to it.
     """
     version = raw.get("version")
-    whole = _whole(version)
+    whole = whole_number(version)
     if whole is None:
         return raw
     current = whole

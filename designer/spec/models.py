@@ -25,18 +25,18 @@ from pydantic import (
 )
 
 from .errors import (
-    _UNSET,
-    _integer,
-    _Invalid,
-    _items,
-    _number,
-    _ordered_pair,
-    _Range,
-    _real,
-    _short,
-    _string,
-    _wrong_type,
+    UNSET,
+    Invalid,
+    Range,
     from_validation_error,
+    integer_value,
+    list_items,
+    number_field,
+    ordered_pair,
+    real_value,
+    short_repr,
+    string_value,
+    wrong_type,
 )
 
 FORMAT = "gabor-noise-spec"
@@ -102,74 +102,74 @@ _HEX_PATTERN = _HEX_COLOUR.pattern
 
 
 def _name(value: object) -> str:
-    text = _string(value)
+    text = string_value(value)
     if not text.strip():
-        raise _Invalid(f"{_short(value)} is empty; expected a non-empty name")
+        raise Invalid(f"{short_repr(value)} is empty; expected a non-empty name")
     return text
 
 
 def _seed(value: object) -> int:
-    return _integer(value, _Range(0, UINT32_MAX))
+    return integer_value(value, Range(0, UINT32_MAX))
 
 
 def _version(value: object) -> int:
-    n = _integer(value)
+    n = integer_value(value)
     if n > CURRENT_VERSION:
-        raise _Invalid(f"{n} is newer than this tool supports ({CURRENT_VERSION})")
+        raise Invalid(f"{n} is newer than this tool supports ({CURRENT_VERSION})")
     if n != CURRENT_VERSION:
-        raise _Invalid(f"{n} is not supported; expected {CURRENT_VERSION}")
+        raise Invalid(f"{n} is not supported; expected {CURRENT_VERSION}")
     return n
 
 
 def _regions(value: object) -> object:
     if not isinstance(value, list | tuple):
-        raise _wrong_type(value, "a list of regions")
+        raise wrong_type(value, "a list of regions")
     if not 1 <= len(value) <= MAX_REGIONS:
-        raise _Invalid(f"{len(value)} regions; allowed: 1 to {MAX_REGIONS}")
+        raise Invalid(f"{len(value)} regions; allowed: 1 to {MAX_REGIONS}")
     return value
 
 
 def _some_weight(regions: tuple[Region, ...]) -> tuple[Region, ...]:
     if not any(region.weight > 0 for region in regions):
-        raise _Invalid(
+        raise Invalid(
             "all weights are 0; at least one region needs weight > 0",
             [region.weight for region in regions],
         )
     return regions
 
 
-_UNIT = _Range(0.0, 1.0)
+_UNIT = Range(0.0, 1.0)
 
 
 def _stop(value: object) -> tuple[float, str]:
-    raw = _items(value, ("position", "colour"))
-    position = _real(raw[0], "position", _UNIT)
+    raw = list_items(value, ("position", "colour"))
+    position = real_value(raw[0], "position", _UNIT)
     colour = raw[1]
     if not isinstance(colour, str) or not _HEX_COLOUR.fullmatch(colour):
-        raise _Invalid(
-            f"colour {_short(colour)} is not a hex colour; expected '#rgb' or '#rrggbb'", colour
+        raise Invalid(
+            f"colour {short_repr(colour)} is not a hex colour; expected '#rgb' or '#rrggbb'", colour
         )
     return position, colour
 
 
 def _stops(value: object) -> object:
     if not isinstance(value, list | tuple):
-        raise _wrong_type(value, "a list of [position, colour] stops")
+        raise wrong_type(value, "a list of [position, colour] stops")
     if len(value) < 2:
-        raise _Invalid(f"{len(value)} stop{'s' if len(value) != 1 else ''}; allowed: at least 2")
+        raise Invalid(f"{len(value)} stop{'s' if len(value) != 1 else ''}; allowed: at least 2")
     # Order is checked here, on the raw values, once every stop is well formed (a malformed
     # stop is reported by _stop, with its index).
     positions: list[float] = []
     for item in value:
         try:
             positions.append(_stop(item)[0])
-        except _Invalid:
+        except Invalid:
             return value
     for index in range(1, len(positions)):
         if positions[index] < positions[index - 1]:
-            raise _Invalid(
-                f"position {_short(value[index][0])} < previous position "
-                f"{_short(value[index - 1][0])}; positions must be non-decreasing",
+            raise Invalid(
+                f"position {short_repr(value[index][0])} < previous position "
+                f"{short_repr(value[index - 1][0])}; positions must be non-decreasing",
                 value[index],
                 at=(index,),
             )
@@ -177,22 +177,22 @@ def _stops(value: object) -> object:
 
 
 def _colormap_name(value: object) -> str:
-    name = _string(value)
+    name = string_value(value)
     if name not in NAMED_COLORMAPS:
-        raise _Invalid(
-            f"{_short(value)} is not a known colormap; allowed: {', '.join(NAMED_COLORMAPS)}"
+        raise Invalid(
+            f"{short_repr(value)} is not a known colormap; allowed: {', '.join(NAMED_COLORMAPS)}"
         )
     return name
 
 
 def _window(value: object) -> tuple[float, float, float, float]:
     names = ("x0", "y0", "x1", "y1")
-    raw = _items(value, names)
-    x0, y0, x1, y1 = (_real(v, name) for v, name in zip(raw, names, strict=True))
+    raw = list_items(value, names)
+    x0, y0, x1, y1 = (real_value(v, name) for v, name in zip(raw, names, strict=True))
     if x0 >= x1:
-        raise _Invalid(f"x0 {_short(raw[0])} >= x1 {_short(raw[2])}; need x0 < x1")
+        raise Invalid(f"x0 {short_repr(raw[0])} >= x1 {short_repr(raw[2])}; need x0 < x1")
     if y0 >= y1:
-        raise _Invalid(f"y0 {_short(raw[1])} >= y1 {_short(raw[3])}; need y0 < y1")
+        raise Invalid(f"y0 {short_repr(raw[1])} >= y1 {short_repr(raw[3])}; need y0 < y1")
     return x0, y0, x1, y1
 
 
@@ -243,13 +243,13 @@ class Kernel(BaseModel):
 
     model_config = _CONFIG
 
-    bandwidth: Annotated[float, _number(_Range(0.0, lo_open=True))] = Field(
+    bandwidth: Annotated[float, number_field(Range(0.0, lo_open=True))] = Field(
         16.0, gt=0, description="Gaussian bandwidth a, per noise unit."
     )
-    truncation: Annotated[float, _number(_Range(0.0, 0.5, lo_open=True))] = Field(
+    truncation: Annotated[float, number_field(Range(0.0, 0.5, lo_open=True))] = Field(
         0.05, gt=0, le=0.5, description="Envelope value t at the cut-off radius."
     )
-    impulses_per_kernel: Annotated[float, _number(_Range(0.0, 256.0, lo_open=True))] = Field(
+    impulses_per_kernel: Annotated[float, number_field(Range(0.0, 256.0, lo_open=True))] = Field(
         64.0, gt=0, le=256, description="Mean impulses per kernel area (2D) or volume (3D)."
     )
 
@@ -279,16 +279,16 @@ class Region(BaseModel):
     model_config = _CONFIG
 
     frequency: Annotated[
-        tuple[_Frequency, _Frequency], _ordered_pair(("F_min", "F_max"), _Range(0.0))
+        tuple[_Frequency, _Frequency], ordered_pair(("F_min", "F_max"), Range(0.0))
     ] = Field(description="[F_min, F_max] in cycles per noise unit.")
     orientation: Annotated[
-        tuple[_Degrees, _Degrees], _ordered_pair(("theta_min", "theta_max"), max_span=360.0)
+        tuple[_Degrees, _Degrees], ordered_pair(("theta_min", "theta_max"), max_span=360.0)
     ] = Field((0.0, 360.0), description="[theta_min, theta_max] in degrees, span at most 360.")
-    weight: Annotated[float, _number(_Range(0.0))] = Field(
+    weight: Annotated[float, number_field(Range(0.0))] = Field(
         1.0, ge=0, description="Relative probability of the region."
     )
     elevation: Annotated[
-        tuple[_Elevation, _Elevation], _ordered_pair(("phi_min", "phi_max"), _Range(-90.0, 90.0))
+        tuple[_Elevation, _Elevation], ordered_pair(("phi_min", "phi_max"), Range(-90.0, 90.0))
     ] = Field((0.0, 0.0), description="[phi_min, phi_max] in degrees (solid and surface).")
 
     @property
@@ -351,16 +351,16 @@ class Colormap(BaseModel):
     def _exactly_one(cls, data: Any) -> Any:
         if not isinstance(data, Mapping) or set(data) - {"stops", "name"}:
             return data  # not an object, or unknown fields: reported by pydantic
-        if data.get("stops", _UNSET) is None:
-            raise _Invalid(
+        if data.get("stops", UNSET) is None:
+            raise Invalid(
                 "wrong type null; expected a list of [position, colour] stops", None, at=("stops",)
             )
-        if data.get("name", _UNSET) is None:
-            raise _Invalid("wrong type null; expected a string", None, at=("name",))
+        if data.get("name", UNSET) is None:
+            raise Invalid("wrong type null; expected a string", None, at=("name",))
         if "stops" in data and "name" in data:
-            raise _Invalid("has both 'stops' and 'name'; expected exactly one", dict(data))
+            raise Invalid("has both 'stops' and 'name'; expected exactly one", dict(data))
         if "stops" not in data and "name" not in data:
-            raise _Invalid("has neither 'stops' nor 'name'; expected exactly one", dict(data))
+            raise Invalid("has neither 'stops' nor 'name'; expected exactly one", dict(data))
         return data
 
     @model_serializer(mode="wrap")
@@ -391,7 +391,7 @@ DEFAULT_COLORMAP = Colormap(stops=NAMED_COLORMAPS["grey"])
 
 def _boolean(value: object) -> bool:
     if not isinstance(value, bool):
-        raise _wrong_type(value, "a boolean (true or false)")
+        raise wrong_type(value, "a boolean (true or false)")
     return value
 
 
@@ -417,7 +417,7 @@ class View(BaseModel):
     window: Annotated[tuple[float, float, float, float], BeforeValidator(_window)] = Field(
         (0.0, 0.0, 1.0, 1.0), description="[x0, y0, x1, y1] in noise units."
     )
-    z: Annotated[float, _number()] = Field(0.0, description="Slice height in noise units.")
+    z: Annotated[float, number_field()] = Field(0.0, description="Slice height in noise units.")
     periodic: Annotated[bool, BeforeValidator(_boolean)] = Field(
         False, description="Periodic (tileable) over the window, period (x1 - x0, y1 - y0)."
     )
@@ -439,10 +439,10 @@ _ALBEDO_PATTERN = r"^(?:colormap|#(?:[0-9a-fA-F]{3}|[0-9a-fA-F]{6}))$"
 
 
 def _albedo(value: object) -> str:
-    text = _string(value)
+    text = string_value(value)
     if text != ALBEDO_COLORMAP and not _HEX_COLOUR.fullmatch(text):
-        raise _Invalid(
-            f"{_short(value)} is not allowed; expected 'colormap' or a hex colour "
+        raise Invalid(
+            f"{short_repr(value)} is not allowed; expected 'colormap' or a hex colour "
             "'#rgb' or '#rrggbb'"
         )
     return text
@@ -509,19 +509,19 @@ class Material(BaseModel):
         pattern=_ALBEDO_PATTERN,
         description="'colormap' (the spec's colormap of the noise) or a hex colour (sRGB).",
     )
-    roughness: Annotated[tuple[_Unit, _Unit], _ordered_pair(("r_min", "r_max"), _UNIT)] = Field(
+    roughness: Annotated[tuple[_Unit, _Unit], ordered_pair(("r_min", "r_max"), _UNIT)] = Field(
         (0.35, 0.8), description="[r_min, r_max]: perceptual roughness at t = 0 and 1."
     )
-    metalness: Annotated[tuple[_Unit, _Unit], _ordered_pair(("m_min", "m_max"), _UNIT)] = Field(
+    metalness: Annotated[tuple[_Unit, _Unit], ordered_pair(("m_min", "m_max"), _UNIT)] = Field(
         (0.0, 0.0), description="[m_min, m_max]: metalness at t = 0 and 1."
     )
-    height: Annotated[float, _number(_Range(0.0, 0.1))] = Field(
+    height: Annotated[float, number_field(Range(0.0, 0.1))] = Field(
         0.004, ge=0, le=0.1, description="Bump height in object units (displacement height * t)."
     )
-    scale: Annotated[float, _number(_Range(0.0, 1e6, lo_open=True))] = Field(
+    scale: Annotated[float, number_field(Range(0.0, 1e6, lo_open=True))] = Field(
         1.0, gt=0, le=1e6, description="Multiplier of the object scale (x1 - x0) / 2."
     )
-    uv_scale: Annotated[float, _number(_Range(0.0, 1e6, lo_open=True))] = Field(
+    uv_scale: Annotated[float, number_field(Range(0.0, 1e6, lo_open=True))] = Field(
         1.0, gt=0, le=1e6, description="Multiplier of the automatic UV scale."
     )
 
@@ -614,7 +614,7 @@ def _period_fits_kernel(spec: NoiseSpec) -> NoiseSpec:
     if min(period_x, period_y) < radius:
         digits = max(0, 2 - math.floor(math.log10(radius)))
         smallest = math.ceil(radius * 10**digits) / 10**digits
-        raise _Invalid(
+        raise Invalid(
             f"period {period_x:g} x {period_y:g} is too small for the kernel; allowed: "
             f">= {smallest:.{digits}f} per axis (2 cells of r/2)",
             list(spec.view.window),
@@ -664,7 +664,7 @@ class NoiseSpec(BaseModel):
     name: Annotated[str, BeforeValidator(_name)] = Field(
         min_length=1, pattern=r"\S", description="Non-empty name."
     )
-    description: Annotated[str, BeforeValidator(_string)] = Field("", description="Free text.")
+    description: Annotated[str, BeforeValidator(string_value)] = Field("", description="Free text.")
     seed: Annotated[int, BeforeValidator(_seed)] = Field(
         0, ge=0, le=UINT32_MAX, description="Random seed, uint32."
     )

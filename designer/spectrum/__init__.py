@@ -84,7 +84,6 @@ The public names are re-exported here: ``from designer.spectrum import fidelity`
 
 from __future__ import annotations
 
-from .analytic import _scale as _scale  # for the tests
 from .analytic import analytic_spectrum, frequency_grid
 from .correlation import analytic_autocorrelation, filtered_variance
 from .profiles import (

@@ -18,7 +18,7 @@ if TYPE_CHECKING:
     from ..spec import NoiseSpec
 
 
-_POINTS_PER_CHUNK_BUDGET = 1 << 21  # (grid points or axis length) x (nodes) per chunk
+POINTS_PER_CHUNK_BUDGET = 1 << 21  # (grid points or axis length) x (nodes) per chunk
 _NODES_PER_WIDTH = 1.0  # quadrature nodes per spectral peak std a / (2 sqrt(pi)) of extent
 _MIN_NODES = 8
 _MAX_NODES = 512
@@ -30,7 +30,7 @@ FloatArray = NDArray[np.float64]
 # Grids
 
 
-def _spacing_pair(spacing: float | Sequence[float]) -> tuple[float, float]:
+def spacing_pair(spacing: float | Sequence[float]) -> tuple[float, float]:
     if np.ndim(spacing) == 0:
         value = float(spacing)  # type: ignore[arg-type]
         pair = (value, value)
@@ -66,7 +66,7 @@ def frequency_grid(
         the noise, although image rows run down).
     """
     height, width = (int(n) for n in shape)
-    dx, dy = _spacing_pair(spacing)
+    dx, dy = spacing_pair(spacing)
     fx = np.fft.fftshift(np.fft.fftfreq(width, dx))
     fy = np.fft.fftshift(np.fft.fftfreq(height, dy))
     return fx, fy
@@ -120,7 +120,7 @@ class _Nodes:
 
 def _dims(spec: NoiseSpec) -> int:
     # surface noise on the plane z = view.z is solid noise whose directions are projected
-    # into the plane and renormalised: the slice spectrum of elevation 0 (see _quadrature)
+    # into the plane and renormalised: the slice spectrum of elevation 0 (see spectrum_quadrature)
     return 2 if spec.dimension == "2d" else 3
 
 
@@ -136,7 +136,7 @@ def _gauss_legendre(lo: float, hi: float, count: int) -> tuple[FloatArray, Float
     return lo + 0.5 * (hi - lo) * (x + 1.0), 0.5 * (hi - lo) * w
 
 
-def _quadrature(spec: NoiseSpec) -> _Nodes:
+def spectrum_quadrature(spec: NoiseSpec) -> _Nodes:
     r"""Quadrature nodes for ``E_{F, theta[, phi]}`` over the region mixture.
 
     Per region: ``F`` with density ``2F / (F_max^2 - F_min^2)`` on [F_min, F_max] (area
@@ -203,7 +203,7 @@ def _quadrature(spec: NoiseSpec) -> _Nodes:
     )
 
 
-def _scale(spec: NoiseSpec, normalised: bool) -> tuple[float, float]:
+def spectrum_scale(spec: NoiseSpec, normalised: bool) -> tuple[float, float]:
     """``(lambda / 3) c_D`` (divided by the noise variance if normalised) and ``a``."""
     dims = _dims(spec)
     a = float(spec.kernel.bandwidth)
@@ -266,19 +266,19 @@ def analytic_spectrum(
     """
     fx = np.asarray(fx, dtype=np.float64).ravel()
     fy = np.asarray(fy, dtype=np.float64).ravel()
-    constant, a = _scale(spec, normalised)
-    nodes = _quadrature(spec)
+    constant, a = spectrum_scale(spec, normalised)
+    nodes = spectrum_quadrature(spec)
     period_x = period_y = 0.0
     if alias:
         if spacing is None:
             period_x, period_y = _grid_period(fx), _grid_period(fy)
         else:
-            dx, dy = _spacing_pair(spacing)
+            dx, dy = spacing_pair(spacing)
             period_x, period_y = 1.0 / dx, 1.0 / dy
     rate = 2.0 * math.pi / (a * a)
     x_shifts = [k * period_x for k in (-1, 0, 1)] if alias else [0.0]
     y_shifts = [k * period_y for k in (-1, 0, 1)] if alias else [0.0]
-    sigma_x, sigma_y = (0.0, 0.0) if pixel_filter is None else _filter_pair(pixel_filter)
+    sigma_x, sigma_y = (0.0, 0.0) if pixel_filter is None else filter_pair(pixel_filter)
     beta_x, beta_y = 4.0 * math.pi**2 * sigma_x**2, 4.0 * math.pi**2 * sigma_y**2
 
     def aliased_gaussians(
@@ -300,7 +300,7 @@ def analytic_spectrum(
         @ aliased_gaussians(fx, zero, x_shifts, beta_x)
     )
     vx, vy = nodes.vector[:, 0], nodes.vector[:, 1]
-    block = max(1, _POINTS_PER_CHUNK_BUDGET // max(len(fx), len(fy), 1))
+    block = max(1, POINTS_PER_CHUNK_BUDGET // max(len(fx), len(fy), 1))
     for start in range(0, len(nodes.vector_weight), block):
         part = slice(start, start + block)
         weight = nodes.vector_weight[part, None]
@@ -319,7 +319,7 @@ def analytic_spectrum(
         step = a / (2.0 * math.sqrt(math.pi)) / 128.0
         radii = np.arange(0.0, reach + 2.0 * step, step)
         profile = np.zeros(len(radii))
-        chunk = max(1, _POINTS_PER_CHUNK_BUDGET // len(ring_weight))
+        chunk = max(1, POINTS_PER_CHUNK_BUDGET // len(ring_weight))
         for start in range(0, len(radii), chunk):
             rho = radii[start : start + chunk, None]
             rings = np.exp(-rate * (rho - ring[None, :]) ** 2) * special.i0e(
@@ -339,7 +339,7 @@ def analytic_spectrum(
     return (constant / (a * a)) * total
 
 
-def _filter_pair(pixel_filter: Sequence[float]) -> tuple[float, float]:
+def filter_pair(pixel_filter: Sequence[float]) -> tuple[float, float]:
     """Validated ``(sigma_x, sigma_y)`` of a pixel filter, noise units (>= 0)."""
     values = tuple(float(value) for value in pixel_filter)
     if len(values) != 2 or not all(math.isfinite(v) and v >= 0.0 for v in values):

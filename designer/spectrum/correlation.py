@@ -11,7 +11,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import special
 
-from .analytic import _POINTS_PER_CHUNK_BUDGET, FloatArray, _filter_pair, _quadrature, _scale
+from .analytic import (
+    POINTS_PER_CHUNK_BUDGET,
+    FloatArray,
+    filter_pair,
+    spectrum_quadrature,
+    spectrum_scale,
+)
 
 if TYPE_CHECKING:
     from ..spec import NoiseSpec
@@ -56,11 +62,11 @@ def analytic_autocorrelation(
     """
     dx = np.asarray(dx, dtype=np.float64).ravel()
     dy = np.asarray(dy, dtype=np.float64).ravel()
-    constant, a = _scale(spec, normalised)
-    nodes = _quadrature(spec)
+    constant, a = spectrum_scale(spec, normalised)
+    nodes = spectrum_quadrature(spec)
     m_x = m_y = 1.0
     if pixel_filter is not None:
-        sigma_x, sigma_y = _filter_pair(pixel_filter)
+        sigma_x, sigma_y = filter_pair(pixel_filter)
         m_x = 1.0 / (1.0 + 2.0 * math.pi * sigma_x**2 * a * a)
         m_y = 1.0 / (1.0 + 2.0 * math.pi * sigma_y**2 * a * a)
     vectors, vector_weights = nodes.vector, nodes.vector_weight
@@ -80,7 +86,7 @@ def analytic_autocorrelation(
     )
     total = np.full((len(dy), len(dx)), nodes.cross * math.sqrt(m_x * m_y))
     # cos(2 pi (vx dx + vy dy)) = Re(exp(2 pi i vx dx) exp(2 pi i vy dy)): a matrix product
-    block = max(1, _POINTS_PER_CHUNK_BUDGET // max(len(dx), len(dy), 1))
+    block = max(1, POINTS_PER_CHUNK_BUDGET // max(len(dx), len(dy), 1))
     for start in range(0, len(vector_weights), block):
         part = slice(start, start + block)
         along_x = np.exp(2j * math.pi * m_x * vectors[part, 0, None] * dx[None, :])
@@ -91,7 +97,7 @@ def analytic_autocorrelation(
     if len(ring_weight):  # m_x == m_y: the filtered rings are rings of radius m rho
         ring_amplitude = ring_weight * m_x * np.exp(-damping * ring_radius**2 * (1.0 - m_x))
         flat_distance, flat = distance.ravel(), total.ravel()
-        chunk = max(1, _POINTS_PER_CHUNK_BUDGET // len(ring_weight))
+        chunk = max(1, POINTS_PER_CHUNK_BUDGET // len(ring_weight))
         for start in range(0, len(flat), chunk):
             part = slice(start, start + chunk)
             argument = 2.0 * math.pi * m_x * flat_distance[part, None] * ring_radius[None, :]
@@ -128,7 +134,7 @@ _CORRELATION_CUTOFF = math.sqrt(2.0 * math.log(1e12) / math.pi)
 """Lag, in units of 1/a, beyond which the autocorrelation envelope is below 1e-12."""
 
 
-def _lag_correlation(
+def lag_correlation(
     spec: NoiseSpec,
     lags_x: NDArray[np.floating],
     lags_y: NDArray[np.floating],

@@ -10,8 +10,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import signal
 
-from .analytic import FloatArray, _spacing_pair, frequency_grid
-from .correlation import _lag_correlation
+from .analytic import FloatArray, frequency_grid, spacing_pair
+from .correlation import lag_correlation
 
 if TYPE_CHECKING:
     from ..spec import NoiseSpec
@@ -20,7 +20,7 @@ DEFAULT_SEGMENT = 64
 """Default Welch segment side, pixels."""
 
 
-def _hann(length: int) -> FloatArray:
+def hann_window(length: int) -> FloatArray:
     """Periodic (DFT-even) Hann window; all ones for length 1."""
     if length == 1:
         return np.ones(1)
@@ -75,11 +75,11 @@ def expected_welch_spectrum(
         Expected Welch estimate, fftshifted, ``S[i, j]`` at ``(fx[j], fy[i])``.
     """
     rows, cols = (int(n) for n in segment_shape)
-    dx, dy = _spacing_pair(spacing)
+    dx, dy = spacing_pair(spacing)
     lag_x = np.arange(-(cols - 1), cols)
     lag_y = np.arange(-(rows - 1), rows)
-    correlation = _lag_correlation(spec, lag_x * dx, lag_y * dy, normalised, pixel_filter)
-    wx, wy = _hann(cols), _hann(rows)
+    correlation = lag_correlation(spec, lag_x * dx, lag_y * dy, normalised, pixel_filter)
+    wx, wy = hann_window(cols), hann_window(rows)
     window = wy[:, None] * wx[None, :]
     # E|X_k|^2 = sum over lags of R(tau) c_w(tau) exp(-2 pi i k tau / M): fold the lags mod M
     window_corr = np.correlate(wy, wy, "full")[:, None] * np.correlate(wx, wx, "full")[None, :]
@@ -139,11 +139,11 @@ def measured_spectrum(
         raise ValueError(f"image: expected a 2-D array, got shape {data.shape}")
     if not np.all(np.isfinite(data)):
         raise ValueError("image: must be finite")
-    dx, dy = _spacing_pair(spacing)
+    dx, dy = spacing_pair(spacing)
     data = data[::-1]  # row index increasing with y
     rows, cols = _segment_shape(data.shape, segment)
     step_y, step_x = max(1, rows // 2), max(1, cols // 2)
-    window = _hann(rows)[:, None] * _hann(cols)[None, :]
+    window = hann_window(rows)[:, None] * hann_window(cols)[None, :]
     starts_y = range(0, data.shape[0] - rows + 1, step_y)
     starts_x = np.arange(0, data.shape[1] - cols + 1, step_x)
     views = np.lib.stride_tricks.sliding_window_view(data, (rows, cols))
