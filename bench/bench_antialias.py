@@ -17,6 +17,7 @@ import time
 from collections.abc import Callable
 
 from bench_reference import lagae_spec  # the Lagae demo spec, one definition
+from record import append_record, headless_gl_renderer
 from rich.console import Console
 from rich.table import Table
 
@@ -47,6 +48,7 @@ def main() -> None:
     table = Table(title=f"anti-aliasing cost, {size}^2, Lagae demo spec (Msamples/s)")
     for column in ("backend", "zoom out", "reach (cells)", "plain", "anti-aliased", "ratio"):
         table.add_column(column, justify="right")
+    recorded: list[tuple[str, float, str]] = []
     for backend in backends:
         for zoom in (1, 4, 16):
             window = (0.0, 0.0, float(size * zoom), float(size * zoom))
@@ -60,6 +62,11 @@ def main() -> None:
                     args.repeats,
                 )
                 figures.append(size * size / seconds / 1e6)
+            case = f"{backend}, zoomed out {zoom}x"
+            recorded += [
+                (f"{case}, plain", figures[0], "Msamples/s"),
+                (f"{case}, anti-aliased", figures[1], "Msamples/s"),
+            ]
             table.add_row(
                 backend,
                 f"{zoom}x",
@@ -69,6 +76,12 @@ def main() -> None:
                 f"{figures[1] / figures[0]:.2f}",
             )
     Console().print(table)
+    append_record(
+        __file__,
+        recorded,
+        gl_renderer=None if args.no_gpu else headless_gl_renderer(),
+        notes=f"Lagae demo, {size}², best of {args.repeats}",
+    )
 
 
 if __name__ == "__main__":

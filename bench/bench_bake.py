@@ -17,6 +17,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from record import append_record, headless_gl_renderer
+
 import designer
 from designer import api, baking
 
@@ -57,11 +59,16 @@ def main() -> None:
         f"bake {spec.name!r} {args.size}x{args.size}, {platform.processor() or platform.machine()},"
         f" {os.cpu_count()} cpus, load {load:.1f}"
     )
+    figures: list[tuple[str, float, str]] = []
     for backend in args.backend:
         with tempfile.TemporaryDirectory(prefix="bench-bake-warm-") as warm:
             baking.bake(spec, warm, 64, backend=backend)  # type: ignore[arg-type]
         total, render = _bake_seconds(spec, args.size, backend)
         print(f"  {backend}: {total:6.2f} s total ({render:.2f} s rendering the noise)")
+        case = f"{spec.name} {args.size}², {backend}"
+        figures += [(f"{case}, total", total, "s"), (f"{case}, rendering the noise", render, "s")]
+    gl_renderer = headless_gl_renderer() if "gpu" in args.backend else None
+    append_record(__file__, figures, gl_renderer=gl_renderer, notes="texture-set bake")
 
 
 if __name__ == "__main__":

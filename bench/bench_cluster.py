@@ -18,6 +18,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from record import append_record, headless_gl_renderer
+
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -62,6 +64,7 @@ def main() -> None:
     import designer
     from designer.gallery import build_gallery
 
+    figures: list[tuple[str, float, str]] = []
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores", flush=True)
     presets = sorted((ROOT / "presets").glob("*.json"))
     with tempfile.TemporaryDirectory() as scratch:
@@ -99,6 +102,12 @@ def main() -> None:
                     scheduler=cluster.scheduler_address,
                 )
                 remote = time.perf_counter() - start
+                case = f"gallery of {len(presets)} presets at {args.size} px"
+                figures += [
+                    (f"{case}, local pool (2 jobs)", pool, "s"),
+                    (f"{case}, local 2-worker cluster", remote, "s"),
+                    ("cluster / pool", remote / pool, "x"),
+                ]
                 print(
                     f"gallery of {len(presets)} presets at {args.size} px: local pool (2 jobs) "
                     f"{pool:.1f} s, local 2-worker cluster {remote:.1f} s "
@@ -112,6 +121,14 @@ def main() -> None:
             workers = client.run(_peak_mib)
             size = path.stat().st_size / 2**20
             whole = args.side * args.side * 4 / 2**20
+            tiled = f"{args.side}² in {result.tiles} tiles of {args.tile}²"
+            figures += [
+                (f"{tiled}, 2-worker cluster", seconds, "s"),
+                (f"{tiled}, cluster throughput", args.side**2 / seconds / 1e6, "Msamples/s"),
+                ("tiled EXR size", size, "MiB"),
+                ("peak RSS, client (cluster run)", _peak_mib(), "MiB"),
+                ("peak RSS, largest worker", max(workers.values()), "MiB"),
+            ]
             print(
                 f"tiled render {args.side}x{args.side} ({result.tiles} tiles of {args.tile}, "
                 f"backend {'+'.join(result.backends)}) on the 2-worker cluster: {seconds:.1f} s "
@@ -127,6 +144,10 @@ def main() -> None:
             path.unlink()
         client_before = _peak_mib()
         result, seconds = _timed_tiled(spec, path, args, jobs=2)
+        figures += [
+            (f"{tiled}, local pool (2 jobs)", seconds, "s"),
+            ("peak RSS, largest pool process", _children_peak_mib(), "MiB"),
+        ]
         print(
             f"tiled render {args.side}x{args.side} on the local pool (2 jobs): {seconds:.1f} s; "
             f"peak RSS: client {max(client_before, _peak_mib()):.0f} MiB, largest pool process "
@@ -134,6 +155,13 @@ def main() -> None:
             flush=True,
         )
     sys.stdout.flush()
+    backends = "+".join(result.backends)
+    append_record(
+        __file__,
+        figures,
+        gl_renderer=headless_gl_renderer() if "gpu" in backends else None,
+        notes=f"everything on this machine (LocalCluster); tiled render backend {backends}",
+    )
 
 
 if __name__ == "__main__":

@@ -27,6 +27,7 @@ from pathlib import Path
 import moderngl
 import numpy as np
 from bench_render import ORIENTATIONS, best_rate, lagae_spec
+from record import append_record
 from rich.console import Console
 from rich.table import Table
 
@@ -126,6 +127,7 @@ def main() -> None:
         for kind, orientation in ORIENTATIONS.items()
     ]
     cases.append(("wood-grain", designer.load_spec(ROOT / "presets" / "wood-grain.json"), 2.0))
+    figures: list[tuple[str, float, str]] = []
     for label, spec, side in cases:
         for size in args.sizes:
             extent = float(size) if side is None else side
@@ -147,6 +149,13 @@ def main() -> None:
                 )[0]
                 for renderer in (binned, direct)
             ]
+            case = f"{label} {size}²"
+            figures += [
+                (f"{case}, exported shader #330", rates[0], "Msamples/s"),
+                (f"{case}, exported shader #430", rates[1], "Msamples/s"),
+                (f"{case}, binned renderer", renders[0], "Msamples/s"),
+                (f"{case}, direct renderer", renders[1], "Msamples/s"),
+            ]
             table.add_row(
                 label,
                 f"{size}²",
@@ -160,6 +169,12 @@ def main() -> None:
     console.print(
         "Load average at end " + ", ".join(f"{v:.2f}" for v in os.getloadavg()),
         style="dim",
+    )
+    append_record(
+        __file__,
+        figures,
+        gl_renderer=ctx.info["GL_RENDERER"],
+        notes="exact cell form per pixel into R32F, readback included",
     )
     binned.release()
     direct.release()

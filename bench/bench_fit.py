@@ -21,6 +21,7 @@ import os
 import platform
 import time
 
+from record import append_record
 from skimage import data
 
 import designer
@@ -40,6 +41,7 @@ def main() -> None:
         f"{os.cpu_count()} cpus, load {load:.1f} at start, at most {args.regions} regions"
     )
     fit(data.gravel()[:128, :128], regions=2)  # imports and caches out of the timing
+    figures: list[tuple[str, float, str]] = []
     for name in args.textures:
         image = getattr(data, name)()
         walls, cpus = [], []
@@ -61,11 +63,20 @@ def main() -> None:
             f"{name:7s} fit {min(walls):5.2f} s wall (cpu {min(cpus):5.2f} s, load {load_now:.1f})"
             f"  {len(result.spec.regions)} regions, a = {result.spec.kernel.bandwidth:g}"
         )
+        figures += [
+            (f"{name}, wall", min(walls), "s"),
+            (f"{name}, CPU time", min(cpus), "s"),
+            (f"{name}, TV analytic: fit", result.fidelity, ""),
+            (f"{name}, TV analytic: isotropic band", result.baseline_fidelity, ""),
+            (f"{name}, TV synthesized: fit", synthesized[0], ""),
+            (f"{name}, TV synthesized: isotropic band", synthesized[1], ""),
+        ]
         print(
             f"        TV analytic: fit {result.fidelity:.3f} vs isotropic band "
             f"{result.baseline_fidelity:.3f}; synthesized: fit {synthesized[0]:.3f} vs band "
             f"{synthesized[1]:.3f}"
         )
+    append_record(__file__, figures, notes=f"512² exemplars, at most {args.regions} regions")
 
 
 if __name__ == "__main__":

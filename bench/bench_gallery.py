@@ -19,6 +19,8 @@ import time
 import warnings
 from pathlib import Path
 
+from record import append_record, headless_gl_renderer
+
 from designer import __version__
 from designer.gallery import build_gallery
 
@@ -86,15 +88,26 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"{'backend':>8} {'jobs':>4} {'fresh (s)':>10} {'incremental (s)':>16} {'per preset':>11}"
     )
+    figures: list[tuple[str, float, str]] = []
+    used_gpu = False
     for backend in args.backend:
         for jobs in args.jobs:
             fresh, incremental, used = _run(presets, args.size, backend, jobs)
             shown = backend if backend == used else f"{backend}->{used}"
+            used_gpu = used_gpu or used == "gpu"
+            case = f"{len(presets)} presets at {args.size}², {shown}, {jobs} job(s)"
+            figures += [(f"{case}, fresh", fresh, "s"), (f"{case}, incremental", incremental, "s")]
             print(
                 f"{shown:>8} {jobs:>4} {fresh:>10.2f} {incremental:>16.2f} "
                 f"{fresh / len(presets):>10.2f}s",
                 flush=True,
             )
+    append_record(
+        __file__,
+        figures,
+        gl_renderer=headless_gl_renderer() if used_gpu else None,
+        notes=f"gabor-designer {__version__}, the whole gallery, then the incremental rebuild",
+    )
     return 0
 
 

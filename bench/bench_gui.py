@@ -29,6 +29,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from record import append_record
 from rich.console import Console
 from rich.table import Table
 
@@ -153,6 +154,21 @@ def main() -> int:
     table.add_row("python time per frame, idle, mean", f"{idle['python_mean_ms']:.1f} ms")
     table.add_row("python time per frame, drag run, mean", f"{drag['python_mean_ms']:.1f} ms")
     Console().print(table)
+    append_record(
+        __file__,
+        [
+            ("empty window frame time", floor, "ms"),
+            ("idle frame time", idle["frame_mean_ms"], "ms"),
+            ("idle / empty window", idle["frame_mean_ms"] / floor, "x"),
+            ("frame time while dragging", drag_mean, "ms"),
+            ("dragging / empty window", drag_mean / floor, "x"),
+            ("frame time while dragging, p95", drag.get("drag_frame_p95_ms", 0.0), "ms"),
+            ("cpu time per drag frame", drag_cpu, "ms"),
+            ("release -> full 512² preview", drag.get("full_preview_after_drag_ms", 0.0), "ms"),
+            ("preview drafts/s while dragging", drag.get("drag_preview_updates_per_s", 0.0), "1/s"),
+        ],
+        notes=f"preview backend {args.backend}; load {load_before} -> {_load()}",
+    )
     return 0
 
 

@@ -24,6 +24,7 @@ import time
 from collections.abc import Callable, Sequence
 
 from bench_reference import lagae_spec  # the Lagae demo spec, one definition
+from record import append_record
 from rich.console import Console
 from rich.table import Table
 
@@ -80,6 +81,7 @@ def main() -> None:
         table.add_column(column, justify="right")
     base: dict[str, float] = {}
     xs, ys = pixel_centers(window, size, size)
+    figures: list[tuple[str, float, str]] = []
     for label, spec, channels in cases(lagae_spec((45.0, 45.0))):
         rates: dict[str, float] = {}
         for method, renderer in renderers.items():
@@ -93,11 +95,21 @@ def main() -> None:
         cells: list[str] = [label]
         for key in ("binned", "direct", "cpu"):
             cells += [f"{rates[key]:.2f}", f"{rates[key] / base[key]:.2f}x"]
+            where = {"binned": "GPU binned", "direct": "GPU direct", "cpu": "CPU reference"}[key]
+            figures.append((f"{label}, {where}", rates[key], "Msamples/s"))
+            if label != "gabor":
+                figures.append((f"{label} / gabor, {where}", rates[key] / base[key], "x"))
         table.add_row(*cells)
     console.print(table)
     console.print(
         "ratio: against the plain Gabor output of the same column. Load average at end "
         + ", ".join(f"{v:.2f}" for v in os.getloadavg())
+    )
+    append_record(
+        __file__,
+        figures,
+        gl_renderer=ctx.info["GL_RENDERER"],
+        notes=f"Lagae demo, 45 degrees, {size}², best of runs",
     )
     for renderer in renderers.values():
         renderer.release()

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import time
 
+from record import append_record
 from rich.console import Console
 from rich.table import Table
 
@@ -57,15 +58,18 @@ def main() -> None:
     for column in ("kind", "size", "reference", "paper C++", "ratio"):
         table.add_column(column, justify="right")
     cases = {"isotropic": (0.0, 360.0), "anisotropic": (45.0, 45.0)}
+    figures = []
     for kind, orientation in cases.items():
         spec = lagae_spec(orientation)
         for size in (256, 512):
             rate = measure(spec, size, args.repeats)
+            figures.append((f"{kind} {size}², numpy reference", rate, "Msamples/s"))
             table.add_row(
                 kind, f"{size}²", f"{rate:.2f}", f"{PAPER_CPP[kind]:.2f}",
                 f"{rate / PAPER_CPP[kind]:.1f}x",
             )
     Console().print(table)
+    append_record(__file__, figures, notes=f"Lagae demo parameters, best of {args.repeats}")
 
 
 if __name__ == "__main__":

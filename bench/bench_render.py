@@ -25,6 +25,7 @@ from typing import Any
 
 import moderngl
 import numpy as np
+from record import append_record
 from rich.console import Console
 from rich.table import Table
 
@@ -199,6 +200,7 @@ def main() -> None:
     columns = ("kind", "size", "GPU", "method", "CPU reference", "GPU / CPU")
     for column in (*columns, "2009 GLSL port", "GPU / port", "GPU cpu-s"):
         table.add_column(column, justify="right")
+    figures: list[tuple[str, float, str]] = []
     for kind, orientation in ORIENTATIONS.items():
         spec = lagae_spec(orientation)
         params = noise_params(spec)
@@ -213,6 +215,13 @@ def main() -> None:
             xs, ys = pixel_centers(window, size, size)
             cpu_render = functools.partial(render_slice, params, xs, ys)
             cpu, _ = best_rate(cpu_render, samples, args.cpu_repeats)
+            case = f"{kind} {size}²"
+            figures += [
+                (f"{case}, GPU ({method})", gpu, "Msamples/s"),
+                (f"{case}, numpy reference", cpu, "Msamples/s"),
+                (f"{case}, straight GLSL port of the 2009 code", port, "Msamples/s"),
+                (f"{case}, GPU process CPU time of the best run", gpu_cpu_seconds, "s"),
+            ]
             table.add_row(
                 kind,
                 f"{size}²",
@@ -229,6 +238,12 @@ def main() -> None:
         "GPU cpu-s: process CPU seconds of the best GPU run (all llvmpipe threads); on a "
         "loaded machine Msamples/s falls but this stays. Load average at end "
         + ", ".join(f"{v:.2f}" for v in os.getloadavg())
+    )
+    append_record(
+        __file__,
+        figures,
+        gl_renderer=ctx.info["GL_RENDERER"],
+        notes="Lagae demo parameters, best of runs, readback included",
     )
     renderer.release()
 

@@ -8,9 +8,10 @@ The site is built offline into ``site/`` with warnings as errors::
   is a link to it) executed at build time, cached by jupyter-cache;
 - the API reference from the numpydoc docstrings (autodoc + numpydoc), public names only;
 - math by MathJax 3, copied from the npm package in ``docs/node`` into the site (no CDN);
-- three generated pages, each from a small extension in ``docs/_ext``: the spec reference
-  (from the JSON Schemas), the CLI reference (from the typer app) and the preset gallery
-  (rendered at build time through :func:`designer.gallery.build_gallery`).
+- four generated pages, each from a small extension in ``docs/_ext``: the spec reference
+  (from the JSON Schemas), the CLI reference (from the typer app), the preset gallery
+  (rendered at build time through :func:`designer.gallery.build_gallery`) and the benchmark
+  tables (from the records the ``bench/`` scripts append to ``docs/benchmarks/results.jsonl``).
 
 ``GABOR_DOCS_CACHE`` (default ``build/docs``) is where the notebook cache, the gallery renders
 and the private Jupyter kernel spec are kept between builds.
@@ -48,6 +49,7 @@ extensions = [
     "gabor_cli_reference",
     "gabor_gallery",
     "gabor_api",
+    "gabor_benchmarks",
 ]
 
 root_doc = "index"
@@ -129,6 +131,7 @@ gabor_schema_dir = str(ROOT / "designer" / "schema")
 gabor_presets_dir = str(ROOT / "presets")
 gabor_gallery_dir = str(CACHE / "gallery")
 gabor_gallery_size = 256
+gabor_bench_results = str(DOCS / "benchmarks" / "results.jsonl")
 
 
 def _module_headings_to_rubrics(
