@@ -182,15 +182,18 @@ def _build(source: Path, out: Path) -> subprocess.CompletedProcess[str]:
 
 
 def _tables(html: str) -> dict[str, list[list[str]]]:
-    """Section id -> cell texts of each body row of its benchmark table."""
+    """Section id -> cell texts of each body row of its benchmark table (a run's row has one
+    cell: the script and its conditions; a figure's row three: figure, value, unit)."""
     found = {}
     for section_id, body in re.findall(
         r'<section id="(bench-[^"]+)">(.*?)</section>', html, flags=re.S
     ):
         rows = re.findall(r"<tr[^>]*>(.*?)</tr>", body.split("<tbody>", 1)[1], flags=re.S)
         found[section_id] = [
-            [" ".join(re.sub(r"<[^>]+>", " ", c).split()) for c in re.findall(
-                r"<td[^>]*>(.*?)</td>", row, flags=re.S)]
+            [
+                " ".join(re.sub(r"<[^>]+>", " ", cell).split())
+                for cell in re.findall(r"<td[^>]*>(.*?)</td>", row, flags=re.S)
+            ]
             for row in rows
         ]
     return found
@@ -208,10 +211,10 @@ def test_the_page_shows_an_appended_record_in_its_table(tmp_path: Path) -> None:
     assert set(tables) == {f"bench-{t.key}" for t in record.benchmark_tables(
         record.read_records(results))}
     old = tables["bench-2026-12-12-cpu-a-4-cores"]
-    assert [row[:4] for row in old] == [["bench_a.py", "old", "1", "s"]]
+    assert old == [["bench_a.py"], ["old", "1", "s"]]
     (fresh,) = (rows for key, rows in tables.items() if "2026-12-12" not in key)
-    assert fresh[0][:4] == ["bench_c.py", "fresh figure", "3.25", "Msamples/s"]
-    assert "load" in fresh[0][4]
+    assert fresh[0][0].startswith("bench_c.py : ") and " UTC; load " in fresh[0][0]
+    assert fresh[1] == ["fresh figure", "3.25", "Msamples/s"]
 
 
 def test_a_malformed_results_file_fails_the_build_naming_the_line(tmp_path: Path) -> None:

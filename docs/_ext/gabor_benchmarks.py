@@ -3,8 +3,9 @@
 The directive ``benchmark-tables`` (no arguments) reads the results file
 ``gabor_bench_results`` (default ``docs/benchmarks/results.jsonl``), which the scripts of
 ``bench/`` append to (``bench/record.py``), and writes one section per machine and date,
-newest date first: a table of every figure of that day's runs on that machine (script,
-figure, value, unit, and the run's conditions: time, GL renderer, load average, notes).
+newest date first: a table of every figure of that day's runs on that machine, run by run: a
+row naming the script and the run's conditions (time, GL renderer, load average, notes,
+source), then a row per figure (figure, value, unit).
 
 The records are read by ``bench/record.py`` itself, loaded from its file, so the page and the
 scripts share one definition of the format. A line that is not a valid record is a build
@@ -29,8 +30,8 @@ logger = logging.getLogger(__name__)
 
 ROOT = Path(__file__).resolve().parents[2]
 RECORD_MODULE = ROOT / "bench" / "record.py"
-COLUMNS = ("script", "figure", "value", "unit", "conditions")
-WIDTHS = (14, 34, 12, 10, 40)
+COLUMNS = ("figure", "value", "unit")
+WIDTHS = (60, 16, 14)
 
 
 def record_module() -> ModuleType:
@@ -51,8 +52,22 @@ def _cell(text: str) -> nodes.entry:
     return entry
 
 
-def _table(table: Any) -> nodes.table:
-    """The docutils table of one ``BenchmarkTable``; row ids ``bench-<key>-<n>``."""
+def _run_row(entry: Any, row_id: str, conditions: str) -> nodes.row:
+    """The row that opens a run: the script in bold, then its conditions, across the table."""
+    cell = nodes.entry(morecols=len(COLUMNS) - 1)
+    text = nodes.paragraph()
+    text += nodes.strong(text=entry.script)
+    if conditions:
+        text += nodes.Text(f": {conditions}")
+    cell += text
+    row = nodes.row(ids=[row_id], classes=["gabor-bench-run"])
+    row += cell
+    return row
+
+
+def _table(table: Any, conditions: Any) -> nodes.table:
+    """The docutils table of one ``BenchmarkTable``: per run a row ``bench-<key>-run-<i>``,
+    then its figures, rows ``bench-<key>-<n>`` (numbered through the table)."""
     node = nodes.table(classes=["gabor-bench-table"])
     group = nodes.tgroup(cols=len(COLUMNS))
     node += group
@@ -66,11 +81,15 @@ def _table(table: Any) -> nodes.table:
     head += header
     body = nodes.tbody()
     group += body
-    for number, cells in enumerate(table.rows(), start=1):
-        row = nodes.row(ids=[f"bench-{table.key}-{number}"])
-        for text in cells:
-            row += _cell(text)
-        body += row
+    number = 0
+    for run, entry in enumerate(table.records, start=1):
+        body += _run_row(entry, f"bench-{table.key}-run-{run}", conditions(entry))
+        for figure in entry.figures:
+            number += 1
+            row = nodes.row(ids=[f"bench-{table.key}-{number}"])
+            for text in (figure.name, figure.shown(), figure.unit):
+                row += _cell(text)
+            body += row
     return node
 
 
@@ -95,10 +114,11 @@ class BenchmarkTables(SphinxDirective):
             section = nodes.section(ids=[f"bench-{table.key}"])
             section += nodes.title(text=f"{table.date}: {table.machine}")
             scripts = sorted({entry.script for entry in table.records})
+            runs = len(table.records)
             section += nodes.paragraph(
-                text=f"{len(table.records)} run(s) of {', '.join(scripts)}."
+                text=f"{runs} run{'s' if runs > 1 else ''} of {', '.join(scripts)}."
             )
-            section += _table(table)
+            section += _table(table, record.conditions)
             result.append(section)
         return result
 
