@@ -1,4 +1,4 @@
-"""Regenerate the README's figures from the code (``make docs-images``).
+"""Regenerate the README's and the documentation's figures from the code (``make docs-images``).
 
 - ``docs/images/contact-sheet.png``: the contact sheet of a gallery of every preset in
   ``presets/`` (``gabor-designer gallery``), so a new preset shows up in it;

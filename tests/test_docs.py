@@ -16,7 +16,13 @@ and check the generated pages against their sources, walked here independently o
 extensions that made them: the spec reference names every field of the newest JSON Schema
 (with a description and the right "since" version), the CLI page every command and option of
 the typer app, the API pages every public name, the guide a page per GUI panel, the notebook
-pages their figures, the gallery a section per preset with its images.
+pages their figures, the gallery a section per preset with its images, the benchmarks page a
+table per machine and date with every figure of ``docs/benchmarks/results.jsonl``.
+
+The README is the front page (no build needed for these checks): at most 250 lines, a first
+screen with the picture and exactly two commands (``make run``, ``make test``), a section per
+main use, and every relative link resolving on GitHub, to a file that exists and, for a
+``#fragment``, to a heading of that file.
 
 The build (about 4 minutes on the 2-core machine, most of it the gallery's renders and the
 notebooks) makes this a slow test; its time is written to
@@ -39,6 +45,7 @@ from urllib.parse import unquote, urlsplit
 
 import pytest
 import typer
+from test_bench_records import record
 from test_gallery_browser import CHROMIUM_ARGS, _artifacts, _chromium
 
 import designer
@@ -423,6 +430,140 @@ def test_gallery_shows_every_preset(site: Path, crawl: Crawl) -> None:
         assert len(images) >= 2  # the noise and its spectra
     page = crawl.pages[(site / "gallery.html").resolve()]
     assert len(page.images) >= 2 * len(presets)
+
+
+def test_benchmarks_page_has_a_table_per_machine_and_date(site: Path) -> None:
+    tables = record.benchmark_tables(record.read_records(record.RESULTS))
+    html = _page(site, "benchmarks.html")
+    sections = dict(re.findall(r'<section id="(bench-[^"]+)">(.*?)</section>', html, re.S))
+    assert list(sections) == [f"bench-{table.key}" for table in tables]  # newest first
+    for table in tables:
+        body = sections[f"bench-{table.key}"]
+        heading = re.search(r"<h3>(.*?)</h3>", body, re.S)
+        assert heading and _text(heading.group(1)) == f"{table.date}: {table.machine}"
+        rows = _rows(body, "gabor-bench-table")
+        runs = [cells for row_id, cells in rows if "-run-" in row_id]
+        assert [cells[0].split(":")[0].strip() for cells in runs] == [
+            entry.script for entry in table.records
+        ]
+        shown = [cells for row_id, cells in rows if "-run-" not in row_id]
+        assert shown == [
+            [figure.name, figure.shown(), figure.unit]
+            for entry in table.records
+            for figure in entry.figures
+        ]
+    figures = sum(len(entry.figures) for entry in record.read_records(record.RESULTS))
+    assert sum(len(table.rows()) for table in tables) == figures
+
+
+# --------------------------------------------------------------------------------------------
+# The README: the front page, its links valid on GitHub
+
+README = ROOT / "README.md"
+MAIN_USES = (
+    "Design in the GUI",
+    "Render, check and build galleries on the command line",
+    "Export shaders",
+    "Bake texture sets",
+    "Python API",
+    "Scale-out",
+)
+"""The README's sections, one screen each, one per main use of the tool."""
+
+
+def _markdown_headings(text: str) -> list[tuple[int, str]]:
+    """(level, title) of every ATX heading outside code fences."""
+    headings, fenced = [], False
+    for line in text.splitlines():
+        if line.lstrip().startswith(("```", "~~~", ":::")):
+            fenced = not fenced
+        elif not fenced and (match := re.match(r"^(#{1,6}) (.+)$", line)):
+            headings.append((len(match.group(1)), match.group(2).strip()))
+    return headings
+
+
+def github_slug(title: str) -> str:
+    """The anchor GitHub gives a heading: lower case, punctuation dropped, spaces as hyphens."""
+    return re.sub(r"[^\w\- ]", "", title.lower()).replace(" ", "-")
+
+
+def _links(text: str) -> list[str]:
+    """The targets of every Markdown link and image outside code (fenced, indented, inline)."""
+    text = re.sub(r"(?ms)^```.*?^```", "", text)
+    text = re.sub(r"(?m)^    .*$", "", text)
+    text = re.sub(r"`[^`\n]*`", "", text.replace("[`", "[").replace("`](", "]("))
+    return re.findall(r"\]\(([^)\s]+)\)", text)
+
+
+def test_readme_is_a_front_page() -> None:
+    text = README.read_text(encoding="utf-8")
+    lines = text.splitlines()
+    assert len(lines) <= 250
+    first_heading = next(i for i, line in enumerate(lines) if line.startswith("## "))
+    first_screen = lines[:first_heading]
+    commands = [line.split("#")[0].strip() for line in first_screen if line.startswith("    ")]
+    assert commands == ["make run", "make test"]
+    assert not any("`make " in line for line in first_screen), "a third command"
+    assert "![the designer window](docs/images/gui.png)" in first_screen
+    sections = re.split(r"(?m)^## ", text)[1:]
+    titles = [section.splitlines()[0] for section in sections]
+    assert set(MAIN_USES) <= set(titles)
+    for section in sections:
+        if section.splitlines()[0] in MAIN_USES:
+            assert len(section.splitlines()) <= 50, section.splitlines()[0]  # one screen
+            assert "](docs/" in section, f"{section.splitlines()[0]}: no link to its docs page"
+
+
+def test_readme_links_resolve_on_github() -> None:
+    text = README.read_text(encoding="utf-8")
+    own = {github_slug(title) for _, title in _markdown_headings(text)}
+    checked, broken = 0, []
+    for target in _links(text):
+        if re.match(r"^[a-z]+:", target):
+            continue  # https://, mailto:: not followed
+        path, _, fragment = target.partition("#")
+        checked += 1
+        if not path:
+            if fragment not in own:
+                broken.append(target)
+            continue
+        file = (ROOT / path).resolve()
+        if not file.exists():
+            broken.append(target)
+        elif fragment:
+            headings = _markdown_headings(file.read_text(encoding="utf-8"))
+            if fragment not in {github_slug(title) for _, title in headings}:
+                broken.append(target)
+    assert broken == []
+    assert checked >= 30
+
+
+def test_readme_sections_moved_to_pages_that_exist() -> None:
+    """Each section the README had before it became a front page lives on a docs page."""
+    pages = {
+        "the designer": "guide/index.md",
+        "noise specs": "spec-reference.md",
+        "what the numbers mean": "algorithm.md",
+        "command line": "cli.md",
+        "scale-out": "scale-out.md",
+        "tileable noise and texture sets": "tileable.md",
+        "anti-aliasing": "antialiasing.md",
+        "phasor outputs": "phasor.md",
+        "noise by example": "noise-by-example.md",
+        "python api": "getting-started.md",
+        "exported shaders": "export.md",
+        "how to read the figures": "algorithm.md",
+        "normalisation": "algorithm.md",
+        "noise on 3d objects": "materials.md",
+        "benchmarks": "benchmarks.md",
+        "layout and development": "development.md",
+        "same spec, same pixels": "development.md",
+    }
+    index = (DOCS / "index.md").read_text(encoding="utf-8")
+    for topic, page in pages.items():
+        assert (DOCS / page).is_file(), topic
+        if "/" not in page:
+            assert f"\n{page.removesuffix('.md')}\n" in index, f"{page} is not in the toctree"
 
 
 # --------------------------------------------------------------------------------------------
