@@ -52,6 +52,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import jsontext
 from .atomic import commit, staged
 from .colormap import apply_colormap, quantize
+from .spec.errors import one_line
 
 if TYPE_CHECKING:
     from .spec import NoiseSpec
@@ -59,6 +60,7 @@ if TYPE_CHECKING:
 __all__ = [
     "DISPLAY_EXTENSIONS",
     "FLOAT_EXTENSIONS",
+    "MAX_READ_VALUES",
     "META_DESCRIPTION",
     "META_RENDER",
     "META_SOFTWARE",
@@ -103,6 +105,11 @@ META_SOFTWARE = "Software"
 """Standard attribute naming the tool."""
 
 FLOAT_CHANNEL = "Y"
+
+MAX_READ_VALUES = 2**28
+"""Most values (width x height x depth x channels) :func:`read_image` reads: 1 GiB as float32,
+a 16384 x 16384 grey image or 8192 x 8192 RGBA. A header declaring more is refused before any
+pixel memory is allocated (a corrupt or hostile file may declare 100000 x 100000)."""
 """Channel name of float outputs."""
 
 Kind = Literal["float", "display"]
@@ -648,7 +655,8 @@ def read_image(path: str | os.PathLike[str]) -> tuple[NDArray[np.float32], dict[
     Raises
     ------
     ImageIOError
-        If the file cannot be opened or read; the message includes OpenImageIO's error.
+        If the file cannot be opened or read, or declares more than :data:`MAX_READ_VALUES`
+        values (refused before reading); one line naming the file, with OpenImageIO's error.
     """
     shown = os.fspath(path)
     if not os.path.isfile(shown):
@@ -656,12 +664,20 @@ def read_image(path: str | os.PathLike[str]) -> tuple[NDArray[np.float32], dict[
         raise ImageIOError(f"cannot read {shown}: {reason}")
     image_input = oiio.ImageInput.open(shown)
     if image_input is None:
-        raise ImageIOError(f"cannot read {shown}: {oiio.geterror() or 'unknown format'}")
+        message = one_line(oiio.geterror() or "unknown format")
+        raise ImageIOError(f"cannot read {shown}: {message}")
     try:
         spec = image_input.spec()
+        values = spec.width * spec.height * max(spec.depth, 1) * spec.nchannels
+        if values > MAX_READ_VALUES:
+            raise ImageIOError(
+                f"cannot read {shown}: image size: {spec.width}x{spec.height} pixels, "
+                f"{spec.nchannels} channels ({values} values) is too large; allowed: at most "
+                f"{MAX_READ_VALUES} values"
+            )
         pixels = image_input.read_image(oiio.FLOAT)
         if pixels is None:
-            message = image_input.geterror() or oiio.geterror() or "read failed"
+            message = one_line(image_input.geterror() or oiio.geterror() or "read failed")
             raise ImageIOError(f"cannot read {shown}: {message}")
         metadata: dict[str, Any] = {
             attribute.name: _attribute_value(attribute.value) for attribute in spec.extra_attribs
