@@ -10,6 +10,7 @@ minimised input the harness wrote, inline, or rebuilt from a valid file by the s
 from __future__ import annotations
 
 import importlib.util
+import json
 import sys
 from pathlib import Path
 from types import ModuleType
@@ -87,3 +88,25 @@ def test_a_header_declaring_a_huge_image_is_refused_before_reading(tmp_path: Pat
         read_image(path)
     text = _refusal(caught.value, path)
     assert "9000x9000 pixels" in text and f"allowed: at most {MAX_READ_VALUES} values" in text
+
+
+# --------------------------------------------------------------------------------------------
+# The GUI's state files (designer.gui.files, recent, browser): a damaged one is ignored
+
+
+@pytest.mark.parametrize("written_at", [10**400, float("inf"), float("nan"), True, "1.7e9"])
+def test_a_recovery_file_with_a_bad_timestamp_is_read_as_of_unknown_age(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, written_at: Any
+) -> None:
+    # fuzz state-01: "written_at": 1000...0 (400 digits) raised OverflowError (int too large
+    # to convert to float) out of read_recovery, and so out of the GUI's start-up.
+    from designer.gui import files
+
+    monkeypatch.setenv(files.STATE_DIR_ENV, str(tmp_path))
+    preset = json.loads((ROOT / "presets" / "default.json").read_text(encoding="utf-8"))
+    envelope = {"format": files.RECOVERY_FORMAT, "version": 1, "source": None, "spec": preset}
+    text = json.dumps({**envelope, "written_at": written_at})
+    (tmp_path / "recovery.json").write_text(text, encoding="utf-8")
+    recovery = files.read_recovery()
+    assert recovery is not None and recovery.written_at == 0.0
+    assert files.find_recovery(str(ROOT / "presets" / "default.json")) is None  # stale

@@ -18,6 +18,7 @@ than the file it came from (or that file is gone) and holds a different design.
 from __future__ import annotations
 
 import json
+import math
 import os
 import time
 from collections.abc import Callable
@@ -160,12 +161,21 @@ def read_recovery() -> Recovery | None:
     except SpecError:
         return None
     source = envelope.get("source")
-    written_at = envelope.get("written_at")
     return Recovery(
-        spec,
-        source if isinstance(source, str) else None,
-        float(written_at) if isinstance(written_at, int | float) else 0.0,
+        spec, source if isinstance(source, str) else None, _timestamp(envelope.get("written_at"))
     )
+
+
+def _timestamp(value: object) -> float:
+    """``written_at`` as seconds since the epoch; 0.0 (unknown, so older than any file) for
+    anything but a finite number (an integer too large for a float included)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return 0.0
+    try:
+        seconds = float(value)
+    except OverflowError:
+        return 0.0
+    return seconds if math.isfinite(seconds) else 0.0
 
 
 def clear_recovery() -> None:
