@@ -91,6 +91,47 @@ def test_a_header_declaring_a_huge_image_is_refused_before_reading(tmp_path: Pat
 
 
 # --------------------------------------------------------------------------------------------
+# OBJ meshes (designer.material.meshes.load_obj)
+
+
+def test_an_obj_coordinate_beyond_float32_is_refused_naming_the_line(tmp_path: Path) -> None:
+    # fuzz obj-01: "v 1e308 ..." overflowed in the bounding-sphere radius (RuntimeWarning:
+    # overflow encountered in multiply; a mesh of NaNs without warnings as errors).
+    from designer.material.meshes import MeshError, load_obj
+
+    path = tmp_path / "huge.obj"
+    path.write_text("v 1e308 0 0\nv -1e308 0 0\nv 0 1 0\nf 1 2 3\n", encoding="utf-8")
+    with pytest.raises(MeshError) as caught:
+        load_obj(path)
+    text = _refusal(caught.value, path)
+    assert text.startswith(f"{path}:1: vertex: '1e308' is out of range; allowed: -3.4")
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "v 3e38 0 0\nv -3e38 0 0\nv 0 3e38 0\nf 1 2 3\n",  # the largest float32 coordinates
+        "v 1e-320 0 0\nv 0 1e-320 0\nv 0 0 1e-320\nf 1 2 3\n",  # subnormal: the norm underflowed
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 3e38 0\nvt -3e38 0\nvt 0 3e38\nf 1/1 2/2 3/3\n",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1e-170 0\nvt 0 1e-170\nf 1/1 2/2 3/3\n",
+    ],
+    ids=["huge", "subnormal", "huge-uv", "tiny-uv"],
+)
+def test_an_obj_at_the_edges_of_float_range_loads_within_the_unit_sphere(
+    tmp_path: Path, text: str
+) -> None:
+    from designer.material.meshes import load_obj
+
+    path = tmp_path / "edge.obj"
+    path.write_text(text, encoding="utf-8")
+    mesh = load_obj(path)  # warnings are errors here: no overflow, no underflow to 0 / 0
+    for array in (mesh.positions, mesh.normals, mesh.uvs, mesh.dpdu, mesh.dpdv):
+        assert np.all(np.isfinite(array))
+    assert 0.99 < np.max(np.linalg.norm(mesh.positions, axis=1)) <= 1 + 1e-6
+    assert all(0 < extent < np.inf for extent in mesh.uv_extent)
+
+
+# --------------------------------------------------------------------------------------------
 # The GUI's state files (designer.gui.files, recent, browser): a damaged one is ignored
 
 

@@ -381,6 +381,10 @@ class _ObjProblem(Exception):
     pass
 
 
+_LARGEST_COORDINATE = float(np.finfo(np.float32).max)
+"""Largest magnitude of an OBJ number: the mesh is float32 (about 3.4e38)."""
+
+
 def _floats(fields: list[str], least: int, most: int, what: str) -> list[float]:
     if not least <= len(fields) <= most:
         expected = str(least) if least == most else f"{least} to {most}"
@@ -393,6 +397,11 @@ def _floats(fields: list[str], least: int, most: int, what: str) -> list[float]:
             raise _ObjProblem(f"{what}: {field!r} is not a number") from None
         if not math.isfinite(value):
             raise _ObjProblem(f"{what}: {field!r} is not a finite number")
+        if abs(value) > _LARGEST_COORDINATE:
+            raise _ObjProblem(
+                f"{what}: {field!r} is out of range; allowed: -{_LARGEST_COORDINATE:.7g} to "
+                f"{_LARGEST_COORDINATE:.7g} (float32)"
+            )
         values.append(value)
     return values
 
@@ -524,7 +533,9 @@ def _build_obj_mesh(
     positions = np.asarray(vertices, dtype=np.float64)[unique[:, 0]]
     low, high = positions.min(axis=0), positions.max(axis=0)
     centre = 0.5 * (low + high)
-    radius = float(np.max(np.linalg.norm(positions - centre, axis=1)))
+    offsets = positions - centre
+    largest = float(np.max(np.abs(offsets)))  # scaled first: no underflow for tiny meshes
+    radius = largest * float(np.max(np.linalg.norm(offsets / largest, axis=1))) if largest else 0.0
     if not radius > 0:
         raise MeshError(f"{source}: degenerate mesh (all vertices coincide)")
     positions = (positions - centre) / radius
@@ -551,7 +562,8 @@ def _build_obj_mesh(
         d1 = uvs[triangles[:, 1]] - uvs[triangles[:, 0]]
         d2 = uvs[triangles[:, 2]] - uvs[triangles[:, 0]]
         area_uv = 0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]).sum()
-        extent = math.sqrt(area_3d / area_uv) if area_uv > 0 else 1.0
+        ratio = float(area_3d) / float(area_uv) if area_uv > 0 else 0.0
+        extent = math.sqrt(ratio) if 0.0 < ratio < math.inf else 1.0
         uv_extent = (extent, extent)
     else:
         uvs = spherical_uv(positions)
