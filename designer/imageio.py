@@ -52,7 +52,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import jsontext
 from .atomic import commit, staged
 from .colormap import apply_colormap, quantize
-from .spec.errors import one_line
+from .spec.errors import one_line, short_repr
 
 if TYPE_CHECKING:
     from .spec import NoiseSpec
@@ -61,6 +61,7 @@ __all__ = [
     "DISPLAY_EXTENSIONS",
     "FLOAT_EXTENSIONS",
     "MAX_READ_VALUES",
+    "MAX_RENDER_SIDE",
     "META_DESCRIPTION",
     "META_RENDER",
     "META_SOFTWARE",
@@ -68,6 +69,7 @@ __all__ = [
     "SUPPORTED_EXTENSIONS",
     "ImageIOError",
     "MissingSpecError",
+    "RenderInfoError",
     "UnsupportedFormatError",
     "atomic_output",
     "image_kind",
@@ -110,6 +112,11 @@ MAX_READ_VALUES = 2**28
 """Most values (width x height x depth x channels) :func:`read_image` reads: 1 GiB as float32,
 a 16384 x 16384 grey image or 8192 x 8192 RGBA. A header declaring more is refused before any
 pixel memory is allocated (a corrupt or hostile file may declare 100000 x 100000)."""
+
+MAX_RENDER_SIDE = 16384
+"""Largest ``width`` / ``height`` :func:`read_render_info` returns, pixels: the command line's
+largest side (``designer.cli.base.MAX_SIDE``), so ``render --from`` never renders a size that
+``--size`` would refuse."""
 """Channel name of float outputs."""
 
 Kind = Literal["float", "display"]
@@ -121,6 +128,11 @@ class UnsupportedFormatError(ValueError):
 
 class MissingSpecError(ValueError):
     """An image carries no embedded noise spec."""
+
+
+class RenderInfoError(ValueError):
+    """An image's render settings (``gabor:render``, or its pixel size) that cannot be used; one
+    line ``FILE: FIELD: problem; allowed: RANGE``."""
 
 
 class ImageIOError(OSError):
@@ -769,9 +781,19 @@ def read_render_info(path: str | os.PathLike[str]) -> dict[str, Any]:
     Returns
     -------
     dict
-        At least ``width`` and ``height`` (pixels); ``window``, ``encoding``, ``bits`` and
-        ``backend`` where the file kept ``gabor:render`` (EXR, PNG; not TIFF).
+        At least ``width`` and ``height``: integers, 1 to :data:`MAX_RENDER_SIDE` pixels;
+        ``window``, ``encoding``, ``bits`` and ``backend`` where the file kept ``gabor:render``
+        (EXR, PNG; not TIFF), as stored (unchecked).
+
+    Raises
+    ------
+    RenderInfoError
+        A ``width`` or ``height`` that is not such an integer (a damaged or hostile
+        ``gabor:render``, or a larger image without one).
+    ImageIOError
+        If the image cannot be read.
     """
+    shown = os.fspath(path)
     pixels, metadata = read_image(path)
     info: dict[str, Any] = {}
     text = metadata.get(META_RENDER)
@@ -780,6 +802,14 @@ def read_render_info(path: str | os.PathLike[str]) -> dict[str, Any]:
             decoded = jsontext.loads(text)
             if isinstance(decoded, dict):
                 info.update(decoded)
-    info.setdefault("width", int(pixels.shape[1]))
-    info.setdefault("height", int(pixels.shape[0]))
+    for name, pixel_size in (("width", pixels.shape[1]), ("height", pixels.shape[0])):
+        field = f"{META_RENDER}.{name}" if name in info else f"image {name}"
+        value = info.setdefault(name, int(pixel_size))
+        allowed = f"allowed: 1 to {MAX_RENDER_SIDE} pixels"
+        if isinstance(value, bool) or not isinstance(value, int):
+            shown_value = one_line(short_repr(value))
+            message = f"{shown_value} is not an integer; {allowed}"
+            raise RenderInfoError(f"{shown}: {field}: {message}")
+        if not 1 <= value <= MAX_RENDER_SIDE:
+            raise RenderInfoError(f"{shown}: {field}: {value} is out of range; {allowed}")
     return info

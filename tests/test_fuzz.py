@@ -91,6 +91,82 @@ def test_a_header_declaring_a_huge_image_is_refused_before_reading(tmp_path: Pat
 
 
 # --------------------------------------------------------------------------------------------
+# render --from IMAGE (designer.imageio.read_render_info, designer/cli/render.py)
+
+
+def _from_image(tmp_path: Path, render_info: Any, extension: str = ".png") -> Path:
+    """A 4 x 4 image with the default preset embedded and ``render_info`` as its
+    ``gabor:render`` (JSON text of it)."""
+    spec = (ROOT / "presets" / "default.json").read_text(encoding="utf-8")
+    pixel_type = "uint8" if extension == ".png" else "float"
+    attributes = {"gabor:spec": spec, "gabor:render": json.dumps(render_info)}
+    data = _image(tmp_path, f"w{extension}", np.full((4, 4, 3), 0.5), pixel_type, **attributes)
+    path = tmp_path / f"from{extension}"
+    path.write_bytes(data)
+    return path
+
+
+def _render_from(source: Path, out: Path, capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
+    from designer.cli import main
+
+    with pytest.raises(SystemExit) as exited:
+        main(["render", "--from", str(source), "-o", str(out), "--backend", "cpu"])
+    return int(exited.value.code or 0), capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("width", "shown"),
+    [
+        ({"a": 1}, "{'a': 1} is not an integer"),  # fuzz metadata-01: TypeError, exit 1
+        ("4", "'4' is not an integer"),
+        (4.5, "4.5 is not an integer"),
+        (True, "True is not an integer"),
+        (0, "0 is out of range"),
+        (-4, "-4 is out of range"),
+        (10**300, f"{10**300} is out of range"),  # fuzz metadata-02: would render 10^300 wide
+        (16385, "16385 is out of range"),
+    ],
+    ids=["dict", "string", "fraction", "bool", "zero", "negative", "huge", "one-over"],
+)
+def test_render_from_an_image_with_a_bad_width_is_refused_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], width: Any, shown: str
+) -> None:
+    from designer.imageio import MAX_RENDER_SIDE, RenderInfoError, read_render_info
+
+    source = _from_image(tmp_path, {"width": width, "height": 4})
+    with pytest.raises(RenderInfoError) as caught:
+        read_render_info(source)
+    text = _refusal(caught.value, source)
+    assert text == f"{source}: gabor:render.width: {shown}; allowed: 1 to {MAX_RENDER_SIDE} pixels"
+    out = tmp_path / "out.png"
+    code, errors = _render_from(source, out, capsys)
+    assert (code, errors) == (2, f"error: {text}\n")
+    assert not out.exists()
+
+
+def test_render_from_an_image_with_a_window_too_large_for_a_float_uses_the_spec_window(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Seen while fixing the width: "window": [10^400, ...] raised OverflowError out of
+    # parse_window (exit 1, "unexpected"); a window that cannot be used is ignored, as a
+    # malformed one already was.
+    from designer.imageio import read_render_info
+
+    source = _from_image(tmp_path, {"width": 4, "height": 4, "window": [10**400, 0, 1, 1]})
+    out = tmp_path / "out.exr"
+    code, errors = _render_from(source, out, capsys)
+    assert (code, errors) == (0, "")
+    assert read_render_info(out)["window"] == [0.0, 0.0, 1.0, 1.0]  # the preset's view.window
+
+
+def test_the_render_info_bound_is_the_command_lines(tmp_path: Path) -> None:
+    from designer.cli import MAX_SIDE
+    from designer.imageio import MAX_RENDER_SIDE
+
+    assert MAX_RENDER_SIDE == MAX_SIDE
+
+
+# --------------------------------------------------------------------------------------------
 # OBJ meshes (designer.material.meshes.load_obj)
 
 

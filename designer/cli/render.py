@@ -161,8 +161,8 @@ def render(
         default_window: Sequence[float] = spec.view.window
         default_antialias = info.get("antialias") is True
         if isinstance(info.get("window"), list):
-            with contextlib.suppress(typer.BadParameter, TypeError, ValueError):
-                default_window = parse_window(info["window"])
+            with contextlib.suppress(typer.BadParameter, TypeError, ValueError, OverflowError):
+                default_window = parse_window(info["window"])  # a bad one is not used
     elif spec_path is None:
         raise typer.BadParameter("missing SPEC (or --from IMAGE)", param_hint="'SPEC'")
     else:
