@@ -67,6 +67,7 @@ import io
 import json
 import math
 import os
+import queue
 import re
 import resource
 import shutil
@@ -75,6 +76,7 @@ import struct
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import traceback
 import warnings
@@ -1193,38 +1195,40 @@ def run_kind(kind: str, args: argparse.Namespace, out: Path) -> KindResult:
         assert worker.stdout is not None
         progressed = 0
         finished = False
-        os.set_blocking(worker.stdout.fileno(), False)
-        buffer = ""
+        lines: queue.Queue[str | None] = queue.Queue()
+        reader = threading.Thread(target=_read_lines, args=(worker.stdout, lines), daemon=True)
+        reader.start()
         last_event = time.monotonic()
+        ended = False
         while True:
-            chunk = worker.stdout.read()
-            if chunk:
+            try:
+                line = lines.get(timeout=0.2)
+            except queue.Empty:
+                line = ""
+            if line is None:
+                ended = True
+            elif line:
                 last_event = time.monotonic()
-                buffer += chunk
-                *lines, buffer = buffer.split("\n")
-                for line in lines:
-                    event = json.loads(line)
-                    if event["event"] == "progress":
-                        progressed = event["cases"]
-                        if args.verbose:
-                            print(f"  {kind}: {result.cases + progressed} cases", flush=True)
-                    elif event["event"] == "failure":
-                        print(f"  {kind}: new failure {event['signature']}", flush=True)
-                    elif event["event"] == "failure-final":
-                        failure = Failure(
-                            event["category"],
-                            event["signature"],
-                            event["message"],
-                            event["details"],
-                        )
-                        case = Case(event["name"], bytes.fromhex(event["data"]), event["variant"])
-                        result.failures.setdefault(failure.signature, (failure, case))
-                    elif event["event"] == "done":
-                        progressed = event["cases"]
-                        for name, count in event["counts"].items():
-                            result.counts[name] = result.counts.get(name, 0) + count
-                        finished = True
-            if worker.poll() is not None and not chunk:
+                event = json.loads(line)
+                if event["event"] == "progress":
+                    progressed = event["cases"]
+                    if args.verbose:
+                        print(f"  {kind}: {result.cases + progressed} cases", flush=True)
+                elif event["event"] == "failure":
+                    print(f"  {kind}: new failure {event['signature']}", flush=True)
+                elif event["event"] == "failure-final":
+                    failure = Failure(
+                        event["category"], event["signature"], event["message"], event["details"]
+                    )
+                    case = Case(event["name"], bytes.fromhex(event["data"]), event["variant"])
+                    result.failures.setdefault(failure.signature, (failure, case))
+                elif event["event"] == "done":
+                    progressed = event["cases"]
+                    for name, count in event["counts"].items():
+                        result.counts[name] = result.counts.get(name, 0) + count
+                    finished = True
+            if ended:
+                worker.wait()
                 break
             newest = _newest_case_time(workdir)
             if time.monotonic() - max(last_event, newest) > 10 * args.time_bound + 30:
@@ -1232,7 +1236,6 @@ def run_kind(kind: str, args: argparse.Namespace, out: Path) -> KindResult:
                 worker.wait()
                 _record_dead(result, workdir, "hang", "worker stopped reporting")
                 break
-            time.sleep(0.05)
         result.cases += progressed
         if not finished and worker.returncode not in (None, 0, -signal.SIGKILL):
             reason = (
@@ -1247,6 +1250,13 @@ def run_kind(kind: str, args: argparse.Namespace, out: Path) -> KindResult:
         shutil.rmtree(workdir, ignore_errors=True)
     result.seconds = time.monotonic() - start
     return result
+
+
+def _read_lines(stream: Any, lines: queue.Queue[str | None]) -> None:
+    """Put each line of ``stream`` on ``lines``, then None at its end (a reader thread)."""
+    for line in stream:
+        lines.put(line.strip())
+    lines.put(None)
 
 
 def _newest_case_time(workdir: Path) -> float:
