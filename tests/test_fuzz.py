@@ -40,6 +40,21 @@ def _load_harness() -> ModuleType:
 fuzz = _load_harness()
 
 
+SAMPLE = {"spec": 200, "obj": 300, "exemplar": 150, "metadata": 100, "state": 150}
+"""Cases per kind of the ``make test`` sample (about 60 s in all on the 2-core machine)."""
+
+
+@pytest.mark.parametrize("kind", fuzz.KINDS)
+def test_a_fixed_seed_sample_finds_no_failure(kind: str, tmp_path: Path) -> None:
+    report = fuzz.run_cases(kind, SAMPLE[kind], seed=29, workdir=tmp_path)
+    assert report.cases == SAMPLE[kind]
+    found = {
+        signature: f"{failure.message[:300]} (input {case.data[:200]!r})"
+        for signature, (failure, case) in report.failures.items()
+    }
+    assert found == {}
+
+
 def _refusal(error: BaseException, path: Path) -> str:
     text = str(error)
     assert "\n" not in text and "\r" not in text, text
