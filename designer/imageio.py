@@ -641,6 +641,30 @@ def write_image(
     write_images([path], n, spec, bits, render_info=render_info)
 
 
+def _read_error(*sources: Any, default: str) -> str:
+    """The first error message of ``sources`` (OpenImageIO, ImageInput), one line; ``default``
+    when none has one. A message that is not UTF-8 (OpenImageIO quotes bytes of a damaged
+    file; its binding cannot decode them) is reported as such, not raised."""
+    for source in sources:
+        try:
+            message = source.geterror()
+        except UnicodeDecodeError:
+            return "damaged file (the reader's error message is not UTF-8)"
+        if message:
+            return one_line(message)
+    return default
+
+
+def _attributes(spec: Any) -> dict[str, Any]:
+    """Every attribute of ``spec`` by name; one whose name or text is not UTF-8 is left out
+    (OpenImageIO's binding cannot decode it; no attribute this tool reads is such)."""
+    attributes: dict[str, Any] = {}
+    for attribute in spec.extra_attribs:
+        with contextlib.suppress(UnicodeDecodeError):
+            attributes[attribute.name] = _attribute_value(attribute.value)
+    return attributes
+
+
 def _attribute_value(value: Any) -> Any:
     if isinstance(value, bytes):
         return value.decode("utf-8", errors="replace")
@@ -676,7 +700,7 @@ def read_image(path: str | os.PathLike[str]) -> tuple[NDArray[np.float32], dict[
         raise ImageIOError(f"cannot read {shown}: {reason}")
     image_input = oiio.ImageInput.open(shown)
     if image_input is None:
-        message = one_line(oiio.geterror() or "unknown format")
+        message = _read_error(oiio, default="unknown format")
         raise ImageIOError(f"cannot read {shown}: {message}")
     try:
         spec = image_input.spec()
@@ -689,12 +713,13 @@ def read_image(path: str | os.PathLike[str]) -> tuple[NDArray[np.float32], dict[
             )
         pixels = image_input.read_image(oiio.FLOAT)
         if pixels is None:
-            message = one_line(image_input.geterror() or oiio.geterror() or "read failed")
+            message = _read_error(image_input, oiio, default="read failed")
             raise ImageIOError(f"cannot read {shown}: {message}")
-        metadata: dict[str, Any] = {
-            attribute.name: _attribute_value(attribute.value) for attribute in spec.extra_attribs
-        }
-        metadata["channelnames"] = tuple(spec.channelnames)
+        metadata = _attributes(spec)
+        try:
+            metadata["channelnames"] = tuple(spec.channelnames)
+        except UnicodeDecodeError as error:
+            raise ImageIOError(f"cannot read {shown}: channel names are not UTF-8") from error
         metadata["format"] = str(spec.format)
     finally:
         image_input.close()

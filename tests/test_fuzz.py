@@ -105,6 +105,19 @@ def test_a_header_declaring_a_huge_image_is_refused_before_reading(tmp_path: Pat
     assert "9000x9000 pixels" in text and f"allowed: at most {MAX_READ_VALUES} values" in text
 
 
+def test_an_image_whose_reader_error_is_not_utf8_is_refused_in_one_line(tmp_path: Path) -> None:
+    # fuzz exemplar: an EXR whose channel list's type name has a byte 0xf8 ("chli\xf8t"):
+    # OpenEXR quotes it in its error, and OpenImageIO's binding raised UnicodeDecodeError
+    # from geterror() out of read_image.
+    data = _image(tmp_path, "whole.exr", np.zeros((8, 8, 3)), "half")
+    assert data.count(b"chlist") == 1
+    path = tmp_path / "damaged.exr"
+    path.write_bytes(data.replace(b"chlist", b"chli\xf8t"))
+    with pytest.raises(ImageIOError) as caught:
+        load_exemplar(path)
+    assert "not UTF-8" in _refusal(caught.value, path)
+
+
 # --------------------------------------------------------------------------------------------
 # render --from IMAGE (designer.imageio.read_render_info, designer/cli/render.py)
 
