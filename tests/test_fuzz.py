@@ -118,6 +118,16 @@ def test_an_image_whose_reader_error_is_not_utf8_is_refused_in_one_line(tmp_path
     assert "not UTF-8" in _refusal(caught.value, path)
 
 
+def test_the_minimised_non_utf8_reproducer_is_refused_in_one_line(tmp_path: Path) -> None:
+    # bench/fuzz.py --kind exemplar --cases 10000 --seed 1, exemplar-01.exr as minimised: an
+    # EXR magic number, version 2, then an attribute name starting with byte 0xdc.
+    path = tmp_path / "exemplar-01.exr"
+    path.write_bytes(bytes.fromhex("762f310102000000dc0000"))
+    with pytest.raises(ImageIOError) as caught:
+        load_exemplar(path)
+    assert "not UTF-8" in _refusal(caught.value, path)
+
+
 # --------------------------------------------------------------------------------------------
 # render --from IMAGE (designer.imageio.read_render_info, designer/cli/render.py)
 
