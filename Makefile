@@ -84,7 +84,7 @@ bench: system-deps $(STAMP)
 docs: system-deps $(STAMP) $(DOCS_NODE_STAMP)
 	$(BIN)/sphinx-build -W --keep-going -b html -d build/docs/doctrees docs site
 
-# The README's figures, regenerated from the code (contact sheet of every preset, GUI
+# The README's and the docs' figures, regenerated from the code (contact sheet of every preset, GUI
 # screenshot, material mappings).
 docs-images: system-deps $(STAMP)
 	$(BIN)/python docs/make_images.py

@@ -1,6 +1,6 @@
 """Gabor Designer: spectral-domain design of procedural sparse Gabor noise.
 
-Public entry points (stable, see the README and ``CONTRACT.md``):
+Public entry points (stable, see ``docs/api/`` and ``CONTRACT.md``):
 
 - :func:`load_spec`, :func:`save_spec` (atomic), :func:`parse_spec`
 - :func:`render` (``backend`` "auto", "gpu" or "cpu") and :func:`evaluate`

@@ -89,7 +89,7 @@ def test_files_and_contents(baked: Any) -> None:
 
 def test_normal_map_agrees_with_finite_differences_of_the_height(baked: Any) -> None:
     """Decode the normal PNG and compare with normals computed here from the height EXR with
-    the README's scale: plane (x1 - x0) / k by (y1 - y0) / k object units,
+    the scale of docs/tileable.md: plane (x1 - x0) / k by (y1 - y0) / k object units,
     k = scale (x1 - x0) / 2, height material.height * t. Central differences on the 3 x 3
     tiled height (np.gradient, another code path than the bake's np.roll). Tolerance: 8-bit
     quantisation, 0.5 / 255 of the [-1, 1] range per component = 1 / 255, plus rounding."""
