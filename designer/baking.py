@@ -2,9 +2,10 @@
 (CONTRACT.md, "Texture-set bake").
 
 :func:`bake` renders the noise over ``view.window`` (periodic by default, so every map tiles)
-and derives the maps from it with the material's ramps (docs/spec-reference.md, "The material section"), with
-``t = clamp(0.5 + n / 6, 0, 1)`` (a phasor output, ``spec.output.mode == "phasor"``: its value
-``v = profile(arg Z)`` in [-1, 1] in place of ``n``, ``t = 0.5 + 0.5 v``):
+and derives the maps from it with the material's ramps (docs/spec-reference.md, "The
+``material`` section"), with ``t = clamp(0.5 + n / 6, 0, 1)`` (a phasor output,
+``spec.output.mode == "phasor"``: its value ``v = profile(arg Z)`` in [-1, 1] in place of
+``n``, ``t = 0.5 + 0.5 v``):
 
 ==========================  ==================================================================
 ``NAME_height.exr``         float32 ``n`` itself (one channel ``Y``), the spec embedded
