@@ -49,11 +49,11 @@ typecheck: $(STAMP)
 # pytest itself then fails every skip (tests/ci_guard.py).
 pytest: system-deps $(STAMP) $(NODE_STAMP) $(DOCS_NODE_STAMP)
 	@if command -v xvfb-run >/dev/null 2>&1; then \
-		xvfb-run -a -s '-screen 0 1600x1000x24' $(BIN)/python -m pytest; \
+		xvfb-run -a -s '-screen 0 1600x1000x24' $(BIN)/python -m pytest --durations=25; \
 	else \
 		case "$$(printf '%s' "$${CI:-}" | tr '[:upper:]' '[:lower:]')" in \
 		""|0|false|no|off) echo "note: no xvfb-run; the GUI tests will be skipped" >&2; \
-			$(BIN)/python -m pytest;; \
+			$(BIN)/python -m pytest --durations=25;; \
 		*) echo "error: CI=$$CI but xvfb-run is missing (Debian package xvfb, installed by" \
 			".ci/system-deps.sh): the GUI tests cannot run" >&2; exit 1;; \
 		esac; \
