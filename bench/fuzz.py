@@ -63,6 +63,7 @@ from __future__ import annotations
 import argparse
 import atexit
 import contextlib
+import functools
 import io
 import json
 import math
@@ -457,6 +458,7 @@ HUGE_INTEGERS = [
 EDGE_FLOATS = [0.0, -0.0, 5e-324, 1e-320, 1e-300, 1e300, 1.7976931348623157e308, -1e308, 1e-7]
 
 
+@functools.cache
 def hostile_scalars() -> st.SearchStrategy[Any]:
     """JSON scalars that break naive readers: huge and edge numbers, NaN and infinities, odd
     unicode (combining marks, right-to-left, NUL, lone surrogates), booleans and null."""
@@ -474,6 +476,7 @@ def hostile_scalars() -> st.SearchStrategy[Any]:
     )
 
 
+@functools.cache
 def hostile_json() -> st.SearchStrategy[Any]:
     """Any JSON-like value: hostile scalars nested in short lists and dicts."""
     return st.recursive(
@@ -584,10 +587,17 @@ def mutated_bytes(draw: st.DrawFn, base: bytes) -> bytes:
 # Strategies per kind
 
 
+@functools.cache
 def _preset_texts() -> list[bytes]:
     return [p.read_bytes() for p in sorted(PRESETS.glob("*.json"))]
 
 
+@functools.cache
+def _preset_documents() -> list[Any]:
+    return [json.loads(t) for t in _preset_texts()]
+
+
+@functools.cache
 def _spec_field_names() -> list[str]:
     names: set[str] = set()
 
@@ -609,7 +619,7 @@ def _spec_field_names() -> list[str]:
 def spec_cases() -> st.SearchStrategy[Case]:
     """Spec files: the presets mutated as JSON trees (most), as bytes, and random JSON or
     bytes; one case in ten also goes through the CLI's ``validate``."""
-    presets = [json.loads(t) for t in _preset_texts()]
+    presets = _preset_documents()
     names = _spec_field_names()
 
     @st.composite
@@ -901,8 +911,7 @@ def metadata_case(draw: st.DrawFn) -> Case:
     ``ImageDescription``), its metadata mutated: the render info and the spec as JSON trees
     (hostile width, height, window, channels, antialias), attributes dropped, of the wrong
     type (numbers, arrays) or not JSON; sometimes the file's bytes mutated too."""
-    presets = [json.loads(t) for t in _preset_texts()]
-    spec = draw(st.sampled_from(presets))
+    spec = draw(st.sampled_from(_preset_documents()))
     info = dict(RENDER_INFO)
     if draw(st.booleans()):
         info["channels"] = draw(st.sampled_from([["value"], ["value", "phase", "intensity"]]))
