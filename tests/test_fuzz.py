@@ -40,8 +40,9 @@ def _load_harness() -> ModuleType:
 fuzz = _load_harness()
 
 
-SAMPLE = {"spec": 200, "obj": 300, "exemplar": 150, "metadata": 100, "state": 150}
-"""Cases per kind of the ``make test`` sample (about 60 s in all on the 2-core machine)."""
+SAMPLE = {"spec": 300, "obj": 300, "exemplar": 300, "metadata": 200, "state": 300}
+"""Cases per kind of the ``make test`` sample: 44 s in all on the shared 2-core machine (load
+~7), 19 s of CPU."""
 
 
 @pytest.mark.parametrize("kind", fuzz.KINDS)
