@@ -939,7 +939,7 @@ def metadata_case(draw: st.DrawFn) -> Case:
     pixels = np.full((4, 4, channels), 0.5)
     try:
         data = write_test_image(_scratch / f"meta{extension}", pixels, pixel_type, attributes)
-    except (TypeError, ValueError, UnicodeError):  # an attribute OIIO's binding refuses
+    except (TypeError, ValueError, UnicodeError, RuntimeError):  # one OIIO refuses (NUL, ...)
         data = write_test_image(_scratch / f"meta{extension}", pixels, pixel_type, {})
     if draw(st.integers(0, 9)) == 0:
         data = draw(mutated_bytes(data))
