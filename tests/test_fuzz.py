@@ -68,6 +68,31 @@ def _image(tmp_path: Path, name: str, pixels: Any, pixel_type: str, **attributes
 
 
 # --------------------------------------------------------------------------------------------
+# Spec files (designer.spec.load_spec)
+
+
+def test_an_unknown_field_whose_name_holds_a_newline_is_refused_in_one_line(
+    tmp_path: Path,
+) -> None:
+    # bench/fuzz.py --kind spec --seed 104 (spec-01): an unknown key "\U0010f867 ®E\nß..."
+    # in "view" put a newline into str(SpecError), which promises one line per problem.
+    from designer.spec import SpecError, load_spec
+
+    preset = json.loads((ROOT / "presets" / "default.json").read_text(encoding="utf-8"))
+    preset["view"]["a\nb"] = 1
+    preset["kernel"]["\U0010f867"] = 2  # printable? no: a private-use character
+    path = tmp_path / "spec.json"
+    path.write_text(json.dumps(preset), encoding="utf-8")
+    with pytest.raises(SpecError) as caught:
+        load_spec(path)
+    _refusal(caught.value, path)
+    lines = caught.value.lines()
+    assert all("\n" not in line for line in lines), lines
+    assert f"{path}: kernel.'\\U0010f867': unknown field; allowed fields: " in "\n".join(lines)
+    assert f"{path}: view.'a\\nb': unknown field; allowed fields: " in "\n".join(lines)
+
+
+# --------------------------------------------------------------------------------------------
 # Exemplar images (designer.fit.load_exemplar, designer.imageio.read_image)
 
 

@@ -292,12 +292,16 @@ def string_value(value: object) -> str:
 
 
 def _field_path(loc: Sequence[int | str]) -> str:
+    """``kernel.bandwidth``, ``regions[1].frequency``; a name that is not printable (a
+    newline, a control or unassigned character: an unknown field in a hostile file) is shown
+    as its repr, so that the problem stays one line and names the field exactly."""
     path = ""
     for part in loc:
         if isinstance(part, int):
             path += f"[{part}]"
         else:
-            path += f".{part}" if path else str(part)
+            name = str(part) if str(part).isprintable() else repr(str(part))
+            path += f".{name}" if path else name
     return path
 
 
