@@ -542,7 +542,24 @@ Window = tuple[float, float, float, float]
 
 
 def check_image_size(width: int, height: int) -> tuple[int, int]:
-    """``(width, height)`` as ints, or a ValueError naming the bad one and the allowed range."""
+    """An image size, checked.
+
+    Parameters
+    ----------
+    width, height : int
+        Pixels, each an integer >= 1.
+
+    Returns
+    -------
+    (int, int)
+        ``(width, height)`` as Python ints.
+
+    Raises
+    ------
+    ValueError
+        Naming the bad one and the allowed range, e.g. ``width: 0 is out of range; allowed:
+        integer >= 1``.
+    """
     for label, value in (("width", width), ("height", height)):
         if not isinstance(value, int | np.integer) or value < 1:
             raise ValueError(f"{label}: {value!r} is out of range; allowed: integer >= 1")
@@ -551,6 +568,18 @@ def check_image_size(width: int, height: int) -> tuple[int, int]:
 
 def check_window(spec: NoiseSpec, window: ArrayLike | None) -> Window:
     """The window of a render: ``window``, else ``spec.view.window``; checked.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+        Its ``view.window`` is the default.
+    window : array_like of 4 float, optional
+        ``(x0, y0, x1, y1)``, noise units.
+
+    Returns
+    -------
+    Window
+        ``(x0, y0, x1, y1)`` as floats.
 
     Raises
     ------
@@ -620,6 +649,10 @@ class SampleGrid:
         params : NoiseParams, optional
             ``noise_params(spec)`` when the caller has it cached.
 
+        Returns
+        -------
+        SampleGrid
+
         Raises
         ------
         ValueError
@@ -643,6 +676,17 @@ class SampleGrid:
         """The tile of ``columns x rows`` pixels whose top-left pixel is (column x, row y).
 
         The tile keeps the whole grid's pixel filter, so tiles put together equal the whole.
+
+        Parameters
+        ----------
+        x, y : int
+            The tile's first column and row in this grid, pixels.
+        columns, rows : int
+            The tile's size, pixels (cut at the grid's edge).
+
+        Returns
+        -------
+        SampleGrid
         """
         return SampleGrid(
             self.params,

@@ -367,7 +367,17 @@ class GpuRenderer:
                 return image
 
     def params_of(self, spec: NoiseSpec) -> NoiseParams:
-        """``noise_params(spec)``, cached for the last few specs (specs are immutable)."""
+        """``noise_params(spec)``, cached for the last few specs (specs are immutable).
+
+        Parameters
+        ----------
+        spec : NoiseSpec
+
+        Returns
+        -------
+        NoiseParams
+            The same object for the same spec while it stays in the cache.
+        """
         try:
             params = self._params.pop(spec)
         except (KeyError, TypeError):  # TypeError: an unhashable stand-in spec
