@@ -20,6 +20,7 @@ from typer.testing import CliRunner
 import designer
 from designer import export
 from designer.cli import app
+from designer.gpu.blocks import scalar_uniforms
 from designer.gpu.shaderlib import ShaderIncludeError, flatten
 from designer.params import noise_params
 from designer.spec import NoiseSpec, load_spec, parse_spec
@@ -114,11 +115,11 @@ def test_glsl_export_bakes_the_renderers_numbers() -> None:
     spec = _spec()
     params = noise_params(spec)
     text = designer.export_shader(spec, "glsl")
-    cdf = _floats(text, "gn_poisson_cdf")
+    cdf = _floats(text, "_gn_poisson_cdf")
     assert cdf.tobytes() == params.poisson_cdf.tobytes()  # bit for bit
-    assert f"gn_poisson_cdf[{len(params.poisson_cdf)}]" in text
-    assert "const ivec4 gn_region_info = ivec4(2, 0, 0, 0);" in text
-    frequency = _floats(text, "gn_region_frequency").reshape(2, 4)
+    assert f"_gn_poisson_cdf[{len(params.poisson_cdf)}]" in text
+    assert "const ivec4 _gn_region_info = ivec4(2, 0, 0, 0);" in text
+    frequency = _floats(text, "_gn_region_frequency").reshape(2, 4)
     np.testing.assert_array_equal(
         frequency[:, 0], np.float32(params.regions.fc2_min)
     )  # Fc_min^2 in cycles per cell
@@ -126,7 +127,7 @@ def test_glsl_export_bakes_the_renderers_numbers() -> None:
     assert _floats(text, "GN_CELL_SIZE")[0] == np.float32(params.cell_size)
     seed_hash = re.search(r"const uint GN_SEED_HASH = (\d+)u;", text)
     assert seed_hash is not None
-    assert int(seed_hash.group(1)) == int(export.scalar_uniforms(params)["u_seed_hash"])
+    assert int(seed_hash.group(1)) == int(scalar_uniforms(params)["u_seed_hash"])
     stops = _floats(text, "GN_COLORMAP_STOPS").reshape(-1, 4)
     resolved = spec.colormap.resolved_stops()
     assert len(stops) == len(resolved)
@@ -155,10 +156,10 @@ def test_glsl_header_says_how_to_call_it_and_embeds_the_spec() -> None:
 
 
 # --------------------------------------------------------------------------------------------
-# baking and flattening
+# uniforms as constants, and flattening
 
 
-def test_bake_turns_uniforms_into_constants_and_refuses_missing_values() -> None:
+def test_uniforms_to_constants_and_refuses_missing_values() -> None:
     text = (
         "// uniform float u_rate; is documented here\n"
         "uniform float u_rate;  // per cell\n"
@@ -167,8 +168,9 @@ def test_bake_turns_uniforms_into_constants_and_refuses_missing_values() -> None
         "uniform ivec2 u_kept;\n"
         "float f() { return u_rate * gn_values[gn_info.x - 1] + float(u_kept.x); }\n"
     )
+    to_constants = export.uniforms_to_constants
     values = {"u_rate": 0.1, "gn_info": (3, 0, 0, 0), "gn_values": [1.0, 2.0, 0.5]}
-    baked = export.bake(text, values, keep=frozenset({"u_kept"}))
+    baked = to_constants(text, values, keep=frozenset({"u_kept"}))
     assert "const float GN_RATE = 0.10000000149011612;  // per cell" in baked
     assert "const ivec4 gn_info = ivec4(3, 0, 0, 0);" in baked
     assert "const float gn_values[3] = float[3](1.0, 2.0, 0.5);" in baked
@@ -177,13 +179,13 @@ def test_bake_turns_uniforms_into_constants_and_refuses_missing_values() -> None
     assert "// uniform float u_rate; is documented here" in baked  # comments untouched
     assert "GnTable" in baked and "{" not in baked.split("float f()")[0]
     with pytest.raises(ValueError, match="uniform float u_new: no value to bake"):
-        export.bake("uniform float u_new;\n", {})
+        to_constants("uniform float u_new;\n", {})
     with pytest.raises(ValueError, match="uniform block GnTable: no value for gn_values"):
-        export.bake(text, {"u_rate": 1.0, "gn_info": (1, 0, 0, 0)}, frozenset({"u_kept"}))
+        to_constants(text, {"u_rate": 1.0, "gn_info": (1, 0, 0, 0)}, frozenset({"u_kept"}))
     with pytest.raises(ValueError, match="expected 4 components for ivec4"):
-        export.bake(text, {**values, "gn_info": (1, 2)}, frozenset({"u_kept"}))
+        to_constants(text, {**values, "gn_info": (1, 2)}, frozenset({"u_kept"}))
     with pytest.raises(ValueError, match="constant name GN_RATE is already taken"):
-        export.bake("uniform float u_rate;\nconst float GN_RATE = 1.0;\n", {"u_rate": 2.0})
+        to_constants("uniform float u_rate;\nconst float GN_RATE = 1.0;\n", {"u_rate": 2.0})
 
 
 def test_flatten_inlines_each_file_once_without_guards_or_markers() -> None:

@@ -1,13 +1,20 @@
 """Byte layouts of the shader library's uniform blocks and pixel tables (no OpenGL needed).
 
-Each function returns exactly the bytes a block declared in ``shaders/lib/*.glsl`` expects
-(std140), built from :class:`designer.params.NoiseParams`, so the packing is testable
-without a context.
+The uniform blocks are data: a :class:`UniformBlock` lists its members (name, GLSL type,
+array length) as ``shaders/lib/*.glsl`` declares them, and one std140 packer
+(:meth:`UniformBlock.pack`, :func:`std140_layout`) turns member values into the bytes the
+renderer uploads. :func:`poisson_members` and :func:`regions_members` give the members'
+values for a :class:`designer.params.NoiseParams`, by name; the renderer packs them
+(:func:`poisson_block`, :func:`regions_block`), the exporter bakes them into constants
+(:mod:`designer.export`). So the packing is testable without a context, and both read the
+same values.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -24,17 +31,257 @@ from ..prng import pcg
 
 __all__ = [
     "MAX_REGIONS",
+    "POISSON_BLOCK",
     "POISSON_BLOCK_BYTES",
     "POISSON_GUIDE",
+    "REGIONS_BLOCK",
     "REGIONS_BLOCK_BYTES",
+    "BlockMember",
+    "MemberLayout",
+    "UniformBlock",
     "axis_table",
     "filter_uniforms",
     "pixel_table",
     "poisson_block",
+    "poisson_members",
     "program_switches",
     "regions_block",
+    "regions_members",
     "scalar_uniforms",
+    "std140_layout",
 ]
+
+
+# --------------------------------------------------------------------------------------------
+# std140
+
+
+_COMPONENT_TYPES: dict[str, tuple[str, int]] = {}
+"""GLSL scalar or vector type -> (component dtype, component count)."""
+for _prefix, _dtype in (("", "float32"), ("i", "int32"), ("u", "uint32"), ("b", "uint32")):
+    _scalar = {"": "float", "i": "int", "u": "uint", "b": "bool"}[_prefix]
+    _COMPONENT_TYPES[_scalar] = (_dtype, 1)
+    for _size in (2, 3, 4):
+        _COMPONENT_TYPES[f"{_prefix}vec{_size}"] = (_dtype, _size)
+
+
+@dataclass(frozen=True)
+class BlockMember:
+    """One member of a uniform block, as the GLSL declaration spells it.
+
+    Attributes
+    ----------
+    name : str
+        The GLSL name, e.g. ``"_gn_poisson_cdf"``.
+    glsl_type : str
+        A scalar or vector type: ``float``, ``int``, ``uint``, ``bool``, ``vecN``,
+        ``ivecN``, ``uvecN`` or ``bvecN`` (N = 2, 3, 4).
+    length : int or None
+        Array length; None for a member that is not an array.
+    """
+
+    name: str
+    glsl_type: str
+    length: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.glsl_type not in _COMPONENT_TYPES:
+            allowed = ", ".join(sorted(_COMPONENT_TYPES))
+            raise ValueError(f"{self.name}: GLSL type {self.glsl_type!r}; allowed: {allowed}")
+        if self.length is not None and self.length < 1:
+            raise ValueError(f"{self.name}: array length {self.length}; allowed: >= 1")
+
+    @property
+    def dtype(self) -> np.dtype:
+        """The component type as numpy stores it (bool as a uint32 0 or 1)."""
+        return np.dtype(_COMPONENT_TYPES[self.glsl_type][0])
+
+    @property
+    def components(self) -> int:
+        """Components per item: 1 for a scalar, N for a vecN."""
+        return _COMPONENT_TYPES[self.glsl_type][1]
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Shape of the member's value: ``()``, ``(N,)``, ``(L,)`` or ``(L, N)``."""
+        item = (self.components,) if self.components > 1 else ()
+        return item if self.length is None else (self.length, *item)
+
+
+@dataclass(frozen=True)
+class MemberLayout:
+    """Where std140 puts a member in the block's bytes.
+
+    Attributes
+    ----------
+    offset : int
+        Byte offset of the member (of its first item, for an array).
+    stride : int
+        Bytes from one array item to the next (std140: the item's size rounded up to 16);
+        for a member that is not an array, its size.
+    size : int
+        Bytes the member spans, ``stride * length`` for an array (padding included).
+    """
+
+    offset: int
+    stride: int
+    size: int
+
+
+def _round_up(value: int, alignment: int) -> int:
+    return -(-value // alignment) * alignment
+
+
+def std140_layout(members: tuple[BlockMember, ...]) -> tuple[tuple[MemberLayout, ...], int]:
+    """Member offsets and the block size under the std140 rules (OpenGL 4.6, 7.6.2.2).
+
+    A scalar is aligned to 4 bytes, a two-component vector to 8, a three- or four-component
+    vector to 16 (a ``vec3`` takes 12 bytes, so a following scalar may fill its last 4).
+    Array items are aligned and strided to 16 bytes whatever their type (``float a[4]``
+    takes 64 bytes), and the member after an array starts at 16-byte alignment. The block's
+    size is rounded up to 16.
+
+    Parameters
+    ----------
+    members : tuple of BlockMember
+        In declaration order.
+
+    Returns
+    -------
+    layouts : tuple of MemberLayout
+        One per member, in order.
+    size : int
+        The block's size, bytes.
+    """
+    layouts: list[MemberLayout] = []
+    offset = 0
+    for member in members:
+        size = 4 * member.components
+        alignment = 4 if member.components == 1 else 8 if member.components == 2 else 16
+        if member.length is not None:
+            alignment = _round_up(alignment, 16)
+            stride = _round_up(size, 16)
+            offset = _round_up(offset, alignment)
+            layouts.append(MemberLayout(offset, stride, stride * member.length))
+            offset += stride * member.length
+        else:
+            offset = _round_up(offset, alignment)
+            layouts.append(MemberLayout(offset, size, size))
+            offset += size
+    return tuple(layouts), _round_up(offset, 16)
+
+
+@dataclass(frozen=True)
+class UniformBlock:
+    """A uniform block of the shader library as data, with its std140 packer.
+
+    Attributes
+    ----------
+    name : str
+        The GLSL block name, e.g. ``"GnPoisson"``.
+    source : str
+        The library file that declares it (shaders root-relative), e.g.
+        ``"lib/poisson.glsl"``; a test checks the declaration against :attr:`members`.
+    members : tuple of BlockMember
+        In declaration order.
+    """
+
+    name: str
+    source: str
+    members: tuple[BlockMember, ...]
+
+    @property
+    def layout(self) -> dict[str, MemberLayout]:
+        """Each member's std140 place, by name."""
+        layouts, _ = std140_layout(self.members)
+        return {member.name: place for member, place in zip(self.members, layouts, strict=True)}
+
+    @property
+    def size(self) -> int:
+        """The block's size in bytes (std140)."""
+        return std140_layout(self.members)[1]
+
+    def member(self, name: str) -> BlockMember:
+        """The member called ``name``.
+
+        Raises
+        ------
+        KeyError
+            If the block has no such member.
+        """
+        for member in self.members:
+            if member.name == name:
+                return member
+        raise KeyError(f"uniform block {self.name} has no member {name!r}")
+
+    def _view(self, buffer: NDArray[np.uint8], member: BlockMember) -> NDArray[np.generic]:
+        """A strided numpy view of ``member`` in the block's bytes (shape ``member.shape``)."""
+        place = self.layout[member.name]
+        strides: tuple[int, ...] = (member.dtype.itemsize,) if member.components > 1 else ()
+        if member.length is not None:
+            strides = (place.stride, *strides)
+        return np.ndarray(
+            member.shape, dtype=member.dtype, buffer=buffer, offset=place.offset, strides=strides
+        )
+
+    def pack(self, values: Mapping[str, ArrayLike]) -> bytes:
+        """The block's std140 bytes from a value per member.
+
+        Parameters
+        ----------
+        values : mapping of str to array_like
+            Every member's value by name, of the member's :attr:`BlockMember.shape` (a
+            ``vec4 a[16]`` takes shape (16, 4)); cast to the member's component type. Padding
+            bytes are zero.
+
+        Returns
+        -------
+        data : bytes
+            :attr:`size` bytes.
+
+        Raises
+        ------
+        ValueError
+            For a missing or unknown member, or a value of the wrong shape.
+        """
+        unknown = sorted(set(values) - {member.name for member in self.members})
+        if unknown:
+            raise ValueError(f"uniform block {self.name}: no member {', '.join(unknown)}")
+        buffer = np.zeros(self.size, dtype=np.uint8)
+        for member in self.members:
+            if member.name not in values:
+                raise ValueError(f"uniform block {self.name}: no value for {member.name}")
+            value = np.asarray(values[member.name])
+            if value.shape != member.shape:
+                raise ValueError(
+                    f"uniform block {self.name}: {member.name} has shape {value.shape}; "
+                    f"expected {member.shape} ({member.glsl_type}"
+                    + (f"[{member.length}])" if member.length is not None else ")")
+                )
+            self._view(buffer, member)[...] = value.astype(member.dtype, casting="unsafe")
+        return buffer.tobytes()
+
+    def unpack(self, data: bytes) -> dict[str, NDArray[np.generic]]:
+        """The member values of std140 bytes (the inverse of :meth:`pack`).
+
+        Parameters
+        ----------
+        data : bytes
+            :attr:`size` bytes.
+
+        Returns
+        -------
+        values : dict of str to ndarray
+            Each member's value by name, of the member's :attr:`BlockMember.shape`.
+        """
+        if len(data) != self.size:
+            raise ValueError(f"uniform block {self.name}: {len(data)} bytes; expected {self.size}")
+        buffer = np.frombuffer(data, dtype=np.uint8)
+        return {member.name: self._view(buffer, member).copy() for member in self.members}
+
+
+# --------------------------------------------------------------------------------------------
+# The library's blocks
 
 
 MAX_REGIONS = 16
@@ -43,21 +290,47 @@ MAX_REGIONS = 16
 POISSON_GUIDE = 64
 """Entries of the Poisson guide table (``GN_POISSON_GUIDE`` in ``lib/poisson.glsl``)."""
 
-POISSON_BLOCK_BYTES = 16 + 16 * MAX_POISSON_TABLE + 4 * POISSON_GUIDE
-"""Size of the ``GnPoisson`` block, bytes."""
+POISSON_BLOCK = UniformBlock(
+    "GnPoisson",
+    "lib/poisson.glsl",
+    (
+        BlockMember("_gn_poisson_info", "ivec4"),
+        BlockMember("_gn_poisson_cdf", "float", MAX_POISSON_TABLE),
+        BlockMember("_gn_poisson_guide", "ivec4", POISSON_GUIDE // 4),
+    ),
+)
+"""``GnPoisson`` (``lib/poisson.glsl``): ``ivec4 info`` (x = table size K),
+``float cdf[GN_MAX_POISSON]`` (std140 array stride 16 bytes), ``ivec4 guide[16]``."""
 
-REGIONS_BLOCK_BYTES = 16 + 4 * MAX_REGIONS + 2 * 16 * MAX_REGIONS
-"""Size of the ``GnRegions`` block, bytes."""
+REGIONS_BLOCK = UniformBlock(
+    "GnRegions",
+    "lib/regions.glsl",
+    (
+        BlockMember("_gn_region_info", "ivec4"),
+        BlockMember("_gn_region_cumulative", "vec4", MAX_REGIONS // 4),
+        BlockMember("_gn_region_frequency", "vec4", MAX_REGIONS),
+        BlockMember("_gn_region_direction", "vec4", MAX_REGIONS),
+    ),
+)
+"""``GnRegions`` (``lib/regions.glsl``): ``ivec4 info`` (x = region count),
+``vec4 cumulative[4]``, ``vec4 frequency[16]``, ``vec4 direction[16]``."""
+
+POISSON_BLOCK_BYTES = POISSON_BLOCK.size
+"""Size of the ``GnPoisson`` block, bytes (``16 + 16 * MAX_POISSON_TABLE + 4 * POISSON_GUIDE``)."""
+
+REGIONS_BLOCK_BYTES = REGIONS_BLOCK.size
+"""Size of the ``GnRegions`` block, bytes (``16 + 4 * MAX_REGIONS + 2 * 16 * MAX_REGIONS``)."""
 
 _POISSON_PADDING = 2.0  # > any unit draw
 
 
-def poisson_block(params: NoiseParams) -> bytes:
-    """The ``GnPoisson`` block (std140, :data:`POISSON_BLOCK_BYTES` bytes).
+def poisson_members(params: NoiseParams) -> dict[str, NDArray[np.generic]]:
+    """The ``GnPoisson`` block's member values (:data:`POISSON_BLOCK`), by name.
 
-    Layout: ``ivec4 info`` (x = table size K), ``float cdf[GN_MAX_POISSON]`` with the std140
-    array stride of 16 bytes, padded with 2.0, then ``ivec4 guide[POISSON_GUIDE / 4]`` with
-    ``guide[m] = #{j : cdf[j] <= m / POISSON_GUIDE}`` (where the count search starts).
+    ``_gn_poisson_info`` = ``(K, 0, 0, 0)`` with K the table size; ``_gn_poisson_cdf``
+    (shape (``MAX_POISSON_TABLE``,), float32) the CDF table padded with 2.0;
+    ``_gn_poisson_guide`` (shape (16, 4), int32) ``guide[m] = #{j : cdf[j] <= m /
+    POISSON_GUIDE}`` (where the count search starts), 4 per ivec4.
 
     Parameters
     ----------
@@ -65,29 +338,29 @@ def poisson_block(params: NoiseParams) -> bytes:
 
     Returns
     -------
-    data : bytes
+    values : dict of str to ndarray
     """
     table = params.poisson_cdf
     size = len(table)
     if not 1 <= size <= MAX_POISSON_TABLE:
         raise ValueError(f"poisson_cdf: {size} entries; allowed: 1 to {MAX_POISSON_TABLE}")
-    info = np.array([size, 0, 0, 0], dtype=np.int32)
-    cdf = np.zeros((MAX_POISSON_TABLE, 4), dtype=np.float32)
-    cdf[:, 0] = _POISSON_PADDING
-    cdf[:size, 0] = table
+    cdf = np.full(MAX_POISSON_TABLE, _POISSON_PADDING, dtype=np.float32)
+    cdf[:size] = table
     levels = np.arange(POISSON_GUIDE, dtype=np.float32) / np.float32(POISSON_GUIDE)
     guide = np.searchsorted(table, levels, side="right").astype(np.int32)
-    return info.tobytes() + cdf.tobytes() + guide.tobytes()
+    return {
+        "_gn_poisson_info": np.array([size, 0, 0, 0], dtype=np.int32),
+        "_gn_poisson_cdf": cdf,
+        "_gn_poisson_guide": guide.reshape(-1, 4),
+    }
 
 
-def regions_block(params: NoiseParams) -> bytes:
-    """The ``GnRegions`` block (std140, :data:`REGIONS_BLOCK_BYTES` bytes).
+def poisson_block(params: NoiseParams) -> bytes:
+    """The ``GnPoisson`` block's std140 bytes (:data:`POISSON_BLOCK_BYTES` bytes).
 
-    Layout: ``ivec4 info`` (x = region count), ``vec4 cumulative[4]`` (16 cumulative weights,
-    4 per vec4, last used entry 2.0), ``vec4 frequency[16]`` = ``(Fc_min^2, Fc span^2,
-    theta_min, theta span)`` with the angles in turns (radians / 2 pi), and
-    ``vec4 direction[16]`` = ``(cos theta_min, sin theta_min, sin phi_min, sin phi span)``;
-    frequencies in cycles per cell.
+    Layout: ``ivec4 info`` (x = table size K), ``float cdf[GN_MAX_POISSON]`` with the std140
+    array stride of 16 bytes, padded with 2.0, then ``ivec4 guide[POISSON_GUIDE / 4]``
+    (:func:`poisson_members`).
 
     Parameters
     ----------
@@ -97,11 +370,31 @@ def regions_block(params: NoiseParams) -> bytes:
     -------
     data : bytes
     """
+    return POISSON_BLOCK.pack(poisson_members(params))
+
+
+def regions_members(params: NoiseParams) -> dict[str, NDArray[np.generic]]:
+    """The ``GnRegions`` block's member values (:data:`REGIONS_BLOCK`), by name.
+
+    ``_gn_region_info`` = ``(count, 0, 0, 0)``; ``_gn_region_cumulative`` (shape (4, 4)) the
+    16 cumulative weights, 4 per vec4, unused entries 2.0; ``_gn_region_frequency`` (shape
+    (16, 4)) = ``(Fc_min^2, Fc span^2, theta_min, theta span)`` with the angles in turns
+    (radians / 2 pi); ``_gn_region_direction`` (shape (16, 4)) = ``(cos theta_min,
+    sin theta_min, sin phi_min, sin phi span)``; frequencies in cycles per cell, unused rows 0,
+    all float32.
+
+    Parameters
+    ----------
+    params : NoiseParams
+
+    Returns
+    -------
+    values : dict of str to ndarray
+    """
     table = params.regions
     count = len(table.cumulative)
     if not 1 <= count <= MAX_REGIONS:
         raise ValueError(f"regions: {count} regions; allowed: 1 to {MAX_REGIONS}")
-    info = np.array([count, 0, 0, 0], dtype=np.int32)
     cumulative = np.full(MAX_REGIONS, 2.0, dtype=np.float32)
     cumulative[:count] = table.cumulative
     frequency = np.zeros((MAX_REGIONS, 4), dtype=np.float32)
@@ -114,7 +407,30 @@ def regions_block(params: NoiseParams) -> bytes:
         [np.cos(table.theta_min), np.sin(table.theta_min), table.sin_phi_min, table.sin_phi_span],
         axis=1,
     )
-    return info.tobytes() + cumulative.tobytes() + frequency.tobytes() + direction.tobytes()
+    return {
+        "_gn_region_info": np.array([count, 0, 0, 0], dtype=np.int32),
+        "_gn_region_cumulative": cumulative.reshape(-1, 4),
+        "_gn_region_frequency": frequency,
+        "_gn_region_direction": direction,
+    }
+
+
+def regions_block(params: NoiseParams) -> bytes:
+    """The ``GnRegions`` block's std140 bytes (:data:`REGIONS_BLOCK_BYTES` bytes).
+
+    Layout: ``ivec4 info`` (x = region count), ``vec4 cumulative[4]`` (16 cumulative weights,
+    4 per vec4, last used entry 2.0), ``vec4 frequency[16]`` and ``vec4 direction[16]``
+    (:func:`regions_members`).
+
+    Parameters
+    ----------
+    params : NoiseParams
+
+    Returns
+    -------
+    data : bytes
+    """
+    return REGIONS_BLOCK.pack(regions_members(params))
 
 
 def program_switches(params: NoiseParams) -> dict[str, None]:

@@ -2,9 +2,9 @@
 //
 // Public:
 //   block GnPoisson (std140, binding GN_BINDING_POISSON = 0)
-//       ivec4 gn_poisson_info;                          x: table size K
-//       float gn_poisson_cdf[GN_MAX_POISSON];           cdf[j] = P(N <= j); padded with 2.0
-//       ivec4 gn_poisson_guide[GN_POISSON_GUIDE / 4];   guide[m] = #{ j : cdf[j] <= m / 64 },
+//       ivec4 _gn_poisson_info;                         x: table size K
+//       float _gn_poisson_cdf[GN_MAX_POISSON];          cdf[j] = P(N <= j); padded with 2.0
+//       ivec4 _gn_poisson_guide[GN_POISSON_GUIDE / 4];  guide[m] = #{ j : cdf[j] <= m / 64 },
 //                                                       4 per ivec4
 //   int gn_poisson_count(float u)                       #{ j : cdf[j] <= u } for u in [0, 1)
 //
@@ -19,16 +19,16 @@
 #endif
 
 layout(std140, binding = GN_BINDING_POISSON) uniform GnPoisson {
-    ivec4 gn_poisson_info;
-    float gn_poisson_cdf[GN_MAX_POISSON];
-    ivec4 gn_poisson_guide[GN_POISSON_GUIDE / 4];
+    ivec4 _gn_poisson_info;
+    float _gn_poisson_cdf[GN_MAX_POISSON];
+    ivec4 _gn_poisson_guide[GN_POISSON_GUIDE / 4];
 };
 
 int gn_poisson_count(float u) {
     int level = int(u * float(GN_POISSON_GUIDE));  // exact: a power-of-two scale, then floor
-    int count = gn_poisson_guide[level >> 2][level & 3];
+    int count = _gn_poisson_guide[level >> 2][level & 3];
     // terminates: cdf[K - 1] = 1.0 > u
-    while (gn_poisson_cdf[count] <= u) {
+    while (_gn_poisson_cdf[count] <= u) {
         ++count;
     }
     return count;

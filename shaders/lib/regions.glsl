@@ -4,13 +4,13 @@
 //
 // Public:
 //   block GnRegions (std140, binding GN_BINDING_REGIONS = 1), up to GN_MAX_REGIONS = 16:
-//       ivec4 gn_region_info;                           x: number of regions
-//       vec4  gn_region_cumulative[GN_MAX_REGIONS / 4]; cumulative weights, 4 per vec4; the
+//       ivec4 _gn_region_info;                          x: number of regions
+//       vec4  _gn_region_cumulative[GN_MAX_REGIONS / 4]; cumulative weights, 4 per vec4; the
 //                                                       last region's entry is 2.0
-//       vec4  gn_region_frequency[GN_MAX_REGIONS];      (Fc_min^2, Fc_max^2 - Fc_min^2,
+//       vec4  _gn_region_frequency[GN_MAX_REGIONS];     (Fc_min^2, Fc_max^2 - Fc_min^2,
 //                                                        theta_min, theta_max - theta_min),
 //                                                        the angles in turns (radians / 2 pi)
-//       vec4  gn_region_direction[GN_MAX_REGIONS];      (cos theta_min, sin theta_min,
+//       vec4  _gn_region_direction[GN_MAX_REGIONS];     (cos theta_min, sin theta_min,
 //                                                        sin phi_min, sin phi_max - sin phi_min)
 //   int  gn_region_choose(float u)                     first region i with u < cumulative[i]
 //   vec2 gn_region_frequency2(int region, float u_f, float u_theta)
@@ -32,10 +32,10 @@
 #endif
 
 layout(std140, binding = GN_BINDING_REGIONS) uniform GnRegions {
-    ivec4 gn_region_info;
-    vec4 gn_region_cumulative[GN_MAX_REGIONS / 4];
-    vec4 gn_region_frequency[GN_MAX_REGIONS];
-    vec4 gn_region_direction[GN_MAX_REGIONS];
+    ivec4 _gn_region_info;
+    vec4 _gn_region_cumulative[GN_MAX_REGIONS / 4];
+    vec4 _gn_region_frequency[GN_MAX_REGIONS];
+    vec4 _gn_region_direction[GN_MAX_REGIONS];
 };
 
 int gn_region_choose(float u) {
@@ -43,8 +43,8 @@ int gn_region_choose(float u) {
     return 0;
 #else
     int region = 0;
-    int last = gn_region_info.x - 1;
-    while (region < last && u >= gn_region_cumulative[region >> 2][region & 3]) {
+    int last = _gn_region_info.x - 1;
+    while (region < last && u >= _gn_region_cumulative[region >> 2][region & 3]) {
         ++region;
     }
     return region;
@@ -54,9 +54,9 @@ int gn_region_choose(float u) {
 // (cos theta, sin theta) of an orientation draw.
 vec2 gn_region_orientation(int region, float u_theta) {
 #if defined GN_FIXED_ORIENTATION
-    return gn_region_direction[region].xy;
+    return _gn_region_direction[region].xy;
 #else
-    vec4 table = gn_region_frequency[region];
+    vec4 table = _gn_region_frequency[region];
     float turns = table.z + u_theta * table.w;
     return vec2(gn_cos_cycles(turns), gn_sin_cycles(turns));
 #endif
@@ -64,7 +64,7 @@ vec2 gn_region_orientation(int region, float u_theta) {
 
 // Fc = sqrt(Fc_min^2 + u_f * (Fc_max^2 - Fc_min^2)), cycles per cell.
 float gn_region_magnitude(int region, float u_f) {
-    vec4 table = gn_region_frequency[region];
+    vec4 table = _gn_region_frequency[region];
 #if defined GN_FIXED_FREQUENCY
     return sqrt(table.x);
 #else
@@ -77,7 +77,7 @@ vec2 gn_region_frequency2(int region, float u_f, float u_theta) {
 }
 
 vec3 gn_region_frequency3(int region, float u_f, float u_theta, float u_phi) {
-    vec4 direction = gn_region_direction[region];
+    vec4 direction = _gn_region_direction[region];
     float magnitude = gn_region_magnitude(region, u_f);
 #if defined GN_FIXED_ELEVATION
     float sin_phi = direction.z;

@@ -1,0 +1,287 @@
+"""Export a design as a self-contained shader: a GLSL library, a ShaderToy pass, a WebGL page.
+
+Contract: "Exported shaders". Every target is generated from the project's own GLSL library
+(``shaders/lib``) and the export templates (``shaders/export``), so the exported noise uses the
+same hash, random stream, Poisson table, region sampling and truncation test as the renderer
+(:mod:`designer.export.program`):
+
+1. :func:`designer.gpu.shaderlib.flatten` inlines the includes, each file once, without
+   include guards or ``#line`` markers.
+2. *Uniforms as constants*: every ``uniform`` the text declares becomes a ``const`` with the
+   spec's value (``uniform float u_inv_sigma;`` -> ``const float GN_INV_SIGMA = ...;`` and
+   every use of ``u_inv_sigma`` renamed), every uniform block becomes ``const`` declarations
+   of its members (``_gn_poisson_cdf``, ``_gn_region_frequency``, ...), sized to the spec
+   (:func:`uniforms_to_constants`). The values are the renderer's own: the block members by
+   name from :func:`designer.gpu.blocks.poisson_members` and
+   :func:`~designer.gpu.blocks.regions_members` (what the renderer packs with the std140
+   packer of :class:`designer.gpu.blocks.UniformBlock`), the plain uniforms from
+   :func:`~designer.gpu.blocks.scalar_uniforms`, written as exact float32 literals
+   (:mod:`designer.export.uniforms`). A uniform without a value is an error, so a new uniform
+   in the library cannot silently stay unset. Only the WebGL page keeps its view uniforms.
+3. Portability: ``precise`` (GLSL 4.00 / ES 3.20) becomes ``GN_PRECISE``, defined as
+   ``precise`` where the version has it and empty elsewhere; backslash-continued macro lines
+   are joined (GLSL 3.30 has no line continuation); only the ``#define`` lines the text uses
+   are emitted, with the renderer's compile-time switches for the spec.
+4. The header comments and page are Jinja2 templates in ``shaders/export``
+   (:mod:`designer.export.templates`).
+
+Periodic noise (spec v3 ``view.periodic``) exports with ``GN_PERIODIC`` defined (the
+renderer's switch): the library's hash then takes cells modulo ``GN_PERIOD_CELLS`` and scales
+offsets by ``GN_CELL_SCALE``, as in the renderer. What the renderer's pixel tables do on the
+CPU the export does in ``shaders/export/split.glsl``: the point form reduces ``p.xy`` modulo
+``GN_PERIOD`` in float32 and splits it with the periodic cell sides
+(``GN_PERIODIC_CELL_SIZE = P / k``, :func:`designer.params.split_periodic` in float32), and
+every cell form wraps its cells to ``cell mod k`` plus ``k * ceil((2R + 1) / k)`` (so the
+hash's ``uvec2(cell) % k`` sees no negative cell). The ShaderToy and WebGL views use the
+per-axis cell sides and split their centre with :func:`designer.params.split_axis`.
+
+One module per target (:mod:`designer.export.glsl`, :mod:`~designer.export.shadertoy`,
+:mod:`~designer.export.webgl`), each a function ``(spec, params) -> str``; a new target is a
+module and a row of :data:`TARGETS`.
+
+Public names
+------------
+TARGETS, ExportTarget
+    The targets (``glsl``, ``shadertoy``, ``webgl``) with their default file suffixes.
+export_shader(spec, target) -> str
+    The exported text.
+write_shader(spec, path, target=None)
+    Write it atomically (target from the file name when omitted).
+target_for_path, default_filename
+    File-name helpers (for the CLI and the GUI's *Export shader...*).
+PUBLIC_FUNCTIONS
+    The GLSL functions an exported shader offers its user (``gn_*``); the library's own
+    functions are ``_gn_*``.
+uniforms_to_constants
+    The uniforms-to-constants rewrite of a GLSL text.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+from ..atomic import write_text
+from ..params import NoiseParams, noise_params
+from .glsl import export_glsl
+from .shadertoy import export_shadertoy
+from .uniforms import uniforms_to_constants
+from .webgl import export_webgl
+
+if TYPE_CHECKING:
+    from ..spec import NoiseSpec
+
+__all__ = [
+    "PUBLIC_FUNCTIONS",
+    "TARGETS",
+    "TARGET_NAMES",
+    "ExportTarget",
+    "default_filename",
+    "export_shader",
+    "target_for_path",
+    "uniforms_to_constants",
+    "write_shader",
+]
+
+PUBLIC_FUNCTIONS: tuple[str, ...] = (
+    "gn_noise",
+    "gn_noise_colormap",
+    "gn_noise_plane",
+    "gn_colormap",
+    "gn_display_unit",
+)
+"""The GLSL functions of an exported shader meant for its user (``shaders/export/noise*.glsl``,
+``lib/colormap_lookup.glsl``): the noise, its colour, the noise on the view plane, the
+colormap and the display mapping ``clamp(0.5 + n / 6, 0, 1)``. Every other function of an
+exported file is the library's (``_gn_*``, private; its names may change between versions)."""
+
+
+@dataclass(frozen=True)
+class ExportTarget:
+    """One kind of exported shader.
+
+    Attributes
+    ----------
+    name : str
+        ``"glsl"``, ``"shadertoy"`` or ``"webgl"`` (the CLI's ``--target``).
+    suffix : str
+        Default file-name suffix, e.g. ``".shadertoy.glsl"``; :func:`target_for_path` picks
+        the target of a file name by it.
+    extension : str
+        The file type (last extension, ``".glsl"`` or ``".html"``), for file dialogs.
+    label : str
+        One line for menus and ``--help``.
+    render : callable
+        ``render(spec, params) -> str``, the target's text for a spec and its
+        ``noise_params`` (the target's module, e.g. :func:`designer.export.glsl.export_glsl`).
+    """
+
+    name: str
+    suffix: str
+    extension: str
+    label: str
+    render: Callable[[NoiseSpec, NoiseParams], str] = field(repr=False, compare=False)
+
+
+TARGETS: tuple[ExportTarget, ...] = (
+    ExportTarget(
+        "glsl", ".glsl", ".glsl", "GLSL library (#version 330+): gn_noise, no uniforms",
+        export_glsl,
+    ),
+    ExportTarget(
+        "shadertoy", ".shadertoy.glsl", ".glsl", "ShaderToy image pass (GLSL ES 3.00 mainImage)",
+        export_shadertoy,
+    ),
+    ExportTarget(
+        "webgl", ".html", ".html", "Standalone WebGL2 page with pan and zoom", export_webgl
+    ),
+)
+"""The export targets, in menu order."""
+
+TARGET_NAMES: tuple[str, ...] = tuple(target.name for target in TARGETS)
+"""``("glsl", "shadertoy", "webgl")``."""
+
+
+def _target(target: str | ExportTarget) -> ExportTarget:
+    name = target.name if isinstance(target, ExportTarget) else target
+    for candidate in TARGETS:
+        if candidate.name == name:
+            return candidate
+    allowed = ", ".join(TARGET_NAMES)
+    raise ValueError(f"target: {name!r} is not allowed; expected one of {allowed}")
+
+
+def target_for_path(path: str | os.PathLike[str]) -> ExportTarget:
+    """The target a file name asks for, by its suffix (the longest that matches).
+
+    Parameters
+    ----------
+    path : str or path-like
+        e.g. ``"wood.shadertoy.glsl"`` (shadertoy), ``"wood.html"`` (webgl), ``"wood.glsl"``
+        (glsl); ``.htm`` counts as ``.html``, ``.frag`` as ``.glsl``.
+
+    Returns
+    -------
+    ExportTarget
+
+    Raises
+    ------
+    ValueError
+        If the suffix names no target.
+    """
+    name = os.path.basename(os.fspath(path)).lower()
+    if name.endswith(".htm"):
+        name += "l"
+    if name.endswith(".frag"):
+        name = name[: -len(".frag")] + ".glsl"
+    for target in sorted(TARGETS, key=lambda t: -len(t.suffix)):
+        if name.endswith(target.suffix):
+            return target
+    suffixes = ", ".join(t.suffix for t in TARGETS)
+    raise ValueError(
+        f"{os.fspath(path)}: cannot tell the export target from the file name; use one of "
+        f"{suffixes} or give the target (--target {'|'.join(TARGET_NAMES)})"
+    )
+
+
+def default_filename(spec: NoiseSpec, target: str | ExportTarget) -> str:
+    """A file name for an export: the spec's name made file-safe, plus the target's suffix.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+        The design (its ``name`` is used).
+    target : str or ExportTarget
+        ``"glsl"``, ``"shadertoy"`` or ``"webgl"`` (see :data:`TARGETS`).
+
+    Returns
+    -------
+    str
+        A bare file name, e.g. ``"wood-grain.glsl"``.
+
+    Examples
+    --------
+    >>> default_filename(spec, "shadertoy")  # doctest: +SKIP
+    'wood-grain.shadertoy.glsl'
+    """
+    stem = re.sub(r"[^A-Za-z0-9._-]+", "-", spec.name).strip("-.") or "noise"
+    return stem + _target(target).suffix
+
+
+def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
+    """A design as a self-contained shader (contract: "Exported shaders").
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    target : {"glsl", "shadertoy", "webgl"} or ExportTarget
+        ``"glsl"``: a GLSL library (#version 330+, also ES 3.00) defining ``gn_noise`` for the
+        spec's dimension (``float gn_noise(vec2 p)``, ``gn_noise(vec3 p)`` or
+        ``gn_noise(vec3 p, vec3 normal)``, plus exact ``(ivec cell, vec frac)`` forms) and
+        ``gn_noise_colormap``; ``"shadertoy"``: a GLSL ES 3.00 ``mainImage`` showing the
+        colormapped noise over ``view.window``; ``"webgl"``: a standalone HTML page that draws
+        it live with WebGL2, with pan and zoom. A periodic spec (``view.periodic``) exports
+        its periodic noise (periodic in x and y; the cell forms then take the cells of
+        :func:`designer.params.split_periodic`, of side ``P / k``).
+
+    Returns
+    -------
+    text : str
+        The file's contents (UTF-8 text, ``\\n`` line ends).
+
+    Raises
+    ------
+    ValueError
+        For an unknown target, a view too far out for 32-bit cell indices, or a phasor
+        output (``output.mode == "phasor"``: exported shaders compute the Gabor noise only);
+        one line, naming the field.
+
+    Examples
+    --------
+    >>> import designer
+    >>> spec = designer.load_spec("presets/wood-grain.json")  # doctest: +SKIP
+    >>> glsl = designer.export_shader(spec, "glsl")  # doctest: +SKIP
+    """
+    chosen = _target(target)
+    if spec.output.phasor:
+        raise ValueError(
+            "output.mode: 'phasor' is not supported by exported shaders (they compute the "
+            "Gabor noise n); allowed: 'gabor'"
+        )
+    return chosen.render(spec, noise_params(spec))
+
+
+def write_shader(
+    spec: NoiseSpec,
+    path: str | os.PathLike[str],
+    target: str | ExportTarget | None = None,
+) -> ExportTarget:
+    """Export ``spec`` to ``path`` atomically (the old file or the new one, never half).
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    path : str or path-like
+        Destination file; its directory must exist.
+    target : {"glsl", "shadertoy", "webgl"}, optional
+        Default: from the file name (:func:`target_for_path`).
+
+    Returns
+    -------
+    ExportTarget
+        The target written.
+
+    Raises
+    ------
+    ValueError
+        Unknown target or a file name that names none; nothing is written.
+    OSError
+        If the file cannot be written; nothing is left behind.
+    """
+    chosen = target_for_path(path) if target is None else _target(target)
+    text = export_shader(spec, chosen)
+    write_text(path, text)
+    return chosen

@@ -1,0 +1,92 @@
+"""The program every target shares: the library and export templates, flattened and baked.
+
+1. :func:`designer.gpu.shaderlib.flatten` inlines the includes, each file once, without
+   include guards or ``#line`` markers.
+2. Portability: backslash-continued macro lines are joined (GLSL 3.30 has no line
+   continuation) and ``precise`` (GLSL 4.00 / ES 3.20) becomes ``GN_PRECISE``.
+3. :func:`designer.export.uniforms.uniforms_to_constants` bakes every uniform and uniform
+   block with :func:`~designer.export.uniforms.uniform_values`.
+4. ``program.glsl.j2`` adds the definition of ``GN_PRECISE`` and only the ``#define`` lines
+   the text uses, with the renderer's compile-time switches for the spec.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
+
+from ..gpu.blocks import program_switches
+from ..gpu.shaderlib import DefineValue, flatten, library_defines, read_shader
+from .templates import render
+from .uniforms import LINE_COMMENT, in_code, uniform_values, uniforms_to_constants
+
+if TYPE_CHECKING:
+    from ..params import NoiseParams
+    from ..spec import NoiseSpec
+
+__all__ = ["NOISE_TEMPLATES", "program"]
+
+NOISE_TEMPLATES = {
+    "2d": "export/noise2d.glsl",
+    "solid": "export/noise_solid.glsl",
+    "surface": "export/noise_surface.glsl",
+}
+"""The GLSL template (``shaders/export``) of the public noise functions per spec dimension."""
+
+_ROOT = "<export>"  # name of the in-memory root file that includes the templates
+_DEFINE_USE = re.compile(r"\b(GN_[A-Z0-9_]+)\b")
+
+
+def _portable(text: str) -> str:
+    """Join continued lines and spell ``precise`` as ``GN_PRECISE`` (see the module notes)."""
+    text = re.sub(r"[ \t]*\\\n[ \t]*", " ", text)
+    return in_code(r"\bprecise\b", "GN_PRECISE", text)
+
+
+def _used_defines(
+    defines: Mapping[str, DefineValue], body: str
+) -> list[tuple[str, DefineValue]]:
+    """The defines that ``body`` refers to (in the given order)."""
+    used = set(_DEFINE_USE.findall(LINE_COMMENT.sub("", body)))
+    return [(name, value) for name, value in defines.items() if name in used]
+
+
+def program(
+    spec: NoiseSpec,
+    params: NoiseParams,
+    files: Sequence[str],
+    keep: frozenset[str] = frozenset(),
+) -> str:
+    """Flatten ``files`` (included in this order) and bake them: defines + body, no header.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    params : NoiseParams
+        ``noise_params(spec)``.
+    files : sequence of str
+        Shader files (root-relative), e.g. ``["export/noise2d.glsl", "export/view.glsl"]``.
+    keep : frozenset of str
+        Uniforms to leave as uniforms (the WebGL page's view).
+
+    Returns
+    -------
+    text : str
+        The program, ending with a line end.
+
+    Raises
+    ------
+    ValueError
+        If a uniform has no value (:func:`~designer.export.uniforms.uniforms_to_constants`).
+    """
+    root = "\n".join(f'#include "{name}"' for name in files) + "\n"
+
+    def read(name: str) -> str:
+        return root if name == _ROOT else read_shader(name)
+
+    body = _portable(flatten(_ROOT, read=read))
+    body = uniforms_to_constants(body, uniform_values(spec, params), keep)
+    body = re.sub(r"\n{3,}", "\n\n", body).strip("\n")
+    defines = {**library_defines(), **program_switches(params)}
+    return render("program.glsl.j2", defines=_used_defines(defines, body), body=body)
