@@ -67,20 +67,20 @@ const int GN_LAYERS = 1;
 #endif
 
 // Stream of one layer of a grid cell, positioned after the count draw; returns the count.
-int gn_cell_stream(ivec2 cell, int layer, out uint state) {
+int _gn_cell_stream(ivec2 cell, int layer, out uint state) {
 #if defined GN_SLICE3D
-    state = gn_cell_seed3_hashed(u_seed_hash, ivec3(cell, u_depth_cell + layer - GN_R));
+    state = _gn_cell_seed3_hashed(u_seed_hash, ivec3(cell, u_depth_cell + layer - GN_R));
 #else
-    state = gn_cell_seed2_hashed(u_seed_hash, cell);
+    state = _gn_cell_seed2_hashed(u_seed_hash, cell);
 #endif
-    return gn_poisson_count(gn_stream_float(state));
+    return _gn_poisson_count(_gn_stream_float(state));
 }
 
-int gn_bin_of(float px, float py) {
+int _gn_bin_of(float px, float py) {
     return int(py * float(GN_BINS_Y)) * GN_BINS_X + int(px * float(GN_BINS_X));
 }
 
-ivec2 gn_bin_texel(ivec2 grid_cell, int bin) {
+ivec2 _gn_bin_texel(ivec2 grid_cell, int bin) {
     return grid_cell * ivec2(GN_BINS_X, GN_BINS_Y) + ivec2(bin % GN_BINS_X, bin / GN_BINS_X);
 }
 
@@ -99,48 +99,48 @@ void main() {
 #if defined GN_KERNEL_SCATTER
     uint first[GN_BIN_COUNT];
     for (int bin = 0; bin < GN_BIN_COUNT; ++bin) {
-        first[bin] = imageLoad(u_offsets, gn_bin_texel(grid_cell, bin)).x;
+        first[bin] = imageLoad(u_offsets, _gn_bin_texel(grid_cell, bin)).x;
     }
 #endif
     for (int layer = 0; layer < GN_LAYERS; ++layer) {
         uint state;
-        int count = gn_cell_stream(cell, layer, state);
+        int count = _gn_cell_stream(cell, layer, state);
 #if defined GN_SLICE3D
         precise float fz = u_depth_frac - float(layer - GN_R);
 #endif
         for (int j = 0; j < count; ++j) {
-            uint px_draw = gn_stream_next(state);
-            uint py_draw = gn_stream_next(state);
-            float px = gn_unit_float(px_draw);
-            float py = gn_unit_float(py_draw);
+            uint px_draw = _gn_stream_next(state);
+            uint py_draw = _gn_stream_next(state);
+            float px = _gn_unit_float(px_draw);
+            float py = _gn_unit_float(py_draw);
 #if defined GN_SLICE3D
-            float pz = gn_stream_float(state);
+            float pz = _gn_stream_float(state);
             precise float dz = fz - pz;
             precise float dz2 = dz * dz;
-            if (!gn_kernel_inside(dz2)) {
-                gn_stream_jump(state, GN_JUMP5_MUL, GN_JUMP5_ADD);
+            if (!_gn_kernel_inside(dz2)) {
+                _gn_stream_jump(state, GN_JUMP5_MUL, GN_JUMP5_ADD);
                 continue;
             }
 #endif
-            int bin = gn_bin_of(px, py);
+            int bin = _gn_bin_of(px, py);
 #if defined GN_KERNEL_COUNT
             tally[bin] += 1u;
 #if defined GN_SLICE3D
-            gn_stream_jump(state, GN_JUMP5_MUL, GN_JUMP5_ADD);
+            _gn_stream_jump(state, GN_JUMP5_MUL, GN_JUMP5_ADD);
 #else
-            gn_stream_jump(state, GN_JUMP4_MUL, GN_JUMP4_ADD);
+            _gn_stream_jump(state, GN_JUMP4_MUL, GN_JUMP4_ADD);
 #endif
 #else
-            float weight = 2.0 * gn_stream_float(state) - 1.0;
-            int region = gn_region_choose(gn_stream_float(state));
-            float u_f = gn_stream_float(state);
-            float u_theta = gn_stream_float(state);
+            float weight = 2.0 * _gn_stream_float(state) - 1.0;
+            int region = _gn_region_choose(_gn_stream_float(state));
+            float u_f = _gn_stream_float(state);
+            float u_theta = _gn_stream_float(state);
 #if defined GN_SLICE3D
-            float u_phi = gn_stream_float(state);
-            vec3 frequency = gn_region_frequency3(region, u_f, u_theta, u_phi);
+            float u_phi = _gn_stream_float(state);
+            vec3 frequency = _gn_region_frequency3(region, u_f, u_theta, u_phi);
 #if defined GN_SURFACE_PLANE
             // Surface noise on the plane z = const (normal +z): the frequency projected into
-            // the plane, renormalised (gn_project_frequency in lib/surface.glsl).
+            // the plane, renormalised (_gn_project_frequency in lib/surface.glsl).
             float tangent_length = length(frequency.xy);
             float magnitude = length(frequency);
             frequency = (tangent_length <= 1.0e-7 * magnitude || tangent_length == 0.0)
@@ -149,14 +149,14 @@ void main() {
 #endif
             weight *= exp2((-GN_LOG2E * u_envelope_rate) * dz2);
 #else
-            vec2 frequency = gn_region_frequency2(region, u_f, u_theta);
+            vec2 frequency = _gn_region_frequency2(region, u_f, u_theta);
 #endif
             uint slot = first[bin] + tally[bin];
             tally[bin] += 1u;
             ivec2 texel = ivec2(int(slot % uint(GN_IMPULSE_WIDTH)),
                                 int(slot / uint(GN_IMPULSE_WIDTH)));
             imageStore(u_impulse_a, texel,
-                       gn_record_pack(px_draw, py_draw, grid_cell.x, weight, frequency.xy));
+                       _gn_record_pack(px_draw, py_draw, grid_cell.x, weight, frequency.xy));
 #if defined GN_SLICE3D
             imageStore(u_impulse_b, texel, vec4(dz2, frequency.z * dz, 0.0, 0.0));
 #endif
@@ -165,7 +165,7 @@ void main() {
     }
 #if defined GN_KERNEL_COUNT
     for (int bin = 0; bin < GN_BIN_COUNT; ++bin) {
-        imageStore(u_counts, gn_bin_texel(grid_cell, bin), uvec4(tally[bin]));
+        imageStore(u_counts, _gn_bin_texel(grid_cell, bin), uvec4(tally[bin]));
     }
 #endif
 

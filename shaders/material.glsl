@@ -6,7 +6,7 @@
 //                    (x0, y0) + uv * uv_scale * P of the exact periodic noise: the cells are
 //                    the periodic ones (side P / k), u_center_* the split of (x0, y0),
 //                    u_uv_to_cells = uv_scale * k, and the cells are wrapped for the hash
-//                    (gn_periodic_cells), so u and u + 1 give the same noise
+//                    (_gn_periodic_cells), so u and u + 1 give the same noise
 //   MAPPING_SURFACE  setup-free surface noise at c + k x with the interpolated normal
 //                    (lib/surface.glsl)
 //   MAPPING_SOLID    solid noise at c + k x (lib/gabor.glsl, 3D)
@@ -121,7 +121,7 @@ void mapped_cell(vec3 point, vec2 uv, out ivec2 cell, out vec2 frac) {
     cell += ivec2(wrapped);
     frac = mix(frac, vec2(0.0), wrapped);
 #if defined GN_PERIODIC
-    cell = gn_periodic_cells(cell);  // any uv: cells >= 0 for the hash, hashed as cell mod k
+    cell = _gn_periodic_cells(cell);  // any uv: cells >= 0 for the hash, hashed as cell mod k
 #endif
 }
 #else
@@ -179,15 +179,15 @@ float mapped_noise(vec3 point, vec3 normal, vec2 uv) {
     ivec2 cell;
     vec2 frac;
     mapped_cell(point, uv, cell, frac);
-    return gn_gabor2d_cell(cell, frac);
+    return _gn_gabor2d_cell(cell, frac);
 #else
     ivec3 cell;
     vec3 frac;
     mapped_cell(point, uv, cell, frac);
 #if defined MAPPING_SURFACE
-    return gn_surface3d_cell(cell, frac, normal);
+    return _gn_surface3d_cell(cell, frac, normal);
 #else
-    return gn_gabor3d_cell(cell, frac);
+    return _gn_gabor3d_cell(cell, frac);
 #endif
 #endif
 }
@@ -203,15 +203,15 @@ vec3 mapped_noise_fd(vec3 point, vec3 normal, vec2 uv, vec3 o1, vec3 o2) {
     vec2 e2 = o2.xy * u_uv_to_cells;
 #if defined GN_FOOTPRINT
     if (footprint_matters()) {
-        GnFootprint fp = gn_footprint(g_covariance, 2, u_footprint_max_reach);
+        GnFootprint fp = _gn_footprint(g_covariance, 2, u_footprint_max_reach);
 #if defined GN_PERIODIC
-        e1 = e1 * u_cell_scale;  // as gn_gabor2d_fd does
+        e1 = e1 * u_cell_scale;  // as _gn_gabor2d_fd does
         e2 = e2 * u_cell_scale;
 #endif
-        return gn_gabor2d_fd_filtered(cell, frac, e1, e2, fp);
+        return _gn_gabor2d_fd_filtered(cell, frac, e1, e2, fp);
     }
 #endif
-    return gn_gabor2d_fd(cell, frac, e1, e2);
+    return _gn_gabor2d_fd(cell, frac, e1, e2);
 #else
     ivec3 cell;
     vec3 frac;
@@ -225,11 +225,11 @@ vec3 mapped_noise_fd(vec3 point, vec3 normal, vec2 uv, vec3 o1, vec3 o2) {
     vec3 e2 = o2 * u_object_to_cells;
 #if defined GN_FOOTPRINT
     if (footprint_matters()) {
-        GnFootprint fp = gn_footprint(g_covariance, 3, u_footprint_max_reach);
-        return gn_gabor3d_fd_filtered(cell, frac, normal, e1, e2, surface, fp);
+        GnFootprint fp = _gn_footprint(g_covariance, 3, u_footprint_max_reach);
+        return _gn_gabor3d_fd_filtered(cell, frac, normal, e1, e2, surface, fp);
     }
 #endif
-    return gn_gabor3d_fd(cell, frac, normal, e1, e2, surface);
+    return _gn_gabor3d_fd(cell, frac, normal, e1, e2, surface);
 #endif
 }
 

@@ -1,4 +1,4 @@
-// Program: 2D Gabor noise, one fragment per pixel, each evaluated alone (gn_gabor2d_cell).
+// Program: 2D Gabor noise, one fragment per pixel, each evaluated alone (_gn_gabor2d_cell).
 // Output: R32F, the normalised noise n; with GN_COMPLEX (phasor outputs, phase and intensity
 // channels) RGBA32F, lib/phasor.glsl's channels of Z. Uniforms: see lib/gabor.glsl and
 // lib/pixel.glsl.
@@ -22,11 +22,11 @@ layout(location = 0) out float f_noise;
 void main() {
     ivec2 cell;
     vec2 frac;
-    gn_pixel_position(cell, frac);
+    _gn_pixel_position(cell, frac);
 #if defined GN_COMPLEX
-    f_noise = gn_phasor_channels(gn_gabor2d_cell(cell, frac));
+    f_noise = _gn_phasor_channels(_gn_gabor2d_cell(cell, frac));
 #else
-    f_noise = gn_gabor2d_cell(cell, frac);
+    f_noise = _gn_gabor2d_cell(cell, frac);
 #endif
 }
 

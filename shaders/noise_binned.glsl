@@ -47,18 +47,18 @@ layout(location = 0) out float f_noise;
 const float GN_BIN_HEIGHT = 1.0 / float(GN_BINS_Y);
 
 // Contribution of impulse record i to the pixel (0 outside the kernel radius).
-GN_SUM_T gn_binned_term(uint i, int pixel_cell_x, float frac_x, float fy, float rate) {
+GN_SUM_T _gn_binned_term(uint i, int pixel_cell_x, float frac_x, float fy, float rate) {
     ivec2 texel = ivec2(int(i % uint(GN_IMPULSE_WIDTH)), int(i / uint(GN_IMPULSE_WIDTH)));
     uvec4 record = imageLoad(u_impulse_a, texel);
-    int o = gn_record_offset(record, pixel_cell_x);
-    precise float dx = (frac_x - float(o)) - gn_record_px(record);
-    precise float dy = fy - gn_record_py(record);
+    int o = _gn_record_offset(record, pixel_cell_x);
+    precise float dx = (frac_x - float(o)) - _gn_record_px(record);
+    precise float dy = fy - _gn_record_py(record);
 #if defined GN_PERIODIC
     dx = dx * u_cell_scale.x;
     dy = dy * u_cell_scale.y;
 #endif
     precise float d2 = dx * dx + dy * dy;
-    vec2 frequency = gn_record_frequency(record);
+    vec2 frequency = _gn_record_frequency(record);
     float phase = frequency.x * dx + frequency.y * dy;
 #if defined GN_SLICE3D
     vec2 depth = imageLoad(u_impulse_b, texel).xy;
@@ -67,14 +67,14 @@ GN_SUM_T gn_binned_term(uint i, int pixel_cell_x, float frac_x, float fy, float 
 #else
     float d3 = d2;
 #endif
-    GN_SUM_T value = gn_record_weight(record) * exp2(rate * d2) * GN_WAVE(phase);
-    return gn_kernel_inside(d3) ? value : GN_SUM_T(0.0);
+    GN_SUM_T value = _gn_record_weight(record) * exp2(rate * d2) * GN_WAVE(phase);
+    return _gn_kernel_inside(d3) ? value : GN_SUM_T(0.0);
 }
 
 void main() {
     ivec2 cell;
     vec2 frac;
-    gn_pixel_position(cell, frac);
+    _gn_pixel_position(cell, frac);
     ivec2 grid_cell = cell - u_grid_origin;
     float rate = -GN_LOG2E * u_envelope_rate;
     GN_SUM_T sum = GN_SUM_T(0.0);
@@ -99,14 +99,14 @@ void main() {
             // two records per iteration (halves the loop overhead on llvmpipe); the second
             // one may lie past the range (then it is read, possibly as zeros, and dropped)
             for (uint i = start; i < end; i += 2u) {
-                sum += gn_binned_term(i, grid_cell.x, frac.x, fy, rate);
-                GN_SUM_T second = gn_binned_term(i + 1u, grid_cell.x, frac.x, fy, rate);
+                sum += _gn_binned_term(i, grid_cell.x, frac.x, fy, rate);
+                GN_SUM_T second = _gn_binned_term(i + 1u, grid_cell.x, frac.x, fy, rate);
                 sum += i + 1u < end ? second : GN_SUM_T(0.0);
             }
         }
     }
 #if defined GN_COMPLEX
-    f_noise = gn_phasor_channels(sum * u_inv_sigma);
+    f_noise = _gn_phasor_channels(sum * u_inv_sigma);
 #else
     f_noise = sum * u_inv_sigma;
 #endif

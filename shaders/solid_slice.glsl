@@ -1,6 +1,6 @@
 // Program: solid (3D) Gabor noise on the slice z = view.z, one fragment per pixel
-// (gn_gabor3d_cell); with GN_SURFACE_PLANE defined, setup-free surface noise on that plane
-// with normal +z (gn_surface3d_cell). Output: R32F, the normalised noise n; with GN_COMPLEX
+// (_gn_gabor3d_cell); with GN_SURFACE_PLANE defined, setup-free surface noise on that plane
+// with normal +z (_gn_surface3d_cell). Output: R32F, the normalised noise n; with GN_COMPLEX
 // (phasor outputs, phase and intensity channels) RGBA32F, lib/phasor.glsl's channels of Z.
 //
 // Uniforms (besides lib/gabor.glsl and lib/pixel.glsl):
@@ -26,7 +26,7 @@ uniform float u_depth_frac;
 #if defined GN_COMPLEX
 #include "lib/phasor.glsl"
 layout(location = 0) out vec4 f_noise;
-#define GN_OUTPUT(z) gn_phasor_channels(z)
+#define GN_OUTPUT(z) _gn_phasor_channels(z)
 #else
 layout(location = 0) out float f_noise;
 #define GN_OUTPUT(n) (n)
@@ -35,12 +35,12 @@ layout(location = 0) out float f_noise;
 void main() {
     ivec2 cell;
     vec2 frac;
-    gn_pixel_position(cell, frac);
+    _gn_pixel_position(cell, frac);
 #if defined GN_SURFACE_PLANE
-    f_noise = GN_OUTPUT(gn_surface3d_cell(ivec3(cell, u_depth_cell), vec3(frac, u_depth_frac),
+    f_noise = GN_OUTPUT(_gn_surface3d_cell(ivec3(cell, u_depth_cell), vec3(frac, u_depth_frac),
                                           vec3(0.0, 0.0, 1.0)));
 #else
-    f_noise = GN_OUTPUT(gn_gabor3d_cell(ivec3(cell, u_depth_cell), vec3(frac, u_depth_frac)));
+    f_noise = GN_OUTPUT(_gn_gabor3d_cell(ivec3(cell, u_depth_cell), vec3(frac, u_depth_frac)));
 #endif
 }
 

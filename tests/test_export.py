@@ -155,6 +155,47 @@ def test_glsl_header_says_how_to_call_it_and_embeds_the_spec() -> None:
     assert parse_spec(json.loads(embedded)) == spec
 
 
+_DEFINITION = re.compile(r"^(?:[A-Za-z_]\w*[ \t]+)+(?P<name>[A-Za-z_]\w*)\s*\([^;{]*\)\s*\{",
+                         re.MULTILINE)
+
+
+def _exported_programs() -> dict[str, str]:
+    """The GLSL of every target and dimension (periodic too), comments removed."""
+    programs = {}
+    for dimension in ("2d", "solid", "surface"):
+        for name, spec in (("", _spec(dimension=dimension)),
+                           (" periodic", _periodic(dimension=dimension))):
+            for target in ("glsl", "shadertoy"):
+                programs[f"{target} {dimension}{name}"] = designer.export_shader(spec, target)
+            page = designer.export_shader(spec, "webgl")
+            config = re.search(r'id="gn-config">(.*?)</script>', page, re.S)
+            assert config is not None
+            programs[f"webgl {dimension}{name}"] = json.loads(config.group(1))["fragment"]
+    return {key: re.sub(r"//[^\n]*", "", text) for key, text in programs.items()}
+
+
+def test_an_exported_shaders_only_gn_names_are_its_public_functions() -> None:
+    """The public API stands out: the functions an exported file defines are the documented
+    public ones (designer.export.PUBLIC_FUNCTIONS: every one of them in the glsl target) and
+    the library's private _gn_* ones (and the target's entry point); no other identifier in
+    the code starts with gn_. The glsl header names the public functions."""
+    public = set(export.PUBLIC_FUNCTIONS)
+    assert public == {"gn_noise", "gn_noise_colormap", "gn_noise_plane", "gn_colormap",
+                      "gn_display_unit"}
+    for key, code in _exported_programs().items():
+        defined = {match["name"] for match in _DEFINITION.finditer(code)}
+        assert defined, key
+        gn = {name for name in defined if name.startswith("gn_")}
+        assert gn == public if key.startswith("glsl") else gn <= public, (key, gn)
+        others = defined - gn - {name for name in defined if name.startswith("_gn_")}
+        assert others <= {"main", "mainImage"}, (key, others)
+        assert set(re.findall(r"\bgn_\w+", code)) <= public, key
+    header = _header_text(designer.export_shader(_spec(), "glsl"))
+    for name in public:
+        assert name in header, name
+    assert "the library's own functions, _gn_*, are private" in header
+
+
 # --------------------------------------------------------------------------------------------
 # uniforms as constants, and flattening
 

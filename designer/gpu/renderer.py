@@ -12,7 +12,7 @@ Two ways to evaluate the same noise (both take the bit-exact truncation decision
     draws, region lookups or direction trigonometry per pixel. The record keeps the weight
     to 2^-17, so results match the reference to about 5e-5 (in units of sigma).
 ``"direct"`` (one pass)
-    Every pixel evaluates the library function ``gn_gabor2d_cell`` / ``gn_gabor3d_cell``
+    Every pixel evaluates the library function ``_gn_gabor2d_cell`` / ``_gn_gabor3d_cell``
     alone (``shaders/noise2d.glsl``, ``shaders/solid_slice.glsl``): the 5x5(x5) neighbour
     cells, their impulses re-derived from the hash (matches the reference to ~2e-6). Used
     when cells are much smaller than pixels (binning would generate more impulses than the

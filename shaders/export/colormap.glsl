@@ -10,6 +10,8 @@
 
 uniform vec4 u_colormap_stops[1];
 
-vec4 gn_colormap_stop(int index) {
+// ---- Private from here: _gn_* are the library's internals, not an exported shader's API
+
+vec4 _gn_colormap_stop(int index) {
     return u_colormap_stops[index];
 }

@@ -22,15 +22,15 @@ uniform float u_cell_size;
 
 float gn_noise(ivec2 cell, vec2 frac) {
 #if defined GN_PERIODIC
-    cell = gn_periodic_cells(cell);
+    cell = _gn_periodic_cells(cell);
 #endif
-    return gn_gabor2d_cell(cell, frac);
+    return _gn_gabor2d_cell(cell, frac);
 }
 
 float gn_noise(vec2 p) {
     ivec3 cell;
     vec3 frac;
-    gn_export_split(vec3(p, 0.0), cell, frac);
+    _gn_export_split(vec3(p, 0.0), cell, frac);
     return gn_noise(cell.xy, frac.xy);
 }
 

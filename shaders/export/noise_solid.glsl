@@ -24,15 +24,15 @@ uniform float u_view_depth_frac;
 
 float gn_noise(ivec3 cell, vec3 frac) {
 #if defined GN_PERIODIC
-    cell.xy = gn_periodic_cells(cell.xy);
+    cell.xy = _gn_periodic_cells(cell.xy);
 #endif
-    return gn_gabor3d_cell(cell, frac);
+    return _gn_gabor3d_cell(cell, frac);
 }
 
 float gn_noise(vec3 p) {
     ivec3 cell;
     vec3 frac;
-    gn_export_split(p, cell, frac);
+    _gn_export_split(p, cell, frac);
     return gn_noise(cell, frac);
 }
 

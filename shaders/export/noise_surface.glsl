@@ -27,15 +27,15 @@ uniform float u_view_depth_frac;
 
 float gn_noise(ivec3 cell, vec3 frac, vec3 normal) {
 #if defined GN_PERIODIC
-    cell.xy = gn_periodic_cells(cell.xy);
+    cell.xy = _gn_periodic_cells(cell.xy);
 #endif
-    return gn_surface3d_cell(cell, frac, normalize(normal));
+    return _gn_surface3d_cell(cell, frac, normalize(normal));
 }
 
 float gn_noise(vec3 p, vec3 normal) {
     ivec3 cell;
     vec3 frac;
-    gn_export_split(p, cell, frac);
+    _gn_export_split(p, cell, frac);
     return gn_noise(cell, frac, normal);
 }
 

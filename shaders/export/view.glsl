@@ -4,17 +4,19 @@
 // ShaderToy, by the page's script for WebGL), so a view far from the origin is as exact as one
 // near it.
 //
-// Public:
+// Interface (library-internal: _gn_*; an exported shader's API is gn_*):
 //   uniform ivec2 u_view_center_cell;   cell of the view centre
 //   uniform vec2  u_view_center_frac;   its fraction in [0, 1) (cell units)
-//   vec3 gn_view_color(vec2 offset)     the spec's colour at `offset` cell units from the centre
+//   vec3 _gn_view_color(vec2 offset)    the spec's colour at `offset` cell units from the centre
 //
 // Needs gn_noise_plane (export/noise*.glsl) and gn_colormap (export/colormap.glsl).
 
 uniform ivec2 u_view_center_cell;
 uniform vec2 u_view_center_frac;
 
-vec3 gn_view_color(vec2 offset) {
+// ---- Private from here: _gn_* are the library's internals, not an exported shader's API
+
+vec3 _gn_view_color(vec2 offset) {
     vec2 local = u_view_center_frac + offset;
     vec2 whole = floor(local);
     vec2 frac = local - whole;

@@ -13,5 +13,5 @@ out vec4 f_color;
 
 void main() {
     vec2 offset = (gl_FragCoord.xy - 0.5 * u_resolution) * u_cells_per_pixel;
-    f_color = vec4(gn_view_color(offset), 1.0);
+    f_color = vec4(_gn_view_color(offset), 1.0);
 }

@@ -16,6 +16,8 @@
 
 layout(binding = GN_BINDING_COLORMAP) uniform sampler2D u_colormap;
 
-vec4 gn_colormap_stop(int index) {
+// ---- Private from here: _gn_* are the library's internals, not an exported shader's API
+
+vec4 _gn_colormap_stop(int index) {
     return texelFetch(u_colormap, ivec2(index, 0), 0);
 }

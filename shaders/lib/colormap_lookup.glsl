@@ -6,7 +6,7 @@
 //
 // Public:
 //   uniform int u_colormap_size;         S >= 1
-//   vec4  gn_colormap_stop(int index)    stop `index` as (r, g, b, position), positions
+//   vec4  _gn_colormap_stop(int index)   stop `index` as (r, g, b, position), positions
 //                                        non-decreasing; declared here, defined by the includer
 //   float gn_display_unit(float n)       clamp(0.5 + n / 6, 0, 1); NaN -> 0
 //   vec3  gn_colormap(float u)           colour at u: before the first stop the first colour,
@@ -17,7 +17,7 @@
 
 uniform int u_colormap_size;
 
-vec4 gn_colormap_stop(int index);
+vec4 _gn_colormap_stop(int index);
 
 float gn_display_unit(float n) {
     return isnan(n) ? 0.0 : clamp(0.5 + n / 6.0, 0.0, 1.0);
@@ -29,7 +29,7 @@ vec3 gn_colormap(float u) {
     int high = u_colormap_size;
     while (low < high) {
         int middle = (low + high) / 2;
-        if (gn_colormap_stop(middle).w <= u) {
+        if (_gn_colormap_stop(middle).w <= u) {
             low = middle + 1;
         } else {
             high = middle;
@@ -37,8 +37,8 @@ vec3 gn_colormap(float u) {
     }
     int index = low - 1;
     int last = u_colormap_size - 1;
-    vec4 a = gn_colormap_stop(clamp(index, 0, last));
-    vec4 b = gn_colormap_stop(clamp(index + 1, 0, last));
+    vec4 a = _gn_colormap_stop(clamp(index, 0, last));
+    vec4 b = _gn_colormap_stop(clamp(index + 1, 0, last));
     float span = b.w - a.w;
     float t = span > 0.0 ? clamp((u - a.w) / span, 0.0, 1.0) : 0.0;
     return a.rgb + t * (b.rgb - a.rgb);

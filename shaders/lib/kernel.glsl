@@ -3,22 +3,22 @@
 // frequency vector f (cycles per cell) receives w * exp(-q |d|^2) * cos(2 pi <f, d>) when the
 // float32 d2 = dx*dx + dy*dy [+ dz*dz] (computed `precise`, left to right) is < R^2.
 //
-// Public:
+// Interface (library-internal: _gn_*; an exported shader's API is gn_*):
 //   uniform float u_envelope_rate;          q = -ln(t) / R^2 (d2 in cell units)
 //   const   float GN_RADIUS2;               R^2 = CELLS_PER_RADIUS^2 (exactly 4.0)
 //   const   float GN_CULL_MARGIN2;          slack added to R^2 when culling whole cells/bins
-//   bool  gn_kernel_inside(float d2)        the truncation test, d2 < R^2
-//   float gn_kernel(float d2, float phase)  exp(-q d2) * cos(2 pi phase), phase = <f, d> (cycles)
-//   vec2  gn_kernel_complex(float d2, float phase)
+//   bool  _gn_kernel_inside(float d2)       the truncation test, d2 < R^2
+//   float _gn_kernel(float d2, float phase) exp(-q d2) * cos(2 pi phase), phase = <f, d> (cycles)
+//   vec2  _gn_kernel_complex(float d2, float phase)
 //                                           exp(-q d2) * exp(i 2 pi phase) as (re, im): the
-//                                           complex kernel of phasor outputs (re = gn_kernel)
+//                                           complex kernel of phasor outputs (re = _gn_kernel)
 //   GN_SUM_T, GN_TERM(d2, phase), GN_WAVE(phase)
 //                                           the sum's type and one kernel term: float,
-//                                           gn_kernel and gn_cos_cycles; with GN_COMPLEX
+//                                           _gn_kernel and _gn_cos_cycles; with GN_COMPLEX
 //                                           defined (phasor outputs, phase and intensity
-//                                           channels) vec2 (Re Z, Im Z), gn_kernel_complex
-//                                           and gn_cis_cycles
-//   float gn_axis_gap(float frac, int offset)
+//                                           channels) vec2 (Re Z, Im Z), _gn_kernel_complex
+//                                           and _gn_cis_cycles
+//   float _gn_axis_gap(float frac, int offset)
 //                                           distance along one axis from frac in [0, 1) to the
 //                                           cell [offset, offset + 1), cell units (>= 0)
 //   GN_PERIODIC only:
@@ -27,7 +27,7 @@
 //                                           (float32, `precise`) before the truncation test,
 //                                           so d2 stays in nominal cell units; the culling
 //                                           below stays conservative since the scale is >= 1
-//   ivec2 gn_cell_range(float frac, float reach2)
+//   ivec2 _gn_cell_range(float frac, float reach2)
 //                                           (lo, hi) of the cell offsets in [-R, R] along an
 //                                           axis whose gap is below sqrt(reach2) (+ margin);
 //                                           lo > hi when none
@@ -40,10 +40,10 @@
 //   uniform ivec2 u_filter_reach;           cell offsets visited along x and y
 //   uniform vec2  u_filter_damping;         pi^2 (1 - m) / q along x and y
 //   uniform float u_filter_gain;            sqrt(m_x m_y)
-//   float gn_filter_amplitude(vec2 f)       sqrt(m_x m_y) exp(-pi^2 sum (1 - m) f^2 / q) of a
+//   float _gn_filter_amplitude(vec2 f)      sqrt(m_x m_y) exp(-pi^2 sum (1 - m) f^2 / q) of a
 //                                           kernel of frequency f (x, y; cycles per cell)
-//   ivec2 gn_cell_range_to(float frac, float reach2, int limit)
-//                                           gn_cell_range with the offsets in [-limit, limit]
+//   ivec2 _gn_cell_range_to(float frac, float reach2, int limit)
+//                                           _gn_cell_range with the offsets in [-limit, limit]
 
 #include "lib/trig.glsl"
 
@@ -68,33 +68,35 @@ const float GN_LOG2E = 1.4426950408889634;
 const float GN_CULL_MARGIN2 = 1.0e-2;
 const float GN_CULL_MARGIN = 1.0e-3;
 
-bool gn_kernel_inside(float d2) {
+// ---- Private from here: _gn_* are the library's internals, not an exported shader's API
+
+bool _gn_kernel_inside(float d2) {
     return d2 < GN_RADIUS2;
 }
 
-float gn_kernel(float d2, float phase) {
-    return exp2((-GN_LOG2E * u_envelope_rate) * d2) * gn_cos_cycles(phase);
+float _gn_kernel(float d2, float phase) {
+    return exp2((-GN_LOG2E * u_envelope_rate) * d2) * _gn_cos_cycles(phase);
 }
 
-vec2 gn_kernel_complex(float d2, float phase) {
-    return exp2((-GN_LOG2E * u_envelope_rate) * d2) * gn_cis_cycles(phase);
+vec2 _gn_kernel_complex(float d2, float phase) {
+    return exp2((-GN_LOG2E * u_envelope_rate) * d2) * _gn_cis_cycles(phase);
 }
 
 #if defined GN_COMPLEX
 #define GN_SUM_T vec2
-#define GN_TERM(d2, phase) gn_kernel_complex(d2, phase)
-#define GN_WAVE(phase) gn_cis_cycles(phase)
+#define GN_TERM(d2, phase) _gn_kernel_complex(d2, phase)
+#define GN_WAVE(phase) _gn_cis_cycles(phase)
 #else
 #define GN_SUM_T float
-#define GN_TERM(d2, phase) gn_kernel(d2, phase)
-#define GN_WAVE(phase) gn_cos_cycles(phase)
+#define GN_TERM(d2, phase) _gn_kernel(d2, phase)
+#define GN_WAVE(phase) _gn_cos_cycles(phase)
 #endif
 
-float gn_axis_gap(float frac, int offset) {
+float _gn_axis_gap(float frac, int offset) {
     return max(max(float(offset) - frac, frac - float(offset + 1)), 0.0);
 }
 
-ivec2 gn_cell_range(float frac, float reach2) {
+ivec2 _gn_cell_range(float frac, float reach2) {
     if (reach2 < 0.0) {
         return ivec2(1, 0);
     }
@@ -104,11 +106,11 @@ ivec2 gn_cell_range(float frac, float reach2) {
 }
 
 #if defined GN_ANTIALIAS
-float gn_filter_amplitude(vec2 f) {
+float _gn_filter_amplitude(vec2 f) {
     return u_filter_gain * exp(-dot(u_filter_damping, f * f));
 }
 
-ivec2 gn_cell_range_to(float frac, float reach2, int limit) {
+ivec2 _gn_cell_range_to(float frac, float reach2, int limit) {
     if (reach2 < 0.0) {
         return ivec2(1, 0);
     }

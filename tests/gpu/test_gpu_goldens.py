@@ -6,8 +6,8 @@ the Poisson table) cannot pass by keeping them equal to each other.
 
 Tolerances (units of sigma; the contract asks for CPU/GPU parity within 1e-3):
 
-- hash values (``gn_pcg``, ``gn_cell_seed2/3``): exact, 32-bit integer arithmetic.
-- ``"direct"`` renders (each pixel evaluates ``gn_gabor2d_cell``/``gn_gabor3d_cell``, float32
+- hash values (``_gn_pcg``, ``_gn_cell_seed2/3``): exact, 32-bit integer arithmetic.
+- ``"direct"`` renders (each pixel evaluates ``_gn_gabor2d_cell``/``_gn_gabor3d_cell``, float32
   kernel arithmetic against the reference's float64): 1e-5; measured at most 6.4e-6 over the
   21 shipped presets at 32 x 32 on Mesa llvmpipe.
 - ``"binned"`` renders (what "auto" picks for these presets): 1e-4. Its impulse record keeps
@@ -66,16 +66,16 @@ void main() {
     uint dims = b_in[5u * i + 4u];
     ivec3 cell = ivec3(int(b_in[5u * i + 1u]), int(b_in[5u * i + 2u]), int(b_in[5u * i + 3u]));
     uint v = b_in[5u * i];
-    b_out[i] = dims == 0u ? gn_pcg(v)
-             : dims == 2u ? gn_cell_seed2(v, cell.xy)
-             : gn_cell_seed3(v, cell);
+    b_out[i] = dims == 0u ? _gn_pcg(v)
+             : dims == 2u ? _gn_cell_seed2(v, cell.xy)
+             : _gn_cell_seed3(v, cell);
 }
 #endif
 """
 
 
 def _hash_on_gpu(ctx: moderngl.Context, rows: list[tuple[int, int, int, int, int]]) -> list[int]:
-    """Run ``gn_pcg`` (dims 0) or ``gn_cell_seed2/3`` on (value, x, y, z, dims) rows."""
+    """Run ``_gn_pcg`` (dims 0) or ``_gn_cell_seed2/3`` on (value, x, y, z, dims) rows."""
     program = compile_program(
         ctx,
         "golden_hash.glsl",

@@ -32,20 +32,20 @@ void main() {
     uint v = b_in[4u * i];
     ivec3 cell = ivec3(int(b_in[4u * i + 1u]), int(b_in[4u * i + 2u]), int(b_in[4u * i + 3u]));
     uint state = v;
-    uint first = gn_stream_next(state);
-    uint second = gn_stream_next(state);
+    uint first = _gn_stream_next(state);
+    uint second = _gn_stream_next(state);
     uint jumped = v;
-    gn_stream_jump(jumped, GN_JUMP5_MUL, GN_JUMP5_ADD);
-    b_out[10u * i + 0u] = gn_pcg(v);
-    b_out[10u * i + 1u] = gn_cell_seed2(v, cell.xy);
-    b_out[10u * i + 2u] = gn_cell_seed3(v, cell);
+    _gn_stream_jump(jumped, GN_JUMP5_MUL, GN_JUMP5_ADD);
+    b_out[10u * i + 0u] = _gn_pcg(v);
+    b_out[10u * i + 1u] = _gn_cell_seed2(v, cell.xy);
+    b_out[10u * i + 2u] = _gn_cell_seed3(v, cell);
     b_out[10u * i + 3u] = first;
     b_out[10u * i + 4u] = second;
     b_out[10u * i + 5u] = jumped;
-    b_out[10u * i + 6u] = floatBitsToUint(gn_unit_float(v));
-    b_out[10u * i + 7u] = uint(gn_poisson_count(gn_unit_float(v)));
-    b_out[10u * i + 8u] = floatBitsToUint(gn_stream_float_at(v, GN_JUMP3_MUL, GN_JUMP3_ADD));
-    b_out[10u * i + 9u] = floatBitsToUint(gn_cos_cycles(gn_unit_float(v) * 8.0 - 4.0));
+    b_out[10u * i + 6u] = floatBitsToUint(_gn_unit_float(v));
+    b_out[10u * i + 7u] = uint(_gn_poisson_count(_gn_unit_float(v)));
+    b_out[10u * i + 8u] = floatBitsToUint(_gn_stream_float_at(v, GN_JUMP3_MUL, GN_JUMP3_ADD));
+    b_out[10u * i + 9u] = floatBitsToUint(_gn_cos_cycles(_gn_unit_float(v) * 8.0 - 4.0));
 }
 #endif
 """

@@ -145,9 +145,9 @@ void main() {
         return;
     }
 #if defined FD_2D
-    vec3 values = gn_gabor2d_fd(b_cell[i].xy, b_frac[i].xy, u_e1.xy, u_e2.xy);
+    vec3 values = _gn_gabor2d_fd(b_cell[i].xy, b_frac[i].xy, u_e1.xy, u_e2.xy);
 #else
-    vec3 values = gn_gabor3d_fd(b_cell[i].xyz, b_frac[i].xyz, u_normal, u_e1, u_e2, FD_SURFACE);
+    vec3 values = _gn_gabor3d_fd(b_cell[i].xyz, b_frac[i].xyz, u_normal, u_e1, u_e2, FD_SURFACE);
 #endif
     b_value[i] = vec4(values, 0.0);
 }
@@ -162,7 +162,7 @@ def _run_fd(
     offsets: tuple[np.ndarray, np.ndarray],
     normal: np.ndarray,
 ) -> np.ndarray:
-    """``gn_gabor*_fd`` at noise points (split on the CPU as the renderers do; periodic cells
+    """``_gn_gabor*_fd`` at noise points (split on the CPU as the renderers do; periodic cells
     shifted by whole periods to be >= 0), offsets in the periodic cells' units."""
     from designer.gpu.blocks import poisson_block, regions_block
     from designer.gpu.shaderlib import compile_program, read_shader

@@ -182,6 +182,57 @@ def test_renderer_files_are_shipped_and_preprocess() -> None:
         assert re.search(r"^\s*#\s*include", source.text, re.MULTILINE) is None
 
 
+PUBLIC_FUNCTIONS = {"gn_noise", "gn_noise_colormap", "gn_noise_plane", "gn_colormap",
+                    "gn_display_unit"}
+"""The functions an exported shader offers its user (designer.export.PUBLIC_FUNCTIONS)."""
+PRIVATE_MARKER = "// ---- Private from here"
+# a function definition or prototype at column 0: `type name(...`, the rest of its line
+_FUNCTION = re.compile(r"^(?:[A-Za-z_]\w*[ \t]+)+(?P<name>[A-Za-z_]\w*)\s*\((?P<rest>.*)$",
+                       re.MULTILINE)
+
+
+def test_library_functions_are_private_except_the_exported_api() -> None:
+    """Every function the library files define is ``_gn_*`` (the library's internals), one of
+    the exported shader's public functions, or an entry point (renderer programs may name
+    their own helpers freely, but not ``gn_*``); no name is reserved by GLSL
+    (``gl_*``, ``__``). A library file (``lib/``, ``export/``) defining ``_gn_`` functions marks
+    where its private part starts, and defines its public functions above that line and its
+    private ones below it."""
+    from designer.export import PUBLIC_FUNCTIONS as exported
+
+    assert set(exported) == PUBLIC_FUNCTIONS
+    seen_public: set[str] = set()
+    for name in list_shaders():
+        text = read_shader(name)
+        code = re.sub(r"//[^\n]*", "", text)
+        reserved = set(re.findall(r"\b\w*__\w*\b", code)) - {"__VERSION__", "__LINE__", "__FILE__"}
+        assert not reserved, (name, reserved)
+        assert not re.search(r"\bgl_(?!Position|FragCoord|VertexID|GlobalInvocationID|"
+                             r"LocalInvocationID|WorkGroupID|WorkGroupSize|NumWorkGroups|"
+                             r"LocalInvocationIndex|FrontFacing)\w+", code), name
+        lines = text.splitlines()
+        markers = [n for n, line in enumerate(lines) if line.startswith(PRIVATE_MARKER)]
+        assert len(markers) <= 1, name
+        marker = markers[0] if markers else -1
+        for match in _FUNCTION.finditer(code):  # comments removed: the same line numbers
+            function = match["name"]
+            line = code.count("\n", 0, match.start())
+            definition = not match["rest"].rstrip().endswith(";")
+            assert not function.startswith("gn_") or function in PUBLIC_FUNCTIONS, function
+            if "/" not in name:
+                continue  # a renderer program (shaders/*.glsl): its own helpers, any name
+            assert (function.startswith("_gn_") or function in PUBLIC_FUNCTIONS
+                    or function in {"main", "mainImage"}), (name, function)
+            if not definition:
+                continue
+            if function.startswith("_gn_"):
+                assert 0 <= marker < line, f"{name}: {function} above {PRIVATE_MARKER!r}"
+            elif function in PUBLIC_FUNCTIONS:
+                seen_public.add(function)
+                assert marker < 0 or line < marker, f"{name}: {function} below the marker"
+    assert seen_public == PUBLIC_FUNCTIONS
+
+
 @pytest.mark.gl
 def test_compile_error_reports_original_file_and_line(gl_context: moderngl.Context) -> None:
     files = {
