@@ -87,6 +87,7 @@ __all__ = [
     "write_shader",
 ]
 
+
 @dataclass(frozen=True)
 class ExportTarget:
     """One kind of exported shader.
