@@ -67,7 +67,6 @@ from typing import TYPE_CHECKING
 from ..atomic import write_text
 from ..params import NoiseParams, noise_params
 from .glsl import export_glsl
-from .program import PUBLIC_FUNCTIONS
 from .shadertoy import export_shadertoy
 from .uniforms import uniforms_to_constants
 from .webgl import export_webgl
@@ -86,6 +85,18 @@ __all__ = [
     "uniforms_to_constants",
     "write_shader",
 ]
+
+PUBLIC_FUNCTIONS: tuple[str, ...] = (
+    "gn_noise",
+    "gn_noise_colormap",
+    "gn_noise_plane",
+    "gn_colormap",
+    "gn_display_unit",
+)
+"""The GLSL functions of an exported shader meant for its user (``shaders/export/noise*.glsl``,
+``lib/colormap_lookup.glsl``): the noise, its colour, the noise on the view plane, the
+colormap and the display mapping ``clamp(0.5 + n / 6, 0, 1)``. Every other function of an
+exported file is the library's (``_gn_*``, private; its names may change between versions)."""
 
 
 @dataclass(frozen=True)

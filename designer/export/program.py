@@ -25,19 +25,7 @@ if TYPE_CHECKING:
     from ..params import NoiseParams
     from ..spec import NoiseSpec
 
-__all__ = ["NOISE_TEMPLATES", "PUBLIC_FUNCTIONS", "program"]
-
-PUBLIC_FUNCTIONS: tuple[str, ...] = (
-    "gn_noise",
-    "gn_noise_colormap",
-    "gn_noise_plane",
-    "gn_colormap",
-    "gn_display_unit",
-)
-"""The GLSL functions of an exported shader meant for its user (``shaders/export/noise*.glsl``,
-``lib/colormap_lookup.glsl``): the noise, its colour, the noise on the view plane, the
-colormap and the display mapping ``clamp(0.5 + n / 6, 0, 1)``. Every other function of an
-exported file is the library's (``_gn_*``, private; its names may change between versions)."""
+__all__ = ["NOISE_TEMPLATES", "program"]
 
 NOISE_TEMPLATES = {
     "2d": "export/noise2d.glsl",
