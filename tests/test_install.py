@@ -67,7 +67,13 @@ def test_wheel_lists_every_package_and_the_data(artifacts: dict[str, Path]) -> N
         assert f"{package}/__init__.py" in names, f"package {package} missing from the wheel"
     for preset in PRESETS:
         assert f"designer/presets/{preset.name}" in names
-    for shader in (ROOT / "shaders").rglob("*.glsl"):
+    shader_files = [
+        path
+        for path in (ROOT / "shaders").rglob("*")
+        if path.is_file() and path.suffix in {".glsl", ".j2", ".html"}
+    ]
+    assert any(path.suffix == ".j2" for path in shader_files)  # the export's header templates
+    for shader in shader_files:
         relative = shader.relative_to(ROOT / "shaders").as_posix()
         assert f"designer/shaders/{relative}" in names
     assert not any(name.startswith(("tests/", "presets/", "shaders/")) for name in names)

@@ -59,12 +59,12 @@ uniforms_to_constants
 from __future__ import annotations
 
 import os
-import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from ..atomic import write_text
+from ..baking import file_stem
 from ..params import NoiseParams, noise_params
 from .glsl import export_glsl
 from .shadertoy import export_shadertoy
@@ -207,8 +207,7 @@ def default_filename(spec: NoiseSpec, target: str | ExportTarget) -> str:
     >>> default_filename(spec, "shadertoy")  # doctest: +SKIP
     'wood-grain.shadertoy.glsl'
     """
-    stem = re.sub(r"[^A-Za-z0-9._-]+", "-", spec.name).strip("-.") or "noise"
-    return stem + _target(target).suffix
+    return file_stem(spec.name) + _target(target).suffix
 
 
 def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:

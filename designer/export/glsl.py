@@ -53,7 +53,7 @@ def _exact_reduction_reach(params: NoiseParams) -> float:
 
 def _precision_bound(spec: NoiseSpec) -> float:
     """|p| (noise units) where 99 % of the float32 point form's errors are within 5e-4:
-    ``max(F_max, a) * |p| = 1000`` (measured, tested; README, "Exported shaders")."""
+    ``max(F_max, a) * |p| = 1000`` (measured, tested; docs/export.md)."""
     f_max = max(region.frequency[1] for region in spec.regions)
     return 1000.0 / max(f_max, spec.kernel.bandwidth)
 

@@ -286,7 +286,7 @@ def test_exported_glsl_matches_evaluate(
 def test_exported_point_form_near_the_origin(fresh_context: moderngl.Context, name: str) -> None:
     """``gn_noise(vec2 p)`` etc. split p in float32: they match within 1e-3 except where a
     kernel's truncation edge passes within float32 rounding of the point (documented in the
-    exported header and the README): there one kernel may be cut differently, a step of at
+    exported header and docs/export.md): there one kernel may be cut differently, a step of at
     most t / sigma. Such points are rare (about 1 in 10^3 in 3D, where most kernels reach a
     point); the threshold 0.5 % is five times the worst rate measured over these specs."""
     spec = make_spec(name)
