@@ -26,7 +26,6 @@ __all__ = [
     "PixelFilter",
     "RegionTable",
     "SampleGrid",
-    "Window",
     "check_image_size",
     "check_window",
     "kernel_radius",

@@ -188,7 +188,6 @@ numpydoc_validation_checks = {"GL08", "RT01", "PR01"}
 numpydoc_validation_exclude = {
     r"\.__init__$",  # dataclass and pydantic constructors: the class documents its fields
     r"\.NormalConvention$",  # a typing.Literal alias (its doc comment is shown)
-    r"^designer\.params\.Window$",  # a tuple alias (its doc comment is shown)
     # classes whose constructor parameters are their fields, listed under Attributes
     r"^designer\.spec\.(NoiseSpec|Colormap|Kernel|Material|Output|Region|View|SpecProblem)$",
     r"^designer\.spectrum\.SpectrumReport$",
