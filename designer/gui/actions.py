@@ -22,9 +22,46 @@ from designer.spec import NoiseSpec, SpecError, load_spec, save_spec
 
 
 def request_exit() -> None:
+    """End the app now (no question asked: automation, or after the user answered)."""
     from imgui_bundle import hello_imgui
 
     hello_imgui.get_runner_params().app_shall_exit = True
+
+
+def confirm_exit(session: Session) -> bool:
+    """Whether a user's request to quit (File > Quit, the window's close button, Alt+F4) may
+    end the app now: yes with nothing unsaved; else no, and the Save / Discard / Cancel
+    question opens (:func:`designer.gui.dialogs.gui_popups`). hello_imgui calls it as
+    ``callbacks.confirm_exit``; programmatic exits (``--frames``, the tests) do not ask."""
+    if not session.state.dirty or session.quit.discard:
+        return True
+    session.quit.asked = True
+    return False
+
+
+def quit_app(session: Session) -> None:
+    """File > Quit: exit, asking first when the design has unsaved changes."""
+    if confirm_exit(session):
+        request_exit()
+
+
+def answer_quit(session: Session, answer: str) -> None:
+    """The answer to the unsaved-changes question: ``"save"`` (then quit; without a file the
+    Save As browser opens and quits once it has saved), ``"discard"`` (quit, the changes and
+    the recovery file dropped) or ``"cancel"`` (keep working)."""
+    quit = session.quit
+    quit.asked = False
+    if answer == "save":
+        if session.state.path is None:
+            quit.after_save = True
+        if save_file(session):
+            request_exit()
+    elif answer == "discard":
+        quit.discard = True
+        request_exit()
+    else:
+        quit.after_save = False
+        session.notify("quit cancelled; the design is kept")
 
 
 def remove_region_edit(session: Session, index: int) -> Edit | None:
@@ -283,11 +320,15 @@ def _save(session: Session) -> None:
 
 
 def _save_as_prompt(session: Session) -> None:
-    session.dialog = DialogState("save_as", session.state.path or "", True)
+    from designer.gui.file_actions import open_prompt
+
+    open_prompt(session, "save_as")
 
 
 def _open_prompt(session: Session) -> None:
-    session.dialog = DialogState("open", "", True)
+    from designer.gui.file_actions import open_prompt
+
+    open_prompt(session, "open")
 
 
 def _delete_selected(session: Session) -> None:

@@ -33,9 +33,11 @@ import numpy as np
 from designer.gui import files
 from designer.gui.actions import (
     SHORTCUT_ACTIONS,
+    confirm_exit,
     drop_files,
     export_image,
     open_file,
+    quit_app,
     redo_edit,
     release_b,
     remove_region_edit,
@@ -44,6 +46,7 @@ from designer.gui.actions import (
     undo_edit,
 )
 from designer.gui.dialogs import gui_popups
+from designer.gui.file_actions import menu_groups, open_prompt
 from designer.gui.frame import (
     finish_preview,
     update_bake,
@@ -57,13 +60,13 @@ from designer.gui.frame import (
 )
 from designer.gui.help import gui_help
 from designer.gui.keys import chord_pressed
+from designer.gui.metrics import print_report, report
 from designer.gui.panels import PANELS, Panel
-from designer.gui.preview import frame_stats
 from designer.gui.replay import ReplayDrag
-from designer.gui.session import BACKEND_ENV, PRESETS_ENV, DialogState, Options, Session
+from designer.gui.session import BACKEND_ENV, PRESETS_ENV, Options, Session
 from designer.gui.shortcuts import SHORTCUTS, shortcut_text
 from designer.gui.state import AppState
-from designer.gui.widgets import u32
+from designer.gui.style import BACKGROUND, floating_background, setup_style
 from designer.spec import NoiseSpec, SpecError, load_spec, parse_spec
 
 __all__ = [
@@ -88,9 +91,6 @@ STATUS_COLOURS = {
     "error": (1.0, 0.5, 0.45, 1.0),
 }
 """Status-bar colours (RGBA) by message kind; "info" is the text colour."""
-
-BACKGROUND = (0.06, 0.06, 0.06, 1.0)
-"""Window background, drawn by one glClear instead of per window (see :func:`_setup_style`)."""
 
 
 def _frame_tick(session: Session) -> None:
@@ -136,28 +136,7 @@ def gui_menus(session: Session) -> None:
     state = session.state
     session.menu_window = imgui.internal.get_current_window().name  # for scripted tests
     if imgui.begin_menu("File"):
-        if imgui.menu_item_simple("Open...", shortcut_text("open")):
-            session.dialog = DialogState("open", "", True)
-        _recent_menu(session)
-        if imgui.menu_item_simple("Save", shortcut_text("save")):
-            save_file(session)
-        if imgui.menu_item_simple("Save As...", shortcut_text("save_as")):
-            session.dialog = DialogState("save_as", state.path or "", True)
-        imgui.separator()
-        if imgui.menu_item_simple("Import from image..."):
-            session.dialog = DialogState("import_image", "", True)
-        imgui.separator()
-        if imgui.menu_item_simple("Export JSON..."):
-            session.dialog = DialogState("export_json", "", True)
-        if imgui.menu_item_simple("Export Image..."):
-            session.dialog = DialogState("export_image", "noise.png", True)
-        if imgui.menu_item_simple("Export Shader..."):
-            session.dialog = DialogState("export_shader", _shader_name(state.spec, "glsl"), True)
-        if imgui.menu_item_simple("Export Texture Set..."):
-            session.dialog = DialogState("export_texture_set", _bake_dir(state.spec), True)
-        imgui.separator()
-        if imgui.menu_item_simple("Quit"):
-            request_exit()
+        _file_menu(session)
         imgui.end_menu()
     if imgui.begin_menu("Edit"):
         undo_label = state.history.undo_label
@@ -178,9 +157,7 @@ def gui_menus(session: Session) -> None:
             redo_edit(session)
         imgui.separator()
         selected = state.selection is not None
-        if imgui.menu_item_simple(
-            "Delete region", shortcut_text("delete_region"), False, selected
-        ):
+        if imgui.menu_item_simple("Delete region", shortcut_text("delete_region"), False, selected):
             session.apply(remove_region_edit(session, state.selection or 0))
         imgui.end_menu()
     if imgui.begin_menu("Canvas"):
@@ -196,6 +173,27 @@ def gui_menus(session: Session) -> None:
             SHORTCUT_ACTIONS["help"](session)
         imgui.end_menu()
     imgui.text_disabled(f"   {state.title}")
+
+
+def _file_menu(session: Session) -> None:
+    """File: the rows of :data:`~designer.gui.file_actions.FILE_ACTIONS` by section (Recent
+    after Open, Save before Save As), then Quit."""
+    from imgui_bundle import imgui
+
+    for index, (_, rows) in enumerate(menu_groups()):
+        if index:
+            imgui.separator()
+        for row in rows:
+            if row.mode == "save_as" and imgui.menu_item_simple("Save", shortcut_text("save")):
+                save_file(session)
+            keys = shortcut_text(row.shortcut) if row.shortcut else ""
+            if imgui.menu_item_simple(row.title, keys):
+                open_prompt(session, row.mode)
+            if row.mode == "open":
+                _recent_menu(session)
+    imgui.separator()
+    if imgui.menu_item_simple("Quit"):
+        quit_app(session)
 
 
 def _compare_menu(session: Session) -> None:
@@ -234,7 +232,7 @@ def _recent_menu(session: Session) -> None:
         folder, name = os.path.split(entry.path)
         if imgui.menu_item_simple(f"{name}##recent{index}", folder, False, entry.exists):
             if session.state.dirty:
-                session.dialog = DialogState("open", entry.path, True)
+                open_prompt(session, "open", entry.path)
             else:
                 open_file(session, entry.path)
         if not entry.exists and imgui.is_item_hovered(imgui.HoveredFlags_.allow_when_disabled):
@@ -266,18 +264,6 @@ def _install_drop_callback(session: Session) -> None:
         session.drop_callback = callback
     except Exception as error:  # no glfw package, or another platform backend
         session.notify(f"drag and drop unavailable: {type(error).__name__}: {error}", "error")
-
-
-def _shader_name(spec: NoiseSpec, target: str) -> str:
-    from designer.export import default_filename
-
-    return default_filename(spec, target)
-
-
-def _bake_dir(spec: NoiseSpec) -> str:
-    from designer.baking import _file_stem
-
-    return f"{_file_stem(spec.name)}-textures"
 
 
 def handle_shortcuts(session: Session) -> str | None:
@@ -388,11 +374,13 @@ def _post_init(session: Session) -> None:
     session.start_workers()
 
 
-def _before_exit(session: Session) -> None:
+def before_exit(session: Session) -> None:
+    """Stop the workers, free the GL resources, keep an unsaved design in the recovery file
+    (unless the user discarded it on quitting), else remove that file."""
     session.stop_workers()
     session.gl.release()
     state = session.state
-    if state.dirty:  # keep the very last design for the next start (crash-proof: atomic)
+    if state.dirty and not session.quit.discard:  # kept for the next start (atomic)
         try:
             files.write_recovery(state.spec, state.path)
         except OSError:
@@ -411,7 +399,7 @@ def _window(session: Session, panel: Panel) -> Any:
     window.is_visible = panel.visible
 
     def body() -> None:
-        _floating_background()
+        floating_background()
         session.apply(panel.gui(session))
 
     window.gui_function = _guarded(session, body)
@@ -433,49 +421,6 @@ def _split(initial: str, new: str, direction: Any, ratio: float) -> Any:
     split.direction = direction
     split.ratio = ratio
     return split
-
-
-def _setup_style() -> None:
-    """hello_imgui's theme, flat and with see-through window backgrounds.
-
-    On llvmpipe every blended full-window quad costs several milliseconds at this window size,
-    and docked windows tile the whole screen on top of the cleared framebuffer. With
-    ``WindowBg`` transparent (ImGui skips shapes of alpha 0) the clear colour is the background
-    of every docked window; floating windows get theirs from :func:`_floating_background`.
-    Popups, menus and tooltips keep their own (``PopupBg``) background.
-    """
-    from imgui_bundle import imgui
-
-    style = imgui.get_style()
-    for colour in (imgui.Col_.window_bg, imgui.Col_.docking_empty_bg, imgui.Col_.child_bg):
-        style.set_color_(colour, imgui.ImVec4(*BACKGROUND[:3], 0.0))
-    # Square corners and no frame outlines: a rounded, outlined frame is ~40 anti-aliased
-    # triangles against 2 for a square one (the default design's frame: ~4700 -> ~2500), and
-    # on llvmpipe thin fringes and outlines cost more per pixel than solid fills.
-    for name in (
-        "window_rounding",
-        "child_rounding",
-        "frame_rounding",
-        "popup_rounding",
-        "scrollbar_rounding",
-        "grab_rounding",
-        "tab_rounding",
-    ):
-        setattr(style, name, 0.0)
-    style.frame_border_size = 0.0
-
-
-def _floating_background() -> None:
-    """Fill the current window's body when it is not docked (its WindowBg is transparent)."""
-    from imgui_bundle import imgui
-
-    if imgui.is_window_docked():
-        return
-    pos, size = imgui.get_window_pos(), imgui.get_window_size()
-    top = pos.y + imgui.get_frame_height()  # below the title bar
-    imgui.get_window_draw_list().add_rect_filled(
-        imgui.ImVec2(pos.x, top), imgui.ImVec2(pos.x + size.x, pos.y + size.y), u32(*BACKGROUND)
-    )
 
 
 def _guarded(session: Session, gui: Callable[[], None]) -> Callable[[], None]:
@@ -522,11 +467,11 @@ def build_runner_params(session: Session) -> Any:
     params.imgui_window_params.background_color = imgui.ImVec4(*BACKGROUND)
     theme_style = params.callbacks.setup_imgui_style
 
-    def setup_style() -> None:
+    def app_style() -> None:
         theme_style()
-        _setup_style()
+        setup_style()
 
-    params.callbacks.setup_imgui_style = setup_style
+    params.callbacks.setup_imgui_style = app_style
 
     def plain(gui: Callable[[Session], None]) -> Callable[[], None]:
         return _guarded(session, lambda: gui(session))
@@ -545,36 +490,12 @@ def build_runner_params(session: Session) -> Any:
     params.callbacks.show_gui = plain(_shortcuts_and_popups)
     params.callbacks.show_status = plain(gui_status)
     params.callbacks.post_init = lambda: _post_init(session)
-    params.callbacks.before_exit = lambda: _before_exit(session)
+    params.callbacks.before_exit = lambda: before_exit(session)
+    # The close button (and Alt+F4) asks Save / Discard / Cancel with unsaved changes.
+    params.callbacks.confirm_exit = lambda: confirm_exit(session)
     params.callbacks.pre_new_frame = _guarded(session, lambda: _frame_tick(session))
     params.callbacks.before_imgui_render = _guarded(session, lambda: finish_preview(session))
     return params
-
-
-def report(session: Session) -> dict[str, float]:
-    """Frame-time figures of a run (also printed by :func:`run_gui`)."""
-    mean, p95 = frame_stats(session.frame_times[1:])  # the first frame includes start-up
-    metrics = {
-        "frames": float(session.frame),
-        "frame_mean_ms": mean * 1e3,
-        "frame_p95_ms": p95 * 1e3,
-    }
-    if session.drag_frame_times:
-        d_mean, d_p95 = frame_stats(session.drag_frame_times)
-        metrics["drag_frame_mean_ms"] = d_mean * 1e3
-        metrics["drag_frame_p95_ms"] = d_p95 * 1e3
-        drag_seconds = sum(session.drag_frame_times)
-        metrics["drag_fft_updates_per_s"] = session.drag_fft_updates / drag_seconds
-        metrics["drag_preview_updates_per_s"] = session.drag_preview_updates / drag_seconds
-    metrics["cpu_mean_ms"] = frame_stats(session.frame_cpu_times[1:])[0] * 1e3
-    if session.drag_frame_cpu_times:
-        metrics["drag_cpu_mean_ms"] = frame_stats(session.drag_frame_cpu_times)[0] * 1e3
-    py_mean, py_p95 = frame_stats(session.python_times[1:])
-    metrics["python_mean_ms"] = py_mean * 1e3
-    metrics["python_p95_ms"] = py_p95 * 1e3
-    if "full_preview_after_drag_s" in session.metrics:
-        metrics["full_preview_after_drag_ms"] = session.metrics["full_preview_after_drag_s"] * 1e3
-    return metrics
 
 
 def _save_screenshot(path: str) -> bool:
@@ -602,27 +523,7 @@ def run_session(session: Session, params: Any) -> int:
             print("screenshot: no frame to save", file=sys.stderr)
             status = 1
     metrics = report(session)
-    print(
-        f"frame time: mean {metrics['frame_mean_ms']:.1f} ms, "
-        f"p95 {metrics['frame_p95_ms']:.1f} ms over {int(metrics['frames'])} frames"
-    )
-    print(
-        f"python time per frame (panels, workers polling, uploads): "
-        f"mean {metrics['python_mean_ms']:.1f} ms, p95 {metrics['python_p95_ms']:.1f} ms"
-    )
-    if "drag_frame_mean_ms" in metrics:
-        print(
-            f"drag frame time: mean {metrics['drag_frame_mean_ms']:.1f} ms, "
-            f"p95 {metrics['drag_frame_p95_ms']:.1f} ms; "
-            f"FFT estimate {metrics['drag_fft_updates_per_s']:.1f} updates/s"
-        )
-    if "full_preview_after_drag_ms" in metrics:
-        print(f"full preview after drag: {metrics['full_preview_after_drag_ms']:.0f} ms")
-    drag_cpu = metrics.get("drag_cpu_mean_ms")
-    print(
-        f"cpu time per frame (this process, all threads): mean {metrics['cpu_mean_ms']:.1f} ms"
-        + (f"; while dragging {drag_cpu:.1f} ms" if drag_cpu is not None else "")
-    )
+    print_report(metrics)
     if options.metrics_path:
         import json
 

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -75,7 +76,8 @@ class FileFilter:
     save : bool
         The action writes its path (an existing file is confirmed before it is replaced).
     directories : bool
-        The action picks a folder (files are listed greyed, for orientation).
+        The action picks a folder: its type lists folders only (the browser shows the
+        files, greyed, under *All files*).
     default_extension : str
         Appended to a typed save name without an extension ("" : none).
     """
@@ -184,7 +186,8 @@ def list_folder(
     folder : str or path-like
         An unreadable or missing folder lists nothing.
     file_filter : FileFilter
-        Files not of its type are left out (a directory picker keeps them, for orientation).
+        Files not of its type are left out; a directory picker's type (*Folders*) lists
+        folders only (its browser shows the files, greyed, under *All files*).
     sort : {"name", "size", "modified"}
         Within the folders and within the files; names compare case-insensitively (ties by
         name).
@@ -215,7 +218,7 @@ def list_folder(
             continue
         if is_dir:
             folders.append(Entry(item.name, True, 0, stat.st_mtime))
-        elif file_filter.directories or file_filter.matches(item.name):
+        elif not file_filter.directories and file_filter.matches(item.name):
             files_.append(Entry(item.name, False, stat.st_size, stat.st_mtime))
 
     def key(entry: Entry) -> tuple[Any, ...]:
@@ -262,6 +265,9 @@ class Browser:
         The name field.
     target : str
         Export Shader's target (picks the file type).
+    file_types : callable, optional
+        ``target -> FileFilter``: the action's file type (its row of
+        ``designer.gui.file_actions.FILE_ACTIONS``); None: :func:`filter_for` of ``mode``.
 
     Attributes
     ----------
@@ -275,6 +281,9 @@ class Browser:
         List every file, not only the action's type.
     pending : Path or None
         A path waiting for the overwrite confirmation.
+
+    A directory picker (Export Texture Set) opens on *All files*: the folders and, greyed for
+    orientation, the files; its own type, *Folders*, lists the folders only.
     """
 
     mode: str
@@ -288,21 +297,26 @@ class Browser:
     selected: int | None = None
     focus: Literal["name", "list"] = "name"
     pending: Path | None = None
+    file_types: Callable[[str], FileFilter] | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         self.folder = Path(os.path.abspath(self.folder))
+        if self.file_filter.directories:
+            self.show_all = True  # the files, greyed, for orientation
         self.refresh()
 
     @property
     def file_filter(self) -> FileFilter:
         """The action's file type."""
+        if self.file_types is not None:
+            return self.file_types(self.target)
         return filter_for(self.mode, self.target)
 
     def refresh(self) -> None:
         """Re-read the folder (keeps the selected name when it is still there)."""
         shown = self.file_filter
         if self.show_all:
-            shown = FileFilter(ALL_FILES.label, (), shown.save, shown.directories)
+            shown = FileFilter(ALL_FILES.label, (), shown.save)
         keep = self.entries[self.selected].name if self.selected is not None else None
         self.entries = list_folder(self.folder, shown, self.sort, self.descending)
         names = [entry.name for entry in self.entries]

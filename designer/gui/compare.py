@@ -31,8 +31,10 @@ __all__ = [
     "BView",
     "Compare",
     "FieldChange",
+    "Piece",
     "RegionChange",
     "RegionDiff",
+    "compare_pieces",
     "field_changes",
     "image_uv",
     "move_split",
@@ -264,6 +266,83 @@ def image_uv(shown: Window, rendered: Window) -> tuple[float, float, float, floa
     u0, u1 = (sx0 - x0) / width, (sx1 - x0) / width
     v0, v1 = (y1 - sy1) / height, (y1 - sy0) / height  # row 0 is the top (y1)
     return u0, v0, u1, v1
+
+
+Rect = tuple[float, float, float, float]
+"""A screen rectangle ``(x0, y0, x1, y1)``, pixels."""
+
+FULL_UV = (0.0, 0.0, 1.0, 1.0)
+
+
+@dataclass(frozen=True)
+class Piece:
+    """One image drawn in the preview: which design's texture, where, and which part of it.
+
+    Attributes
+    ----------
+    side : {"a", "b"}
+        A's texture (``preview``) or B's (``preview_b``).
+    rect : (x0, y0, x1, y1)
+        Where on screen, pixels.
+    uv : (u0, v0, u1, v1)
+        The part of the texture drawn there (v down, as imgui draws images).
+    """
+
+    side: Literal["a", "b"]
+    rect: Rect
+    uv: tuple[float, float, float, float]
+
+
+def _cut(
+    rect: Rect, uv: tuple[float, float, float, float], x_from: float, x_to: float
+) -> tuple[Rect, tuple[float, float, float, float]]:
+    """The part of ``rect`` between screen x ``x_from`` and ``x_to``, with its texture part."""
+    x0, y0, x1, y1 = rect
+    u0, v0, u1, v1 = uv
+    t0, t1 = (x_from - x0) / (x1 - x0), (x_to - x0) / (x1 - x0)
+    return (x_from, y0, x_to, y1), (u0 + t0 * (u1 - u0), v0, u0 + t1 * (u1 - u0), v1)
+
+
+def compare_pieces(
+    rects: list[Rect], mode: Mode, split_x: float, uv_b: tuple[float, float, float, float]
+) -> list[Piece]:
+    """What the preview draws where: each of ``rects`` (one square, or the copies of *Tile*)
+    shows A, B, or, with the split, A left and B right of the screen x ``split_x``.
+
+    Parameters
+    ----------
+    rects : list of (x0, y0, x1, y1)
+        The squares that each show the whole image, pixels.
+    mode : {"a", "b", "split"}
+        What is shown (:attr:`Compare.mode`; "a" when no B is held or drawn yet).
+    split_x : float
+        Screen x of the split line (crossing every rectangle it passes, copies included).
+    uv_b : (u0, v0, u1, v1)
+        The part of B's texture that shows A's window (:func:`image_uv`).
+
+    Returns
+    -------
+    list of Piece
+        In drawing order; a rectangle the split line crosses gives two.
+
+    Examples
+    --------
+    >>> [p.side for p in compare_pieces([(0, 0, 10, 10), (10, 0, 20, 10)], "split", 15, FULL_UV)]
+    ['a', 'a', 'b']
+    """
+    pieces: list[Piece] = []
+    for rect in rects:
+        x0, x1 = rect[0], rect[2]
+        if mode == "a":
+            pieces.append(Piece("a", rect, FULL_UV))
+        elif mode == "b":
+            pieces.append(Piece("b", rect, uv_b))
+        else:
+            if split_x > x0:
+                pieces.append(Piece("a", *_cut(rect, FULL_UV, x0, min(x1, split_x))))
+            if split_x < x1:
+                pieces.append(Piece("b", *_cut(rect, uv_b, max(x0, split_x), x1)))
+    return pieces
 
 
 @dataclass

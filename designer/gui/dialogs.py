@@ -9,14 +9,7 @@ import time
 from pathlib import Path
 
 from designer.gui import files
-from designer.gui.actions import (
-    export_image,
-    export_shader,
-    export_texture_set,
-    import_image,
-    open_file,
-    save_file,
-)
+from designer.gui.actions import answer_quit
 from designer.gui.browser import (
     ALL_FILES,
     SORT_KEYS,
@@ -26,66 +19,10 @@ from designer.gui.browser import (
     remember_folder,
     start_folder,
 )
+from designer.gui.file_actions import FileAction, file_action, run_action
 from designer.gui.keys import action_pressed
 from designer.gui.session import Session
 from designer.gui.state import Edit
-from designer.gui.widgets import number
-
-_DIALOG_TITLES = {
-    "open": "Open spec",
-    "save_as": "Save spec as",
-    "export_json": "Export JSON",
-    "export_image": "Export image",
-    "export_shader": "Export shader",
-    "export_texture_set": "Export texture set (directory)",
-    "import_image": "Import from image: fit a design to an exemplar (PNG, JPEG, TIFF, EXR, ...)",
-}
-
-TEXTURE_SIZES = (256, 512, 1024, 2048, 4096)
-"""Texture sides offered by Export Texture Set, pixels."""
-
-
-def _export_options(session: Session) -> None:
-    """The target of Export Shader (the file name follows it), the size of Export Texture Set."""
-    from imgui_bundle import imgui
-
-    from designer.export import TARGETS, default_filename
-
-    dialog = session.dialog
-    if dialog.mode == "export_shader":
-        names = [target.name for target in TARGETS]
-        index = names.index(dialog.target) if dialog.target in names else 0
-        changed, index = imgui.combo("target", index, [t.label for t in TARGETS])
-        if changed:
-            old = default_filename(session.state.spec, dialog.target)
-            dialog.target = names[index]
-            browser = dialog.browser
-            if browser is not None:
-                browser.target = dialog.target
-                browser.refresh()
-                if browser.name.strip() in ("", old):  # the user's own name is kept
-                    browser.name = default_filename(session.state.spec, dialog.target)
-                    session.browser_refocus = True
-                dialog.text = browser.name
-    elif dialog.mode == "export_texture_set":
-        labels = [f"{side} x {side}" for side in TEXTURE_SIZES]
-        index = TEXTURE_SIZES.index(dialog.size) if dialog.size in TEXTURE_SIZES else 2
-        changed, index = imgui.combo("size", index, labels)
-        if changed:
-            dialog.size = TEXTURE_SIZES[index]
-        imgui.text_disabled(
-            "height EXR, albedo / normal / roughness / metalness PNG, glTF; tileable"
-        )
-    elif dialog.mode == "import_image":
-        imgui.set_next_item_width(200)
-        _, dialog.regions = number(
-            "import.regions", imgui.slider_int, "most regions", dialog.regions, 1, 16
-        )
-        imgui.text_disabled(
-            "replaces the regions, bandwidth and colormap (one undo step); the fit runs in "
-            "the background"
-        )
-
 
 SYSTEM_DIALOGS_ENV = "GABOR_DESIGNER_SYSTEM_DIALOGS"
 """Set to 1 to offer the desktop's own file dialog (imgui-bundle's portable-file-dialogs, which
@@ -95,49 +32,38 @@ _OK = (0.45, 0.85, 0.45, 1.0)
 _WARN = (1.0, 0.75, 0.4, 1.0)
 
 
-def _initial_name(session: Session, mode: str, text: str) -> str:
-    """The name field at the start: the file name of the prompt's text, or a default."""
-    from designer.baking import _file_stem
-
-    if mode in ("open", "import_image"):
+def _initial_name(session: Session, row: FileAction | None, text: str) -> str:
+    """The name field at the start: the file name of the prompt's text for an action that
+    writes (else empty), or the row's default name."""
+    if row is None or not row.file_filter(session.dialog.target).save:
         return ""
     name = os.path.basename(text.rstrip("/")) if text else ""
-    if not name and mode in ("save_as", "export_json"):
-        name = f"{_file_stem(session.state.spec.name)}.json"
+    if not name:
+        name = os.path.basename(row.default_name(session).rstrip("/"))
     return name
 
 
 def start_browser(session: Session) -> Browser:
-    """The browser of the prompt just requested (``session.dialog``): it opens in the action's
+    """The browser of the prompt just requested (``session.dialog``): it lists the files of the
+    action's row (:data:`~designer.gui.file_actions.FILE_ACTIONS`) and opens in the action's
     last folder, else the folder of the prompt's path (or of the design's file)."""
     dialog = session.dialog
+    row = file_action(dialog.mode)
+    file_types = row.file_filter if row is not None else None
     text = os.path.expanduser(dialog.text.strip())
     if dialog.mode == "open" and os.path.isfile(text):  # File > Recent with unsaved changes
-        return Browser("open", Path(text).parent, os.path.basename(text))
+        return Browser("open", Path(text).parent, os.path.basename(text), file_types=file_types)
     hint = text if os.path.isabs(text) else session.state.path
     folder = start_folder(dialog.mode, hint)
-    return Browser(dialog.mode, folder, _initial_name(session, dialog.mode, text), dialog.target)
+    name = _initial_name(session, row, text)
+    return Browser(dialog.mode, folder, name, dialog.target, file_types=file_types)
 
 
 def _run_action(session: Session, path: Path) -> None:
     """Remember the folder and do the prompt's action on ``path``."""
-    dialog = session.dialog
-    remember_folder(dialog.mode, path.parent)
-    target = str(path)
-    if dialog.mode == "open":
-        open_file(session, target)
-    elif dialog.mode == "save_as":
-        save_file(session, target)
-    elif dialog.mode == "export_json":
-        save_file(session, target, export=True)
-    elif dialog.mode == "export_image":
-        export_image(session, target)
-    elif dialog.mode == "export_shader":
-        export_shader(session, target, dialog.target)
-    elif dialog.mode == "export_texture_set":
-        export_texture_set(session, target, dialog.size)
-    elif dialog.mode == "import_image":
-        import_image(session, target, dialog.regions)
+    mode = session.dialog.mode
+    remember_folder(mode, path.parent)
+    run_action(session, mode, str(path))
 
 
 def _size_text(entry: Entry) -> str:
@@ -350,6 +276,35 @@ def _opaque_body() -> None:
     )
 
 
+QUIT_QUESTION = "Unsaved changes"
+"""The title of the question asked on quitting with unsaved changes."""
+
+
+def _quit_question(session: Session) -> None:
+    """Save / Discard / Cancel before quitting with unsaved changes (:func:`confirm_exit`)."""
+    from imgui_bundle import imgui
+
+    if session.quit.asked and not imgui.is_popup_open(QUIT_QUESTION):
+        imgui.open_popup(QUIT_QUESTION)
+    if not imgui.begin_popup_modal(QUIT_QUESTION, None, imgui.WindowFlags_.always_auto_resize)[0]:
+        return
+    name = os.path.basename(session.state.path) if session.state.path else "the design"
+    imgui.text(f"Save the changes to {name} before quitting?")
+    answer = ""
+    if imgui.button("Save"):
+        answer = "save"
+    imgui.same_line()
+    if imgui.button("Discard"):
+        answer = "discard"
+    imgui.same_line()
+    if imgui.button("Cancel"):
+        answer = "cancel"
+    if answer:
+        imgui.close_current_popup()
+        answer_quit(session, answer)
+    imgui.end_popup()
+
+
 def gui_popups(session: Session) -> None:
     """The modal popups: file browser, error, recovery offer."""
     from imgui_bundle import imgui
@@ -363,10 +318,12 @@ def gui_popups(session: Session) -> None:
     flags = imgui.WindowFlags_.always_auto_resize | imgui.WindowFlags_.no_nav_inputs
     if imgui.begin_popup_modal("File path", None, flags)[0]:
         _opaque_body()
-        imgui.text(_DIALOG_TITLES.get(dialog.mode, dialog.mode))
+        row = file_action(dialog.mode)
+        imgui.text(row.heading if row is not None else dialog.mode)
         if dialog.mode == "open" and state.dirty:
             imgui.text_colored(imgui.ImVec4(*_WARN), "The current design has unsaved changes.")
-        _export_options(session)
+        if row is not None and row.options is not None:
+            row.options(session)
         _gui_browser(session)
         imgui.end_popup()
 
@@ -380,6 +337,8 @@ def gui_popups(session: Session) -> None:
             state.error = None
             imgui.close_current_popup()
         imgui.end_popup()
+
+    _quit_question(session)
 
     offer = state.recovery_offer
     if offer is not None and not imgui.is_popup_open("Restore unsaved design?"):

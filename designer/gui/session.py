@@ -175,6 +175,25 @@ class DialogState:
 
 
 @dataclass
+class QuitPrompt:
+    """Quitting with unsaved changes: the Save / Discard / Cancel question.
+
+    Attributes
+    ----------
+    asked : bool
+        Open the question next frame (File > Quit, or the window's close button).
+    after_save : bool
+        Quit once the Save As the question started has saved the design.
+    discard : bool
+        The user discarded the changes: exit without keeping a recovery file.
+    """
+
+    asked: bool = False
+    after_save: bool = False
+    discard: bool = False
+
+
+@dataclass
 class Session:
     """The running app: the :class:`AppState` plus what is not design state.
 
@@ -264,6 +283,8 @@ class Session:
         LatestWorker[CompareJob, tuple[NDArray[np.float32], NDArray[Any], NDArray[Any]]] | None
     ) = None
     compare_heat_worker: LatestWorker[HeatJob, bytes] | None = None
+    quit: QuitPrompt = field(default_factory=QuitPrompt)
+    """The unsaved-changes question of File > Quit and the close button."""
     help_open: bool = False
     """Whether the Help window (F1) is shown."""
     drawn_lines: dict[str, list[str]] = field(default_factory=dict)

@@ -3,7 +3,9 @@
 Usage: ``python tests/gui/e2e_app.py MODE RESULTS.json SCREENSHOT.png [PRESET.json]``
 
 MODE ``main`` runs the editing tests; ``recovery`` (run afterwards with the same state
-directory) checks that the unsaved design left by ``main`` is offered and restored.
+directory) checks that the unsaved design left by ``main`` is offered and restored; ``house``
+(``test_house_e2e.py``) runs the A | B split over *Tile*, the unsaved-changes question on
+quitting and a file action added to ``FILE_ACTIONS`` by the test.
 
 The tests below drive the mouse and keyboard through the test engine, check the design after
 each step, and the app exits by itself when the queue is empty. Results (test statuses, the
@@ -65,6 +67,27 @@ def main(argv: list[str]) -> int:
     from designer.gui import files
 
     recovery_before = files.read_recovery()
+    notes_written: list[str] = []
+    if mode == "house":  # a file action added by the test: one row, no other change
+        from designer.gui import file_actions
+        from designer.gui.browser import FileFilter
+
+        def write_notes(session: Any, path: str) -> bool:
+            Path(path).write_text(session.state.spec.name + "\n")
+            notes_written.append(path)
+            session.notify(f"exported notes to {path}", "done")
+            return True
+
+        notes = file_actions.FileAction(
+            "export_notes",
+            "Export Notes...",
+            "Export notes (a test's row)",
+            FileFilter("Notes (*.txt)", (".txt",), save=True, default_extension=".txt"),
+            lambda session: "notes.txt",
+            write_notes,
+            "export",
+        )
+        file_actions.FILE_ACTIONS = (*file_actions.FILE_ACTIONS, notes)
     session = make_session(None, Options())
     params = build_runner_params(session)
     params.use_imgui_test_engine = True
@@ -938,8 +961,93 @@ def main(argv: list[str]) -> int:
         ctx.key_press(imgui.Key.escape)
         ctx.yield_(2)
 
+    def t_tile_split(ctx: Any) -> None:
+        compare = session.compare
+        wait_preview(ctx)
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.b)  # Hold as B
+        ctx.yield_(2)
+        held = compare.held
+        rec.check(held is not None, "Hold as B did not hold the design")
+        if held is None:
+            return
+        ref = imgui.test_engine.TestRef(session.widget_ids.get("fmax0", 0))
+        ctx.item_input_value(ref, held.regions[0].frequency[1] + 12.0)  # A differs from B
+        ctx.yield_(2)
+        ctx.set_ref("//Preview")
+        ctx.item_click("Tile")
+        ctx.yield_(3)
+        wait_preview(ctx)
+        wait_b(ctx)
+        ctx.key_press(imgui.Key.y)  # A | B split
+        ctx.yield_(3)
+        rec.check(compare.mode == "split", f"Y: mode {compare.mode}")
+        rec.check(len(session.preview_tiles) == 4, f"tiles drawn: {session.preview_tiles}")
+        rec.check(
+            session.preview_texture_drawn == "preview|preview_b",
+            f"Tile + split drew {session.preview_texture_drawn!r} (B's half must show B)",
+        )
+        rec.check(session.preview_split_x is not None, "no split line over the tiles")
+        ctx.capture_reset()
+        ctx.capture_set_filename(str(results_path.with_name("e2e-tile-split.png")))
+        rec.check(bool(ctx.capture_screenshot(0)), "capture_screenshot failed")
+        ctx.key_press(imgui.Key.backslash)  # B alone, tiled
+        ctx.yield_(3)
+        rec.check(session.preview_texture_drawn == "preview_b", session.preview_texture_drawn)
+        ctx.item_click("//Compare/Release B")
+        ctx.item_click("//Preview/Tile")
+        ctx.yield_(2)
+        rec.check("internal error" not in session.state.status, session.state.status)
+
+    def t_quit_question(ctx: Any) -> None:
+        state = session.state
+        rec.check(state.dirty, "the design should be unsaved here (tile_split edited it)")
+        spec = state.spec
+        ctx.set_ref(f"//{session.menu_window}")
+        ctx.menu_click("File/Quit")
+        ctx.yield_(3)
+        rec.check(ctx.item_exists("//Unsaved changes/Cancel"), "File > Quit did not ask")
+        rec.check(not hello_imgui.get_runner_params().app_shall_exit, "File > Quit exited")
+        ctx.item_click("//Unsaved changes/Cancel")
+        ctx.yield_(3)
+        rec.check(not imgui.is_popup_open("Unsaved changes"), "Cancel left the question open")
+        rec.check(state.spec == spec and state.dirty, "Cancel changed the design")
+        # The window's close button: hello_imgui asks callbacks.confirm_exit first.
+        rec.check(params.callbacks.confirm_exit() is False, "the close button would exit")
+        ctx.yield_(3)
+        rec.check(ctx.item_exists("//Unsaved changes/Discard"), "the close button did not ask")
+        ctx.item_click("//Unsaved changes/Cancel")
+        ctx.yield_(3)
+        rec.check(not hello_imgui.get_runner_params().app_shall_exit, "Cancel exited")
+
+    def t_file_action_row(ctx: Any) -> None:
+        folder = results_path.with_name("notes")
+        folder.mkdir(exist_ok=True)
+        (folder / "old.txt").write_text("")
+        (folder / "design.json").write_text("{}")
+        ctx.set_ref(f"//{session.menu_window}")
+        ctx.menu_click("File/Export Notes...")
+        ctx.yield_(3)
+        rec.check(session.dialog.mode == "export_notes", f"dialog {session.dialog.mode!r}")
+        opened = session.dialog.browser
+        rec.check(opened is not None and opened.name == "notes.txt", "the row's default name")
+        if opened is not None:
+            opened.navigate(folder)
+            ctx.yield_(2)
+            listed = [e.name for e in opened.entries]
+            rec.check(listed == ["old.txt"], f"the browser lists {listed}, not the row's type")
+        ctx.item_input_value("//File path/##path", str(folder / "mine"))
+        ctx.yield_(3)
+        rec.check(notes_written == [str(folder / "mine.txt")], f"written {notes_written}")
+        rec.check("exported notes" in session.state.status, session.state.status)
+
     if mode == "recovery":
         tests = [("recovery", t_recovery), ("recent_after_restart", t_recent_after_restart)]
+    elif mode == "house":
+        tests = [
+            ("file_action_row", t_file_action_row),
+            ("tile_split", t_tile_split),
+            ("quit_question", t_quit_question),
+        ]
 
     only = os.environ.get("E2E_ONLY")
     if only:

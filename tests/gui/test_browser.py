@@ -135,6 +135,20 @@ def test_directory_picker(tree: Path) -> None:
     assert b.name == ""  # a file does not become the folder's name
 
 
+def test_directory_picker_type_lists_only_folders(tree: Path) -> None:
+    """Export Texture Set's type, *Folders*, lists no files (it listed the specs); the
+    browser opens on *All files*, which shows them (greyed when drawn) for orientation."""
+    assert br.list_folder(tree, br.FILTERS["export_texture_set"]) == [
+        e for e in br.list_folder(tree, br.ALL_FILES) if e.is_dir
+    ]
+    b = br.Browser("export_texture_set", tree, "maps")
+    assert b.show_all and "zeta.json" in names(b.entries)
+    b.show_all = False
+    b.refresh()
+    assert names(b.entries) == ["A-folder", "b-folder"]
+    assert b.enter() == br.Outcome("accept", tree / "maps")
+
+
 def test_last_folder_per_action_is_remembered(tree: Path, state_dir: Path) -> None:
     assert br.start_folder("open", None) == Path.cwd()
     assert br.start_folder("open", str(tree / "zeta.json")) == tree  # the design's folder

@@ -159,9 +159,7 @@ def _output_box(session: Session) -> Edit | None:
             session, "output", lambda: with_output(state.spec, mode=mode), f"output {mode}", False
         )
     imgui.begin_disabled(not output.phasor)
-    changed, profile_index = imgui.combo(
-        "profile", PROFILES.index(output.profile), list(PROFILES)
-    )
+    changed, profile_index = imgui.combo("profile", PROFILES.index(output.profile), list(PROFILES))
     imgui.end_disabled()
     if changed:
         profile = PROFILES[profile_index]

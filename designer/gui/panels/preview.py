@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from designer.gui.actions import open_material_panel
-from designer.gui.compare import image_uv, move_split
+from designer.gui.compare import compare_pieces, image_uv, move_split
 from designer.gui.preview import tile_rects, zoom_window
 from designer.gui.session import Session
 from designer.gui.state import Edit
@@ -75,28 +75,46 @@ def gui_preview(session: Session) -> Edit | None:
     compare = session.compare
     ref_b = session.gl.ref("preview_b")
     b_window = compare.view.window
-    session.preview_texture_drawn = "preview" if ref is not None else ""
+    shows_b = compare.shows_b and ref_b is not None and b_window is not None
+    mode = compare.mode if shows_b else "a"
     splitting = False
-    if not tiled and compare.shows_b and ref_b is not None and b_window is not None:
-        uv = image_uv(state.shown_window, b_window)
-        imgui.dummy(imgui.ImVec2(side, side))
-        draw = imgui.get_window_draw_list()
-        if compare.mode == "b":
-            _image(draw, ref_b, pos, (0.0, 1.0), side, uv)
-            session.preview_texture_drawn = "preview_b"
-            _label(draw, pos, "B (held, read-only)")
+    if not tiled and mode == "a":
+        session.preview_texture_drawn = "preview" if ref is not None else ""
+        if ref is not None:
+            imgui.image(ref, imgui.ImVec2(side, side))
         else:
-            splitting = _split_view(session, draw, ref, ref_b, pos, side, uv)
-    elif session.preview_tiles:
-        # Four copies, each the whole texture: independent of the texture's wrap mode.
+            imgui.dummy(imgui.ImVec2(side, side))
+    else:
+        # Each square (the copies of Tile, four of them: independent of the texture's wrap
+        # mode) shows A, B or both sides of the split line, which crosses all of them.
         imgui.dummy(imgui.ImVec2(side, side))
         draw = imgui.get_window_draw_list()
-        for x0, y0, x1, y1 in session.preview_tiles:
-            draw.add_image(ref, imgui.ImVec2(x0, y0), imgui.ImVec2(x1, y1))
-    elif ref is not None:
-        imgui.image(ref, imgui.ImVec2(side, side))
-    else:
-        imgui.dummy(imgui.ImVec2(side, side))
+        squares = session.preview_tiles or [(pos.x, pos.y, pos.x + side, pos.y + side)]
+        uv_b = image_uv(state.shown_window, b_window) if b_window is not None else (0, 0, 1, 1)
+        split_x = pos.x + compare.split * side
+        refs = {"a": ref, "b": ref_b}
+        drawn: list[str] = []
+        for piece in compare_pieces(squares, mode, split_x, uv_b):
+            texture = refs[piece.side]
+            if texture is None:
+                continue
+            x0, y0, x1, y1 = piece.rect
+            u0, v0, u1, v1 = piece.uv
+            draw.add_image(
+                texture,
+                imgui.ImVec2(x0, y0),
+                imgui.ImVec2(x1, y1),
+                imgui.ImVec2(u0, v0),
+                imgui.ImVec2(u1, v1),
+            )
+            name = "preview" if piece.side == "a" else "preview_b"
+            if name not in drawn:
+                drawn.append(name)
+        session.preview_texture_drawn = "|".join(drawn)
+        if mode == "b":
+            _label(draw, pos, "B (held, read-only)")
+        elif mode == "split":
+            splitting = _split_line(session, draw, pos, side)
     if imgui.is_item_hovered() and not tiled and not splitting:
         io = imgui.get_io()
         u = (io.mouse_pos.x - pos.x) / side
@@ -116,28 +134,6 @@ SPLIT_GRAB = 6.0
 """Pixels either side of the A | B split line where a press grabs it."""
 
 
-def _image(
-    draw: Any,
-    ref: Any,
-    pos: Any,
-    span: tuple[float, float],
-    side: float,
-    uv: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 1.0),
-) -> None:
-    """Draw the part ``span`` (fractions of the width) of the image ``ref`` at its place."""
-    from imgui_bundle import imgui
-
-    u0, v0, u1, v1 = uv
-    a, b = span
-    draw.add_image(
-        ref,
-        imgui.ImVec2(pos.x + a * side, pos.y),
-        imgui.ImVec2(pos.x + b * side, pos.y + side),
-        imgui.ImVec2(u0 + a * (u1 - u0), v0),
-        imgui.ImVec2(u0 + b * (u1 - u0), v1),
-    )
-
-
 def _label(draw: Any, pos: Any, text: str) -> None:
     from imgui_bundle import imgui
 
@@ -151,35 +147,22 @@ def _label(draw: Any, pos: Any, text: str) -> None:
     draw.add_text(imgui.ImVec2(pos.x + 8, pos.y + 6), u32(1, 1, 1, 1), text)
 
 
-def _split_view(
-    session: Session,
-    draw: Any,
-    ref: Any,
-    ref_b: Any,
-    pos: Any,
-    side: float,
-    uv: tuple[float, float, float, float],
-) -> bool:
-    """A left and B right of the split line, which a left drag on it moves; returns whether
+def _split_line(session: Session, draw: Any, pos: Any, side: float) -> bool:
+    """The A | B split line over the preview, which a left drag on it moves; returns whether
     the split is being dragged (then the drag does not pan)."""
     from imgui_bundle import imgui
 
     from designer.gui.widgets import u32
 
     compare = session.compare
-    split = compare.split
-    if ref is not None:
-        _image(draw, ref, pos, (0.0, split), side)
-    _image(draw, ref_b, pos, (split, 1.0), side, uv)
-    session.preview_texture_drawn = "preview|preview_b"
-    x = pos.x + split * side
+    x = pos.x + compare.split * side
     io = imgui.get_io()
     near = abs(io.mouse_pos.x - x) <= SPLIT_GRAB and pos.y <= io.mouse_pos.y <= pos.y + side
     if imgui.is_item_hovered() and near and imgui.is_mouse_clicked(imgui.MouseButton_.left):
         compare.dragging_split = True
     if compare.dragging_split:
         if imgui.is_mouse_down(imgui.MouseButton_.left):
-            compare.split = move_split(split, io.mouse_delta.x, side)
+            compare.split = move_split(compare.split, io.mouse_delta.x, side)
         else:
             compare.dragging_split = False
     if near or compare.dragging_split:

@@ -1,0 +1,173 @@
+"""The house of the GUI's state, without a window: the A | B pieces of the preview (Tile
+included), quitting with unsaved changes, the file-action table and the status line."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from designer.gui import file_actions, files
+from designer.gui.actions import answer_quit, confirm_exit, quit_app
+from designer.gui.app import make_session
+from designer.gui.browser import FileFilter
+from designer.gui.compare import FULL_UV, compare_pieces
+from designer.gui.file_actions import FileAction
+from designer.gui.preview import tile_rects
+from designer.gui.shortcuts import shortcut_text
+from designer.gui.state import apply_edit
+from designer.spec import replace
+
+
+@pytest.fixture(autouse=True)
+def state_dir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    folder = tmp_path / "state"
+    monkeypatch.setenv(files.STATE_DIR_ENV, str(folder))
+    return folder
+
+
+# -- the A | B split over the Tile view ------------------------------------------------------
+
+
+def test_split_over_tiles_shows_b_right_of_the_line() -> None:
+    tiles = tile_rects(0.0, 0.0, 100.0, 2)  # four 50-pixel copies
+    uv_b = (0.1, 0.2, 0.9, 0.8)
+    pieces = compare_pieces(tiles, "split", 25.0, uv_b)
+    b_pieces = [p for p in pieces if p.side == "b"]
+    a_pieces = [p for p in pieces if p.side == "a"]
+    # Both rows: the left copy is cut at x = 25, the right copy is all B.
+    assert sorted(p.rect for p in a_pieces) == [(0.0, 0.0, 25.0, 50.0), (0.0, 50.0, 25.0, 100.0)]
+    assert sorted(p.rect for p in b_pieces) == [
+        (25.0, 0.0, 50.0, 50.0),
+        (25.0, 50.0, 50.0, 100.0),
+        (50.0, 0.0, 100.0, 50.0),
+        (50.0, 50.0, 100.0, 100.0),
+    ]
+    # Each copy shows the whole image: a cut copy shows half of A's and half of B's part.
+    assert {p.uv for p in b_pieces if p.rect[0] == 50.0} == {uv_b}
+    assert {p.uv for p in a_pieces} == {(0.0, 0.0, 0.5, 1.0)}
+    assert {p.uv for p in b_pieces if p.rect[0] == 25.0} == {(0.5, 0.2, 0.9, 0.8)}
+
+
+def test_pieces_of_a_and_b_alone_and_of_one_square() -> None:
+    square = [(10.0, 10.0, 110.0, 110.0)]
+    assert [(p.side, p.uv) for p in compare_pieces(square, "a", 60.0, (0, 0, 1, 1))] == [
+        ("a", FULL_UV)
+    ]
+    tiles = tile_rects(0.0, 0.0, 100.0, 2)
+    assert {p.side for p in compare_pieces(tiles, "b", 50.0, FULL_UV)} == {"b"}
+    halves = compare_pieces(square, "split", 60.0, FULL_UV)
+    assert [(p.side, p.rect) for p in halves] == [
+        ("a", (10.0, 10.0, 60.0, 110.0)),
+        ("b", (60.0, 10.0, 110.0, 110.0)),
+    ]
+
+
+# -- quitting with unsaved changes -----------------------------------------------------------
+
+
+def _dirty_session() -> object:
+    session = make_session(None)
+    state = session.state
+    apply_edit(state, replace(state.spec, seed=state.spec.seed + 1), "seed")
+    assert state.dirty
+    return session
+
+
+def test_quit_with_nothing_unsaved_does_not_ask() -> None:
+    session = make_session(None)
+    assert confirm_exit(session)
+    assert not session.quit.asked
+
+
+def test_quit_and_the_close_button_ask_with_unsaved_changes() -> None:
+    session = _dirty_session()
+    assert not confirm_exit(session)  # the close button: the window stays
+    assert session.quit.asked
+    answer_quit(session, "cancel")
+    assert not session.quit.asked and session.state.dirty
+    quit_app(session)  # File > Quit asks too (and exits nothing meanwhile)
+    assert session.quit.asked
+
+
+def test_save_answer_without_a_file_opens_save_as_and_quits_after_it() -> None:
+    session = _dirty_session()
+    quit_app(session)
+    answer_quit(session, "save")  # no file yet: Save As opens; nothing exits yet
+    assert session.dialog.mode == "save_as" and session.dialog.open_requested
+    assert session.quit.after_save
+
+
+def test_discard_drops_the_recovery_file(tmp_path: Path) -> None:
+    from designer.gui.app import before_exit
+
+    session = _dirty_session()
+    files.write_recovery(session.state.spec, None)
+    session.quit.discard = True  # what answer_quit(session, "discard") sets before exiting
+    assert confirm_exit(session)  # the exit it requests is not asked again
+    before_exit(session)
+    assert files.read_recovery() is None
+    kept = _dirty_session()  # without Discard the last design is kept for the next start
+    before_exit(kept)
+    assert files.read_recovery() is not None
+
+
+# -- the file-action table -------------------------------------------------------------------
+
+
+NOTES = FileFilter("Notes (*.txt)", (".txt",), save=True, default_extension=".txt")
+
+
+def _notes_row(written: list[str]) -> FileAction:
+    def run(session: Any, path: str) -> bool:
+        written.append(path)
+        return True
+
+    return FileAction(
+        "export_notes", "Export Notes...", "Export notes", NOTES, lambda s: "notes.txt", run, "x"
+    )
+
+
+def test_every_file_action_is_one_row_in_the_menu() -> None:
+    modes = [row.mode for row in file_actions.FILE_ACTIONS]
+    assert len(modes) == len(set(modes))
+    assert [row.mode for _, rows in file_actions.menu_groups() for row in rows] == modes
+    assert {"open", "save_as", "export_image", "export_texture_set", "import_image"} <= set(modes)
+    for row in file_actions.FILE_ACTIONS:  # the keys shown beside an item are a SHORTCUTS row
+        assert not row.shortcut or shortcut_text(row.shortcut)
+
+
+def test_a_row_added_shows_in_the_menu_the_browser_and_runs(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from designer.gui.dialogs import start_browser
+
+    written: list[str] = []
+    row = _notes_row(written)
+    monkeypatch.setattr(file_actions, "FILE_ACTIONS", (*file_actions.FILE_ACTIONS, row))
+    assert file_actions.menu_groups()[-1] == ("x", [row])  # its own menu section
+    (tmp_path / "a.txt").write_text("")
+    (tmp_path / "b.json").write_text("{}")
+    (tmp_path / "sub").mkdir()
+    monkeypatch.chdir(tmp_path)
+    session = make_session(None)
+    file_actions.open_prompt(session, "export_notes")
+    assert session.dialog.mode == "export_notes" and session.dialog.open_requested
+    browser = start_browser(session)
+    assert [e.name for e in browser.entries] == ["sub", "a.txt"]  # the row's file type
+    assert browser.name == "notes.txt"
+    assert browser.file_filter == NOTES
+    browser.type_name("mine")
+    outcome = browser.enter()
+    assert outcome.path == tmp_path / "mine.txt"  # the row's default extension
+    assert file_actions.run_action(session, "export_notes", str(outcome.path))
+    assert written == [str(tmp_path / "mine.txt")]
+
+
+def test_an_unknown_action_is_refused_not_raised() -> None:
+    session = make_session(None)
+    assert not file_actions.run_action(session, "no_such_action", "/tmp/x")
+    assert "no file action" in session.state.status
+    with pytest.raises(KeyError):
+        file_actions.open_prompt(session, "no_such_action")
