@@ -43,7 +43,7 @@ def _command(args: list[str]) -> list[str]:
 
 
 def run(args: list[str], backend: str, state_dir: Path) -> dict[str, float]:
-    """Run the GUI with ``args`` and return its metrics (see ``designer.gui.app.report``)."""
+    """Run the GUI with ``args`` and return its metrics (see ``designer.gui.metrics.report``)."""
     metrics = state_dir / "metrics.json"
     env = dict(os.environ)
     env["GABOR_DESIGNER_STATE_DIR"] = str(state_dir)

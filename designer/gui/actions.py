@@ -87,7 +87,6 @@ def open_file(session: Session, path: str) -> bool:
     if spec is None:
         return False
     state = session.state
-    state.spec = spec
     state.history.reset(spec, saved=True)
     state.path = path
     state.selection = 0
@@ -171,7 +170,7 @@ def export_texture_set(session: Session, directory: str, size: int) -> bool:
     worker process; :func:`designer.gui.frame.update_bake` reports the result."""
     from designer.gui.jobs import BakeJob
 
-    worker = session.bake_worker
+    worker = session.workers.bake
     if worker is None:
         session.refuse("texture-set export is unavailable (no worker process)")
         return False
@@ -185,7 +184,7 @@ def import_image(session: Session, path: str, regions: int = 8) -> bool:
     process; :func:`designer.gui.frame.update_fit` applies it as one undoable edit."""
     from designer.gui.jobs import FitJob
 
-    worker = session.fit_worker
+    worker = session.workers.fit
     if worker is None:
         session.refuse("import from image is unavailable (no worker process)")
         return False
@@ -277,7 +276,7 @@ def hold_as_b(session: Session) -> None:
     """Compare > Hold as B: snapshot the current design as B (rendered once, then cached)."""
     session.compare.hold(session.state.spec)
     open_window("Compare")
-    session.state.status = (
+    session.notify(
         f"held the design as B; {shortcut_text('flip_ab')} shows A / B, "
         f"{shortcut_text('split_ab')} splits"
     )
@@ -286,12 +285,12 @@ def hold_as_b(session: Session) -> None:
 def release_b(session: Session) -> None:
     """Compare > Release B: only A is shown again."""
     session.compare.release()
-    session.state.status = "released B"
+    session.notify("released B")
 
 
 def _needs_b(session: Session) -> bool:
     if session.compare.held is None:
-        session.state.status = f"nothing held as B: Hold as B ({shortcut_text('hold_b')}) first"
+        session.notify(f"nothing held as B: Hold as B ({shortcut_text('hold_b')}) first")
         return False
     return True
 
@@ -300,14 +299,14 @@ def flip_ab(session: Session) -> None:
     """Show B if A (or the split) is shown, else A."""
     if _needs_b(session):
         mode = session.compare.flip()
-        session.state.status = "showing B (read-only; edits act on A)" if mode == "b" else "A"
+        session.notify("showing B (read-only; edits act on A)" if mode == "b" else "A")
 
 
 def split_ab(session: Session) -> None:
     """Show A and B side by side (split line), or A again."""
     if _needs_b(session):
         mode = session.compare.toggle_split()
-        session.state.status = "A | B split" if mode == "split" else "showing A"
+        session.notify("A | B split" if mode == "split" else "showing A")
 
 
 def toggle_help(session: Session) -> None:

@@ -96,20 +96,20 @@ STATUS_COLOURS = {
 def _frame_tick(session: Session) -> None:
     now = time.perf_counter()
     cpu = time.process_time()  # all threads of this process, llvmpipe's rasterisers included
-    if session.frame > 0:
-        session.python_times.append(session.python_seconds)
-    session.python_seconds = 0.0
-    if session.last_frame_at is not None:
-        interval = now - session.last_frame_at
-        cpu_used = cpu - session.last_frame_cpu
-        session.frame_times.append(interval)
-        session.frame_cpu_times.append(cpu_used)
+    if session.metrics.frame > 0:
+        session.metrics.python_times.append(session.metrics.python_seconds)
+    session.metrics.python_seconds = 0.0
+    if session.metrics.last_frame_at is not None:
+        interval = now - session.metrics.last_frame_at
+        cpu_used = cpu - session.metrics.last_frame_cpu
+        session.metrics.frame_times.append(interval)
+        session.metrics.frame_cpu_times.append(cpu_used)
         if session.state.drag is not None:
-            session.drag_frame_times.append(interval)
-            session.drag_frame_cpu_times.append(cpu_used)
-    session.last_frame_at = now
-    session.last_frame_cpu = cpu
-    session.frame += 1
+            session.metrics.drag_frame_times.append(interval)
+            session.metrics.drag_frame_cpu_times.append(cpu_used)
+    session.metrics.last_frame_at = now
+    session.metrics.last_frame_cpu = cpu
+    session.metrics.frame += 1
     state = session.state
     update_preview(session)
     update_heat(session)
@@ -125,7 +125,7 @@ def _frame_tick(session: Session) -> None:
     update_title(session)
     if session.replay is not None:
         session.replay.step(session)
-    if session.options.frames is not None and session.frame >= session.options.frames:
+    if session.options.frames is not None and session.metrics.frame >= session.options.frames:
         request_exit()
 
 
@@ -134,7 +134,7 @@ def gui_menus(session: Session) -> None:
     from imgui_bundle import imgui
 
     state = session.state
-    session.menu_window = imgui.internal.get_current_window().name  # for scripted tests
+    session.probes.menu_window = imgui.internal.get_current_window().name  # for scripted tests
     if imgui.begin_menu("File"):
         _file_menu(session)
         imgui.end_menu()
@@ -285,11 +285,11 @@ def gui_status(session: Session) -> None:
     its kind."""
     from imgui_bundle import imgui
 
-    times = session.frame_times[-60:]
+    times = session.metrics.frame_times[-60:]
     mean = sum(times) / len(times) if times else 0.0
     imgui.text(f"{mean * 1000:.1f} ms/frame |")
     imgui.same_line()
-    colour = STATUS_COLOURS.get(session.status_kind)
+    colour = STATUS_COLOURS.get(session.state.status_bar.kind)
     if colour is None:
         imgui.text(session.state.status)
     else:
@@ -367,17 +367,17 @@ def _post_init(session: Session) -> None:
         panel.post_init(gl.ctx)
         gl.material = panel
     except Exception as error:  # no GL 4.3: the rest of the app still works
-        session.state.status = f"material preview unavailable: {type(error).__name__}: {error}"
+        session.notify(f"material preview unavailable: {type(error).__name__}: {error}", "error")
     finally:
         gl.ctx.screen.use()
     _install_drop_callback(session)
-    session.start_workers()
+    session.workers.start()
 
 
 def before_exit(session: Session) -> None:
     """Stop the workers, free the GL resources, keep an unsaved design in the recovery file
     (unless the user discarded it on quitting), else remove that file."""
-    session.stop_workers()
+    session.workers.stop()
     session.gl.release()
     state = session.state
     if state.dirty and not session.quit.discard:  # kept for the next start (atomic)
@@ -432,9 +432,9 @@ def _guarded(session: Session, gui: Callable[[], None]) -> Callable[[], None]:
             gui()
         except Exception as error:
             traceback.print_exc()
-            session.state.status = f"internal error: {type(error).__name__}: {error}"
+            session.notify(f"internal error: {type(error).__name__}: {error}", "error")
         finally:
-            session.python_seconds += time.perf_counter() - start
+            session.metrics.python_seconds += time.perf_counter() - start
 
     return run
 
@@ -522,7 +522,7 @@ def run_session(session: Session, params: Any) -> int:
         else:
             print("screenshot: no frame to save", file=sys.stderr)
             status = 1
-    metrics = report(session)
+    metrics = report(session.metrics)
     print_report(metrics)
     if options.metrics_path:
         import json

@@ -83,7 +83,7 @@ def _browser_list(session: Session, browser: Browser) -> Outcome:
 
     outcome = Outcome("none")
     imgui.begin_child("##entries", imgui.ImVec2(640, 280), imgui.ChildFlags_.borders)
-    session.browser_rows = []
+    session.browser.rows = []
     if not browser.entries:
         imgui.text_disabled("(no folders or files of this type here)")
     for index, entry in enumerate(browser.entries):
@@ -97,23 +97,23 @@ def _browser_list(session: Session, browser: Browser) -> Outcome:
             imgui.SelectableFlags_.allow_double_click,
             imgui.ImVec2(400, 0),
         )
-        session.browser_rows.append(imgui.get_item_id())
-        if browser.selected == index and session.browser_scroll:
+        session.browser.rows.append(imgui.get_item_id())
+        if browser.selected == index and session.browser.scroll:
             imgui.set_scroll_here_y()
         hovered = imgui.is_item_hovered(imgui.HoveredFlags_.allow_when_blocked_by_active_item)
         if hovered and imgui.is_mouse_double_clicked(0):  # the name field may be active
             outcome = browser.activate(index)
-            session.browser_refocus = True
+            session.browser.refocus = True
         elif clicked:
             browser.select(index)
-            session.browser_refocus = True
+            session.browser.refocus = True
         imgui.same_line(420)
         imgui.text_disabled(_size_text(entry))
         imgui.same_line(510)
         imgui.text_disabled(time.strftime("%Y-%m-%d %H:%M", time.localtime(entry.modified)))
         if greyed:
             imgui.end_disabled()
-    session.browser_scroll = False
+    session.browser.scroll = False
     imgui.end_child()
     return outcome
 
@@ -128,9 +128,9 @@ def _browser_keys(session: Session, browser: Browser, name_before: str) -> Outco
     for pressed, name in ((up, "up"), (down, "down")):
         if pressed:
             browser.key(name)  # type: ignore[arg-type]
-            session.browser_refocus = session.browser_scroll = True
+            session.browser.refocus = session.browser.scroll = True
     if action_pressed("browser_parent") and not name_before:
-        session.browser_refocus = True
+        session.browser.refocus = True
         return browser.key("backspace")
     return Outcome("none")
 
@@ -146,7 +146,7 @@ def _system_dialog(session: Session, browser: Browser) -> Outcome:
         shutil.which(tool) for tool in ("zenity", "kdialog", "matedialog", "qarma")
     ):
         return Outcome("none")
-    pending = session.system_dialog
+    pending = session.browser.system_dialog
     if pending is None:
         imgui.same_line()
         if imgui.button("System dialog..."):
@@ -154,17 +154,19 @@ def _system_dialog(session: Session, browser: Browser) -> Outcome:
             filters = [shown.label, " ".join(f"*{e}" for e in shown.extensions) or "*"]
             start = str(browser.folder / browser.name)
             if shown.directories:
-                session.system_dialog = pfd.select_folder("Gabor Designer", str(browser.folder))
+                session.browser.system_dialog = pfd.select_folder(
+                    "Gabor Designer", str(browser.folder)
+                )
             elif shown.save:
-                session.system_dialog = pfd.save_file("Gabor Designer", start, filters)
+                session.browser.system_dialog = pfd.save_file("Gabor Designer", start, filters)
             else:
-                session.system_dialog = pfd.open_file("Gabor Designer", start, filters)
+                session.browser.system_dialog = pfd.open_file("Gabor Designer", start, filters)
         return Outcome("none")
     imgui.same_line()
     imgui.text_disabled("(waiting for the system dialog)")
     if not pending.ready(0):
         return Outcome("none")
-    session.system_dialog = None
+    session.browser.system_dialog = None
     result = pending.result()
     chosen = result[0] if isinstance(result, list) and result else result
     if not chosen or not isinstance(chosen, str):
@@ -215,16 +217,16 @@ def _gui_browser(session: Session) -> None:
         if imgui.button("Keep"):
             session.notify(f"not replaced: {browser.pending} is kept")
             outcome = browser.confirm(False)
-            session.browser_refocus = True
+            session.browser.refocus = True
     else:
         name_before = browser.name
         label = "folder name" if own.directories else "file name"
         imgui.set_next_item_width(520)
-        if imgui.is_window_appearing() or session.browser_refocus:
-            if session.browser_refocus:
+        if imgui.is_window_appearing() or session.browser.refocus:
+            if session.browser.refocus:
                 imgui.internal.clear_active_id()  # reload the field from browser.name
             imgui.set_keyboard_focus_here()
-            session.browser_refocus = False
+            session.browser.refocus = False
         entered, text = imgui.input_text(
             "##path", browser.name, imgui.InputTextFlags_.enter_returns_true
         )
@@ -252,7 +254,7 @@ def _gui_browser(session: Session) -> None:
             return
         outcome = _system_dialog(session, browser) if outcome.kind == "none" else outcome
     if outcome.kind == "navigated":
-        session.browser_refocus = True
+        session.browser.refocus = True
     elif outcome.kind == "confirm":
         session.notify(f"{outcome.path} exists: replace it? (Replace / Keep)")
     elif outcome.kind == "accept" and outcome.path is not None:

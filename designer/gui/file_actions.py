@@ -119,7 +119,7 @@ def _shader_options(session: Session) -> None:
             browser.refresh()
             if browser.name.strip() in ("", old):  # the user's own name is kept
                 browser.name = default_filename(session.state.spec, dialog.target)
-                session.browser_refocus = True
+                session.browser.refocus = True
             dialog.text = browser.name
 
 

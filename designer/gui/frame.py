@@ -39,7 +39,7 @@ def _filtered(session: Session, spec: NoiseSpec, window: Window) -> bool:
     """Render the preview anti-aliased: ``flags.antialias`` and the *full* render would alias
     (the view is zoomed out). Drafts follow the full render's choice, so a drag looks like its
     result, and a draft of a view that is fine at full size stays the cheap exact samples."""
-    return session.state.flags.antialias and aliases(spec, window, session.scheduler.full)
+    return session.state.flags.antialias and aliases(spec, window, session.a.scheduler.full)
 
 
 def _show_preview(
@@ -55,26 +55,26 @@ def _show_preview(
     array = np.asarray(image, dtype=np.float32)
     if antialiased:
         spacing = _spacing(array, window)
-        session.preview_filter = (spacing[0] / 2.0, spacing[1] / 2.0)
+        session.a.view.filter = (spacing[0] / 2.0, spacing[1] / 2.0)
     else:
-        session.preview_filter = None
+        session.a.view.filter = None
     rgb = apply_colormap(array, spec.colormap.resolved_stops(), spec.output.display_span)
     session.gl.upload("preview", array.shape[1], array.shape[0], rgba8(rgb))
-    session.preview_image = array
-    session.preview_serial += 1
+    session.a.view.image = array
+    session.a.view.serial += 1
     if session.state.drag is not None:
-        session.drag_preview_updates += 1
-    session.preview_spec = spec
-    session.preview_window = window
-    session.preview_error = None
-    session.scheduler.shown(request)
-    session.measure_pending = True  # submitted by update_fft (throttled while dragging)
+        session.metrics.drag_preview_updates += 1
+    session.a.view.spec = spec
+    session.a.view.window = window
+    session.a.view.error = None
+    session.a.scheduler.shown(request)
+    session.a.measure_pending = True  # submitted by update_fft (throttled while dragging)
 
 
 def update_preview(session: Session) -> None:
     state = session.state
     key = _preview_key(state)
-    worker = session.preview_worker
+    worker = session.workers.preview
     if worker is not None:
         result = worker.take()
         if result is not None:
@@ -83,22 +83,22 @@ def update_preview(session: Session) -> None:
                 _show_preview(
                     session, job.request, job.spec, job.window, result.value, job.antialias
                 )
-                session.preview_seconds = result.seconds
+                session.a.view.seconds = result.seconds
             else:
-                session.preview_error = result.error
-                session.scheduler.shown(job.request)  # do not retry a failing design
+                session.a.view.error = result.error
+                session.a.scheduler.shown(job.request)  # do not retry a failing design
     dragging = state.drag is not None
-    finished = session.was_dragging and not dragging  # released: the design is final
-    session.was_dragging = dragging
+    finished = session.a.was_dragging and not dragging  # released: the design is final
+    session.a.was_dragging = dragging
     if session.gl.gpu is not None:
-        session.scheduler.draft = session.draft_sizer.side
-    request = session.scheduler.want(key, dragging=dragging, finished=finished)
+        session.a.scheduler.draft = session.a.draft_sizer.side
+    request = session.a.scheduler.want(key, dragging=dragging, finished=finished)
     if session.gl.gpu is not None:
-        if request is not None and dragging and request.size < session.scheduler.full:
-            if session.frame - session.last_draft_frame < session.draft_sizer.interval:
-                session.scheduler.forget()  # asked again next frame, for the design then
+        if request is not None and dragging and request.size < session.a.scheduler.full:
+            if session.metrics.frame - session.a.last_draft_frame < session.a.draft_sizer.interval:
+                session.a.scheduler.forget()  # asked again next frame, for the design then
                 return
-            session.last_draft_frame = session.frame
+            session.a.last_draft_frame = session.metrics.frame
         _update_preview_gpu(session, request)
     elif request is not None and worker is not None:
         spec, window = key
@@ -142,7 +142,7 @@ def _deferrable(session: Session, request: PreviewRequest) -> bool:
     shown later this frame (the panels have already referenced that texture)."""
     texture = session.gl.textures.get("preview")
     size = request.size
-    return size < session.scheduler.full and texture is not None and texture.size == (size, size)
+    return size < session.a.scheduler.full and texture is not None and texture.size == (size, size)
 
 
 def start_render_gpu(
@@ -162,36 +162,36 @@ def start_render_gpu(
             spec, request.size, request.size, window, antialias=filtered
         )
     except Exception as error:  # shown in the panel; the app keeps running
-        session.preview_error = f"{type(error).__name__}: {error}"
-        session.scheduler.shown(request)
+        session.a.view.error = f"{type(error).__name__}: {error}"
+        session.a.scheduler.shown(request)
         return
     finally:
         if session.gl.ctx is not None:
             session.gl.ctx.screen.use()
     seconds = time.perf_counter() - start
-    session.pending_preview = PendingPreview(request, spec, window, filtered, pending, seconds)
+    session.a.pending = PendingPreview(request, spec, window, filtered, pending, seconds)
 
 
 def finish_preview(session: Session) -> None:
     """Show the draft started by :func:`start_render_gpu` this frame, if any (hello_imgui's
     ``before_imgui_render``). The draft sizer is told the time the two halves took in the
     frame (the start and the read-back), not the time the rasteriser worked meanwhile."""
-    pending: PendingPreview | None = session.pending_preview
+    pending: PendingPreview | None = session.a.pending
     if pending is None:
         return
-    session.pending_preview = None
+    session.a.pending = None
     start = time.perf_counter()
     try:
         image = pending.render.result()
     except Exception as error:  # shown in the panel; the app keeps running
-        session.preview_error = f"{type(error).__name__}: {error}"
-        session.scheduler.shown(pending.request)
+        session.a.view.error = f"{type(error).__name__}: {error}"
+        session.a.scheduler.shown(pending.request)
     else:
         _show_preview(
             session, pending.request, pending.spec, pending.window, image, pending.antialiased
         )
-        session.preview_seconds = pending.seconds + time.perf_counter() - start
-        session.draft_sizer.measured(pending.request.size, session.preview_seconds)
+        session.a.view.seconds = pending.seconds + time.perf_counter() - start
+        session.a.draft_sizer.measured(pending.request.size, session.a.view.seconds)
     finally:
         if session.gl.ctx is not None:
             session.gl.ctx.screen.use()
@@ -206,13 +206,13 @@ def render_gpu(session: Session, request: PreviewRequest, spec: NoiseSpec, windo
     try:
         image = session.gl.gpu.render(spec, size, size, window, antialias=filtered)
     except Exception as error:  # shown in the panel; the app keeps running
-        session.preview_error = f"{type(error).__name__}: {error}"
-        session.scheduler.shown(request)
+        session.a.view.error = f"{type(error).__name__}: {error}"
+        session.a.scheduler.shown(request)
     else:
         _show_preview(session, request, spec, window, image, filtered)
-        session.preview_seconds = time.perf_counter() - start
-        if size < session.scheduler.full:
-            session.draft_sizer.measured(size, session.preview_seconds)
+        session.a.view.seconds = time.perf_counter() - start
+        if size < session.a.scheduler.full:
+            session.a.draft_sizer.measured(size, session.a.view.seconds)
     finally:
         if session.gl.ctx is not None:
             session.gl.ctx.screen.use()
@@ -224,7 +224,7 @@ def update_fit(session: Session) -> None:
     from designer.gui.actions import open_window
     from designer.gui.state import Edit
 
-    worker = session.fit_worker
+    worker = session.workers.fit
     result = worker.take() if worker is not None else None
     if result is None:
         return
@@ -263,15 +263,15 @@ def _exemplar_heat(session: Session) -> None:
         return
     decades = session.state.flags.log_floor_decades
     key = ("exemplar", session.exemplar_serial, decades)
-    if key == session.heat_key:
+    if key == session.a.view.heat_key:
         return
-    session.heat_key = key
+    session.a.view.heat_key = key
     spectrum = fitted.exemplar_spectrum
     session.gl.upload(
         "heat", spectrum.shape[1], spectrum.shape[0], spectrum_rgba(spectrum, decades)
     )
     left, right, bottom, top = display_extent(fitted.fx, fitted.fy)
-    session.heat_bounds = (left, bottom, right, top)
+    session.a.view.heat_bounds = (left, bottom, right, top)
 
 
 def update_heat(session: Session) -> None:
@@ -283,8 +283,10 @@ def update_heat(session: Session) -> None:
         state.flags.heatmap_exemplar = False
     exemplar = state.flags.heatmap_exemplar
     measured = state.flags.heatmap_measured and not exemplar
-    analytic_result = session.heat_worker.take() if session.heat_worker else None
-    measured_result = session.measured_heat_worker.take() if session.measured_heat_worker else None
+    analytic_result = session.workers.heat.take() if session.workers.heat else None
+    measured_result = (
+        session.workers.measured_heat.take() if session.workers.measured_heat else None
+    )
     if exemplar:
         if state.flags.show_heatmap:
             _exemplar_heat(session)
@@ -292,36 +294,36 @@ def update_heat(session: Session) -> None:
     if not measured and analytic_result is not None and analytic_result.value is not None:
         job = analytic_result.key
         session.gl.upload("heat", job.grid, job.grid, analytic_result.value)
-        session.heat_bounds = job.bounds
+        session.a.view.heat_bounds = job.bounds
     if measured and measured_result is not None and measured_result.value is not None:
         data, width, height, bounds = measured_result.value
         session.gl.upload("heat", width, height, data)
-        session.heat_bounds = bounds
+        session.a.view.heat_bounds = bounds
     if not state.flags.show_heatmap or state.canvas.width < 2:
         return
     busy = state.drag is not None
     decades = state.flags.log_floor_decades
     if measured:
-        image, window = session.preview_image, session.preview_window
-        worker = session.measured_heat_worker
+        image, window = session.a.view.image, session.a.view.window
+        worker = session.workers.measured_heat
         if image is None or window is None or worker is None:
             return
-        key: tuple[Any, ...] = ("measured", session.preview_serial, decades)
-        if key != session.heat_key and session.heat_throttle.go(busy):
-            session.heat_key = key
+        key: tuple[Any, ...] = ("measured", session.a.view.serial, decades)
+        if key != session.a.view.heat_key and session.a.heat_throttle.go(busy):
+            session.a.view.heat_key = key
             segment = measured_heat_segment(min(image.shape))
             worker.submit(MeasuredHeatJob(image, _spacing(image, window), segment, decades))
         return
-    if session.heat_worker is None:
+    if session.workers.heat is None:
         return
     fx0, fy0, fx1, fy1 = (round(v, 6) for v in state.canvas.bounds())
     visible = (fx0, fy0, fx1, fy1)
     # A coarse grid while dragging (the job is ~grid^2): the heat map keeps up, CPU is spared.
     grid = HEAT_GRID_DRAG if busy else HEAT_GRID
     key = ("analytic", state.spec, visible, decades, grid)
-    if key != session.heat_key and session.heat_throttle.go(busy):
-        session.heat_key = key
-        session.heat_worker.submit(HeatJob(state.spec, visible, grid, decades))
+    if key != session.a.view.heat_key and session.a.heat_throttle.go(busy):
+        session.a.view.heat_key = key
+        session.workers.heat.submit(HeatJob(state.spec, visible, grid, decades))
 
 
 def _spacing(image: NDArray[np.float32], window: Window) -> tuple[float, float]:
@@ -330,24 +332,24 @@ def _spacing(image: NDArray[np.float32], window: Window) -> tuple[float, float]:
 
 
 def _request_measure(session: Session) -> None:
-    image, spec, window = session.preview_image, session.preview_spec, session.preview_window
-    if image is None or spec is None or window is None or session.measure_worker is None:
+    image, spec, window = session.a.view.image, session.a.view.spec, session.a.view.window
+    if image is None or spec is None or window is None or session.workers.measure is None:
         return
     if min(image.shape) < FFT_SEGMENT:
         return
     decades = session.state.flags.log_floor_decades
-    session.measure_worker.submit(
-        MeasureJob(spec, image, _spacing(image, window), session.preview_filter, decades)
+    session.workers.measure.submit(
+        MeasureJob(spec, image, _spacing(image, window), session.a.view.filter, decades)
     )
 
 
 def update_fft(session: Session) -> None:
-    if session.measure_worker is None or session.expected_worker is None:
+    if session.workers.measure is None or session.workers.expected is None:
         return
-    if session.measure_pending and session.measure_throttle.go(session.state.drag is not None):
-        session.measure_pending = False
+    if session.a.measure_pending and session.a.measure_throttle.go(session.state.drag is not None):
+        session.a.measure_pending = False
         _request_measure(session)
-    result = session.measure_worker.take()
+    result = session.workers.measure.take()
     decades = session.state.flags.log_floor_decades
     changed = False
     if result is not None and result.value is not None:
@@ -355,38 +357,38 @@ def update_fft(session: Session) -> None:
         spectrum, rgba = result.value
         if job.decades != decades:  # the range was changed meanwhile
             rgba = spectrum_rgba(spectrum, decades)
-        session.measured = (job.spec, job.spacing, job.pixel_filter, spectrum)
+        session.a.view.measured = (job.spec, job.spacing, job.pixel_filter, spectrum)
         session.gl.upload("fft_measured", FFT_SEGMENT, FFT_SEGMENT, rgba)
         changed = True
-        session.fft_stamps.append(time.perf_counter())
-        del session.fft_stamps[:-20]
+        session.a.fft_stamps.append(time.perf_counter())
+        del session.a.fft_stamps[:-20]
         if session.state.drag is not None:
-            session.drag_fft_updates += 1
-        session.measured_pending_expected = (job.spec, job.spacing, job.pixel_filter)
-    wanted = session.measured_pending_expected
+            session.metrics.drag_fft_updates += 1
+        session.a.measured_pending_expected = (job.spec, job.spacing, job.pixel_filter)
+    wanted = session.a.measured_pending_expected
     # The expectation (~1 s) is asked for once the design is still, not for every drag step.
-    if wanted is not None and session.state.drag is None and session.scheduler.is_final:
-        if session.expected_requested != wanted:
-            session.expected_requested = wanted
-            session.expected_worker.submit(wanted)
-    expected = session.expected_worker.take()
+    if wanted is not None and session.state.drag is None and session.a.scheduler.is_final:
+        if session.a.expected_requested != wanted:
+            session.a.expected_requested = wanted
+            session.workers.expected.submit(wanted)
+    expected = session.workers.expected.take()
     if expected is not None and expected.value is not None:
         spec, spacing, pixel_filter = expected.key
-        session.expected = (spec, spacing, pixel_filter, expected.value)
+        session.a.view.expected = (spec, spacing, pixel_filter, expected.value)
         session.gl.upload(
             "fft_analytic", FFT_SEGMENT, FFT_SEGMENT, spectrum_rgba(expected.value, decades)
         )
         changed = True
     if changed:  # the score of the pair shown, computed when one of them is new
-        session.fidelity = _fidelity(session)
+        session.a.view.fidelity = _fidelity(session)
 
 
 def _fidelity(session: Session) -> float | None:
     """TV distance of the FFT panel's measured and expected spectra, when they are of the same
     design, spacing and pixel filter; else None."""
-    if session.measured is not None and session.expected is not None:
-        *measured_key, m_values = session.measured
-        *expected_key, e_values = session.expected
+    if session.a.view.measured is not None and session.a.view.expected is not None:
+        *measured_key, m_values = session.a.view.measured
+        *expected_key, e_values = session.a.view.expected
         if measured_key == expected_key and m_values.shape == e_values.shape:
             from designer.spectrum import fidelity
 
@@ -418,7 +420,7 @@ def update_compare(session: Session) -> None:
     compare = session.compare
     held = compare.held
     view = compare.view
-    worker, heat_worker = session.compare_worker, session.compare_heat_worker
+    worker, heat_worker = session.workers.compare, session.workers.compare_heat
     result = worker.take() if worker is not None else None
     heat_result = heat_worker.take() if heat_worker is not None else None
     if held is None:
@@ -427,7 +429,7 @@ def update_compare(session: Session) -> None:
     if result is not None and result.key.key == view.requested:
         spec, window = result.key.key[0], result.key.key[1]
         if result.value is None:
-            session.state.status = f"B: render failed: {result.error}"
+            session.notify(f"B: render failed: {result.error}", "error")
         else:
             image, measured, expected = result.value
             if result.key.image is None:  # rendered by the worker (CPU)
@@ -453,20 +455,20 @@ def update_compare(session: Session) -> None:
             session.gl.upload("heat_b", job.grid, job.grid, heat_result.value)
             view.heat_bounds = job.bounds
     state = session.state
-    if state.drag is not None or not session.scheduler.is_final:
+    if state.drag is not None or not session.a.scheduler.is_final:
         return  # A first: B waits until A is still
     window = state.shown_window
     filtered = _filtered(session, held, window)
-    key = (held, window, session.scheduler.full, filtered)
+    key = (held, window, session.a.scheduler.full, filtered)
     if worker is not None and key not in (view.key, view.requested):
         view.requested = key
         rendered: NDArray[np.float32] | None = None
         if session.gl.gpu is not None:
-            size = session.scheduler.full
+            size = session.a.scheduler.full
             try:
                 rendered = session.gl.gpu.render(held, size, size, window, antialias=filtered)
             except Exception as error:  # shown on the status line; the CPU worker tries
-                state.status = f"B: GPU render failed ({type(error).__name__}: {error})"
+                session.notify(f"B: GPU render failed ({type(error).__name__}: {error})", "error")
             else:
                 _colour_upload(session, "preview_b", held, rendered)
                 view.window = window
@@ -488,10 +490,10 @@ def update_compare(session: Session) -> None:
 
 
 def update_thumbnails(session: Session) -> None:
-    worker = session.thumb_worker
+    worker = session.workers.thumbs
     if worker is None:
         return
-    if not session.presets_requested and session.scheduler.is_final:
+    if not session.presets_requested and session.a.scheduler.is_final:
         session.presets_requested = True
         session.presets = files.list_presets(session.presets_dir)
         worker.submit(tuple(session.presets))
@@ -503,7 +505,7 @@ def update_thumbnails(session: Session) -> None:
 
 def update_bake(session: Session) -> None:
     """Report a finished texture-set bake (File > Export Texture Set) on the status line."""
-    worker = session.bake_worker
+    worker = session.workers.bake
     result = worker.take() if worker is not None else None
     if result is None:
         return

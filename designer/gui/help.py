@@ -4,7 +4,7 @@ The rows come from :data:`designer.gui.shortcuts.SHORTCUTS`,
 :data:`designer.gui.shortcuts.BROWSER_KEYS` and :data:`designer.gui.shortcuts.GESTURES` (the
 tables the key handling and the menus read), and
 the units of the number fields from :data:`designer.gui.fields.FIELDS`; nothing is written
-twice. The lines drawn are kept in ``session.drawn_lines["Help"]`` for the end-to-end test.
+twice. The lines drawn are kept in ``session.probes.drawn_lines["Help"]`` for the end-to-end test.
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ def gui_help(session: Session) -> None:
     from imgui_bundle import imgui
 
     if not session.help_open:
-        session.drawn_lines.pop(HELP_WINDOW, None)
+        session.probes.drawn_lines.pop(HELP_WINDOW, None)
         return
     imgui.set_next_window_size(imgui.ImVec2(620, 640), imgui.Cond_.first_use_ever)
     imgui.set_next_window_bg_alpha(1.0)  # the theme's WindowBg is see-through (docked panels)
@@ -70,4 +70,4 @@ def gui_help(session: Session) -> None:
         if table_open:
             imgui.end_table()
     imgui.end()
-    session.drawn_lines[HELP_WINDOW] = lines
+    session.probes.drawn_lines[HELP_WINDOW] = lines

@@ -165,7 +165,7 @@ def _drag_edit(state: AppState, drag: Drag, freq: tuple[float, float], key: str)
             return None
         spec = set_region_geometry(state.spec, drag.index, sector)
     except SpecError as error:
-        state.status = str(error)
+        state.status_bar.notify(str(error), "refused")
         state.drag = None
         return None
     if drag.mode == DragMode.CREATE:

@@ -8,34 +8,34 @@ from typing import TYPE_CHECKING
 from designer.gui.preview import frame_stats
 
 if TYPE_CHECKING:
-    from designer.gui.session import Session
+    from designer.gui.session import FrameMetrics
 
 __all__ = ["print_report", "report"]
 
 
-def report(session: Session) -> dict[str, float]:
-    """Frame-time figures of a run (also printed by :func:`run_gui`)."""
-    mean, p95 = frame_stats(session.frame_times[1:])  # the first frame includes start-up
+def report(frames: FrameMetrics) -> dict[str, float]:
+    """Frame-time figures of a run (printed on exit by :func:`print_report`), milliseconds."""
+    mean, p95 = frame_stats(frames.frame_times[1:])  # the first frame includes start-up
     metrics = {
-        "frames": float(session.frame),
+        "frames": float(frames.frame),
         "frame_mean_ms": mean * 1e3,
         "frame_p95_ms": p95 * 1e3,
     }
-    if session.drag_frame_times:
-        d_mean, d_p95 = frame_stats(session.drag_frame_times)
+    if frames.drag_frame_times:
+        d_mean, d_p95 = frame_stats(frames.drag_frame_times)
         metrics["drag_frame_mean_ms"] = d_mean * 1e3
         metrics["drag_frame_p95_ms"] = d_p95 * 1e3
-        drag_seconds = sum(session.drag_frame_times)
-        metrics["drag_fft_updates_per_s"] = session.drag_fft_updates / drag_seconds
-        metrics["drag_preview_updates_per_s"] = session.drag_preview_updates / drag_seconds
-    metrics["cpu_mean_ms"] = frame_stats(session.frame_cpu_times[1:])[0] * 1e3
-    if session.drag_frame_cpu_times:
-        metrics["drag_cpu_mean_ms"] = frame_stats(session.drag_frame_cpu_times)[0] * 1e3
-    py_mean, py_p95 = frame_stats(session.python_times[1:])
+        drag_seconds = sum(frames.drag_frame_times)
+        metrics["drag_fft_updates_per_s"] = frames.drag_fft_updates / drag_seconds
+        metrics["drag_preview_updates_per_s"] = frames.drag_preview_updates / drag_seconds
+    metrics["cpu_mean_ms"] = frame_stats(frames.frame_cpu_times[1:])[0] * 1e3
+    if frames.drag_frame_cpu_times:
+        metrics["drag_cpu_mean_ms"] = frame_stats(frames.drag_frame_cpu_times)[0] * 1e3
+    py_mean, py_p95 = frame_stats(frames.python_times[1:])
     metrics["python_mean_ms"] = py_mean * 1e3
     metrics["python_p95_ms"] = py_p95 * 1e3
-    if "full_preview_after_drag_s" in session.metrics:
-        metrics["full_preview_after_drag_ms"] = session.metrics["full_preview_after_drag_s"] * 1e3
+    if "full_preview_after_drag_s" in frames.figures:
+        metrics["full_preview_after_drag_ms"] = frames.figures["full_preview_after_drag_s"] * 1e3
     return metrics
 
 

@@ -37,9 +37,9 @@ class ReplayDrag:
         state = session.state
         if self.phase == "warmup":
             self.warmup_frames -= 1
-            if self.warmup_frames > 0 or not session.scheduler.is_final:
+            if self.warmup_frames > 0 or not session.a.scheduler.is_final:
                 return
-            if not session.presets_requested or not session.workers_idle():
+            if not session.presets_requested or not session.workers.idle():
                 return
             region = state.spec.regions[0]
             f_mid = 0.5 * (region.frequency[0] + region.frequency[1])
@@ -61,7 +61,9 @@ class ReplayDrag:
                 self.phase = "settle"
                 self.released_at = time.perf_counter()
             return
-        if self.phase == "settle" and session.scheduler.is_final:
-            session.metrics["full_preview_after_drag_s"] = time.perf_counter() - self.released_at
+        if self.phase == "settle" and session.a.scheduler.is_final:
+            session.metrics.figures["full_preview_after_drag_s"] = (
+                time.perf_counter() - self.released_at
+            )
             self.phase = "done"
             request_exit()

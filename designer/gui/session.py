@@ -1,10 +1,38 @@
 """The running app's session: :class:`AppState` plus GL resources, workers and automation.
 
-:class:`Session` is what every panel receives; :class:`GlResources` holds what is tied to the
-GL context (made in ``post_init``, freed in ``before_exit``).
+:class:`Session` is what every panel receives, in named parts: A (:class:`PipelineA`: what is
+shown of the design being edited, a :class:`~designer.gui.view.DesignView`, and the pacing of
+its renders), B (:class:`~designer.gui.compare.Compare`), the background :class:`Workers`, the
+:class:`FrameMetrics`, the file browser's widget state (:class:`BrowserUi`) and what the
+end-to-end tests read (:class:`Probes`). :class:`GlResources` holds what is tied to the GL
+context (made in ``post_init``, freed in ``before_exit``). The status line is the
+:class:`~designer.gui.state.Status` of the :class:`AppState`, written only by its ``notify``.
 """
 
+
 from __future__ import annotations
+
+__all__ = [
+    "BACKEND_ENV",
+    "PRESETS_ENV",
+    "STATUS_KINDS",
+    "Automation",
+    "BrowserUi",
+    "DesignView",
+    "DialogState",
+    "FrameMetrics",
+    "GlResources",
+    "Options",
+    "PipelineA",
+    "Probes",
+    "QuitPrompt",
+    "Session",
+    "Spectrum",
+    "SpectrumKey",
+    "Status",
+    "Window",
+    "Workers",
+]
 
 import os
 from dataclasses import dataclass, field
@@ -37,25 +65,15 @@ from designer.gui.jobs import (
     watch_parent,
 )
 from designer.gui.preview import DraftSizer, PreviewScheduler, Throttle
-from designer.gui.state import AppState, Edit, apply_edit
+from designer.gui.state import STATUS_KINDS, AppState, Edit, Status, apply_edit
+from designer.gui.view import DesignView, Spectrum, SpectrumKey, Window
 from designer.gui.worker import LatestWorker
-from designer.spec import NoiseSpec
 
 if TYPE_CHECKING:
     from designer.fit import FitResult
 
-Window = tuple[float, float, float, float]
-SpectrumKey = tuple[NoiseSpec, tuple[float, float], tuple[float, float] | None]
-"""A preview's spectrum identity: (spec, pixel spacing, pixel filter or None)."""
-Spectrum = tuple[NoiseSpec, tuple[float, float], tuple[float, float] | None, NDArray[np.float64]]
-"""A spectrum of the FFT panel: its :data:`SpectrumKey` and the (FFT_SEGMENT^2) values."""
-
 
 BACKEND_ENV = "GABOR_DESIGNER_GUI_BACKEND"
-
-
-STATUS_KINDS = ("info", "done", "refused", "error")
-"""Kinds of status-bar message (:meth:`Session.notify`); the bar colours them."""
 
 
 _SINGLE_THREAD_ENV = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
@@ -194,123 +212,64 @@ class QuitPrompt:
 
 
 @dataclass
-class Session:
-    """The running app: the :class:`AppState` plus what is not design state.
+class PipelineA:
+    """A's pipeline: what is shown of the design being edited and how its renders are paced.
 
     Attributes
     ----------
-    state : AppState
-    gl : GlResources
-    options : Options
+    view : DesignView
+        The image shown and the figures made from it (textures ``preview``, ``heat``, ...).
+    scheduler : PreviewScheduler
+        Which render the preview wants next (drafts while dragging, the full one when still).
+    draft_sizer : DraftSizer
+        The side of the drafts, fitted to the frame budget.
+    pending : object or None
+        A draft started on the GPU this frame (``frame.PendingPreview``), shown by
+        ``frame.finish_preview`` before imgui renders; None when there is none.
     """
 
-    state: AppState
-    gl: GlResources = field(default_factory=GlResources)
-    options: Options = field(default_factory=Options)
+    view: DesignView = field(default_factory=DesignView)
     scheduler: PreviewScheduler = field(default_factory=PreviewScheduler)
-    preview_worker: LatestWorker[PreviewJob, NDArray[np.float32]] | None = None
-    heat_worker: LatestWorker[HeatJob, bytes] | None = None
-    measured_heat_worker: LatestWorker[MeasuredHeatJob, tuple[bytes, int, int, Window]] | None = (
-        None
-    )
-    measure_worker: LatestWorker[MeasureJob, tuple[NDArray[np.float64], bytes]] | None = None
-    expected_worker: LatestWorker[SpectrumKey, NDArray[np.float64]] | None = None
-    thumb_worker: LatestWorker[tuple[files.Preset, ...], dict[str, bytes]] | None = None
-    bake_worker: LatestWorker[BakeJob, tuple[str, ...]] | None = None
-    fit_worker: LatestWorker[FitJob, FitResult] | None = None
-    exemplar: FitResult | None = None
-    """The last design imported from an image: its exemplar, spectra and fit figures."""
-    exemplar_serial: int = 0
-    """Counts the imports (the exemplar heat map's identity)."""
-    preview_image: NDArray[np.float32] | None = None
-    preview_serial: int = 0
-    """Counts the images shown in the preview (what the measured heat map was made from)."""
-    preview_spec: NoiseSpec | None = None
-    preview_window: Window | None = None
-    preview_error: str | None = None
-    preview_seconds: float = 0.0
-    pending_preview: Any = None
-    """A draft started on the GPU this frame (``frame.PendingPreview``), shown by
-    ``frame.finish_preview`` before imgui renders; None when there is none."""
-    preview_filter: tuple[float, float] | None = None
-    """The pixel filter (sigma_x, sigma_y, noise units) of the image shown; None: unfiltered."""
-    heat_bounds: Window | None = None
-    heat_key: tuple[Any, ...] | None = None
-    measured: Spectrum | None = None
-    expected: Spectrum | None = None
-    expected_requested: SpectrumKey | None = None
-    fidelity: float | None = None
-    fft_stamps: list[float] = field(default_factory=list)
-    autosaver: files.Autosaver = field(default_factory=files.Autosaver)
-    dialog: DialogState = field(default_factory=DialogState)
-    presets_dir: Path = field(default_factory=files.default_presets_dir)
-    presets: list[files.Preset] = field(default_factory=list)
-    presets_requested: bool = False
-    frame: int = 0
-    last_frame_at: float | None = None
-    last_frame_cpu: float = 0.0
-    frame_times: list[float] = field(default_factory=list)
-    drag_frame_times: list[float] = field(default_factory=list)
-    frame_cpu_times: list[float] = field(default_factory=list)
-    """CPU seconds of this process (all its threads) per frame: a figure less sensitive than
-    the frame time to other work on the machine."""
-    drag_frame_cpu_times: list[float] = field(default_factory=list)
-    replay: Automation | None = None
-    metrics: dict[str, float] = field(default_factory=dict)
-    title_shown: str = ""
-    error_open_requested: bool = False
-    pools: list[Any] = field(default_factory=list)
-    preview_rect: tuple[float, float, float, float] | None = None
-    preview_tiles: list[tuple[float, float, float, float]] = field(default_factory=list)
-    """Screen rectangles of the copies the Tile view drew this frame (empty: not tiled)."""
-    widget_ids: dict[str, int] = field(default_factory=dict)
-    python_seconds: float = 0.0
-    menu_window: str = ""
-    seed_text: str | None = None
     draft_sizer: DraftSizer = field(default_factory=DraftSizer)
-    measured_pending_expected: SpectrumKey | None = None
-    drag_fft_updates: int = 0
-    drag_preview_updates: int = 0
-    last_draft_frame: int = -1_000_000  # session.frame of the last draft started while dragging
-    python_times: list[float] = field(default_factory=list)
+    pending: Any = None
+    last_draft_frame: int = -1_000_000
+    """``metrics.frame`` of the last draft started while dragging."""
+    was_dragging: bool = False
     heat_throttle: Throttle = field(default_factory=lambda: Throttle(HEAT_INTERVAL_DRAG))
     measure_throttle: Throttle = field(default_factory=lambda: Throttle(MEASURE_INTERVAL_DRAG))
     measure_pending: bool = False
-    was_dragging: bool = False
-    compare: Compare = field(default_factory=Compare)
-    """A/B compare: the design held as B, what is shown, B's images and figures."""
-    compare_worker: (
+    """A new image waits for its Welch spectrum (submitted by ``frame.update_fft``)."""
+    measured_pending_expected: SpectrumKey | None = None
+    """The expectation the last measured spectrum wants (asked for once the design is still)."""
+    expected_requested: SpectrumKey | None = None
+    fft_stamps: list[float] = field(default_factory=list)
+    """When the last measured spectra arrived (perf_counter seconds; the FFT panel's rate)."""
+
+
+@dataclass
+class Workers:
+    """The background workers (threads, and the worker processes they submit to).
+
+    ``start`` makes them (post_init); until then every one is None (the unit tests run
+    sessions without them).
+    """
+
+    preview: LatestWorker[PreviewJob, NDArray[np.float32]] | None = None
+    heat: LatestWorker[HeatJob, bytes] | None = None
+    measured_heat: LatestWorker[MeasuredHeatJob, tuple[bytes, int, int, Window]] | None = None
+    measure: LatestWorker[MeasureJob, tuple[NDArray[np.float64], bytes]] | None = None
+    expected: LatestWorker[SpectrumKey, NDArray[np.float64]] | None = None
+    thumbs: LatestWorker[tuple[files.Preset, ...], dict[str, bytes]] | None = None
+    bake: LatestWorker[BakeJob, tuple[str, ...]] | None = None
+    fit: LatestWorker[FitJob, FitResult] | None = None
+    compare: (
         LatestWorker[CompareJob, tuple[NDArray[np.float32], NDArray[Any], NDArray[Any]]] | None
     ) = None
-    compare_heat_worker: LatestWorker[HeatJob, bytes] | None = None
-    quit: QuitPrompt = field(default_factory=QuitPrompt)
-    """The unsaved-changes question of File > Quit and the close button."""
-    help_open: bool = False
-    """Whether the Help window (F1) is shown."""
-    drawn_lines: dict[str, list[str]] = field(default_factory=dict)
-    """The text lines the Help window and the Compare panel drew in the last frame, by window
-    (what the end-to-end tests read)."""
-    preview_split_x: float | None = None
-    """Screen x of the A | B split line in the preview, when drawn."""
-    preview_texture_drawn: str = ""
-    """Texture(s) the Preview panel drew this frame: "preview", "preview_b" or both
-    ("preview|preview_b", the split)."""
-    status_kind: str = "info"
-    """Kind of the status-bar message (:data:`STATUS_KINDS`), set by :meth:`notify`."""
-    browser_rows: list[int] = field(default_factory=list)
-    """Item ids of the file browser's rows this frame (for scripted tests)."""
-    browser_refocus: bool = False
-    """Put the keyboard focus back on the browser's name field (reloading it) next frame."""
-    browser_scroll: bool = False
-    """Scroll the browser's list to its selection next frame."""
-    system_dialog: Any = None
-    """A running portable-file-dialogs dialog (opt-in), polled by the browser."""
-    dropped: list[str] = field(default_factory=list)
-    """Paths dropped on the window, waiting for the next frame (:func:`actions.drop_files`)."""
-    drop_callback: Any = None
-    """The drop callback given to GLFW (:func:`designer.gui.app.drop_callback`), if any."""
+    """B of the A/B compare: asked for only while A is still (see ``frame.update_compare``)."""
+    compare_heat: LatestWorker[HeatJob, bytes] | None = None
+    pools: list[Any] = field(default_factory=list)
 
-    def start_workers(self) -> None:
+    def start(self) -> None:
         """Start the background threads and their worker processes.
 
         The preview (when rendered on the CPU) has a process of its own so that a slow heat
@@ -342,50 +301,168 @@ class Session:
             1, mp_context=context, initializer=watch_parent, initargs=parent
         )
         self.pools = [preview_pool, aux_pool, fit_pool]
-        self.preview_worker = LatestWorker(render_preview, "gui-preview", preview_pool)
-        self.heat_worker = LatestWorker(heat_map, "gui-heat", aux_pool)
-        self.measure_worker = LatestWorker(measure_coloured, "gui-measure", aux_pool)
-        self.measured_heat_worker = LatestWorker(measured_heat, "gui-measured-heat")
-        self.expected_worker = LatestWorker(expected_spectrum, "gui-expected", aux_pool)
-        self.thumb_worker = LatestWorker(thumbnails, "gui-thumbs", aux_pool)
-        self.bake_worker = LatestWorker(bake_texture_set, "gui-bake", aux_pool)
-        self.fit_worker = LatestWorker(fit_exemplar, "gui-fit", fit_pool)
+        self.preview = LatestWorker(render_preview, "gui-preview", preview_pool)
+        self.heat = LatestWorker(heat_map, "gui-heat", aux_pool)
+        self.measure = LatestWorker(measure_coloured, "gui-measure", aux_pool)
+        self.measured_heat = LatestWorker(measured_heat, "gui-measured-heat")
+        self.expected = LatestWorker(expected_spectrum, "gui-expected", aux_pool)
+        self.thumbs = LatestWorker(thumbnails, "gui-thumbs", aux_pool)
+        self.bake = LatestWorker(bake_texture_set, "gui-bake", aux_pool)
+        self.fit = LatestWorker(fit_exemplar, "gui-fit", fit_pool)
         # B of the A/B compare: asked for only while A is still (see frame.update_compare).
-        self.compare_worker = LatestWorker(compare_b, "gui-compare", aux_pool)
-        self.compare_heat_worker = LatestWorker(heat_map, "gui-heat-b", aux_pool)
+        self.compare = LatestWorker(compare_b, "gui-compare", aux_pool)
+        self.compare_heat = LatestWorker(heat_map, "gui-heat-b", aux_pool)
 
-    def heat_worker_idle(self) -> bool:
-        """Whether both heat-map workers (analytic and measured) are idle."""
-        workers = (self.heat_worker, self.measured_heat_worker)
-        return all(worker is None or worker.idle for worker in workers)
-
-    def workers(self) -> tuple[LatestWorker[Any, Any] | None, ...]:
+    def all(self) -> tuple[LatestWorker[Any, Any] | None, ...]:
         """Every background worker (None where not started)."""
         return (
-            self.preview_worker,
-            self.heat_worker,
-            self.measured_heat_worker,
-            self.measure_worker,
-            self.expected_worker,
-            self.thumb_worker,
-            self.bake_worker,
-            self.fit_worker,
-            self.compare_worker,
-            self.compare_heat_worker,
+            self.preview,
+            self.heat,
+            self.measured_heat,
+            self.measure,
+            self.expected,
+            self.thumbs,
+            self.bake,
+            self.fit,
+            self.compare,
+            self.compare_heat,
         )
 
-    def workers_idle(self) -> bool:
-        """Whether no background job is running or waiting."""
-        return all(worker is None or worker.idle for worker in self.workers())
+    def heat_idle(self) -> bool:
+        """Whether both heat-map workers (analytic and measured) are idle."""
+        return all(worker is None or worker.idle for worker in (self.heat, self.measured_heat))
 
-    def stop_workers(self) -> None:
+    def idle(self) -> bool:
+        """Whether no background job is running or waiting."""
+        return all(worker is None or worker.idle for worker in self.all())
+
+    def stop(self) -> None:
         """Stop the background threads and worker processes."""
         for pool in self.pools:
             pool.shutdown(wait=False, cancel_futures=True)
         self.pools = []
-        for worker in self.workers():
+        for worker in self.all():
             if worker is not None:
                 worker.stop(timeout=2.0)
+
+
+@dataclass
+class FrameMetrics:
+    """The frame-time figures of a run (:func:`designer.gui.metrics.report` sums them up)."""
+
+    frame: int = 0
+    """Frames started so far."""
+    last_frame_at: float | None = None
+    last_frame_cpu: float = 0.0
+    frame_times: list[float] = field(default_factory=list)
+    """Seconds between frames."""
+    drag_frame_times: list[float] = field(default_factory=list)
+    frame_cpu_times: list[float] = field(default_factory=list)
+    """CPU seconds of this process (all its threads) per frame: a figure less sensitive than
+    the frame time to other work on the machine."""
+    drag_frame_cpu_times: list[float] = field(default_factory=list)
+    python_seconds: float = 0.0
+    """Python time spent in the GUI's callbacks this frame, so far."""
+    python_times: list[float] = field(default_factory=list)
+    drag_fft_updates: int = 0
+    drag_preview_updates: int = 0
+    figures: dict[str, float] = field(default_factory=dict)
+    """Figures of the automation (``full_preview_after_drag_s``)."""
+
+
+@dataclass
+class BrowserUi:
+    """The file browser's widget state between frames (its logic is ``dialog.browser``)."""
+
+    rows: list[int] = field(default_factory=list)
+    """Item ids of the browser's rows this frame (for scripted tests)."""
+    refocus: bool = False
+    """Put the keyboard focus back on the browser's name field (reloading it) next frame."""
+    scroll: bool = False
+    """Scroll the browser's list to its selection next frame."""
+    system_dialog: Any = None
+    """A running portable-file-dialogs dialog (opt-in), polled by the browser."""
+
+
+@dataclass
+class Probes:
+    """What the panels drew in the last frame, recorded for the end-to-end tests to read."""
+
+    widget_ids: dict[str, int] = field(default_factory=dict)
+    """imgui item ids of the number fields, by their ``fields.FIELDS`` key."""
+    menu_window: str = ""
+    """The name of the window the menu bar is drawn in."""
+    drawn_lines: dict[str, list[str]] = field(default_factory=dict)
+    """The text lines the Help window and the Compare panel drew, by window."""
+    preview_rect: tuple[float, float, float, float] | None = None
+    """The preview image's screen rectangle (x, y, width, height)."""
+    preview_tiles: list[tuple[float, float, float, float]] = field(default_factory=list)
+    """Screen rectangles of the copies the Tile view drew (empty: not tiled)."""
+    preview_split_x: float | None = None
+    """Screen x of the A | B split line in the preview, when drawn."""
+    preview_texture_drawn: str = ""
+    """Texture(s) the Preview panel drew: "preview", "preview_b" or both
+    ("preview|preview_b", the split)."""
+
+
+@dataclass
+class Session:
+    """The running app: the :class:`AppState` plus what is not design state, in named parts.
+
+    Attributes
+    ----------
+    state : AppState
+        The design, its undo history, selection, flags and the status line.
+    gl : GlResources
+        What is tied to the GL context.
+    options : Options
+        The automation flags.
+    a : PipelineA
+        A: what is shown of the design being edited (its :class:`DesignView`) and the pacing
+        of its renders.
+    compare : Compare
+        B: the design held, what is shown of it, the split.
+    workers : Workers
+        The background workers.
+    metrics : FrameMetrics
+        The frame-time figures.
+    browser : BrowserUi
+        The file browser's widget state.
+    probes : Probes
+        What the panels drew, for the end-to-end tests.
+    """
+
+    state: AppState
+    gl: GlResources = field(default_factory=GlResources)
+    options: Options = field(default_factory=Options)
+    a: PipelineA = field(default_factory=PipelineA)
+    compare: Compare = field(default_factory=Compare)
+    workers: Workers = field(default_factory=Workers)
+    metrics: FrameMetrics = field(default_factory=FrameMetrics)
+    browser: BrowserUi = field(default_factory=BrowserUi)
+    probes: Probes = field(default_factory=Probes)
+    quit: QuitPrompt = field(default_factory=QuitPrompt)
+    """The unsaved-changes question of File > Quit and the close button."""
+    dialog: DialogState = field(default_factory=DialogState)
+    autosaver: files.Autosaver = field(default_factory=files.Autosaver)
+    presets_dir: Path = field(default_factory=files.default_presets_dir)
+    presets: list[files.Preset] = field(default_factory=list)
+    presets_requested: bool = False
+    exemplar: FitResult | None = None
+    """The last design imported from an image: its exemplar, spectra and fit figures."""
+    exemplar_serial: int = 0
+    """Counts the imports (the exemplar heat map's identity)."""
+    replay: Automation | None = None
+    title_shown: str = ""
+    error_open_requested: bool = False
+    help_open: bool = False
+    """Whether the Help window (F1) is shown."""
+    seed_text: str | None = None
+    """The Kernel panel's seed field while it is being typed."""
+    dropped: list[str] = field(default_factory=list)
+    """Paths dropped on the window, waiting for the next frame (:func:`actions.drop_files`)."""
+    drop_callback: Any = None
+    """The drop callback given to GLFW (:func:`designer.gui.app.drop_callback`), if any."""
 
     def apply(self, edit: Edit | None) -> None:
         """Apply a panel's edit (None: nothing changed) through :func:`apply_edit` (undo)."""
@@ -393,7 +470,7 @@ class Session:
             apply_edit(self.state, edit.spec, edit.label, edit.coalesce)
 
     def notify(self, text: str, kind: str = "info") -> None:
-        """Say on the status bar what just happened.
+        """Say on the status bar what just happened (:meth:`Status.notify`).
 
         Parameters
         ----------
@@ -402,10 +479,7 @@ class Session:
         kind : {"info", "done", "refused", "error"}
             Colours the line (done green, refused amber, error red).
         """
-        if kind not in STATUS_KINDS:
-            raise ValueError(f"status kind {kind!r}; allowed: {', '.join(STATUS_KINDS)}")
-        self.state.status = text
-        self.status_kind = kind
+        self.state.status_bar.notify(text, kind)
 
     def refuse(self, reason: str) -> None:
         """An action was refused: the error popup with ``reason``, and ``refused: reason`` on

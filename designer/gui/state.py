@@ -123,16 +123,64 @@ class UiFlags:
     antialias: bool = True
 
 
+STATUS_KINDS = ("info", "done", "refused", "error")
+"""Kinds of status-bar message (:meth:`Status.notify`); the bar colours them."""
+
+
+class Status:
+    """The status bar's line: what just happened, and its kind.
+
+    Its one writer is :meth:`notify` (``Session.notify`` calls it); :attr:`text` and
+    :attr:`kind` are read-only.
+    """
+
+    __slots__ = ("_kind", "_text")
+
+    def __init__(self) -> None:
+        self._text = ""
+        self._kind = "info"
+
+    @property
+    def text(self) -> str:
+        """The line shown."""
+        return self._text
+
+    @property
+    def kind(self) -> str:
+        """Its kind, one of :data:`STATUS_KINDS` (done green, refused amber, error red)."""
+        return self._kind
+
+    def notify(self, text: str, kind: str = "info") -> None:
+        """Say on the status bar what just happened.
+
+        Parameters
+        ----------
+        text : str
+            One line, e.g. ``"saved /path/a.json"``, ``"refused: a.json: ..."``.
+        kind : {"info", "done", "refused", "error"}
+
+        Raises
+        ------
+        ValueError
+            For another kind.
+        """
+        if kind not in STATUS_KINDS:
+            raise ValueError(f"status kind {kind!r}; allowed: {', '.join(STATUS_KINDS)}")
+        self._text = text
+        self._kind = kind
+
+    def __repr__(self) -> str:
+        return f"Status({self._text!r}, {self._kind!r})"
+
+
 @dataclass
 class AppState:
     """Everything the GUI shows except GL resources (those live in ``GlResources``).
 
     Attributes
     ----------
-    spec : NoiseSpec
-        The current design (always valid).
     history : History[NoiseSpec]
-        Undo/redo stack; ``history.current`` is ``spec``.
+        Undo/redo stack; its ``current`` is the design (:attr:`spec`).
     path : str or None
         File the design was opened from or last saved to.
     selection : int or None
@@ -148,8 +196,8 @@ class AppState:
         Counter making each gesture's coalesce key unique.
     error : str or None
         Message of the error popup to show (None: none).
-    status : str
-        One line for the status bar.
+    status_bar : Status
+        The status bar's line (:attr:`status` is its text), written by ``Status.notify``.
     field_errors : dict of str to str
         Why the last edit of a widget (keyed by widget label) was refused.
     recovery_offer : object or None
@@ -161,7 +209,6 @@ class AppState:
         design change); None follows ``spec.view.window``.
     """
 
-    spec: NoiseSpec
     history: History[NoiseSpec]
     path: str | None = None
     selection: int | None = None
@@ -171,11 +218,21 @@ class AppState:
     drag: Gesture | None = None
     gesture_serial: int = 0
     error: str | None = None
-    status: str = ""
+    status_bar: Status = field(default_factory=Status)
     field_errors: dict[str, str] = field(default_factory=dict)
     recovery_offer: Any = None
     fit_canvas: bool = True
     preview_window: tuple[float, float, float, float] | None = None
+
+    @property
+    def spec(self) -> NoiseSpec:
+        """The current design (always valid): the history's current entry."""
+        return self.history.current
+
+    @property
+    def status(self) -> str:
+        """The status bar's text (:attr:`status_bar`; read-only: ``Status.notify`` writes)."""
+        return self.status_bar.text
 
     @property
     def shown_window(self) -> tuple[float, float, float, float]:
@@ -198,7 +255,7 @@ class AppState:
         """
         history: History[NoiseSpec] = History(spec)
         history.reset(spec, saved=saved)
-        return cls(spec=spec, history=history, path=path, selection=0)
+        return cls(history=history, path=path, selection=0)
 
     @property
     def dirty(self) -> bool:
@@ -249,17 +306,14 @@ def apply_edit(
     if new_spec is None or new_spec == state.spec:
         return False
     state.history.push(new_spec, label, coalesce)
-    state.spec = state.history.current
     _fix_selection(state)
     return True
 
 
 def undo(state: AppState) -> bool:
     """Undo the last edit; returns whether anything happened."""
-    value = state.history.undo()
-    if value is None:
+    if state.history.undo() is None:
         return False
-    state.spec = value
     state.drag = None
     _fix_selection(state)
     return True
@@ -267,10 +321,8 @@ def undo(state: AppState) -> bool:
 
 def redo(state: AppState) -> bool:
     """Redo the last undone edit; returns whether anything happened."""
-    value = state.history.redo()
-    if value is None:
+    if state.history.redo() is None:
         return False
-    state.spec = value
     state.drag = None
     _fix_selection(state)
     return True

@@ -96,7 +96,7 @@ def try_edit(session: Session, make: Callable[[], NoiseSpec], label: str) -> Edi
     try:
         return Edit(make(), label)
     except SpecError as error:
-        session.state.status = f"refused: {refusal(error)}"
+        session.notify(f"refused: {refusal(error)}", "refused")
         return None
 
 

@@ -32,12 +32,12 @@ def test_gpu_preview_matches_reference(
     window = spec.view.window
     request = PreviewRequest((spec, window), 64)
     render_gpu(session, request, spec, window)
-    assert session.preview_error is None
-    assert session.preview_image is not None and session.preview_image.shape == (64, 64)
+    assert session.a.view.error is None
+    assert session.a.view.image is not None and session.a.view.image.shape == (64, 64)
     expected = render(spec, 64, 64, window, backend="cpu")
     assert float(np.std(expected)) > 0.3  # a real image, not a blank one
-    np.testing.assert_allclose(session.preview_image, expected, atol=1e-3)
-    assert session.scheduler.current_shown == request
+    np.testing.assert_allclose(session.a.view.image, expected, atol=1e-3)
+    assert session.a.scheduler.current_shown == request
 
 
 @pytest.mark.gl
@@ -55,18 +55,18 @@ def test_zoomed_out_preview_is_anti_aliased(
     window = (x0, y0, x0 + 16 * (x1 - x0), y0 + 16 * (y1 - y0))
     request = PreviewRequest((spec, window), 64)
     render_gpu(session, request, spec, window)
-    filtered = session.preview_image
+    filtered = session.a.view.image
     assert filtered is not None
     expected = render(spec, 64, 64, window, backend="cpu", antialias=True)
     np.testing.assert_allclose(filtered, expected, atol=1e-4)
     assert float(np.var(filtered)) < 0.01
     spacing = (window[2] - window[0]) / 64
-    assert session.preview_filter == pytest.approx((spacing / 2, spacing / 2))
+    assert session.a.view.filter == pytest.approx((spacing / 2, spacing / 2))
     session.state.flags.antialias = False
     render_gpu(session, PreviewRequest((spec, window), 64), spec, window)
-    assert session.preview_image is not None and float(np.var(session.preview_image)) > 0.5
-    assert session.preview_filter is None
+    assert session.a.view.image is not None and float(np.var(session.a.view.image)) > 0.5
+    assert session.a.view.filter is None
     # at the design's own window the 64-pixel draft does not alias: no filter, exact samples
     session.state.flags.antialias = True
     render_gpu(session, PreviewRequest((spec, spec.view.window), 512), spec, spec.view.window)
-    assert session.preview_filter is None
+    assert session.a.view.filter is None

@@ -112,7 +112,7 @@ def main(argv: list[str]) -> int:
 
     def wait_preview(ctx: Any, frames: int = 400) -> None:
         for _ in range(frames):
-            if session.scheduler.is_final and session.heat_bounds is not None:
+            if session.a.scheduler.is_final and session.a.view.heat_bounds is not None:
                 return
             ctx.yield_()
 
@@ -172,7 +172,7 @@ def main(argv: list[str]) -> int:
         rec.check(bool(ok), "capture_screenshot failed")
         canvas = session.state.canvas
         rec.notes["canvas_rect"] = [canvas.x, canvas.y, canvas.width, canvas.height]
-        rec.notes["preview_rect"] = list(session.preview_rect or ())
+        rec.notes["preview_rect"] = list(session.probes.preview_rect or ())
         rec.notes["framebuffer_scale"] = hello_imgui.final_app_window_screenshot_framebuffer_scale()
 
     def t_edge(ctx: Any) -> None:
@@ -204,7 +204,7 @@ def main(argv: list[str]) -> int:
 
     def t_edit_number(ctx: Any) -> None:
         def ref(name: str) -> Any:
-            return imgui.test_engine.TestRef(session.widget_ids.get(name, 0))
+            return imgui.test_engine.TestRef(session.probes.widget_ids.get(name, 0))
 
         ctx.item_input_value(ref("fmax1"), 45.0)
         ctx.yield_(2)
@@ -291,8 +291,8 @@ def main(argv: list[str]) -> int:
 
         def wait_heat(source: str) -> None:
             for _ in range(300):
-                key = session.heat_key
-                if key is not None and key[0] == source and session.heat_worker_idle():
+                key = session.a.view.heat_key
+                if key is not None and key[0] == source and session.workers.heat_idle():
                     return
                 ctx.yield_()
 
@@ -302,14 +302,14 @@ def main(argv: list[str]) -> int:
         rec.check(session.state.flags.heatmap_measured, "Measured checkbox did not switch")
         wait_heat("measured")
         ctx.yield_(3)
-        image, window = session.preview_image, session.preview_window
+        image, window = session.a.view.image, session.a.view.window
         rec.check(image is not None and window is not None, "no preview image")
-        if image is not None and window is not None and session.heat_bounds is not None:
+        if image is not None and window is not None and session.a.view.heat_bounds is not None:
             # The texture spans the preview's frequency grid: +-Nyquist of its pixel spacing.
             nyquist = image.shape[1] / (2.0 * (window[2] - window[0]))
             step = 2.0 * nyquist / measured_heat_segment(min(image.shape))
             expected = (-nyquist - step / 2, -nyquist - step / 2, nyquist - step / 2)
-            got = session.heat_bounds
+            got = session.a.view.heat_bounds
             rec.check(
                 near((got[0], got[1], got[2]), expected, 1e-6),
                 f"measured heat bounds {got}, expected {expected}",
@@ -319,14 +319,14 @@ def main(argv: list[str]) -> int:
         ctx.yield_(2)
         wait_heat("analytic")
         ctx.yield_(3)
-        bounds = session.heat_bounds or (0.0, 0.0, 0.0, 0.0)
+        bounds = session.a.view.heat_bounds or (0.0, 0.0, 0.0, 0.0)
         visible = session.state.canvas.bounds()
         rec.check(near(bounds, visible, 1e-3), f"analytic heat bounds {bounds} vs {visible}")
 
     def t_export_image(ctx: Any) -> None:
         target = results_path.with_name("export.png")
-        rec.notes["menu_window"] = session.menu_window
-        ctx.set_ref(f"//{session.menu_window}")
+        rec.notes["menu_window"] = session.probes.menu_window
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Export Image...")
         ctx.yield_(2)
         rec.check(ctx.item_exists("//File path/##path"), "export prompt not shown")
@@ -344,7 +344,7 @@ def main(argv: list[str]) -> int:
 
     def t_export_shader(ctx: Any) -> None:
         target = results_path.with_name("export-page.html")
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Export Shader...")
         ctx.yield_(2)
         ctx.set_ref("//File path")
@@ -363,7 +363,7 @@ def main(argv: list[str]) -> int:
 
     def t_export_texture_set(ctx: Any) -> None:
         directory = results_path.with_name("texture-set")
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Export Texture Set...")
         ctx.yield_(2)
         ctx.set_ref("//File path")
@@ -387,15 +387,19 @@ def main(argv: list[str]) -> int:
         ctx.item_click("Tile")
         ctx.yield_(3)
         rec.check(session.state.flags.tile_preview, "Tile not on")
-        rec.check(len(session.preview_tiles) == 4, f"tiles drawn: {session.preview_tiles}")
+        rec.check(
+            len(session.probes.preview_tiles) == 4, f"tiles drawn: {session.probes.preview_tiles}"
+        )
         rec.check("internal error" not in session.state.status, session.state.status)
         ctx.item_click("Tile")
         ctx.yield_(3)
         rec.check(not session.state.flags.tile_preview, "Tile not off")
-        rec.check(session.preview_tiles == [], f"tiles still drawn: {session.preview_tiles}")
+        rec.check(
+            session.probes.preview_tiles == [], f"tiles still drawn: {session.probes.preview_tiles}"
+        )
 
     def t_seed(ctx: Any) -> None:
-        seed_ref = imgui.test_engine.TestRef(session.widget_ids.get("seed", 0))
+        seed_ref = imgui.test_engine.TestRef(session.probes.widget_ids.get("seed", 0))
         ctx.item_input_value(seed_ref, "4000000000")  # above 2**31: a text field
         ctx.yield_(3)
         rec.check(session.state.spec.seed == 4_000_000_000, f"seed {session.state.spec.seed}")
@@ -424,7 +428,7 @@ def main(argv: list[str]) -> int:
 
         exemplar = write_exemplar()
         before = session.state.spec
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Import from image...")
         ctx.yield_(2)
         rec.check(session.dialog.mode == "import_image", f"dialog {session.dialog.mode}")
@@ -451,18 +455,20 @@ def main(argv: list[str]) -> int:
         ctx.yield_(3)
         rec.check(not flags.heatmap_exemplar, "Exemplar not unticked")
         for _ in range(300):
-            if session.heat_key is not None and session.heat_key[0] == "analytic":
+            if session.a.view.heat_key is not None and session.a.view.heat_key[0] == "analytic":
                 break
             ctx.yield_()
-        rec.check(session.heat_key is not None and session.heat_key[0] == "analytic", "heat")
+        rec.check(
+            session.a.view.heat_key is not None and session.a.view.heat_key[0] == "analytic", "heat"
+        )
         ctx.item_click("//Spectrum/Exemplar")  # on again
         ctx.yield_(3)
         rec.check(flags.heatmap_exemplar, "Exemplar not ticked")
-        key = session.heat_key
+        key = session.a.view.heat_key
         rec.check(key is not None and key[0] == "exemplar", f"heat key {key}")
-        if session.exemplar is not None and session.heat_bounds is not None:
+        if session.exemplar is not None and session.a.view.heat_bounds is not None:
             left, right, bottom, top = display_extent(session.exemplar.fx, session.exemplar.fy)
-            got = session.heat_bounds
+            got = session.a.view.heat_bounds
             rec.check(near(got, (left, bottom, right, top), 1e-9), f"heat bounds {got}")
             size = session.gl.textures["heat"].size
             rec.check(size == (session.exemplar.segment,) * 2, f"heat texture {size}")
@@ -518,9 +524,9 @@ def main(argv: list[str]) -> int:
         output = session.state.spec.output
         rec.check((output.mode, output.profile) == ("phasor", "square"), f"output {output}")
         wait_preview(ctx)
-        shown = session.preview_spec
+        shown = session.a.view.spec
         rec.check(shown == session.state.spec, "preview not of the phasor design")
-        image = session.preview_image
+        image = session.a.view.image
         values = set() if image is None else set(np.unique(image).tolist())
         rec.check(values == {-1.0, 1.0}, f"square preview values {sorted(values)[:6]}")
         ctx.combo_click("output mode/gabor")
@@ -535,7 +541,7 @@ def main(argv: list[str]) -> int:
         ctx.yield_(3)
         rec.check(session.help_open, "F1 did not open Help")
         rec.check(ctx.window_info("//Help").window is not None, "Help window not shown")
-        lines = session.drawn_lines.get("Help", [])
+        lines = session.probes.drawn_lines.get("Help", [])
         for row in SHORTCUTS:  # every key of the table, with what it does
             for chord in row.chords:
                 text = chord_text(chord)
@@ -554,7 +560,7 @@ def main(argv: list[str]) -> int:
         ctx.key_press(imgui.Key.f1)
         ctx.yield_(3)
         rec.check(not session.help_open, "F1 did not close Help")
-        rec.check("Help" not in session.drawn_lines, "Help still drawn")
+        rec.check("Help" not in session.probes.drawn_lines, "Help still drawn")
 
     def wait_b(ctx: Any, frames: int = 400) -> None:
         compare = session.compare
@@ -589,7 +595,7 @@ def main(argv: list[str]) -> int:
         if held is None:
             return
         # Edit A: region 1's F max. B stays as held.
-        ref = imgui.test_engine.TestRef(session.widget_ids.get("fmax0", 0))
+        ref = imgui.test_engine.TestRef(session.probes.widget_ids.get("fmax0", 0))
         f_min, f_max = held.regions[0].frequency
         ctx.item_input_value(ref, f_max + 12.0)
         ctx.yield_(2)
@@ -599,7 +605,10 @@ def main(argv: list[str]) -> int:
         ctx.key_press(imgui.Key.backslash)
         ctx.yield_(3)
         rec.check(compare.mode == "b", f"backslash: mode {compare.mode}")
-        rec.check(session.preview_texture_drawn == "preview_b", session.preview_texture_drawn)
+        rec.check(
+            session.probes.preview_texture_drawn == "preview_b",
+            session.probes.preview_texture_drawn,
+        )
         wait_b(ctx)
         ctx.yield_(2)
         tex_a, tex_b = session.gl.textures.get("preview"), session.gl.textures.get("preview_b")
@@ -647,9 +656,10 @@ def main(argv: list[str]) -> int:
             ctx.yield_()
         rec.check(compare.view.heat_bounds is not None, "no heat map of B")
         rec.check(
-            session.preview_texture_drawn == "preview|preview_b", session.preview_texture_drawn
+            session.probes.preview_texture_drawn == "preview|preview_b",
+            session.probes.preview_texture_drawn,
         )
-        lines = session.drawn_lines.get("Compare", [])
+        lines = session.probes.drawn_lines.get("Compare", [])
         want = f"region 1 changed: frequency [{f_min:.4g}, {f_max:.4g}] -> "
         rec.check(any(line.startswith(want) for line in lines), f"Compare lines {lines}")
         rec.check(any(line.startswith("fidelity") and "B 0." in line for line in lines), "B fid")
@@ -658,8 +668,8 @@ def main(argv: list[str]) -> int:
         rec.check(
             ctx.window_info("//Preview").window.scroll.x == 0.0, "the Preview panel is scrolled"
         )
-        x = session.preview_split_x
-        rect = session.preview_rect
+        x = session.probes.preview_split_x
+        rect = session.probes.preview_rect
         rec.check(x is not None and rect is not None, "no split line")
         if x is not None and rect is not None:
             before_split = compare.split
@@ -678,8 +688,8 @@ def main(argv: list[str]) -> int:
         ctx.capture_reset()
         ctx.capture_set_filename(str(results_path.with_name("e2e-compare.png")))
         rec.check(bool(ctx.capture_screenshot(0)), "capture_screenshot failed")
-        rec.notes["compare_preview_rect"] = list(session.preview_rect or ())
-        rec.notes["compare_split_x"] = session.preview_split_x
+        rec.notes["compare_preview_rect"] = list(session.probes.preview_rect or ())
+        rec.notes["compare_split_x"] = session.probes.preview_split_x
         ctx.item_click("//Compare/Release B")
         ctx.yield_(2)
         rec.check(compare.held is None and compare.mode == "a", "Release B")
@@ -746,7 +756,7 @@ def main(argv: list[str]) -> int:
 
     def t_browser_save_overwrite(ctx: Any) -> None:
         target = specs_dir / "variant.json"
-        seed_ref = imgui.test_engine.TestRef(session.widget_ids.get("seed", 0))
+        seed_ref = imgui.test_engine.TestRef(session.probes.widget_ids.get("seed", 0))
         ctx.item_input_value(seed_ref, "777")
         ctx.yield_(3)
         rec.check(session.state.spec.seed == 777, f"seed {session.state.spec.seed}")
@@ -776,7 +786,9 @@ def main(argv: list[str]) -> int:
         rec.check(load_spec(target).seed == 777, "Replace did not write the design")
         rec.check(not session.state.dirty, "still unsaved after Replace")
         rec.check(session.state.status == f"saved {target}", f"status {session.state.status!r}")
-        rec.check(session.status_kind == "done", f"status kind {session.status_kind}")
+        rec.check(
+            session.state.status_bar.kind == "done", f"status kind {session.state.status_bar.kind}"
+        )
         ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.mod_shift | imgui.Key.s)
         ctx.yield_(3)
         ctx.item_input_value("//File path/##path", "copy")  # a new name: no question
@@ -791,7 +803,7 @@ def main(argv: list[str]) -> int:
         from designer.api import render
         from designer.imageio import read_image
 
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Export Image...")
         ctx.yield_(3)
         b = browser()
@@ -874,7 +886,7 @@ def main(argv: list[str]) -> int:
         (workdir / "dropped.json").unlink()  # greyed out from now on (and after the restart)
         rec.notes["recent"] = [r.path for r in read_recent()]
         rec.notes["recent_exists"] = [r.exists for r in read_recent()]
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Recent/variant.json##recent2")
         ctx.yield_(3)
         rec.check(session.state.path == expected[2], f"Recent did not open: {session.state.path}")
@@ -949,7 +961,7 @@ def main(argv: list[str]) -> int:
         rec.notes["recent"] = [r.path for r in read_recent()]
         rec.notes["recent_exists"] = [r.exists for r in read_recent()]
         rec.check(bool(rec.notes["recent"]), "no recent files after the restart")
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Recent")  # opens the submenu
         ctx.yield_(3)
         first = Path(rec.notes["recent"][0]).name if rec.notes["recent"] else ""
@@ -970,7 +982,7 @@ def main(argv: list[str]) -> int:
         rec.check(held is not None, "Hold as B did not hold the design")
         if held is None:
             return
-        ref = imgui.test_engine.TestRef(session.widget_ids.get("fmax0", 0))
+        ref = imgui.test_engine.TestRef(session.probes.widget_ids.get("fmax0", 0))
         ctx.item_input_value(ref, held.regions[0].frequency[1] + 12.0)  # A differs from B
         ctx.yield_(2)
         ctx.set_ref("//Preview")
@@ -981,18 +993,23 @@ def main(argv: list[str]) -> int:
         ctx.key_press(imgui.Key.y)  # A | B split
         ctx.yield_(3)
         rec.check(compare.mode == "split", f"Y: mode {compare.mode}")
-        rec.check(len(session.preview_tiles) == 4, f"tiles drawn: {session.preview_tiles}")
         rec.check(
-            session.preview_texture_drawn == "preview|preview_b",
-            f"Tile + split drew {session.preview_texture_drawn!r} (B's half must show B)",
+            len(session.probes.preview_tiles) == 4, f"tiles drawn: {session.probes.preview_tiles}"
         )
-        rec.check(session.preview_split_x is not None, "no split line over the tiles")
+        rec.check(
+            session.probes.preview_texture_drawn == "preview|preview_b",
+            f"Tile + split drew {session.probes.preview_texture_drawn!r} (B's half must show B)",
+        )
+        rec.check(session.probes.preview_split_x is not None, "no split line over the tiles")
         ctx.capture_reset()
         ctx.capture_set_filename(str(results_path.with_name("e2e-tile-split.png")))
         rec.check(bool(ctx.capture_screenshot(0)), "capture_screenshot failed")
         ctx.key_press(imgui.Key.backslash)  # B alone, tiled
         ctx.yield_(3)
-        rec.check(session.preview_texture_drawn == "preview_b", session.preview_texture_drawn)
+        rec.check(
+            session.probes.preview_texture_drawn == "preview_b",
+            session.probes.preview_texture_drawn,
+        )
         ctx.item_click("//Compare/Release B")
         ctx.item_click("//Preview/Tile")
         ctx.yield_(2)
@@ -1002,7 +1019,7 @@ def main(argv: list[str]) -> int:
         state = session.state
         rec.check(state.dirty, "the design should be unsaved here (tile_split edited it)")
         spec = state.spec
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Quit")
         ctx.yield_(3)
         rec.check(ctx.item_exists("//Unsaved changes/Cancel"), "File > Quit did not ask")
@@ -1024,7 +1041,7 @@ def main(argv: list[str]) -> int:
         folder.mkdir(exist_ok=True)
         (folder / "old.txt").write_text("")
         (folder / "design.json").write_text("{}")
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Export Notes...")
         ctx.yield_(3)
         rec.check(session.dialog.mode == "export_notes", f"dialog {session.dialog.mode!r}")
@@ -1098,7 +1115,7 @@ def main(argv: list[str]) -> int:
         "failures": rec.failures,
         "errors": rec.errors,
         "notes": rec.notes,
-        "frames": session.frame,
+        "frames": session.metrics.frame,
         "screenshot": str(screenshot_path),
         "gpu_note": session.gl.gpu_note,
     }

@@ -213,14 +213,14 @@ def test_drop_opens_a_spec_as_one_undo_step_and_refuses_other_files(tmp_path: Pa
     assert drop_files(session, [str(dropped), str(tmp_path / "second.json")])
     assert session.state.spec == other
     assert session.state.history.undo_label == "open dropped.json"
-    assert session.status_kind == "done" and str(dropped) in session.state.status
+    assert session.state.status_bar.kind == "done" and str(dropped) in session.state.status
     assert "first of 2 files" in session.state.status
     assert recent.read_recent()[0].path == str(dropped)
     assert undo(session.state) and session.state.spec == base
 
     assert not drop_files(session, [str(tmp_path / "notes.txt")])
     assert session.state.status.startswith("refused: notes.txt: not a spec (.json) or an image")
-    assert session.status_kind == "refused" and session.state.error is None
+    assert session.state.status_bar.kind == "refused" and session.state.error is None
     bad = tmp_path / "bad.json"
     bad.write_text('{"format": "gabor-noise-spec", "version": 1, "name": "x", "regions": []}')
     assert not drop_files(session, [str(bad)])

@@ -171,3 +171,66 @@ def test_an_unknown_action_is_refused_not_raised() -> None:
     assert "no file action" in session.state.status
     with pytest.raises(KeyError):
         file_actions.open_prompt(session, "no_such_action")
+
+
+# -- one status line, written only by notify; the spec derived from the history --------------
+
+GUI = Path(__file__).resolve().parents[2] / "designer" / "gui"
+
+
+def test_only_notify_writes_the_status_line() -> None:
+    """No module of the GUI assigns a status (``x.status = ...``, ``x.status_kind``, the
+    Status's own fields, or a new ``status_bar``) except :meth:`Status.notify` itself."""
+    import ast
+
+    offenders = []
+    for path in sorted(GUI.rglob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        writers = {
+            id(node)
+            for cls in ast.walk(tree)
+            if isinstance(cls, ast.ClassDef) and cls.name == "Status"
+            for func in cls.body
+            if isinstance(func, ast.FunctionDef) and func.name in ("notify", "__init__")
+            for node in ast.walk(func)
+        }
+        for node in ast.walk(tree):
+            targets: list[ast.expr] = []
+            if isinstance(node, ast.Assign):
+                targets = list(node.targets)
+            elif isinstance(node, ast.AugAssign | ast.AnnAssign):
+                targets = [node.target]
+            for target in targets:
+                for sub in ast.walk(target):
+                    if (
+                        isinstance(sub, ast.Attribute)
+                        and sub.attr in ("status", "status_kind", "status_bar", "_text", "_kind")
+                        and id(sub) not in writers
+                    ):
+                        offenders.append(f"{path.name}:{node.lineno} {ast.unparse(target)}")
+    assert offenders == []
+
+
+def test_status_is_read_only_and_notify_checks_the_kind() -> None:
+    session = make_session(None)
+    session.notify("saved x", "done")
+    assert session.state.status == "saved x" and session.state.status_bar.kind == "done"
+    with pytest.raises(AttributeError):
+        session.state.status = "written around notify"  # type: ignore[misc]
+    with pytest.raises(ValueError, match="status kind 'loud'"):
+        session.notify("x", "loud")
+    assert session.state.status == "saved x"
+
+
+def test_the_spec_is_the_historys_current_entry() -> None:
+    from designer.gui.state import redo, undo
+
+    session = make_session(None)
+    state = session.state
+    first = state.spec
+    apply_edit(state, replace(first, seed=first.seed + 7), "seed")
+    assert state.spec is state.history.current and state.spec.seed == first.seed + 7
+    assert undo(state) and state.spec == first
+    assert redo(state) and state.spec.seed == first.seed + 7
+    with pytest.raises(AttributeError):
+        state.spec = first  # type: ignore[misc]

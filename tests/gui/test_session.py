@@ -75,8 +75,7 @@ def test_open_bad_file_keeps_design(tmp_path: Path) -> None:
 
 def test_save_marks_clean_and_export_does_not(tmp_path: Path) -> None:
     session = make_session(None)
-    session.state.spec = replace(session.state.spec, seed=5)
-    session.state.history.push(session.state.spec, "seed")
+    session.state.history.push(replace(session.state.spec, seed=5), "seed")  # the spec follows
     assert session.state.dirty
     target = tmp_path / "out.json"
     assert save_file(session, str(export := tmp_path / "copy.json"), export=True)
@@ -247,7 +246,7 @@ def test_import_from_image_is_one_undoable_edit(tmp_path: Path) -> None:
 
     session = make_session(None)
     before = session.state.spec
-    session.fit_worker = _DoneWorker(Result(job, fitted, None, 1.0))  # type: ignore[assignment]
+    session.workers.fit = _DoneWorker(Result(job, fitted, None, 1.0))  # type: ignore[assignment]
     update_fit(session)
     state = session.state
     assert state.spec == fitted.spec and state.history.undo_label == "import from image"
@@ -257,13 +256,13 @@ def test_import_from_image_is_one_undoable_edit(tmp_path: Path) -> None:
     assert str(path) in lines[0] and f"{fitted.fidelity:.3f}" in lines[1]
     state.canvas = state.canvas.with_rect(0, 0, 400, 400)
     update_heat(session)
-    assert session.heat_key is not None and session.heat_key[0] == "exemplar"
+    assert session.a.view.heat_key is not None and session.a.view.heat_key[0] == "exemplar"
     from designer.gui.state import undo
 
     assert undo(state) and state.spec == before
 
     failed = FitJob(str(tmp_path / "missing.png"))
-    session.fit_worker = _DoneWorker(  # type: ignore[assignment]
+    session.workers.fit = _DoneWorker(  # type: ignore[assignment]
         Result(failed, None, "ImageIOError: cannot read", 0.1)
     )
     update_fit(session)

@@ -2,7 +2,7 @@
 
 The logic is :mod:`designer.gui.compare` (pure); this module draws the buttons, what is
 shown (A, B or the split), the fidelity of both and what differs from B to A. The lines of
-text it drew are kept in ``session.drawn_lines["Compare"]`` for the end-to-end test.
+text it drew are kept in ``session.probes.drawn_lines["Compare"]`` for the end-to-end test.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ def compare_lines(session: Session) -> list[str]:
     if held is None:
         return [f"nothing held: Hold as B ({shortcut_text('hold_b')}) snapshots the design"]
     spec = session.state.spec
-    a_fid, b_fid = session.fidelity, compare.view.fidelity
+    a_fid, b_fid = session.a.view.fidelity, compare.view.fidelity
     lines = [
         "fidelity (TV distance): A "
         + ("-" if a_fid is None else f"{a_fid:.3f}")
@@ -69,4 +69,4 @@ def gui_compare(session: Session) -> None:
     lines = compare_lines(session)
     for line in lines:
         imgui.text_wrapped(line)
-    session.drawn_lines[PANEL] = lines
+    session.probes.drawn_lines[PANEL] = lines

@@ -20,13 +20,13 @@ def gui_fft(session: Session) -> None:
     from designer.spectrum import FIDELITY_THRESHOLD
 
     now = time.perf_counter()
-    recent = [t for t in session.fft_stamps if now - t <= 2.0]
+    recent = [t for t in session.a.fft_stamps if now - t <= 2.0]
     rate = len(recent) / 2.0  # updates come with new preview images, i.e. while editing
     compare = session.compare
     rows: list[tuple[str, str]] = [("fft_measured", "fft_analytic")]
     if compare.held is not None:
         b_fid = compare.view.fidelity
-        a_text = "-" if session.fidelity is None else f"{session.fidelity:.3f}"
+        a_text = "-" if session.a.view.fidelity is None else f"{session.a.view.fidelity:.3f}"
         b_text = "-" if b_fid is None else f"{b_fid:.3f}"
         imgui.text(f"fidelity (TV distance): A {a_text} | B {b_text}")
         if compare.mode == "b":
@@ -38,15 +38,15 @@ def gui_fft(session: Session) -> None:
         elif compare.mode == "split":
             rows.append(("fft_measured_b", "fft_analytic_b"))
     if compare.held is None or compare.mode != "b":
-        verdict = fft_verdict(session.state.spec, session.fidelity, FIDELITY_THRESHOLD)
+        verdict = fft_verdict(session.state.spec, session.a.view.fidelity, FIDELITY_THRESHOLD)
         _verdict(verdict.tone, verdict.text)
     imgui.text_disabled(f"{FFT_SEGMENT}^2 Welch segments, log scale, {rate:.1f} updates/s (2 s)")
-    if session.measured is not None and session.measured[2] is not None:
+    if session.a.view.measured is not None and session.a.view.measured[2] is not None:
         imgui.text_disabled("anti-aliased preview: theory with the same pixel filter")
     # Show |f| up to 1.4 x the largest region frequency (or the Nyquist limit if lower).
     half = 0.5
-    if session.measured is not None:
-        spacing = max(session.measured[1])
+    if session.a.view.measured is not None:
+        spacing = max(session.a.view.measured[1])
         f_show = 1.4 * max(r.frequency[1] for r in session.state.spec.regions)
         half = min(0.5, max(f_show * spacing, 2.0 / FFT_SEGMENT))
         imgui.text_disabled(f"|f_x|, |f_y| <= {half / spacing:.3g} cycles/unit")

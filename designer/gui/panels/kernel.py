@@ -61,7 +61,7 @@ def gui_kernel(session: Session) -> Edit | None:
         session.seed_text if session.seed_text is not None else str(spec.seed),
         imgui.InputTextFlags_.chars_decimal | imgui.InputTextFlags_.enter_returns_true,
     )
-    session.widget_ids["seed"] = imgui.get_item_id()
+    session.probes.widget_ids["seed"] = imgui.get_item_id()
     if imgui.is_item_active():
         session.seed_text = seed_text
     if entered or imgui.is_item_deactivated():

@@ -23,11 +23,11 @@ def gui_preview(session: Session) -> Edit | None:
     from imgui_bundle import imgui
 
     state = session.state
-    shown = session.scheduler.current_shown
+    shown = session.a.scheduler.current_shown
     size_text = f"{shown.size}^2" if shown is not None else "-"
-    final = "final" if session.scheduler.is_final else "draft"
+    final = "final" if session.a.scheduler.is_final else "draft"
     backend = "GPU" if session.gl.gpu is not None else "CPU"
-    imgui.text(f"{backend} {size_text} ({final}) {session.preview_seconds * 1000:.0f} ms")
+    imgui.text(f"{backend} {size_text} ({final}) {session.a.view.seconds * 1000:.0f} ms")
     same_line_if_fits("Reset view")
     if imgui.small_button("Reset view"):
         state.preview_window = None
@@ -58,20 +58,22 @@ def gui_preview(session: Session) -> Edit | None:
     same_line_if_fits("Anti-alias", checkbox=True)
     _, flags.antialias = imgui.checkbox("Anti-alias", flags.antialias)
     if imgui.is_item_hovered():
-        now = "filtered now" if session.preview_filter is not None else "not needed now"
+        now = "filtered now" if session.a.view.filter is not None else "not needed now"
         imgui.set_tooltip(
             "Filter the kernels analytically (Gaussian of half a pixel) when the view would "
             f"alias: zoomed out, fine noise fades to grey instead of moire ({now})"
         )
-    if session.preview_error:
-        imgui.text_colored(imgui.ImVec4(1, 0.45, 0.4, 1), session.preview_error)
+    if session.a.view.error:
+        imgui.text_colored(imgui.ImVec4(1, 0.45, 0.4, 1), session.a.view.error)
     avail = imgui.get_content_region_avail()
     side = max(32.0, min(avail.x, avail.y))
     pos = imgui.get_cursor_screen_pos()
-    session.preview_rect = (pos.x, pos.y, side, side)
+    session.probes.preview_rect = (pos.x, pos.y, side, side)
     ref = session.gl.ref("preview")
     tiled = flags.tile_preview
-    session.preview_tiles = tile_rects(pos.x, pos.y, side, 2) if ref is not None and tiled else []
+    session.probes.preview_tiles = (
+        tile_rects(pos.x, pos.y, side, 2) if ref is not None and tiled else []
+    )
     compare = session.compare
     ref_b = session.gl.ref("preview_b")
     b_window = compare.view.window
@@ -79,7 +81,7 @@ def gui_preview(session: Session) -> Edit | None:
     mode = compare.mode if shows_b else "a"
     splitting = False
     if not tiled and mode == "a":
-        session.preview_texture_drawn = "preview" if ref is not None else ""
+        session.probes.preview_texture_drawn = "preview" if ref is not None else ""
         if ref is not None:
             imgui.image(ref, imgui.ImVec2(side, side))
         else:
@@ -89,7 +91,7 @@ def gui_preview(session: Session) -> Edit | None:
         # mode) shows A, B or both sides of the split line, which crosses all of them.
         imgui.dummy(imgui.ImVec2(side, side))
         draw = imgui.get_window_draw_list()
-        squares = session.preview_tiles or [(pos.x, pos.y, pos.x + side, pos.y + side)]
+        squares = session.probes.preview_tiles or [(pos.x, pos.y, pos.x + side, pos.y + side)]
         uv_b = image_uv(state.shown_window, b_window) if b_window is not None else (0, 0, 1, 1)
         split_x = pos.x + compare.split * side
         refs = {"a": ref, "b": ref_b}
@@ -110,7 +112,7 @@ def gui_preview(session: Session) -> Edit | None:
             name = "preview" if piece.side == "a" else "preview_b"
             if name not in drawn:
                 drawn.append(name)
-        session.preview_texture_drawn = "|".join(drawn)
+        session.probes.preview_texture_drawn = "|".join(drawn)
         if mode == "b":
             _label(draw, pos, "B (held, read-only)")
         elif mode == "split":
@@ -171,5 +173,5 @@ def _split_line(session: Session, draw: Any, pos: Any, side: float) -> bool:
     draw.add_line(imgui.ImVec2(x, pos.y), imgui.ImVec2(x, pos.y + side), u32(1, 1, 1, 0.9), 2.0)
     _label(draw, pos, "A")
     _label(draw, imgui.ImVec2(pos.x + side - 60, pos.y), "B")
-    session.preview_split_x = x
+    session.probes.preview_split_x = x
     return compare.dragging_split

@@ -85,7 +85,7 @@ def gui_regions(session: Session) -> Edit | None:
                     0,
                     "%.4g",
                 )
-                session.widget_ids[f"{wid}{i}"] = imgui.get_item_id()
+                session.probes.widget_ids[f"{wid}{i}"] = imgui.get_item_id()
                 active = imgui.is_item_active()
                 if changed:
                     new_pair = [float(pair[0]), float(pair[1])]

@@ -20,6 +20,7 @@ from designer.gui.canvas import (
     sector_outline,
     to_polar,
 )
+from designer.gui.history import History
 from designer.gui.interaction import PointerInput, canvas_step, sectors_of
 from designer.gui.session import Session
 from designer.gui.state import AppState, Edit, duplicate_region
@@ -76,7 +77,7 @@ def gui_spectrum_canvas(session: Session) -> Edit | None:
     hovered = imgui.is_item_hovered()
     state.canvas = state.canvas.with_rect(pos.x, pos.y, width, height)
     if state.fit_canvas:
-        state.fit_canvas = session.frame < 4  # the docked size settles in the first frames
+        state.fit_canvas = session.metrics.frame < 4  # the docked size settles in the first frames
         f_max = max(r.frequency[1] for r in state.spec.regions)
         state.canvas = type(state.canvas)(
             pos.x, pos.y, width, height, (0.0, 0.0), fit_scale(width, height, f_max, 1.3)
@@ -135,10 +136,12 @@ def _draw_canvas(session: Session) -> None:
     compare = session.compare
     draw = imgui.get_window_draw_list()
     Part = tuple[AppState, str, tuple[float, float, float, float] | None]
-    a_part: Part = (state, "heat", session.heat_bounds)
+    a_part: Part = (state, "heat", session.a.view.heat_bounds)
     b_part: Part | None = None
     if compare.shows_b and compare.held is not None:
-        b_state = dataclasses.replace(state, spec=compare.held, selection=None, drag=None)
+        b_state = dataclasses.replace(
+            state, history=History(compare.held), selection=None, drag=None
+        )
         b_part = (b_state, "heat_b", compare.view.heat_bounds)
     split = compare.split if compare.mode == "split" else (0.0 if b_part else 1.0)
     x_split = view.x + split * view.width
