@@ -319,15 +319,12 @@ def _save(session: Session) -> None:
 
 
 def _save_as_prompt(session: Session) -> None:
-    from designer.gui.file_actions import open_prompt
-
-    open_prompt(session, "save_as")
+    # The browser starts from the file_actions row's default name (a cycle to import it here).
+    session.dialog = DialogState("save_as", session.state.path or "", True)
 
 
 def _open_prompt(session: Session) -> None:
-    from designer.gui.file_actions import open_prompt
-
-    open_prompt(session, "open")
+    session.dialog = DialogState("open", "", True)
 
 
 def _delete_selected(session: Session) -> None:

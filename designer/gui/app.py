@@ -51,12 +51,12 @@ from designer.gui.frame import (
     finish_preview,
     update_bake,
     update_compare,
-    update_fft,
     update_fit,
     update_heat,
     update_preview,
     update_thumbnails,
     update_title,
+    update_view,
 )
 from designer.gui.help import gui_help
 from designer.gui.keys import chord_pressed
@@ -113,7 +113,7 @@ def _frame_tick(session: Session) -> None:
     state = session.state
     update_preview(session)
     update_heat(session)
-    update_fft(session)
+    update_view(session, session.a.view, state.spec)  # A's FFT estimate (B's: update_compare)
     update_thumbnails(session)
     update_bake(session)
     update_fit(session)

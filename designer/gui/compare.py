@@ -7,7 +7,8 @@ removed or changed from B to A (and which fields of a changed one), :func:`field
 else differs (kernel, seed, colormap, ...).
 
 Pure: no imgui, no GL. The app renders B once when it is held (and again when the view
-changes, never while A is being dragged) and keeps the result (:class:`BView`).
+changes, never while A is being dragged) and keeps the result in B's
+:class:`~designer.gui.view.DesignView`, filled by the same steps as A's.
 
 Matching regions
 ----------------
@@ -24,11 +25,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+from designer.gui.view import DesignView
 from designer.spec import NoiseSpec, spec_to_dict
 
 __all__ = [
     "MODES",
-    "BView",
     "Compare",
     "FieldChange",
     "Piece",
@@ -346,38 +347,6 @@ def compare_pieces(
 
 
 @dataclass
-class BView:
-    """What the app has shown of B: its preview image and FFT estimate, and their keys.
-
-    Attributes
-    ----------
-    window : (x0, y0, x1, y1) or None
-        The noise window of the preview image of B on screen (its texture ``preview_b``).
-    key : tuple or None
-        What that image was rendered from: (spec, window, size, anti-aliased).
-    requested : tuple or None
-        The key of the render asked for and not yet shown.
-    measured, expected : array or None
-        B's Welch spectrum and its expectation ((FFT_SEGMENT, FFT_SEGMENT)).
-    fidelity : float or None
-        Their total-variation distance (as the FFT panel's for A).
-    heat_key : tuple or None
-        What the canvas heat map of B (texture ``heat_b``) was made from.
-    heat_bounds : (fx0, fy0, fx1, fy1) or None
-        Frequencies of that texture's edges.
-    """
-
-    window: Window | None = None
-    key: tuple[Any, ...] | None = None
-    requested: tuple[Any, ...] | None = None
-    measured: Any = None
-    expected: Any = None
-    fidelity: float | None = None
-    heat_key: tuple[Any, ...] | None = None
-    heat_bounds: Window | None = None
-
-
-@dataclass
 class Compare:
     """The A/B state of the session.
 
@@ -389,8 +358,12 @@ class Compare:
         What the preview, canvas and FFT panels show.
     split : float
         The split line, as a fraction of the width from the left (A left of it, B right).
-    view : BView
-        B's rendered images and figures.
+    view : DesignView
+        What is shown of B (textures ``preview_b``, ``fft_measured_b``, ...), filled by the
+        same steps as A's (``frame.update_view``).
+    requested : tuple or None
+        The key (spec, window, size, anti-aliased) of B's render asked for from the CPU worker
+        and not yet shown.
     dragging_split : bool
         Whether the split line is being dragged in the preview.
     """
@@ -398,19 +371,22 @@ class Compare:
     held: NoiseSpec | None = None
     mode: Mode = "a"
     split: float = 0.5
-    view: BView = field(default_factory=BView)
+    view: DesignView = field(default_factory=lambda: DesignView("_b"))
+    requested: tuple[Any, ...] | None = None
     dragging_split: bool = False
 
     def hold(self, spec: NoiseSpec) -> None:
         """Hold ``spec`` as B (what was shown of the previous B is forgotten)."""
         self.held = spec
-        self.view = BView()
+        self.view = DesignView("_b")
+        self.requested = None
 
     def release(self) -> None:
         """Let B go: only A is shown."""
         self.held = None
         self.mode = "a"
-        self.view = BView()
+        self.view = DesignView("_b")
+        self.requested = None
 
     def flip(self) -> Mode:
         """Show B if A (or the split) is shown, else A; nothing without a held B."""

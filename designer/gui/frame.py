@@ -12,13 +12,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from designer.gui import files
 from designer.gui.jobs import (
     FFT_SEGMENT,
     THUMB_SIZE,
-    CompareJob,
     HeatJob,
     MeasuredHeatJob,
     MeasureJob,
@@ -28,6 +26,8 @@ from designer.gui.jobs import (
 from designer.gui.preview import PreviewRequest, aliases, rgba8, spectrum_rgba
 from designer.gui.session import HEAT_GRID, HEAT_GRID_DRAG, Session, Window
 from designer.gui.state import AppState
+from designer.gui.view import DesignView, pixel_spacing
+from designer.gui.worker import LatestWorker
 from designer.spec import NoiseSpec
 
 
@@ -42,6 +42,36 @@ def _filtered(session: Session, spec: NoiseSpec, window: Window) -> bool:
     return session.state.flags.antialias and aliases(spec, window, session.a.scheduler.full)
 
 
+def show_image(
+    session: Session,
+    view: DesignView,
+    spec: NoiseSpec,
+    window: Window,
+    image: Any,
+    antialiased: bool = False,
+) -> None:
+    """Show ``image`` (``spec`` rendered over ``window``) in ``view``, A's or B's: coloured
+    with the spec's colormap into the view's preview texture; :func:`update_view` then asks
+    for its measured spectrum."""
+    from designer.colormap import apply_colormap
+
+    array = np.asarray(image, dtype=np.float32)
+    if antialiased:
+        spacing = pixel_spacing(array, window)
+        view.filter = (spacing[0] / 2.0, spacing[1] / 2.0)
+    else:
+        view.filter = None
+    rgb = apply_colormap(array, spec.colormap.resolved_stops(), spec.output.display_span)
+    session.gl.upload(view.texture("preview"), array.shape[1], array.shape[0], rgba8(rgb))
+    view.image = array
+    view.serial += 1
+    view.spec = spec
+    view.window = window
+    view.key = (spec, window, array.shape[0], antialiased)
+    view.error = None
+    view.measure_pending = True  # submitted by update_view (A: throttled while dragging)
+
+
 def _show_preview(
     session: Session,
     request: PreviewRequest,
@@ -50,25 +80,11 @@ def _show_preview(
     image: Any,
     antialiased: bool = False,
 ) -> None:
-    from designer.colormap import apply_colormap
-
-    array = np.asarray(image, dtype=np.float32)
-    if antialiased:
-        spacing = _spacing(array, window)
-        session.a.view.filter = (spacing[0] / 2.0, spacing[1] / 2.0)
-    else:
-        session.a.view.filter = None
-    rgb = apply_colormap(array, spec.colormap.resolved_stops(), spec.output.display_span)
-    session.gl.upload("preview", array.shape[1], array.shape[0], rgba8(rgb))
-    session.a.view.image = array
-    session.a.view.serial += 1
+    """Show A's render of ``request``."""
+    show_image(session, session.a.view, spec, window, image, antialiased)
     if session.state.drag is not None:
         session.metrics.drag_preview_updates += 1
-    session.a.view.spec = spec
-    session.a.view.window = window
-    session.a.view.error = None
     session.a.scheduler.shown(request)
-    session.a.measure_pending = True  # submitted by update_fft (throttled while dragging)
 
 
 def update_preview(session: Session) -> None:
@@ -291,10 +307,8 @@ def update_heat(session: Session) -> None:
         if state.flags.show_heatmap:
             _exemplar_heat(session)
         return
-    if not measured and analytic_result is not None and analytic_result.value is not None:
-        job = analytic_result.key
-        session.gl.upload("heat", job.grid, job.grid, analytic_result.value)
-        session.a.view.heat_bounds = job.bounds
+    if not measured:
+        _show_heat(session, session.a.view, state.spec, analytic_result)
     if measured and measured_result is not None and measured_result.value is not None:
         data, width, height, bounds = measured_result.value
         session.gl.upload("heat", width, height, data)
@@ -312,181 +326,170 @@ def update_heat(session: Session) -> None:
         if key != session.a.view.heat_key and session.a.heat_throttle.go(busy):
             session.a.view.heat_key = key
             segment = measured_heat_segment(min(image.shape))
-            worker.submit(MeasuredHeatJob(image, _spacing(image, window), segment, decades))
+            worker.submit(MeasuredHeatJob(image, pixel_spacing(image, window), segment, decades))
         return
-    if session.workers.heat is None:
+    # A coarse grid while dragging (the job is ~grid^2): the heat map keeps up, CPU is spared.
+    grid = HEAT_GRID_DRAG if busy else HEAT_GRID
+    _ask_heat(session, session.a.view, state.spec, session.workers.heat, grid, busy)
+
+
+def _show_heat(session: Session, view: DesignView, spec: NoiseSpec, result: Any) -> None:
+    """Upload a finished analytic heat map of ``spec`` into the view's heat texture (a map
+    of another design, asked for before the view changed, is dropped)."""
+    if result is None or result.value is None:
+        return
+    job: HeatJob = result.key
+    if view is not session.a.view and job.spec != spec:
+        return  # A's maps lag its drag on purpose; B's must be of the design held
+    session.gl.upload(view.texture("heat"), job.grid, job.grid, result.value)
+    view.heat_bounds = job.bounds
+
+
+def _ask_heat(
+    session: Session,
+    view: DesignView,
+    spec: NoiseSpec,
+    worker: LatestWorker[HeatJob, bytes] | None,
+    grid: int,
+    busy: bool,
+) -> None:
+    """Ask for the analytic heat map of ``spec`` over the canvas's view, when that differs
+    from the view's last one (A's throttled while dragging)."""
+    state = session.state
+    if worker is None or not state.flags.show_heatmap or state.canvas.width < 2:
         return
     fx0, fy0, fx1, fy1 = (round(v, 6) for v in state.canvas.bounds())
     visible = (fx0, fy0, fx1, fy1)
-    # A coarse grid while dragging (the job is ~grid^2): the heat map keeps up, CPU is spared.
-    grid = HEAT_GRID_DRAG if busy else HEAT_GRID
-    key = ("analytic", state.spec, visible, decades, grid)
-    if key != session.a.view.heat_key and session.a.heat_throttle.go(busy):
-        session.a.view.heat_key = key
-        session.workers.heat.submit(HeatJob(state.spec, visible, grid, decades))
-
-
-def _spacing(image: NDArray[np.float32], window: Window) -> tuple[float, float]:
-    x0, y0, x1, y1 = window
-    return (x1 - x0) / image.shape[1], (y1 - y0) / image.shape[0]
-
-
-def _request_measure(session: Session) -> None:
-    image, spec, window = session.a.view.image, session.a.view.spec, session.a.view.window
-    if image is None or spec is None or window is None or session.workers.measure is None:
+    decades = state.flags.log_floor_decades
+    key = ("analytic", spec, visible, decades, grid)
+    if key == view.heat_key:
         return
-    if min(image.shape) < FFT_SEGMENT:
+    if view is session.a.view and not session.a.heat_throttle.go(busy):
         return
-    decades = session.state.flags.log_floor_decades
-    session.workers.measure.submit(
-        MeasureJob(spec, image, _spacing(image, window), session.a.view.filter, decades)
-    )
+    view.heat_key = key
+    worker.submit(HeatJob(spec, visible, grid, decades))
 
 
-def update_fft(session: Session) -> None:
-    if session.workers.measure is None or session.workers.expected is None:
+def update_view(session: Session, view: DesignView, spec: NoiseSpec) -> None:
+    """The FFT estimate of one view, A's or B's (the same steps for both): the Welch spectrum
+    of a new image (worker process; A's throttled while dragging), the spectrum expected for
+    its spec, spacing and pixel filter (asked for once A is still: ~1 s of quadrature), both
+    coloured into the view's textures, and their fidelity when one of them is new.
+
+    Parameters
+    ----------
+    session : Session
+    view : DesignView
+        ``session.a.view`` or ``session.compare.view``.
+    spec : NoiseSpec
+        The design the view shows (A's current design, or the one held as B).
+    """
+    workers = session.workers
+    measure_worker, expected_worker = workers.for_view(view is session.a.view)
+    if measure_worker is None or expected_worker is None:
         return
-    if session.a.measure_pending and session.a.measure_throttle.go(session.state.drag is not None):
-        session.a.measure_pending = False
-        _request_measure(session)
-    result = session.workers.measure.take()
-    decades = session.state.flags.log_floor_decades
+    state = session.state
+    dragging = state.drag is not None
+    still = not dragging and session.a.scheduler.is_final
+    is_a = view is session.a.view
+    decades = state.flags.log_floor_decades
+    if view.measure_pending and (session.a.measure_throttle.go(dragging) if is_a else still):
+        view.measure_pending = False
+        image, window = view.image, view.window
+        if image is not None and view.spec is not None and window is not None:
+            if min(image.shape) >= FFT_SEGMENT:
+                spacing = pixel_spacing(image, window)
+                measure_worker.submit(MeasureJob(view.spec, image, spacing, view.filter, decades))
+    result = measure_worker.take()
     changed = False
-    if result is not None and result.value is not None:
+    if result is not None and result.value is not None and (is_a or result.key.spec == spec):
         job = result.key
         spectrum, rgba = result.value
         if job.decades != decades:  # the range was changed meanwhile
             rgba = spectrum_rgba(spectrum, decades)
-        session.a.view.measured = (job.spec, job.spacing, job.pixel_filter, spectrum)
-        session.gl.upload("fft_measured", FFT_SEGMENT, FFT_SEGMENT, rgba)
+        view.measured = (job.spec, job.spacing, job.pixel_filter, spectrum)
+        session.gl.upload(view.texture("fft_measured"), FFT_SEGMENT, FFT_SEGMENT, rgba)
         changed = True
-        session.a.fft_stamps.append(time.perf_counter())
-        del session.a.fft_stamps[:-20]
-        if session.state.drag is not None:
+        view.stamps.append(time.perf_counter())
+        del view.stamps[:-20]
+        if dragging:
             session.metrics.drag_fft_updates += 1
-        session.a.measured_pending_expected = (job.spec, job.spacing, job.pixel_filter)
-    wanted = session.a.measured_pending_expected
-    # The expectation (~1 s) is asked for once the design is still, not for every drag step.
-    if wanted is not None and session.state.drag is None and session.a.scheduler.is_final:
-        if session.a.expected_requested != wanted:
-            session.a.expected_requested = wanted
-            session.workers.expected.submit(wanted)
-    expected = session.workers.expected.take()
-    if expected is not None and expected.value is not None:
-        spec, spacing, pixel_filter = expected.key
-        session.a.view.expected = (spec, spacing, pixel_filter, expected.value)
+        view.expected_wanted = (job.spec, job.spacing, job.pixel_filter)
+    wanted = view.expected_wanted
+    # The expectation (~1 s) is asked for once A is still, not for every drag step.
+    if wanted is not None and still and view.expected_requested != wanted:
+        view.expected_requested = wanted
+        expected_worker.submit(wanted)
+    expected = expected_worker.take()
+    if expected is not None and expected.value is not None and (is_a or expected.key[0] == spec):
+        e_spec, spacing, pixel_filter = expected.key
+        view.expected = (e_spec, spacing, pixel_filter, expected.value)
         session.gl.upload(
-            "fft_analytic", FFT_SEGMENT, FFT_SEGMENT, spectrum_rgba(expected.value, decades)
+            view.texture("fft_analytic"),
+            FFT_SEGMENT,
+            FFT_SEGMENT,
+            spectrum_rgba(expected.value, decades),
         )
         changed = True
     if changed:  # the score of the pair shown, computed when one of them is new
-        session.a.view.fidelity = _fidelity(session)
-
-
-def _fidelity(session: Session) -> float | None:
-    """TV distance of the FFT panel's measured and expected spectra, when they are of the same
-    design, spacing and pixel filter; else None."""
-    if session.a.view.measured is not None and session.a.view.expected is not None:
-        *measured_key, m_values = session.a.view.measured
-        *expected_key, e_values = session.a.view.expected
-        if measured_key == expected_key and m_values.shape == e_values.shape:
-            from designer.spectrum import fidelity
-
-            try:
-                return fidelity(m_values, e_values)
-            except ValueError:
-                return None
-    return None
-
-
-def _colour_upload(session: Session, name: str, spec: NoiseSpec, image: Any) -> None:
-    from designer.colormap import apply_colormap
-
-    array = np.asarray(image, dtype=np.float32)
-    rgb = apply_colormap(array, spec.colormap.resolved_stops(), spec.output.display_span)
-    session.gl.upload(name, array.shape[1], array.shape[0], rgba8(rgb))
+        view.fidelity = view.score()
 
 
 def update_compare(session: Session) -> None:
-    """A/B compare: B's preview, FFT estimate and canvas heat map (textures ``preview_b``,
-    ``fft_measured_b``, ``fft_analytic_b``, ``heat_b``).
+    """B of the A/B compare: its render, then the same FFT estimate as A's
+    (:func:`update_view`) and its canvas heat map (textures ``preview_b``, ``fft_measured_b``,
+    ``fft_analytic_b``, ``heat_b``).
 
     B is rendered once when held and again when the view (window, anti-aliasing) changes, at
     the full preview size, and only while A is still (no drag, A's full preview on screen), so
-    B never slows A's drag frames; on the GPU the render runs here (one frame), its FFT
-    estimate and the CPU fallback's render in a worker process. The heat map of B is made
-    while B is on screen, for the canvas's view, when not dragging.
+    B never slows A's drag frames; on the GPU the render runs here (one frame), with the CPU
+    fallback in a worker process. The heat map of B is made while B is on screen, for the
+    canvas's view, when not dragging.
     """
     compare = session.compare
     held = compare.held
     view = compare.view
-    worker, heat_worker = session.workers.compare, session.workers.compare_heat
-    result = worker.take() if worker is not None else None
-    heat_result = heat_worker.take() if heat_worker is not None else None
+    workers = session.workers
+    result = workers.compare.take() if workers.compare is not None else None
+    heat_result = workers.compare_heat.take() if workers.compare_heat is not None else None
     if held is None:
+        for worker in workers.for_view(False):  # results for a B released meanwhile
+            if worker is not None:
+                worker.take()
         return
-    decades = session.state.flags.log_floor_decades
-    if result is not None and result.key.key == view.requested:
-        spec, window = result.key.key[0], result.key.key[1]
+    if result is not None and result.key.request.key == compare.requested:
+        job = result.key
+        compare.requested = None
         if result.value is None:
+            view.error = result.error
             session.notify(f"B: render failed: {result.error}", "error")
         else:
-            image, measured, expected = result.value
-            if result.key.image is None:  # rendered by the worker (CPU)
-                _colour_upload(session, "preview_b", spec, image)
-                view.window = window
-            view.key, view.requested = result.key.key, None
-            view.measured, view.expected = measured, expected
-            session.gl.upload(
-                "fft_measured_b", FFT_SEGMENT, FFT_SEGMENT, spectrum_rgba(measured, decades)
-            )
-            session.gl.upload(
-                "fft_analytic_b", FFT_SEGMENT, FFT_SEGMENT, spectrum_rgba(expected, decades)
-            )
-            from designer.spectrum import fidelity
-
-            try:
-                view.fidelity = fidelity(measured, expected)
-            except ValueError:
-                view.fidelity = None
-    if heat_result is not None and heat_result.value is not None:
-        job = heat_result.key
-        if job.spec == held:
-            session.gl.upload("heat_b", job.grid, job.grid, heat_result.value)
-            view.heat_bounds = job.bounds
+            show_image(session, view, job.spec, job.window, result.value, job.antialias)
+    update_view(session, view, held)
+    _show_heat(session, view, held, heat_result)
     state = session.state
     if state.drag is not None or not session.a.scheduler.is_final:
         return  # A first: B waits until A is still
     window = state.shown_window
     filtered = _filtered(session, held, window)
-    key = (held, window, session.a.scheduler.full, filtered)
-    if worker is not None and key not in (view.key, view.requested):
-        view.requested = key
-        rendered: NDArray[np.float32] | None = None
+    size = session.a.scheduler.full
+    key = (held, window, size, filtered)
+    if workers.compare is not None and key not in (view.key, compare.requested):
         if session.gl.gpu is not None:
-            size = session.a.scheduler.full
             try:
                 rendered = session.gl.gpu.render(held, size, size, window, antialias=filtered)
             except Exception as error:  # shown on the status line; the CPU worker tries
                 session.notify(f"B: GPU render failed ({type(error).__name__}: {error})", "error")
             else:
-                _colour_upload(session, "preview_b", held, rendered)
-                view.window = window
+                show_image(session, view, held, window, rendered, filtered)
             finally:
                 if session.gl.ctx is not None:
                     session.gl.ctx.screen.use()
-        worker.submit(CompareJob(key, rendered))
-    if (
-        heat_worker is not None
-        and compare.shows_b
-        and state.flags.show_heatmap
-        and state.canvas.width >= 2
-    ):
-        visible = tuple(round(v, 6) for v in state.canvas.bounds())
-        heat_key = (held, visible, decades, HEAT_GRID)
-        if heat_key != view.heat_key:
-            view.heat_key = heat_key
-            heat_worker.submit(HeatJob(held, visible, HEAT_GRID, decades))  # type: ignore[arg-type]
+        if view.key != key:  # the CPU reference renders it (no GPU, or it failed)
+            compare.requested = key
+            workers.compare.submit(PreviewJob(PreviewRequest(key, size), held, window, filtered))
+    if compare.shows_b:
+        _ask_heat(session, view, held, workers.compare_heat, HEAT_GRID, False)
 
 
 def update_thumbnails(session: Session) -> None:

@@ -26,14 +26,12 @@ __all__ = [
     "FFT_SEGMENT",
     "THUMB_SIZE",
     "BakeJob",
-    "CompareJob",
     "FitJob",
     "HeatJob",
     "MeasureJob",
     "MeasuredHeatJob",
     "PreviewJob",
     "bake_texture_set",
-    "compare_b",
     "expected_spectrum",
     "fit_exemplar",
     "heat_map",
@@ -98,24 +96,6 @@ class MeasureJob:
     """Dynamic range of the panel's image (:func:`measure_coloured`), decades."""
 
 
-@dataclass(frozen=True, eq=False)
-class CompareJob:
-    """A/B compare: the preview image of the held design B and its FFT estimate.
-
-    Attributes
-    ----------
-    key : tuple
-        (spec, window, size, antialias): what is rendered, as :class:`designer.gui.compare.BView`
-        keys it.
-    image : array or None
-        B's (size, size) float image when the GPU rendered it in the frame; None: render it
-        here with the CPU reference.
-    """
-
-    key: tuple[NoiseSpec, Window, int, bool]
-    image: NDArray[np.float32] | None = None
-
-
 @dataclass(frozen=True)
 class BakeJob:
     """File > Export Texture Set: bake ``spec`` into ``directory`` at ``size`` x ``size``."""
@@ -157,30 +137,6 @@ def render_preview(job: PreviewJob) -> NDArray[np.float32]:
 
     size = job.request.size
     return render(job.spec, size, size, job.window, backend="cpu", antialias=job.antialias)
-
-
-def compare_b(
-    job: CompareJob,
-) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.float64]]:
-    """B's preview image, its Welch spectrum and that spectrum's expectation (as the FFT
-    panel computes them for A: :func:`measure`, :func:`expected_spectrum`).
-
-    Returns
-    -------
-    image : float32 (size, size)
-    measured, expected : float64 (FFT_SEGMENT, FFT_SEGMENT)
-    """
-    spec, window, size, antialias = job.key
-    image = job.image
-    if image is None:
-        from designer.api import render
-
-        image = render(spec, size, size, window, backend="cpu", antialias=antialias)
-    spacing = ((window[2] - window[0]) / size, (window[3] - window[1]) / size)
-    pixel_filter = (spacing[0] / 2.0, spacing[1] / 2.0) if antialias else None
-    measured = measure(MeasureJob(spec, image, spacing, pixel_filter))
-    expected = expected_spectrum((spec, spacing, pixel_filter))
-    return image, measured, expected
 
 
 def heat_map(job: HeatJob) -> bytes:

@@ -9,7 +9,6 @@ context (made in ``post_init``, freed in ``before_exit``). The status line is th
 :class:`~designer.gui.state.Status` of the :class:`AppState`, written only by its ``notify``.
 """
 
-
 from __future__ import annotations
 
 __all__ = [
@@ -47,14 +46,12 @@ from designer.gui.browser import Browser
 from designer.gui.compare import Compare
 from designer.gui.jobs import (
     BakeJob,
-    CompareJob,
     FitJob,
     HeatJob,
     MeasuredHeatJob,
     MeasureJob,
     PreviewJob,
     bake_texture_set,
-    compare_b,
     expected_spectrum,
     fit_exemplar,
     heat_map,
@@ -237,13 +234,6 @@ class PipelineA:
     was_dragging: bool = False
     heat_throttle: Throttle = field(default_factory=lambda: Throttle(HEAT_INTERVAL_DRAG))
     measure_throttle: Throttle = field(default_factory=lambda: Throttle(MEASURE_INTERVAL_DRAG))
-    measure_pending: bool = False
-    """A new image waits for its Welch spectrum (submitted by ``frame.update_fft``)."""
-    measured_pending_expected: SpectrumKey | None = None
-    """The expectation the last measured spectrum wants (asked for once the design is still)."""
-    expected_requested: SpectrumKey | None = None
-    fft_stamps: list[float] = field(default_factory=list)
-    """When the last measured spectra arrived (perf_counter seconds; the FFT panel's rate)."""
 
 
 @dataclass
@@ -262,10 +252,12 @@ class Workers:
     thumbs: LatestWorker[tuple[files.Preset, ...], dict[str, bytes]] | None = None
     bake: LatestWorker[BakeJob, tuple[str, ...]] | None = None
     fit: LatestWorker[FitJob, FitResult] | None = None
-    compare: (
-        LatestWorker[CompareJob, tuple[NDArray[np.float32], NDArray[Any], NDArray[Any]]] | None
-    ) = None
-    """B of the A/B compare: asked for only while A is still (see ``frame.update_compare``)."""
+    compare: LatestWorker[PreviewJob, NDArray[np.float32]] | None = None
+    """B's render on the CPU (no GPU renderer), asked for only while A is still
+    (``frame.update_compare``); B's FFT estimate and heat map have workers of their own, as
+    A's (``compare_measure``, ``compare_expected``, ``compare_heat``)."""
+    compare_measure: LatestWorker[MeasureJob, tuple[NDArray[np.float64], bytes]] | None = None
+    compare_expected: LatestWorker[SpectrumKey, NDArray[np.float64]] | None = None
     compare_heat: LatestWorker[HeatJob, bytes] | None = None
     pools: list[Any] = field(default_factory=list)
 
@@ -310,8 +302,21 @@ class Workers:
         self.bake = LatestWorker(bake_texture_set, "gui-bake", aux_pool)
         self.fit = LatestWorker(fit_exemplar, "gui-fit", fit_pool)
         # B of the A/B compare: asked for only while A is still (see frame.update_compare).
-        self.compare = LatestWorker(compare_b, "gui-compare", aux_pool)
+        self.compare = LatestWorker(render_preview, "gui-preview-b", aux_pool)
+        self.compare_measure = LatestWorker(measure_coloured, "gui-measure-b", aux_pool)
+        self.compare_expected = LatestWorker(expected_spectrum, "gui-expected-b", aux_pool)
         self.compare_heat = LatestWorker(heat_map, "gui-heat-b", aux_pool)
+
+    def for_view(
+        self, a: bool
+    ) -> tuple[
+        LatestWorker[MeasureJob, tuple[NDArray[np.float64], bytes]] | None,
+        LatestWorker[SpectrumKey, NDArray[np.float64]] | None,
+    ]:
+        """The measured and expected spectrum workers of A's view (``a``) or B's."""
+        if a:
+            return self.measure, self.expected
+        return self.compare_measure, self.compare_expected
 
     def all(self) -> tuple[LatestWorker[Any, Any] | None, ...]:
         """Every background worker (None where not started)."""
@@ -325,6 +330,8 @@ class Workers:
             self.bake,
             self.fit,
             self.compare,
+            self.compare_measure,
+            self.compare_expected,
             self.compare_heat,
         )
 

@@ -11,7 +11,7 @@ Pure: no imgui, no GL.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -62,6 +62,15 @@ class DesignView:
         What the canvas heat map (texture ``heat`` + suffix) was made from.
     heat_bounds : (fx0, fy0, fx1, fy1) or None
         Frequencies of that texture's edges, cycles per unit.
+    key : tuple or None
+        What the image was rendered from: (spec, window, side in pixels, anti-aliased).
+    measure_pending : bool
+        A new image waits for its Welch spectrum.
+    expected_wanted, expected_requested : SpectrumKey or None
+        The expectation the last measured spectrum wants, and the one last asked for (once A
+        is still).
+    stamps : list of float
+        When the last measured spectra arrived (``time.perf_counter`` seconds).
     """
 
     suffix: str = ""
@@ -77,6 +86,11 @@ class DesignView:
     fidelity: float | None = None
     heat_key: tuple[Any, ...] | None = None
     heat_bounds: Window | None = None
+    key: tuple[Any, ...] | None = None
+    measure_pending: bool = False
+    expected_wanted: SpectrumKey | None = None
+    expected_requested: SpectrumKey | None = None
+    stamps: list[float] = field(default_factory=list)
 
     def texture(self, name: str) -> str:
         """The GL texture name of this view's ``name`` (one of :data:`TEXTURES`)."""

@@ -566,7 +566,7 @@ def main(argv: list[str]) -> int:
         compare = session.compare
         for _ in range(frames):
             view = compare.view
-            if view.key is not None and view.key[0] == compare.held and view.requested is None:
+            if view.key is not None and view.key[0] == compare.held and compare.requested is None:
                 if view.key[1] == session.state.shown_window and view.fidelity is not None:
                     return
             ctx.yield_()

@@ -234,3 +234,53 @@ def test_the_spec_is_the_historys_current_entry() -> None:
     assert redo(state) and state.spec.seed == first.seed + 7
     with pytest.raises(AttributeError):
         state.spec = first  # type: ignore[misc]
+
+
+# -- one DesignView pipeline for A and B -----------------------------------------------------
+
+
+def test_a_and_b_views_go_through_the_same_steps() -> None:
+    """``update_view`` gives B's view (the same design, the same image) the same measured and
+    expected spectra and fidelity as A's, in B's own textures."""
+    import time
+
+    from designer.api import render
+    from designer.gui.frame import show_image, update_view
+    from designer.gui.jobs import expected_spectrum, measure_coloured
+    from designer.gui.worker import LatestWorker
+
+    session = make_session(None)
+    state, workers = session.state, session.workers
+    workers.measure = LatestWorker(measure_coloured, "test-measure")
+    workers.expected = LatestWorker(expected_spectrum, "test-expected")
+    workers.compare_measure = LatestWorker(measure_coloured, "test-measure-b")
+    workers.compare_expected = LatestWorker(expected_spectrum, "test-expected-b")
+    try:
+        spec, window, size = state.spec, state.shown_window, session.a.scheduler.full
+        image = render(spec, size, size, window, backend="cpu")
+        scheduler = session.a.scheduler
+        for _ in range(100):  # a draft, then the full render once the design is still
+            request = scheduler.want((spec, window), dragging=False, finished=False)
+            if request is not None:
+                scheduler.shown(request)
+            if scheduler.is_final:
+                break
+            time.sleep(0.02)
+        assert scheduler.is_final  # A is still: B's figures may be asked for
+        session.compare.hold(spec)
+        a_view, b_view = session.a.view, session.compare.view
+        for view in (a_view, b_view):
+            show_image(session, view, spec, window, image)
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and (a_view.fidelity is None or b_view.fidelity is None):
+            update_view(session, a_view, spec)
+            update_view(session, b_view, spec)
+            time.sleep(0.05)
+        assert a_view.fidelity is not None and b_view.fidelity == a_view.fidelity
+        assert a_view.measured is not None and b_view.measured is not None
+        assert a_view.measured[:3] == b_view.measured[:3] == b_view.spectrum_key()
+        assert a_view.texture("fft_measured") == "fft_measured"
+        assert b_view.texture("fft_measured") == "fft_measured_b"
+        assert (a_view.key, b_view.key) == ((spec, window, size, False),) * 2
+    finally:
+        workers.stop()

@@ -20,7 +20,7 @@ def gui_fft(session: Session) -> None:
     from designer.spectrum import FIDELITY_THRESHOLD
 
     now = time.perf_counter()
-    recent = [t for t in session.a.fft_stamps if now - t <= 2.0]
+    recent = [t for t in session.a.view.stamps if now - t <= 2.0]
     rate = len(recent) / 2.0  # updates come with new preview images, i.e. while editing
     compare = session.compare
     rows: list[tuple[str, str]] = [("fft_measured", "fft_analytic")]
