@@ -459,11 +459,11 @@ def update_compare(session: Session) -> None:
         return
     if result is not None and result.key.request.key == compare.requested:
         job = result.key
-        compare.requested = None
-        if result.value is None:
+        if result.value is None:  # kept as requested: a failing design is not retried
             view.error = result.error
             session.notify(f"B: render failed: {result.error}", "error")
         else:
+            compare.requested = None
             show_image(session, view, job.spec, job.window, result.value, job.antialias)
     update_view(session, view, held)
     _show_heat(session, view, held, heat_result)

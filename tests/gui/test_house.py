@@ -284,3 +284,39 @@ def test_a_and_b_views_go_through_the_same_steps() -> None:
         assert (a_view.key, b_view.key) == ((spec, window, size, False),) * 2
     finally:
         workers.stop()
+
+
+def test_a_b_render_that_fails_is_reported_once_not_retried() -> None:
+    import time
+
+    from designer.gui.frame import update_compare
+    from designer.gui.jobs import PreviewJob
+    from designer.gui.worker import LatestWorker
+
+    calls: list[PreviewJob] = []
+
+    def failing(job: PreviewJob) -> Any:
+        calls.append(job)
+        raise RuntimeError("no renderer")
+
+    session = make_session(None)
+    state, scheduler = session.state, session.a.scheduler
+    session.workers.compare = LatestWorker(failing, "test-b-render")
+    try:
+        for _ in range(100):  # A's full preview on screen: B may render
+            request = scheduler.want((state.spec, state.shown_window), False, False)
+            if request is not None:
+                scheduler.shown(request)
+            if scheduler.is_final:
+                break
+            time.sleep(0.02)
+        session.compare.hold(replace(state.spec, seed=state.spec.seed + 1))
+        for _ in range(40):
+            update_compare(session)
+            time.sleep(0.02)
+        assert len(calls) == 1
+        assert "B: render failed" in session.state.status
+        assert session.state.status_bar.kind == "error"
+        assert session.compare.view.image is None and session.compare.view.error
+    finally:
+        session.workers.stop()
