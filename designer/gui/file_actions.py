@@ -88,9 +88,9 @@ class FileAction:
 
 
 def _stem(session: Session) -> str:
-    from designer.baking import _file_stem
+    from designer.baking import file_stem
 
-    return _file_stem(session.state.spec.name)
+    return file_stem(session.state.spec.name)
 
 
 def _save_as(session: Session, path: str) -> bool:
