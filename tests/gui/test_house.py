@@ -138,6 +138,28 @@ def test_every_file_action_is_one_row_in_the_menu() -> None:
         assert not row.shortcut or shortcut_text(row.shortcut)
 
 
+def test_the_guide_lists_the_file_menu_as_drawn() -> None:
+    """docs/guide/mouse-and-keys.md names the File menu's items in the menu's order: the rows
+    of FILE_ACTIONS by section, Recent after Open, Save before Save As, Quit last (as
+    ``app._file_menu`` draws them)."""
+    import re
+
+    drawn: list[str] = []
+    for _, rows in file_actions.menu_groups():
+        for row in rows:
+            if row.mode == "save_as":
+                drawn.append("Save")
+            drawn.append(row.title.removesuffix("..."))
+            if row.mode == "open":
+                drawn.append("Recent")
+    drawn.append("Quit")
+    guide = (Path(__file__).parents[2] / "docs" / "guide" / "mouse-and-keys.md").read_text()
+    found = re.search(r"\*File\* \(([^)]*)\)", guide)
+    assert found is not None, "the guide does not list the File menu"
+    listed = [item.strip() for item in " ".join(found.group(1).split()).split(",")]
+    assert listed == drawn
+
+
 def test_a_row_added_shows_in_the_menu_the_browser_and_runs(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
