@@ -5,7 +5,8 @@ Usage: ``python tests/gui/e2e_app.py MODE RESULTS.json SCREENSHOT.png [PRESET.js
 MODE ``main`` runs the editing tests; ``recovery`` (run afterwards with the same state
 directory) checks that the unsaved design left by ``main`` is offered and restored; ``house``
 (``test_house_e2e.py``) runs the A | B split over *Tile*, the unsaved-changes question on
-quitting and a file action added to ``FILE_ACTIONS`` by the test.
+quitting, a file action added to ``FILE_ACTIONS`` by the test and the browser's drawn rows
+(found by their labels through the test engine).
 
 The tests below drive the mouse and keyboard through the test engine, check the design after
 each step, and the app exits by itself when the queue is empty. Results (test statuses, the
@@ -1057,11 +1058,84 @@ def main(argv: list[str]) -> int:
         rec.check(notes_written == [str(folder / "mine.txt")], f"written {notes_written}")
         rec.check("exported notes" in session.state.status, session.state.status)
 
+    # -- what the house run checks on screen: the browser's drawn rows --------------------------
+
+    def drawn_rows(ctx: Any) -> list[tuple[str, bool]]:
+        """The rows the browser drew in the last frame, top to bottom: each row's label as the
+        test engine finds it in the list (``[folder]`` or the file's name), and whether it is
+        enabled (not greyed). A label in ``entries`` that imgui did not draw is left out."""
+        opened = session.dialog.browser
+        if opened is None:
+            return []
+        found: list[tuple[float, str, bool]] = []
+        no_error = imgui.test_engine.TestOpFlags_.no_error
+        for index, entry in enumerate(opened.entries):
+            label = f"[{entry.name}]" if entry.is_dir else entry.name
+            info = ctx.item_info(f"//File path/**/{label}##row{index}", no_error)
+            if info is None or not info.id_:
+                continue
+            enabled = not (int(info.item_flags) & int(imgui.ItemFlags_.disabled))
+            found.append((info.rect_full.min.y, label, enabled))
+        rec.check(
+            len(found) == len(session.browser.rows),
+            f"{len(session.browser.rows)} rows drawn, {len(found)} found by their labels",
+        )
+        return [(label, enabled) for _, label, enabled in sorted(found)]
+
+    def t_browser_rows(ctx: Any) -> None:
+        folder = results_path.with_name("rows")
+        for sub in ("zeta", "Alpha"):
+            (folder / sub).mkdir(parents=True, exist_ok=True)
+        for name in ("b.json", "A.json", "c.json"):
+            (folder / name).write_text("{}")
+        (folder / "photo.png").write_bytes(b"")
+        folders = [("[Alpha]", True), ("[zeta]", True)]
+        specs = [("A.json", True), ("b.json", True), ("c.json", True)]
+        # File > Open: the folders, then the spec files, each by name (case-insensitive).
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.o)
+        ctx.yield_(3)
+        ctx.item_input_value("//File path/##path", str(folder))  # an existing folder opens
+        ctx.yield_(3)
+        opened = session.dialog.browser
+        rec.check(opened is not None and opened.folder == folder, f"not in {folder}")
+        rows = drawn_rows(ctx)
+        rec.notes["browser_rows_open"] = rows
+        rec.check(rows == folders + specs, f"Open drew {rows}")
+        ctx.item_click("//File path/Cancel")
+        ctx.yield_(2)
+        # Export Texture Set picks a folder: on *All files* the files are drawn greyed ...
+        ctx.set_ref(f"//{session.probes.menu_window}")
+        ctx.menu_click("File/Export Texture Set...")
+        ctx.yield_(3)
+        opened = session.dialog.browser
+        if opened is None:
+            rec.check(False, "Export Texture Set opened no browser")
+            return
+        rec.check(opened.show_all, "the folder picker did not open on All files")
+        opened.navigate(folder)
+        ctx.yield_(3)
+        rows = drawn_rows(ctx)
+        rec.notes["browser_rows_texture_set_all"] = rows
+        greyed = [("A.json", False), ("b.json", False), ("c.json", False), ("photo.png", False)]
+        rec.check(rows == folders + greyed, f"Export Texture Set (All files) drew {rows}")
+        # ... and its own type, *Folders*, draws the folders alone.
+        ctx.item_click("//File path/type")
+        ctx.yield_(2)
+        ctx.item_click("//##Combo_00/$$0/Folders")  # the combo popup; imgui.combo pushes the index
+        ctx.yield_(3)
+        rec.check(not opened.show_all, "the type combo did not pick Folders")
+        rows = drawn_rows(ctx)
+        rec.notes["browser_rows_texture_set_folders"] = rows
+        rec.check(rows == folders, f"Export Texture Set (Folders) drew {rows}")
+        ctx.item_click("//File path/Cancel")
+        ctx.yield_(2)
+
     if mode == "recovery":
         tests = [("recovery", t_recovery), ("recent_after_restart", t_recent_after_restart)]
     elif mode == "house":
         tests = [
             ("file_action_row", t_file_action_row),
+            ("browser_rows", t_browser_rows),
             ("tile_split", t_tile_split),
             ("quit_question", t_quit_question),
         ]

@@ -1,7 +1,10 @@
 """End-to-end tests of the house of the GUI (``e2e_app.py house``): the A | B split drawn over
 *Tile*, the Save / Discard / Cancel question on quitting with unsaved changes (File > Quit and
-the window's close button), and a file action added to ``FILE_ACTIONS`` by the test showing up
-in the File menu and the browser. Run like ``test_app_e2e.py`` (under ``xvfb-run``)."""
+the window's close button), a file action added to ``FILE_ACTIONS`` by the test showing up
+in the File menu and the browser, and the rows the browser draws (``browser_rows``: a folder
+of 2 subfolders, 3 specs and a PNG; File > Open draws the folders then the specs, Export
+Texture Set the folders then the files greyed, its type *Folders* the folders alone). Run like
+``test_app_e2e.py`` (under ``xvfb-run``)."""
 
 from __future__ import annotations
 
@@ -22,7 +25,7 @@ pytestmark = [
     ),
 ]
 
-SCENARIOS = ("file_action_row", "tile_split", "quit_question")
+SCENARIOS = ("file_action_row", "browser_rows", "tile_split", "quit_question")
 
 
 @pytest.fixture(scope="module")
