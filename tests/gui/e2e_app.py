@@ -5,8 +5,9 @@ Usage: ``python tests/gui/e2e_app.py MODE RESULTS.json SCREENSHOT.png [PRESET.js
 MODE ``main`` runs the editing tests; ``recovery`` (run afterwards with the same state
 directory) checks that the unsaved design left by ``main`` is offered and restored; ``house``
 (``test_house_e2e.py``) runs the A | B split over *Tile*, the unsaved-changes question on
-quitting, a file action added to ``FILE_ACTIONS`` by the test and the browser's drawn rows
-(found by their labels through the test engine).
+quitting, a file action added to ``FILE_ACTIONS`` by the test, the browser's drawn rows (found
+by their labels through the test engine) and the split's pixels (screenshots of the preview,
+with and without *Tile*, against A's and B's own renders).
 
 The tests below drive the mouse and keyboard through the test engine, check the design after
 each step, and the app exits by itself when the queue is empty. Results (test statuses, the
@@ -1005,6 +1006,7 @@ def main(argv: list[str]) -> int:
         ctx.capture_reset()
         ctx.capture_set_filename(str(results_path.with_name("e2e-tile-split.png")))
         rec.check(bool(ctx.capture_screenshot(0)), "capture_screenshot failed")
+        check_split_pixels(ctx, "tile-split-pixels")  # B's copies show B's pixels, A's A's
         ctx.key_press(imgui.Key.backslash)  # B alone, tiled
         ctx.yield_(3)
         rec.check(
@@ -1058,7 +1060,7 @@ def main(argv: list[str]) -> int:
         rec.check(notes_written == [str(folder / "mine.txt")], f"written {notes_written}")
         rec.check("exported notes" in session.state.status, session.state.status)
 
-    # -- what the house run checks on screen: the browser's drawn rows --------------------------
+    # -- what the house run checks on screen: the browser's drawn rows, the split's pixels ----
 
     def drawn_rows(ctx: Any) -> list[tuple[str, bool]]:
         """The rows the browser drew in the last frame, top to bottom: each row's label as the
@@ -1130,12 +1132,135 @@ def main(argv: list[str]) -> int:
         ctx.item_click("//File path/Cancel")
         ctx.yield_(2)
 
+    SPLIT_OWN_TOLERANCE = 2.0
+    """Mean |screen - expected| (levels of 255, over R, G, B) allowed between a side of the
+    split and the design it shows (the bilinear sampling of llvmpipe against numpy's)."""
+    SPLIT_OTHER_MARGIN = 15.0
+    """The least mean |screen - other design| a side must have (the designs differ)."""
+
+    def colormapped(ctx: Any, spec: Any, size: int, window: Any, filtered: bool) -> Any:
+        """``spec`` rendered over ``window`` as the preview does, colormapped: (size, size, 3)
+        float64, rows top to bottom."""
+        import numpy as np
+
+        from designer.colormap import apply_colormap
+        from designer.gui.preview import rgba8
+
+        if session.gl.gpu is not None:
+            gpu = session.gl.gpu
+            image = on_gl_thread(
+                ctx, lambda: gpu.render(spec, size, size, window, antialias=filtered)
+            )
+        else:
+            from designer.api import render
+
+            image = render(spec, size, size, window, backend="cpu", antialias=filtered)
+        stops, span = spec.colormap.resolved_stops(), spec.output.display_span
+        rgba = np.frombuffer(rgba8(apply_colormap(np.asarray(image), stops, span)), np.uint8)
+        return rgba.reshape(size, size, 4)[..., :3].astype(np.float64)
+
+    def sampled(image: Any, square: tuple[float, float, float, float], xs: Any, ys: Any) -> Any:
+        """What a GL_LINEAR texture of ``image`` drawn over screen ``square`` (uv 0..1) shows at
+        the screen pixels ``xs`` x ``ys`` (their centres; edges clamped)."""
+        import numpy as np
+
+        x0, y0, x1, y1 = square
+        height, width = image.shape[:2]
+        sx = np.clip((xs + 0.5 - x0) / (x1 - x0) * width - 0.5, 0, width - 1)
+        sy = np.clip((ys + 0.5 - y0) / (y1 - y0) * height - 0.5, 0, height - 1)
+        ix = np.minimum(np.floor(sx).astype(int), width - 2)
+        iy = np.minimum(np.floor(sy).astype(int), height - 2)
+        fx, fy = (sx - ix)[None, :, None], (sy - iy)[:, None, None]
+        top = image[iy][:, ix] * (1 - fx) + image[iy][:, ix + 1] * fx
+        bottom = image[iy + 1][:, ix] * (1 - fx) + image[iy + 1][:, ix + 1] * fx
+        return top * (1 - fy) + bottom * fy
+
+    def check_split_pixels(ctx: Any, name: str) -> None:
+        """Screenshot the preview in the A | B split and check, square by square (one, or the
+        four copies of *Tile*), that left of the split line the screen shows A's own render
+        and right of it B's (each colormapped, sampled as the texture is drawn), within
+        :data:`SPLIT_OWN_TOLERANCE`, and each side at least :data:`SPLIT_OTHER_MARGIN` away
+        from the other design."""
+        import numpy as np
+        from PIL import Image
+
+        compare = session.compare
+        held, spec = compare.held, session.state.spec
+        window = session.state.shown_window
+        rect, split_x = session.probes.preview_rect, session.probes.preview_split_x
+        scale = hello_imgui.final_app_window_screenshot_framebuffer_scale()
+        if held is None or rect is None or split_x is None or compare.view.window != window:
+            rec.check(False, f"no split to check: B window {compare.view.window} vs {window}")
+            return
+        rec.check(scale == 1.0, f"framebuffer scale {scale}")
+        tex_a, tex_b = session.gl.textures["preview"], session.gl.textures["preview_b"]
+        expected = {
+            "a": colormapped(ctx, spec, tex_a.size[0], window, session.a.view.filter is not None),
+            "b": colormapped(ctx, held, tex_b.size[0], window, compare.view.filter is not None),
+        }
+        io = imgui.get_io()
+        ctx.mouse_move_to_pos(imgui.ImVec2(8.0, io.display_size.y - 4.0))  # no tooltip over it
+        ctx.yield_(3)
+        path = results_path.with_name(f"e2e-{name}.png")
+        ctx.capture_reset()
+        ctx.capture_set_filename(str(path))
+        rec.check(bool(ctx.capture_screenshot(0)), "capture_screenshot failed")
+        screen = np.asarray(Image.open(path).convert("RGB"), dtype=np.float64)
+        x, y, side, _ = rect
+        squares = session.probes.preview_tiles or [(x, y, x + side, y + side)]
+        label_bottom = y + 28  # the "A" and "B" labels along the top
+        figures: dict[str, list[float]] = {"a_own": [], "a_other": [], "b_own": [], "b_other": []}
+        for square in squares:
+            x0, y0, x1, y1 = square
+            ys = np.arange(int(np.ceil(max(y0 + 2, label_bottom))), int(y1 - 2))
+            parts = {
+                "a": np.arange(int(np.ceil(x0 + 2)), int(min(x1 - 2, split_x - 3))),
+                "b": np.arange(int(np.ceil(max(x0 + 2, split_x + 3))), int(x1 - 2)),
+            }
+            for shown, xs in parts.items():
+                if len(xs) < 8 or len(ys) < 8:
+                    continue
+                other = "b" if shown == "a" else "a"
+                pixels = screen[ys][:, xs]
+                own = float(np.abs(pixels - sampled(expected[shown], square, xs, ys)).mean())
+                far = float(np.abs(pixels - sampled(expected[other], square, xs, ys)).mean())
+                figures[f"{shown}_own"].append(round(own, 2))
+                figures[f"{shown}_other"].append(round(far, 2))
+                rec.check(own <= SPLIT_OWN_TOLERANCE, f"{shown}'s side of {square}: {own:.1f}")
+                rec.check(far >= SPLIT_OTHER_MARGIN, f"{shown}'s side shows {other}: {far:.1f}")
+        rec.notes[f"{name}_pixels"] = figures
+        rec.check(bool(figures["a_own"]) and bool(figures["b_own"]), f"sides checked {figures}")
+
+    def t_split_pixels(ctx: Any) -> None:
+        compare = session.compare
+        wait_preview(ctx)
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.b)  # Hold as B
+        ctx.yield_(2)
+        held = compare.held
+        rec.check(held is not None, "Hold as B did not hold the design")
+        if held is None:
+            return
+        seed_ref = imgui.test_engine.TestRef(session.probes.widget_ids.get("seed", 0))
+        ctx.item_input_value(seed_ref, str(held.seed + 1))  # A: another seed, the same window
+        ctx.yield_(3)
+        rec.check(session.state.spec.seed == held.seed + 1, f"seed {session.state.spec.seed}")
+        wait_preview(ctx)
+        wait_b(ctx)
+        ctx.key_press(imgui.Key.y)  # A | B split
+        ctx.yield_(3)
+        rec.check(compare.mode == "split", f"Y: mode {compare.mode}")
+        check_split_pixels(ctx, "split-pixels")
+        ctx.item_click("//Compare/Release B")
+        ctx.yield_(2)
+        rec.check(compare.held is None, "Release B")
+
     if mode == "recovery":
         tests = [("recovery", t_recovery), ("recent_after_restart", t_recent_after_restart)]
     elif mode == "house":
         tests = [
             ("file_action_row", t_file_action_row),
             ("browser_rows", t_browser_rows),
+            ("split_pixels", t_split_pixels),
             ("tile_split", t_tile_split),
             ("quit_question", t_quit_question),
         ]

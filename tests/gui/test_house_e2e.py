@@ -3,7 +3,11 @@
 the window's close button), a file action added to ``FILE_ACTIONS`` by the test showing up
 in the File menu and the browser, and the rows the browser draws (``browser_rows``: a folder
 of 2 subfolders, 3 specs and a PNG; File > Open draws the folders then the specs, Export
-Texture Set the folders then the files greyed, its type *Folders* the folders alone). Run like
+Texture Set the folders then the files greyed, its type *Folders* the folders alone), and the
+pixels of the A | B split (``split_pixels``, and ``tile_split`` over *Tile*): left of the split
+line the screenshot shows A's own render, right of it B's (A and B differ by seed / F max),
+each colormapped and sampled as the texture is drawn, within a mean of 2 levels of 255 (0.3
+measured) and at least 15 away from the other design (25-49 measured). Run like
 ``test_app_e2e.py`` (under ``xvfb-run``)."""
 
 from __future__ import annotations
@@ -25,7 +29,7 @@ pytestmark = [
     ),
 ]
 
-SCENARIOS = ("file_action_row", "browser_rows", "tile_split", "quit_question")
+SCENARIOS = ("file_action_row", "browser_rows", "split_pixels", "tile_split", "quit_question")
 
 
 @pytest.fixture(scope="module")
@@ -60,3 +64,11 @@ def test_house_interaction(results: dict[str, Any], name: str) -> None:
 
 def test_tile_split_screenshot_written(results: dict[str, Any]) -> None:
     assert (Path(results["dir"]) / "e2e-tile-split.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("name", ["split-pixels", "tile-split-pixels"])
+def test_split_pixels_were_compared_on_both_sides(results: dict[str, Any], name: str) -> None:
+    """Both sides of the split were measured (one square each without Tile, two with it)."""
+    figures = results["notes"].get(f"{name}_pixels", {})
+    squares = 2 if name.startswith("tile") else 1
+    assert all(len(figures.get(key, [])) == squares for key in ("a_own", "b_own")), figures
