@@ -39,6 +39,7 @@ complete; on any failure the temporary file is removed and an existing file is l
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 from collections.abc import Iterator, Mapping, Sequence
@@ -163,16 +164,44 @@ def image_kind(path: str | os.PathLike[str]) -> Kind:
     )
 
 
+_FULL_BELOW = 1 << 20
+"""Bytes free under which a failed OpenImageIO write is reported as a full disk."""
+
+
+def _out_of_space(directory: str) -> bool:
+    try:
+        status = os.statvfs(directory)
+    except (OSError, AttributeError):
+        return False
+    return status.f_bavail * status.f_frsize < _FULL_BELOW
+
+
+def _image_error(message: str, code: int | None) -> ImageIOError:
+    error = ImageIOError(message)
+    error.errno = code  # kept through the message-only constructor
+    return error
+
+
 @contextlib.contextmanager
 def _staged(path: str | os.PathLike[str]) -> Iterator[str]:
-    """:func:`designer.atomic.staged`, a temporary file that cannot be made as ImageIOError."""
+    """:func:`designer.atomic.staged`, a temporary file that cannot be made as ImageIOError
+    (its ``errno`` kept); an OpenImageIO write that fails on a full file system (its message
+    names no cause: under 1 MiB left) becomes ``cannot write PATH: No space left on device``
+    with ``errno`` ENOSPC."""
+    shown = os.fspath(path)
     with contextlib.ExitStack() as stack:
         try:
             temp = stack.enter_context(staged(path))
         except OSError as error:
             reason = error.strerror or str(error)
-            raise ImageIOError(f"cannot write {os.fspath(path)}: {reason}") from error
-        yield temp
+            raise _image_error(f"cannot write {shown}: {reason}", error.errno) from error
+        try:
+            yield temp
+        except ImageIOError as error:
+            if error.errno is None and _out_of_space(os.path.dirname(temp)):
+                reason = os.strerror(errno.ENOSPC)
+                raise _image_error(f"cannot write {shown}: {reason}", errno.ENOSPC) from error
+            raise
 
 
 @contextlib.contextmanager

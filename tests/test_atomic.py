@@ -66,3 +66,32 @@ def test_staged_files_commit_together_or_not_at_all(tmp_path: Path) -> None:
 def test_missing_directory_is_an_os_error(tmp_path: Path) -> None:
     with pytest.raises(FileNotFoundError):
         write_text(tmp_path / "missing" / "x.json", "{}")
+
+
+def test_stale_temporaries_of_dead_writers_only_are_removed(tmp_path: Path) -> None:
+    """A temporary file whose writer (pid@host in its name) is dead goes; one of a live
+    process, of another host, or not of this naming stays."""
+    import socket
+    import subprocess
+    import sys
+
+    from designer.atomic import remove_stale_temporaries
+
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    host = "".join(c if c.isalnum() or c == "-" else "-" for c in socket.gethostname())[:48]
+    names = {
+        "dead": f".a.abc123_x.{dead.pid}@{host}.tmp.png",
+        "live": f".b.abc123_x.{os.getppid()}@{host}.tmp.json",
+        "mine": f".c.abc123_x.{os.getpid()}@{host}.tmp",
+        "elsewhere": f".d.abc123_x.{dead.pid}@another-host.tmp.exr",
+        "old style": ".e.abc123_x.tmp.png",
+    }
+    for name in names.values():
+        (tmp_path / name).write_text("x")
+    removed = remove_stale_temporaries(tmp_path)
+    assert removed == [str(tmp_path / names["dead"])]
+    assert sorted(os.listdir(tmp_path)) == sorted(v for k, v in names.items() if k != "dead")
+    # the name staged() makes is of this form, and a new staging sweeps the directory
+    with staged(tmp_path / "f.png") as temp:
+        assert Path(temp).name.endswith(f".{os.getpid()}@{host}.tmp.png")

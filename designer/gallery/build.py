@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import os
 import sys
 import time
 import warnings
@@ -36,6 +37,10 @@ from .tasks import Outcome, Task, cached_outcome, render_task, resolve_backend
 if TYPE_CHECKING:
     from distributed import Client
     from rich.console import Console
+
+
+class OutputUnwritable(OSError):
+    """The gallery's output cannot be written (full disk, read-only folder): one line."""
 
 
 def _job_count(jobs: int, pending: int) -> int:
@@ -274,6 +279,8 @@ def _build(
             names=[f"gallery-{task.name}" for task in tasks],
         ):
             task = tasks[position]
+            if outcome is not None and outcome.output_error is not None:
+                raise OutputUnwritable(outcome.output_error)  # the queued tasks are cancelled
             if error is not None:  # the worker died (or the cluster gave up on it)
                 outcome = Outcome(
                     task.index,
@@ -365,7 +372,8 @@ def gallery_command(
     int
         0 when every preset rendered or was up to date; 1 when a preset failed to render (or
         the GPU was asked for and is unavailable); 2 when a preset is invalid input (missing
-        file, bad JSON, invalid spec), no presets were found, or an option is out of range.
+        file, bad JSON, invalid spec), no presets were found, an option is out of range, or
+        the output cannot be written (read-only folder, full disk: the run stops there).
         Errors are one line on stderr.
     """
     from rich.console import Console
@@ -396,11 +404,13 @@ def gallery_command(
             f"error: {one_line(str(error))}", markup=False, highlight=False, soft_wrap=True
         )
         return EXIT_RENDER_FAILED
-    except OSError as error:
-        stderr.print(
-            f"error: {one_line(str(error))}", markup=False, highlight=False, soft_wrap=True
-        )
-        return EXIT_RENDER_FAILED
+    except OSError as error:  # the output folder cannot be made or written: a bad -o
+        if error.filename is not None and error.strerror:
+            text = f"{os.fsdecode(error.filename)}: {error.strerror}"
+        else:
+            text = str(error)
+        stderr.print(f"error: {one_line(text)}", markup=False, highlight=False, soft_wrap=True)
+        return EXIT_BAD_INPUT
     for note in result.notes:
         stderr.print(f"note: {note}", markup=False, highlight=False, soft_wrap=True)
     counts = {status: len(result.by_status(status)) for status in ("rendered", "cached", "failed")}

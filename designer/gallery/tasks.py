@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..atomic import write_text
+from ..atomic import output_error_line, write_text
 from .plan import (
     MIN_SIZE,
     RENDERER_ID,
@@ -122,6 +122,7 @@ class Outcome:
     error: str | None = None
     detail: str | None = None
     backend: str | None = None
+    output_error: str | None = None  # the output cannot be written at all: the gallery stops
 
 
 def _log_spectrum(values: NDArray[np.float64], floor: float) -> NDArray[np.float64]:
@@ -188,11 +189,19 @@ def spectrum_thumbnail(spec: NoiseSpec, report: SpectrumReport) -> Figure:
 
 
 def render_task(task: Task) -> Outcome:
-    """Render one preset's files; never raises (errors come back in the outcome)."""
+    """Render one preset's files; never raises (errors come back in the outcome).
+
+    An error that means the output cannot be written at all (a full disk, a read-only
+    folder: :data:`designer.atomic.OUTPUT_ERRNOS`) comes back as ``output_error``, one line
+    naming the file; the gallery stops on it rather than failing every preset alike.
+    """
     start = time.perf_counter()
     try:
         return _render_files(task, start)
     except Exception as error:  # a failing preset must not stop the others
+        line = output_error_line(error) if isinstance(error, OSError) else None
+        if line is not None:
+            return Outcome(task.index, time.perf_counter() - start, error=line, output_error=line)
         message = one_line(f"{type(error).__name__}: {error}")
         return Outcome(
             task.index,
