@@ -277,3 +277,59 @@ def test_evaluate_returns_the_phasor_value(profile: str) -> None:
     # and the render's value at the same pixel centres (splat vs gather)
     image = designer.render(spec, 20, 16, window=(0, 0, 1, 1), backend="cpu").reshape(-1)
     assert np.max(np.abs(image - values)[away]) < 1e-4
+
+
+def _contract_sum(spec: NoiseSpec, points: NDArray[np.float64]) -> NDArray[np.complex128]:
+    """``Z(x) = sum_i w_i exp(-pi a^2 |x - x_i|^2) exp(i 2 pi F_i <x - x_i, omega_i>)`` over
+    the impulses within ``r`` (CONTRACT.md, "Phasor outputs"), summed here from the impulses
+    alone: positions and frequencies converted to noise units, the kernel written from the
+    contract's formula (not the reference's float32 cell-unit arithmetic)."""
+    from designer.reference import generate_impulses
+
+    params = noise_params(spec)
+    side, a, radius = params.cell_size, spec.kernel.bandwidth, params.radius
+    low = np.floor((points.min(axis=0) - radius) / side).astype(int)
+    high = np.floor((points.max(axis=0) + radius) / side).astype(int)
+    cells = np.array(
+        [(i, j) for i in range(low[0], high[0] + 1) for j in range(low[1], high[1] + 1)]
+    )
+    impulses = generate_impulses(params, cells)
+    centres = (impulses.cell + impulses.position.astype(np.float64)) * side  # (K, 2) units
+    frequency = impulses.frequency / side  # F omega, cycles per unit
+    sums = np.zeros(len(points), dtype=np.complex128)
+    for index, point in enumerate(points):
+        offset = point[None, :] - centres
+        distance2 = np.sum(offset * offset, axis=1)
+        near = distance2 < radius * radius
+        phase = 2.0 * math.pi * np.sum(frequency[near] * offset[near], axis=1)
+        envelope = np.exp(-math.pi * a * a * distance2[near])
+        sums[index] = np.sum(impulses.weight[near] * envelope * np.exp(1j * phase))
+    return sums
+
+
+def test_imaginary_part_matches_an_independent_sum() -> None:
+    """``Im Z`` (sign and phase origin included), as the phase and intensity channels and the
+    sine profile carry it, equals the contract's complex sum computed independently, at
+    scattered points (gather) and at pixel centres (splat). A conjugated sum (``Im Z``
+    negated) or a phase measured from another origin fails this; ``Re Z`` alone would not."""
+    spec = _phasor(make_spec([((6.0, 9.0), (20.0, 70.0), 1.0)], bandwidth=10.0, seed=5))
+    sigma = noise_params(spec).sigma
+    points = np.random.default_rng(11).uniform(0.0, 1.0, (40, 2))
+    width, height = 12, 9
+    xs, ys = np.meshgrid(*pixel_centers((0.0, 0.0, 1.0, 1.0), width, height))  # (H, W) each
+    pixels = np.stack([xs.ravel(), ys.ravel()], axis=1)
+    rendered = designer.render(
+        spec, width, height, window=[0, 0, 1, 1], backend="cpu", channels=ALL
+    )
+    for where, channels in (
+        (points, designer.evaluate(spec, points, channels=ALL)),
+        (pixels, rendered.reshape(-1, len(ALL))),
+    ):
+        expected = _contract_sum(spec, where)
+        value, phase, intensity = (channels[:, i].astype(np.float64) for i in range(3))
+        angle = 2.0 * math.pi * (phase - 0.5)  # arg Z
+        tolerance = 2e-4 * float(np.max(np.abs(expected)))
+        assert np.max(np.abs(sigma * intensity * np.cos(angle) - expected.real)) < tolerance
+        assert np.max(np.abs(sigma * intensity * np.sin(angle) - expected.imag)) < tolerance
+        assert np.max(np.abs(value - np.sin(np.angle(expected)))) < 1e-3  # sine: Im Z / |Z|
+        assert np.count_nonzero(expected.imag > 0) > 5 < np.count_nonzero(expected.imag < 0)
