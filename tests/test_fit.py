@@ -462,3 +462,51 @@ def test_exemplar_passed_to_fit_is_used_as_is() -> None:
     assert result.exemplar is exemplar and result.spec.view.window == (0.0, 0.0, 0.5, 0.5)
     assert len(result.spec.regions) <= 2
     assert math.isfinite(result.fidelity) and 0 <= result.fidelity <= 1
+
+
+# --------------------------------------------------------------------------------------------
+# An asymmetric exemplar drawn without the renderer; the fidelity of the spec as written
+
+
+def _slanted_stripes(path: Path, degrees: float = 30.0) -> Path:
+    """A 16-bit photo-like exemplar (256 x 192) made here, not by the renderer: stripes whose
+    wave vector is at ``degrees`` counter-clockwise from +x in the contract's frame (x to
+    the right, y up, row 0 at the top), at 24 cycles per unit, with a little grain. Mirrored
+    (x or y flipped) its stripes run at ``-degrees``: the picture is not symmetric."""
+    height, width = 192, 256
+    rows, columns = np.mgrid[0:height, 0:width].astype(np.float64)
+    x = (columns + 0.5) / width  # default window: the longer side is one unit
+    y = (height - rows - 0.5) / width
+    angle = math.radians(degrees)
+    wave = np.sin(2 * math.pi * 24.0 * (x * math.cos(angle) + y * math.sin(angle)))
+    grain = np.random.default_rng(7).normal(0.0, 0.15, wave.shape)
+    unit = np.clip(0.5 + 0.3 * wave + grain * 0.3, 0.0, 1.0)
+    return _write(path, np.round(unit * 65535).astype(np.uint16), oiio.UINT16)
+
+
+def test_fit_of_an_asymmetric_exemplar_has_its_orientation_and_honest_fidelity(
+    tmp_path: Path,
+) -> None:
+    """Stripes at 30 degrees fit to a region centred on 30 degrees (mod 180), not on the
+    mirror image's 150; and the fidelity ``fit`` reports (and writes into the description)
+    is that of the spec it writes: recomputed from the written file, with its rounded
+    values, against the exemplar's spectrum, to 1e-12."""
+    from designer.spec import save_spec
+
+    image = _slanted_stripes(tmp_path / "stripes.png")
+    result = fit(image, regions=2)
+    output = tmp_path / "fitted.json"
+    save_spec(result.spec, output)  # what ``gabor-designer fit -o`` writes
+    spec = load_spec(output)
+    assert spec == result.spec
+    strongest = max(spec.regions, key=lambda region: region.weight)
+    assert _angle(_centre(strongest.orientation), 30.0) < 4.0, strongest
+    assert 20 < _mean_frequency(strongest.frequency) < 28, strongest
+
+    exemplar = load_exemplar(image)
+    segment = segment_for(exemplar.shape)
+    _, _, measured = measured_spectrum(exemplar.grey, exemplar.spacing, segment)
+    _, _, written = expected_welch_spectrum(spec, (segment, segment), exemplar.spacing)
+    recomputed = fidelity(measured, written)
+    assert abs(result.fidelity - recomputed) < 1e-12, (result.fidelity, recomputed)
+    assert f"spectrum TV distance {recomputed:.3f}" in spec.description
