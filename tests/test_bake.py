@@ -305,3 +305,60 @@ def test_file_stem_is_one_safe_rule(name: str, stem: str) -> None:
     """One rule names every file we write (bake, gallery, GUI, export): safe on every OS."""
     assert file_stem(name) == stem
     assert "/" not in stem and not stem.startswith(".")
+
+
+def test_gltf_uv_samples_a_marked_texture_the_right_way_round(tmp_path: Path) -> None:
+    """The baked plane's albedo replaced by a marked texture (quadrants red, green / blue,
+    white from the top-left): sampled at each vertex's TEXCOORD_0 with glTF's convention
+    (uv (0, 0) is the image's top-left texel, v down), the vertex at the image's top-left,
+    -X and -Z (glTF is Y up; the noise's y runs to -Z seen from above, module docstring of
+    designer.baking) is red, its right neighbour (+X) green, the one below it (+Z) blue.
+    A uv with v up (OpenGL's) or the plane mirrored fails this."""
+    import OpenImageIO as oiio
+
+    result = bake(the_spec(), tmp_path, SIZE, backend="cpu")
+    document = pygltflib.GLTF2().load(str(result.files["gltf"]))
+    material = document.materials[0]
+    texture = document.textures[material.pbrMetallicRoughness.baseColorTexture.index]
+    albedo = tmp_path / document.images[texture.source].uri
+    assert albedo == result.files["albedo"]
+    width, height = SIZE
+    marked = np.zeros((height, width, 3), dtype=np.uint8)
+    top, left = slice(0, height // 2), slice(0, width // 2)
+    bottom, right = slice(height // 2, height), slice(width // 2, width)
+    colours = {"red": (255, 0, 0), "green": (0, 255, 0), "blue": (0, 0, 255), "white": (255,) * 3}
+    for (rows, columns), colour in zip(
+        [(top, left), (top, right), (bottom, left), (bottom, right)], colours.values(), strict=True
+    ):
+        marked[rows, columns] = colour
+    output = oiio.ImageOutput.create(str(albedo))
+    assert output.open(str(albedo), oiio.ImageSpec(width, height, 3, oiio.UINT8))
+    assert output.write_image(marked)
+    output.close()
+
+    primitive = document.meshes[0].primitives[0]
+    data = document.binary_blob() or document.decode_data_uri(document.buffers[0].uri)
+
+    def accessor(index: int, size: int) -> np.ndarray:
+        view = document.bufferViews[document.accessors[index].bufferView]
+        raw = data[view.byteOffset : view.byteOffset + view.byteLength]
+        return np.frombuffer(raw, dtype=np.float32).reshape(-1, size)
+
+    positions = accessor(primitive.attributes.POSITION, 3)
+    uvs = accessor(primitive.attributes.TEXCOORD_0, 2)
+    texels, _ = read_image(albedo)
+    sampled = {}
+    for (x, _, z), (u, v) in zip(positions, uvs, strict=True):
+        column = min(int(u * width), width - 1)  # glTF: u right, v down from the top-left
+        row = min(int(v * height), height - 1)
+        colour = tuple(int(c) for c in np.round(texels[row, column, :3] * 255))
+        sampled[("-X" if x < 0 else "+X", "-Z" if z < 0 else "+Z")] = colour
+    assert sampled == {
+        ("-X", "-Z"): colours["red"],
+        ("+X", "-Z"): colours["green"],
+        ("-X", "+Z"): colours["blue"],
+        ("+X", "+Z"): colours["white"],
+    }
+    # and the face is seen from +Y: counter-clockwise there, so its normal is +Y
+    first, second, third = positions[[0, 2, 1]]
+    assert np.cross(second - first, third - first)[1] > 0
