@@ -8,7 +8,10 @@ Not a test module: :mod:`test_goldens` (CPU, bit for bit) and ``gpu/test_gpu_gol
     ``renderer_version`` (:data:`designer.version.RENDERER_VERSION` when they were made),
     ``pcg`` and ``cell_seed`` of fixed inputs, the float32 Poisson CDF tables of a few means
     (as IEEE bit patterns) and the impulses (count, position, weight, frequency) of a few cells
-    of two fixed specs.
+    of two fixed specs, and ``renders``: 32 x 16 renders (float32 values, row 0 at the top)
+    of :data:`RENDER_SPECS`, fixed specs that no preset covers (a periodic window of
+    non-square period, 2 x 1 units, whose cells are not square either: 29 x 14 cells of
+    2/29 x 1/14 units for a = 7.25).
 ``presets/<stem>.npy``
     For every ``presets/<stem>.json``: ``designer.render(spec, 32, 32, backend="cpu")`` over
     its ``view.window``, float32 (H, W) = (32, 32), about 4 KiB each.
@@ -94,6 +97,22 @@ IMPULSE_SPECS: dict[str, dict[str, Any]] = {
 }
 """Fixed specs (written here, not presets, so that editing a preset cannot move them)."""
 
+RENDER_SPECS: dict[str, dict[str, Any]] = {
+    "periodic-2x1": {
+        "seed": 31,
+        "kernel": {"bandwidth": 7.25, "truncation": 0.05, "impulses_per_kernel": 40},
+        "regions": [
+            {"frequency": [6, 9], "orientation": [20, 70], "weight": 1.0},
+            {"frequency": [3, 4], "orientation": [0, 360], "weight": 0.5},
+        ],
+        "view": {"window": [-0.5, 0.25, 1.5, 1.25], "periodic": True},
+    },
+}
+"""Fixed specs whose renders ``vectors.json`` pins (``renders``), beside the presets'."""
+
+RENDER_SIZE = (32, 16)
+"""Width and height of the renders of :data:`RENDER_SPECS`, pixels (square pixels on 2 x 1)."""
+
 IMPULSE_CELLS: dict[str, tuple[tuple[int, ...], ...]] = {
     "2d-mixture": ((0, 0), (-1, -1), (7, -2), (100000, -3), (2**31 - 9, -(2**31) + 8)),
     "solid-bands": ((0, 0, 0), (-1, -1, -1), (5, -7, 123456)),
@@ -109,6 +128,24 @@ def impulse_spec(name: str) -> NoiseSpec:
     data: dict[str, Any] = {"format": "gabor-noise-spec", "version": 1, "name": name}
     data.update(IMPULSE_SPECS[name])
     return parse_spec(data)
+
+
+def render_spec(name: str) -> NoiseSpec:
+    """One of :data:`RENDER_SPECS` as a validated spec (version 3: ``view.periodic``)."""
+    data: dict[str, Any] = {"format": "gabor-noise-spec", "version": 3, "name": name}
+    data.update(RENDER_SPECS[name])
+    return parse_spec(data)
+
+
+def spec_render(name: str) -> NDArray[np.float32]:
+    """The golden render of :data:`RENDER_SPECS` ``[name]``: numpy reference over its window.
+
+    Returns
+    -------
+    image : ndarray of float32, shape (16, 32)
+    """
+    width, height = RENDER_SIZE
+    return designer.render(render_spec(name), width, height, backend="cpu")
 
 
 def cell_key(cell: Sequence[int]) -> str:
@@ -155,6 +192,9 @@ def compute_vectors() -> dict[str, Any]:
         "impulses": {
             name: {cell_key(cell): cell_impulses(name, cell) for cell in cells}
             for name, cells in IMPULSE_CELLS.items()
+        },
+        "renders": {
+            name: spec_render(name).astype(np.float64).tolist() for name in RENDER_SPECS
         },
     }
 

@@ -35,6 +35,8 @@ from goldens import (
     PRESET_SIZE,
     PRESET_SUBDIR,
     REGENERATE,
+    RENDER_SIZE,
+    RENDER_SPECS,
     ROOT,
     VECTORS_FILE,
     cell_impulses,
@@ -47,11 +49,13 @@ from goldens import (
     preset_paths,
     regenerate,
     render_preset,
+    render_spec,
+    spec_render,
 )
 
 import designer
 from designer.gallery import RENDER_VERSION
-from designer.params import poisson_cdf_table
+from designer.params import noise_params, poisson_cdf_table
 from designer.prng import cell_seed, pcg
 from designer.version import RENDERER_VERSION
 
@@ -81,6 +85,7 @@ def test_vectors_cover_every_input(vectors: dict[str, Any]) -> None:
     assert set(vectors["poisson_cdf_bits"]) == {repr(m) for m in POISSON_MEANS}
     for name, cells in IMPULSE_CELLS.items():
         assert set(vectors["impulses"][name]) == {cell_key(c) for c in cells}
+    assert set(vectors["renders"]) == set(RENDER_SPECS)
 
 
 # -- the hash, checked against an independent transcription of docs/ALGORITHM.md -------------
@@ -175,6 +180,38 @@ def test_preset_render_matches_golden_bit_for_bit(path: Path) -> None:
             f"runs `{REGENERATE}`."
         )
     assert float(golden.std()) > 0.5  # a real noise image, not a constant
+
+
+@pytest.mark.parametrize("name", list(RENDER_SPECS))
+def test_fixed_spec_render_matches_golden_bit_for_bit(vectors: dict[str, Any], name: str) -> None:
+    """The periodic spec of non-square period (2 x 1 units over [-0.5, 0.25, 1.5, 1.25]):
+    29 x 14 cells, so its cells are not square either (P_x / k_x != P_y / k_y), which no
+    preset's square window reaches; its render is pinned like the presets' (float32 values
+    stored exactly) and it repeats with that period."""
+    spec = render_spec(name)
+    params = noise_params(spec)
+    assert params.period == (2.0, 1.0) and params.period_cells == (29, 14)
+    sides = [params.axis_cell_size(axis) for axis in (0, 1)]
+    assert sides[0] != sides[1], sides
+    width, height = RENDER_SIZE
+    golden = np.asarray(vectors["renders"][name], dtype=np.float64)
+    assert golden.shape == (height, width)
+    assert np.array_equal(golden.astype(np.float32).astype(np.float64), golden)  # float32s
+    image = spec_render(name)
+    assert image.shape == (height, width) and image.dtype == np.float32
+    different = int(np.count_nonzero(image.astype(np.float64) != golden))
+    assert different == 0, (
+        f"{name}: the CPU render differs from its golden at {different} of {image.size} "
+        f"pixels (max {np.max(np.abs(image - golden)):.3g}); a deliberate change bumps "
+        f"RENDERER_VERSION and runs `{REGENERATE}`"
+    )
+    assert float(golden.std()) > 0.5
+    # and it is periodic with that period: a point and its translates by (2, 0) and (0, 1)
+    points = np.random.default_rng(2).uniform([-0.5, 0.25], [1.5, 1.25], (16, 2))
+    values = [designer.evaluate(spec, points + shift) for shift in ([0, 0], [2, 0], [0, -1])]
+    assert np.allclose(values[0], values[1], atol=1e-5) and np.allclose(
+        values[0], values[2], atol=1e-5
+    )
 
 
 def test_preset_goldens_are_the_public_render() -> None:

@@ -8,14 +8,16 @@ Tolerances (units of sigma; the contract asks for CPU/GPU parity within 1e-3):
 
 - hash values (``gn_pcg``, ``gn_cell_seed2/3``): exact, 32-bit integer arithmetic.
 - ``"direct"`` renders (each pixel evaluates ``gn_gabor2d_cell``/``gn_gabor3d_cell``, float32
-  kernel arithmetic against the reference's float64): 1e-5; measured at most 6.4e-6 over the
-  21 shipped presets at 32 x 32 on Mesa llvmpipe.
+  kernel arithmetic against the reference's float64): 1e-5; measured at most 6.5e-6 over the
+  25 shipped presets of mode "gabor" (28 presets, 3 of them phasor) at 32 x 32 on Mesa
+  llvmpipe, and 6e-7 for the fixed non-square periodic spec of ``vectors.json``.
 - ``"binned"`` renders (what "auto" picks for these presets): 1e-4. Its impulse record keeps
   the weight to 2^-17 (``shaders/lib/impulse_record.glsl``), so each impulse's term is off by
   up to 2^-18 of its kernel value before the division by sigma, and the errors of the tens of
-  impulses reaching a pixel add up: measured at most 4.5e-5 over the same renders (documented
-  as ~5e-5 in ``designer/gpu/renderer.py``). 1e-5 does not hold for it; 1e-4 leaves a factor
-  2 of margin and is still ten times tighter than the contract.
+  impulses reaching a pixel add up: measured at most 4.5e-5 over the same renders, 2.6e-5
+  for the non-square periodic spec (documented as ~5e-5 in ``designer/gpu/renderer.py``).
+  1e-5 does not hold for it; 1e-4 leaves a factor 2 of margin and is still ten times tighter
+  than the contract.
 - phasor presets (``output.mode == "phasor"``): the value is a profile of ``arg Z``, whose
   error grows where ``|Z|`` is small and which jumps (square, sawtooth); it is held to the
   phasor parity rule of ``tests/phasor_helpers.py`` with the same bounds on ``Z / sigma``,
@@ -35,10 +37,13 @@ from goldens import (
     PCG_INPUTS,
     PRESET_SIZE,
     REGENERATE,
+    RENDER_SIZE,
+    RENDER_SPECS,
     cell_seed_key,
     load_preset_golden,
     load_vectors,
     preset_paths,
+    render_spec,
 )
 from phasor_helpers import check_value_parity
 
@@ -141,3 +146,18 @@ def test_gpu_preset_render_matches_golden(method_renderer: GpuRenderer, path: Pa
         f"{path.name}: the {method_renderer.method} GPU render is {worst:.3g} from the CPU "
         f"golden (allowed {TOLERANCE[method_renderer.method]:g})"
     )
+
+
+@pytest.mark.parametrize("name", list(RENDER_SPECS))
+def test_gpu_fixed_spec_render_matches_golden(method_renderer: GpuRenderer, name: str) -> None:
+    """The fixed specs of ``vectors.json`` (a periodic window of non-square period and
+    non-square cells), held to the same tolerances as the presets."""
+    vectors = load_vectors()
+    assert vectors is not None, f"no goldens: run `{REGENERATE}`"
+    golden = np.asarray(vectors["renders"][name], dtype=np.float64)
+    width, height = RENDER_SIZE
+    image = method_renderer.render(render_spec(name), width, height)
+    assert method_renderer.last_method == method_renderer.method
+    worst = float(np.max(np.abs(image.astype(np.float64) - golden)))
+    print(f"{method_renderer.method} {name}: max |gpu - golden| = {worst:.3g}")
+    assert worst <= TOLERANCE[method_renderer.method], (name, worst)
