@@ -192,7 +192,8 @@ def test_gltf_structure(baked: Any) -> None:
 
 
 def _node() -> str | None:
-    """The node executable with the validator installed, else None (skip; fail under CI)."""
+    """The node executable with the validator installed; else a skip, which the CI guard
+    (tests/ci_guard.py) turns into a failure: CI must validate glTF files."""
     node = shutil.which("node")
     missing = None
     if node is None:
@@ -201,9 +202,7 @@ def _node() -> str | None:
         missing = f"gltf-validator is not installed (run: npm ci --prefix {NODE_DIR})"
     if missing is None:
         return node
-    if os.environ.get("CI"):
-        pytest.fail(f"{missing}; CI must validate glTF files")
-    pytest.skip(missing)
+    pytest.skip(f"{missing}; CI must validate glTF files")
     return None
 
 

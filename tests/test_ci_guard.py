@@ -257,3 +257,21 @@ def test_make_pytest_without_xvfb_run(tmp_path: Path, ci: str) -> None:
         assert completed.returncode == 0, log
         assert "stand-in pytest ran: -m pytest" in log
         assert "GUI tests will be skipped" in log
+
+
+def test_no_test_reads_ci_itself() -> None:
+    """Tests learn whether CI runs only through the guard (a skip, which CI turns into a
+    failure, or ``ci_guard.ci_requested``), never by reading ``CI`` themselves: a direct
+    ``os.environ.get("CI")`` treats ``CI=false`` or ``CI=0`` as CI."""
+    import re
+
+    direct = re.compile(r"""environ(\.get\(\s*|\[\s*)["']CI["']|getenv\(\s*["']CI["']""")
+    allowed = {HERE / "ci_guard.py", Path(__file__).resolve()}
+    readers = [
+        f"{path.relative_to(ROOT)}:{number}"
+        for path in sorted(HERE.rglob("*.py"))
+        if path not in allowed
+        for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1)
+        if direct.search(line)
+    ]
+    assert readers == [], f"read CI through tests/ci_guard.py: {readers}"

@@ -26,7 +26,6 @@ not such a float32 the reduction rounds (documented; not asserted here).
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
 from collections.abc import Iterator
@@ -469,10 +468,8 @@ def test_shadertoy_pans_with_itime_and_fits_a_wide_canvas(fresh_context: moderng
 def _validator() -> str:
     path = shutil.which("glslangValidator")
     if path is None:
-        message = "glslangValidator missing (Debian package glslang-tools, .ci/system-deps.sh)"
-        if os.environ.get("CI"):
-            pytest.fail(message)
-        pytest.skip(message)
+        # a skip, which the CI guard (tests/ci_guard.py) turns into a failure under CI
+        pytest.skip("glslangValidator missing (Debian package glslang-tools, .ci/system-deps.sh)")
     return path
 
 
