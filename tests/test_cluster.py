@@ -283,7 +283,20 @@ def test_ctrl_c_cancels_the_cluster_run_cleanly(cluster: Cluster, tmp_path: Path
                 break
             time.sleep(0.1)
         assert not any(watcher.processing().values()), watcher.processing()
-    time.sleep(2)  # a task that was already running finishes on its worker, atomically
+
+        async def drained(dask_worker: Any) -> bool:
+            """Resolves when the task already running on this worker has returned (its files
+            committed): a no-op queued behind it on the worker's one thread has run. Local,
+            so that it is pickled by value (workers cannot import this module)."""
+            import asyncio
+
+            await asyncio.wrap_future(dask_worker.executors["default"].submit(bool))
+            return True
+
+        # a task that was already running finishes on its worker, atomically: wait for that
+        assert all(watcher.run(drained).values())
+        idle = watcher.run(lambda dask_worker: dask_worker.state.executing_count)
+        assert not any(idle.values()), idle
     assert not [p for p in out.rglob("*") if ".tmp" in p.name]
     for key in out.rglob(".key"):
         stem = key.parent.name
