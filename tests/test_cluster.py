@@ -342,3 +342,60 @@ def test_killed_worker_has_its_tasks_retried(cluster: Cluster, tmp_path: Path) -
         assert np.array_equal(_pixels(here["exr"]), _pixels(there["exr"]))
     with contextlib.suppress(OSError):
         assert not list((tmp_path / "cluster").rglob("*.tmp*"))  # nothing half-written
+
+
+def test_killed_scheduler_is_one_line_exit_2_and_the_cache_stays_whole(tmp_path: Path) -> None:
+    """SIGKILL the scheduler while ``gallery --scheduler`` has a preset running: the command
+    ends with one line and exit 2 (not a hang, not every preset failed, not Dask's
+    tracebacks), and what it left in the output is a whole cache: every key file is valid
+    JSON and its preset has all its files, and a local rerun takes those as cached and leaves
+    no temporary file. A cluster of its own (this one dies)."""
+    own = Cluster()
+    try:
+        own.start_worker("solo")
+        with own.client() as client:
+            client.wait_for_workers(1, timeout=90)
+        presets = _presets(tmp_path / "presets", SMALL)
+        out = tmp_path / "out"
+        command = [sys.executable, "-c", "from designer.cli import main; main()", "gallery"]
+        command += [*map(str, presets), "-o", str(out), "--size", "256", "--backend", "cpu"]
+        command += ["--scheduler", own.address]
+        env = {**own.env, "DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT": "3s"}
+        with own.client() as watcher:
+            run = subprocess.Popen(
+                command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env
+            )
+            try:
+                deadline = time.monotonic() + 60
+                seen = False
+                while not seen and time.monotonic() < deadline and run.poll() is None:
+                    keys = [str(k) for ks in watcher.processing().values() for k in ks]
+                    seen = any(key.startswith("gallery-") for key in keys)
+                    time.sleep(0.02)
+                assert seen, "no preset was seen running on the worker"
+                own.scheduler.send_signal(signal.SIGKILL)
+                own.scheduler.wait(timeout=10)
+                _, stderr = run.communicate(timeout=120)
+            finally:
+                if run.poll() is None:
+                    run.kill()
+                    run.wait()
+    finally:
+        own.stop()
+    assert run.returncode == 2, stderr
+    lines = [line for line in stderr.splitlines() if line.startswith("error:")]
+    assert len(lines) == 1, stderr
+    assert "scheduler" in lines[0] and own.address in lines[0], lines
+    assert "Traceback" not in stderr
+    keys = sorted(out.rglob(".key"))
+    for key in keys:
+        json.loads(key.read_text())
+        stem = key.parent.name
+        for suffix in (".exr", ".png", ".json"):
+            assert (key.parent / f"{stem}{suffix}").is_file(), (stem, suffix)
+    # the local run takes up the cache as it is, finishes the rest, and leaves no temporary
+    # file (one the worker left when it was stopped mid-write is a dead writer's: swept)
+    again = _build(presets, out, 256)
+    assert again.exit_status == 0
+    assert len(again.by_status("cached")) == len(keys)
+    assert not [p for p in out.rglob("*") if ".tmp" in p.name]

@@ -330,10 +330,13 @@ def output_directories(paths: Sequence[str]) -> Iterator[None]:
 
 def connect_scheduler(scheduler: str | None) -> Any:
     """A Dask client for ``--scheduler`` (None without one); SchedulerUnreachable, exit 2."""
-    from ..scaleout import connect, scheduler_address
+    from ..scaleout import connect, quiet_dask_logs, scheduler_address
 
     address = scheduler_address(scheduler)
-    return connect(address) if address is not None else None
+    if address is None:
+        return None
+    quiet_dask_logs()  # a lost scheduler is one line (SchedulerLost), not Dask's tracebacks
+    return connect(address)
 
 
 def make_console() -> Console:

@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..atomic import write_text
-from ..scaleout import connect, cpu_count, run_tasks, worker_count
+from ..scaleout import connect, cpu_count, quiet_dask_logs, run_tasks, worker_count
 from .page import render_index
 from .plan import (
     CONTACT_SHEET,
@@ -381,6 +381,8 @@ def gallery_command(
     from ..api import BackendUnavailable
 
     stderr = Console(stderr=True)
+    if scheduler is not None:
+        quiet_dask_logs()  # a lost scheduler is one line (SchedulerLost), not Dask's tracebacks
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # the fallback note is printed

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import collections
 import concurrent.futures
+import logging
 import multiprocessing
 import os
 from collections.abc import Callable, Iterator, Sequence
@@ -24,9 +25,11 @@ if TYPE_CHECKING:
 __all__ = [
     "RETRIES",
     "SCHEDULER_VARIABLE",
+    "SchedulerLost",
     "SchedulerUnreachable",
     "connect",
     "cpu_count",
+    "quiet_dask_logs",
     "run_tasks",
     "scheduler_address",
     "worker_count",
@@ -45,6 +48,11 @@ _INSTALL_HINT = "pip install 'gabor-designer[cluster]' (the packages dask and di
 
 class SchedulerUnreachable(ValueError):
     """No Dask scheduler answers at the given address (or Dask is not installed): bad input."""
+
+
+class SchedulerLost(SchedulerUnreachable):
+    """The connection to the Dask scheduler was lost mid-run (the scheduler died or the
+    network went): the run stops with one line, exit 2; every file written so far is whole."""
 
 
 def scheduler_address(option: str | None) -> str | None:
@@ -101,6 +109,22 @@ def connect(address: str) -> Client:
             f"--scheduler {address}: cannot reach the Dask scheduler ({reason}); check the "
             f"address (or {SCHEDULER_VARIABLE}) and that 'dask scheduler' runs there"
         ) from None
+
+
+def quiet_dask_logs() -> None:
+    """Keep Dask's client from logging to stderr (below CRITICAL) in this process.
+
+    The command line reports a lost or unreachable scheduler as one line; Dask's client
+    would also log the reconnection attempts and their tracebacks. Workers are unaffected.
+    Does nothing when distributed is not installed.
+    """
+    try:
+        import distributed  # noqa: F401  (its logging configuration is applied on import)
+    except ImportError:
+        return
+    names = [name for name in logging.root.manager.loggerDict if name.startswith("distributed.")]
+    for name in ["distributed", *names]:  # Dask's config sets some children's levels itself
+        logging.getLogger(name).setLevel(logging.CRITICAL)
 
 
 def cpu_count() -> int:
@@ -222,6 +246,16 @@ def _run_dask(
 ) -> Iterator[tuple[int, Any, BaseException | None]]:
     from distributed import as_completed
 
+    def outcome(future: Any) -> tuple[Any, BaseException | None]:
+        result, error = _dask_outcome(future)
+        if error is not None and _scheduler_lost(client, error):
+            address = getattr(client.scheduler, "address", None) or "the scheduler"
+            raise SchedulerLost(
+                f"--scheduler {address}: lost the connection to the Dask scheduler mid-run; "
+                "the files written so far are complete (run the command again to finish)"
+            ) from None
+        return result, error
+
     def submit(index: int) -> Any:
         key = None
         if names is not None:
@@ -240,7 +274,7 @@ def _run_dask(
                     pending.append((next_index, future))
                     next_index += 1
                 index, future = pending.popleft()
-                result, error = _dask_outcome(future)
+                result, error = outcome(future)
                 del live[future.key]
                 yield index, result, error
         else:
@@ -250,12 +284,20 @@ def _run_dask(
                 indices[future.key] = index
                 live[future.key] = future
             for future in as_completed(list(live.values()), loop=client.loop):
-                result, error = _dask_outcome(future)
+                result, error = outcome(future)
                 del live[future.key]
                 yield indices[future.key], result, error
     finally:
-        if live:
+        if live and client.status == "running":
             client.cancel(list(live.values()))
+
+
+def _scheduler_lost(client: Client, error: BaseException) -> bool:
+    """Whether ``error`` (a future's) is the client having lost its scheduler."""
+    if "scheduler-connection-lost" in str(error):  # FutureCancelledError's reason
+        return True
+    cancelled = type(error).__name__ in ("FutureCancelledError", "CancelledError")
+    return cancelled and client.status != "running"
 
 
 def _dask_outcome(future: Any) -> tuple[Any, BaseException | None]:
