@@ -191,7 +191,7 @@ numpydoc_validation_exclude = {
     # classes whose constructor parameters are their fields, listed under Attributes
     r"^designer\.spec\.(NoiseSpec|Colormap|Kernel|Material|Output|Region|View|SpecProblem)$",
     r"^designer\.spectrum\.SpectrumReport$",
-    r"^designer\.params\.(NoiseParams|PixelFilter|RegionTable)$",
+    r"^designer\.params\.(NoiseParams|PixelFilter|RegionTable|SampleGrid)$",
     r"^designer\.reference\.Impulses$",
     r"^designer\.gpu\.(ShaderError|ShaderSource)$",
     r"^designer\.export\.ExportTarget$",

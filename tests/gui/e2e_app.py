@@ -3,7 +3,9 @@
 Usage: ``python tests/gui/e2e_app.py MODE RESULTS.json SCREENSHOT.png [PRESET.json]``
 
 MODE ``main`` runs the editing tests; ``recovery`` (run afterwards with the same state
-directory) checks that the unsaved design left by ``main`` is offered and restored.
+directory) checks that the unsaved design left by ``main`` is offered and restored; ``house``
+(``test_house_e2e.py``) runs the A | B split over *Tile*, the unsaved-changes question on
+quitting and a file action added to ``FILE_ACTIONS`` by the test.
 
 The tests below drive the mouse and keyboard through the test engine, check the design after
 each step, and the app exits by itself when the queue is empty. Results (test statuses, the
@@ -65,6 +67,27 @@ def main(argv: list[str]) -> int:
     from designer.gui import files
 
     recovery_before = files.read_recovery()
+    notes_written: list[str] = []
+    if mode == "house":  # a file action added by the test: one row, no other change
+        from designer.gui import file_actions
+        from designer.gui.browser import FileFilter
+
+        def write_notes(session: Any, path: str) -> bool:
+            Path(path).write_text(session.state.spec.name + "\n")
+            notes_written.append(path)
+            session.notify(f"exported notes to {path}", "done")
+            return True
+
+        notes = file_actions.FileAction(
+            "export_notes",
+            "Export Notes...",
+            "Export notes (a test's row)",
+            FileFilter("Notes (*.txt)", (".txt",), save=True, default_extension=".txt"),
+            lambda session: "notes.txt",
+            write_notes,
+            "export",
+        )
+        file_actions.FILE_ACTIONS = (*file_actions.FILE_ACTIONS, notes)
     session = make_session(None, Options())
     params = build_runner_params(session)
     params.use_imgui_test_engine = True
@@ -89,7 +112,7 @@ def main(argv: list[str]) -> int:
 
     def wait_preview(ctx: Any, frames: int = 400) -> None:
         for _ in range(frames):
-            if session.scheduler.is_final and session.heat_bounds is not None:
+            if session.a.scheduler.is_final and session.a.view.heat_bounds is not None:
                 return
             ctx.yield_()
 
@@ -149,7 +172,7 @@ def main(argv: list[str]) -> int:
         rec.check(bool(ok), "capture_screenshot failed")
         canvas = session.state.canvas
         rec.notes["canvas_rect"] = [canvas.x, canvas.y, canvas.width, canvas.height]
-        rec.notes["preview_rect"] = list(session.preview_rect or ())
+        rec.notes["preview_rect"] = list(session.probes.preview_rect or ())
         rec.notes["framebuffer_scale"] = hello_imgui.final_app_window_screenshot_framebuffer_scale()
 
     def t_edge(ctx: Any) -> None:
@@ -181,7 +204,7 @@ def main(argv: list[str]) -> int:
 
     def t_edit_number(ctx: Any) -> None:
         def ref(name: str) -> Any:
-            return imgui.test_engine.TestRef(session.widget_ids.get(name, 0))
+            return imgui.test_engine.TestRef(session.probes.widget_ids.get(name, 0))
 
         ctx.item_input_value(ref("fmax1"), 45.0)
         ctx.yield_(2)
@@ -268,8 +291,8 @@ def main(argv: list[str]) -> int:
 
         def wait_heat(source: str) -> None:
             for _ in range(300):
-                key = session.heat_key
-                if key is not None and key[0] == source and session.heat_worker_idle():
+                key = session.a.view.heat_key
+                if key is not None and key[0] == source and session.workers.heat_idle():
                     return
                 ctx.yield_()
 
@@ -279,14 +302,14 @@ def main(argv: list[str]) -> int:
         rec.check(session.state.flags.heatmap_measured, "Measured checkbox did not switch")
         wait_heat("measured")
         ctx.yield_(3)
-        image, window = session.preview_image, session.preview_window
+        image, window = session.a.view.image, session.a.view.window
         rec.check(image is not None and window is not None, "no preview image")
-        if image is not None and window is not None and session.heat_bounds is not None:
+        if image is not None and window is not None and session.a.view.heat_bounds is not None:
             # The texture spans the preview's frequency grid: +-Nyquist of its pixel spacing.
             nyquist = image.shape[1] / (2.0 * (window[2] - window[0]))
             step = 2.0 * nyquist / measured_heat_segment(min(image.shape))
             expected = (-nyquist - step / 2, -nyquist - step / 2, nyquist - step / 2)
-            got = session.heat_bounds
+            got = session.a.view.heat_bounds
             rec.check(
                 near((got[0], got[1], got[2]), expected, 1e-6),
                 f"measured heat bounds {got}, expected {expected}",
@@ -296,14 +319,14 @@ def main(argv: list[str]) -> int:
         ctx.yield_(2)
         wait_heat("analytic")
         ctx.yield_(3)
-        bounds = session.heat_bounds or (0.0, 0.0, 0.0, 0.0)
+        bounds = session.a.view.heat_bounds or (0.0, 0.0, 0.0, 0.0)
         visible = session.state.canvas.bounds()
         rec.check(near(bounds, visible, 1e-3), f"analytic heat bounds {bounds} vs {visible}")
 
     def t_export_image(ctx: Any) -> None:
         target = results_path.with_name("export.png")
-        rec.notes["menu_window"] = session.menu_window
-        ctx.set_ref(f"//{session.menu_window}")
+        rec.notes["menu_window"] = session.probes.menu_window
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Export Image...")
         ctx.yield_(2)
         rec.check(ctx.item_exists("//File path/##path"), "export prompt not shown")
@@ -321,7 +344,7 @@ def main(argv: list[str]) -> int:
 
     def t_export_shader(ctx: Any) -> None:
         target = results_path.with_name("export-page.html")
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Export Shader...")
         ctx.yield_(2)
         ctx.set_ref("//File path")
@@ -340,7 +363,7 @@ def main(argv: list[str]) -> int:
 
     def t_export_texture_set(ctx: Any) -> None:
         directory = results_path.with_name("texture-set")
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Export Texture Set...")
         ctx.yield_(2)
         ctx.set_ref("//File path")
@@ -364,15 +387,19 @@ def main(argv: list[str]) -> int:
         ctx.item_click("Tile")
         ctx.yield_(3)
         rec.check(session.state.flags.tile_preview, "Tile not on")
-        rec.check(len(session.preview_tiles) == 4, f"tiles drawn: {session.preview_tiles}")
+        rec.check(
+            len(session.probes.preview_tiles) == 4, f"tiles drawn: {session.probes.preview_tiles}"
+        )
         rec.check("internal error" not in session.state.status, session.state.status)
         ctx.item_click("Tile")
         ctx.yield_(3)
         rec.check(not session.state.flags.tile_preview, "Tile not off")
-        rec.check(session.preview_tiles == [], f"tiles still drawn: {session.preview_tiles}")
+        rec.check(
+            session.probes.preview_tiles == [], f"tiles still drawn: {session.probes.preview_tiles}"
+        )
 
     def t_seed(ctx: Any) -> None:
-        seed_ref = imgui.test_engine.TestRef(session.widget_ids.get("seed", 0))
+        seed_ref = imgui.test_engine.TestRef(session.probes.widget_ids.get("seed", 0))
         ctx.item_input_value(seed_ref, "4000000000")  # above 2**31: a text field
         ctx.yield_(3)
         rec.check(session.state.spec.seed == 4_000_000_000, f"seed {session.state.spec.seed}")
@@ -401,7 +428,7 @@ def main(argv: list[str]) -> int:
 
         exemplar = write_exemplar()
         before = session.state.spec
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Import from image...")
         ctx.yield_(2)
         rec.check(session.dialog.mode == "import_image", f"dialog {session.dialog.mode}")
@@ -428,18 +455,20 @@ def main(argv: list[str]) -> int:
         ctx.yield_(3)
         rec.check(not flags.heatmap_exemplar, "Exemplar not unticked")
         for _ in range(300):
-            if session.heat_key is not None and session.heat_key[0] == "analytic":
+            if session.a.view.heat_key is not None and session.a.view.heat_key[0] == "analytic":
                 break
             ctx.yield_()
-        rec.check(session.heat_key is not None and session.heat_key[0] == "analytic", "heat")
+        rec.check(
+            session.a.view.heat_key is not None and session.a.view.heat_key[0] == "analytic", "heat"
+        )
         ctx.item_click("//Spectrum/Exemplar")  # on again
         ctx.yield_(3)
         rec.check(flags.heatmap_exemplar, "Exemplar not ticked")
-        key = session.heat_key
+        key = session.a.view.heat_key
         rec.check(key is not None and key[0] == "exemplar", f"heat key {key}")
-        if session.exemplar is not None and session.heat_bounds is not None:
+        if session.exemplar is not None and session.a.view.heat_bounds is not None:
             left, right, bottom, top = display_extent(session.exemplar.fx, session.exemplar.fy)
-            got = session.heat_bounds
+            got = session.a.view.heat_bounds
             rec.check(near(got, (left, bottom, right, top), 1e-9), f"heat bounds {got}")
             size = session.gl.textures["heat"].size
             rec.check(size == (session.exemplar.segment,) * 2, f"heat texture {size}")
@@ -495,9 +524,9 @@ def main(argv: list[str]) -> int:
         output = session.state.spec.output
         rec.check((output.mode, output.profile) == ("phasor", "square"), f"output {output}")
         wait_preview(ctx)
-        shown = session.preview_spec
+        shown = session.a.view.spec
         rec.check(shown == session.state.spec, "preview not of the phasor design")
-        image = session.preview_image
+        image = session.a.view.image
         values = set() if image is None else set(np.unique(image).tolist())
         rec.check(values == {-1.0, 1.0}, f"square preview values {sorted(values)[:6]}")
         ctx.combo_click("output mode/gabor")
@@ -512,7 +541,7 @@ def main(argv: list[str]) -> int:
         ctx.yield_(3)
         rec.check(session.help_open, "F1 did not open Help")
         rec.check(ctx.window_info("//Help").window is not None, "Help window not shown")
-        lines = session.drawn_lines.get("Help", [])
+        lines = session.probes.drawn_lines.get("Help", [])
         for row in SHORTCUTS:  # every key of the table, with what it does
             for chord in row.chords:
                 text = chord_text(chord)
@@ -531,13 +560,13 @@ def main(argv: list[str]) -> int:
         ctx.key_press(imgui.Key.f1)
         ctx.yield_(3)
         rec.check(not session.help_open, "F1 did not close Help")
-        rec.check("Help" not in session.drawn_lines, "Help still drawn")
+        rec.check("Help" not in session.probes.drawn_lines, "Help still drawn")
 
     def wait_b(ctx: Any, frames: int = 400) -> None:
         compare = session.compare
         for _ in range(frames):
             view = compare.view
-            if view.key is not None and view.key[0] == compare.held and view.requested is None:
+            if view.key is not None and view.key[0] == compare.held and compare.requested is None:
                 if view.key[1] == session.state.shown_window and view.fidelity is not None:
                     return
             ctx.yield_()
@@ -566,7 +595,7 @@ def main(argv: list[str]) -> int:
         if held is None:
             return
         # Edit A: region 1's F max. B stays as held.
-        ref = imgui.test_engine.TestRef(session.widget_ids.get("fmax0", 0))
+        ref = imgui.test_engine.TestRef(session.probes.widget_ids.get("fmax0", 0))
         f_min, f_max = held.regions[0].frequency
         ctx.item_input_value(ref, f_max + 12.0)
         ctx.yield_(2)
@@ -576,7 +605,10 @@ def main(argv: list[str]) -> int:
         ctx.key_press(imgui.Key.backslash)
         ctx.yield_(3)
         rec.check(compare.mode == "b", f"backslash: mode {compare.mode}")
-        rec.check(session.preview_texture_drawn == "preview_b", session.preview_texture_drawn)
+        rec.check(
+            session.probes.preview_texture_drawn == "preview_b",
+            session.probes.preview_texture_drawn,
+        )
         wait_b(ctx)
         ctx.yield_(2)
         tex_a, tex_b = session.gl.textures.get("preview"), session.gl.textures.get("preview_b")
@@ -624,9 +656,10 @@ def main(argv: list[str]) -> int:
             ctx.yield_()
         rec.check(compare.view.heat_bounds is not None, "no heat map of B")
         rec.check(
-            session.preview_texture_drawn == "preview|preview_b", session.preview_texture_drawn
+            session.probes.preview_texture_drawn == "preview|preview_b",
+            session.probes.preview_texture_drawn,
         )
-        lines = session.drawn_lines.get("Compare", [])
+        lines = session.probes.drawn_lines.get("Compare", [])
         want = f"region 1 changed: frequency [{f_min:.4g}, {f_max:.4g}] -> "
         rec.check(any(line.startswith(want) for line in lines), f"Compare lines {lines}")
         rec.check(any(line.startswith("fidelity") and "B 0." in line for line in lines), "B fid")
@@ -635,8 +668,8 @@ def main(argv: list[str]) -> int:
         rec.check(
             ctx.window_info("//Preview").window.scroll.x == 0.0, "the Preview panel is scrolled"
         )
-        x = session.preview_split_x
-        rect = session.preview_rect
+        x = session.probes.preview_split_x
+        rect = session.probes.preview_rect
         rec.check(x is not None and rect is not None, "no split line")
         if x is not None and rect is not None:
             before_split = compare.split
@@ -655,8 +688,8 @@ def main(argv: list[str]) -> int:
         ctx.capture_reset()
         ctx.capture_set_filename(str(results_path.with_name("e2e-compare.png")))
         rec.check(bool(ctx.capture_screenshot(0)), "capture_screenshot failed")
-        rec.notes["compare_preview_rect"] = list(session.preview_rect or ())
-        rec.notes["compare_split_x"] = session.preview_split_x
+        rec.notes["compare_preview_rect"] = list(session.probes.preview_rect or ())
+        rec.notes["compare_split_x"] = session.probes.preview_split_x
         ctx.item_click("//Compare/Release B")
         ctx.yield_(2)
         rec.check(compare.held is None and compare.mode == "a", "Release B")
@@ -723,7 +756,7 @@ def main(argv: list[str]) -> int:
 
     def t_browser_save_overwrite(ctx: Any) -> None:
         target = specs_dir / "variant.json"
-        seed_ref = imgui.test_engine.TestRef(session.widget_ids.get("seed", 0))
+        seed_ref = imgui.test_engine.TestRef(session.probes.widget_ids.get("seed", 0))
         ctx.item_input_value(seed_ref, "777")
         ctx.yield_(3)
         rec.check(session.state.spec.seed == 777, f"seed {session.state.spec.seed}")
@@ -753,7 +786,9 @@ def main(argv: list[str]) -> int:
         rec.check(load_spec(target).seed == 777, "Replace did not write the design")
         rec.check(not session.state.dirty, "still unsaved after Replace")
         rec.check(session.state.status == f"saved {target}", f"status {session.state.status!r}")
-        rec.check(session.status_kind == "done", f"status kind {session.status_kind}")
+        rec.check(
+            session.state.status_bar.kind == "done", f"status kind {session.state.status_bar.kind}"
+        )
         ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.mod_shift | imgui.Key.s)
         ctx.yield_(3)
         ctx.item_input_value("//File path/##path", "copy")  # a new name: no question
@@ -768,7 +803,7 @@ def main(argv: list[str]) -> int:
         from designer.api import render
         from designer.imageio import read_image
 
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Export Image...")
         ctx.yield_(3)
         b = browser()
@@ -851,7 +886,7 @@ def main(argv: list[str]) -> int:
         (workdir / "dropped.json").unlink()  # greyed out from now on (and after the restart)
         rec.notes["recent"] = [r.path for r in read_recent()]
         rec.notes["recent_exists"] = [r.exists for r in read_recent()]
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Recent/variant.json##recent2")
         ctx.yield_(3)
         rec.check(session.state.path == expected[2], f"Recent did not open: {session.state.path}")
@@ -926,7 +961,7 @@ def main(argv: list[str]) -> int:
         rec.notes["recent"] = [r.path for r in read_recent()]
         rec.notes["recent_exists"] = [r.exists for r in read_recent()]
         rec.check(bool(rec.notes["recent"]), "no recent files after the restart")
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Recent")  # opens the submenu
         ctx.yield_(3)
         first = Path(rec.notes["recent"][0]).name if rec.notes["recent"] else ""
@@ -938,8 +973,98 @@ def main(argv: list[str]) -> int:
         ctx.key_press(imgui.Key.escape)
         ctx.yield_(2)
 
+    def t_tile_split(ctx: Any) -> None:
+        compare = session.compare
+        wait_preview(ctx)
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.b)  # Hold as B
+        ctx.yield_(2)
+        held = compare.held
+        rec.check(held is not None, "Hold as B did not hold the design")
+        if held is None:
+            return
+        ref = imgui.test_engine.TestRef(session.probes.widget_ids.get("fmax0", 0))
+        ctx.item_input_value(ref, held.regions[0].frequency[1] + 12.0)  # A differs from B
+        ctx.yield_(2)
+        ctx.set_ref("//Preview")
+        ctx.item_click("Tile")
+        ctx.yield_(3)
+        wait_preview(ctx)
+        wait_b(ctx)
+        ctx.key_press(imgui.Key.y)  # A | B split
+        ctx.yield_(3)
+        rec.check(compare.mode == "split", f"Y: mode {compare.mode}")
+        rec.check(
+            len(session.probes.preview_tiles) == 4, f"tiles drawn: {session.probes.preview_tiles}"
+        )
+        rec.check(
+            session.probes.preview_texture_drawn == "preview|preview_b",
+            f"Tile + split drew {session.probes.preview_texture_drawn!r} (B's half must show B)",
+        )
+        rec.check(session.probes.preview_split_x is not None, "no split line over the tiles")
+        ctx.capture_reset()
+        ctx.capture_set_filename(str(results_path.with_name("e2e-tile-split.png")))
+        rec.check(bool(ctx.capture_screenshot(0)), "capture_screenshot failed")
+        ctx.key_press(imgui.Key.backslash)  # B alone, tiled
+        ctx.yield_(3)
+        rec.check(
+            session.probes.preview_texture_drawn == "preview_b",
+            session.probes.preview_texture_drawn,
+        )
+        ctx.item_click("//Compare/Release B")
+        ctx.item_click("//Preview/Tile")
+        ctx.yield_(2)
+        rec.check("internal error" not in session.state.status, session.state.status)
+
+    def t_quit_question(ctx: Any) -> None:
+        state = session.state
+        rec.check(state.dirty, "the design should be unsaved here (tile_split edited it)")
+        spec = state.spec
+        ctx.set_ref(f"//{session.probes.menu_window}")
+        ctx.menu_click("File/Quit")
+        ctx.yield_(3)
+        rec.check(ctx.item_exists("//Unsaved changes/Cancel"), "File > Quit did not ask")
+        rec.check(not hello_imgui.get_runner_params().app_shall_exit, "File > Quit exited")
+        ctx.item_click("//Unsaved changes/Cancel")
+        ctx.yield_(3)
+        rec.check(not imgui.is_popup_open("Unsaved changes"), "Cancel left the question open")
+        rec.check(state.spec == spec and state.dirty, "Cancel changed the design")
+        # The window's close button: hello_imgui asks callbacks.confirm_exit first.
+        rec.check(params.callbacks.confirm_exit() is False, "the close button would exit")
+        ctx.yield_(3)
+        rec.check(ctx.item_exists("//Unsaved changes/Discard"), "the close button did not ask")
+        ctx.item_click("//Unsaved changes/Cancel")
+        ctx.yield_(3)
+        rec.check(not hello_imgui.get_runner_params().app_shall_exit, "Cancel exited")
+
+    def t_file_action_row(ctx: Any) -> None:
+        folder = results_path.with_name("notes")
+        folder.mkdir(exist_ok=True)
+        (folder / "old.txt").write_text("")
+        (folder / "design.json").write_text("{}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
+        ctx.menu_click("File/Export Notes...")
+        ctx.yield_(3)
+        rec.check(session.dialog.mode == "export_notes", f"dialog {session.dialog.mode!r}")
+        opened = session.dialog.browser
+        rec.check(opened is not None and opened.name == "notes.txt", "the row's default name")
+        if opened is not None:
+            opened.navigate(folder)
+            ctx.yield_(2)
+            listed = [e.name for e in opened.entries]
+            rec.check(listed == ["old.txt"], f"the browser lists {listed}, not the row's type")
+        ctx.item_input_value("//File path/##path", str(folder / "mine"))
+        ctx.yield_(3)
+        rec.check(notes_written == [str(folder / "mine.txt")], f"written {notes_written}")
+        rec.check("exported notes" in session.state.status, session.state.status)
+
     if mode == "recovery":
         tests = [("recovery", t_recovery), ("recent_after_restart", t_recent_after_restart)]
+    elif mode == "house":
+        tests = [
+            ("file_action_row", t_file_action_row),
+            ("tile_split", t_tile_split),
+            ("quit_question", t_quit_question),
+        ]
 
     only = os.environ.get("E2E_ONLY")
     if only:
@@ -990,7 +1115,7 @@ def main(argv: list[str]) -> int:
         "failures": rec.failures,
         "errors": rec.errors,
         "notes": rec.notes,
-        "frames": session.frame,
+        "frames": session.metrics.frame,
         "screenshot": str(screenshot_path),
         "gpu_note": session.gl.gpu_note,
     }

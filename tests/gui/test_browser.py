@@ -135,6 +135,20 @@ def test_directory_picker(tree: Path) -> None:
     assert b.name == ""  # a file does not become the folder's name
 
 
+def test_directory_picker_type_lists_only_folders(tree: Path) -> None:
+    """Export Texture Set's type, *Folders*, lists no files (it listed the specs); the
+    browser opens on *All files*, which shows them (greyed when drawn) for orientation."""
+    assert br.list_folder(tree, br.FILTERS["export_texture_set"]) == [
+        e for e in br.list_folder(tree, br.ALL_FILES) if e.is_dir
+    ]
+    b = br.Browser("export_texture_set", tree, "maps")
+    assert b.show_all and "zeta.json" in names(b.entries)
+    b.show_all = False
+    b.refresh()
+    assert names(b.entries) == ["A-folder", "b-folder"]
+    assert b.enter() == br.Outcome("accept", tree / "maps")
+
+
 def test_last_folder_per_action_is_remembered(tree: Path, state_dir: Path) -> None:
     assert br.start_folder("open", None) == Path.cwd()
     assert br.start_folder("open", str(tree / "zeta.json")) == tree  # the design's folder
@@ -199,14 +213,14 @@ def test_drop_opens_a_spec_as_one_undo_step_and_refuses_other_files(tmp_path: Pa
     assert drop_files(session, [str(dropped), str(tmp_path / "second.json")])
     assert session.state.spec == other
     assert session.state.history.undo_label == "open dropped.json"
-    assert session.status_kind == "done" and str(dropped) in session.state.status
+    assert session.state.status_bar.kind == "done" and str(dropped) in session.state.status
     assert "first of 2 files" in session.state.status
     assert recent.read_recent()[0].path == str(dropped)
     assert undo(session.state) and session.state.spec == base
 
     assert not drop_files(session, [str(tmp_path / "notes.txt")])
     assert session.state.status.startswith("refused: notes.txt: not a spec (.json) or an image")
-    assert session.status_kind == "refused" and session.state.error is None
+    assert session.state.status_bar.kind == "refused" and session.state.error is None
     bad = tmp_path / "bad.json"
     bad.write_text('{"format": "gabor-noise-spec", "version": 1, "name": "x", "regions": []}')
     assert not drop_files(session, [str(bad)])
