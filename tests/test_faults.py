@@ -20,7 +20,6 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import re
 import select
 import shutil
 import signal
@@ -319,18 +318,13 @@ def _fill(folder: Path, leave: int) -> None:
     os.truncate(filler, max(0, filler.stat().st_size - leave))
 
 
-_PROGRESS = re.compile(r"\s\d+/(\d+|\?)(\s|$)")  # a progress bar's last frame: "tiles ... 0/?"
-
-
 def _assert_one_line_exit_2(result: subprocess.CompletedProcess[str], words: str) -> None:
-    """Exit 2 and one error line naming the cause; besides it, stderr holds at most the
-    progress bar's last frame (rich prints it when stderr is not a terminal)."""
+    """Exit 2 and stderr exactly one error line naming the cause (a progress bar stopped by
+    the error clears itself: designer.progress)."""
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     assert result.returncode == 2, result.stderr
-    errors = [line for line in lines if line.startswith("error: ")]
-    assert len(errors) == 1 and lines[-1] == errors[0], lines
-    assert words in errors[0].lower(), errors
-    assert all(_PROGRESS.search(line) for line in lines[:-1]), lines
+    assert len(lines) == 1 and lines[0].startswith("error: "), lines
+    assert words in lines[0].lower(), lines
     assert "Traceback" not in result.stderr
 
 

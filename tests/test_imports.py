@@ -48,6 +48,7 @@ LAYERS: dict[str, int] = {
     "jsontext": 0,
     "spec": 0,
     "prng": 0,
+    "progress": 0,
     "resources": 0,
     "colormap": 0,
     "atomic": 0,

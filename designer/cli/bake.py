@@ -170,9 +170,10 @@ def _bake_batch(
     scheduler: str | None,
 ) -> int:
     """Bake several specs (or one on a pool or cluster); returns the exit status (0 or 1)."""
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+    from rich.progress import BarColumn, MofNCompleteColumn, TextColumn
 
     from ..baking import file_stem
+    from ..progress import progress_bar
     from ..scaleout import BakeRequest, bake_one, run_tasks, worker_count
     from ..spec import dumps_spec
 
@@ -214,7 +215,7 @@ def _bake_batch(
         errors = Console(stderr=True, soft_wrap=True, highlight=False)
         with output_directories([os.path.join(output, "x")]):
             columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn())
-            with Progress(*columns, console=errors) as bar:
+            with progress_bar(*columns, console=errors) as bar:
                 task = bar.add_task(f"bake ({where})", total=len(requests))
                 for index, outcome, error in run_tasks(
                     bake_one,

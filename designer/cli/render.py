@@ -302,8 +302,9 @@ def _render_in_tiles(
     channels: tuple[str, ...] | None,
 ) -> None:
     """``render`` in tiles (``--tile``/``--jobs``/``--scheduler``), into tiled EXRs."""
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+    from rich.progress import BarColumn, MofNCompleteColumn, TextColumn
 
+    from ..progress import progress_bar
     from ..scaleout import DEFAULT_TILE, check_tile, connect, render_tiled
 
     for path in outputs:
@@ -327,7 +328,7 @@ def _render_in_tiles(
     errors = Console(stderr=True, soft_wrap=True, highlight=False)
     try:
         columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn())
-        with output_directories(outputs), Progress(*columns, console=errors) as bar:
+        with output_directories(outputs), progress_bar(*columns, console=errors) as bar:
             where = "cluster" if client is not None else f"{jobs} job{'s' * (jobs != 1)}"
             task = bar.add_task(f"tiles ({where})", total=None)
 

@@ -156,13 +156,9 @@ def _build(
     started: float,
 ) -> GalleryResult:
     from rich.console import Console
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-    )
+    from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
+
+    from ..progress import progress_bar
 
     out.mkdir(parents=True, exist_ok=True)
     err_console = console or Console(stderr=True)
@@ -263,7 +259,7 @@ def _build(
         MofNCompleteColumn(),
         TimeElapsedColumn(),
     )
-    with Progress(*columns, console=err_console, disable=not progress, transient=False) as bar:
+    with progress_bar(*columns, console=err_console, disable=not progress) as bar:
         where = (
             f"cluster, {workers} worker thread{'s' * (workers > 1)}"
             if client
