@@ -22,9 +22,46 @@ from designer.spec import NoiseSpec, SpecError, load_spec, save_spec
 
 
 def request_exit() -> None:
+    """End the app now (no question asked: automation, or after the user answered)."""
     from imgui_bundle import hello_imgui
 
     hello_imgui.get_runner_params().app_shall_exit = True
+
+
+def confirm_exit(session: Session) -> bool:
+    """Whether a user's request to quit (File > Quit, the window's close button, Alt+F4) may
+    end the app now: yes with nothing unsaved; else no, and the Save / Discard / Cancel
+    question opens (:func:`designer.gui.dialogs.gui_popups`). hello_imgui calls it as
+    ``callbacks.confirm_exit``; programmatic exits (``--frames``, the tests) do not ask."""
+    if not session.state.dirty or session.quit.discard:
+        return True
+    session.quit.asked = True
+    return False
+
+
+def quit_app(session: Session) -> None:
+    """File > Quit: exit, asking first when the design has unsaved changes."""
+    if confirm_exit(session):
+        request_exit()
+
+
+def answer_quit(session: Session, answer: str) -> None:
+    """The answer to the unsaved-changes question: ``"save"`` (then quit; without a file the
+    Save As browser opens and quits once it has saved), ``"discard"`` (quit, the changes and
+    the recovery file dropped) or ``"cancel"`` (keep working)."""
+    quit = session.quit
+    quit.asked = False
+    if answer == "save":
+        if session.state.path is None:
+            quit.after_save = True
+        if save_file(session):
+            request_exit()
+    elif answer == "discard":
+        quit.discard = True
+        request_exit()
+    else:
+        quit.after_save = False
+        session.notify("quit cancelled; the design is kept")
 
 
 def remove_region_edit(session: Session, index: int) -> Edit | None:
@@ -50,7 +87,6 @@ def open_file(session: Session, path: str) -> bool:
     if spec is None:
         return False
     state = session.state
-    state.spec = spec
     state.history.reset(spec, saved=True)
     state.path = path
     state.selection = 0
@@ -134,7 +170,7 @@ def export_texture_set(session: Session, directory: str, size: int) -> bool:
     worker process; :func:`designer.gui.frame.update_bake` reports the result."""
     from designer.gui.jobs import BakeJob
 
-    worker = session.bake_worker
+    worker = session.workers.bake
     if worker is None:
         session.refuse("texture-set export is unavailable (no worker process)")
         return False
@@ -148,7 +184,7 @@ def import_image(session: Session, path: str, regions: int = 8) -> bool:
     process; :func:`designer.gui.frame.update_fit` applies it as one undoable edit."""
     from designer.gui.jobs import FitJob
 
-    worker = session.fit_worker
+    worker = session.workers.fit
     if worker is None:
         session.refuse("import from image is unavailable (no worker process)")
         return False
@@ -240,7 +276,7 @@ def hold_as_b(session: Session) -> None:
     """Compare > Hold as B: snapshot the current design as B (rendered once, then cached)."""
     session.compare.hold(session.state.spec)
     open_window("Compare")
-    session.state.status = (
+    session.notify(
         f"held the design as B; {shortcut_text('flip_ab')} shows A / B, "
         f"{shortcut_text('split_ab')} splits"
     )
@@ -249,12 +285,12 @@ def hold_as_b(session: Session) -> None:
 def release_b(session: Session) -> None:
     """Compare > Release B: only A is shown again."""
     session.compare.release()
-    session.state.status = "released B"
+    session.notify("released B")
 
 
 def _needs_b(session: Session) -> bool:
     if session.compare.held is None:
-        session.state.status = f"nothing held as B: Hold as B ({shortcut_text('hold_b')}) first"
+        session.notify(f"nothing held as B: Hold as B ({shortcut_text('hold_b')}) first")
         return False
     return True
 
@@ -263,14 +299,14 @@ def flip_ab(session: Session) -> None:
     """Show B if A (or the split) is shown, else A."""
     if _needs_b(session):
         mode = session.compare.flip()
-        session.state.status = "showing B (read-only; edits act on A)" if mode == "b" else "A"
+        session.notify("showing B (read-only; edits act on A)" if mode == "b" else "A")
 
 
 def split_ab(session: Session) -> None:
     """Show A and B side by side (split line), or A again."""
     if _needs_b(session):
         mode = session.compare.toggle_split()
-        session.state.status = "A | B split" if mode == "split" else "showing A"
+        session.notify("A | B split" if mode == "split" else "showing A")
 
 
 def toggle_help(session: Session) -> None:
@@ -283,6 +319,7 @@ def _save(session: Session) -> None:
 
 
 def _save_as_prompt(session: Session) -> None:
+    # The browser starts from the file_actions row's default name (a cycle to import it here).
     session.dialog = DialogState("save_as", session.state.path or "", True)
 
 

@@ -7,7 +7,8 @@ removed or changed from B to A (and which fields of a changed one), :func:`field
 else differs (kernel, seed, colormap, ...).
 
 Pure: no imgui, no GL. The app renders B once when it is held (and again when the view
-changes, never while A is being dragged) and keeps the result (:class:`BView`).
+changes, never while A is being dragged) and keeps the result in B's
+:class:`~designer.gui.view.DesignView`, filled by the same steps as A's.
 
 Matching regions
 ----------------
@@ -24,15 +25,17 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+from designer.gui.view import DesignView
 from designer.spec import NoiseSpec, spec_to_dict
 
 __all__ = [
     "MODES",
-    "BView",
     "Compare",
     "FieldChange",
+    "Piece",
     "RegionChange",
     "RegionDiff",
+    "compare_pieces",
     "field_changes",
     "image_uv",
     "move_split",
@@ -266,36 +269,81 @@ def image_uv(shown: Window, rendered: Window) -> tuple[float, float, float, floa
     return u0, v0, u1, v1
 
 
-@dataclass
-class BView:
-    """What the app has shown of B: its preview image and FFT estimate, and their keys.
+Rect = tuple[float, float, float, float]
+"""A screen rectangle ``(x0, y0, x1, y1)``, pixels."""
+
+FULL_UV = (0.0, 0.0, 1.0, 1.0)
+
+
+@dataclass(frozen=True)
+class Piece:
+    """One image drawn in the preview: which design's texture, where, and which part of it.
 
     Attributes
     ----------
-    window : (x0, y0, x1, y1) or None
-        The noise window of the preview image of B on screen (its texture ``preview_b``).
-    key : tuple or None
-        What that image was rendered from: (spec, window, size, anti-aliased).
-    requested : tuple or None
-        The key of the render asked for and not yet shown.
-    measured, expected : array or None
-        B's Welch spectrum and its expectation ((FFT_SEGMENT, FFT_SEGMENT)).
-    fidelity : float or None
-        Their total-variation distance (as the FFT panel's for A).
-    heat_key : tuple or None
-        What the canvas heat map of B (texture ``heat_b``) was made from.
-    heat_bounds : (fx0, fy0, fx1, fy1) or None
-        Frequencies of that texture's edges.
+    side : {"a", "b"}
+        A's texture (``preview``) or B's (``preview_b``).
+    rect : (x0, y0, x1, y1)
+        Where on screen, pixels.
+    uv : (u0, v0, u1, v1)
+        The part of the texture drawn there (v down, as imgui draws images).
     """
 
-    window: Window | None = None
-    key: tuple[Any, ...] | None = None
-    requested: tuple[Any, ...] | None = None
-    measured: Any = None
-    expected: Any = None
-    fidelity: float | None = None
-    heat_key: tuple[Any, ...] | None = None
-    heat_bounds: Window | None = None
+    side: Literal["a", "b"]
+    rect: Rect
+    uv: tuple[float, float, float, float]
+
+
+def _cut(
+    rect: Rect, uv: tuple[float, float, float, float], x_from: float, x_to: float
+) -> tuple[Rect, tuple[float, float, float, float]]:
+    """The part of ``rect`` between screen x ``x_from`` and ``x_to``, with its texture part."""
+    x0, y0, x1, y1 = rect
+    u0, v0, u1, v1 = uv
+    t0, t1 = (x_from - x0) / (x1 - x0), (x_to - x0) / (x1 - x0)
+    return (x_from, y0, x_to, y1), (u0 + t0 * (u1 - u0), v0, u0 + t1 * (u1 - u0), v1)
+
+
+def compare_pieces(
+    rects: list[Rect], mode: Mode, split_x: float, uv_b: tuple[float, float, float, float]
+) -> list[Piece]:
+    """What the preview draws where: each of ``rects`` (one square, or the copies of *Tile*)
+    shows A, B, or, with the split, A left and B right of the screen x ``split_x``.
+
+    Parameters
+    ----------
+    rects : list of (x0, y0, x1, y1)
+        The squares that each show the whole image, pixels.
+    mode : {"a", "b", "split"}
+        What is shown (:attr:`Compare.mode`; "a" when no B is held or drawn yet).
+    split_x : float
+        Screen x of the split line (crossing every rectangle it passes, copies included).
+    uv_b : (u0, v0, u1, v1)
+        The part of B's texture that shows A's window (:func:`image_uv`).
+
+    Returns
+    -------
+    list of Piece
+        In drawing order; a rectangle the split line crosses gives two.
+
+    Examples
+    --------
+    >>> [p.side for p in compare_pieces([(0, 0, 10, 10), (10, 0, 20, 10)], "split", 15, FULL_UV)]
+    ['a', 'a', 'b']
+    """
+    pieces: list[Piece] = []
+    for rect in rects:
+        x0, x1 = rect[0], rect[2]
+        if mode == "a":
+            pieces.append(Piece("a", rect, FULL_UV))
+        elif mode == "b":
+            pieces.append(Piece("b", rect, uv_b))
+        else:
+            if split_x > x0:
+                pieces.append(Piece("a", *_cut(rect, FULL_UV, x0, min(x1, split_x))))
+            if split_x < x1:
+                pieces.append(Piece("b", *_cut(rect, uv_b, max(x0, split_x), x1)))
+    return pieces
 
 
 @dataclass
@@ -310,8 +358,12 @@ class Compare:
         What the preview, canvas and FFT panels show.
     split : float
         The split line, as a fraction of the width from the left (A left of it, B right).
-    view : BView
-        B's rendered images and figures.
+    view : DesignView
+        What is shown of B (textures ``preview_b``, ``fft_measured_b``, ...), filled by the
+        same steps as A's (``frame.update_view``).
+    requested : tuple or None
+        The key (spec, window, size, anti-aliased) of B's render asked for from the CPU worker
+        and not yet shown.
     dragging_split : bool
         Whether the split line is being dragged in the preview.
     """
@@ -319,19 +371,22 @@ class Compare:
     held: NoiseSpec | None = None
     mode: Mode = "a"
     split: float = 0.5
-    view: BView = field(default_factory=BView)
+    view: DesignView = field(default_factory=lambda: DesignView("_b"))
+    requested: tuple[Any, ...] | None = None
     dragging_split: bool = False
 
     def hold(self, spec: NoiseSpec) -> None:
         """Hold ``spec`` as B (what was shown of the previous B is forgotten)."""
         self.held = spec
-        self.view = BView()
+        self.view = DesignView("_b")
+        self.requested = None
 
     def release(self) -> None:
         """Let B go: only A is shown."""
         self.held = None
         self.mode = "a"
-        self.view = BView()
+        self.view = DesignView("_b")
+        self.requested = None
 
     def flip(self) -> Mode:
         """Show B if A (or the split) is shown, else A; nothing without a held B."""

@@ -12,13 +12,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from designer.gui import files
 from designer.gui.jobs import (
     FFT_SEGMENT,
     THUMB_SIZE,
-    CompareJob,
     HeatJob,
     MeasuredHeatJob,
     MeasureJob,
@@ -28,6 +26,8 @@ from designer.gui.jobs import (
 from designer.gui.preview import PreviewRequest, aliases, rgba8, spectrum_rgba
 from designer.gui.session import HEAT_GRID, HEAT_GRID_DRAG, Session, Window
 from designer.gui.state import AppState
+from designer.gui.view import DesignView, pixel_spacing
+from designer.gui.worker import LatestWorker
 from designer.spec import NoiseSpec
 
 
@@ -39,7 +39,37 @@ def _filtered(session: Session, spec: NoiseSpec, window: Window) -> bool:
     """Render the preview anti-aliased: ``flags.antialias`` and the *full* render would alias
     (the view is zoomed out). Drafts follow the full render's choice, so a drag looks like its
     result, and a draft of a view that is fine at full size stays the cheap exact samples."""
-    return session.state.flags.antialias and aliases(spec, window, session.scheduler.full)
+    return session.state.flags.antialias and aliases(spec, window, session.a.scheduler.full)
+
+
+def show_image(
+    session: Session,
+    view: DesignView,
+    spec: NoiseSpec,
+    window: Window,
+    image: Any,
+    antialiased: bool = False,
+) -> None:
+    """Show ``image`` (``spec`` rendered over ``window``) in ``view``, A's or B's: coloured
+    with the spec's colormap into the view's preview texture; :func:`update_view` then asks
+    for its measured spectrum."""
+    from designer.colormap import apply_colormap
+
+    array = np.asarray(image, dtype=np.float32)
+    if antialiased:
+        spacing = pixel_spacing(array, window)
+        view.filter = (spacing[0] / 2.0, spacing[1] / 2.0)
+    else:
+        view.filter = None
+    rgb = apply_colormap(array, spec.colormap.resolved_stops(), spec.output.display_span)
+    session.gl.upload(view.texture("preview"), array.shape[1], array.shape[0], rgba8(rgb))
+    view.image = array
+    view.serial += 1
+    view.spec = spec
+    view.window = window
+    view.key = (spec, window, array.shape[0], antialiased)
+    view.error = None
+    view.measure_pending = True  # submitted by update_view (A: throttled while dragging)
 
 
 def _show_preview(
@@ -50,31 +80,17 @@ def _show_preview(
     image: Any,
     antialiased: bool = False,
 ) -> None:
-    from designer.colormap import apply_colormap
-
-    array = np.asarray(image, dtype=np.float32)
-    if antialiased:
-        spacing = _spacing(array, window)
-        session.preview_filter = (spacing[0] / 2.0, spacing[1] / 2.0)
-    else:
-        session.preview_filter = None
-    rgb = apply_colormap(array, spec.colormap.resolved_stops(), spec.output.display_span)
-    session.gl.upload("preview", array.shape[1], array.shape[0], rgba8(rgb))
-    session.preview_image = array
-    session.preview_serial += 1
+    """Show A's render of ``request``."""
+    show_image(session, session.a.view, spec, window, image, antialiased)
     if session.state.drag is not None:
-        session.drag_preview_updates += 1
-    session.preview_spec = spec
-    session.preview_window = window
-    session.preview_error = None
-    session.scheduler.shown(request)
-    session.measure_pending = True  # submitted by update_fft (throttled while dragging)
+        session.metrics.drag_preview_updates += 1
+    session.a.scheduler.shown(request)
 
 
 def update_preview(session: Session) -> None:
     state = session.state
     key = _preview_key(state)
-    worker = session.preview_worker
+    worker = session.workers.preview
     if worker is not None:
         result = worker.take()
         if result is not None:
@@ -83,22 +99,22 @@ def update_preview(session: Session) -> None:
                 _show_preview(
                     session, job.request, job.spec, job.window, result.value, job.antialias
                 )
-                session.preview_seconds = result.seconds
+                session.a.view.seconds = result.seconds
             else:
-                session.preview_error = result.error
-                session.scheduler.shown(job.request)  # do not retry a failing design
+                session.a.view.error = result.error
+                session.a.scheduler.shown(job.request)  # do not retry a failing design
     dragging = state.drag is not None
-    finished = session.was_dragging and not dragging  # released: the design is final
-    session.was_dragging = dragging
+    finished = session.a.was_dragging and not dragging  # released: the design is final
+    session.a.was_dragging = dragging
     if session.gl.gpu is not None:
-        session.scheduler.draft = session.draft_sizer.side
-    request = session.scheduler.want(key, dragging=dragging, finished=finished)
+        session.a.scheduler.draft = session.a.draft_sizer.side
+    request = session.a.scheduler.want(key, dragging=dragging, finished=finished)
     if session.gl.gpu is not None:
-        if request is not None and dragging and request.size < session.scheduler.full:
-            if session.frame - session.last_draft_frame < session.draft_sizer.interval:
-                session.scheduler.forget()  # asked again next frame, for the design then
+        if request is not None and dragging and request.size < session.a.scheduler.full:
+            if session.metrics.frame - session.a.last_draft_frame < session.a.draft_sizer.interval:
+                session.a.scheduler.forget()  # asked again next frame, for the design then
                 return
-            session.last_draft_frame = session.frame
+            session.a.last_draft_frame = session.metrics.frame
         _update_preview_gpu(session, request)
     elif request is not None and worker is not None:
         spec, window = key
@@ -142,7 +158,7 @@ def _deferrable(session: Session, request: PreviewRequest) -> bool:
     shown later this frame (the panels have already referenced that texture)."""
     texture = session.gl.textures.get("preview")
     size = request.size
-    return size < session.scheduler.full and texture is not None and texture.size == (size, size)
+    return size < session.a.scheduler.full and texture is not None and texture.size == (size, size)
 
 
 def start_render_gpu(
@@ -162,36 +178,36 @@ def start_render_gpu(
             spec, request.size, request.size, window, antialias=filtered
         )
     except Exception as error:  # shown in the panel; the app keeps running
-        session.preview_error = f"{type(error).__name__}: {error}"
-        session.scheduler.shown(request)
+        session.a.view.error = f"{type(error).__name__}: {error}"
+        session.a.scheduler.shown(request)
         return
     finally:
         if session.gl.ctx is not None:
             session.gl.ctx.screen.use()
     seconds = time.perf_counter() - start
-    session.pending_preview = PendingPreview(request, spec, window, filtered, pending, seconds)
+    session.a.pending = PendingPreview(request, spec, window, filtered, pending, seconds)
 
 
 def finish_preview(session: Session) -> None:
     """Show the draft started by :func:`start_render_gpu` this frame, if any (hello_imgui's
     ``before_imgui_render``). The draft sizer is told the time the two halves took in the
     frame (the start and the read-back), not the time the rasteriser worked meanwhile."""
-    pending: PendingPreview | None = session.pending_preview
+    pending: PendingPreview | None = session.a.pending
     if pending is None:
         return
-    session.pending_preview = None
+    session.a.pending = None
     start = time.perf_counter()
     try:
         image = pending.render.result()
     except Exception as error:  # shown in the panel; the app keeps running
-        session.preview_error = f"{type(error).__name__}: {error}"
-        session.scheduler.shown(pending.request)
+        session.a.view.error = f"{type(error).__name__}: {error}"
+        session.a.scheduler.shown(pending.request)
     else:
         _show_preview(
             session, pending.request, pending.spec, pending.window, image, pending.antialiased
         )
-        session.preview_seconds = pending.seconds + time.perf_counter() - start
-        session.draft_sizer.measured(pending.request.size, session.preview_seconds)
+        session.a.view.seconds = pending.seconds + time.perf_counter() - start
+        session.a.draft_sizer.measured(pending.request.size, session.a.view.seconds)
     finally:
         if session.gl.ctx is not None:
             session.gl.ctx.screen.use()
@@ -206,13 +222,13 @@ def render_gpu(session: Session, request: PreviewRequest, spec: NoiseSpec, windo
     try:
         image = session.gl.gpu.render(spec, size, size, window, antialias=filtered)
     except Exception as error:  # shown in the panel; the app keeps running
-        session.preview_error = f"{type(error).__name__}: {error}"
-        session.scheduler.shown(request)
+        session.a.view.error = f"{type(error).__name__}: {error}"
+        session.a.scheduler.shown(request)
     else:
         _show_preview(session, request, spec, window, image, filtered)
-        session.preview_seconds = time.perf_counter() - start
-        if size < session.scheduler.full:
-            session.draft_sizer.measured(size, session.preview_seconds)
+        session.a.view.seconds = time.perf_counter() - start
+        if size < session.a.scheduler.full:
+            session.a.draft_sizer.measured(size, session.a.view.seconds)
     finally:
         if session.gl.ctx is not None:
             session.gl.ctx.screen.use()
@@ -224,7 +240,7 @@ def update_fit(session: Session) -> None:
     from designer.gui.actions import open_window
     from designer.gui.state import Edit
 
-    worker = session.fit_worker
+    worker = session.workers.fit
     result = worker.take() if worker is not None else None
     if result is None:
         return
@@ -263,15 +279,15 @@ def _exemplar_heat(session: Session) -> None:
         return
     decades = session.state.flags.log_floor_decades
     key = ("exemplar", session.exemplar_serial, decades)
-    if key == session.heat_key:
+    if key == session.a.view.heat_key:
         return
-    session.heat_key = key
+    session.a.view.heat_key = key
     spectrum = fitted.exemplar_spectrum
     session.gl.upload(
         "heat", spectrum.shape[1], spectrum.shape[0], spectrum_rgba(spectrum, decades)
     )
     left, right, bottom, top = display_extent(fitted.fx, fitted.fy)
-    session.heat_bounds = (left, bottom, right, top)
+    session.a.view.heat_bounds = (left, bottom, right, top)
 
 
 def update_heat(session: Session) -> None:
@@ -283,215 +299,204 @@ def update_heat(session: Session) -> None:
         state.flags.heatmap_exemplar = False
     exemplar = state.flags.heatmap_exemplar
     measured = state.flags.heatmap_measured and not exemplar
-    analytic_result = session.heat_worker.take() if session.heat_worker else None
-    measured_result = session.measured_heat_worker.take() if session.measured_heat_worker else None
+    analytic_result = session.workers.heat.take() if session.workers.heat else None
+    measured_result = (
+        session.workers.measured_heat.take() if session.workers.measured_heat else None
+    )
     if exemplar:
         if state.flags.show_heatmap:
             _exemplar_heat(session)
         return
-    if not measured and analytic_result is not None and analytic_result.value is not None:
-        job = analytic_result.key
-        session.gl.upload("heat", job.grid, job.grid, analytic_result.value)
-        session.heat_bounds = job.bounds
+    if not measured:
+        _show_heat(session, session.a.view, state.spec, analytic_result)
     if measured and measured_result is not None and measured_result.value is not None:
         data, width, height, bounds = measured_result.value
         session.gl.upload("heat", width, height, data)
-        session.heat_bounds = bounds
+        session.a.view.heat_bounds = bounds
     if not state.flags.show_heatmap or state.canvas.width < 2:
         return
     busy = state.drag is not None
     decades = state.flags.log_floor_decades
     if measured:
-        image, window = session.preview_image, session.preview_window
-        worker = session.measured_heat_worker
+        image, window = session.a.view.image, session.a.view.window
+        worker = session.workers.measured_heat
         if image is None or window is None or worker is None:
             return
-        key: tuple[Any, ...] = ("measured", session.preview_serial, decades)
-        if key != session.heat_key and session.heat_throttle.go(busy):
-            session.heat_key = key
+        key: tuple[Any, ...] = ("measured", session.a.view.serial, decades)
+        if key != session.a.view.heat_key and session.a.heat_throttle.go(busy):
+            session.a.view.heat_key = key
             segment = measured_heat_segment(min(image.shape))
-            worker.submit(MeasuredHeatJob(image, _spacing(image, window), segment, decades))
+            worker.submit(MeasuredHeatJob(image, pixel_spacing(image, window), segment, decades))
         return
-    if session.heat_worker is None:
+    # A coarse grid while dragging (the job is ~grid^2): the heat map keeps up, CPU is spared.
+    grid = HEAT_GRID_DRAG if busy else HEAT_GRID
+    _ask_heat(session, session.a.view, state.spec, session.workers.heat, grid, busy)
+
+
+def _show_heat(session: Session, view: DesignView, spec: NoiseSpec, result: Any) -> None:
+    """Upload a finished analytic heat map of ``spec`` into the view's heat texture (a map
+    of another design, asked for before the view changed, is dropped)."""
+    if result is None or result.value is None:
+        return
+    job: HeatJob = result.key
+    if view is not session.a.view and job.spec != spec:
+        return  # A's maps lag its drag on purpose; B's must be of the design held
+    session.gl.upload(view.texture("heat"), job.grid, job.grid, result.value)
+    view.heat_bounds = job.bounds
+
+
+def _ask_heat(
+    session: Session,
+    view: DesignView,
+    spec: NoiseSpec,
+    worker: LatestWorker[HeatJob, bytes] | None,
+    grid: int,
+    busy: bool,
+) -> None:
+    """Ask for the analytic heat map of ``spec`` over the canvas's view, when that differs
+    from the view's last one (A's throttled while dragging)."""
+    state = session.state
+    if worker is None or not state.flags.show_heatmap or state.canvas.width < 2:
         return
     fx0, fy0, fx1, fy1 = (round(v, 6) for v in state.canvas.bounds())
     visible = (fx0, fy0, fx1, fy1)
-    # A coarse grid while dragging (the job is ~grid^2): the heat map keeps up, CPU is spared.
-    grid = HEAT_GRID_DRAG if busy else HEAT_GRID
-    key = ("analytic", state.spec, visible, decades, grid)
-    if key != session.heat_key and session.heat_throttle.go(busy):
-        session.heat_key = key
-        session.heat_worker.submit(HeatJob(state.spec, visible, grid, decades))
-
-
-def _spacing(image: NDArray[np.float32], window: Window) -> tuple[float, float]:
-    x0, y0, x1, y1 = window
-    return (x1 - x0) / image.shape[1], (y1 - y0) / image.shape[0]
-
-
-def _request_measure(session: Session) -> None:
-    image, spec, window = session.preview_image, session.preview_spec, session.preview_window
-    if image is None or spec is None or window is None or session.measure_worker is None:
+    decades = state.flags.log_floor_decades
+    key = ("analytic", spec, visible, decades, grid)
+    if key == view.heat_key:
         return
-    if min(image.shape) < FFT_SEGMENT:
+    if view is session.a.view and not session.a.heat_throttle.go(busy):
         return
-    decades = session.state.flags.log_floor_decades
-    session.measure_worker.submit(
-        MeasureJob(spec, image, _spacing(image, window), session.preview_filter, decades)
-    )
+    view.heat_key = key
+    worker.submit(HeatJob(spec, visible, grid, decades))
 
 
-def update_fft(session: Session) -> None:
-    if session.measure_worker is None or session.expected_worker is None:
+def update_view(session: Session, view: DesignView, spec: NoiseSpec) -> None:
+    """The FFT estimate of one view, A's or B's (the same steps for both): the Welch spectrum
+    of a new image (worker process; A's throttled while dragging), the spectrum expected for
+    its spec, spacing and pixel filter (asked for once A is still: ~1 s of quadrature), both
+    coloured into the view's textures, and their fidelity when one of them is new.
+
+    Parameters
+    ----------
+    session : Session
+    view : DesignView
+        ``session.a.view`` or ``session.compare.view``.
+    spec : NoiseSpec
+        The design the view shows (A's current design, or the one held as B).
+    """
+    workers = session.workers
+    measure_worker, expected_worker = workers.for_view(view is session.a.view)
+    if measure_worker is None or expected_worker is None:
         return
-    if session.measure_pending and session.measure_throttle.go(session.state.drag is not None):
-        session.measure_pending = False
-        _request_measure(session)
-    result = session.measure_worker.take()
-    decades = session.state.flags.log_floor_decades
+    state = session.state
+    dragging = state.drag is not None
+    still = not dragging and session.a.scheduler.is_final
+    is_a = view is session.a.view
+    decades = state.flags.log_floor_decades
+    if view.measure_pending and (session.a.measure_throttle.go(dragging) if is_a else still):
+        view.measure_pending = False
+        image, window = view.image, view.window
+        if image is not None and view.spec is not None and window is not None:
+            if min(image.shape) >= FFT_SEGMENT:
+                spacing = pixel_spacing(image, window)
+                measure_worker.submit(MeasureJob(view.spec, image, spacing, view.filter, decades))
+    result = measure_worker.take()
     changed = False
-    if result is not None and result.value is not None:
+    if result is not None and result.value is not None and (is_a or result.key.spec == spec):
         job = result.key
         spectrum, rgba = result.value
         if job.decades != decades:  # the range was changed meanwhile
             rgba = spectrum_rgba(spectrum, decades)
-        session.measured = (job.spec, job.spacing, job.pixel_filter, spectrum)
-        session.gl.upload("fft_measured", FFT_SEGMENT, FFT_SEGMENT, rgba)
+        view.measured = (job.spec, job.spacing, job.pixel_filter, spectrum)
+        session.gl.upload(view.texture("fft_measured"), FFT_SEGMENT, FFT_SEGMENT, rgba)
         changed = True
-        session.fft_stamps.append(time.perf_counter())
-        del session.fft_stamps[:-20]
-        if session.state.drag is not None:
-            session.drag_fft_updates += 1
-        session.measured_pending_expected = (job.spec, job.spacing, job.pixel_filter)
-    wanted = session.measured_pending_expected
-    # The expectation (~1 s) is asked for once the design is still, not for every drag step.
-    if wanted is not None and session.state.drag is None and session.scheduler.is_final:
-        if session.expected_requested != wanted:
-            session.expected_requested = wanted
-            session.expected_worker.submit(wanted)
-    expected = session.expected_worker.take()
-    if expected is not None and expected.value is not None:
-        spec, spacing, pixel_filter = expected.key
-        session.expected = (spec, spacing, pixel_filter, expected.value)
+        view.stamps.append(time.perf_counter())
+        del view.stamps[:-20]
+        if dragging:
+            session.metrics.drag_fft_updates += 1
+        view.expected_wanted = (job.spec, job.spacing, job.pixel_filter)
+    wanted = view.expected_wanted
+    # The expectation (~1 s) is asked for once A is still, not for every drag step.
+    if wanted is not None and still and view.expected_requested != wanted:
+        view.expected_requested = wanted
+        expected_worker.submit(wanted)
+    expected = expected_worker.take()
+    if expected is not None and expected.value is not None and (is_a or expected.key[0] == spec):
+        e_spec, spacing, pixel_filter = expected.key
+        view.expected = (e_spec, spacing, pixel_filter, expected.value)
         session.gl.upload(
-            "fft_analytic", FFT_SEGMENT, FFT_SEGMENT, spectrum_rgba(expected.value, decades)
+            view.texture("fft_analytic"),
+            FFT_SEGMENT,
+            FFT_SEGMENT,
+            spectrum_rgba(expected.value, decades),
         )
         changed = True
     if changed:  # the score of the pair shown, computed when one of them is new
-        session.fidelity = _fidelity(session)
-
-
-def _fidelity(session: Session) -> float | None:
-    """TV distance of the FFT panel's measured and expected spectra, when they are of the same
-    design, spacing and pixel filter; else None."""
-    if session.measured is not None and session.expected is not None:
-        *measured_key, m_values = session.measured
-        *expected_key, e_values = session.expected
-        if measured_key == expected_key and m_values.shape == e_values.shape:
-            from designer.spectrum import fidelity
-
-            try:
-                return fidelity(m_values, e_values)
-            except ValueError:
-                return None
-    return None
-
-
-def _colour_upload(session: Session, name: str, spec: NoiseSpec, image: Any) -> None:
-    from designer.colormap import apply_colormap
-
-    array = np.asarray(image, dtype=np.float32)
-    rgb = apply_colormap(array, spec.colormap.resolved_stops(), spec.output.display_span)
-    session.gl.upload(name, array.shape[1], array.shape[0], rgba8(rgb))
+        view.fidelity = view.score()
 
 
 def update_compare(session: Session) -> None:
-    """A/B compare: B's preview, FFT estimate and canvas heat map (textures ``preview_b``,
-    ``fft_measured_b``, ``fft_analytic_b``, ``heat_b``).
+    """B of the A/B compare: its render, then the same FFT estimate as A's
+    (:func:`update_view`) and its canvas heat map (textures ``preview_b``, ``fft_measured_b``,
+    ``fft_analytic_b``, ``heat_b``).
 
     B is rendered once when held and again when the view (window, anti-aliasing) changes, at
     the full preview size, and only while A is still (no drag, A's full preview on screen), so
-    B never slows A's drag frames; on the GPU the render runs here (one frame), its FFT
-    estimate and the CPU fallback's render in a worker process. The heat map of B is made
-    while B is on screen, for the canvas's view, when not dragging.
+    B never slows A's drag frames; on the GPU the render runs here (one frame), with the CPU
+    fallback in a worker process. The heat map of B is made while B is on screen, for the
+    canvas's view, when not dragging.
     """
     compare = session.compare
     held = compare.held
     view = compare.view
-    worker, heat_worker = session.compare_worker, session.compare_heat_worker
-    result = worker.take() if worker is not None else None
-    heat_result = heat_worker.take() if heat_worker is not None else None
+    workers = session.workers
+    result = workers.compare.take() if workers.compare is not None else None
+    heat_result = workers.compare_heat.take() if workers.compare_heat is not None else None
     if held is None:
+        for worker in workers.for_view(False):  # results for a B released meanwhile
+            if worker is not None:
+                worker.take()
         return
-    decades = session.state.flags.log_floor_decades
-    if result is not None and result.key.key == view.requested:
-        spec, window = result.key.key[0], result.key.key[1]
-        if result.value is None:
-            session.state.status = f"B: render failed: {result.error}"
+    if result is not None and result.key.request.key == compare.requested:
+        job = result.key
+        if result.value is None:  # kept as requested: a failing design is not retried
+            view.error = result.error
+            session.notify(f"B: render failed: {result.error}", "error")
         else:
-            image, measured, expected = result.value
-            if result.key.image is None:  # rendered by the worker (CPU)
-                _colour_upload(session, "preview_b", spec, image)
-                view.window = window
-            view.key, view.requested = result.key.key, None
-            view.measured, view.expected = measured, expected
-            session.gl.upload(
-                "fft_measured_b", FFT_SEGMENT, FFT_SEGMENT, spectrum_rgba(measured, decades)
-            )
-            session.gl.upload(
-                "fft_analytic_b", FFT_SEGMENT, FFT_SEGMENT, spectrum_rgba(expected, decades)
-            )
-            from designer.spectrum import fidelity
-
-            try:
-                view.fidelity = fidelity(measured, expected)
-            except ValueError:
-                view.fidelity = None
-    if heat_result is not None and heat_result.value is not None:
-        job = heat_result.key
-        if job.spec == held:
-            session.gl.upload("heat_b", job.grid, job.grid, heat_result.value)
-            view.heat_bounds = job.bounds
+            compare.requested = None
+            show_image(session, view, job.spec, job.window, result.value, job.antialias)
+    update_view(session, view, held)
+    _show_heat(session, view, held, heat_result)
     state = session.state
-    if state.drag is not None or not session.scheduler.is_final:
+    if state.drag is not None or not session.a.scheduler.is_final:
         return  # A first: B waits until A is still
     window = state.shown_window
     filtered = _filtered(session, held, window)
-    key = (held, window, session.scheduler.full, filtered)
-    if worker is not None and key not in (view.key, view.requested):
-        view.requested = key
-        rendered: NDArray[np.float32] | None = None
+    size = session.a.scheduler.full
+    key = (held, window, size, filtered)
+    if workers.compare is not None and key not in (view.key, compare.requested):
         if session.gl.gpu is not None:
-            size = session.scheduler.full
             try:
                 rendered = session.gl.gpu.render(held, size, size, window, antialias=filtered)
             except Exception as error:  # shown on the status line; the CPU worker tries
-                state.status = f"B: GPU render failed ({type(error).__name__}: {error})"
+                session.notify(f"B: GPU render failed ({type(error).__name__}: {error})", "error")
             else:
-                _colour_upload(session, "preview_b", held, rendered)
-                view.window = window
+                show_image(session, view, held, window, rendered, filtered)
             finally:
                 if session.gl.ctx is not None:
                     session.gl.ctx.screen.use()
-        worker.submit(CompareJob(key, rendered))
-    if (
-        heat_worker is not None
-        and compare.shows_b
-        and state.flags.show_heatmap
-        and state.canvas.width >= 2
-    ):
-        visible = tuple(round(v, 6) for v in state.canvas.bounds())
-        heat_key = (held, visible, decades, HEAT_GRID)
-        if heat_key != view.heat_key:
-            view.heat_key = heat_key
-            heat_worker.submit(HeatJob(held, visible, HEAT_GRID, decades))  # type: ignore[arg-type]
+        if view.key != key:  # the CPU reference renders it (no GPU, or it failed)
+            compare.requested = key
+            workers.compare.submit(PreviewJob(PreviewRequest(key, size), held, window, filtered))
+    if compare.shows_b:
+        _ask_heat(session, view, held, workers.compare_heat, HEAT_GRID, False)
 
 
 def update_thumbnails(session: Session) -> None:
-    worker = session.thumb_worker
+    worker = session.workers.thumbs
     if worker is None:
         return
-    if not session.presets_requested and session.scheduler.is_final:
+    if not session.presets_requested and session.a.scheduler.is_final:
         session.presets_requested = True
         session.presets = files.list_presets(session.presets_dir)
         worker.submit(tuple(session.presets))
@@ -503,7 +508,7 @@ def update_thumbnails(session: Session) -> None:
 
 def update_bake(session: Session) -> None:
     """Report a finished texture-set bake (File > Export Texture Set) on the status line."""
-    worker = session.bake_worker
+    worker = session.workers.bake
     result = worker.take() if worker is not None else None
     if result is None:
         return

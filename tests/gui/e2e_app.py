@@ -3,7 +3,11 @@
 Usage: ``python tests/gui/e2e_app.py MODE RESULTS.json SCREENSHOT.png [PRESET.json]``
 
 MODE ``main`` runs the editing tests; ``recovery`` (run afterwards with the same state
-directory) checks that the unsaved design left by ``main`` is offered and restored.
+directory) checks that the unsaved design left by ``main`` is offered and restored; ``house``
+(``test_house_e2e.py``) runs the A | B split over *Tile*, the unsaved-changes question on
+quitting, a file action added to ``FILE_ACTIONS`` by the test, the browser's drawn rows (found
+by their labels through the test engine) and the split's pixels (screenshots of the preview,
+with and without *Tile*, against A's and B's own renders).
 
 The tests below drive the mouse and keyboard through the test engine, check the design after
 each step, and the app exits by itself when the queue is empty. Results (test statuses, the
@@ -65,6 +69,27 @@ def main(argv: list[str]) -> int:
     from designer.gui import files
 
     recovery_before = files.read_recovery()
+    notes_written: list[str] = []
+    if mode == "house":  # a file action added by the test: one row, no other change
+        from designer.gui import file_actions
+        from designer.gui.browser import FileFilter
+
+        def write_notes(session: Any, path: str) -> bool:
+            Path(path).write_text(session.state.spec.name + "\n")
+            notes_written.append(path)
+            session.notify(f"exported notes to {path}", "done")
+            return True
+
+        notes = file_actions.FileAction(
+            "export_notes",
+            "Export Notes...",
+            "Export notes (a test's row)",
+            FileFilter("Notes (*.txt)", (".txt",), save=True, default_extension=".txt"),
+            lambda session: "notes.txt",
+            write_notes,
+            "export",
+        )
+        file_actions.FILE_ACTIONS = (*file_actions.FILE_ACTIONS, notes)
     session = make_session(None, Options())
     params = build_runner_params(session)
     params.use_imgui_test_engine = True
@@ -89,7 +114,7 @@ def main(argv: list[str]) -> int:
 
     def wait_preview(ctx: Any, frames: int = 400) -> None:
         for _ in range(frames):
-            if session.scheduler.is_final and session.heat_bounds is not None:
+            if session.a.scheduler.is_final and session.a.view.heat_bounds is not None:
                 return
             ctx.yield_()
 
@@ -149,7 +174,7 @@ def main(argv: list[str]) -> int:
         rec.check(bool(ok), "capture_screenshot failed")
         canvas = session.state.canvas
         rec.notes["canvas_rect"] = [canvas.x, canvas.y, canvas.width, canvas.height]
-        rec.notes["preview_rect"] = list(session.preview_rect or ())
+        rec.notes["preview_rect"] = list(session.probes.preview_rect or ())
         rec.notes["framebuffer_scale"] = hello_imgui.final_app_window_screenshot_framebuffer_scale()
 
     def t_edge(ctx: Any) -> None:
@@ -181,7 +206,7 @@ def main(argv: list[str]) -> int:
 
     def t_edit_number(ctx: Any) -> None:
         def ref(name: str) -> Any:
-            return imgui.test_engine.TestRef(session.widget_ids.get(name, 0))
+            return imgui.test_engine.TestRef(session.probes.widget_ids.get(name, 0))
 
         ctx.item_input_value(ref("fmax1"), 45.0)
         ctx.yield_(2)
@@ -268,8 +293,8 @@ def main(argv: list[str]) -> int:
 
         def wait_heat(source: str) -> None:
             for _ in range(300):
-                key = session.heat_key
-                if key is not None and key[0] == source and session.heat_worker_idle():
+                key = session.a.view.heat_key
+                if key is not None and key[0] == source and session.workers.heat_idle():
                     return
                 ctx.yield_()
 
@@ -279,14 +304,14 @@ def main(argv: list[str]) -> int:
         rec.check(session.state.flags.heatmap_measured, "Measured checkbox did not switch")
         wait_heat("measured")
         ctx.yield_(3)
-        image, window = session.preview_image, session.preview_window
+        image, window = session.a.view.image, session.a.view.window
         rec.check(image is not None and window is not None, "no preview image")
-        if image is not None and window is not None and session.heat_bounds is not None:
+        if image is not None and window is not None and session.a.view.heat_bounds is not None:
             # The texture spans the preview's frequency grid: +-Nyquist of its pixel spacing.
             nyquist = image.shape[1] / (2.0 * (window[2] - window[0]))
             step = 2.0 * nyquist / measured_heat_segment(min(image.shape))
             expected = (-nyquist - step / 2, -nyquist - step / 2, nyquist - step / 2)
-            got = session.heat_bounds
+            got = session.a.view.heat_bounds
             rec.check(
                 near((got[0], got[1], got[2]), expected, 1e-6),
                 f"measured heat bounds {got}, expected {expected}",
@@ -296,14 +321,14 @@ def main(argv: list[str]) -> int:
         ctx.yield_(2)
         wait_heat("analytic")
         ctx.yield_(3)
-        bounds = session.heat_bounds or (0.0, 0.0, 0.0, 0.0)
+        bounds = session.a.view.heat_bounds or (0.0, 0.0, 0.0, 0.0)
         visible = session.state.canvas.bounds()
         rec.check(near(bounds, visible, 1e-3), f"analytic heat bounds {bounds} vs {visible}")
 
     def t_export_image(ctx: Any) -> None:
         target = results_path.with_name("export.png")
-        rec.notes["menu_window"] = session.menu_window
-        ctx.set_ref(f"//{session.menu_window}")
+        rec.notes["menu_window"] = session.probes.menu_window
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Export Image...")
         ctx.yield_(2)
         rec.check(ctx.item_exists("//File path/##path"), "export prompt not shown")
@@ -321,7 +346,7 @@ def main(argv: list[str]) -> int:
 
     def t_export_shader(ctx: Any) -> None:
         target = results_path.with_name("export-page.html")
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Export Shader...")
         ctx.yield_(2)
         ctx.set_ref("//File path")
@@ -340,7 +365,7 @@ def main(argv: list[str]) -> int:
 
     def t_export_texture_set(ctx: Any) -> None:
         directory = results_path.with_name("texture-set")
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Export Texture Set...")
         ctx.yield_(2)
         ctx.set_ref("//File path")
@@ -364,15 +389,19 @@ def main(argv: list[str]) -> int:
         ctx.item_click("Tile")
         ctx.yield_(3)
         rec.check(session.state.flags.tile_preview, "Tile not on")
-        rec.check(len(session.preview_tiles) == 4, f"tiles drawn: {session.preview_tiles}")
+        rec.check(
+            len(session.probes.preview_tiles) == 4, f"tiles drawn: {session.probes.preview_tiles}"
+        )
         rec.check("internal error" not in session.state.status, session.state.status)
         ctx.item_click("Tile")
         ctx.yield_(3)
         rec.check(not session.state.flags.tile_preview, "Tile not off")
-        rec.check(session.preview_tiles == [], f"tiles still drawn: {session.preview_tiles}")
+        rec.check(
+            session.probes.preview_tiles == [], f"tiles still drawn: {session.probes.preview_tiles}"
+        )
 
     def t_seed(ctx: Any) -> None:
-        seed_ref = imgui.test_engine.TestRef(session.widget_ids.get("seed", 0))
+        seed_ref = imgui.test_engine.TestRef(session.probes.widget_ids.get("seed", 0))
         ctx.item_input_value(seed_ref, "4000000000")  # above 2**31: a text field
         ctx.yield_(3)
         rec.check(session.state.spec.seed == 4_000_000_000, f"seed {session.state.spec.seed}")
@@ -401,7 +430,7 @@ def main(argv: list[str]) -> int:
 
         exemplar = write_exemplar()
         before = session.state.spec
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Import from image...")
         ctx.yield_(2)
         rec.check(session.dialog.mode == "import_image", f"dialog {session.dialog.mode}")
@@ -428,18 +457,20 @@ def main(argv: list[str]) -> int:
         ctx.yield_(3)
         rec.check(not flags.heatmap_exemplar, "Exemplar not unticked")
         for _ in range(300):
-            if session.heat_key is not None and session.heat_key[0] == "analytic":
+            if session.a.view.heat_key is not None and session.a.view.heat_key[0] == "analytic":
                 break
             ctx.yield_()
-        rec.check(session.heat_key is not None and session.heat_key[0] == "analytic", "heat")
+        rec.check(
+            session.a.view.heat_key is not None and session.a.view.heat_key[0] == "analytic", "heat"
+        )
         ctx.item_click("//Spectrum/Exemplar")  # on again
         ctx.yield_(3)
         rec.check(flags.heatmap_exemplar, "Exemplar not ticked")
-        key = session.heat_key
+        key = session.a.view.heat_key
         rec.check(key is not None and key[0] == "exemplar", f"heat key {key}")
-        if session.exemplar is not None and session.heat_bounds is not None:
+        if session.exemplar is not None and session.a.view.heat_bounds is not None:
             left, right, bottom, top = display_extent(session.exemplar.fx, session.exemplar.fy)
-            got = session.heat_bounds
+            got = session.a.view.heat_bounds
             rec.check(near(got, (left, bottom, right, top), 1e-9), f"heat bounds {got}")
             size = session.gl.textures["heat"].size
             rec.check(size == (session.exemplar.segment,) * 2, f"heat texture {size}")
@@ -495,9 +526,9 @@ def main(argv: list[str]) -> int:
         output = session.state.spec.output
         rec.check((output.mode, output.profile) == ("phasor", "square"), f"output {output}")
         wait_preview(ctx)
-        shown = session.preview_spec
+        shown = session.a.view.spec
         rec.check(shown == session.state.spec, "preview not of the phasor design")
-        image = session.preview_image
+        image = session.a.view.image
         values = set() if image is None else set(np.unique(image).tolist())
         rec.check(values == {-1.0, 1.0}, f"square preview values {sorted(values)[:6]}")
         ctx.combo_click("output mode/gabor")
@@ -512,7 +543,7 @@ def main(argv: list[str]) -> int:
         ctx.yield_(3)
         rec.check(session.help_open, "F1 did not open Help")
         rec.check(ctx.window_info("//Help").window is not None, "Help window not shown")
-        lines = session.drawn_lines.get("Help", [])
+        lines = session.probes.drawn_lines.get("Help", [])
         for row in SHORTCUTS:  # every key of the table, with what it does
             for chord in row.chords:
                 text = chord_text(chord)
@@ -531,13 +562,13 @@ def main(argv: list[str]) -> int:
         ctx.key_press(imgui.Key.f1)
         ctx.yield_(3)
         rec.check(not session.help_open, "F1 did not close Help")
-        rec.check("Help" not in session.drawn_lines, "Help still drawn")
+        rec.check("Help" not in session.probes.drawn_lines, "Help still drawn")
 
     def wait_b(ctx: Any, frames: int = 400) -> None:
         compare = session.compare
         for _ in range(frames):
             view = compare.view
-            if view.key is not None and view.key[0] == compare.held and view.requested is None:
+            if view.key is not None and view.key[0] == compare.held and compare.requested is None:
                 if view.key[1] == session.state.shown_window and view.fidelity is not None:
                     return
             ctx.yield_()
@@ -566,7 +597,7 @@ def main(argv: list[str]) -> int:
         if held is None:
             return
         # Edit A: region 1's F max. B stays as held.
-        ref = imgui.test_engine.TestRef(session.widget_ids.get("fmax0", 0))
+        ref = imgui.test_engine.TestRef(session.probes.widget_ids.get("fmax0", 0))
         f_min, f_max = held.regions[0].frequency
         ctx.item_input_value(ref, f_max + 12.0)
         ctx.yield_(2)
@@ -576,7 +607,10 @@ def main(argv: list[str]) -> int:
         ctx.key_press(imgui.Key.backslash)
         ctx.yield_(3)
         rec.check(compare.mode == "b", f"backslash: mode {compare.mode}")
-        rec.check(session.preview_texture_drawn == "preview_b", session.preview_texture_drawn)
+        rec.check(
+            session.probes.preview_texture_drawn == "preview_b",
+            session.probes.preview_texture_drawn,
+        )
         wait_b(ctx)
         ctx.yield_(2)
         tex_a, tex_b = session.gl.textures.get("preview"), session.gl.textures.get("preview_b")
@@ -624,9 +658,10 @@ def main(argv: list[str]) -> int:
             ctx.yield_()
         rec.check(compare.view.heat_bounds is not None, "no heat map of B")
         rec.check(
-            session.preview_texture_drawn == "preview|preview_b", session.preview_texture_drawn
+            session.probes.preview_texture_drawn == "preview|preview_b",
+            session.probes.preview_texture_drawn,
         )
-        lines = session.drawn_lines.get("Compare", [])
+        lines = session.probes.drawn_lines.get("Compare", [])
         want = f"region 1 changed: frequency [{f_min:.4g}, {f_max:.4g}] -> "
         rec.check(any(line.startswith(want) for line in lines), f"Compare lines {lines}")
         rec.check(any(line.startswith("fidelity") and "B 0." in line for line in lines), "B fid")
@@ -635,8 +670,8 @@ def main(argv: list[str]) -> int:
         rec.check(
             ctx.window_info("//Preview").window.scroll.x == 0.0, "the Preview panel is scrolled"
         )
-        x = session.preview_split_x
-        rect = session.preview_rect
+        x = session.probes.preview_split_x
+        rect = session.probes.preview_rect
         rec.check(x is not None and rect is not None, "no split line")
         if x is not None and rect is not None:
             before_split = compare.split
@@ -655,8 +690,8 @@ def main(argv: list[str]) -> int:
         ctx.capture_reset()
         ctx.capture_set_filename(str(results_path.with_name("e2e-compare.png")))
         rec.check(bool(ctx.capture_screenshot(0)), "capture_screenshot failed")
-        rec.notes["compare_preview_rect"] = list(session.preview_rect or ())
-        rec.notes["compare_split_x"] = session.preview_split_x
+        rec.notes["compare_preview_rect"] = list(session.probes.preview_rect or ())
+        rec.notes["compare_split_x"] = session.probes.preview_split_x
         ctx.item_click("//Compare/Release B")
         ctx.yield_(2)
         rec.check(compare.held is None and compare.mode == "a", "Release B")
@@ -723,7 +758,7 @@ def main(argv: list[str]) -> int:
 
     def t_browser_save_overwrite(ctx: Any) -> None:
         target = specs_dir / "variant.json"
-        seed_ref = imgui.test_engine.TestRef(session.widget_ids.get("seed", 0))
+        seed_ref = imgui.test_engine.TestRef(session.probes.widget_ids.get("seed", 0))
         ctx.item_input_value(seed_ref, "777")
         ctx.yield_(3)
         rec.check(session.state.spec.seed == 777, f"seed {session.state.spec.seed}")
@@ -753,7 +788,9 @@ def main(argv: list[str]) -> int:
         rec.check(load_spec(target).seed == 777, "Replace did not write the design")
         rec.check(not session.state.dirty, "still unsaved after Replace")
         rec.check(session.state.status == f"saved {target}", f"status {session.state.status!r}")
-        rec.check(session.status_kind == "done", f"status kind {session.status_kind}")
+        rec.check(
+            session.state.status_bar.kind == "done", f"status kind {session.state.status_bar.kind}"
+        )
         ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.mod_shift | imgui.Key.s)
         ctx.yield_(3)
         ctx.item_input_value("//File path/##path", "copy")  # a new name: no question
@@ -768,7 +805,7 @@ def main(argv: list[str]) -> int:
         from designer.api import render
         from designer.imageio import read_image
 
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Export Image...")
         ctx.yield_(3)
         b = browser()
@@ -851,7 +888,7 @@ def main(argv: list[str]) -> int:
         (workdir / "dropped.json").unlink()  # greyed out from now on (and after the restart)
         rec.notes["recent"] = [r.path for r in read_recent()]
         rec.notes["recent_exists"] = [r.exists for r in read_recent()]
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Recent/variant.json##recent2")
         ctx.yield_(3)
         rec.check(session.state.path == expected[2], f"Recent did not open: {session.state.path}")
@@ -926,7 +963,7 @@ def main(argv: list[str]) -> int:
         rec.notes["recent"] = [r.path for r in read_recent()]
         rec.notes["recent_exists"] = [r.exists for r in read_recent()]
         rec.check(bool(rec.notes["recent"]), "no recent files after the restart")
-        ctx.set_ref(f"//{session.menu_window}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
         ctx.menu_click("File/Recent")  # opens the submenu
         ctx.yield_(3)
         first = Path(rec.notes["recent"][0]).name if rec.notes["recent"] else ""
@@ -938,8 +975,295 @@ def main(argv: list[str]) -> int:
         ctx.key_press(imgui.Key.escape)
         ctx.yield_(2)
 
+    def t_tile_split(ctx: Any) -> None:
+        compare = session.compare
+        wait_preview(ctx)
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.b)  # Hold as B
+        ctx.yield_(2)
+        held = compare.held
+        rec.check(held is not None, "Hold as B did not hold the design")
+        if held is None:
+            return
+        ref = imgui.test_engine.TestRef(session.probes.widget_ids.get("fmax0", 0))
+        ctx.item_input_value(ref, held.regions[0].frequency[1] + 12.0)  # A differs from B
+        ctx.yield_(2)
+        ctx.set_ref("//Preview")
+        ctx.item_click("Tile")
+        ctx.yield_(3)
+        wait_preview(ctx)
+        wait_b(ctx)
+        ctx.key_press(imgui.Key.y)  # A | B split
+        ctx.yield_(3)
+        rec.check(compare.mode == "split", f"Y: mode {compare.mode}")
+        rec.check(
+            len(session.probes.preview_tiles) == 4, f"tiles drawn: {session.probes.preview_tiles}"
+        )
+        rec.check(
+            session.probes.preview_texture_drawn == "preview|preview_b",
+            f"Tile + split drew {session.probes.preview_texture_drawn!r} (B's half must show B)",
+        )
+        rec.check(session.probes.preview_split_x is not None, "no split line over the tiles")
+        ctx.capture_reset()
+        ctx.capture_set_filename(str(results_path.with_name("e2e-tile-split.png")))
+        rec.check(bool(ctx.capture_screenshot(0)), "capture_screenshot failed")
+        check_split_pixels(ctx, "tile-split-pixels")  # B's copies show B's pixels, A's A's
+        ctx.key_press(imgui.Key.backslash)  # B alone, tiled
+        ctx.yield_(3)
+        rec.check(
+            session.probes.preview_texture_drawn == "preview_b",
+            session.probes.preview_texture_drawn,
+        )
+        ctx.item_click("//Compare/Release B")
+        ctx.item_click("//Preview/Tile")
+        ctx.yield_(2)
+        rec.check("internal error" not in session.state.status, session.state.status)
+
+    def t_quit_question(ctx: Any) -> None:
+        state = session.state
+        rec.check(state.dirty, "the design should be unsaved here (tile_split edited it)")
+        spec = state.spec
+        ctx.set_ref(f"//{session.probes.menu_window}")
+        ctx.menu_click("File/Quit")
+        ctx.yield_(3)
+        rec.check(ctx.item_exists("//Unsaved changes/Cancel"), "File > Quit did not ask")
+        rec.check(not hello_imgui.get_runner_params().app_shall_exit, "File > Quit exited")
+        ctx.item_click("//Unsaved changes/Cancel")
+        ctx.yield_(3)
+        rec.check(not imgui.is_popup_open("Unsaved changes"), "Cancel left the question open")
+        rec.check(state.spec == spec and state.dirty, "Cancel changed the design")
+        # The window's close button: hello_imgui asks callbacks.confirm_exit first.
+        rec.check(params.callbacks.confirm_exit() is False, "the close button would exit")
+        ctx.yield_(3)
+        rec.check(ctx.item_exists("//Unsaved changes/Discard"), "the close button did not ask")
+        ctx.item_click("//Unsaved changes/Cancel")
+        ctx.yield_(3)
+        rec.check(not hello_imgui.get_runner_params().app_shall_exit, "Cancel exited")
+
+    def t_file_action_row(ctx: Any) -> None:
+        folder = results_path.with_name("notes")
+        folder.mkdir(exist_ok=True)
+        (folder / "old.txt").write_text("")
+        (folder / "design.json").write_text("{}")
+        ctx.set_ref(f"//{session.probes.menu_window}")
+        ctx.menu_click("File/Export Notes...")
+        ctx.yield_(3)
+        rec.check(session.dialog.mode == "export_notes", f"dialog {session.dialog.mode!r}")
+        opened = session.dialog.browser
+        rec.check(opened is not None and opened.name == "notes.txt", "the row's default name")
+        if opened is not None:
+            opened.navigate(folder)
+            ctx.yield_(2)
+            listed = [e.name for e in opened.entries]
+            rec.check(listed == ["old.txt"], f"the browser lists {listed}, not the row's type")
+        ctx.item_input_value("//File path/##path", str(folder / "mine"))
+        ctx.yield_(3)
+        rec.check(notes_written == [str(folder / "mine.txt")], f"written {notes_written}")
+        rec.check("exported notes" in session.state.status, session.state.status)
+
+    # -- what the house run checks on screen: the browser's drawn rows, the split's pixels ----
+
+    def drawn_rows(ctx: Any) -> list[tuple[str, bool]]:
+        """The rows the browser drew in the last frame, top to bottom: each row's label as the
+        test engine finds it in the list (``[folder]`` or the file's name), and whether it is
+        enabled (not greyed). A label in ``entries`` that imgui did not draw is left out."""
+        opened = session.dialog.browser
+        if opened is None:
+            return []
+        found: list[tuple[float, str, bool]] = []
+        no_error = imgui.test_engine.TestOpFlags_.no_error
+        for index, entry in enumerate(opened.entries):
+            label = f"[{entry.name}]" if entry.is_dir else entry.name
+            info = ctx.item_info(f"//File path/**/{label}##row{index}", no_error)
+            if info is None or not info.id_:
+                continue
+            enabled = not (int(info.item_flags) & int(imgui.ItemFlags_.disabled))
+            found.append((info.rect_full.min.y, label, enabled))
+        rec.check(
+            len(found) == len(session.browser.rows),
+            f"{len(session.browser.rows)} rows drawn, {len(found)} found by their labels",
+        )
+        return [(label, enabled) for _, label, enabled in sorted(found)]
+
+    def t_browser_rows(ctx: Any) -> None:
+        folder = results_path.with_name("rows")
+        for sub in ("zeta", "Alpha"):
+            (folder / sub).mkdir(parents=True, exist_ok=True)
+        for name in ("b.json", "A.json", "c.json"):
+            (folder / name).write_text("{}")
+        (folder / "photo.png").write_bytes(b"")
+        folders = [("[Alpha]", True), ("[zeta]", True)]
+        specs = [("A.json", True), ("b.json", True), ("c.json", True)]
+        # File > Open: the folders, then the spec files, each by name (case-insensitive).
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.o)
+        ctx.yield_(3)
+        ctx.item_input_value("//File path/##path", str(folder))  # an existing folder opens
+        ctx.yield_(3)
+        opened = session.dialog.browser
+        rec.check(opened is not None and opened.folder == folder, f"not in {folder}")
+        rows = drawn_rows(ctx)
+        rec.notes["browser_rows_open"] = rows
+        rec.check(rows == folders + specs, f"Open drew {rows}")
+        ctx.item_click("//File path/Cancel")
+        ctx.yield_(2)
+        # Export Texture Set picks a folder: on *All files* the files are drawn greyed ...
+        ctx.set_ref(f"//{session.probes.menu_window}")
+        ctx.menu_click("File/Export Texture Set...")
+        ctx.yield_(3)
+        opened = session.dialog.browser
+        if opened is None:
+            rec.check(False, "Export Texture Set opened no browser")
+            return
+        rec.check(opened.show_all, "the folder picker did not open on All files")
+        opened.navigate(folder)
+        ctx.yield_(3)
+        rows = drawn_rows(ctx)
+        rec.notes["browser_rows_texture_set_all"] = rows
+        greyed = [("A.json", False), ("b.json", False), ("c.json", False), ("photo.png", False)]
+        rec.check(rows == folders + greyed, f"Export Texture Set (All files) drew {rows}")
+        # ... and its own type, *Folders*, draws the folders alone.
+        ctx.item_click("//File path/type")
+        ctx.yield_(2)
+        ctx.item_click("//##Combo_00/$$0/Folders")  # the combo popup; imgui.combo pushes the index
+        ctx.yield_(3)
+        rec.check(not opened.show_all, "the type combo did not pick Folders")
+        rows = drawn_rows(ctx)
+        rec.notes["browser_rows_texture_set_folders"] = rows
+        rec.check(rows == folders, f"Export Texture Set (Folders) drew {rows}")
+        ctx.item_click("//File path/Cancel")
+        ctx.yield_(2)
+
+    SPLIT_OWN_TOLERANCE = 2.0
+    """Mean |screen - expected| (levels of 255, over R, G, B) allowed between a side of the
+    split and the design it shows (the bilinear sampling of llvmpipe against numpy's)."""
+    SPLIT_OTHER_MARGIN = 15.0
+    """The least mean |screen - other design| a side must have (the designs differ)."""
+
+    def colormapped(ctx: Any, spec: Any, size: int, window: Any, filtered: bool) -> Any:
+        """``spec`` rendered over ``window`` as the preview does, colormapped: (size, size, 3)
+        float64, rows top to bottom."""
+        import numpy as np
+
+        from designer.colormap import apply_colormap
+        from designer.gui.preview import rgba8
+
+        if session.gl.gpu is not None:
+            gpu = session.gl.gpu
+            image = on_gl_thread(
+                ctx, lambda: gpu.render(spec, size, size, window, antialias=filtered)
+            )
+        else:
+            from designer.api import render
+
+            image = render(spec, size, size, window, backend="cpu", antialias=filtered)
+        stops, span = spec.colormap.resolved_stops(), spec.output.display_span
+        rgba = np.frombuffer(rgba8(apply_colormap(np.asarray(image), stops, span)), np.uint8)
+        return rgba.reshape(size, size, 4)[..., :3].astype(np.float64)
+
+    def sampled(image: Any, square: tuple[float, float, float, float], xs: Any, ys: Any) -> Any:
+        """What a GL_LINEAR texture of ``image`` drawn over screen ``square`` (uv 0..1) shows at
+        the screen pixels ``xs`` x ``ys`` (their centres; edges clamped)."""
+        import numpy as np
+
+        x0, y0, x1, y1 = square
+        height, width = image.shape[:2]
+        sx = np.clip((xs + 0.5 - x0) / (x1 - x0) * width - 0.5, 0, width - 1)
+        sy = np.clip((ys + 0.5 - y0) / (y1 - y0) * height - 0.5, 0, height - 1)
+        ix = np.minimum(np.floor(sx).astype(int), width - 2)
+        iy = np.minimum(np.floor(sy).astype(int), height - 2)
+        fx, fy = (sx - ix)[None, :, None], (sy - iy)[:, None, None]
+        top = image[iy][:, ix] * (1 - fx) + image[iy][:, ix + 1] * fx
+        bottom = image[iy + 1][:, ix] * (1 - fx) + image[iy + 1][:, ix + 1] * fx
+        return top * (1 - fy) + bottom * fy
+
+    def check_split_pixels(ctx: Any, name: str) -> None:
+        """Screenshot the preview in the A | B split and check, square by square (one, or the
+        four copies of *Tile*), that left of the split line the screen shows A's own render
+        and right of it B's (each colormapped, sampled as the texture is drawn), within
+        :data:`SPLIT_OWN_TOLERANCE`, and each side at least :data:`SPLIT_OTHER_MARGIN` away
+        from the other design."""
+        import numpy as np
+        from PIL import Image
+
+        compare = session.compare
+        held, spec = compare.held, session.state.spec
+        window = session.state.shown_window
+        rect, split_x = session.probes.preview_rect, session.probes.preview_split_x
+        scale = hello_imgui.final_app_window_screenshot_framebuffer_scale()
+        if held is None or rect is None or split_x is None or compare.view.window != window:
+            rec.check(False, f"no split to check: B window {compare.view.window} vs {window}")
+            return
+        rec.check(scale == 1.0, f"framebuffer scale {scale}")
+        tex_a, tex_b = session.gl.textures["preview"], session.gl.textures["preview_b"]
+        expected = {
+            "a": colormapped(ctx, spec, tex_a.size[0], window, session.a.view.filter is not None),
+            "b": colormapped(ctx, held, tex_b.size[0], window, compare.view.filter is not None),
+        }
+        io = imgui.get_io()
+        ctx.mouse_move_to_pos(imgui.ImVec2(8.0, io.display_size.y - 4.0))  # no tooltip over it
+        ctx.yield_(3)
+        path = results_path.with_name(f"e2e-{name}.png")
+        ctx.capture_reset()
+        ctx.capture_set_filename(str(path))
+        rec.check(bool(ctx.capture_screenshot(0)), "capture_screenshot failed")
+        screen = np.asarray(Image.open(path).convert("RGB"), dtype=np.float64)
+        x, y, side, _ = rect
+        squares = session.probes.preview_tiles or [(x, y, x + side, y + side)]
+        label_bottom = y + 28  # the "A" and "B" labels along the top
+        figures: dict[str, list[float]] = {"a_own": [], "a_other": [], "b_own": [], "b_other": []}
+        for square in squares:
+            x0, y0, x1, y1 = square
+            ys = np.arange(int(np.ceil(max(y0 + 2, label_bottom))), int(y1 - 2))
+            parts = {
+                "a": np.arange(int(np.ceil(x0 + 2)), int(min(x1 - 2, split_x - 3))),
+                "b": np.arange(int(np.ceil(max(x0 + 2, split_x + 3))), int(x1 - 2)),
+            }
+            for shown, xs in parts.items():
+                if len(xs) < 8 or len(ys) < 8:
+                    continue
+                other = "b" if shown == "a" else "a"
+                pixels = screen[ys][:, xs]
+                own = float(np.abs(pixels - sampled(expected[shown], square, xs, ys)).mean())
+                far = float(np.abs(pixels - sampled(expected[other], square, xs, ys)).mean())
+                figures[f"{shown}_own"].append(round(own, 2))
+                figures[f"{shown}_other"].append(round(far, 2))
+                rec.check(own <= SPLIT_OWN_TOLERANCE, f"{shown}'s side of {square}: {own:.1f}")
+                rec.check(far >= SPLIT_OTHER_MARGIN, f"{shown}'s side shows {other}: {far:.1f}")
+        rec.notes[f"{name}_pixels"] = figures
+        rec.check(bool(figures["a_own"]) and bool(figures["b_own"]), f"sides checked {figures}")
+
+    def t_split_pixels(ctx: Any) -> None:
+        compare = session.compare
+        wait_preview(ctx)
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.b)  # Hold as B
+        ctx.yield_(2)
+        held = compare.held
+        rec.check(held is not None, "Hold as B did not hold the design")
+        if held is None:
+            return
+        seed_ref = imgui.test_engine.TestRef(session.probes.widget_ids.get("seed", 0))
+        ctx.item_input_value(seed_ref, str(held.seed + 1))  # A: another seed, the same window
+        ctx.yield_(3)
+        rec.check(session.state.spec.seed == held.seed + 1, f"seed {session.state.spec.seed}")
+        wait_preview(ctx)
+        wait_b(ctx)
+        ctx.key_press(imgui.Key.y)  # A | B split
+        ctx.yield_(3)
+        rec.check(compare.mode == "split", f"Y: mode {compare.mode}")
+        check_split_pixels(ctx, "split-pixels")
+        ctx.item_click("//Compare/Release B")
+        ctx.yield_(2)
+        rec.check(compare.held is None, "Release B")
+
     if mode == "recovery":
         tests = [("recovery", t_recovery), ("recent_after_restart", t_recent_after_restart)]
+    elif mode == "house":
+        tests = [
+            ("file_action_row", t_file_action_row),
+            ("browser_rows", t_browser_rows),
+            ("split_pixels", t_split_pixels),
+            ("tile_split", t_tile_split),
+            ("quit_question", t_quit_question),
+        ]
 
     only = os.environ.get("E2E_ONLY")
     if only:
@@ -990,7 +1314,7 @@ def main(argv: list[str]) -> int:
         "failures": rec.failures,
         "errors": rec.errors,
         "notes": rec.notes,
-        "frames": session.frame,
+        "frames": session.metrics.frame,
         "screenshot": str(screenshot_path),
         "gpu_note": session.gl.gpu_note,
     }
