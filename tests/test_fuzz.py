@@ -92,6 +92,29 @@ def test_an_unknown_field_whose_name_holds_a_newline_is_refused_in_one_line(
     assert f"{path}: view.'a\\nb': unknown field; allowed fields: " in "\n".join(lines)
 
 
+def test_a_spec_over_256_kib_is_refused_before_decoding(tmp_path: Path) -> None:
+    # bench/fuzz.py --kind spec --seed 404 (spec-01, a hang): a preset whose frequency became
+    # copies of a list nested 50 deep, 952682 bytes, took 4.9 s to check (decode, the
+    # depth walk, the migration's deep copy). A spec is a few kilobytes.
+    from designer.spec import SpecError, load_spec, parse_spec
+    from designer.spec.document import MAX_SPEC_SIZE
+
+    preset = json.loads((ROOT / "presets" / "stripes.json").read_text(encoding="utf-8"))
+    nested: Any = [20.0, 20.0]
+    for _ in range(50):
+        nested = [nested]
+    preset["regions"][0]["frequency"] = [nested] * 3000  # 343 KB
+    text = json.dumps(preset)
+    path = tmp_path / "spec-01.json"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(SpecError) as caught:
+        load_spec(path)
+    message = f"{path}: spec is {len(text)} bytes; allowed: at most {MAX_SPEC_SIZE}"
+    assert _refusal(caught.value, path) == message
+    with pytest.raises(SpecError, match=f"<spec>: spec is {len(text)} characters; allowed"):
+        parse_spec(text)
+
+
 # --------------------------------------------------------------------------------------------
 # Exemplar images (designer.fit.load_exemplar, designer.imageio.read_image)
 

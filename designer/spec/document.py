@@ -47,7 +47,20 @@ def _json_type(value: object) -> str:
     return f"a {type(value).__name__}"
 
 
+MAX_SPEC_SIZE = 1 << 18
+"""Longest spec text read, characters (bytes for a file): 256 KiB. A spec is a few kilobytes
+(16 regions, a colormap, a description); a hostile megabyte of nested lists took seconds to
+check."""
+
+
+def _check_size(size: int, source: str, unit: str) -> None:
+    if size > MAX_SPEC_SIZE:
+        message = f"spec is {size} {unit}; allowed: at most {MAX_SPEC_SIZE}"
+        raise SpecError(source, [SpecProblem("", None, message)])
+
+
 def _decode(text: str, source: str) -> Any:
+    _check_size(len(text), source, "characters")
     try:
         return jsontext.loads(text, object_pairs_hook=_unique_keys)
     except (json.JSONDecodeError, jsontext.JSONLimitError) as exc:
@@ -112,8 +125,9 @@ def parse_spec(data: Mapping[str, Any] | str, source: str = "<spec>") -> NoiseSp
     Raises
     ------
     SpecError
-        Invalid JSON, a top level that is not an object, an unsupported version, or any
-        validation problem (all of them, in ``problems``).
+        Invalid JSON, text longer than :data:`MAX_SPEC_SIZE` characters, a top level that is
+        not an object, an unsupported version, or any validation problem (all of them, in
+        ``problems``).
     """
     raw: object = _decode(data, source) if isinstance(data, str) else data
     if isinstance(raw, Mapping) and not isinstance(raw, dict):
@@ -136,7 +150,8 @@ def load_spec(path: str | os.PathLike[str]) -> NoiseSpec:
     Raises
     ------
     SpecError
-        The file cannot be read, is not UTF-8, is not valid JSON, or is not a valid spec.
+        The file cannot be read, is larger than :data:`MAX_SPEC_SIZE` bytes, is not UTF-8,
+        is not valid JSON, or is not a valid spec.
     """
     source = os.fspath(path)
     try:
@@ -144,6 +159,7 @@ def load_spec(path: str | os.PathLike[str]) -> NoiseSpec:
     except OSError as exc:
         reason = exc.strerror or str(exc)
         raise SpecError(source, [SpecProblem("", None, f"cannot read file: {reason}")]) from exc
+    _check_size(len(data), source, "bytes")
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
