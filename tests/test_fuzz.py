@@ -314,3 +314,21 @@ def test_a_recovery_file_with_a_bad_timestamp_is_read_as_of_unknown_age(
     recovery = files.read_recovery()
     assert recovery is not None and recovery.written_at == 0.0
     assert files.find_recovery(str(ROOT / "presets" / "default.json")) is None  # stale
+
+
+def test_a_huge_state_file_is_ignored_unread(tmp_path: Path) -> None:
+    # fuzz state, seed 901 (bench/fuzz.py --kind state --cases 10000): a browser.json of
+    # 524 MB (deep nesting, pretty-printed) kept the reader past the 2 s bound: reading,
+    # decoding and scanning it all. Now anything over MAX_STATE_FILE_SIZE is damaged, unread.
+    from designer.gui import files
+
+    path = tmp_path / "browser.json"
+    valid = b'{"format": "gabor-designer-browser", "folders": []}'
+    path.write_bytes(valid + b" " * (files.MAX_STATE_FILE_SIZE + 1 - len(valid)))  # valid JSON
+    assert files.read_state_file(path, "gabor-designer-browser") is None
+    small = tmp_path / "ok.json"
+    small.write_text('{"format": "gabor-designer-browser", "folders": []}', encoding="utf-8")
+    assert files.read_state_file(small, "gabor-designer-browser") == {
+        "format": "gabor-designer-browser",
+        "folders": [],
+    }

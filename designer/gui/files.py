@@ -32,6 +32,7 @@ from designer.resources import presets_folder
 from designer.spec import NoiseSpec, SpecError, load_spec, parse_spec, spec_to_dict
 
 __all__ = [
+    "MAX_STATE_FILE_SIZE",
     "RECOVERY_FORMAT",
     "STATE_DIR_ENV",
     "Autosaver",
@@ -87,12 +88,22 @@ def write_state_file(path: Path, file_format: str, fields: dict[str, Any]) -> No
     write_text(path, json.dumps(envelope, indent=2) + "\n")
 
 
+MAX_STATE_FILE_SIZE = 8 << 20
+"""Bytes of a state file read at most (8 MiB; ours are a few KiB, the recovery file at most a
+spec of ``MAX_SPEC_SIZE``): a longer one is damaged and ignored unread, so a huge file cannot
+stall the GUI's start (the fuzzer's case: a 500 MB browser.json)."""
+
+
 def read_state_file(path: Path, file_format: str) -> dict[str, Any] | None:
     """The envelope :func:`write_state_file` wrote at ``path``, or None when it is missing,
-    unreadable, not JSON or not of ``file_format`` (a damaged state file is ours, not the
-    user's problem: it is ignored)."""
+    unreadable, longer than :data:`MAX_STATE_FILE_SIZE`, not JSON or not of ``file_format``
+    (a damaged state file is ours, not the user's problem: it is ignored)."""
     try:
-        envelope = jsontext.loads(path.read_text(encoding="utf-8"))
+        with path.open("rb") as handle:
+            data = handle.read(MAX_STATE_FILE_SIZE + 1)
+        if len(data) > MAX_STATE_FILE_SIZE:
+            return None
+        envelope = jsontext.loads(data.decode("utf-8"))
     except (OSError, ValueError):
         return None
     if not isinstance(envelope, dict) or envelope.get("format") != file_format:
