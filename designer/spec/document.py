@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import os
-import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -75,30 +74,41 @@ def _decode(text: str, source: str) -> Any:
         raise SpecError(source, [problem]) from exc
 
 
-def _too_deep(raw: object, max_depth: int) -> str | None:
-    """The path of the first container nested deeper than ``max_depth`` (no recursion)."""
-    stack: list[tuple[object, str, int]] = [(raw, "", 1)]
+def _nests_deeper(value: object, max_depth: int) -> bool:
+    """Whether ``value`` holds containers nested more than ``max_depth`` deep (no recursion,
+    no paths built: it runs on every :func:`replace`, so on every GUI edit)."""
+    stack: list[tuple[object, int]] = [(value, 1)]
     while stack:
-        value, path, depth = stack.pop()
-        if isinstance(value, dict):
-            items = [(f"{path}.{key}" if path else str(key), item) for key, item in value.items()]
-        elif isinstance(value, list | tuple):
-            items = [(f"{path}[{index}]", item) for index, item in enumerate(value)]
+        item, depth = stack.pop()
+        if isinstance(item, dict):
+            children: Any = item.values()
+        elif isinstance(item, list | tuple):
+            children = item
         else:
             continue
         if depth > max_depth:
-            return path
-        stack.extend((item, item_path, depth + 1) for item_path, item in items)
+            return True
+        stack.extend((child, depth + 1) for child in children)
+    return False
+
+
+def _too_deep(raw: dict[Any, Any], max_depth: int) -> str | None:
+    """The top-level field under which containers nest deeper than ``max_depth`` (the top
+    level counting as 1), the last such field when several do; None if none."""
+    for key, value in reversed(list(raw.items())):
+        if _nests_deeper(value, max_depth - 1):
+            return str(key)
     return None
 
 
-def _validate(raw: object, source: str) -> NoiseSpec:
+def _validate(raw: object, source: str, decoded: bool = False) -> NoiseSpec:
+    """Migrate and validate ``raw``; ``decoded``: it came from :func:`_decode`, whose text
+    scan has bounded its nesting already (:mod:`designer.jsontext`)."""
     if not isinstance(raw, dict):
         message = f"top level is {_json_type(raw)}; expected a JSON object"
         raise SpecError(source, [SpecProblem("", raw, message)])
-    deep = _too_deep(raw, jsontext.MAX_DEPTH)
-    if deep is not None:
-        field = re.split(r"[.\[]", deep, maxsplit=1)[0]  # the top-level field it is under
+    field = None if decoded else _too_deep(raw, jsontext.MAX_DEPTH)
+    if field is not None:
         message = (
             f"nested deeper than {jsontext.MAX_DEPTH} levels "
             f"(allowed: at most {jsontext.MAX_DEPTH})"
@@ -129,9 +139,9 @@ def parse_spec(data: Mapping[str, Any] | str, source: str = "<spec>") -> NoiseSp
         not an object, an unsupported version, or any validation problem (all of them, in
         ``problems``).
     """
-    raw: object = _decode(data, source) if isinstance(data, str) else data
-    if isinstance(raw, Mapping) and not isinstance(raw, dict):
-        raw = dict(raw)
+    if isinstance(data, str):
+        return _validate(_decode(data, source), source, decoded=True)
+    raw: object = dict(data) if isinstance(data, Mapping) and not isinstance(data, dict) else data
     return _validate(raw, source)
 
 
@@ -165,7 +175,7 @@ def load_spec(path: str | os.PathLike[str]) -> NoiseSpec:
     except UnicodeDecodeError as exc:
         message = f"not UTF-8 text: byte 0x{data[exc.start]:02x} at offset {exc.start}"
         raise SpecError(source, [SpecProblem("", None, message)]) from exc
-    return _validate(_decode(text, source), source)
+    return _validate(_decode(text, source), source, decoded=True)
 
 
 # --------------------------------------------------------------------------------------------
