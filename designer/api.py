@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .animation import check_time
 from .params import SampleGrid, check_image_size, check_window, noise_params
 from .phasor import check_channels
 from .reference import evaluate_points, render_slice
@@ -40,11 +41,12 @@ def render_cpu(
     window: ArrayLike | None = None,
     antialias: bool = False,
     channels: Sequence[str] | None = None,
+    time: float | None = None,
 ) -> NDArray[np.float32]:
     """Render with the numpy reference (see :func:`render`)."""
     check_image_size(width, height)
     names = None if channels is None else check_channels(channels)
-    grid = SampleGrid.of(spec, width, height, window, antialias)
+    grid = SampleGrid.of(spec, width, height, window, antialias, time=time)
     return render_slice(
         grid.params, grid.x_centers, grid.y_centers, grid.depth, grid.pixel_filter, channels=names
     )
@@ -90,6 +92,7 @@ def render(
     backend: Backend = "auto",
     antialias: bool = False,
     channels: Sequence[str] | None = None,
+    time: float | None = None,
 ) -> NDArray[np.float32]:
     """Render unit-variance noise ``n`` (or a phasor output) on a W x H pixel grid.
 
@@ -114,6 +117,10 @@ def render(
         Any of ``"value"``, ``"phase"``, ``"intensity"`` (:mod:`designer.phasor`), in the
         order wanted: the value (below), ``arg Z / (2 pi) + 0.5`` in [0, 1] and ``|Z| /
         sigma``, all from one render. Default: the value alone, shape (H, W).
+    time : float, optional
+        The frame of an animated spec (``spec.animation``, version 4), seconds: each kernel's
+        phase advances by ``2 pi nu_i t`` and the noise drifts by ``drift t``. Default 0,
+        the still noise bit for bit (a spec without animation is the same at every time).
 
     Returns
     -------
@@ -124,8 +131,10 @@ def render(
     """
     check_image_size(width, height)
     names = None if channels is None else check_channels(channels)
+    if time is not None:
+        time = check_time(time)
     if backend == "cpu":
-        return render_cpu(spec, width, height, window, antialias, names)
+        return render_cpu(spec, width, height, window, antialias, names, time)
     if backend not in ("gpu", "auto"):
         raise ValueError(f"backend: {backend!r} is not allowed; expected 'auto', 'gpu' or 'cpu'")
     try:
@@ -137,9 +146,15 @@ def render(
         if not _fallback_warned:
             _fallback_warned = True
             warnings.warn(f"{error}; using the CPU reference", RuntimeWarning, stacklevel=2)
-        return render_cpu(spec, width, height, window, antialias, names)
+        return render_cpu(spec, width, height, window, antialias, names, time)
     result: NDArray[np.float32] = renderer.render(
-        spec, width, height, check_window(spec, window), antialias=antialias, channels=names
+        spec,
+        width,
+        height,
+        check_window(spec, window),
+        antialias=antialias,
+        channels=names,
+        time=time,
     )
     return result
 
@@ -149,6 +164,7 @@ def evaluate(
     points: ArrayLike,
     normals: ArrayLike | None = None,
     channels: Sequence[str] | None = None,
+    time: float | None = None,
 ) -> NDArray[np.float32]:
     """Evaluate unit-variance noise (or a phasor output) at arbitrary points (numpy reference).
 
@@ -162,6 +178,9 @@ def evaluate(
         Surface noise only: the surface normal at each point (default +z, the plane).
     channels : sequence of str, optional
         As for :func:`render`; default the value alone.
+    time : float, optional
+        As for :func:`render`: the frame of an animated spec, seconds (default 0). The drift
+        moves x and y (solid and surface points keep their z).
 
     Returns
     -------
@@ -169,7 +188,7 @@ def evaluate(
         The value: ``n``, or ``profile(arg Z)`` for ``spec.output.mode == "phasor"``.
     """
     names = None if channels is None else check_channels(channels)
-    params = noise_params(spec)
+    params = noise_params(spec).at_time(time)
     array = np.asarray(points, dtype=np.float64)
     if array.ndim != 2 or array.shape[1] not in (2, 3):
         raise ValueError(f"points: expected shape (N, 2) or (N, 3), got {array.shape}")

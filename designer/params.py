@@ -6,6 +6,7 @@ rounded to float32 where the GPU needs the same bits. See ``docs/ALGORITHM.md``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -13,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .animation import Motion, check_time, motion_of
 from .normalization import kernel_radius, noise_sigma
 
 if TYPE_CHECKING:
@@ -153,6 +155,10 @@ class NoiseParams:
         Mode "phasor" of ``spec.output``: the profile (``"sine"``, ``"square"``,
         ``"triangle"``, ``"sawtooth"``) applied to ``arg Z``, the output value; None for mode
         "gabor" (the value is ``n``). See :mod:`designer.phasor`.
+    motion : Motion or None
+        The spec's ``animation`` (version 4; :mod:`designer.animation`), None when still.
+    time : float
+        The frame evaluated, seconds (0: the still noise, bit for bit); see :meth:`at_time`.
     """
 
     dims: int
@@ -172,6 +178,26 @@ class NoiseParams:
     period: tuple[float, float] | None = None
     cell_scale: tuple[float, float] = (1.0, 1.0)
     output_profile: str | None = None
+    motion: Motion | None = None
+    time: float = 0.0
+
+    def at_time(self, time: float | None) -> NoiseParams:
+        """These parameters at another frame time.
+
+        Parameters
+        ----------
+        time : float or None
+            Seconds (finite); None keeps the current time.
+
+        Returns
+        -------
+        NoiseParams
+            ``self`` when the time is unchanged, else a copy with ``time`` replaced.
+        """
+        if time is None:
+            return self
+        value = check_time(time)
+        return self if value == self.time else dataclasses.replace(self, time=value)
 
     @property
     def draws_per_impulse(self) -> int:
@@ -300,6 +326,7 @@ def noise_params(spec: NoiseSpec, *, periodic: bool | None = None) -> NoiseParam
         period=period,
         cell_scale=cell_scale,
         output_profile=_output_profile(spec),
+        motion=motion_of(spec, period),
     )
 
 
@@ -633,6 +660,7 @@ class SampleGrid:
         window: ArrayLike | None = None,
         antialias: bool = False,
         params: NoiseParams | None = None,
+        time: float | None = None,
     ) -> SampleGrid:
         """The grid of a W x H render of ``spec`` over ``window``.
 
@@ -647,6 +675,9 @@ class SampleGrid:
             Give the grid the contract's pixel filter (standard deviation half the spacing).
         params : NoiseParams, optional
             ``noise_params(spec)`` when the caller has it cached.
+        time : float, optional
+            The frame of an animated spec, seconds (:meth:`NoiseParams.at_time`); default
+            the params' own (0 for ``noise_params``).
 
         Returns
         -------
@@ -659,7 +690,7 @@ class SampleGrid:
         """
         columns, rows = check_image_size(width, height)
         x0, y0, x1, y1 = check_window(spec, window)
-        params = noise_params(spec) if params is None else params
+        params = (noise_params(spec) if params is None else params).at_time(time)
         x_centers, y_centers = pixel_centers((x0, y0, x1, y1), columns, rows)
         depth = float(spec.view.z) if params.dims == 3 else None
         spacing = ((x1 - x0) / columns, (y1 - y0) / rows)

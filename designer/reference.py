@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .animation import drift_shift, time_phases
 from .params import CELLS_PER_RADIUS, NoiseParams, PixelFilter, split_axis
 from .phasor import check_channels, needs_complex, output_channels
 from .prng import cell_seed, lcg_jump, pcg, to_unit_float
@@ -62,6 +63,10 @@ class Impulses:
         ``w ~ U[-1, 1)``.
     frequency : ndarray of float64, shape (K, D)
         Frequency vector ``Fc * omega`` in cycles per cell.
+    time_phase : ndarray of float32, shape (K,), or None
+        Animated specs at ``params.time != 0``: the phase term ``nu_i t mod 1`` in cycles
+        (:func:`designer.animation.time_phases`), added to each kernel's phase; None when it
+        is zero for every impulse (the still noise).
     """
 
     cell_start: NDArray[np.int64]
@@ -70,6 +75,7 @@ class Impulses:
     position: NDArray[np.float32]
     weight: NDArray[np.float64]
     frequency: NDArray[np.float64]
+    time_phase: NDArray[np.float32] | None = None
 
 
 def generate_impulses(params: NoiseParams, cells: ArrayLike) -> Impulses:
@@ -96,6 +102,7 @@ def generate_impulses(params: NoiseParams, cells: ArrayLike) -> Impulses:
     index_in_cell = np.arange(len(owner)) - starts[owner]
     draws_per_impulse = params.draws_per_impulse
     state = lcg_jump(seeds[owner], 1 + index_in_cell * draws_per_impulse)
+    time_phase = time_phases(params.motion, params.time, state)
     unit = np.empty((draws_per_impulse, len(owner)), dtype=np.float32)
     for draw in range(draws_per_impulse):
         unit[draw] = to_unit_float(pcg(state))
@@ -124,6 +131,7 @@ def generate_impulses(params: NoiseParams, cells: ArrayLike) -> Impulses:
         position=position,
         weight=weight,
         frequency=magnitude[:, None] * direction,
+        time_phase=time_phase,
     )
 
 
@@ -212,6 +220,7 @@ def evaluate_points(
     point_normals = None
     if params.surface:
         point_normals = _unit_normals(normals, len(points))
+    points = _drifted(params, points)
     splits = [split_axis(params, axis, points[:, axis]) for axis in range(params.dims)]
     point_cells = np.stack([cells for cells, _ in splits], axis=1)
     fractions = np.stack([fracs for _, fracs in splits], axis=1)
@@ -248,6 +257,8 @@ def evaluate_points(
             if point_normals is not None:
                 frequency = project_to_tangent_plane(frequency, point_normals[live])
             phase = _TWO_PI * np.sum(frequency * delta64, axis=1)
+            if impulses.time_phase is not None:
+                phase = phase + _TWO_PI * impulses.time_phase[impulse].astype(np.float64)
             amplitude = impulses.weight[impulse] * envelope
             total[live] += amplitude * np.cos(phase)
             if imag is not None:
@@ -256,6 +267,17 @@ def evaluate_points(
         return (total / params.sigma).astype(np.float32)
     out = output_channels(total, imag, params.sigma, profile, names)
     return out[:, 0] if channels is None else out
+
+
+def _drifted(params: NoiseParams, points: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Points moved to where the noise was at time 0: ``x - drift t`` (x and y only)."""
+    shift = drift_shift(params.motion, params.time)
+    if shift is None:
+        return points
+    moved = points.copy()
+    moved[:, 0] -= shift[0]
+    moved[:, 1] -= shift[1]
+    return moved
 
 
 def _unit_normals(normals: ArrayLike | None, count: int) -> NDArray[np.float64]:
@@ -345,6 +367,8 @@ def _splat_block(
         phase_const = _TWO_PI * frequencies[:, 2] * dz64
     else:
         dz2 = np.zeros(len(weight), dtype=np.float32)
+    if impulses.time_phase is not None:
+        phase_const = phase_const + _TWO_PI * impulses.time_phase.astype(np.float64)
     impulse_x = impulses.cell[:, 0].astype(np.float64) + impulses.position[:, 0].astype(np.float64)
     impulse_y = impulses.cell[:, 1].astype(np.float64) + impulses.position[:, 1].astype(np.float64)
     # reach of the (filtered) kernel in nominal cells; periodic cells are no smaller
@@ -479,6 +503,9 @@ def render_slice(
     plain = channels is None and profile is None  # the Gabor noise alone, as ever
     xs = np.asarray(x_centers, dtype=np.float64)
     ys = np.asarray(y_centers, dtype=np.float64)
+    shift = drift_shift(params.motion, params.time)
+    if shift is not None:  # the noise at time t is the still noise at x - drift t
+        xs, ys = xs - shift[0], ys - shift[1]
     if params.dims == 3 and z is None:
         raise ValueError("z: a slice depth is required for 3D noise")
     column_cells, column_fractions = split_axis(params, 0, xs)
@@ -568,6 +595,7 @@ def evaluate_filtered(
     inverse = np.linalg.inv(matrix)
     gain = 1.0 / np.sqrt(np.linalg.det(matrix))
     point_normals = _unit_normals(normals, len(points)) if params.surface else None
+    points = _drifted(params, points)
     # reach along each axis: the ellipsoid d^T M^-1 d < R^2 extends R sqrt(M_ii) cells
     spread = np.sqrt(np.diagonal(matrix, axis1=1, axis2=2))  # (N, D)
     radius2 = np.full(len(points), float(CELLS_PER_RADIUS**2))
@@ -613,6 +641,8 @@ def evaluate_filtered(
             lost = np.sum(frequency * frequency, axis=1) - np.sum(frequency * filtered, axis=1)
             amplitude = gain[live] * np.exp(-(math.pi**2) * lost / params.envelope_rate)
             phase = _TWO_PI * np.sum(filtered * delta64, axis=1)
+            if impulses.time_phase is not None:
+                phase = phase + _TWO_PI * impulses.time_phase[impulse].astype(np.float64)
             envelope = np.exp(-params.envelope_rate * quadratic)
             total[live] += impulses.weight[impulse] * amplitude * envelope * np.cos(phase)
     return (total / params.sigma).astype(np.float32)

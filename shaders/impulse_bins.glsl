@@ -26,7 +26,9 @@
 //
 // Impulse records at texel (slot % GN_IMPULSE_WIDTH, slot / GN_IMPULSE_WIDTH):
 //   u_impulse_a (RGBA32UI): the packed record of lib/impulse_record.glsl
-//   u_impulse_b (RG32F, GN_SLICE3D only): (dz2, fz * dz) (the phase in cycles)
+//   u_impulse_b (RG32F, GN_SLICE3D or GN_ANIMATED): (dz2, fz * dz) (the phase in cycles; 0, 0
+//                in 2D), plus the impulse's phase term nu_i t (lib/animation.glsl) in an
+//                animated frame
 
 #if defined COMPUTE_SHADER
 
@@ -35,6 +37,9 @@
 #include "lib/regions.glsl"
 #include "lib/kernel.glsl"
 #include "lib/impulse_record.glsl"
+#if defined GN_ANIMATED
+#include "lib/animation.glsl"
+#endif
 
 layout(local_size_x = GN_GROUP_SIZE) in;
 
@@ -56,7 +61,7 @@ layout(std430, binding = 1) buffer GnRowBases {
 layout(r32ui, binding = 0) uniform uimage2D u_counts;
 layout(r32ui, binding = 1) uniform uimage2D u_offsets;
 layout(rgba32ui, binding = 2) uniform writeonly uimage2D u_impulse_a;
-#if defined GN_SLICE3D
+#if defined GN_SLICE3D || defined GN_ANIMATED
 layout(rg32f, binding = 3) uniform writeonly image2D u_impulse_b;
 #endif
 
@@ -109,6 +114,9 @@ void main() {
         precise float fz = u_depth_frac - float(layer - GN_R);
 #endif
         for (int j = 0; j < count; ++j) {
+#if defined GN_ANIMATED && defined GN_KERNEL_SCATTER
+            uint base = state;
+#endif
             uint px_draw = _gn_stream_next(state);
             uint py_draw = _gn_stream_next(state);
             float px = _gn_unit_float(px_draw);
@@ -157,8 +165,13 @@ void main() {
                                 int(slot / uint(GN_IMPULSE_WIDTH)));
             imageStore(u_impulse_a, texel,
                        _gn_record_pack(px_draw, py_draw, grid_cell.x, weight, frequency.xy));
-#if defined GN_SLICE3D
+#if defined GN_SLICE3D && defined GN_ANIMATED
+            imageStore(u_impulse_b, texel,
+                       vec4(dz2, frequency.z * dz + _gn_time_phase(base), 0.0, 0.0));
+#elif defined GN_SLICE3D
             imageStore(u_impulse_b, texel, vec4(dz2, frequency.z * dz, 0.0, 0.0));
+#elif defined GN_ANIMATED
+            imageStore(u_impulse_b, texel, vec4(0.0, _gn_time_phase(base), 0.0, 0.0));
 #endif
 #endif
         }

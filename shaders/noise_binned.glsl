@@ -14,7 +14,8 @@
 //   float u_inv_sigma;                    1 / sigma
 //   uimage2D u_offsets;                   first impulse of each bin (impulse_bins.glsl)
 //   uimage2D u_impulse_a;                 packed impulse records
-//   image2D u_impulse_b;                  (dz2, phase) of each record (GN_SLICE3D only)
+//   image2D u_impulse_b;                  (dz2, phase) of each record (GN_SLICE3D, or
+//                                         GN_ANIMATED: the phase then includes nu_i t)
 
 #if defined VERTEX_SHADER
 
@@ -31,7 +32,7 @@
 
 layout(r32ui, binding = 1) uniform readonly uimage2D u_offsets;
 layout(rgba32ui, binding = 2) uniform readonly uimage2D u_impulse_a;
-#if defined GN_SLICE3D
+#if defined GN_SLICE3D || defined GN_ANIMATED
 layout(rg32f, binding = 3) uniform readonly image2D u_impulse_b;
 #endif
 
@@ -64,6 +65,9 @@ GN_SUM_T _gn_binned_term(uint i, int pixel_cell_x, float frac_x, float fy, float
     vec2 depth = imageLoad(u_impulse_b, texel).xy;
     precise float d3 = d2 + depth.x;
     phase += depth.y;
+#elif defined GN_ANIMATED
+    phase += imageLoad(u_impulse_b, texel).y;
+    float d3 = d2;
 #else
     float d3 = d2;
 #endif

@@ -248,7 +248,7 @@ BAD_CASES: dict[str, str] = {
     ),
     "top_unknown_field.json": (
         "top_unknown_field.json: colour: unknown field; allowed fields: format, version, name, "
-        "description, seed, dimension, kernel, regions, colormap, view, material, output"
+        "description, seed, dimension, kernel, regions, colormap, view, material, output, animation"
     ),
     "region_unknown_field.json": (
         "region_unknown_field.json: regions[1].freqency: unknown field; "

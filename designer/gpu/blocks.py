@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..animation import time_uniform
 from ..params import (
     CELLS_PER_RADIUS,
     MAX_POISSON_TABLE,
@@ -39,6 +40,8 @@ __all__ = [
     "BlockMember",
     "MemberLayout",
     "UniformBlock",
+    "animation_switches",
+    "animation_uniforms",
     "axis_table",
     "filter_uniforms",
     "pixel_table",
@@ -459,6 +462,47 @@ def program_switches(params: NoiseParams) -> dict[str, None]:
     if params.periodic:
         defines["GN_PERIODIC"] = None
     return defines
+
+
+def animation_switches(params: NoiseParams) -> dict[str, None]:
+    """Switches of ``lib/animation.glsl`` for the frame ``params.time``.
+
+    Parameters
+    ----------
+    params : NoiseParams
+
+    Returns
+    -------
+    defines : dict
+        ``GN_ANIMATED`` when the phase term is not zero for every impulse (``v != 0`` and
+        ``t != 0``), with ``GN_ANIM_LOOP`` for a looping animation; empty otherwise, so a
+        still frame compiles the still program and is the still noise bit for bit.
+    """
+    motion = params.motion
+    if motion is None or not motion.phase_moves(params.time):
+        return {}
+    defines: dict[str, None] = {"GN_ANIMATED": None}
+    if motion.loop is not None:
+        defines["GN_ANIM_LOOP"] = None
+    return defines
+
+
+def animation_uniforms(params: NoiseParams) -> dict[str, tuple[float, ...]]:
+    """Uniforms of ``lib/animation.glsl``: ``u_anim_time`` (empty for a still frame).
+
+    Parameters
+    ----------
+    params : NoiseParams
+
+    Returns
+    -------
+    values : dict
+        ``u_anim_time`` = :func:`designer.animation.time_uniform` of ``params.time``.
+    """
+    if not animation_switches(params):
+        return {}
+    assert params.motion is not None
+    return {"u_anim_time": time_uniform(params.motion, params.time)}
 
 
 def scalar_uniforms(params: NoiseParams) -> dict[str, float | int | tuple[float, ...]]:

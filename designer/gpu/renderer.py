@@ -35,6 +35,7 @@ import moderngl
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..animation import drift_shift
 from ..colormap import Stops, stop_arrays
 from ..params import (
     CELLS_PER_RADIUS,
@@ -48,6 +49,8 @@ from ..phasor import CHANNELS, check_channels, needs_complex, profile_index
 from .blocks import (
     POISSON_BLOCK_BYTES,
     REGIONS_BLOCK_BYTES,
+    animation_switches,
+    animation_uniforms,
     axis_table,
     filter_uniforms,
     poisson_block,
@@ -280,6 +283,7 @@ class GpuRenderer:
         *,
         antialias: bool = False,
         channels: Sequence[str] | None = None,
+        time: float | None = None,
     ) -> NDArray[np.float32]:
         """Render unit-variance noise (or a phasor output) on a W x H pixel grid.
 
@@ -298,6 +302,8 @@ class GpuRenderer:
         channels : sequence of str, optional
             Names from :data:`designer.phasor.CHANNELS` (see :func:`designer.render`); all
             come from one pass into an RGBA32F target. Default: the value alone.
+        time : float, optional
+            The frame of an animated spec, seconds (default 0, the still noise).
 
         Returns
         -------
@@ -307,7 +313,9 @@ class GpuRenderer:
 
             Surface noise shows the plane ``z = spec.view.z`` with normal +z.
         """
-        grid = SampleGrid.of(spec, width, height, window, antialias, self.params_of(spec))
+        grid = SampleGrid.of(
+            spec, width, height, window, antialias, self.params_of(spec), time=time
+        )
         return self.render_grid(
             grid.params,
             grid.x_centers,
@@ -326,6 +334,7 @@ class GpuRenderer:
         window: ArrayLike | None = None,
         *,
         antialias: bool = False,
+        time: float | None = None,
     ) -> PendingRender:
         """Start :meth:`render` and return before reading the pixels back.
 
@@ -337,7 +346,7 @@ class GpuRenderer:
 
         Parameters
         ----------
-        spec, width, height, window, antialias
+        spec, width, height, window, antialias, time
             As for :meth:`render`.
 
         Returns
@@ -345,7 +354,9 @@ class GpuRenderer:
         PendingRender
             ``result()`` gives the image of :meth:`render`, bit for bit.
         """
-        grid = SampleGrid.of(spec, width, height, window, antialias, self.params_of(spec))
+        grid = SampleGrid.of(
+            spec, width, height, window, antialias, self.params_of(spec), time=time
+        )
         steps = self._render_steps(
             grid.params, grid.x_centers, grid.y_centers, grid.depth, None, grid.pixel_filter, None
         )
@@ -447,6 +458,9 @@ class GpuRenderer:
         before reading it back, and returns the image (see :meth:`render_later`)."""
         xs = np.asarray(x_centers, dtype=np.float64).ravel()
         ys = np.asarray(y_centers, dtype=np.float64).ravel()
+        shift = drift_shift(params.motion, params.time)
+        if shift is not None:  # the noise at time t is the still noise at x - drift t
+            xs, ys = xs - shift[0], ys - shift[1]
         if params.dims == 3 and z is None:
             raise ValueError("z: a slice depth is required for 3D noise")
         names = ("value",) if channels is None else check_channels(channels)
@@ -515,9 +529,7 @@ class GpuRenderer:
         return out
 
     @in_own_context
-    def colorize(
-        self, values: ArrayLike, stops: Stops, span: float = 6.0
-    ) -> NDArray[np.float32]:
+    def colorize(self, values: ArrayLike, stops: Stops, span: float = 6.0) -> NDArray[np.float32]:
         """Colour noise on the GPU with ``shaders/display.glsl`` (what the GUI shows).
 
         Parameters
@@ -785,14 +797,18 @@ class GpuRenderer:
         antialias: PixelFilter | None = None,
     ) -> None:
         name = "noise2d.glsl" if depth is None else "solid_slice.glsl"
-        defines: dict[str, DefineValue] = {**program_switches(params), **output}
+        defines: dict[str, DefineValue] = {
+            **program_switches(params),
+            **animation_switches(params),
+            **output,
+        }
         if params.surface:
             defines["GN_SURFACE_PLANE"] = None
         if antialias is not None:
             defines["GN_ANTIALIAS"] = None
         program = self._program(name, defines)
         assert isinstance(program, moderngl.Program)
-        values: dict[str, object] = dict(scalar_uniforms(params))
+        values: dict[str, object] = {**scalar_uniforms(params), **animation_uniforms(params)}
         if antialias is not None:
             values.update(filter_uniforms(params, antialias))
         if depth is not None:
@@ -834,6 +850,7 @@ class GpuRenderer:
             )
         defines: dict[str, DefineValue] = {
             **program_switches(params),
+            **animation_switches(params),
             "GN_BINS_X": bins[0],
             "GN_BINS_Y": bins[1],
             "GN_GROUP_SIZE": _GROUP_SIZE,
@@ -845,6 +862,7 @@ class GpuRenderer:
                 defines["GN_SURFACE_PLANE"] = None
         values: dict[str, object] = {
             **scalar_uniforms(params),
+            **animation_uniforms(params),
             "u_grid_origin": origin,
             "u_grid_size": grid,
         }
@@ -883,7 +901,7 @@ class GpuRenderer:
         impulse_a = self._texture("impulse_a", (IMPULSE_WIDTH, height), 4, "u4", grow=True)
         impulse_a.bind_to_image(2, read=False, write=True)
         impulse_b = None
-        if depth is not None:
+        if depth is not None or "GN_ANIMATED" in defines:
             impulse_b = self._texture("impulse_b", (IMPULSE_WIDTH, height), 2, "f4", grow=True)
             impulse_b.bind_to_image(3, read=False, write=True)
         dispatch("GN_KERNEL_SCATTER", grid[0] * grid[1])

@@ -81,6 +81,7 @@ from .migrations import MIGRATIONS, migrate
 from .models import (
     ALBEDO_COLORMAP,
     CURRENT_VERSION,
+    DEFAULT_ANIMATION,
     DEFAULT_COLORMAP,
     DEFAULT_MATERIAL,
     DEFAULT_OUTPUT,
@@ -93,6 +94,7 @@ from .models import (
     PHASOR_DISPLAY_SPAN,
     PHASOR_PROFILES,
     UINT32_MAX,
+    Animation,
     Colormap,
     Kernel,
     Material,
@@ -106,6 +108,7 @@ from .schema import SCHEMA_ID, SCHEMA_PATH, json_schema, write_schema
 __all__ = [
     "ALBEDO_COLORMAP",
     "CURRENT_VERSION",
+    "DEFAULT_ANIMATION",
     "DEFAULT_COLORMAP",
     "DEFAULT_MATERIAL",
     "DEFAULT_OUTPUT",
@@ -121,6 +124,7 @@ __all__ = [
     "SCHEMA_ID",
     "SCHEMA_PATH",
     "UINT32_MAX",
+    "Animation",
     "Colormap",
     "Kernel",
     "Material",

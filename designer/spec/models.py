@@ -602,6 +602,80 @@ DEFAULT_OUTPUT = Output()
 """The output of a spec that gives none (and of every migrated version 1 or 2 file)."""
 
 
+def _drift(value: object) -> tuple[float, float]:
+    names = ("vx", "vy")
+    raw = list_items(value, names)
+    vx, vy = (real_value(v, name) for v, name in zip(raw, names, strict=True))
+    return vx, vy
+
+
+def _loop(value: object) -> float | None:
+    if value is None:
+        return None
+    return real_value(value, allowed=Range(0.0, lo_open=True))
+
+
+class Animation(BaseModel):
+    """Noise in time (format version 4): phase speeds, a drift and an exact loop.
+
+    The frame at time ``t`` (seconds) is ``n(x, t) = (1 / sigma) sum_i w_i g(y - x_i)
+    cos(2 pi F_i <y - x_i, omega_i> + 2 pi nu_i t)`` with ``y = x - drift t`` and
+    ``nu_i = phase_speed u_i``, ``u_i ~ U[-1, 1]`` per impulse; ``t = 0`` is the still noise.
+
+    Attributes
+    ----------
+    phase_speed : float
+        ``v`` >= 0, cycles per second: the largest phase speed of an impulse. Default 0.
+    drift : (float, float)
+        ``[vx, vy]``, noise units per second: the whole noise moves along x and y (solid and
+        surface noise keep their z). Default ``[0, 0]``.
+    loop : float, optional
+        ``T`` > 0, seconds: each ``nu_i`` is rounded to the nearest multiple of ``1 / T`` so
+        that frame ``t + T`` equals frame ``t``. A drift loops only on a periodic view
+        (rounded so that ``drift * T`` is a whole number of periods per axis); a non-zero
+        drift with a loop on a view that is not periodic is refused.
+    """
+
+    model_config = _CONFIG
+
+    phase_speed: Annotated[float, number_field(Range(0.0))] = Field(
+        0.0, ge=0, description="Largest phase speed v of an impulse, cycles per second."
+    )
+    drift: Annotated[tuple[float, float], BeforeValidator(_drift)] = Field(
+        (0.0, 0.0), description="[vx, vy], noise units per second."
+    )
+    loop: Annotated[float | None, BeforeValidator(_loop)] = Field(
+        None, gt=0, description="Loop length T in seconds: frame t + T equals frame t."
+    )
+
+    @model_serializer(mode="wrap")
+    def _omit_unset(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        data: dict[str, Any] = handler(self)
+        return {key: value for key, value in data.items() if value is not None}
+
+    @property
+    def moves(self) -> bool:
+        """True when some frame differs from the still noise."""
+        return self.phase_speed != 0.0 or self.drift != (0.0, 0.0)
+
+
+DEFAULT_ANIMATION = Animation()
+"""The animation of a spec that gives none: still."""
+
+
+def _loop_closes(spec: NoiseSpec) -> NoiseSpec:
+    """Refuse a looping drift on a view that is not periodic (it cannot close)."""
+    animation = spec.animation
+    if animation.loop is not None and animation.drift != (0.0, 0.0) and not spec.view.periodic:
+        raise Invalid(
+            "a drift cannot loop on a view that is not periodic; set drift to [0, 0], "
+            "remove loop, or make view.periodic true",
+            list(animation.drift),
+            at=("animation", "drift"),
+        )
+    return spec
+
+
 def _period_fits_kernel(spec: NoiseSpec) -> NoiseSpec:
     """Refuse a periodic window smaller than two nominal cells (``r``) along x or y."""
     if not spec.view.periodic:
@@ -653,6 +727,9 @@ class NoiseSpec(BaseModel):
     output : Output
         What a render outputs: the Gabor noise ``n`` or a phasor profile (version 3;
         default mode ``"gabor"``).
+    animation : Animation
+        Noise in time (version 4; default still): see :class:`Animation`. A still spec is
+        written without this section.
     """
 
     model_config = _CONFIG
@@ -686,10 +763,21 @@ class NoiseSpec(BaseModel):
     output: Output = Field(
         DEFAULT_OUTPUT, description="Gabor noise or a phasor profile (version 3)."
     )
+    animation: Animation = Field(
+        DEFAULT_ANIMATION, description="Phase speeds, drift and loop in time (version 4)."
+    )
 
     @model_validator(mode="after")
     def _period_fits(self) -> NoiseSpec:
-        return _period_fits_kernel(self)
+        return _loop_closes(_period_fits_kernel(self))
+
+    @model_serializer(mode="wrap")
+    def _omit_still(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        # a still spec is written without an animation section, as before version 4
+        data: dict[str, Any] = handler(self)
+        if self.animation == DEFAULT_ANIMATION:
+            data.pop("animation", None)
+        return data
 
     @property
     def dims(self) -> int:

@@ -27,6 +27,18 @@
 #include "lib/poisson.glsl"
 #include "lib/regions.glsl"
 #include "lib/kernel.glsl"
+#if defined GN_ANIMATED
+#include "lib/animation.glsl"
+#endif
+
+// GN_TIME_PHASE(phase, state): the kernel phase (cycles) of the impulse of base state `state`,
+// plus its phase term nu_i t (lib/animation.glsl) in an animated frame; `phase` unchanged in a
+// still one (GN_ANIMATED undefined), so still programs compile exactly as before.
+#if defined GN_ANIMATED
+#define GN_TIME_PHASE(phase, state) ((phase) + _gn_time_phase(state))
+#else
+#define GN_TIME_PHASE(phase, state) (phase)
+#endif
 
 uniform uint u_seed_hash;
 uniform float u_inv_sigma;
@@ -137,7 +149,7 @@ GN_SUM_T _gn_gabor2d_impulse(uint state, float fx, float fy) {
         weight *= _gn_filter_amplitude(frequency);
         frequency *= u_filter_shrink;
 #endif
-        value = weight * GN_TERM(d2, dot(frequency, vec2(dx, dy)));
+        value = weight * GN_TERM(d2, GN_TIME_PHASE(dot(frequency, vec2(dx, dy)), state));
     }
     return value;
 }
@@ -192,7 +204,7 @@ GN_SUM_T _gn_gabor3d_cell_sum(uint state, vec3 f) {
             weight *= _gn_filter_amplitude(frequency.xy);
             frequency.xy *= u_filter_shrink;
 #endif
-            sum += weight * GN_TERM(d2, dot(frequency, d));
+            sum += weight * GN_TERM(d2, GN_TIME_PHASE(dot(frequency, d), state));
         }
         _gn_stream_jump(state, GN_JUMP8_MUL, GN_JUMP8_ADD);
     }

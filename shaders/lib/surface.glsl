@@ -51,8 +51,10 @@ GN_SUM_T _gn_surface3d_cell_sum(uint state, vec3 f, vec3 normal) {
     while (left > 0) {
         precise vec3 d;
         precise float d2 = GN_RADIUS2;
+        uint base = state;  // the impulse's base state (its time phase, lib/animation.glsl)
         while (left > 0) {
             --left;
+            base = state;
             float px = _gn_stream_float(state);
             float py = _gn_stream_float(state);
             float pz = _gn_stream_float(state);
@@ -80,7 +82,7 @@ GN_SUM_T _gn_surface3d_cell_sum(uint state, vec3 f, vec3 normal) {
         weight *= _gn_filter_amplitude(frequency.xy);
         frequency.xy *= u_filter_shrink;
 #endif
-        sum += weight * GN_TERM(d2, dot(frequency, d));
+        sum += weight * GN_TERM(d2, GN_TIME_PHASE(dot(frequency, d), base));
     }
     return sum;
 }
