@@ -351,6 +351,7 @@ def render_for_cli(
     backend: BackendName,
     antialias: bool = False,
     channels: Sequence[str] | None = None,
+    at_time: float | None = None,
 ) -> tuple[NDArray[np.float32], float]:
     """Render and time it; the CPU-fallback warning of backend "auto" goes to stderr."""
     from ..api import render
@@ -366,6 +367,7 @@ def render_for_cli(
             backend=backend.value,
             antialias=antialias,
             channels=channels,
+            time=at_time,
         )
     elapsed = time.perf_counter() - start
     for warning in caught:

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import TYPE_CHECKING, Annotated
 
 import typer
@@ -40,6 +41,9 @@ from .base import (
 )
 
 if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
+
     from ..spec import NoiseSpec
 
 __all__ = ["render", "validate"]
@@ -54,7 +58,8 @@ def render(
             "-o",
             metavar="OUT",
             help="Output image: .png (colormapped 8/16-bit) or .exr/.tif/.tiff (float32 n). "
-            "Repeat for several outputs of one render.",
+            "Repeat for several outputs of one render. With --frames: a video (.mp4, .gif) or "
+            "an image sequence (name_%04d.png, or name.exr for name_0000.exr ...).",
             show_default=False,
         ),
     ],
@@ -115,6 +120,28 @@ def render(
     ] = None,
     jobs: JobsOption = 1,
     scheduler: SchedulerOption = None,
+    at_time: Annotated[
+        float | None,
+        typer.Option(
+            "--time",
+            metavar="T",
+            help="Frame time of an animated spec, seconds (with --frames: the first frame's; "
+            "default 0, the still noise).",
+            show_default=False,
+        ),
+    ] = None,
+    frames: Annotated[
+        int | None,
+        typer.Option(
+            "--frames",
+            metavar="N",
+            help="Render an animation of N frames, t = T + i / FPS, to each OUT.",
+            show_default=False,
+        ),
+    ] = None,
+    fps: Annotated[
+        float, typer.Option("--fps", metavar="FPS", help="Frames per second of --frames.")
+    ] = 24.0,
     from_image: Annotated[
         str | None,
         typer.Option(
@@ -131,6 +158,9 @@ def render(
     With --tile, --jobs or --scheduler the image is rendered in tiles (locally, or on a Dask
     cluster's workers) and assembled into tiled EXRs: same pixels wherever it runs.
 
+    With --frames N the spec's animation is rendered frame by frame (--time, --fps) into a
+    video or an image sequence, written only once every frame is done.
+
     Example: gabor-designer render presets/default.json -o out/default.png --size 1024
     """
     from ..imageio import image_kind, read_render_info, read_spec_from_image, write_images
@@ -138,8 +168,10 @@ def render(
     from ..spec import load_spec
 
     outputs = list(output)
+    times = _check_time_options(at_time, frames, fps)
     for path in outputs:
-        image_kind(path)
+        if frames is None:
+            image_kind(path)
         check_output_path(path)
     check_bits(bits)
     requested_channels = parse_channels(channels) if channels is not None else None
@@ -185,6 +217,26 @@ def render(
                 )
 
     filtered = default_antialias if antialias is None else antialias
+    if times is not None:
+        if tile is not None or scheduler is not None or jobs != 1:
+            raise typer.BadParameter(
+                "an animation renders whole frames; drop --tile, --jobs and --scheduler",
+                param_hint="'--frames'",
+            )
+        _render_animation(
+            spec,
+            width,
+            height,
+            effective_window,
+            outputs,
+            times,
+            fps,
+            backend,
+            filtered,
+            requested_channels,
+            bits,
+        )
+        return
     address = scheduler_address(scheduler)
     if tile is not None or address is not None or jobs != 1:
         _render_in_tiles(
@@ -206,7 +258,7 @@ def render(
         if any(image_kind(path) == "display" for path in outputs):
             rendered = (*requested_channels, "value")  # what the PNGs show
     image, render_seconds = render_for_cli(
-        spec, width, height, effective_window, backend, filtered, rendered
+        spec, width, height, effective_window, backend, filtered, rendered, at_time
     )
     start = time.perf_counter()
     value = None
@@ -218,6 +270,8 @@ def render(
     }
     if filtered:
         written_info["antialias"] = True
+    if at_time is not None:
+        written_info["time"] = at_time
     with output_directories(outputs):
         write_images(
             outputs,
@@ -234,7 +288,8 @@ def render(
     console.print(
         Text(
             f"rendered {spec.name!r} {width}x{height} over {format_window(effective_window)} "
-            f"(seed {spec.seed}, backend {backend.value}{', anti-aliased' if filtered else ''}) "
+            f"(seed {spec.seed}, backend {backend.value}{', anti-aliased' if filtered else ''}"
+            f"{f', t = {at_time:g} s' if at_time is not None else ''}) "
             f"in {render_seconds:.3f} s"
         )
     )
@@ -286,6 +341,134 @@ def validate(
     sys.stdout.flush()
     if bad:
         raise typer.Exit(EXIT_BAD_INPUT)
+
+
+def _check_time_options(
+    at_time: float | None, frames: int | None, fps: float
+) -> list[float] | None:
+    """The frame times of ``--frames`` (None for one still render), the options checked."""
+    from ..animation import check_time
+    from ..video import frame_times
+
+    if at_time is not None:
+        try:
+            check_time(at_time)
+        except ValueError:
+            raise typer.BadParameter(
+                f"{at_time} is out of range; allowed: finite seconds", param_hint="'--time'"
+            ) from None
+    if not (math.isfinite(fps) and fps > 0):
+        raise typer.BadParameter(f"{fps:g} is out of range; allowed: > 0", param_hint="'--fps'")
+    if frames is None:
+        return None
+    if frames < 1:
+        raise typer.BadParameter(
+            f"{frames} is out of range; allowed: integer >= 1", param_hint="'--frames'"
+        )
+    return [float(t) for t in frame_times(frames, fps, at_time or 0.0)]
+
+
+def _render_animation(
+    spec: NoiseSpec,
+    width: int,
+    height: int,
+    window: Sequence[float],
+    outputs: Sequence[str],
+    times: Sequence[float],
+    fps: float,
+    backend: BackendName,
+    antialias: bool,
+    channels: tuple[str, ...] | None,
+    bits: int,
+) -> None:
+    """``render --frames``: every frame rendered once and written to each output (a video or
+    an image sequence), each output all or nothing."""
+    from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeRemainingColumn
+
+    from ..progress import progress_bar
+    from ..video import check_animation_output, is_video, sequence_paths, write_frames
+
+    for path in outputs:
+        try:
+            check_animation_output(path, width, height)
+        except ValueError as error:
+            raise typer.BadParameter(str(error), param_hint="'-o'") from None
+        if channels is not None and is_video(path):
+            raise typer.BadParameter(
+                f"{path}: a video shows the value; write --channels to an .exr sequence",
+                param_hint="'--channels'",
+            )
+    rendered: tuple[str, ...] | None = channels
+    if channels is not None and "value" not in channels:
+        rendered = (*channels, "value")
+    info: dict[str, object] = {"window": list(window), "backend": backend.value, "fps": fps}
+    if antialias:
+        info["antialias"] = True
+    errors = Console(stderr=True, soft_wrap=True, highlight=False)
+    started = time.perf_counter()
+    columns = (
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeRemainingColumn(),
+    )
+    frames_cache: list[object] = []
+    with output_directories(outputs), progress_bar(*columns, console=errors) as bar:
+        task = bar.add_task("frames", total=len(times) * len(outputs))
+
+        def frames_of(store: bool) -> Iterator[NDArray[np.float32]]:
+            for index, moment in enumerate(times):
+                if index < len(frames_cache):
+                    image = frames_cache[index]
+                else:
+                    image, _ = render_for_cli(
+                        spec, width, height, window, backend, antialias, rendered, moment
+                    )
+                    if store:
+                        frames_cache.append(image)
+                bar.advance(task)
+                yield _frame_for_output(image, channels, rendered)  # type: ignore[arg-type]
+
+        for number, path in enumerate(outputs):
+            # later outputs reuse the frames (kept only when there is a later output)
+            write_frames(
+                path,
+                frames_of(number < len(outputs) - 1),
+                spec,
+                fps,
+                len(times),
+                bits=bits,
+                render_info={**info, "times": list(times)},
+                channels=channels if not is_video(path) else None,
+            )
+    seconds = time.perf_counter() - started
+    console = make_console()
+    console.print(
+        Text(
+            f"rendered {spec.name!r} {len(times)} frames {width}x{height} over "
+            f"{format_window(window)} (t = {times[0]:g} to {times[-1]:g} s at {fps:g} fps, "
+            f"seed {spec.seed}, backend {backend.value}) in {seconds:.3f} s"
+        )
+    )
+    for path in outputs:
+        if is_video(path):
+            console.print(Text(f"wrote {path} ({len(times)} frames)"))
+        else:
+            names = sequence_paths(path, len(times))
+            console.print(Text(f"wrote {names[0]} .. {names[-1]} ({len(times)} frames)"))
+
+
+def _frame_for_output(
+    image: NDArray[np.float32],
+    channels: tuple[str, ...] | None,
+    rendered: tuple[str, ...] | None,
+) -> NDArray[np.float32]:
+    """The part of a rendered frame an output takes: the channels asked for, else the value."""
+    if channels is None or rendered is None:
+        return image
+    if rendered != channels:
+        return image[:, :, : len(channels)]
+    return image
 
 
 def _render_in_tiles(

@@ -102,6 +102,7 @@ from .report import (
     fidelity,
     spectrum_report,
 )
+from .temporal import frame_correlation, loop_speed_distribution, phase_correlation
 from .welch import DEFAULT_SEGMENT, expected_welch_spectrum, measured_spectrum
 
 __all__ = [
@@ -118,9 +119,12 @@ __all__ = [
     "expected_welch_spectrum",
     "fidelity",
     "filtered_variance",
+    "frame_correlation",
     "frequency_grid",
+    "loop_speed_distribution",
     "mean_radial_frequency",
     "measured_spectrum",
+    "phase_correlation",
     "radial_profile",
     "spectral_anisotropy",
     "spectrum_report",
