@@ -9,6 +9,9 @@
 
 #elif defined FRAGMENT_SHADER
 
+#if defined GN_ANIMATED
+#include "lib/animation.glsl"
+#endif
 #include "lib/gabor.glsl"
 #include "lib/pixel.glsl"
 

@@ -13,6 +13,9 @@
 
 #elif defined FRAGMENT_SHADER
 
+#if defined GN_ANIMATED
+#include "lib/animation.glsl"
+#endif
 #if defined GN_SURFACE_PLANE
 #include "lib/surface.glsl"
 #else

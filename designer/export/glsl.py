@@ -87,6 +87,7 @@ def export_glsl(spec: NoiseSpec, params: NoiseParams) -> str:
         precision_bound=_precision_bound(spec),
         truncation_step=spec.kernel.truncation / params.sigma,
         **periodic,
+        animated=params.motion is not None,
         spec_json=spec_json(spec, indent=None),
         program=program(spec, params, [NOISE_TEMPLATES[spec.dimension]]),
     )

@@ -25,7 +25,7 @@ if TYPE_CHECKING:
     from ..params import NoiseParams
     from ..spec import NoiseSpec
 
-__all__ = ["NOISE_TEMPLATES", "program"]
+__all__ = ["ANIMATED_TEMPLATES", "NOISE_TEMPLATES", "animation_defines", "program"]
 
 NOISE_TEMPLATES = {
     "2d": "export/noise2d.glsl",
@@ -33,6 +33,14 @@ NOISE_TEMPLATES = {
     "surface": "export/noise_surface.glsl",
 }
 """The GLSL template (``shaders/export``) of the public noise functions per spec dimension."""
+
+ANIMATED_TEMPLATES = {
+    "2d": "export/animated2d.glsl",
+    "solid": "export/animated_solid.glsl",
+    "surface": "export/animated_surface.glsl",
+}
+"""The time forms of the public functions (``gn_noise(..., float t)``) of an animated spec,
+included right after its :data:`NOISE_TEMPLATES` file (``export/animation.glsl`` first)."""
 
 _ROOT = "<export>"  # name of the in-memory root file that includes the templates
 _DEFINE_USE = re.compile(r"\b(GN_[A-Z0-9_]+)\b")
@@ -50,6 +58,46 @@ def _used_defines(
     """The defines that ``body`` refers to (in the given order)."""
     used = set(_DEFINE_USE.findall(LINE_COMMENT.sub("", body)))
     return [(name, value) for name, value in defines.items() if name in used]
+
+
+def animation_defines(params: NoiseParams) -> dict[str, None]:
+    """The switches of an animated export (spec version 4, ``animation``).
+
+    Parameters
+    ----------
+    params : NoiseParams
+
+    Returns
+    -------
+    defines : dict
+        Empty for a still spec; else ``GN_EXPORT_TIMED`` (the time forms exist, the views
+        call them), with ``GN_ANIMATED`` (and ``GN_ANIM_LOOP``) when the phase moves, and
+        ``GN_ANIM_LOOP_DRIFT`` when a loop drifts (the drift then moves by ``t mod T``).
+    """
+    motion = params.motion
+    if motion is None:
+        return {}
+    defines: dict[str, None] = {"GN_EXPORT_TIMED": None}
+    if motion.phase_speed != 0.0:
+        defines["GN_ANIMATED"] = None
+        if motion.loop is not None:
+            defines["GN_ANIM_LOOP"] = None
+    if motion.loop is not None and motion.drift != (0.0, 0.0):
+        defines["GN_ANIM_LOOP_DRIFT"] = None
+    return defines
+
+
+def _with_animation(params: NoiseParams, files: Sequence[str]) -> list[str]:
+    """``files`` with an animated spec's time forms after its noise template."""
+    if params.motion is None:
+        return list(files)
+    listed = ["export/animation.glsl"]
+    for name in files:
+        listed.append(name)
+        for dimension, template in NOISE_TEMPLATES.items():
+            if name == template:
+                listed.append(ANIMATED_TEMPLATES[dimension])
+    return listed
 
 
 def program(
@@ -80,7 +128,7 @@ def program(
     ValueError
         If a uniform has no value (:func:`~designer.export.uniforms.uniforms_to_constants`).
     """
-    root = "\n".join(f'#include "{name}"' for name in files) + "\n"
+    root = "\n".join(f'#include "{name}"' for name in _with_animation(params, files)) + "\n"
 
     def read(name: str) -> str:
         return root if name == _ROOT else read_shader(name)
@@ -88,5 +136,5 @@ def program(
     body = _portable(flatten(_ROOT, read=read))
     body = uniforms_to_constants(body, uniform_values(spec, params), keep)
     body = re.sub(r"\n{3,}", "\n\n", body).strip("\n")
-    defines = {**library_defines(), **program_switches(params)}
+    defines = {**library_defines(), **program_switches(params), **animation_defines(params)}
     return render("program.glsl.j2", defines=_used_defines(defines, body), body=body)

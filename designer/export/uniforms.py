@@ -108,6 +108,19 @@ def cell_sides(params: NoiseParams) -> tuple[float, float]:
     return params.axis_cell_size(0), params.axis_cell_size(1)
 
 
+def _animation_values(params: NoiseParams) -> dict[str, Value]:
+    """The uniforms of ``export/animation.glsl`` (an animated spec's; inert ones otherwise,
+    and ``u_anim_time``, the renderer's time uniform an export replaces by its argument)."""
+    motion = params.motion
+    values: dict[str, Value] = {"u_anim_time": (0.0, 0.0, 0.0, 0.0), "u_time": 0.0}
+    values["u_phase_speed"] = 0.0 if motion is None else float(motion.phase_speed)
+    values["u_drift"] = (0.0, 0.0) if motion is None else motion.drift
+    loop = None if motion is None else motion.loop
+    values["u_loop"] = 1.0 if loop is None else float(loop)
+    values["u_loop_cycles"] = 0.0 if motion is None else motion.loop_cycles()
+    return values
+
+
 def uniform_values(spec: NoiseSpec, params: NoiseParams) -> dict[str, Value]:
     """Every value an export template may declare as a uniform (or block member).
 
@@ -166,6 +179,7 @@ def uniform_values(spec: NoiseSpec, params: NoiseParams) -> dict[str, Value]:
     values.setdefault("u_filter_damping", (0.0, 0.0))
     values.setdefault("u_filter_gain", 1.0)
     values["u_cell_size"] = float(params.cell_size)
+    values.update(_animation_values(params))
     positions, colours = stop_arrays(spec.colormap.resolved_stops())
     values["u_colormap_size"] = len(positions)
     values["u_colormap_stops"] = [

@@ -30,6 +30,11 @@ VIEW_UNIFORMS = frozenset(
 """The uniforms the page keeps (its script sets them); every other one is baked."""
 
 
+def _kept_uniforms(params: NoiseParams) -> frozenset[str]:
+    """:data:`VIEW_UNIFORMS`, and for an animated spec ``u_time`` (the play/pause clock)."""
+    return VIEW_UNIFORMS | {"u_time"} if params.motion is not None else VIEW_UNIFORMS
+
+
 def _script_json(value: object) -> str:
     """JSON safe inside an HTML ``<script>`` element (no ``</``, no ``<!--``)."""
     text = json.dumps(value, ensure_ascii=False, allow_nan=False)
@@ -51,7 +56,9 @@ def export_webgl(spec: NoiseSpec, params: NoiseParams) -> str:
     """
     files = [NOISE_TEMPLATES[spec.dimension], "export/view.glsl", "export/webgl.glsl"]
     fragment = render(
-        "webgl_stage.glsl.j2", stage="fragment", body=program(spec, params, files, VIEW_UNIFORMS)
+        "webgl_stage.glsl.j2",
+        stage="fragment",
+        body=program(spec, params, files, _kept_uniforms(params)),
     )
     vertex = render("webgl_stage.glsl.j2", stage="vertex", body=flatten("lib/fullscreen.glsl"))
     config = {
@@ -61,6 +68,8 @@ def export_webgl(spec: NoiseSpec, params: NoiseParams) -> str:
         "cellSides": [float(side) for side in cell_sides(params)],
         "period": None if params.period is None else [float(v) for v in params.period],
         "periodCells": None if params.period_cells is None else list(params.period_cells),
+        "animated": params.motion is not None,
+        "loop": None if params.motion is None else params.motion.loop,
         "vertex": vertex,
         "fragment": fragment,
     }

@@ -18,5 +18,5 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
     vec2 offset = (fragCoord - 0.5 * iResolution.xy) * cells_per_pixel;
     offset.y /= u_view_cell_aspect;
     offset.x += mod(iTime * GN_PAN_SPEED, 4096.0) * u_view_span.x;
-    fragColor = vec4(_gn_view_color(offset), 1.0);
+    fragColor = vec4(_gn_view_color(offset, iTime), 1.0);  // an animated spec moves with iTime
 }

@@ -12,7 +12,7 @@
 //                                    GN_ANIM_LOOP: (float32(v T), fmod(t, T) / T, 0, 0)
 //                                    else (fract(s / 2^7), fract(s / 2^15), fract(s / 2^23),
 //                                    fract(s)) with s = v t
-//   GN_ANIM_TIME                     the vec4 read (default u_anim_time; an exported shader
+//   GN_TIME_SOURCE                   the vec4 read (default u_anim_time; an exported shader
 //                                    defines it to a global it sets from its time argument)
 //   float _gn_time_phase(uint state) nu_i t mod 1 (cycles, in [0, 1)) of the impulse whose
 //                                    base state is `state`; with GN_ANIM_LOOP nu_i = k_i / T
@@ -20,9 +20,9 @@
 
 #include "lib/prng.glsl"
 
-#ifndef GN_ANIM_TIME
+#ifndef GN_TIME_SOURCE
 uniform vec4 u_anim_time;
-#define GN_ANIM_TIME u_anim_time
+#define GN_TIME_SOURCE u_anim_time
 #endif
 
 const uint GN_SPEED_SALT = 0x68E31DA4u;
@@ -33,16 +33,16 @@ float _gn_time_phase(uint state) {
     uint draw = _gn_pcg(state ^ GN_SPEED_SALT);
 #if defined GN_ANIM_LOOP
     precise float signed_speed = 2.0 * _gn_unit_float(draw) - 1.0;
-    precise float cycles = floor(GN_ANIM_TIME.x * signed_speed + 0.5);
-    precise float turns = cycles * GN_ANIM_TIME.y;
+    precise float cycles = floor(GN_TIME_SOURCE.x * signed_speed + 0.5);
+    precise float turns = cycles * GN_TIME_SOURCE.y;
     return turns - floor(turns);
 #else
     uint mantissa = draw >> 8u;
-    precise float high = float(mantissa >> 16u) * GN_ANIM_TIME.x;
-    precise float middle = float((mantissa >> 8u) & 255u) * GN_ANIM_TIME.y;
-    precise float low = float(mantissa & 255u) * GN_ANIM_TIME.z;
+    precise float high = float(mantissa >> 16u) * GN_TIME_SOURCE.x;
+    precise float middle = float((mantissa >> 8u) & 255u) * GN_TIME_SOURCE.y;
+    precise float low = float(mantissa & 255u) * GN_TIME_SOURCE.z;
     precise float total = (high - floor(high)) + (middle - floor(middle)) + (low - floor(low));
-    total = total - GN_ANIM_TIME.w;
+    total = total - GN_TIME_SOURCE.w;
     return total - floor(total);
 #endif
 }

@@ -27,13 +27,11 @@
 #include "lib/poisson.glsl"
 #include "lib/regions.glsl"
 #include "lib/kernel.glsl"
-#if defined GN_ANIMATED
-#include "lib/animation.glsl"
-#endif
 
 // GN_TIME_PHASE(phase, state): the kernel phase (cycles) of the impulse of base state `state`,
-// plus its phase term nu_i t (lib/animation.glsl) in an animated frame; `phase` unchanged in a
-// still one (GN_ANIMATED undefined), so still programs compile exactly as before.
+// plus its phase term nu_i t in an animated frame (GN_ANIMATED: the program includes
+// lib/animation.glsl before this file); `phase` unchanged in a still one, so still programs
+// compile exactly as before.
 #if defined GN_ANIMATED
 #define GN_TIME_PHASE(phase, state) ((phase) + _gn_time_phase(state))
 #else

@@ -1,0 +1,32 @@
+// Exported animated 2D noise: the time forms of export/noise2d.glsl (designer.export).
+//
+// Public (t: time, seconds; t = 0 is the still noise):
+//   float gn_noise(vec2 p, float t)                 n at p and time t
+//   float gn_noise(ivec2 cell, vec2 frac, float t)  the exact cell form at time t
+//   vec3  gn_noise_colormap(vec2 p, float t)
+//   vec3  gn_noise_colormap(ivec2 cell, vec2 frac, float t)
+
+#include "export/animated.glsl"
+
+float gn_noise(ivec2 cell, vec2 frac, float t) {
+    _gn_export_drift(cell, frac, t);
+    _gn_export_set_time(t);
+    float n = gn_noise(cell, frac);
+    _gn_export_set_time(0.0);
+    return n;
+}
+
+float gn_noise(vec2 p, float t) {
+    _gn_export_set_time(t);
+    float n = gn_noise(p - u_drift * _gn_export_elapsed(t));
+    _gn_export_set_time(0.0);
+    return n;
+}
+
+vec3 gn_noise_colormap(ivec2 cell, vec2 frac, float t) {
+    return gn_colormap(gn_display_unit(gn_noise(cell, frac, t)));
+}
+
+vec3 gn_noise_colormap(vec2 p, float t) {
+    return gn_colormap(gn_display_unit(gn_noise(p, t)));
+}

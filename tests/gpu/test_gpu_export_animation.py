@@ -1,0 +1,178 @@
+"""Exported shaders of animated specs (spec version 4): ``gn_noise(..., float t)`` against
+``designer.evaluate(..., time=t)`` within the contract's 1e-3, at ``#version 330`` and 430; the
+still forms unchanged; the ShaderToy pass (iTime) and the WebGL page (u_time) compile."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import moderngl
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+
+import designer
+from designer.params import noise_params, split_axis
+from designer.spec import NoiseSpec, load_spec, replace
+
+pytestmark = pytest.mark.gl
+
+PRESETS = Path(__file__).resolve().parent.parent.parent / "presets"
+TOLERANCE = 1e-3
+SIDE = 32
+
+_VERTEX = """
+void main() {
+    vec2 corner = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+    gl_Position = vec4(corner * 2.0 - 1.0, 0.0, 1.0);
+}
+"""
+
+_FRAGMENT = """
+uniform sampler2D t_position;
+uniform isampler2D t_cell;
+uniform sampler2D t_frac;
+uniform float u_t;
+layout(location = 0) out vec4 o_noise;
+void main() {
+    ivec2 texel = ivec2(gl_FragCoord.xy);
+    vec3 p = texelFetch(t_position, texel, 0).xyz;
+    ivec3 cell = texelFetch(t_cell, texel, 0).xyz;
+    vec3 frac = texelFetch(t_frac, texel, 0).xyz;
+    o_noise = vec4(TIMED, STILL, CELL, 1.0);
+}
+"""
+
+_CALLS = {
+    "2d": ("gn_noise(p.xy, u_t)", "gn_noise(p.xy)", "gn_noise(cell.xy, frac.xy, u_t)"),
+    "solid": ("gn_noise(p, u_t)", "gn_noise(p)", "0.0"),
+    "surface": ("gn_noise(p, vec3(0, 0, 1), u_t)", "gn_noise(p, vec3(0, 0, 1))", "0.0"),
+}
+
+CASES = {
+    "2d-free": ("default", {"phase_speed": 1.5, "drift": [0.3, -0.2]}),
+    "2d-loop": ("default", {"phase_speed": 2.0, "loop": 1.5}),
+    "periodic-loop-drift": (
+        "tileable-stone-floor",
+        {"phase_speed": 0.75, "drift": [0.4, -0.1], "loop": 3.0},
+    ),
+    "solid": ("solid-marble", {"phase_speed": 1.0, "drift": [0.1, 0.2]}),
+    "surface": ("surface-plaster", {"phase_speed": 1.0, "loop": 2.0}),
+}
+
+
+@pytest.fixture(scope="module")
+def fresh_context() -> Iterator[moderngl.Context]:
+    try:
+        ctx = moderngl.create_standalone_context(backend="egl", require=430)
+    except Exception as error:
+        pytest.skip(f"no OpenGL 4.3 context through EGL: {error}")
+    yield ctx
+    ctx.release()
+
+
+def _points(spec: NoiseSpec) -> NDArray[np.float64]:
+    x0, y0, x1, y1 = spec.view.window
+    rng = np.random.default_rng(5)
+    count = SIDE * SIDE
+    columns = [rng.uniform(x0, x1, count), rng.uniform(y0, y1, count)]
+    if spec.dimension != "2d":
+        columns.append(spec.view.z + rng.uniform(-0.05, 0.05, count))
+    return np.column_stack(columns)
+
+
+def _run(
+    ctx: moderngl.Context, spec: NoiseSpec, version: str, points: NDArray[np.float64], t: float
+) -> NDArray[np.float32]:
+    timed, still, cell = _CALLS[spec.dimension]
+    fragment = _FRAGMENT.replace("TIMED", timed).replace("STILL", still).replace("CELL", cell)
+    header = f"#version {version}\n"
+    exported = designer.export_shader(spec, "glsl")
+    program = ctx.program(
+        vertex_shader=header + _VERTEX, fragment_shader=header + exported + fragment
+    )
+    params = noise_params(spec)
+    pieces = [split_axis(params, axis, points[:, axis]) for axis in range(points.shape[1])]
+    cells = np.stack([c for c, _ in pieces], axis=1)
+    fracs = np.stack([f for _, f in pieces], axis=1)
+
+    def texture(data: NDArray[Any], dtype: str) -> moderngl.Texture:
+        table = np.zeros((SIDE * SIDE, 4), dtype=np.int32 if dtype == "i4" else np.float32)
+        table[:, : data.shape[1]] = data
+        result = ctx.texture((SIDE, SIDE), 4, table.tobytes(), dtype=dtype)
+        result.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        return result
+
+    textures = [
+        texture(points.astype(np.float32), "f4"),
+        texture(cells.astype(np.int32), "i4"),
+        texture(fracs, "f4"),
+    ]
+    target = ctx.texture((SIDE, SIDE), 4, dtype="f4")
+    fbo = ctx.framebuffer(color_attachments=[target])
+    vao = ctx.vertex_array(program, [])
+    try:
+        for unit, name in enumerate(("t_position", "t_cell", "t_frac")):
+            textures[unit].use(unit)
+            if name in program:
+                program[name].value = unit
+        program["u_t"].value = t
+        fbo.use()
+        fbo.viewport = (0, 0, SIDE, SIDE)
+        vao.render(moderngl.TRIANGLES, vertices=3)
+        values = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(-1, 4)
+    finally:
+        ctx.detect_framebuffer(0).use()
+        for item in (vao, fbo, program, target, *textures):
+            item.release()
+    return values
+
+
+def _point_form_ok(error: NDArray[np.float32], spec: NoiseSpec) -> None:
+    """The exported point forms' rule (tests/gpu/test_gpu_export.py): they split p in float32,
+    so a kernel whose truncation edge passes within rounding of a point may be cut
+    differently (a step of at most t / sigma); such points stay rare."""
+    edge_step = spec.kernel.truncation / noise_params(spec).sigma
+    assert float(np.median(error)) < 1e-4
+    assert float(np.mean(error <= TOLERANCE)) >= 0.995
+    assert float(error.max()) <= 2 * edge_step + TOLERANCE
+
+
+@pytest.mark.parametrize("version", ["330", "430"])
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_exported_time_forms_match_evaluate(
+    fresh_context: moderngl.Context, case: str, version: str
+) -> None:
+    """Cell form (2D, no drift) within 1e-3 everywhere; point forms (and a drifting cell form)
+    by the point-form rule, against ``evaluate`` at the float32 point the shader received."""
+    preset, animation = CASES[case]
+    base = load_spec(PRESETS / f"{preset}.json")
+    spec = replace(base, animation=animation)
+    points = _points(spec)
+    seen = points.astype(np.float32).astype(np.float64)
+    still_reference = designer.evaluate(base, seen)
+    for t in (0.0, 0.6, 37.25):
+        values = _run(fresh_context, spec, version, points, t)
+        _point_form_ok(np.abs(values[:, 0] - designer.evaluate(spec, seen, time=t)), spec)
+        _point_form_ok(np.abs(values[:, 1] - still_reference), spec)
+        if spec.dimension == "2d":
+            error = np.abs(values[:, 2] - designer.evaluate(spec, points, time=t))
+            if "drift" in animation and t != 0.0:
+                # the drift moves the fraction in float32 (frac - drift t / side): the
+                # rounding of a point form, at any distance
+                _point_form_ok(error, spec)
+            else:
+                assert error.max() < TOLERANCE, t
+
+
+def test_animated_shadertoy_and_webgl_use_the_time() -> None:
+    spec = replace(load_spec(PRESETS / "default.json"), animation={"phase_speed": 1.0})
+    shadertoy = designer.export_shader(spec, "shadertoy")
+    assert "_gn_view_color(offset, iTime)" in shadertoy and "#define GN_EXPORT_TIMED" in shadertoy
+    page = designer.export_shader(spec, "webgl")
+    assert "gn-play" in page and "u_time" in page
+    still = designer.export_shader(load_spec(PRESETS / "default.json"), "glsl")
+    assert "GN_EXPORT_TIMED\n" not in still.split("#define GN_EXPORTED_NOISE")[1].split("\n\n")[0]
+    assert "float gn_noise(vec2 p, float t)" not in still
