@@ -9,7 +9,7 @@ import numpy as np
 
 from designer.gallery import INDEX_HTML, build_gallery
 from designer.imageio import read_image
-from designer.spec import load_spec
+from designer.spec import CURRENT_VERSION, load_spec
 
 PRESET_DIR = Path(__file__).resolve().parent.parent / "presets"
 PERIODIC = (
@@ -23,7 +23,7 @@ PERIODIC = (
 def test_periodic_presets_exist() -> None:
     for name in PERIODIC:
         spec = load_spec(PRESET_DIR / f"{name}.json")
-        assert spec.view.periodic and spec.version == 3, name
+        assert spec.view.periodic and spec.version == CURRENT_VERSION, name
 
 
 def test_gallery_shows_tiled_thumbnail_and_bake(tmp_path: Path) -> None:

@@ -102,10 +102,10 @@ def test_integers_are_accepted_as_numbers() -> None:
 
 
 def test_integral_float_is_accepted_as_integer() -> None:
-    spec = parse_spec(minimal(seed=3.0, version=3.0))
+    spec = parse_spec(minimal(seed=3.0, version=4.0))
     assert spec.seed == 3
     assert type(spec.seed) is int
-    assert spec.version == 3
+    assert spec.version == 4
 
 
 def test_round_trip(tmp_path: Path) -> None:
@@ -208,11 +208,11 @@ BAD_CASES: dict[str, str] = {
     "format_wrong.json": (
         "format_wrong.json: format: 'noise' is not allowed; expected 'gabor-noise-spec'"
     ),
-    "version_newer.json": "version_newer.json: version: 4 is newer than this tool supports (3)",
+    "version_newer.json": "version_newer.json: version: 5 is newer than this tool supports (4)",
     "version_string.json": (
         "version_string.json: version: wrong type str ('1'); expected an integer"
     ),
-    "version_old.json": "version_old.json: version: 0 is not supported; allowed: 1 to 3",
+    "version_old.json": "version_old.json: version: 0 is not supported; allowed: 1 to 4",
     "name_blank.json": "name_blank.json: name: '   ' is empty; expected a non-empty name",
     "name_not_string.json": "name_not_string.json: name: wrong type int (42); expected a string",
     "bandwidth_string.json": (
@@ -372,6 +372,19 @@ BAD_CASES: dict[str, str] = {
     "output_in_v2.json": (
         "output_in_v2.json: output: unknown field in version 2; output needs version 3"
     ),
+    "animation_in_v3.json": (
+        "animation_in_v3.json: animation: unknown field in version 3; animation needs version 4"
+    ),
+    "variation_in_v3.json": (
+        "variation_in_v3.json: variation: unknown field in version 3; variation needs version 4"
+    ),
+    "mask_in_v3.json": (
+        "mask_in_v3.json: regions[1].mask: unknown field in version 3; mask needs version 4"
+    ),
+    "displacement_in_v3.json": (
+        "displacement_in_v3.json: material.displacement: unknown field in version 3; "
+        "displacement needs version 4"
+    ),
     # r = sqrt(-ln 0.05 / pi) / 8 = 0.12206..., shown rounded up so that the bound passes
     "period_too_small.json": (
         "period_too_small.json: view.window: period 0.05 x 1 is too small for the kernel; "
@@ -453,8 +466,8 @@ def test_null_is_rejected_in_colormap() -> None:
 
 def test_newer_version_hides_other_problems() -> None:
     with pytest.raises(SpecError) as caught:
-        parse_spec(minimal(version=4, name="", future_field=1))
-    assert caught.value.lines() == ["<spec>: version: 4 is newer than this tool supports (3)"]
+        parse_spec(minimal(version=5, name="", future_field=1))
+    assert caught.value.lines() == ["<spec>: version: 5 is newer than this tool supports (4)"]
 
 
 def test_missing_file() -> None:
@@ -543,7 +556,7 @@ def test_migration_hook(monkeypatch: pytest.MonkeyPatch) -> None:
     assert spec.regions == (Region(frequency=(1.0, 2.0)),)
     assert old == snapshot  # the input is not modified
     migrated = migrate(old, "old.json")
-    assert migrated["version"] == CURRENT_VERSION == 3
+    assert migrated["version"] == CURRENT_VERSION == 4
     assert "bands" not in migrated
 
 
@@ -564,7 +577,7 @@ def test_migrations_apply_in_order(monkeypatch: pytest.MonkeyPatch) -> None:
     assert calls == [-1, 0]
     with pytest.raises(SpecError) as caught:
         migrate(minimal(version=-2), "x.json")
-    assert str(caught.value) == "x.json: version: -2 is not supported; allowed: -1 to 3"
+    assert str(caught.value) == "x.json: version: -2 is not supported; allowed: -1 to 4"
 
 
 def test_current_version_is_not_copied() -> None:
@@ -575,7 +588,7 @@ def test_current_version_is_not_copied() -> None:
 def test_newer_version_from_migrate() -> None:
     with pytest.raises(SpecError) as caught:
         migrate(minimal(version=7), "x.json")
-    assert str(caught.value) == "x.json: version: 7 is newer than this tool supports (3)"
+    assert str(caught.value) == "x.json: version: 7 is newer than this tool supports (4)"
 
 
 # --------------------------------------------------------------------------------------------
@@ -701,7 +714,7 @@ def test_schema_file_in_sync() -> None:
 def test_schema_content() -> None:
     schema = json_schema()
     assert schema["$id"] == spec_module.SCHEMA_ID
-    assert schema["title"] == "Gabor noise spec, version 3"
+    assert schema["title"] == "Gabor noise spec, version 4"
     assert schema["required"] == ["format", "version", "name", "regions"]
     assert list(schema["properties"]) == CONTRACT_KEYS
     assert schema["additionalProperties"] is False
@@ -752,19 +765,19 @@ PRESETS = Path(__file__).parent.parent / "presets"
 def test_v1_file_is_migrated_with_default_material(tmp_path: Path) -> None:
     raw = minimal(version=1, seed=4)
     spec = parse_spec(raw)
-    assert spec.version == 3
+    assert spec.version == 4
     assert spec.material == DEFAULT_MATERIAL == Material()
     assert spec == parse_spec(minimal(seed=4))  # same as the v2 file without material
     migrated = migrate(raw)
     assert migrated is not raw
-    assert migrated["version"] == 3
+    assert migrated["version"] == 4
     assert migrated["material"] == spec_to_dict(spec)["material"]
     assert "material" not in raw  # the input is not modified
     path = tmp_path / "v1.json"
     path.write_text(json.dumps(raw), encoding="utf-8")
     save_spec(load_spec(path), path)
     saved = json.loads(path.read_text(encoding="utf-8"))
-    assert saved["version"] == 3
+    assert saved["version"] == 4
     assert saved["material"]["mapping"] == "surface"
 
 
@@ -852,14 +865,14 @@ def test_schema_has_material() -> None:
     assert material["properties"]["mapping"]["enum"] == ["uv", "surface", "solid"]
     assert material["properties"]["roughness"]["default"] == [0.35, 0.8]
     assert material["properties"]["height"]["maximum"] == 0.1
-    assert schema["properties"]["version"]["const"] == 3
-    assert SCHEMA_PATH.name == "noise-spec-v3.schema.json"
+    assert schema["properties"]["version"]["const"] == 4
+    assert SCHEMA_PATH.name == "noise-spec-v4.schema.json"
 
 
 def test_v2_file_is_migrated_not_periodic() -> None:
     raw = minimal(version=2, seed=5)
     spec = parse_spec(raw)
-    assert spec.version == 3
+    assert spec.version == 4
     assert spec.view.periodic is False
     assert spec.seed == 5
     assert spec_to_dict(spec)["view"]["periodic"] is False
@@ -913,7 +926,7 @@ def test_output_defaults_and_round_trip() -> None:
 def test_v1_and_v2_files_migrate_to_the_gabor_output() -> None:
     for version in (1, 2):
         spec = parse_spec(minimal(version=version))
-        assert spec.version == 3
+        assert spec.version == 4
         assert spec.output == DEFAULT_OUTPUT
     with pytest.raises(SpecError, match=r"^x\.json: output: unknown field in version 2"):
         parse_spec(minimal(version=1, output={"mode": "phasor"}), "x.json")

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..spec import MAX_REGIONS, NoiseSpec, parse_spec, replace
+from ..spec import CURRENT_VERSION, MAX_REGIONS, NoiseSpec, parse_spec, replace
 from ..spectrum import expected_welch_spectrum, fidelity, measured_spectrum
 from .colormap import exemplar_colormap
 from .exemplar import (
@@ -77,7 +77,7 @@ def _design_spec(
     return parse_spec(
         {
             "format": "gabor-noise-spec",
-            "version": 3,
+            "version": CURRENT_VERSION,
             "name": name,
             "description": description,
             "seed": seed,

@@ -35,7 +35,7 @@ from ..colormap import lookup
 from ..gpu.context import in_own_context
 from ..params import NoiseParams, noise_params, split_axis, split_coordinates
 from ..reference import evaluate_points
-from ..spec import MAPPINGS, NoiseSpec, replace
+from ..spec import CURRENT_VERSION, MAPPINGS, NoiseSpec, replace
 from .camera import OrbitCamera
 from .meshes import Mesh
 
@@ -312,7 +312,7 @@ _PROBE_PARAMS = noise_params(
     NoiseSpec.model_validate(
         {
             "format": "gabor-noise-spec",
-            "version": 3,
+            "version": CURRENT_VERSION,
             "name": "probe",
             "regions": [{"frequency": [1, 1]}],
         }

@@ -63,7 +63,7 @@ Version history:
   (they are not periodic and output the Gabor noise); saving writes version 3.
 
 The JSON Schema of the format is :func:`json_schema`; the committed copy lives at
-``designer/schema/noise-spec-v3.schema.json`` (the older versions' schemas are kept beside
+``designer/schema/noise-spec-v4.schema.json`` (the older versions' schemas are kept beside
 it) and is regenerated with
 ``python -m designer.spec --write-schema``.
 """

@@ -102,3 +102,33 @@ def _v2_to_v3(raw: dict[str, Any]) -> dict[str, Any]:
 
 
 MIGRATIONS[2] = _v2_to_v3
+
+
+def _v3_to_v4(raw: dict[str, Any]) -> dict[str, Any]:
+    """Version 3 -> 4: nothing changes (``variation``, ``animation``, ``regions[j].mask`` and
+    ``material.displacement`` are new and optional; without them a spec renders as before)."""
+    for name in ("variation", "animation"):
+        if name in raw:
+            raise MigrationProblem(
+                name, raw[name], f"unknown field in version 3; {name} needs version 4"
+            )
+    regions = raw.get("regions")
+    if isinstance(regions, list):
+        for index, region in enumerate(regions):
+            if isinstance(region, dict) and "mask" in region:
+                raise MigrationProblem(
+                    f"regions[{index}].mask",
+                    region["mask"],
+                    "unknown field in version 3; mask needs version 4",
+                )
+    material = raw.get("material")
+    if isinstance(material, dict) and "displacement" in material:
+        raise MigrationProblem(
+            "material.displacement",
+            material["displacement"],
+            "unknown field in version 3; displacement needs version 4",
+        )
+    return raw
+
+
+MIGRATIONS[3] = _v3_to_v4

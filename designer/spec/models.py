@@ -42,7 +42,7 @@ from .errors import (
 FORMAT = "gabor-noise-spec"
 """The required value of a spec's ``format`` field."""
 
-CURRENT_VERSION = 3
+CURRENT_VERSION = 4
 """The spec format version this module reads and writes."""
 
 MAX_REGIONS = 16
@@ -658,7 +658,7 @@ class NoiseSpec(BaseModel):
     model_config = _CONFIG
 
     format: Literal["gabor-noise-spec"] = Field(description="Exactly 'gabor-noise-spec'.")
-    version: Annotated[Literal[3], BeforeValidator(_version)] = Field(
+    version: Annotated[Literal[4], BeforeValidator(_version)] = Field(
         description="Spec format version."
     )
     name: Annotated[str, BeforeValidator(_name)] = Field(

@@ -14,10 +14,10 @@ from designer.atomic import write_text
 
 from .models import CURRENT_VERSION, NoiseSpec
 
-SCHEMA_ID = "urn:gabor-designer:schema:noise-spec-v3"
+SCHEMA_ID = "urn:gabor-designer:schema:noise-spec-v4"
 """``$id`` of the JSON Schema written by :func:`write_schema`."""
 
-SCHEMA_PATH = Path(__file__).resolve().parent.parent / "schema" / "noise-spec-v3.schema.json"
+SCHEMA_PATH = Path(__file__).resolve().parent.parent / "schema" / "noise-spec-v4.schema.json"
 """Where the committed JSON Schema lives."""
 
 
@@ -26,7 +26,7 @@ SCHEMA_PATH = Path(__file__).resolve().parent.parent / "schema" / "noise-spec-v3
 
 
 def json_schema() -> dict[str, Any]:
-    """The JSON Schema (draft 2020-12) of the current spec format version (3).
+    """The JSON Schema (draft 2020-12) of the current spec format version (4).
 
     Returns
     -------
