@@ -1,8 +1,8 @@
 """Fuzz the readers of outside input: hostile files fed at scale, every failure kept.
 
 Five kinds of input, each fed to its reader in-process (fast), in a worker subprocess that
-bounds memory (``RLIMIT_AS``) and time (a per-case alarm, and a watchdog that kills a worker
-stuck in C code):
+bounds memory (``RLIMIT_AS``) and time (a per-case CPU-time alarm, and a wall-clock watchdog
+that kills a worker stuck in C code or blocked):
 
 ==========  ==========================================================  ==================
 kind        reader (entry point)                                         refusal accepted
@@ -37,8 +37,9 @@ A failure is one of
 - ``contract``: an accepted refusal that is not one line naming the file, or a result that
   breaks the reader's promise (a mesh outside the unit sphere or not finite, an exemplar
   that is not finite, a render asked for a side outside 1 to 16384 pixels);
-- ``hang``: a case over ``--time-bound`` seconds (twice: a case slow once under load is
-  re-run), or a worker that stops reporting for 10 times that long;
+- ``hang``: a case over ``--time-bound`` seconds of the worker's CPU time (``ITIMER_PROF``:
+  other load on the machine does not count; a case over it is re-run once), or a worker that
+  stops reporting for 10 times that long plus 30 s of wall time (blocked, not computing);
 - ``memory``: a :class:`MemoryError` under the worker's ``--memory-bound`` address space.
 
 The inputs are generated with Hypothesis (generation only: it explores, the runner records
@@ -99,7 +100,7 @@ ROOT = Path(__file__).resolve().parent.parent
 PRESETS = ROOT / "presets"
 KINDS = ("spec", "obj", "exemplar", "metadata", "state")
 DEFAULT_TIME_BOUND = 2.0
-"""Seconds one case may take."""
+"""Seconds of CPU time one case may take."""
 DEFAULT_MEMORY_BOUND = 2 << 30
 """Bytes of address space a worker may map (``RLIMIT_AS``); about 0.45 GiB is imports."""
 MAX_SIDE = 16384
@@ -412,11 +413,11 @@ def check_case(targets: Targets, kind: str, case: Case, time_bound: float) -> Fa
     """
 
     def alarm(signum: int, frame: Any) -> None:
-        raise CaseTimeout(f"over {time_bound:g} s")
+        raise CaseTimeout(f"over {time_bound:g} s of CPU time")
 
     for attempt in range(2):
-        previous = signal.signal(signal.SIGALRM, alarm)
-        signal.setitimer(signal.ITIMER_REAL, time_bound)
+        previous = signal.signal(signal.SIGPROF, alarm)
+        signal.setitimer(signal.ITIMER_PROF, time_bound)
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("error")
@@ -432,8 +433,8 @@ def check_case(targets: Targets, kind: str, case: Case, time_bound: float) -> Fa
         except Exception as error:
             return _failure_of("crash", error)
         finally:
-            signal.setitimer(signal.ITIMER_REAL, 0)
-            signal.signal(signal.SIGALRM, previous)
+            signal.setitimer(signal.ITIMER_PROF, 0)
+            signal.signal(signal.SIGPROF, previous)
     return None
 
 

@@ -42,6 +42,9 @@ import contextlib
 import errno
 import json
 import os
+import sys
+import tempfile
+import threading
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
@@ -700,6 +703,45 @@ def _attribute_value(value: Any) -> Any:
     return value
 
 
+_NATIVE_STDERR_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def _native_stderr_held() -> Iterator[None]:
+    """Hold what native code writes to file descriptor 2 while the block runs.
+
+    libpng, inside OpenImageIO's PNG reader, prints its own ``libpng error: ...`` line on
+    stderr before it reports the same text through OpenImageIO's error, which our one-line
+    :class:`ImageIOError` carries. Text written while the block runs is dropped when it raises
+    (the error says it already) and passed on to stderr when it succeeds (libpng warnings stay
+    visible). Held process-wide for the read, so one lock serialises the readers.
+    """
+    with _NATIVE_STDERR_LOCK:
+        try:
+            sys.stderr.flush()
+            saved = os.dup(2)
+        except (OSError, ValueError, AttributeError):  # no fd 2: nothing to hold
+            yield
+            return
+        held = tempfile.TemporaryFile()
+        try:
+            os.dup2(held.fileno(), 2)
+            failed = True
+            try:
+                yield
+                failed = False
+            finally:
+                os.dup2(saved, 2)
+                if not failed:
+                    held.seek(0)
+                    text = held.read()
+                    if text:
+                        os.write(2, text)
+        finally:
+            os.close(saved)
+            held.close()
+
+
 def read_image(path: str | os.PathLike[str]) -> tuple[NDArray[np.float32], dict[str, Any]]:
     """Read an image (first subimage) as float32 pixels with its metadata.
 
@@ -727,6 +769,12 @@ def read_image(path: str | os.PathLike[str]) -> tuple[NDArray[np.float32], dict[
     if not os.path.isfile(shown):
         reason = "no such file" if not os.path.exists(shown) else "not a file"
         raise ImageIOError(f"cannot read {shown}: {reason}")
+    with _native_stderr_held():
+        return _read_image_quietly(shown)
+
+
+def _read_image_quietly(shown: str) -> tuple[NDArray[np.float32], dict[str, Any]]:
+    """:func:`read_image` of an existing file, while native stderr is held."""
     image_input = oiio.ImageInput.open(shown)
     if image_input is None:
         message = _read_error(oiio, default="unknown format")

@@ -56,6 +56,31 @@ def test_a_fixed_seed_sample_finds_no_failure(kind: str, tmp_path: Path) -> None
     assert found == {}
 
 
+class _Spinning:
+    """A reader that computes for ``spin`` seconds of CPU time, or sleeps for ``sleep``."""
+
+    def __init__(self, spin: float = 0.0, sleep: float = 0.0) -> None:
+        self.spin, self.sleep = spin, sleep
+
+    def run(self, kind: str, case: Any) -> None:
+        import time
+
+        time.sleep(self.sleep)
+        start = time.process_time()
+        while time.process_time() - start < self.spin:
+            pass
+
+
+def test_the_time_bound_is_cpu_time_not_wall_time() -> None:
+    # The bound is the worker's CPU time (ITIMER_PROF), so a busy machine cannot make a case
+    # "hang": 0.6 s asleep passes a 0.2 s bound, 0.6 s computing does not (re-run once, both
+    # times over).
+    case = fuzz.Case("case.json", b"{}", "load")
+    assert fuzz.check_case(_Spinning(sleep=0.6), "spec", case, 0.2) is None
+    failure = fuzz.check_case(_Spinning(spin=0.6), "spec", case, 0.2)
+    assert failure is not None and failure.category == "hang"
+    assert "CPU time" in failure.message
+
 def _refusal(error: BaseException, path: Path) -> str:
     text = str(error)
     assert "\n" not in text and "\r" not in text, text

@@ -343,3 +343,54 @@ def test_reading_a_non_image_reports_oiio_error(tmp_path: Path) -> None:
         read_image(path)
     with pytest.raises(ImageIOError, match="no such file"):
         read_image(tmp_path / "missing.exr")
+
+
+def _damaged_pngs(directory: Path) -> list[Path]:
+    """A truncated PNG and one whose compressed data is corrupt under a correct CRC: libpng
+    prints its own "libpng error: ..." line on stderr for both."""
+    import struct
+    import zlib
+
+    good = directory / "good.png"
+    pixels = (np.random.default_rng(7).random((64, 64, 3)) * 255).astype(np.uint8)
+    output = oiio.ImageOutput.create(str(good))
+    assert output.open(str(good), oiio.ImageSpec(64, 64, 3, "uint8"))
+    assert output.write_image(pixels)
+    output.close()
+    data = good.read_bytes()
+    truncated = directory / "truncated.png"
+    truncated.write_bytes(data[: len(data) // 2])
+    start = data.index(b"IDAT")
+    length = struct.unpack(">I", data[start - 4 : start])[0]
+    body = bytearray(data[start + 4 : start + 4 + length])
+    body[10] ^= 0xFF
+    body[20] ^= 0x55
+    crc = struct.pack(">I", zlib.crc32(b"IDAT" + bytes(body)))
+    corrupt = directory / "corrupt.png"
+    corrupt.write_bytes(data[: start + 4] + bytes(body) + crc + data[start + 8 + length :])
+    return [truncated, corrupt]
+
+
+def test_damaged_png_is_one_line_and_libpng_prints_nothing(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
+    for path in _damaged_pngs(tmp_path):
+        with pytest.raises(ImageIOError) as caught:
+            read_image(path)
+        assert "\n" not in str(caught.value)
+        assert str(caught.value).startswith(f"cannot read {path}: ")
+        assert "PNG" in str(caught.value)  # libpng's reason is in the error itself
+        captured = capfd.readouterr()
+        assert captured.err == "", path  # before the fix: "libpng error: IDAT: ..."
+
+
+def test_native_stderr_of_a_good_read_is_passed_on(capfd: pytest.CaptureFixture[str]) -> None:
+    with imageio._native_stderr_held():
+        os.write(2, b"libpng warning: kept\n")
+    assert capfd.readouterr().err == "libpng warning: kept\n"
+    with pytest.raises(RuntimeError), imageio._native_stderr_held():
+        os.write(2, b"libpng error: dropped\n")
+        raise RuntimeError("the read failed")
+    assert capfd.readouterr().err == ""
+    os.write(2, b"after\n")  # fd 2 is restored
+    assert capfd.readouterr().err == "after\n"
