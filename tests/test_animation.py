@@ -45,9 +45,9 @@ def periodic(spec: NoiseSpec, side: float = 1.0) -> NoiseSpec:
 # the spec section
 
 
-def test_still_spec_is_written_without_animation_and_round_trips() -> None:
+def test_animation_section_is_written_and_round_trips() -> None:
     spec = load_spec(PRESETS / "default.json")
-    assert "animation" not in json.loads(dumps_spec(spec))
+    assert json.loads(dumps_spec(spec))["animation"] == {"phase_speed": 0.0, "drift": [0.0, 0.0]}
     moving = animated(spec, phase_speed=1.5, drift=[0.25, -0.5], loop=None)
     data = json.loads(dumps_spec(moving))
     assert data["animation"] == {"phase_speed": 1.5, "drift": [0.25, -0.5]}

@@ -60,6 +60,7 @@ CONTRACT_KEYS = [
     "view",
     "material",
     "output",
+    "animation",
 ]
 
 

@@ -728,8 +728,7 @@ class NoiseSpec(BaseModel):
         What a render outputs: the Gabor noise ``n`` or a phasor profile (version 3;
         default mode ``"gabor"``).
     animation : Animation
-        Noise in time (version 4; default still): see :class:`Animation`. A still spec is
-        written without this section.
+        Noise in time (version 4; default still): see :class:`Animation`.
     """
 
     model_config = _CONFIG
@@ -770,14 +769,6 @@ class NoiseSpec(BaseModel):
     @model_validator(mode="after")
     def _period_fits(self) -> NoiseSpec:
         return _loop_closes(_period_fits_kernel(self))
-
-    @model_serializer(mode="wrap")
-    def _omit_still(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
-        # a still spec is written without an animation section, as before version 4
-        data: dict[str, Any] = handler(self)
-        if self.animation == DEFAULT_ANIMATION:
-            data.pop("animation", None)
-        return data
 
     @property
     def dims(self) -> int:

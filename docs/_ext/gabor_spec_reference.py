@@ -39,7 +39,10 @@ SCHEMA_NAME = re.compile(r"noise-spec-v(\d+)\.schema\.json$")
 UNITS = (
     ("cycles per noise unit", "cycles / noise unit"),
     ("per noise unit", "1 / noise unit"),
+    ("cycles per second", "cycles / s"),
+    ("noise units per second", "noise units / s"),
     ("noise units", "noise units"),
+    ("in seconds", "s"),
     ("object units", "object units"),
     ("degrees", "degrees"),
     ("pixels", "pixels"),
