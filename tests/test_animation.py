@@ -400,3 +400,26 @@ def test_params_at_time_keeps_the_rest() -> None:
     with pytest.raises(ValueError, match="time: nan"):
         params.at_time(math.nan)
     assert render_slice(params, [0.5], [0.5]).shape == (1, 1)
+
+
+def test_cli_from_image_renders_the_frame_it_shows(
+    runner: CliRunner, animated_file: Path, tmp_path: Path
+) -> None:
+    from designer.imageio import read_image
+
+    first, again = tmp_path / "t.exr", tmp_path / "again.exr"
+    result = _invoke(runner, animated_file, "-o", first, "--size", "20", "--time", "0.7")
+    assert result.exit_code == 0, result.output
+    result = runner.invoke(
+        app, ["render", "--from", str(first), "-o", str(again), "--backend", "cpu"]
+    )
+    assert result.exit_code == 0, result.output
+    assert np.array_equal(read_image(again)[0], read_image(first)[0])
+
+
+def test_cli_time_with_tiles_is_refused(
+    runner: CliRunner, animated_file: Path, tmp_path: Path
+) -> None:
+    result = _invoke(runner, animated_file, "-o", tmp_path / "t.exr", "--time", "1", "--tile", "64")
+    assert result.exit_code == 2
+    assert "'--time'" in result.stderr and not (tmp_path / "t.exr").exists()

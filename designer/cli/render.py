@@ -192,6 +192,10 @@ def render(
                 requested_channels = parse_channels(",".join(info["channels"]))
         default_window: Sequence[float] = spec.view.window
         default_antialias = info.get("antialias") is True
+        recorded_time = info.get("time")
+        if at_time is None and frames is None and isinstance(recorded_time, int | float):
+            if not isinstance(recorded_time, bool) and math.isfinite(recorded_time):
+                at_time = float(recorded_time)  # the frame the image shows
         if isinstance(info.get("window"), list):
             with contextlib.suppress(typer.BadParameter, TypeError, ValueError, OverflowError):
                 default_window = parse_window(info["window"])  # a bad one is not used
@@ -239,6 +243,12 @@ def render(
         return
     address = scheduler_address(scheduler)
     if tile is not None or address is not None or jobs != 1:
+        if at_time is not None:
+            raise typer.BadParameter(
+                "a tiled render shows the still noise; render one frame without --tile, "
+                "--jobs and --scheduler",
+                param_hint="'--time'",
+            )
         _render_in_tiles(
             spec,
             width,

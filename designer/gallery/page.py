@@ -8,7 +8,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from .plan import CONTACT_SHEET, RELIABLE_SIZE, RENDERER_ID
+from .plan import CONTACT_SHEET, RELIABLE_SIZE, RENDERER_ID, is_animated
 
 if TYPE_CHECKING:
     import jinja2
@@ -88,6 +88,10 @@ class _Card:
     """(label, link) of a periodic preset's baked glTF and maps."""
     phasor: bool = False
     """A phasor output: the images show its profile, the fidelity is that of ``Re Z``."""
+    loop: str | None = None
+    """Link of an animated preset's short loop (MP4), shown beside the still; else None."""
+    motion: str | None = None
+    """The animation in words (phase speed, drift, loop), or None."""
 
 
 def _card(preset: PresetResult) -> _Card:
@@ -148,7 +152,21 @@ def _card(preset: PresetResult) -> _Card:
         mapping=spec.material.mapping,
         period=period,
         baked=baked,
+        loop=_href(name, name + "-loop.mp4") if is_animated(spec) else None,
+        motion=_motion_text(spec) if is_animated(spec) else None,
     )
+
+
+def _motion_text(spec: NoiseSpec) -> str:
+    """``phase speed 0.5 cycles/s, drift [0.25, 0], loop 8 s`` of an animated spec."""
+    animation = spec.animation
+    parts = [f"phase speed {_number(animation.phase_speed)} cycles/s"]
+    if animation.drift != (0.0, 0.0):
+        drift = ", ".join(_number(value) for value in animation.drift)
+        parts.append(f"drift [{drift}] units/s")
+    if animation.loop is not None:
+        parts.append(f"loop {_number(animation.loop)} s")
+    return ", ".join(parts)
 
 
 @functools.cache

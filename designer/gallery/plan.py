@@ -173,7 +173,11 @@ def image_size(spec: NoiseSpec, size: int) -> tuple[int, int]:
 
 
 def find_preset_files(
-    directory: Path, name: str, material: bool = False, periodic: bool = False
+    directory: Path,
+    name: str,
+    material: bool = False,
+    periodic: bool = False,
+    animated: bool = False,
 ) -> dict[str, Path]:
     files = {
         "exr": directory / f"{name}.exr",
@@ -186,7 +190,27 @@ def find_preset_files(
         files["material"] = directory / f"{name}-material.png"
     if periodic:
         files.update(_periodic_files(directory, name))
+    if animated:
+        files["loop"] = directory / f"{name}-loop.mp4"
     return files
+
+
+LOOP_SIZE = 192
+"""Largest side of an animated preset's short loop on the gallery page, pixels."""
+LOOP_FPS = 12.0
+"""Frames per second of that loop."""
+LOOP_SECONDS = 4.0
+"""Its length: the spec's ``animation.loop`` up to this, else this many seconds."""
+
+
+def is_animated(raw: object) -> bool:
+    """True when a spec (a NoiseSpec or its JSON dict) moves in time (version 4 ``animation``
+    with a phase speed or a drift): its gallery card shows a short loop beside the still."""
+    animation = raw.get("animation") if isinstance(raw, dict) else getattr(raw, "animation", None)
+    if isinstance(animation, dict):
+        drift = animation.get("drift") or [0, 0]
+        return bool(animation.get("phase_speed")) or any(bool(v) for v in drift)
+    return bool(getattr(animation, "moves", False))
 
 
 def _periodic_files(directory: Path, name: str) -> dict[str, Path]:

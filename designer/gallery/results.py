@@ -6,7 +6,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .plan import EXIT_BAD_INPUT, EXIT_OK, EXIT_RENDER_FAILED, Failure, Status, find_preset_files
+from .plan import (
+    EXIT_BAD_INPUT,
+    EXIT_OK,
+    EXIT_RENDER_FAILED,
+    Failure,
+    Status,
+    find_preset_files,
+    is_animated,
+)
 
 if TYPE_CHECKING:
     from rich.table import Table
@@ -86,11 +94,12 @@ class PresetResult:
             Keys ``"exr"``, ``"png"``, ``"spectrum"``, ``"json"``, ``"key"``, and ``"material"``
         (the three-mapping material preview) for solid and surface presets; periodic presets
         add ``"tiled"`` (2 x 2 copies of the PNG) and ``"bake"`` (the glTF of their baked
-        texture set, in ``bake/``).
+        texture set, in ``bake/``); animated presets ``"loop"`` (a short MP4).
         """
         solid = self.spec is not None and self.spec.dims == 3
         periodic = self.spec is not None and self.spec.view.periodic
-        return find_preset_files(Path(out_dir) / self.name, self.name, solid, periodic)
+        animated = self.spec is not None and is_animated(self.spec)
+        return find_preset_files(Path(out_dir) / self.name, self.name, solid, periodic, animated)
 
 
 @dataclass(frozen=True)

@@ -6,6 +6,7 @@ import json
 import math
 import time
 import traceback
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -15,12 +16,16 @@ from numpy.typing import NDArray
 
 from ..atomic import output_error_line, write_text
 from .plan import (
+    LOOP_FPS,
+    LOOP_SECONDS,
+    LOOP_SIZE,
     MIN_SIZE,
     RENDERER_ID,
     SPECTRUM_DPI,
     atomic_path,
     find_preset_files,
     image_size,
+    is_animated,
     one_line,
     read_key,
 )
@@ -57,6 +62,28 @@ def _write_periodic_outputs(
         name=files["bake"].stem,
         antialias=antialias,
     )
+
+
+def _write_loop(spec: NoiseSpec, path: Path, size: int, backend: str, antialias: bool) -> None:
+    """An animated preset's short loop beside its still: an MP4 of at most LOOP_SIZE pixels
+    (even sides), LOOP_FPS frames per second over the spec's loop (at most LOOP_SECONDS)."""
+    from .. import api
+    from ..video import write_frames
+
+    width, height = image_size(spec, min(size, LOOP_SIZE))
+    width, height = max(2, width - width % 2), max(2, height - height % 2)
+    loop = spec.animation.loop
+    seconds = min(loop, LOOP_SECONDS) if loop is not None else LOOP_SECONDS
+    count = max(2, round(seconds * LOOP_FPS))
+    chosen: api.Backend = "gpu" if backend == "gpu" else "cpu"
+
+    def frames() -> Iterator[NDArray[np.float32]]:
+        for index in range(count):
+            yield api.render(
+                spec, width, height, backend=chosen, antialias=antialias, time=index / LOOP_FPS
+            )
+
+    write_frames(path, frames(), spec, LOOP_FPS, count)
 
 
 MATERIAL_PANEL = 192
@@ -221,7 +248,9 @@ def _render_files(task: Task, start: float) -> Outcome:
     spec = parse_spec(task.spec_json, source=task.source)
     directory = Path(task.directory)
     directory.mkdir(parents=True, exist_ok=True)
-    files = find_preset_files(directory, task.name, spec.dims == 3, spec.view.periodic)
+    files = find_preset_files(
+        directory, task.name, spec.dims == 3, spec.view.periodic, is_animated(spec)
+    )
     files["key"].unlink(missing_ok=True)  # stale until everything below is written
 
     width, height = image_size(spec, task.size)
@@ -263,6 +292,8 @@ def _render_files(task: Task, start: float) -> Outcome:
     write_text(files["json"], dumps_spec(spec))
     if spec.view.periodic:
         _write_periodic_outputs(spec, noise, files, backend, info, task.antialias)
+    if "loop" in files:
+        _write_loop(spec, files["loop"], task.size, backend, task.antialias)
     if "material" in files:
         from ..imageio import write_display_image
 
@@ -293,7 +324,7 @@ def cached_outcome(task: Task) -> dict[str, Any] | None:
     solid = raw.get("dimension", "2d") != "2d"
     view = raw.get("view")
     periodic = isinstance(view, dict) and view.get("periodic") is True
-    files = find_preset_files(Path(task.directory), task.name, solid, periodic)
+    files = find_preset_files(Path(task.directory), task.name, solid, periodic, is_animated(raw))
     if not all(path.is_file() for path in files.values()):
         return None
     record = read_key(files["key"])
