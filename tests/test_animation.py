@@ -7,7 +7,6 @@ GPU parity lives in ``tests/gpu/test_gpu_animation.py``.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 import os
@@ -396,7 +395,8 @@ def test_params_at_time_keeps_the_rest() -> None:
     params = noise_params(animated(load_spec(PRESETS / "default.json"), phase_speed=1.0))
     later = params.at_time(2.0)
     assert later.time == 2.0 and params.time == 0.0
-    assert dataclasses.replace(later, time=0.0) == params or later.sigma == params.sigma
+    assert later.sigma == params.sigma and later.motion == params.motion
+    assert params.at_time(0.0) is params and later.at_time(None) is later
     with pytest.raises(ValueError, match="time: nan"):
         params.at_time(math.nan)
     assert render_slice(params, [0.5], [0.5]).shape == (1, 1)
