@@ -24,6 +24,9 @@ UNITS = (
     "noise units",
     "object units",
     "pixels",
+    "cycles per second",
+    "noise units per second",
+    "seconds",
     DIMENSIONLESS,
 )
 """The units a field may have."""
@@ -72,6 +75,19 @@ FIELDS: dict[str, FieldInfo] = {
         "view window", "noise units", "x0, y0, x1, y1 of the rendered window", "x0 < x1, y0 < y1"
     ),
     "view.z": FieldInfo("view z", "noise units", "the slice z of solid noise", "any"),
+    "animation.phase_speed": FieldInfo(
+        "phase speed",
+        "cycles per second",
+        "largest phase speed of an impulse: nu_i = v u_i, u_i uniform in [-1, 1]",
+        ">= 0",
+    ),
+    "animation.drift": FieldInfo(
+        "drift", "noise units per second", "the whole noise moves along x and y", "any"
+    ),
+    "animation.loop": FieldInfo(
+        "loop", "seconds", "speeds rounded to multiples of 1 / T: frame t + T = frame t", "> 0"
+    ),
+    "animation.time": FieldInfo("time", "seconds", "the frame the preview shows", "any"),
     "regions.frequency": FieldInfo(
         "F min / F max", "cycles per noise unit", "the region's frequency band", "0 <= min <= max"
     ),

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from designer.gui import files
+from designer.gui.animation import frame_time
 from designer.gui.jobs import (
     FFT_SEGMENT,
     THUMB_SIZE,
@@ -25,14 +26,15 @@ from designer.gui.jobs import (
 )
 from designer.gui.preview import PreviewRequest, aliases, rgba8, spectrum_rgba
 from designer.gui.session import HEAT_GRID, HEAT_GRID_DRAG, Session, Window
-from designer.gui.state import AppState
 from designer.gui.view import DesignView, pixel_spacing
 from designer.gui.worker import LatestWorker
 from designer.spec import NoiseSpec
 
 
-def _preview_key(state: AppState) -> tuple[NoiseSpec, Window]:
-    return state.spec, state.shown_window
+def _preview_key(session: Session) -> tuple[NoiseSpec, Window, float]:
+    """What the preview shows: the design, the window and the frame time (0 when still)."""
+    state = session.state
+    return state.spec, state.shown_window, frame_time(state.spec, session.playback)
 
 
 def _filtered(session: Session, spec: NoiseSpec, window: Window) -> bool:
@@ -89,7 +91,8 @@ def _show_preview(
 
 def update_preview(session: Session) -> None:
     state = session.state
-    key = _preview_key(state)
+    session.playback.tick(time.perf_counter(), state.spec.animation.loop)
+    key = _preview_key(session)
     worker = session.workers.preview
     if worker is not None:
         result = worker.take()
@@ -117,9 +120,9 @@ def update_preview(session: Session) -> None:
             session.a.last_draft_frame = session.metrics.frame
         _update_preview_gpu(session, request)
     elif request is not None and worker is not None:
-        spec, window = key
+        spec, window, moment = key
         filtered = _filtered(session, spec, window)
-        worker.submit(PreviewJob(request, spec, window, filtered))
+        worker.submit(PreviewJob(request, spec, window, filtered, moment))
 
 
 def _update_preview_gpu(session: Session, request: PreviewRequest | None) -> None:
@@ -135,10 +138,11 @@ def _update_preview_gpu(session: Session, request: PreviewRequest | None) -> Non
     if request is not None:
         spec: NoiseSpec = request.key[0]  # type: ignore[index]
         window: Window = request.key[1]  # type: ignore[index]
+        moment: float = request.key[2]  # type: ignore[index]
         if _deferrable(session, request):
-            start_render_gpu(session, request, spec, window)
+            start_render_gpu(session, request, spec, window, moment)
         else:
-            render_gpu(session, request, spec, window)
+            render_gpu(session, request, spec, window, moment)
 
 
 @dataclass
@@ -162,7 +166,7 @@ def _deferrable(session: Session, request: PreviewRequest) -> bool:
 
 
 def start_render_gpu(
-    session: Session, request: PreviewRequest, spec: NoiseSpec, window: Window
+    session: Session, request: PreviewRequest, spec: NoiseSpec, window: Window, moment: float = 0.0
 ) -> None:
     """Start the draft ``request`` on the GUI's renderer; :func:`finish_preview` shows it.
 
@@ -175,7 +179,7 @@ def start_render_gpu(
     filtered = _filtered(session, spec, window)
     try:
         pending = session.gl.gpu.render_later(
-            spec, request.size, request.size, window, antialias=filtered
+            spec, request.size, request.size, window, antialias=filtered, time=moment
         )
     except Exception as error:  # shown in the panel; the app keeps running
         session.a.view.error = f"{type(error).__name__}: {error}"
@@ -213,14 +217,16 @@ def finish_preview(session: Session) -> None:
             session.gl.ctx.screen.use()
 
 
-def render_gpu(session: Session, request: PreviewRequest, spec: NoiseSpec, window: Window) -> None:
+def render_gpu(
+    session: Session, request: PreviewRequest, spec: NoiseSpec, window: Window, moment: float = 0.0
+) -> None:
     """Render ``request`` of ``spec`` over ``window`` on the GUI's renderer and show it; a
     failure (an invalid design, a GL error) is shown in the panel and not retried."""
     start = time.perf_counter()
     size = request.size
     filtered = _filtered(session, spec, window)
     try:
-        image = session.gl.gpu.render(spec, size, size, window, antialias=filtered)
+        image = session.gl.gpu.render(spec, size, size, window, antialias=filtered, time=moment)
     except Exception as error:  # shown in the panel; the app keeps running
         session.a.view.error = f"{type(error).__name__}: {error}"
         session.a.scheduler.shown(request)

@@ -61,6 +61,7 @@ class PreviewJob:
     spec: NoiseSpec
     window: Window
     antialias: bool = False
+    time: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,7 +137,9 @@ def render_preview(job: PreviewJob) -> NDArray[np.float32]:
     from designer.api import render
 
     size = job.request.size
-    return render(job.spec, size, size, job.window, backend="cpu", antialias=job.antialias)
+    return render(
+        job.spec, size, size, job.window, backend="cpu", antialias=job.antialias, time=job.time
+    )
 
 
 def heat_map(job: HeatJob) -> bytes:

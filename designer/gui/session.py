@@ -42,6 +42,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from designer.gui import files
+from designer.gui.animation import CorrelationCheck, Playback
 from designer.gui.browser import Browser
 from designer.gui.compare import Compare
 from designer.gui.jobs import (
@@ -455,6 +456,10 @@ class Session:
     presets_dir: Path = field(default_factory=files.default_presets_dir)
     presets: list[files.Preset] = field(default_factory=list)
     presets_requested: bool = False
+    playback: Playback = field(default_factory=Playback)
+    """The Animation panel's clock: the preview shows the design at its time (if it moves)."""
+    animation_check: CorrelationCheck | None = None
+    """The last temporal-correlation check of the Animation panel."""
     exemplar: FitResult | None = None
     """The last design imported from an image: its exemplar, spectra and fit figures."""
     exemplar_serial: int = 0

@@ -536,6 +536,40 @@ def main(argv: list[str]) -> int:
         output = session.state.spec.output
         rec.check((output.mode, output.profile) == ("gabor", "square"), f"output {output}")
 
+    def t_animation(ctx: Any) -> None:
+        import numpy as np
+
+        from designer.gui.animation import with_animation
+        from designer.gui.state import Edit
+
+        before = session.state.spec
+        session.apply(Edit(with_animation(before, phase_speed=2.0), "phase speed"))
+        ctx.yield_(2)
+        ctx.window_focus("//Animation")  # a tab behind Kernel
+        ctx.yield_(2)
+        ctx.set_ref("//Animation")
+        ctx.item_click("play")
+        ctx.yield_(20)
+        rec.check(session.playback.playing, "play did not start the clock")
+        ctx.item_click("pause")
+        ctx.yield_(2)
+        moment = session.playback.time
+        rec.check(moment > 0.0 and not session.playback.playing, f"clock at {moment}")
+        wait_preview(ctx)
+        first = None if session.a.view.image is None else session.a.view.image.copy()
+        session.playback.time = moment + 0.3
+        ctx.yield_(2)
+        wait_preview(ctx)
+        second = session.a.view.image
+        rec.check(
+            first is not None and second is not None and not np.array_equal(first, second),
+            "the preview did not move with the time",
+        )
+        session.playback.time = 0.0
+        session.apply(Edit(before, "back"))
+        ctx.window_focus("//Kernel")  # its tab in front again, as the later tests expect
+        ctx.yield_(2)
+
     def t_help(ctx: Any) -> None:
         from designer.gui.shortcuts import GESTURES, SHORTCUTS, chord_text
 
@@ -913,6 +947,7 @@ def main(argv: list[str]) -> int:
         ("export_texture_set", t_export_texture_set),
         ("tile", t_tile),
         ("output", t_output),
+        ("animation", t_animation),
         ("seed", t_seed),
         ("help", t_help),
         ("compare_hold", t_compare_hold),

@@ -125,7 +125,7 @@ def _check(results: dict[str, Any], name: str) -> None:
 
 def test_app_exits_by_itself(results: dict[str, Any]) -> None:
     assert results["returncode"] == 0, results["log"][-3000:]
-    assert len(results["done"]) == len(results["statuses"]) == 28
+    assert len(results["done"]) == len(results["statuses"]) == 29
 
 
 @pytest.mark.parametrize(
@@ -147,6 +147,7 @@ def test_app_exits_by_itself(results: dict[str, Any]) -> None:
         "export_texture_set",
         "tile",
         "output",
+        "animation",
         "seed",
         "help",
         "compare_hold",

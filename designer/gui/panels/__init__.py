@@ -21,6 +21,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from designer.gui.panels.animation import gui_animation
 from designer.gui.panels.colormap import gui_colormap
 from designer.gui.panels.compare import gui_compare
 from designer.gui.panels.exemplar import gui_exemplar
@@ -39,6 +40,7 @@ if TYPE_CHECKING:
 __all__ = [
     "PANELS",
     "Panel",
+    "gui_animation",
     "gui_colormap",
     "gui_compare",
     "gui_exemplar",
@@ -81,6 +83,8 @@ PANELS: tuple[Panel, ...] = (
     Panel("FFT estimate", "FftSpace", gui_fft),
     Panel("Kernel", "KernelSpace", gui_kernel),
     Panel("Colormap", "ColormapSpace", gui_colormap),
+    # Noise in time (spec animation): a tab behind the Kernel panel.
+    Panel("Animation", "KernelSpace", gui_animation),
     Panel("Presets", "PresetsSpace", gui_presets),
     # A/B compare (Hold as B): behind the presets until a design is held.
     Panel("Compare", "PresetsSpace", gui_compare),
