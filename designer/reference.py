@@ -171,6 +171,45 @@ def project_to_tangent_plane(
     return tangent * scale
 
 
+def unique_rows(rows: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """``np.unique(rows, axis=0, return_inverse=True)``, fast: rows packed into one int64 key.
+
+    ``np.unique`` along an axis sorts a structured view (about 30 times slower than sorting
+    integers); integer cell rows within a bounded box pack exactly into one key per row, sorted
+    in the same (lexicographic) order. Rows spanning a box too large to pack fall back to
+    ``np.unique``.
+
+    Parameters
+    ----------
+    rows : ndarray of int64, shape (M, D)
+
+    Returns
+    -------
+    unique : ndarray of int64, shape (U, D)
+        The distinct rows, in lexicographic order.
+    inverse : ndarray of int64, shape (M,)
+        ``unique[inverse] == rows``.
+    """
+    if len(rows) == 0:
+        return rows.reshape(0, rows.shape[1]), np.zeros(0, dtype=np.int64)
+    low = rows.min(axis=0)
+    extent = rows.max(axis=0) - low + 1
+    if float(np.prod(extent.astype(np.float64))) >= 2.0**62:
+        unique, inverse = np.unique(rows, axis=0, return_inverse=True)
+        return unique, inverse.reshape(-1)
+    shifted = rows - low
+    key = shifted[:, 0].copy()
+    for axis in range(1, rows.shape[1]):
+        key = key * extent[axis] + shifted[:, axis]
+    unique_keys, inverse = np.unique(key, return_inverse=True)
+    unique = np.empty((len(unique_keys), rows.shape[1]), dtype=np.int64)
+    remainder = unique_keys
+    for axis in range(rows.shape[1] - 1, 0, -1):
+        remainder, unique[:, axis] = np.divmod(remainder, extent[axis])
+    unique[:, 0] = remainder
+    return unique + low, inverse.reshape(-1)
+
+
 def _neighbour_offsets(dims: int) -> NDArray[np.int64]:
     span = range(-CELLS_PER_RADIUS, CELLS_PER_RADIUS + 1)
     return np.array(list(itertools.product(span, repeat=dims)), dtype=np.int64)
@@ -218,7 +257,7 @@ def evaluate_points(
     scale = _offset_scale(params)
     offsets = _neighbour_offsets(params.dims)
     neighbours = (point_cells[:, None, :] + offsets[None, :, :]).reshape(-1, params.dims)
-    unique_cells, inverse = np.unique(neighbours, axis=0, return_inverse=True)
+    unique_cells, inverse = unique_rows(neighbours)
     inverse = inverse.reshape(len(points), len(offsets))
     impulses = generate_impulses(params, unique_cells)
     total = np.zeros(len(points), dtype=np.float64)
@@ -589,7 +628,7 @@ def evaluate_filtered(
     total = np.zeros(len(points), dtype=np.float64)
     for offset in offsets:
         cells = point_cells + offset[None, :]
-        unique_cells, inverse_index = np.unique(cells, axis=0, return_inverse=True)
+        unique_cells, inverse_index = unique_rows(cells)
         impulses = generate_impulses(params, unique_cells)
         start = impulses.cell_start[inverse_index.ravel()]
         count = impulses.cell_count[inverse_index.ravel()]

@@ -362,3 +362,21 @@ def test_solid_elevation_is_area_uniform_on_the_sphere_band() -> None:
     assert stats.kstest((phi + 30) / 90, "uniform").pvalue < 1e-6
     theta = np.degrees(np.arctan2(vector[:, 1], vector[:, 0])) % 360
     assert stats.kstest(theta / 360, "uniform").pvalue > 1e-3
+
+
+def test_unique_rows_is_numpys_unique_along_rows() -> None:
+    from designer.reference import unique_rows
+
+    rng = np.random.default_rng(5)
+    for rows in (
+        rng.integers(-40, 40, size=(5000, 3)),
+        rng.integers(-(2**40), 2**40, size=(300, 2)),  # a box too large to pack: the fallback
+        rng.integers(10**6, 10**6 + 3, size=(64, 3)),  # far from the origin
+        np.zeros((0, 2), dtype=np.int64),
+    ):
+        rows = rows.astype(np.int64)
+        expected, expected_inverse = np.unique(rows, axis=0, return_inverse=True)
+        unique, inverse = unique_rows(rows)
+        assert np.array_equal(unique, expected)
+        assert np.array_equal(inverse, expected_inverse.reshape(-1))
+        assert np.array_equal(unique[inverse], rows)

@@ -150,6 +150,7 @@ def test_saved_file_has_every_field(tmp_path: Path) -> None:
         "height": 0.004,
         "scale": 1.0,
         "uv_scale": 1.0,
+        "displacement": {"amplitude": 0.0, "midlevel": 0.0},
     }
 
 
@@ -344,7 +345,7 @@ BAD_CASES: dict[str, str] = {
     ),
     "material_unknown_field.json": (
         "material_unknown_field.json: material.colour: unknown field; allowed fields: mapping, "
-        "albedo, roughness, metalness, height, scale, uv_scale"
+        "albedo, roughness, metalness, height, scale, uv_scale, displacement"
     ),
     "material_in_v1.json": (
         "material_in_v1.json: material: unknown field in version 1; material needs version 2"
@@ -380,6 +381,18 @@ BAD_CASES: dict[str, str] = {
     ),
     "mask_in_v3.json": (
         "mask_in_v3.json: regions[1].mask: unknown field in version 3; mask needs version 4"
+    ),
+    "displacement_amplitude.json": (
+        "displacement_amplitude.json: material.displacement.amplitude: 1.5 is out of range; "
+        "allowed: -1 to 1"
+    ),
+    "displacement_midlevel.json": (
+        "displacement_midlevel.json: material.displacement.midlevel: -11 is out of range; "
+        "allowed: -10 to 10"
+    ),
+    "displacement_unknown_field.json": (
+        "displacement_unknown_field.json: material.displacement.scale: unknown field; "
+        "allowed fields: amplitude, midlevel"
     ),
     "displacement_in_v3.json": (
         "displacement_in_v3.json: material.displacement: unknown field in version 3; "
@@ -771,7 +784,10 @@ def test_v1_file_is_migrated_with_default_material(tmp_path: Path) -> None:
     migrated = migrate(raw)
     assert migrated is not raw
     assert migrated["version"] == 4
-    assert migrated["material"] == spec_to_dict(spec)["material"]
+    # the version 2 default material: displacement (version 4) is filled in by validation
+    assert migrated["material"] == {
+        key: value for key, value in spec_to_dict(spec)["material"].items() if key != "displacement"
+    }
     assert "material" not in raw  # the input is not modified
     path = tmp_path / "v1.json"
     path.write_text(json.dumps(raw), encoding="utf-8")
@@ -822,6 +838,7 @@ def test_material_values() -> None:
         "height",
         "scale",
         "uv_scale",
+        "displacement",
     ]
     partial = parse_spec(minimal(material={"metalness": [0.5, 1]})).material
     assert partial.metalness == (0.5, 1.0)

@@ -65,6 +65,7 @@ from . import render as _render_commands  # noqa: F401
 from . import spectrum as _spectrum_commands  # noqa: F401
 from . import gallery as _gallery_commands  # noqa: F401
 from . import bake as _bake_commands  # noqa: F401
+from . import displace as _displace_commands  # noqa: F401
 from . import fit as _fit_commands  # noqa: F401
 from . import gui as _gui_commands  # noqa: F401
 

@@ -77,8 +77,8 @@ def _v1_to_v2(raw: dict[str, Any]) -> dict[str, Any]:
         raise MigrationProblem(
             "material", raw["material"], "unknown field in version 1; material needs version 2"
         )
-    raw["material"] = DEFAULT_MATERIAL.model_dump(mode="json")
-    return raw
+    raw["material"] = DEFAULT_MATERIAL.model_dump(mode="json", exclude={"displacement"})
+    return raw  # the version 2 material: displacement is a version 4 field
 
 
 MIGRATIONS[1] = _v1_to_v2

@@ -451,6 +451,52 @@ def _albedo(value: object) -> str:
 _Unit = Annotated[float, Field(ge=0, le=1)]
 
 
+MAX_DISPLACEMENT = 1.0
+"""Largest ``|material.displacement.amplitude|``, object units (the object fits the unit sphere)."""
+
+MAX_MIDLEVEL = 10.0
+"""Largest ``|material.displacement.midlevel|``, units of ``n`` (sigma)."""
+
+
+class Displacement(BaseModel):
+    """True displacement of the mesh by the noise (format version 4).
+
+    A mesh point ``p`` with unit normal ``nu`` moves to ``p + A (n(p) - midlevel) nu``, ``n``
+    the unit-variance noise in the material's mapping. The object fits the unit sphere, so
+    ``A = 0.05`` moves points by about ``0.05`` object units per sigma.
+
+    Attributes
+    ----------
+    amplitude : float
+        ``A``, object units per unit of ``n``, ``-1 <= A <= 1``. Default 0: no displacement
+        (the mesh is unchanged, bit for bit).
+    midlevel : float
+        The noise value that leaves a point in place, in units of ``n`` (sigma),
+        ``-10 <= midlevel <= 10``. Default 0 (the noise's mean: the displaced surface keeps
+        the mesh's mean position).
+    """
+
+    model_config = _CONFIG
+
+    amplitude: Annotated[float, number_field(Range(-MAX_DISPLACEMENT, MAX_DISPLACEMENT))] = Field(
+        0.0,
+        ge=-MAX_DISPLACEMENT,
+        le=MAX_DISPLACEMENT,
+        description="A: object units per unit of n; points move by A (n - midlevel) along "
+        "the normal.",
+    )
+    midlevel: Annotated[float, number_field(Range(-MAX_MIDLEVEL, MAX_MIDLEVEL))] = Field(
+        0.0,
+        ge=-MAX_MIDLEVEL,
+        le=MAX_MIDLEVEL,
+        description="The noise value (sigma units) that leaves a point in place.",
+    )
+
+
+DEFAULT_DISPLACEMENT = Displacement()
+"""No displacement (amplitude 0)."""
+
+
 class Material(BaseModel):
     """How the noise drives a physically based material on a 3D object (format version 2).
 
@@ -497,6 +543,9 @@ class Material(BaseModel):
         Default 1: on the sphere's equator UV noise has the feature size of solid noise. For a
         periodic spec, the number of periods per UV unit (whole numbers keep UV seams
         seamless).
+    displacement : Displacement
+        Version 4: the geometry's displacement by the noise (``gabor-designer displace``, the
+        material preview); default none.
     """
 
     model_config = _CONFIG
@@ -523,6 +572,10 @@ class Material(BaseModel):
     )
     uv_scale: Annotated[float, number_field(Range(0.0, 1e6, lo_open=True))] = Field(
         1.0, gt=0, le=1e6, description="Multiplier of the automatic UV scale."
+    )
+    displacement: Displacement = Field(
+        DEFAULT_DISPLACEMENT,
+        description="Version 4: true displacement, p + A (n - midlevel) along the normal.",
     )
 
     @property
