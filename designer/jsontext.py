@@ -9,20 +9,20 @@ the same way), with the line and column, before Python's decoder sees the text.
 
 from __future__ import annotations
 
+import gc
 import json
 import re
 import sys
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
+
 __all__ = ["MAX_DEPTH", "JSONLimitError", "loads", "nesting_error"]
 
 MAX_DEPTH = 64
 """Deepest nesting of arrays and objects accepted. A spec needs 4 (``regions[0].frequency``);
 the GUI's state files about 6."""
-
-_STRUCTURE = re.compile(r'[\\"\[\]{}]')
-
 
 class JSONLimitError(ValueError):
     """JSON text beyond a bound: nested too deep, or a number too long to convert.
@@ -46,8 +46,11 @@ class JSONLimitError(ValueError):
 def nesting_error(text: str, max_depth: int = MAX_DEPTH) -> JSONLimitError | None:
     """The first place ``text`` nests arrays and objects deeper than ``max_depth``, if any.
 
-    One linear pass over the structural characters (string contents and escapes skipped), so
-    it is safe on hostile input of any size and nesting.
+    A few vectorised passes over the text (numpy), so it is safe and fast on hostile input of
+    any size and nesting: a quote preceded by an odd run of backslashes is escaped, the
+    others open and close strings, and brackets outside strings are counted. (A backslash
+    outside a string is invalid JSON: the decoder stops there, so the count before it is what
+    matters, and is exact.)
 
     Parameters
     ----------
@@ -60,28 +63,25 @@ def nesting_error(text: str, max_depth: int = MAX_DEPTH) -> JSONLimitError | Non
     -------
     JSONLimitError or None
     """
-    depth = 0
-    in_string = False
-    escaped_at = -1
-    for match in _STRUCTURE.finditer(text):
-        position = match.start()
-        if position == escaped_at:
-            continue
-        character = match.group()
-        if in_string:
-            if character == "\\":
-                escaped_at = position + 1
-            elif character == '"':
-                in_string = False
-        elif character == '"':
-            in_string = True
-        elif character in "[{":
-            depth += 1
-            if depth > max_depth:
-                message = f"nested deeper than {max_depth} levels (allowed: at most {max_depth})"
-                return JSONLimitError(message, text, position)
-        elif character in "]}":
-            depth -= 1
+    if not text:
+        return None
+    codes = np.frombuffer(text.encode("utf-32-le", "surrogatepass"), dtype="<u4")
+    index = np.arange(len(codes), dtype=np.int64)
+    backslash = codes == 92
+    # the last position <= i that is not a backslash (-1 before the first): a quote at i is
+    # escaped when the run of backslashes just before it is odd
+    last_other = np.maximum.accumulate(np.where(backslash, -1, index))
+    run_before = np.zeros(len(codes), dtype=np.int64)
+    run_before[1:] = index[:-1] - last_other[:-1]
+    quote = (codes == 34) & (run_before % 2 == 0)
+    inside = (np.cumsum(quote) % 2 == 1) & ~quote
+    opening = ((codes == 91) | (codes == 123)) & ~inside
+    closing = ((codes == 93) | (codes == 125)) & ~inside
+    depth = np.cumsum(opening.astype(np.int64) - closing.astype(np.int64))
+    too_deep = np.flatnonzero(depth > max_depth)
+    if too_deep.size:
+        message = f"nested deeper than {max_depth} levels (allowed: at most {max_depth})"
+        return JSONLimitError(message, text, int(too_deep[0]))
     return None
 
 
@@ -116,7 +116,9 @@ def loads(
     error = nesting_error(text, max_depth)
     if error is not None:
         raise error
-    try:
+    collecting = gc.isenabled()
+    gc.disable()  # decoded JSON holds no cycles: a collection while it is built is wasted work
+    try:  # (a state file of many small arrays took 3.5 times as long with it)
         return json.loads(text, object_pairs_hook=object_pairs_hook)
     except json.JSONDecodeError:
         raise
@@ -129,3 +131,6 @@ def loads(
         long_number = re.search(rf"\d{{{limit + 1},}}", text)
         message = f"a number with more than {limit} digits (allowed: at most {limit})"
         raise JSONLimitError(message, text, long_number.start() if long_number else 0) from exc
+    finally:
+        if collecting:
+            gc.enable()

@@ -189,7 +189,7 @@ numpydoc_validation_exclude = {
     r"\.__init__$",  # dataclass and pydantic constructors: the class documents its fields
     r"\.NormalConvention$",  # a typing.Literal alias (its doc comment is shown)
     # classes whose constructor parameters are their fields, listed under Attributes
-    r"^designer\.spec\.(NoiseSpec|Colormap|Kernel|Material|Output|Region|View|SpecProblem)$",
+    r"^designer\.spec\.(NoiseSpec|Colormap|Displacement|Kernel|Material|Output|Region|View|SpecProblem)$",
     r"^designer\.spectrum\.SpectrumReport$",
     r"^designer\.params\.(NoiseParams|PixelFilter|RegionTable|SampleGrid)$",
     r"^designer\.reference\.Impulses$",

@@ -11,14 +11,31 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from designer import jsontext
 from designer.gui.files import read_state_file
 from designer.spec import SpecError, load_spec, parse_spec
 
 DEEP = 100_000
+
+
+def _fuzz_harness() -> Any:
+    import importlib.util
+
+    root = Path(__file__).resolve().parent.parent
+    spec = importlib.util.spec_from_file_location("gabor_bench_fuzz", root / "bench" / "fuzz.py")
+    assert spec is not None and spec.loader is not None
+    if "gabor_bench_fuzz" in sys.modules:
+        return sys.modules["gabor_bench_fuzz"]
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["gabor_bench_fuzz"] = module
+    spec.loader.exec_module(module)
+    return module
 
 
 @pytest.mark.parametrize(
@@ -88,3 +105,80 @@ def test_gui_state_file_nested_too_deep_is_ignored(tmp_path: Path) -> None:
     path = tmp_path / "recent.json"
     path.write_text('{"format": "x", "items": ' + "[" * DEEP + "]" * DEEP + "}")
     assert read_state_file(path, "x") is None
+
+
+def _sequential_nesting_error(text: str, max_depth: int) -> int | None:
+    """The scan :func:`jsontext.nesting_error` replaced (one Python loop over the structural
+    characters), kept as the oracle: the position of the first bracket too deep, or None."""
+    import re
+
+    depth, in_string, escaped_at = 0, False, -1
+    for match in re.finditer(r'[\\"\[\]{}]', text):
+        position, character = match.start(), match.group()
+        if position == escaped_at:
+            continue
+        if in_string:
+            if character == "\\":
+                escaped_at = position + 1
+            elif character == '"':
+                in_string = False
+        elif character == '"':
+            in_string = True
+        elif character in "[{":
+            depth += 1
+            if depth > max_depth:
+                return position
+        elif character in "]}":
+            depth -= 1
+    return None
+
+
+def _position(error: jsontext.JSONLimitError | None, text: str) -> int | None:
+    if error is None:
+        return None
+    lines = text.split("\n")
+    return sum(len(line) + 1 for line in lines[: error.lineno - 1]) + error.colno - 1
+
+
+@settings(max_examples=400, derandomize=True, deadline=None)
+@given(
+    st.lists(
+        st.sampled_from(['"', "\\", "[", "]", "{", "}", "a", "\n", ",", ":", "é"]), max_size=120
+    ),
+    st.integers(1, 6),
+)
+def test_the_vectorised_scan_is_the_sequential_one_inside_strings(
+    characters: list[str], max_depth: int
+) -> None:
+    # outside strings a backslash is invalid JSON and the two scans may differ after it (the
+    # decoder stops there); up to the first such backslash they must agree
+    text = "".join(characters)
+    cut, in_string, escaped = len(text), False, False
+    for i, character in enumerate(text):
+        if escaped:
+            escaped = False
+        elif in_string and character == "\\":
+            escaped = True
+        elif character == '"':
+            in_string = not in_string
+        elif character == "\\":
+            cut = i
+            break
+    text = text[:cut]
+    expected = _sequential_nesting_error(text, max_depth)
+    assert _position(jsontext.nesting_error(text, max_depth), text) == expected
+
+
+def test_a_large_deeply_nested_state_file_stays_within_the_fuzz_bound(tmp_path: Path) -> None:
+    # fuzz state, seed 1104 (bench/fuzz.py --kind state --cases 10000 --seed 1104): a 709 kB
+    # browser.json of many 19-deep arrays held the readers over 2 s of CPU time: the nesting
+    # scan was a Python loop over every bracket, run on each of the reads the GUI makes. Now
+    # it is vectorised; the same kind of file, twice the size, passes the fuzzer's own bound.
+    fuzz = _fuzz_harness()
+    item = "[" * 19 + "0" + "]" * 19
+    text = '{"format": "gabor-designer-browser", "version": 1, "folders": [' + ", ".join(
+        [item] * 36_000
+    ) + "]}"
+    case = fuzz.Case("browser.json", text.encode("utf-8"), "browser")
+    assert len(case.data) > 1_400_000
+    assert fuzz.check_case(fuzz.Targets(tmp_path), "state", case, 2.0) is None
