@@ -19,6 +19,8 @@ and derives the maps from it with the material's ramps (docs/spec-reference.md, 
 ``NAME_normal_opengl.png``  only with ``normal="directx"``: the OpenGL map the glTF needs
 ``NAME.gltf``               glTF 2.0: a plane with a PBR metallic-roughness material
 ``NAME.json``               the effective spec (``view.periodic`` as baked)
+``NAME_displaced.gltf``     only with ``displace``: the plane subdivided and displaced by
+                            ``material.displacement`` (see below), with the same maps
 ==========================  ==================================================================
 
 Scale (the material preview's object space): one object unit is
@@ -36,6 +38,13 @@ Core glTF has no displacement, so the height map is not referenced by the glTF (
 for engines and DCC tools: Blender's displacement, Godot's heightmap, ...). Samplers repeat for
 a tileable bake and clamp otherwise. The vertex buffer is embedded as a data URI; images are
 referenced by their relative file names.
+
+With ``displace=N`` the bake also writes ``NAME_displaced.gltf``: the same plane as a grid of
+``8 * 2**N`` quads per side whose vertex at texture coordinate ``(u, v)`` (v down the image) is
+the noise point ``(x0 + u P_x, y1 - v P_y)`` moved up (+Y) by ``A (n - midlevel)`` object units
+(``material.displacement``; ``n`` evaluated by the numpy reference, so the edges of a tileable
+bake match exactly and displaced tiles join), with normals recomputed from the displaced faces
+and the bake's albedo and ORM maps (no normal map: the geometry carries the relief).
 
 Everything is written to temporary files first and renamed into place only when all maps are
 complete, so a failure leaves the directory as it was.
@@ -345,7 +354,9 @@ def _gltf_text(name: str, maps: BakedMaps, images: dict[str, str]) -> str:
     return text + "\n"
 
 
-def bake_file_names(stem: str, normal: NormalConvention = "opengl") -> dict[str, str]:
+def bake_file_names(
+    stem: str, normal: NormalConvention = "opengl", displaced: bool = False
+) -> dict[str, str]:
     """The file names a bake writes, by kind.
 
     Parameters
@@ -354,12 +365,15 @@ def bake_file_names(stem: str, normal: NormalConvention = "opengl") -> dict[str,
         File stem (see :func:`bake`'s ``name``).
     normal : {"opengl", "directx"}
         A DirectX bake also writes ``normal_opengl`` (glTF's convention).
+    displaced : bool
+        A bake with ``displace`` also writes ``displaced`` (``NAME_displaced.gltf``).
 
     Returns
     -------
     dict of str to str
         ``height`` (EXR), ``albedo``, ``roughness``, ``metalness``, ``orm``, ``normal``
-        (PNG), ``gltf`` and ``spec`` (JSON), in that order.
+        (PNG), ``gltf`` and ``spec`` (JSON), in that order, then ``normal_opengl`` and
+        ``displaced`` when written.
     """
     names = {
         "height": f"{stem}_height.exr",
@@ -373,6 +387,8 @@ def bake_file_names(stem: str, normal: NormalConvention = "opengl") -> dict[str,
     }
     if normal == "directx":
         names["normal_opengl"] = f"{stem}_normal_opengl.png"
+    if displaced:
+        names["displaced"] = f"{stem}_displaced.gltf"
     return names
 
 
@@ -386,6 +402,7 @@ def bake(
     backend: Backend = "auto",
     name: str | None = None,
     antialias: bool = False,
+    displace: int | None = None,
 ) -> BakeResult:
     """Bake a spec's texture set and glTF plane into ``directory`` (created if missing).
 
@@ -407,6 +424,10 @@ def bake(
     antialias : bool
         Bake the height with the analytic pixel filter (as :func:`designer.render`); the other
         maps follow from it.
+    displace : int, optional
+        Also write ``NAME_displaced.gltf``, the plane subdivided into ``8 * 2**displace``
+        quads per side and displaced by ``material.displacement`` (module docstring); 0 to
+        10, and the amplitude must not be 0.
 
     Returns
     -------
@@ -417,7 +438,7 @@ def bake(
     SpecError
         A period too small for the kernel (tileable bake).
     ValueError
-        A bad ``size`` or ``normal``.
+        A bad ``size``, ``normal`` or ``displace``, or ``displace`` with amplitude 0.
     OSError
         The directory cannot be created or written; nothing is then changed in it.
     """
@@ -425,11 +446,13 @@ def bake(
 
     if normal not in ("opengl", "directx"):
         raise ValueError(f"normal: {normal!r} is not allowed; expected opengl or directx")
+    if displace is not None:
+        check_displace(spec, displace)
     maps = bake_maps(spec, size, tile=tile, backend=backend, antialias=antialias)
     stem = name if name is not None else file_stem(spec.name)
     folder = Path(directory)
     folder.mkdir(parents=True, exist_ok=True)
-    names = bake_file_names(stem, normal)
+    names = bake_file_names(stem, normal, displaced=displace is not None)
     glb_images = {
         "albedo": names["albedo"],
         "orm": names["orm"],
@@ -455,10 +478,135 @@ def bake(
         for role, pixels in displays.items():
             write_display_image(temps[role], pixels, effective, 8, render_info=info)
         Path(temps["gltf"]).write_text(_gltf_text(stem, maps, glb_images), encoding="utf-8")
+        if displace is not None:
+            text = displaced_plane_gltf(f"{stem}_displaced", maps, displace, glb_images)
+            Path(temps["displaced"]).write_text(text, encoding="utf-8")
         save_spec(effective, temps["spec"])
         for role, temp in temps.items():
             commit(temp, folder / names[role])
     return BakeResult(files={role: folder / file for role, file in names.items()}, maps=maps)
+
+
+MAX_DISPLACE_LEVELS = 10
+"""Most subdivision levels of a bake's displaced plane (8192 quads per side)."""
+
+
+def check_displace(spec: NoiseSpec, levels: int) -> None:
+    """Refuse a displaced-plane bake that cannot be made, before anything is rendered.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    levels : int
+        Subdivision levels asked for.
+
+    Raises
+    ------
+    ValueError
+        Levels outside 0 to :data:`MAX_DISPLACE_LEVELS`, or ``material.displacement.amplitude``
+        0 (the plane would be flat).
+    """
+    if not 0 <= levels <= MAX_DISPLACE_LEVELS:
+        raise ValueError(
+            f"displace: {levels} is out of range; allowed: 0 to {MAX_DISPLACE_LEVELS}"
+        )
+    if spec.material.displacement.amplitude == 0.0:
+        raise ValueError(
+            "displace: material.displacement.amplitude is 0, so the plane would be flat; "
+            "set it in the spec or give --amplitude"
+        )
+
+
+def displaced_plane(
+    maps: BakedMaps, levels: int
+) -> tuple[
+    NDArray[np.float32], NDArray[np.float32], NDArray[np.float32], NDArray[np.uint32],
+    NDArray[np.float32],
+]:  # fmt: skip
+    """The bake's plane as a displaced grid (module docstring).
+
+    Parameters
+    ----------
+    maps : BakedMaps
+        The bake (its effective spec, plane size and tiling).
+    levels : int
+        ``8 * 2**levels`` quads per side.
+
+    Returns
+    -------
+    positions, normals : ndarray of float32, shape (V, 3)
+        Object units, Y up; ``V = (8 * 2**levels + 1)**2``, row-major from the texture's
+        top-left corner.
+    texcoords : ndarray of float32, shape (V, 2)
+        glTF texture coordinates (v down the image).
+    indices : ndarray of uint32, shape (T, 3)
+        Counter-clockwise seen from +Y.
+    values : ndarray of float32, shape (V,)
+        ``n`` at the vertices.
+    """
+    from .api import evaluate
+    from .material.displace import recomputed_normals
+
+    spec = maps.spec
+    quads = 8 << levels
+    steps = np.linspace(0.0, 1.0, quads + 1)
+    u, v = (grid.ravel() for grid in np.meshgrid(steps, steps, indexing="xy"))
+    x0, y0, x1, y1 = spec.view.window
+    points = np.column_stack([x0 + u * (x1 - x0), y1 - v * (y1 - y0)])
+    if spec.view.periodic:  # the far edges are the near ones, exactly: the tiles join
+        points[u == 1.0, 0] = x0
+        points[v == 1.0, 1] = y0
+    values = evaluate(replace(spec, dimension="2d") if spec.dimension != "2d" else spec, points)
+    displacement = spec.material.displacement
+    height = displacement.amplitude * (values.astype(np.float64) - displacement.midlevel)
+    positions = np.column_stack(
+        [(u - 0.5) * maps.plane_size[0], height, (v - 0.5) * maps.plane_size[1]]
+    ).astype(np.float32)
+    i, j = np.meshgrid(np.arange(quads), np.arange(quads), indexing="xy")
+    a = (j * (quads + 1) + i).ravel()
+    b, c, d = a + 1, a + quads + 1, a + quads + 2  # right, below, below-right
+    indices = np.concatenate([np.stack([a, c, b], 1), np.stack([b, c, d], 1)]).astype(np.uint32)
+    normals = recomputed_normals(positions, indices)
+    texcoords = np.column_stack([u, v]).astype(np.float32)
+    return positions, normals, texcoords, indices, values
+
+
+def displaced_plane_gltf(name: str, maps: BakedMaps, levels: int, images: dict[str, str]) -> str:
+    """The glTF 2.0 JSON of the displaced plane, using the bake's albedo and ORM images.
+
+    Parameters
+    ----------
+    name : str
+        Node, mesh and material name.
+    maps : BakedMaps
+    levels : int
+        As for :func:`displaced_plane`.
+    images : dict of str to str
+        Relative URIs of the ``"albedo"`` and ``"orm"`` images.
+
+    Returns
+    -------
+    str
+        The document (buffer embedded as a data URI), with a trailing newline.
+    """
+    from .material.mesh_files import MeshMaterial, gltf_document
+
+    positions, normals, texcoords, indices, _ = displaced_plane(maps, levels)
+    look = MeshMaterial(
+        texcoords=texcoords,
+        albedo_map=None,
+        roughness_map=None,
+        metalness_map=None,
+        repeat=maps.tileable,
+        vertex_colours=None,
+        roughness=1.0,
+        metalness=1.0,
+    )
+    document, _ = gltf_document(
+        name, positions, normals, indices, look, [images["albedo"], images["orm"]], binary=False
+    )
+    text: str = document.to_json(indent=1)
+    return text + "\n"
 
 
 def file_stem(text: str) -> str:

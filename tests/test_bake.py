@@ -361,3 +361,86 @@ def test_gltf_uv_samples_a_marked_texture_the_right_way_round(tmp_path: Path) ->
     # and the face is seen from +Y: counter-clockwise there, so its normal is +Y
     first, second, third = positions[[0, 2, 1]]
     assert np.cross(second - first, third - first)[1] > 0
+
+
+# --------------------------------------------------------------------------------------------
+# The displaced-plane variant (issue 27): bake --displace
+
+
+def _displaced(amplitude: float = 0.03, midlevel: float = 0.5) -> NoiseSpec:
+    spec = the_spec()
+    material = spec.material.model_dump(mode="json")
+    material["displacement"] = {"amplitude": amplitude, "midlevel": midlevel}
+    return replace(spec, material=material)
+
+
+def _accessor(document: Any, index: int) -> np.ndarray:
+    import base64
+
+    blob = base64.b64decode(document.buffers[0].uri.split(",", 1)[1])
+    accessor = document.accessors[index]
+    view = document.bufferViews[accessor.bufferView]
+    width = {"SCALAR": 1, "VEC2": 2, "VEC3": 3}[accessor.type]
+    dtype = np.uint32 if accessor.componentType == 5125 else np.float32
+    data = np.frombuffer(blob[view.byteOffset : view.byteOffset + view.byteLength], dtype)
+    return data.reshape(-1, width)
+
+
+def test_displaced_plane_is_the_noise_and_its_tiles_join(tmp_path: Path) -> None:
+    spec = _displaced()
+    result = bake(spec, tmp_path, (32, 32), backend="cpu", displace=1)
+    path = result.files["displaced"]
+    assert path.name == "bake-test_displaced.gltf"
+    report = validate(path)
+    assert report["issues"]["numErrors"] == 0 and report["issues"]["numWarnings"] == 0
+    document = pygltflib.GLTF2().load(str(path))
+    attributes = document.meshes[0].primitives[0].attributes
+    positions = _accessor(document, attributes.POSITION)
+    texcoords = _accessor(document, attributes.TEXCOORD_0)
+    quads = 16
+    assert len(positions) == (quads + 1) ** 2
+    # each vertex is the noise point of its texture coordinate, moved up by A (n - midlevel)
+    x0, y0, x1, y1 = result.maps.spec.view.window
+    points = np.column_stack([x0 + texcoords[:, 0] * (x1 - x0), y1 - texcoords[:, 1] * (y1 - y0)])
+    n = designer.evaluate(result.maps.spec, points).astype(np.float64)
+    assert np.abs(positions[:, 1] - 0.03 * (n - 0.5)).max() < 1e-6
+    assert np.std(positions[:, 1]) > 0.01  # displaced, not flat
+    # a tileable bake: the right edge is the left one, the bottom the top, exactly
+    grid = positions[:, 1].reshape(quads + 1, quads + 1)
+    assert np.array_equal(grid[:, 0], grid[:, -1]) and np.array_equal(grid[0], grid[-1])
+    # the same maps as the flat plane, and the plane's size
+    images = [image.uri for image in document.images]
+    assert images == [result.files["albedo"].name, result.files["orm"].name]
+    assert np.allclose(np.ptp(positions[:, [0, 2]], axis=0), result.maps.plane_size)
+    # normals lean away from the slope: up overall, tilted where the height changes
+    normals = _accessor(document, attributes.NORMAL)
+    assert np.all(normals[:, 1] > 0) and np.percentile(np.abs(normals[:, 0]), 90) > 0.02
+
+
+def test_displace_needs_an_amplitude_and_refuses_out_of_range_levels(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="amplitude is 0, so the plane would be flat"):
+        bake(the_spec(), tmp_path / "flat", (16, 16), backend="cpu", displace=0)
+    with pytest.raises(ValueError, match=r"displace: 11 is out of range; allowed: 0 to 10"):
+        bake(_displaced(), tmp_path / "big", (16, 16), backend="cpu", displace=11)
+    assert not (tmp_path / "flat").exists() and not (tmp_path / "big").exists()
+
+
+def test_bake_command_displace_and_amplitude(tmp_path: Path) -> None:
+    spec_path = tmp_path / "spec.json"
+    designer.save_spec(the_spec(), spec_path)
+    runner = CliRunner()
+    out = tmp_path / "out"
+    args = ["bake", str(spec_path), "-o", str(out), "--size", "16", "--backend", "cpu"]
+    flat = runner.invoke(app, [*args, "--displace", "0"])
+    assert flat.exit_code == 2
+    assert flat.stderr.strip().endswith(
+        "amplitude is 0, so the plane would be flat; set it in the spec or give --amplitude"
+    )
+    assert not out.exists()
+    lonely = runner.invoke(app, [*args, "--amplitude", "0.1"])
+    assert lonely.exit_code == 2 and "'--amplitude': needs --displace" in lonely.stderr
+    done = runner.invoke(app, [*args, "--displace", "0", "--amplitude", "0.1"])
+    assert done.exit_code == 0, done.output
+    assert (out / "bake-test_displaced.gltf").is_file()
+    effective = load_spec(out / "bake-test.json")
+    assert effective.material.displacement.amplitude == 0.1  # the option is in the record

@@ -77,9 +77,28 @@ def bake(
     antialias: AntialiasOption = False,
     jobs: JobsOption = 1,
     scheduler: SchedulerOption = None,
+    displace: Annotated[
+        int | None,
+        typer.Option(
+            metavar="N",
+            help="Also write NAME_displaced.gltf: the plane as 8*2^N quads per side displaced "
+            "by material.displacement (N 0 to 10).",
+            show_default=False,
+        ),
+    ] = None,
+    amplitude: Annotated[
+        float | None,
+        typer.Option(
+            metavar="A",
+            help="With --displace: material.displacement.amplitude (object units per sigma, "
+            "-1 to 1).",
+            show_default=False,
+        ),
+    ] = None,
 ) -> None:
     """Bake a texture set: NAME_height.exr, _albedo/_roughness/_metalness/_orm/_normal.png,
-    NAME.gltf (a plane with the PBR material) and NAME.json (the effective spec).
+    NAME.gltf (a plane with the PBR material) and NAME.json (the effective spec); with
+    --displace also NAME_displaced.gltf (the plane displaced by the noise).
 
     Several specs are baked as a batch (a progress bar; a failed bake is reported, the others
     go on, exit 1): on --jobs local processes, or on a Dask cluster with --scheduler.
@@ -94,7 +113,9 @@ def bake(
         raise typer.BadParameter(f"{size!r}: each side must be >= 2", param_hint="'--size'")
     if os.path.exists(output) and not os.path.isdir(output):
         raise typer.BadParameter(f"{output} is a file; expected a folder", param_hint="'-o'")
-    specs = [_bake_spec(path, seed, tile) for path in spec_paths]  # all checked first
+    if amplitude is not None and displace is None:
+        raise typer.BadParameter("needs --displace", param_hint="'--amplitude'")
+    specs = [_bake_spec(path, seed, tile, amplitude, displace) for path in spec_paths]
     if len(specs) > 1 or scheduler_address(scheduler) is not None or jobs != 1:
         status = _bake_batch(
             spec_paths,
@@ -107,6 +128,7 @@ def bake(
             antialias,
             jobs,
             scheduler,
+            displace,
         )
         if status:
             raise typer.Exit(status)
@@ -124,6 +146,7 @@ def bake(
                 normal=normal.value,
                 backend=backend.value,
                 antialias=antialias,
+                displace=displace,
             )
     for warning in caught:
         sys.stderr.write(f"warning: {one_line(str(warning.message))}\n")
@@ -139,13 +162,33 @@ def bake(
         console.print(Text(f"wrote {path} ({role})"))
 
 
-def _bake_spec(spec_path: str, seed: int | None, tile: bool) -> NoiseSpec:
-    """The spec of one SPEC argument, ``--seed`` folded in, its period checked for ``--tile``."""
+def _bake_spec(
+    spec_path: str,
+    seed: int | None,
+    tile: bool,
+    amplitude: float | None = None,
+    displace: int | None = None,
+) -> NoiseSpec:
+    """The spec of one SPEC argument, ``--seed`` and ``--amplitude`` folded in, its period
+    checked for ``--tile`` and its displacement for ``--displace``."""
+    from ..baking import check_displace
     from ..spec import SpecError, load_spec, replace
 
     spec = load_spec(spec_path)
     if seed is not None:
         spec = override_spec(spec, "--seed", seed=seed)
+    if amplitude is not None:
+        material = spec.material.model_dump(mode="json")
+        material["displacement"]["amplitude"] = amplitude
+        spec = override_spec(spec, "--amplitude", material=material)
+    if displace is not None:
+        try:
+            check_displace(spec, displace)
+        except ValueError as error:
+            message = str(error).removeprefix("displace: ")
+            if "amplitude is 0" in message:
+                raise ValueError(f"{spec_path}: {message}") from None
+            raise typer.BadParameter(message, param_hint="'--displace'") from None
     if tile:
         try:  # a period too small for the kernel: the file's view.window is at fault
             replace(spec, view={**spec.view.model_dump(mode="json"), "periodic": True})
@@ -168,6 +211,7 @@ def _bake_batch(
     antialias: bool,
     jobs: int,
     scheduler: str | None,
+    displace: int | None = None,
 ) -> int:
     """Bake several specs (or one on a pool or cluster); returns the exit status (0 or 1)."""
     from rich.progress import BarColumn, MofNCompleteColumn, TextColumn
@@ -204,6 +248,7 @@ def _bake_batch(
                     normal.value,
                     backend.value,
                     antialias,
+                    displace,
                 ),
             )
             for path, spec in zip(spec_paths, specs, strict=True)

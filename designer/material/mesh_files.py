@@ -24,6 +24,7 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -34,7 +35,7 @@ from ..spec import NoiseSpec
 from .meshes import Mesh
 from .preview import mapping_setup
 
-__all__ = ["MESH_SUFFIXES", "MeshMaterial", "mesh_material", "write_mesh"]
+__all__ = ["MESH_SUFFIXES", "MeshMaterial", "gltf_document", "mesh_material", "write_mesh"]
 
 MESH_SUFFIXES = (".glb", ".gltf", ".obj")
 """File types :func:`write_mesh` writes, by suffix."""
@@ -184,24 +185,51 @@ def _png_bytes(pixels: NDArray[np.uint8], spec: NoiseSpec, directory: Path) -> b
         return Path(temp).read_bytes()
 
 
-def _gltf_document(
+def gltf_document(
     name: str,
-    mesh: Mesh,
+    positions: NDArray[np.float32],
+    normals: NDArray[np.float32],
+    indices: NDArray[np.uint32],
     look: MeshMaterial,
-    images: Sequence[bytes],
+    images: Sequence[bytes | str],
     binary: bool,
-) -> tuple[object, bytes]:
-    """The glTF document and its binary buffer (images inside it)."""
+) -> tuple[Any, bytes]:
+    """A glTF 2.0 document of one triangle mesh with a PBR metallic-roughness material.
+
+    Parameters
+    ----------
+    name : str
+        Node, mesh and material name.
+    positions, normals : ndarray of float32, shape (V, 3)
+    indices : ndarray of uint32, shape (T, 3)
+        Counter-clockwise triangles.
+    look : MeshMaterial
+        Texture coordinates, sampler wrap, vertex colours and factors (its maps are not read:
+        ``images`` are).
+    images : sequence of bytes or str
+        None, or the base colour and the occlusion-roughness-metalness image: PNG bytes (put in
+        the buffer) or relative URIs (referenced).
+    binary : bool
+        True: the buffer is left for a GLB's binary chunk; False: embedded as a data URI.
+
+    Returns
+    -------
+    document : pygltflib.GLTF2
+    blob : bytes
+        The buffer's contents.
+    """
     import pygltflib as gltf
 
+    vertex_count, triangle_count = len(positions), len(indices)
+
     arrays: list[tuple[bytes, str, int, int | None]] = [
-        (mesh.positions.astype(np.float32).tobytes(), "VEC3", _GL_FLOAT, _GL_ARRAY_BUFFER),
-        (mesh.normals.astype(np.float32).tobytes(), "VEC3", _GL_FLOAT, _GL_ARRAY_BUFFER),
+        (positions.astype(np.float32).tobytes(), "VEC3", _GL_FLOAT, _GL_ARRAY_BUFFER),
+        (normals.astype(np.float32).tobytes(), "VEC3", _GL_FLOAT, _GL_ARRAY_BUFFER),
         (look.texcoords.tobytes(), "VEC2", _GL_FLOAT, _GL_ARRAY_BUFFER),
     ]
     if look.vertex_colours is not None:
         arrays.append((look.vertex_colours.tobytes(), "VEC3", _GL_FLOAT, _GL_ARRAY_BUFFER))
-    arrays.append((mesh.indices.astype(np.uint32).tobytes(), "SCALAR", _GL_UNSIGNED_INT, None))
+    arrays.append((indices.astype(np.uint32).tobytes(), "SCALAR", _GL_UNSIGNED_INT, None))
     blob = bytearray()
     views, accessors = [], []
     for data, kind, component, target in arrays:
@@ -213,20 +241,23 @@ def _gltf_document(
                 target=_GL_ELEMENT_ARRAY_BUFFER if target is None else target,
             )
         )
-        count = mesh.triangle_count * 3 if target is None else mesh.vertex_count
+        count = triangle_count * 3 if target is None else vertex_count
         accessors.append(
             gltf.Accessor(
                 bufferView=len(views) - 1, componentType=component, count=count, type=kind
             )
         )
         blob += data + b"\0" * (-len(data) % 4)
-    accessors[0].min = [float(v) for v in mesh.positions.min(axis=0)]
-    accessors[0].max = [float(v) for v in mesh.positions.max(axis=0)]
+    accessors[0].min = [float(v) for v in positions.min(axis=0)]
+    accessors[0].max = [float(v) for v in positions.max(axis=0)]
     gltf_images = []
-    for data in images:
-        views.append(gltf.BufferView(buffer=0, byteOffset=len(blob), byteLength=len(data)))
+    for image in images:
+        if isinstance(image, str):
+            gltf_images.append(gltf.Image(uri=image, mimeType="image/png"))
+            continue
+        views.append(gltf.BufferView(buffer=0, byteOffset=len(blob), byteLength=len(image)))
         gltf_images.append(gltf.Image(bufferView=len(views) - 1, mimeType="image/png"))
-        blob += data + b"\0" * (-len(data) % 4)
+        blob += image + b"\0" * (-len(image) % 4)
     attributes = gltf.Attributes(POSITION=0, NORMAL=1, TEXCOORD_0=2)
     if look.vertex_colours is not None:
         attributes.COLOR_0 = 3
@@ -361,12 +392,14 @@ def write_mesh(
                     axis=-1,
                 )
                 images = [_png_bytes(m, spec, folder) for m in (look.albedo_map, orm)]
-            document, blob = _gltf_document(name, mesh, look, images, binary=suffix == ".glb")
+            document, blob = gltf_document(
+                name, mesh.positions, mesh.normals, mesh.indices, look, images, suffix == ".glb"
+            )
             if suffix == ".glb":
-                document.set_binary_blob(blob)  # type: ignore[attr-defined]
-                outputs[target] = b"".join(document.save_to_bytes())  # type: ignore[attr-defined]
+                document.set_binary_blob(blob)
+                outputs[target] = b"".join(document.save_to_bytes())
             else:
-                text = document.to_json(indent=1)  # type: ignore[attr-defined]
+                text = document.to_json(indent=1)
                 outputs[target] = (text + "\n").encode()
         else:
             mtl = folder / f"{name}.mtl"

@@ -24,7 +24,7 @@ class BakeRequest:
         Absolute output folder (shared by every task; file names start with the spec's name).
     width, height : int
         Texture size, pixels.
-    tile, normal, backend, antialias
+    tile, normal, backend, antialias, displace
         As :func:`designer.bake` takes them; backend "auto" is resolved by the process that
         bakes (its GPU when it can make a context, else the CPU).
     """
@@ -38,6 +38,7 @@ class BakeRequest:
     normal: str = "opengl"
     backend: str = "auto"
     antialias: bool = False
+    displace: int | None = None
 
 
 @dataclass(frozen=True)
@@ -86,6 +87,7 @@ def bake_one(request: BakeRequest) -> BakeOutcome:
                 normal=request.normal,  # type: ignore[arg-type]
                 backend=backend,  # type: ignore[arg-type]
                 antialias=request.antialias,
+                displace=request.displace,
             )
     except Exception as error:  # one failing spec must not stop the others
         message = " ".join(f"{type(error).__name__}: {error}".split())
