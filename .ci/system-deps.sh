@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Install the Debian packages the project needs, when missing (Mesa EGL/llvmpipe, Xvfb,
-# Chromium for the browser tests, glslangValidator for the exported-shader tests; node and npm
+# Chromium for the browser tests, glslangValidator, SPIRV-Cross (HLSL export run on Mesa) and
+# Mesa's lavapipe Vulkan driver (WGSL export run by wgpu) for the exported-shader tests; node and npm
 # for the glTF validator of the bake tests unless they are already on PATH).
 set -euo pipefail
-packages=(libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 xvfb xauth chromium glslang-tools)
+packages=(libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 xvfb xauth chromium glslang-tools spirv-cross
+    mesa-vulkan-drivers)
 missing=()
 for package in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" \

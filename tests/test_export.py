@@ -59,9 +59,10 @@ def _floats(text: str, name: str) -> np.ndarray:
 
 
 def test_targets_suffixes_and_file_names() -> None:
-    assert export.TARGET_NAMES == ("glsl", "shadertoy", "webgl")
-    assert [t.suffix for t in export.TARGETS] == [".glsl", ".shadertoy.glsl", ".html"]
-    assert [t.extension for t in export.TARGETS] == [".glsl", ".glsl", ".html"]
+    # issue 28 added hlsl, wgsl, osl and mtlx after the first three
+    assert export.TARGET_NAMES[:3] == ("glsl", "shadertoy", "webgl")
+    assert [t.suffix for t in export.TARGETS][:3] == [".glsl", ".shadertoy.glsl", ".html"]
+    assert [t.extension for t in export.TARGETS][:3] == [".glsl", ".glsl", ".html"]
     assert all(t.label for t in export.TARGETS)
     assert export.target_for_path("out/Wood.SHADERTOY.glsl").name == "shadertoy"
     assert export.target_for_path("wood.glsl").name == "glsl"
@@ -72,8 +73,8 @@ def test_targets_suffixes_and_file_names() -> None:
     spec = _spec(name="my wood / grain")
     assert export.default_filename(spec, "shadertoy") == "my-wood-grain.shadertoy.glsl"
     assert export.default_filename(spec, export.TARGETS[2]) == "my-wood-grain.html"
-    with pytest.raises(ValueError, match="target: 'hlsl' is not allowed; expected one of glsl"):
-        designer.export_shader(spec, "hlsl")
+    with pytest.raises(ValueError, match="target: 'metal' is not allowed; expected one of glsl"):
+        designer.export_shader(spec, "metal")
 
 
 # --------------------------------------------------------------------------------------------
@@ -443,7 +444,7 @@ def test_cli_export_bad_input_is_one_line_exit_2_nothing_written(
         (["export", str(ROOT / "presets" / "default.json"), "-o", str(tmp_path / "a.txt")],
          "cannot tell the export target"),
         (["export", str(ROOT / "presets" / "default.json"), "-o", str(tmp_path / "b.glsl"),
-          "--target", "hlsl"], "--target"),
+          "--target", "metal"], "--target"),
         (["export", str(tmp_path / "missing.json"), "-o", str(tmp_path / "c.glsl")],
          "missing.json"),
         (["export", str(ROOT / "presets" / "default.json"), "-o", str(tmp_path)], "directory"),

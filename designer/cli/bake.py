@@ -296,6 +296,7 @@ class ExportTargetName(StrEnum):
     glsl = "glsl"
     shadertoy = "shadertoy"
     webgl = "webgl"
+    hlsl = "hlsl"
 
 
 @app.command("export")

@@ -67,6 +67,7 @@ from ..atomic import write_text
 from ..baking import file_stem
 from ..params import NoiseParams, noise_params
 from .glsl import export_glsl
+from .hlsl import export_hlsl
 from .shadertoy import export_shadertoy
 from .uniforms import uniforms_to_constants
 from .webgl import export_webgl
@@ -137,6 +138,10 @@ TARGETS: tuple[ExportTarget, ...] = (
     ),
     ExportTarget(
         "webgl", ".html", ".html", "Standalone WebGL2 page with pan and zoom", export_webgl
+    ),
+    ExportTarget(
+        "hlsl", ".hlsl", ".hlsl",
+        "HLSL (shader model 5): Unity Custom Function, Unreal Custom node", export_hlsl,
     ),
 )
 """The export targets, in menu order."""

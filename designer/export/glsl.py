@@ -21,7 +21,7 @@ if TYPE_CHECKING:
     from ..params import NoiseParams
     from ..spec import NoiseSpec
 
-__all__ = ["export_glsl"]
+__all__ = ["export_glsl", "precision_context"]
 
 _SIGNATURES = {
     "2d": ("gn_noise(vec2 p)", "gn_noise(ivec2 cell, vec2 frac)", "gn_noise(uv * 4.0)"),
@@ -58,6 +58,31 @@ def _precision_bound(spec: NoiseSpec) -> float:
     return 1000.0 / max(f_max, spec.kernel.bandwidth)
 
 
+def precision_context(spec: NoiseSpec, params: NoiseParams) -> dict[str, float]:
+    """The numbers of the header's "Precision" paragraph.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    params : NoiseParams
+
+    Returns
+    -------
+    dict
+        ``precision_bound`` (|p| where 99 % of the float32 point form's errors are within
+        5e-4), ``truncation_step`` (t / sigma); periodic also ``period_resolution`` and
+        ``exact_reduction_reach``.
+    """
+    context = {
+        "precision_bound": _precision_bound(spec),
+        "truncation_step": spec.kernel.truncation / params.sigma,
+    }
+    if params.period is not None:
+        context["period_resolution"] = max(params.period) * 6e-8
+        context["exact_reduction_reach"] = _exact_reduction_reach(params)
+    return context
+
+
 def export_glsl(spec: NoiseSpec, params: NoiseParams) -> str:
     """The ``glsl`` target's text.
 
@@ -72,21 +97,13 @@ def export_glsl(spec: NoiseSpec, params: NoiseParams) -> str:
     str
     """
     point, cell, example = _SIGNATURES[spec.dimension]
-    periodic: dict[str, float] = {}
-    if params.period is not None:
-        periodic = {
-            "period_resolution": max(params.period) * 6e-8,
-            "exact_reduction_reach": _exact_reduction_reach(params),
-        }
     return render(
         "glsl.glsl.j2",
         **header_context(spec, params),
         point=point,
         cell=cell,
         example=example,
-        precision_bound=_precision_bound(spec),
-        truncation_step=spec.kernel.truncation / params.sigma,
-        **periodic,
+        **precision_context(spec, params),
         spec_json=spec_json(spec, indent=None),
         program=program(spec, params, [NOISE_TEMPLATES[spec.dimension]]),
     )

@@ -121,6 +121,9 @@ FILTERS: dict[str, FileFilter] = {
     "export_shader:webgl": FileFilter(
         "WebGL page (*.html)", (".html",), save=True, default_extension=".html"
     ),
+    "export_shader:hlsl": FileFilter(
+        "HLSL (*.hlsl)", (".hlsl",), save=True, default_extension=".hlsl"
+    ),
     "export_texture_set": FileFilter("Folders", (), save=True, directories=True),
     "import_image": FileFilter(
         "Image (*.png *.jpg *.jpeg *.tif *.tiff *.exr *.bmp)", IMAGE_IMPORT_EXTENSIONS

@@ -1,0 +1,835 @@
+"""The noise, once, as IR: the algorithm of ``shaders/lib`` for the HLSL, WGSL, OSL (and a
+check's GLSL) exports, baked for one spec.
+
+This is the exported twin of the library's GLSL (``lib/hash.glsl``, ``prng.glsl``,
+``poisson.glsl``, ``regions.glsl``, ``kernel.glsl``, ``gabor.glsl``, ``surface.glsl``,
+``colormap_lookup.glsl`` and ``shaders/export/split.glsl`` / ``noise*.glsl``), step for step:
+the same hash, random stream and jumps, Poisson guide table, region draw, float32 truncation
+test (``precise`` where the language has it), cell culling and periodic wrap; the tables and
+constants are the renderer's own (:func:`designer.export.uniforms.uniform_values`). Only the
+shape differs: everything below the public functions is scalar (a frequency vector is its
+components), since OSL has no 2-vectors and no integer vectors, and nothing returns through
+a parameter (WGSL has no ``out``).
+
+Where a later feature adds a per-impulse term (a phase speed ``nu_i`` for animation, a field
+read at ``x_i``), it is added once, in :func:`_impulse_term` (2D) or :func:`_kernel3_term`
+(3D), and every language gets it.
+
+Public functions (the user's API; ``name`` where a language has no overloads, overload name
+in parentheses where it has):
+
+- 2D: ``gn_noise(vec2 p)``, ``gn_noise_cell(ivec2 cell, vec2 frac)`` (``gn_noise``),
+  ``gn_noise_colormap(vec2 p)``, ``gn_noise_colormap_cell(ivec2, vec2)``
+  (``gn_noise_colormap``), ``gn_noise_plane(ivec2 cell, vec2 frac)``;
+- solid: the same with ``vec3`` / ``ivec3``;
+- surface: ``gn_noise(vec3 p, vec3 surface_normal)``, ``gn_noise_cell(ivec3, vec3, vec3)``,
+  the colour forms likewise, ``gn_noise_plane``;
+- every dimension: ``gn_display_unit(float n)``, ``gn_colormap(float u) -> color``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ...gpu.blocks import program_switches
+from ...params import CELLS_PER_RADIUS
+from ...prng import lcg_jump_constants
+from ..uniforms import uniform_values
+from .nodes import (
+    Construct,
+    Expr,
+    Function,
+    FunctionBuilder,
+    Module,
+    Var,
+    builtin,
+    cast,
+    literal,
+    select,
+)
+
+if TYPE_CHECKING:
+    from ...params import NoiseParams
+    from ...spec import NoiseSpec
+
+__all__ = ["PUBLIC_NAMES", "noise_module"]
+
+PUBLIC_NAMES: dict[str, tuple[str, ...]] = {
+    "2d": (
+        "gn_noise",
+        "gn_noise_cell",
+        "gn_noise_colormap",
+        "gn_noise_colormap_cell",
+        "gn_noise_plane",
+        "gn_display_unit",
+        "gn_colormap",
+    ),
+    "solid": (
+        "gn_noise",
+        "gn_noise_cell",
+        "gn_noise_colormap",
+        "gn_noise_colormap_cell",
+        "gn_noise_plane",
+        "gn_display_unit",
+        "gn_colormap",
+    ),
+    "surface": (
+        "gn_noise",
+        "gn_noise_cell",
+        "gn_noise_colormap",
+        "gn_noise_colormap_cell",
+        "gn_noise_plane",
+        "gn_display_unit",
+        "gn_colormap",
+    ),
+}
+"""The unique names of the public functions per dimension."""
+
+_LOG2E = 1.4426950408889634
+_CULL_MARGIN2 = 1.0e-2
+_CULL_MARGIN = 1.0e-3
+# cos(2 pi t) = sin(2 pi s), s = 1/4 - |t - round(t)|: lib/trig.glsl's odd minimax polynomial
+_COS_POLY = (
+    39.536808013916016,
+    -76.54979705810547,
+    81.60100555419922,
+    -41.34165573120117,
+    6.283185005187988,
+)
+
+
+def _number(value: object) -> float:
+    if not isinstance(value, (int, float)):
+        raise TypeError(f"{value!r} is not a number")
+    return float(value)
+
+
+def _vector(value: object) -> tuple[float, ...]:
+    if not isinstance(value, tuple):
+        raise TypeError(f"{value!r} is not a vector")
+    return tuple(float(v) for v in value)
+
+
+def _rows(value: object) -> list[tuple[float, ...]]:
+    """An array of scalars or vectors as rows of floats."""
+    if not isinstance(value, list):
+        raise TypeError(f"{value!r} is not an array")
+    return [_vector(item) if isinstance(item, tuple) else (_number(item),) for item in value]
+
+
+class _Noise:
+    """Builds the module for one spec (see the module notes)."""
+
+    def __init__(self, spec: NoiseSpec, params: NoiseParams) -> None:
+        self.spec = spec
+        self.params = params
+        self.values = uniform_values(spec, params)
+        self.switches = program_switches(params)
+        self.periodic = params.period is not None
+        self.module = Module()
+        self.c: dict[str, Var] = {}
+
+    # ---- constants and tables
+
+    def constants(self) -> None:
+        m, v, c = self.module, self.values, self.c
+        c["lcg_mul"] = m.constant("GN_LCG_MUL", "uint", 747796405)
+        c["lcg_add"] = m.constant("GN_LCG_ADD", "uint", 2891336453)
+        c["pcg_out_mul"] = m.constant("GN_PCG_OUT_MUL", "uint", 277803737)
+        for steps in range(1, 9):
+            multiplier, increment = lcg_jump_constants(steps)
+            c[f"jump{steps}_mul"] = m.constant(f"GN_JUMP{steps}_MUL", "uint", multiplier)
+            c[f"jump{steps}_add"] = m.constant(f"GN_JUMP{steps}_ADD", "uint", increment)
+        c["seed_hash"] = m.constant(
+            "GN_SEED_HASH", "uint", int(_number(v["u_seed_hash"])), "pcg(seed)"
+        )
+        c["inv_sigma"] = m.constant("GN_INV_SIGMA", "float", _number(v["u_inv_sigma"]), "1 / sigma")
+        c["cell_size"] = m.constant(
+            "GN_CELL_SIZE", "float", _number(v["u_cell_size"]), "cell side s, noise units"
+        )
+        c["inv_cell_size"] = m.constant(
+            "GN_INV_CELL_SIZE", "float", _number(v["u_inv_cell_size"]), "1 / s"
+        )
+        rate = _number(v["u_envelope_rate"])
+        c["envelope"] = m.constant(
+            "GN_ENVELOPE_EXP2",
+            "float",
+            float(np.float32(-_LOG2E) * np.float32(rate)),
+            "-log2(e) q: exp(-q d2) = exp2(GN_ENVELOPE_EXP2 d2)",
+        )
+        c["r"] = m.constant("GN_R", "int", CELLS_PER_RADIUS, "kernel radius, cells")
+        c["radius2"] = m.constant("GN_RADIUS2", "float", float(CELLS_PER_RADIUS**2))
+        c["cull2"] = m.constant(
+            "GN_CULL_REACH2",
+            "float",
+            float(np.float32(CELLS_PER_RADIUS**2) + np.float32(_CULL_MARGIN2)),
+            "R^2 + the culling margin",
+        )
+        c["cull"] = m.constant("GN_CULL_MARGIN", "float", _CULL_MARGIN)
+        if self.periodic:
+            k = _vector(v["u_period_cells"])
+            scale = _vector(v["u_cell_scale"])
+            period = _vector(v["u_period"])
+            inverse = _vector(v["u_inv_periodic_cell_size"])
+            reach = 2 * CELLS_PER_RADIUS + 1
+            for axis, name in enumerate("xy"):
+                kk = int(k[axis])
+                c[f"k_{name}"] = m.constant(
+                    f"GN_PERIOD_CELLS_{name.upper()}", "int", kk, "cells per period"
+                )
+                c[f"shift_{name}"] = m.constant(
+                    f"GN_PERIOD_SHIFT_{name.upper()}",
+                    "int",
+                    kk * (-(-reach // kk)),
+                    "k ceil((2R + 1) / k): wrapped cells and their neighbours are >= 0",
+                )
+                c[f"scale_{name}"] = m.constant(
+                    f"GN_CELL_SCALE_{name.upper()}", "float", scale[axis], "periodic side / s"
+                )
+                c[f"period_{name}"] = m.constant(
+                    f"GN_PERIOD_{name.upper()}", "float", period[axis], "period P, noise units"
+                )
+                c[f"inv_pcell_{name}"] = m.constant(
+                    f"GN_INV_PERIODIC_CELL_SIZE_{name.upper()}", "float", inverse[axis], "k / P"
+                )
+        if self.params.dims == 3:
+            c["depth_cell"] = m.constant(
+                "GN_VIEW_DEPTH_CELL", "int", int(_number(v["u_view_depth_cell"])), "cell of view.z"
+            )
+            c["depth_frac"] = m.constant(
+                "GN_VIEW_DEPTH_FRAC", "float", _number(v["u_view_depth_frac"]), "fraction of view.z"
+            )
+
+    def tables(self) -> None:
+        m, v = self.module, self.values
+        self.cdf = m.array(
+            "GN_POISSON_CDF", "float", [row[0] for row in _rows(v["_gn_poisson_cdf"])], "P(N <= j)"
+        )
+        self.guide = m.array(
+            "GN_POISSON_GUIDE",
+            "int",
+            [int(x) for row in _rows(v["_gn_poisson_guide"]) for x in row],
+            "#{j : cdf[j] <= m / 64}",
+        )
+        count = int(_vector(v["_gn_region_info"])[0])
+        self.region_count = count
+        cumulative = [x for row in _rows(v["_gn_region_cumulative"]) for x in row][:count]
+        frequency = _rows(v["_gn_region_frequency"])
+        direction = _rows(v["_gn_region_direction"])
+        self.cumulative = m.array("GN_REGION_CUMULATIVE", "float", cumulative)
+        names = (
+            "GN_REGION_FC2_MIN",
+            "GN_REGION_FC2_SPAN",
+            "GN_REGION_TURNS_MIN",
+            "GN_REGION_TURNS_SPAN",
+        )
+        self.frequency = [
+            m.array(n, "float", [row[i] for row in frequency]) for i, n in enumerate(names)
+        ]
+        names = (
+            "GN_REGION_COS",
+            "GN_REGION_SIN",
+            "GN_REGION_SIN_PHI_MIN",
+            "GN_REGION_SIN_PHI_SPAN",
+        )
+        self.direction = [
+            m.array(n, "float", [row[i] for row in direction]) for i, n in enumerate(names)
+        ]
+        stops = _rows(v["u_colormap_stops"])
+        self.stops = [
+            m.array(f"GN_COLORMAP_{n}", "float", [s[i] for s in stops])
+            for i, n in enumerate(("R", "G", "B", "POSITION"))
+        ]
+        self.stop_count = m.constant("GN_COLORMAP_SIZE", "int", len(stops))
+
+    # ---- hash and stream (lib/hash.glsl, lib/prng.glsl)
+
+    def hash(self) -> None:
+        m, c = self.module, self.c
+        with m.function("_gn_pcg_output", "uint", [("state", "uint")]) as f:
+            (state,) = f.params
+            word = f.let("word", ((state >> ((state >> 28) + 4)) ^ state) * c["pcg_out_mul"])
+            f.ret((word >> 22) ^ word)
+        pcg_output = m.lookup("_gn_pcg_output")
+        with m.function("_gn_pcg", "uint", [("value", "uint")]) as f:
+            f.ret(pcg_output(f.params[0] * c["lcg_mul"] + c["lcg_add"]))
+        with m.function("_gn_unit_float", "float", [("bits", "uint")]) as f:
+            f.ret(cast("float", f.params[0] >> 8) * (1.0 / 16777216.0))
+        unit = m.lookup("_gn_unit_float")
+        with m.function(
+            "_gn_stream_float_at",
+            "float",
+            [("state", "uint"), ("multiplier", "uint"), ("increment", "uint")],
+            doc="the m-th next draw after `state` as a float in [0, 1), "
+            "(multiplier, increment) = the m-step LCG jump",
+        ) as f:
+            state, multiplier, increment = f.params
+            f.ret(unit(pcg_output(state * multiplier + increment)))
+        pcg = m.lookup("_gn_pcg")
+        if self.periodic:
+            with m.function(
+                "_gn_wrap_cell",
+                "int",
+                [("cell", "int"), ("k", "int")],
+                doc="cell mod k in [0, k) for every int32 cell",
+            ) as f:
+                cell, k = f.params
+                with f.if_(cell >= 0):
+                    f.ret(cell % k)
+                f.ret(k - 1 - (-(cell + 1)) % k)
+        with m.function(
+            "_gn_cell_seed2",
+            "uint",
+            [("cell_x", "int"), ("cell_y", "int")],
+            doc="stream seed of a 2D cell (periodic: of its cell mod k; the cell is >= 0 there)",
+        ) as f:
+            cx, cy = f.params
+            if self.periodic:
+                hx: Expr = cast("uint", cx % c["k_x"])
+                hy: Expr = cast("uint", cy % c["k_y"])
+            else:
+                hx, hy = cast("uint", cx), cast("uint", cy)
+            f.ret(pcg(pcg(c["seed_hash"] + hx) + hy))
+        seed2 = m.lookup("_gn_cell_seed2")
+        if self.params.dims == 3:
+            with m.function(
+                "_gn_cell_seed3", "uint", [("cell_x", "int"), ("cell_y", "int"), ("cell_z", "int")]
+            ) as f:
+                cx, cy, cz = f.params
+                f.ret(pcg(seed2(cx, cy) + cast("uint", cz)))
+
+    def draw_float(self, f: FunctionBuilder, state: Var) -> Expr:
+        """Advance ``state`` one LCG step (an assignment) and read that draw as a float."""
+        c = self.c
+        f.assign(state, state * c["lcg_mul"] + c["lcg_add"])
+        return self.module.lookup("_gn_unit_float")(self.module.lookup("_gn_pcg_output")(state))
+
+    def draw_at(self, state: Var, steps: int) -> Expr:
+        return self.module.lookup("_gn_stream_float_at")(
+            state, self.c[f"jump{steps}_mul"], self.c[f"jump{steps}_add"]
+        )
+
+    def jump(self, f: FunctionBuilder, state: Var, steps: int) -> None:
+        f.assign(state, state * self.c[f"jump{steps}_mul"] + self.c[f"jump{steps}_add"])
+
+    # ---- tables: Poisson count, regions (lib/poisson.glsl, lib/regions.glsl)
+
+    def sampling(self) -> None:
+        m = self.module
+        with m.function(
+            "_gn_poisson_count",
+            "int",
+            [("draw", "float")],
+            doc="impulse count of a cell: #{j : cdf[j] <= draw}, draw in [0, 1)",
+        ) as f:
+            (u,) = f.params
+            count = f.let("count", self.guide[cast("int", u * 64.0)])
+            with f.while_(self.cdf[count] <= u):
+                f.assign(count, count + 1)
+            f.ret(count)
+        with m.function(
+            "_gn_region_choose",
+            "int",
+            [("draw", "float")],
+            doc="first region i with draw < cumulative[i]",
+        ) as f:
+            (u,) = f.params
+            if "GN_SINGLE_REGION" in self.switches:
+                f.ret(0)
+            else:
+                region = f.let("region", 0, "int")
+                with f.while_((region < self.region_count - 1).and_(u >= self.cumulative[region])):
+                    f.assign(region, region + 1)
+                f.ret(region)
+        with m.function(
+            "_gn_region_magnitude",
+            "float",
+            [("region", "int"), ("u_f", "float")],
+            doc="Fc = sqrt(Fc_min^2 + u_f (Fc_max^2 - Fc_min^2)), cycles per cell",
+        ) as f:
+            region, u_f = f.params
+            fc2_min, fc2_span = self.frequency[0][region], self.frequency[1][region]
+            if "GN_FIXED_FREQUENCY" in self.switches:
+                f.ret(builtin("sqrt", fc2_min))
+            else:
+                f.ret(builtin("sqrt", fc2_min + u_f * fc2_span))
+        cos_cycles = self.trig()
+        for axis, name in enumerate(("cos", "sin")):
+            with m.function(
+                f"_gn_region_{name}",
+                "float",
+                [("region", "int"), ("u_theta", "float")],
+                doc=f"{name} theta of an orientation draw",
+            ) as f:
+                region, u_theta = f.params
+                if "GN_FIXED_ORIENTATION" in self.switches:
+                    f.ret(self.direction[axis][region])
+                else:
+                    turns = self.frequency[2][region] + u_theta * self.frequency[3][region]
+                    f.ret(cos_cycles(turns if axis == 0 else turns - 0.25))
+        if self.params.dims == 3:
+            with m.function(
+                "_gn_region_sin_phi",
+                "float",
+                [("region", "int"), ("u_phi", "float")],
+                doc="sin phi of an elevation draw",
+            ) as f:
+                region, u_phi = f.params
+                if "GN_FIXED_ELEVATION" in self.switches:
+                    f.ret(self.direction[2][region])
+                else:
+                    f.ret(self.direction[2][region] + u_phi * self.direction[3][region])
+
+    def trig(self) -> Function:
+        m = self.module
+        with m.function(
+            "_gn_cos_cycles",
+            "float",
+            [("turns", "float")],
+            doc="cos(2 pi turns) by polynomial (lib/trig.glsl), error 2e-7",
+        ) as f:
+            (t,) = f.params
+            s = f.let("s", 0.25 - builtin("abs", t - builtin("floor", t + 0.5)))
+            s2 = f.let("s2", s * s)
+            p = f.let("p", _COS_POLY[0], "float")
+            for coefficient in _COS_POLY[1:]:
+                f.assign(p, p * s2 + coefficient)
+            f.ret(p * s)
+        return m.lookup("_gn_cos_cycles")
+
+    # ---- kernel and cells (lib/kernel.glsl)
+
+    def kernel(self) -> None:
+        m, c = self.module, self.c
+        with m.function(
+            "_gn_kernel",
+            "float",
+            [("d2", "float"), ("phase", "float")],
+            doc="exp(-q d2) cos(2 pi phase): d2 in cell units^2, phase in cycles",
+        ) as f:
+            d2, phase = f.params
+            f.ret(builtin("exp2", c["envelope"] * d2) * m.lookup("_gn_cos_cycles")(phase))
+        with m.function(
+            "_gn_axis_gap",
+            "float",
+            [("frac", "float"), ("offset", "int")],
+            doc="distance from frac in [0, 1) to the cell [offset, offset + 1)",
+        ) as f:
+            frac, offset = f.params
+            low = cast("float", offset)
+            f.ret(builtin("max", builtin("max", low - frac, frac - (low + 1.0)), 0.0))
+        for end in ("lo", "hi"):
+            with m.function(
+                f"_gn_cell_range_{end}",
+                "int",
+                [("frac", "float"), ("reach2", "float")],
+                doc=f"{'first' if end == 'lo' else 'last'} cell offset in [-R, R] "
+                "whose gap is below sqrt(reach2) + margin",
+            ) as f:
+                frac, reach2 = f.params
+                with f.if_(reach2 < 0.0):
+                    f.ret(1 if end == "lo" else 0)
+                reach = f.let("reach", builtin("sqrt", reach2) + c["cull"])
+                if end == "lo":
+                    f.ret(
+                        builtin(
+                            "max", -c["r"], cast("int", builtin("floor", frac - 1.0 - reach)) + 1
+                        )
+                    )
+                else:
+                    f.ret(builtin("min", c["r"], cast("int", builtin("ceil", frac + reach)) - 1))
+
+    def impulse_term(self, f: FunctionBuilder, weight: Expr, d2: Expr, phase: Expr) -> Expr:
+        """One impulse's term ``w exp(-q d2) cos(2 pi phase)``: the one place where a
+        per-impulse term (animation's ``2 pi nu_i t``) joins the phase."""
+        return weight * self.module.lookup("_gn_kernel")(d2, phase)
+
+    # ---- 2D (lib/gabor.glsl)
+
+    def gabor2d(self) -> None:
+        m, c = self.module, self.c
+        with m.function(
+            "_gn_gabor2d_cell_sum",
+            "float",
+            [("seed", "uint"), ("fx", "float"), ("fy", "float")],
+            doc="un-normalised sum over one cell's impulses; (fx, fy) the point "
+            "relative to the cell's origin, cell units",
+        ) as f:
+            seed, fx, fy = f.params
+            state = f.let("state", seed)
+            total = f.let("total", 0.0, "float")
+            count = f.let("count", m.lookup("_gn_poisson_count")(self.draw_float(f, state)))
+            with f.for_("j", 0, count):
+                dx = f.let("dx", fx - self.draw_at(state, 1), precise=True)
+                dy = f.let("dy", fy - self.draw_at(state, 2), precise=True)
+                if self.periodic:
+                    f.assign(dx, dx * c["scale_x"])
+                    f.assign(dy, dy * c["scale_y"])
+                d2 = f.let("d2", dx * dx + dy * dy, precise=True)
+                with f.if_(d2 < c["radius2"]):
+                    weight = f.let("weight", 2.0 * self.draw_at(state, 3) - 1.0)
+                    region = f.let("region", m.lookup("_gn_region_choose")(self.draw_at(state, 4)))
+                    magnitude = f.let(
+                        "magnitude",
+                        m.lookup("_gn_region_magnitude")(region, self.draw_at(state, 5)),
+                    )
+                    u_theta = f.let("u_theta", self.draw_at(state, 6))
+                    wave_x = f.let(
+                        "wave_x", magnitude * m.lookup("_gn_region_cos")(region, u_theta)
+                    )
+                    wave_y = f.let(
+                        "wave_y", magnitude * m.lookup("_gn_region_sin")(region, u_theta)
+                    )
+                    f.assign(
+                        total, total + self.impulse_term(f, weight, d2, wave_x * dx + wave_y * dy)
+                    )
+                self.jump(f, state, 6)
+            f.ret(total)
+        with m.function(
+            "_gn_gabor2d_cell",
+            "float",
+            [("cell_x", "int"), ("cell_y", "int"), ("frac_x", "float"), ("frac_y", "float")],
+            doc="n at the point cell + frac (cell units, frac in [0, 1)): the near "
+            "cells' impulses, whole cells beyond the radius culled",
+        ) as f:
+            cx, cy, frac_x, frac_y = f.params
+            total = f.let("total", 0.0, "float")
+            with f.for_("oy", -c["r"], c["r"], inclusive=True) as oy:
+                gap_y = f.let("gap_y", m.lookup("_gn_axis_gap")(frac_y, oy))
+                rest = f.let("rest", c["cull2"] - gap_y * gap_y)
+                low = f.let("low", m.lookup("_gn_cell_range_lo")(frac_x, rest))
+                high = f.let("high", m.lookup("_gn_cell_range_hi")(frac_x, rest))
+                fy = f.let("fy", frac_y - cast("float", oy), precise=True)
+                with f.for_("ox", low, high, inclusive=True) as ox:
+                    fx = f.let("fx", frac_x - cast("float", ox), precise=True)
+                    cell_seed = m.lookup("_gn_cell_seed2")(cx + ox, cy + oy)
+                    f.assign(total, total + m.lookup("_gn_gabor2d_cell_sum")(cell_seed, fx, fy))
+            f.ret(total * c["inv_sigma"])
+
+    # ---- 3D: solid (lib/gabor.glsl) and surface (lib/surface.glsl)
+
+    def gabor3d(self) -> None:
+        m, c = self.module, self.c
+        surface = self.params.surface
+        params = [("seed", "uint"), ("fx", "float"), ("fy", "float"), ("fz", "float")]
+        if surface:
+            params += [("nx", "float"), ("ny", "float"), ("nz", "float")]
+        with m.function(
+            "_gn_gabor3d_cell_sum",
+            "float",
+            params,
+            doc="un-normalised sum over one 3D cell's impulses"
+            + (
+                " (surface: frequencies projected on the tangent plane of the unit normal n)"
+                if surface
+                else ""
+            ),
+        ) as f:
+            seed, fx, fy, fz = f.params[:4]
+            state = f.let("state", seed)
+            total = f.let("total", 0.0, "float")
+            count = f.let("count", m.lookup("_gn_poisson_count")(self.draw_float(f, state)))
+            with f.for_("j", 0, count):
+                dx = f.let("dx", fx - self.draw_at(state, 1), precise=True)
+                dy = f.let("dy", fy - self.draw_at(state, 2), precise=True)
+                dz = f.let("dz", fz - self.draw_at(state, 3), precise=True)
+                if self.periodic:
+                    f.assign(dx, dx * c["scale_x"])
+                    f.assign(dy, dy * c["scale_y"])
+                d2 = f.let("d2", dx * dx + dy * dy + dz * dz, precise=True)
+                with f.if_(d2 < c["radius2"]):
+                    weight = f.let("weight", 2.0 * self.draw_at(state, 4) - 1.0)
+                    region = f.let("region", m.lookup("_gn_region_choose")(self.draw_at(state, 5)))
+                    magnitude = f.let(
+                        "magnitude",
+                        m.lookup("_gn_region_magnitude")(region, self.draw_at(state, 6)),
+                    )
+                    u_theta = f.let("u_theta", self.draw_at(state, 7))
+                    sin_phi = f.let(
+                        "sin_phi", m.lookup("_gn_region_sin_phi")(region, self.draw_at(state, 8))
+                    )
+                    cos_phi = f.let(
+                        "cos_phi", builtin("sqrt", builtin("max", 0.0, 1.0 - sin_phi * sin_phi))
+                    )
+                    wave_x = f.let(
+                        "wave_x", magnitude * cos_phi * m.lookup("_gn_region_cos")(region, u_theta)
+                    )
+                    wave_y = f.let(
+                        "wave_y", magnitude * cos_phi * m.lookup("_gn_region_sin")(region, u_theta)
+                    )
+                    wave_z = f.let("wave_z", magnitude * sin_phi)
+                    if surface:
+                        self.project(f, (wave_x, wave_y, wave_z), f.params[4:])
+                    phase = wave_x * dx + wave_y * dy + wave_z * dz
+                    f.assign(total, total + self.impulse_term(f, weight, d2, phase))
+                self.jump(f, state, 8)
+            f.ret(total)
+        params = [
+            ("cell_x", "int"),
+            ("cell_y", "int"),
+            ("cell_z", "int"),
+            ("frac_x", "float"),
+            ("frac_y", "float"),
+            ("frac_z", "float"),
+        ]
+        if surface:
+            params += [("nx", "float"), ("ny", "float"), ("nz", "float")]
+        with m.function(
+            "_gn_gabor3d_cell",
+            "float",
+            params,
+            doc="n at the point cell + frac (cell units, frac in [0, 1))",
+        ) as f:
+            cx, cy, cz, frac_x, frac_y, frac_z = f.params[:6]
+            normal = f.params[6:]
+            total = f.let("total", 0.0, "float")
+            with f.for_("oz", -c["r"], c["r"], inclusive=True) as oz:
+                gap_z = f.let("gap_z", m.lookup("_gn_axis_gap")(frac_z, oz))
+                reach_z = f.let("reach_z", c["cull2"] - gap_z * gap_z)
+                low_y = f.let("low_y", m.lookup("_gn_cell_range_lo")(frac_y, reach_z))
+                high_y = f.let("high_y", m.lookup("_gn_cell_range_hi")(frac_y, reach_z))
+                fz = f.let("fz", frac_z - cast("float", oz), precise=True)
+                with f.for_("oy", low_y, high_y, inclusive=True) as oy:
+                    gap_y = f.let("gap_y", m.lookup("_gn_axis_gap")(frac_y, oy))
+                    rest = f.let("rest", reach_z - gap_y * gap_y)
+                    low = f.let("low", m.lookup("_gn_cell_range_lo")(frac_x, rest))
+                    high = f.let("high", m.lookup("_gn_cell_range_hi")(frac_x, rest))
+                    fy = f.let("fy", frac_y - cast("float", oy), precise=True)
+                    with f.for_("ox", low, high, inclusive=True) as ox:
+                        fx = f.let("fx", frac_x - cast("float", ox), precise=True)
+                        cell_seed = m.lookup("_gn_cell_seed3")(cx + ox, cy + oy, cz + oz)
+                        term = m.lookup("_gn_gabor3d_cell_sum")(cell_seed, fx, fy, fz, *normal)
+                        f.assign(total, total + term)
+            f.ret(total * c["inv_sigma"])
+
+    def project(
+        self, f: FunctionBuilder, wave: tuple[Var, Var, Var], normal: tuple[Var, ...]
+    ) -> None:
+        """Surface noise: f -> |f| normalise(f - <f, n> n), zero when f is parallel to n
+        (lib/surface.glsl, _gn_project_frequency)."""
+        wx, wy, wz = wave
+        nx, ny, nz = normal
+        along = f.let("along", wx * nx + wy * ny + wz * nz)
+        tx = f.let("tx", wx - along * nx)
+        ty = f.let("ty", wy - along * ny)
+        tz = f.let("tz", wz - along * nz)
+        tangent = f.let("tangent", builtin("sqrt", tx * tx + ty * ty + tz * tz))
+        magnitude = f.let("wave_length", builtin("sqrt", wx * wx + wy * wy + wz * wz))
+        parallel = (tangent <= magnitude * 1.0e-7).or_(tangent.eq(0.0))
+        ratio = f.let("ratio", select(parallel, 0.0, magnitude / builtin("max", tangent, 1e-30)))
+        f.assign(wx, tx * ratio)
+        f.assign(wy, ty * ratio)
+        f.assign(wz, tz * ratio)
+
+    # ---- colour (lib/colormap_lookup.glsl)
+
+    def colormap(self) -> None:
+        m = self.module
+        with m.function(
+            "gn_display_unit",
+            "float",
+            [("n", "float")],
+            public=True,
+            doc="clamp(0.5 + n / 6, 0, 1); NaN -> 0",
+        ) as f:
+            (n,) = f.params
+            f.ret(select(builtin("isnan", n), 0.0, builtin("clamp", 0.5 + n / 6.0, 0.0, 1.0)))
+        r, g, b, position = self.stops
+        size = self.stop_count
+        with m.function(
+            "gn_colormap",
+            "color",
+            [("unit", "float")],
+            public=True,
+            doc="the spec's colour at unit in [0, 1] (sRGB-encoded values)",
+        ) as f:
+            (u,) = f.params
+            low = f.let("low", 0, "int")
+            high = f.let("high", size)
+            with f.while_(low < high):
+                middle = f.let("middle", (low + high) / 2)
+                with f.if_(position[middle] <= u):
+                    f.assign(low, middle + 1)
+                with f.else_():
+                    f.assign(high, middle)
+            last = size - 1
+            a = f.let("a", builtin("clamp", low - 1, 0, last))
+            b_index = f.let("b", builtin("clamp", low, 0, last))
+            span = f.let("span", position[b_index] - position[a])
+            t = f.let(
+                "t",
+                select(
+                    span > 0.0,
+                    builtin("clamp", (u - position[a]) / builtin("max", span, 1e-30), 0.0, 1.0),
+                    0.0,
+                ),
+            )
+            f.ret(
+                Construct(
+                    "color",
+                    tuple(
+                        channel[a] + t * (channel[b_index] - channel[a]) for channel in (r, g, b)
+                    ),
+                )
+            )
+
+    # ---- public functions (shaders/export/noise*.glsl, split.glsl)
+
+    def split(self, f: FunctionBuilder, p: Expr, axis: int) -> tuple[Var, Var]:
+        """The point form's float32 split of one coordinate into (cell, frac)."""
+        c = self.c
+        name = "xyz"[axis]
+        if self.periodic and axis < 2:
+            period = c[f"period_{name}"]
+            reduced = f.let(f"reduced_{name}", p - period * builtin("floor", p / period))
+            scaled = f.let(f"scaled_{name}", reduced * c[f"inv_pcell_{name}"])
+        else:
+            scaled = f.let(f"scaled_{name}", p * c["inv_cell_size"])
+        base = f.let(f"base_{name}", builtin("floor", scaled))
+        frac = f.let(f"frac_{name}", scaled - base)
+        cell = f.let(f"cell_{name}", cast("int", base))
+        with f.if_(frac >= 1.0):
+            f.assign(cell, cell + 1)
+            f.assign(frac, 0.0)
+        return cell, frac
+
+    def wrapped(self, f: FunctionBuilder, cell: Expr, axis: int) -> Expr:
+        if not self.periodic or axis == 2:
+            return cell
+        name = "xy"[axis]
+        return f.let(
+            f"wrapped_{name}",
+            self.module.lookup("_gn_wrap_cell")(cell, self.c[f"k_{name}"])
+            + self.c[f"shift_{name}"],
+        )
+
+    def public(self) -> None:
+        m, c = self.module, self.c
+        dims = self.params.dims
+        surface = self.params.surface
+        vector, ivector = ("vec2", "ivec2") if dims == 2 else ("vec3", "ivec3")
+        normal_param = [("surface_normal", "vec3")] if surface else []
+        core = m.lookup("_gn_gabor2d_cell" if dims == 2 else "_gn_gabor3d_cell")
+
+        def normal_args(f: FunctionBuilder) -> list[Expr]:
+            if not surface:
+                return []
+            n = f.params[-1]
+            length = f.let(
+                "normal_length", builtin("sqrt", n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
+            )
+            return [n[i] / length for i in range(3)]
+
+        with m.function(
+            "gn_noise_cell",
+            "float",
+            [("cell", ivector), ("frac", vector), *normal_param],
+            overload="gn_noise",
+            public=True,
+            doc="n at (cell + frac) * cell side, frac in [0, 1): exact at any distance",
+        ) as f:
+            cell, frac = f.params[:2]
+            cells = [self.wrapped(f, cell[i], i) for i in range(dims)]
+            f.ret(core(*cells, *(frac[i] for i in range(dims)), *normal_args(f)))
+        cell_form = m.lookup("gn_noise_cell")
+        with m.function(
+            "gn_noise",
+            "float",
+            [("p", vector), *normal_param],
+            public=True,
+            doc="n at p (noise units), split in float32",
+        ) as f:
+            p = f.params[0]
+            pieces = [self.split(f, p[i], i) for i in range(dims)]
+            args: list[Expr] = [
+                Construct(ivector, tuple(cell for cell, _ in pieces)),
+                Construct(vector, tuple(frac for _, frac in pieces)),
+            ]
+            f.ret(cell_form(*args, *f.params[1:]))
+        point_form = m.lookup("gn_noise")
+        display, colormap = m.lookup("gn_display_unit"), m.lookup("gn_colormap")
+        with m.function(
+            "gn_noise_colormap_cell",
+            "color",
+            [("cell", ivector), ("frac", vector), *normal_param],
+            overload="gn_noise_colormap",
+            public=True,
+            doc="the spec's colour of n (sRGB-encoded, [0, 1])",
+        ) as f:
+            f.ret(colormap(display(cell_form(*f.params))))
+        with m.function(
+            "gn_noise_colormap",
+            "color",
+            [("p", vector), *normal_param],
+            public=True,
+            doc="the spec's colour of n at p",
+        ) as f:
+            f.ret(colormap(display(point_form(*f.params))))
+        with m.function(
+            "gn_noise_plane",
+            "float",
+            [("cell", "ivec2"), ("frac", "vec2")],
+            public=True,
+            doc="n on the view plane" + (" z = view.z" if dims == 3 else ""),
+        ) as f:
+            cell, frac = f.params
+            if dims == 2:
+                f.ret(cell_form(cell, frac))
+            else:
+                extra: list[Expr] = (
+                    [
+                        Construct(
+                            "vec3",
+                            (literal(0.0, "float"), literal(0.0, "float"), literal(1.0, "float")),
+                        )
+                    ]
+                    if surface
+                    else []
+                )
+                f.ret(
+                    cell_form(
+                        Construct("ivec3", (cell[0], cell[1], c["depth_cell"])),
+                        Construct("vec3", (frac[0], frac[1], c["depth_frac"])),
+                        *extra,
+                    )
+                )
+
+    def build(self) -> Module:
+        self.constants()
+        self.tables()
+        self.hash()
+        self.sampling()
+        self.kernel()
+        if self.params.dims == 2:
+            self.gabor2d()
+        else:
+            self.gabor3d()
+        self.colormap()
+        self.public()
+        return self.module
+
+
+def noise_module(spec: NoiseSpec, params: NoiseParams) -> Module:
+    """The IR of a spec's exported noise, baked (see the module notes).
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    params : NoiseParams
+        ``noise_params(spec)``.
+
+    Returns
+    -------
+    Module
+
+    Raises
+    ------
+    ValueError
+        For a view too far out for 32-bit cell indices (naming the field).
+    """
+    if not math.isfinite(params.sigma) or params.sigma <= 0:
+        raise ValueError(f"sigma: {params.sigma} must be positive and finite")
+    return _Noise(spec, params).build()

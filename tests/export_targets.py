@@ -1,0 +1,199 @@
+"""Helpers of the export-target tests (hlsl, wgsl, osl, mtlx): the specs, the test points and
+the comparison with ``designer.evaluate``.
+
+Every target is compiled and run by a real implementation (glslang + SPIRV-Cross + Mesa for
+HLSL, wgpu on lavapipe for WGSL, Blender's Cycles for OSL, MaterialX's GLSL generator + glslang
+for MaterialX) and compared with ``designer.evaluate`` at a grid of points near the view and,
+for the cell form, far from the origin (x ~ 1e5), to 1e-3 (the contract's tolerance).
+"""
+
+from __future__ import annotations
+
+import itertools
+import shutil
+from typing import Any
+
+import numpy as np
+import pytest
+from ci_guard import ci_requested
+from numpy.typing import NDArray
+
+import designer
+from designer.colormap import apply_colormap, quantize
+from designer.params import noise_params, split_axis
+from designer.spec import NoiseSpec, parse_spec
+
+TOLERANCE = 1e-3
+GRID = 24  # points per side of each test grid
+
+SPECS: dict[str, dict[str, Any]] = {
+    "2d": {
+        "seed": 12345,
+        "kernel": {"bandwidth": 10, "truncation": 0.05, "impulses_per_kernel": 48},
+        "regions": [
+            {"frequency": [8, 12], "orientation": [0, 90], "weight": 1.0},
+            {"frequency": [20, 20], "orientation": [120, 120], "weight": 2.0},
+        ],
+        "colormap": {"name": "viridis"},
+        "view": {"window": [-0.3, 0.2, 0.7, 1.2]},
+    },
+    "solid": {
+        "seed": 2**32 - 1,
+        "dimension": "solid",
+        "kernel": {"bandwidth": 12, "truncation": 0.05, "impulses_per_kernel": 64},
+        "regions": [{"frequency": [10, 14], "orientation": [0, 360], "elevation": [-90, 90]}],
+        "colormap": {"name": "magma"},
+        "view": {"window": [0, 0, 1, 1], "z": 0.37},
+    },
+    "surface": {
+        "seed": 6,
+        "dimension": "surface",
+        "kernel": {"bandwidth": 8, "truncation": 0.05, "impulses_per_kernel": 48},
+        "regions": [
+            {"frequency": [16, 16], "orientation": [30, 30], "elevation": [50, 50]},
+            {"frequency": [6, 10], "orientation": [0, 360], "elevation": [-90, 90]},
+        ],
+        "view": {"window": [3, -1, 4, 0], "z": -0.4},
+    },
+    "16-regions": {
+        "seed": 77,
+        "kernel": {"bandwidth": 9, "truncation": 0.1, "impulses_per_kernel": 40},
+        "regions": [
+            {
+                "frequency": [2 + 1.5 * i, 4 + 1.5 * i + (i % 3)],
+                "orientation": [22.5 * i, 22.5 * i + 10 * (i % 2)],
+                "weight": 0.5 + 0.25 * i,
+            }
+            for i in range(16)
+        ],
+        "colormap": {"stops": [[0, "#102030"], [0.5, "#ff8000"], [0.5, "#00ff00"], [1, "#fff"]]},
+        "view": {"window": [0, 0, 1, 1]},
+    },
+    "periodic-2d": {
+        "seed": 9,
+        "kernel": {"bandwidth": 10, "truncation": 0.05, "impulses_per_kernel": 32},
+        "regions": [{"frequency": [8, 14], "orientation": [0, 360]}],
+        "view": {"window": [0.25, -0.5, 1.25, 0.25], "periodic": True},
+    },
+    "periodic-solid": {
+        "seed": 21,
+        "dimension": "solid",
+        "kernel": {"bandwidth": 12, "truncation": 0.05, "impulses_per_kernel": 32},
+        "regions": [{"frequency": [10, 10], "orientation": [0, 360], "elevation": [-30, 30]}],
+        "colormap": {"name": "magma"},
+        "view": {"window": [0, 0, 1, 0.5], "z": 0.1, "periodic": True},
+    },
+}
+"""The test designs: every dimension, one and 16 regions, hard colormap steps, periodic."""
+
+# A far window: x ~ 1e5 noise units, where a float32 position resolves only ~0.008.
+FAR_ORIGIN = (1.0e5 + 0.123, -3.0e4 + 0.456, 2.5e4 + 0.789)
+
+
+def make_spec(name: str) -> NoiseSpec:
+    """The test spec ``name`` of :data:`SPECS`."""
+    data: dict[str, Any] = {"format": "gabor-noise-spec", "version": 3, "name": f"export-{name}"}
+    data.update(SPECS[name])
+    return parse_spec(data)
+
+
+def grid_points(spec: NoiseSpec, far: bool = False, grid: int = GRID) -> NDArray[np.float64]:
+    """A jittered grid x grid of points over the spec's window (or a window of its size at
+    :data:`FAR_ORIGIN`), shape (grid^2, 2 or 3); 3D points get z around ``view.z``."""
+    x0, y0, x1, y1 = spec.view.window
+    if far:
+        x0, y0, x1, y1 = (
+            FAR_ORIGIN[0],
+            FAR_ORIGIN[1],
+            FAR_ORIGIN[0] + x1 - x0,
+            FAR_ORIGIN[1] + y1 - y0,
+        )
+    rng = np.random.default_rng(len(spec.name) + (7 if far else 0))
+    u = (np.arange(grid) + 0.5) / grid
+    grid_x, grid_y = np.meshgrid(x0 + u * (x1 - x0), y0 + u * (y1 - y0))
+    columns = [grid_x.ravel(), grid_y.ravel()]
+    if spec.dimension != "2d":
+        depth = FAR_ORIGIN[2] if far else spec.view.z
+        columns.append(depth + rng.uniform(-0.05, 0.05, grid * grid))
+    points = np.column_stack(columns)
+    points[:, :2] += rng.uniform(-0.2, 0.2, points[:, :2].shape) * (x1 - x0) / grid
+    return points
+
+
+def random_normals(spec: NoiseSpec, count: int) -> NDArray[np.float64] | None:
+    """Random normals of any length (surface specs), else None."""
+    if spec.dimension != "surface":
+        return None
+    rng = np.random.default_rng(3)
+    directions = rng.normal(size=(count, 3))
+    return directions * rng.uniform(0.5, 2.0, (count, 1))
+
+
+def split_points(
+    spec: NoiseSpec, points: NDArray[np.float64]
+) -> tuple[NDArray[np.int64], NDArray[np.float32]]:
+    """(cells, fracs) as the exported cell form takes them (``designer.params.split_axis``)."""
+    params = noise_params(spec)
+    pieces = [split_axis(params, axis, points[:, axis]) for axis in range(points.shape[1])]
+    return (np.stack([c for c, _ in pieces], axis=1), np.stack([f for _, f in pieces], axis=1))
+
+
+def check_against_evaluate(
+    spec: NoiseSpec,
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64] | None,
+    by_cell: NDArray[np.float32],
+    label: str,
+    by_point: NDArray[np.float32] | None = None,
+    colour: NDArray[np.float32] | None = None,
+) -> dict[str, float]:
+    """Assert the cell form within 1e-3 of evaluate at every point; the point form (at the
+    float32 positions it saw) within 1e-3 at 99.5 % of them and within two truncation steps
+    everywhere (the glsl target's rule, tests/gpu/test_gpu_export.py); the colour within one
+    8-bit level at 99.9 % of points (hard colormap steps excepted). Returns the errors."""
+    expected = designer.evaluate(spec, points, normals)
+    cell_error = float(np.max(np.abs(by_cell - expected)))
+    figures = {"cell": cell_error}
+    assert 0.3 < float(np.std(expected)) < 1.7, "not a real noise"
+    assert cell_error <= TOLERANCE, f"{label}: cell form off by {cell_error:.2e}"
+    if by_point is not None:
+        seen = points.astype(np.float32).astype(np.float64)
+        error = np.abs(by_point - designer.evaluate(spec, seen, normals))
+        edge_step = spec.kernel.truncation / noise_params(spec).sigma
+        figures["point_median"] = float(np.median(error))
+        figures["point_max"] = float(error.max())
+        assert float(np.mean(error <= TOLERANCE)) >= 0.995, f"{label}: point form {figures}"
+        assert float(error.max()) <= 2 * edge_step + TOLERANCE, f"{label}: point form {figures}"
+    if colour is not None:
+        stops = spec.colormap.resolved_stops()
+        expected_colour = apply_colormap(expected[None, :], stops)[0]
+        levels = np.abs(quantize(colour, 8).astype(int) - quantize(expected_colour, 8).astype(int))
+        figures["colour_levels"] = float(levels.max())
+        assert float(np.mean(levels <= 1)) >= 0.999, f"{label}: colour {figures}"
+        hard = any(a[0] == b[0] for a, b in itertools.pairwise(stops))
+        assert int(levels.max()) <= (255 if hard else 1), f"{label}: colour {figures}"
+    print(f"{label}: " + ", ".join(f"{k} {v:.2e}" for k, v in figures.items()))
+    return figures
+
+
+def require_tool(name: str) -> str:
+    """The path of a command-line tool, or a skip (a failure under CI) naming its package."""
+    path = shutil.which(name)
+    if path is None:
+        pytest.skip(f"{name} is not installed (.ci/system-deps.sh installs it)")
+    return path
+
+
+__all__ = [
+    "FAR_ORIGIN",
+    "GRID",
+    "SPECS",
+    "TOLERANCE",
+    "check_against_evaluate",
+    "ci_requested",
+    "grid_points",
+    "make_spec",
+    "random_normals",
+    "require_tool",
+    "split_points",
+]

@@ -1,0 +1,199 @@
+"""The ``hlsl`` export compiled and run: glslang's HLSL front end compiles it (inside a compute
+shader of this module's own) to SPIR-V, SPIRV-Cross (Debian ``spirv-cross``) turns that into
+GLSL 4.30, and Mesa runs it as a compute shader; every dimension, periodic specs, the colour.
+Compared with ``designer.evaluate`` near the view and, for the cell form, at x ~ 1e5 (1e-3;
+tests/export_targets.py). The same harness runs the IR's own GLSL emission (the MaterialX
+target's genglsl code) directly, as a check of the emitter beside the hand-written library.
+"""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import moderngl
+import numpy as np
+import pytest
+from export_targets import (
+    SPECS,
+    check_against_evaluate,
+    grid_points,
+    make_spec,
+    random_normals,
+    require_tool,
+    split_points,
+)
+from numpy.typing import NDArray
+
+import designer
+from designer.export.shading import emitted_code
+from designer.params import noise_params
+
+_CALLS = {
+    "2d": ("cell.xy, frac.xy", "p.xy"),
+    "solid": ("cell.xyz, frac.xyz", "p.xyz"),
+    "surface": ("cell.xyz, frac.xyz, n.xyz", "p.xyz, n.xyz"),
+}
+
+_HLSL_HARNESS = """
+[[vk::binding(0)]] StructuredBuffer<int4> g_cells;
+[[vk::binding(1)]] StructuredBuffer<float4> g_fracs;
+[[vk::binding(2)]] StructuredBuffer<float4> g_points;
+[[vk::binding(3)]] StructuredBuffer<float4> g_normals;
+[[vk::binding(4)]] RWStructuredBuffer<float4> g_out;
+[numthreads(64, 1, 1)]
+void main(uint3 id : SV_DispatchThreadID) {
+    int4 cell = g_cells[id.x];
+    float4 frac = g_fracs[id.x];
+    float4 p = g_points[id.x];
+    float4 n = g_normals[id.x];
+    g_out[2 * id.x] = float4(gn_noise(CELL_ARGS), gn_noise(POINT_ARGS), 0.0, 0.0);
+    g_out[2 * id.x + 1] = float4(gn_noise_colormap(CELL_ARGS), 0.0);
+}
+"""
+
+_GLSL_HARNESS = """
+#version 430
+#define GN_PRECISE precise
+layout(local_size_x = 64) in;
+layout(std430, binding = 0) readonly buffer Cells { ivec4 g_cells[]; };
+layout(std430, binding = 1) readonly buffer Fracs { vec4 g_fracs[]; };
+layout(std430, binding = 2) readonly buffer Points { vec4 g_points[]; };
+layout(std430, binding = 3) readonly buffer Normals { vec4 g_normals[]; };
+layout(std430, binding = 4) buffer Out { vec4 g_out[]; };
+CODE
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    ivec4 cell = g_cells[i];
+    vec4 frac = g_fracs[i];
+    vec4 p = g_points[i];
+    vec4 n = g_normals[i];
+    g_out[2u * i] = vec4(gn_noise(CELL_ARGS), gn_noise(POINT_ARGS), 0.0, 0.0);
+    g_out[2u * i + 1u] = vec4(gn_noise_colormap(CELL_ARGS), 0.0);
+}
+"""
+
+
+def hlsl_to_glsl(source: str, folder: Path) -> str:
+    """HLSL compute source -> SPIR-V (glslangValidator -D) -> GLSL 4.30 (spirv-cross)."""
+    glslang = require_tool("glslangValidator")
+    cross = require_tool("spirv-cross")
+    (folder / "harness.hlsl").write_text(source)
+    compiled = subprocess.run(
+        [
+            glslang,
+            "-D",
+            "-V",
+            "-S",
+            "comp",
+            "-e",
+            "main",
+            "-o",
+            str(folder / "harness.spv"),
+            str(folder / "harness.hlsl"),
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert compiled.returncode == 0, compiled.stdout + compiled.stderr
+    crossed = subprocess.run(
+        [cross, str(folder / "harness.spv"), "--version", "430"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert crossed.returncode == 0, crossed.stderr
+    return crossed.stdout
+
+
+def run_compute(
+    ctx: moderngl.Context,
+    source: str,
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64] | None,
+    cells_fracs: tuple[NDArray[np.int64], NDArray[np.float32]],
+) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]:
+    """(cell form, point form, colour of the cell form) from a compute shader with the
+    harness's buffers (bindings 0..4)."""
+    count = len(points)
+    padded = -(-count // 64) * 64
+    cells, fracs = cells_fracs
+
+    def table(data: NDArray[np.generic], dtype: type) -> bytes:
+        out = np.zeros((padded, 4), dtype=dtype)
+        out[:count, : data.shape[1]] = data
+        return out.tobytes()
+
+    normal_data = np.tile([0.0, 0.0, 1.0], (count, 1)) if normals is None else normals
+    buffers = [
+        ctx.buffer(table(cells.astype(np.int32), np.int32)),
+        ctx.buffer(table(fracs, np.float32)),
+        ctx.buffer(table(points.astype(np.float32), np.float32)),
+        ctx.buffer(table(normal_data.astype(np.float32), np.float32)),
+        ctx.buffer(reserve=padded * 2 * 16),
+    ]
+    shader = ctx.compute_shader(source)
+    try:
+        for binding, buffer in enumerate(buffers):
+            buffer.bind_to_storage_buffer(binding)
+        shader.run(group_x=padded // 64)
+        out = np.frombuffer(buffers[4].read(), np.float32).reshape(padded, 2, 4)[:count]
+    finally:
+        shader.release()
+        for buffer in buffers:
+            buffer.release()
+    return out[:, 0, 0], out[:, 0, 1], out[:, 1, :3]
+
+
+def _harness(template: str, spec_dimension: str, code: str) -> str:
+    cell_args, point_args = _CALLS[spec_dimension]
+    return (
+        template.replace("CODE", code)
+        .replace("CELL_ARGS", cell_args)
+        .replace("POINT_ARGS", point_args)
+    )
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("far", [False, True], ids=["near", "far"])
+@pytest.mark.parametrize("name", list(SPECS))
+def test_exported_hlsl_runs_and_matches_evaluate(
+    gl_context: moderngl.Context, tmp_path: Path, name: str, far: bool
+) -> None:
+    spec = make_spec(name)
+    exported = designer.export_shader(spec, "hlsl")
+    source = hlsl_to_glsl(exported + _harness(_HLSL_HARNESS, spec.dimension, ""), tmp_path)
+    points = grid_points(spec, far)
+    normals = random_normals(spec, len(points))
+    by_cell, by_point, colour = run_compute(
+        gl_context, source, points, normals, split_points(spec, points)
+    )
+    check_against_evaluate(
+        spec,
+        points,
+        normals,
+        by_cell,
+        f"hlsl {name} {'far' if far else 'near'}",
+        None if far else by_point,
+        colour,
+    )
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", list(SPECS))
+def test_ir_glsl_emission_runs_and_matches_evaluate(
+    gl_context: moderngl.Context, name: str
+) -> None:
+    spec = make_spec(name)
+    code, _ = emitted_code(spec, noise_params(spec), "glsl")
+    points = grid_points(spec)
+    normals = random_normals(spec, len(points))
+    by_cell, by_point, colour = run_compute(
+        gl_context,
+        _harness(_GLSL_HARNESS, spec.dimension, code),
+        points,
+        normals,
+        split_points(spec, points),
+    )
+    check_against_evaluate(spec, points, normals, by_cell, f"ir glsl {name}", by_point, colour)
