@@ -297,6 +297,7 @@ class ExportTargetName(StrEnum):
     shadertoy = "shadertoy"
     webgl = "webgl"
     hlsl = "hlsl"
+    wgsl = "wgsl"
 
 
 @app.command("export")

@@ -71,6 +71,7 @@ from .hlsl import export_hlsl
 from .shadertoy import export_shadertoy
 from .uniforms import uniforms_to_constants
 from .webgl import export_webgl
+from .wgsl import export_wgsl
 
 if TYPE_CHECKING:
     from ..spec import NoiseSpec
@@ -143,6 +144,7 @@ TARGETS: tuple[ExportTarget, ...] = (
         "hlsl", ".hlsl", ".hlsl",
         "HLSL (shader model 5): Unity Custom Function, Unreal Custom node", export_hlsl,
     ),
+    ExportTarget("wgsl", ".wgsl", ".wgsl", "WGSL: WebGPU and three.js", export_wgsl),
 )
 """The export targets, in menu order."""
 

@@ -124,6 +124,9 @@ FILTERS: dict[str, FileFilter] = {
     "export_shader:hlsl": FileFilter(
         "HLSL (*.hlsl)", (".hlsl",), save=True, default_extension=".hlsl"
     ),
+    "export_shader:wgsl": FileFilter(
+        "WGSL (*.wgsl)", (".wgsl",), save=True, default_extension=".wgsl"
+    ),
     "export_texture_set": FileFilter("Folders", (), save=True, directories=True),
     "import_image": FileFilter(
         "Image (*.png *.jpg *.jpeg *.tif *.tiff *.exr *.bmp)", IMAGE_IMPORT_EXTENSIONS
