@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: run test lint typecheck pytest bench schema docs docs-images clean system-deps venv goldens node-deps
+.PHONY: run test lint typecheck pytest bench schema docs docs-images clean system-deps venv goldens node-deps bpy-env
 NODE_DIR := tests/node
 NODE_STAMP := $(NODE_DIR)/node_modules/.package-lock.json
 
@@ -24,6 +24,20 @@ $(NODE_STAMP): $(NODE_DIR)/package.json $(NODE_DIR)/package-lock.json
 	cd $(NODE_DIR) && npm ci --no-audit --no-fund --loglevel=error
 
 node-deps: $(NODE_STAMP)
+
+# Blender as a Python module (bpy, 519 MB wheel; Python 3.11 exactly) in an environment of its
+# own, so the project's pins stay as they are: the osl export's tests render with its Cycles
+# (tests/blender_osl.py). Made once, reused (ignored by git).
+BPY_PYTHON ?= python3.11
+BPY_VENV := .venv-bpy
+BPY_STAMP := $(BPY_VENV)/.installed-stamp
+$(BPY_STAMP):
+	$(BPY_PYTHON) -m venv $(BPY_VENV)
+	$(BPY_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(BPY_VENV)/bin/python -m pip install --quiet bpy==4.2.0
+	@touch $(BPY_STAMP)
+
+bpy-env: $(BPY_STAMP)
 
 # MathJax for the documentation site (npm package mathjax, copied into site/_static).
 DOCS_NODE_DIR := docs/node
@@ -47,7 +61,7 @@ typecheck: $(STAMP)
 # Under xvfb-run for the GUI tests. Without it the GUI tests skip, unless CI is set (to
 # anything but "", 0, false, no, off): CI promises Xvfb, so its absence fails the run, and
 # pytest itself then fails every skip (tests/ci_guard.py).
-pytest: system-deps $(STAMP) $(NODE_STAMP) $(DOCS_NODE_STAMP)
+pytest: system-deps $(STAMP) $(NODE_STAMP) $(DOCS_NODE_STAMP) $(BPY_STAMP)
 	@if command -v xvfb-run >/dev/null 2>&1; then \
 		xvfb-run -a -s '-screen 0 1600x1000x24' $(BIN)/python -m pytest --durations=25; \
 	else \
@@ -93,5 +107,5 @@ schema: $(STAMP)
 	$(BIN)/python -c "import designer.spec as s; s.write_schema()"
 
 clean:
-	rm -rf $(VENV) out build site *.egg-info .pytest_cache .mypy_cache .ruff_cache $(NODE_DIR)/node_modules \
+	rm -rf $(VENV) $(BPY_VENV) out build site *.egg-info .pytest_cache .mypy_cache .ruff_cache $(NODE_DIR)/node_modules \
 		$(DOCS_NODE_DIR)/node_modules

@@ -142,20 +142,23 @@ def check_against_evaluate(
     spec: NoiseSpec,
     points: NDArray[np.float64],
     normals: NDArray[np.float64] | None,
-    by_cell: NDArray[np.float32],
     label: str,
+    by_cell: NDArray[np.float32] | None = None,
     by_point: NDArray[np.float32] | None = None,
     colour: NDArray[np.float32] | None = None,
 ) -> dict[str, float]:
     """Assert the cell form within 1e-3 of evaluate at every point; the point form (at the
     float32 positions it saw) within 1e-3 at 99.5 % of them and within two truncation steps
-    everywhere (the glsl target's rule, tests/gpu/test_gpu_export.py); the colour within one
-    8-bit level at 99.9 % of points (hard colormap steps excepted). Returns the errors."""
+    everywhere (the glsl target's rule, tests/gpu/test_gpu_export.py); the colour (sRGB-encoded)
+    within one 8-bit level at 99.9 % of points (hard colormap steps excepted). Returns the
+    errors."""
     expected = designer.evaluate(spec, points, normals)
-    cell_error = float(np.max(np.abs(by_cell - expected)))
-    figures = {"cell": cell_error}
+    figures: dict[str, float] = {}
     assert 0.3 < float(np.std(expected)) < 1.7, "not a real noise"
-    assert cell_error <= TOLERANCE, f"{label}: cell form off by {cell_error:.2e}"
+    if by_cell is not None:
+        cell_error = float(np.max(np.abs(by_cell - expected)))
+        figures["cell"] = cell_error
+        assert cell_error <= TOLERANCE, f"{label}: cell form off by {cell_error:.2e}"
     if by_point is not None:
         seen = points.astype(np.float32).astype(np.float64)
         error = np.abs(by_point - designer.evaluate(spec, seen, normals))

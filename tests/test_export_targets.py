@@ -11,12 +11,16 @@ Each compared with ``designer.evaluate`` near the view and, for the cell form, a
 
 from __future__ import annotations
 
+import json
 import os
+import subprocess
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 from export_targets import (
+    FAR_ORIGIN,
     SPECS,
     check_against_evaluate,
     grid_points,
@@ -27,6 +31,9 @@ from export_targets import (
 from numpy.typing import NDArray
 
 import designer
+from designer.export.osl import SHADER_MARKER
+from designer.export.uniforms import cell_sides
+from designer.params import noise_params, split_axis
 from designer.spec import NoiseSpec
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -145,8 +152,179 @@ def test_exported_wgsl_runs_on_wgpu_and_matches_evaluate(
         spec,
         points,
         normals,
-        by_cell,
         f"wgsl {name} {'far' if far else 'near'}",
-        None if far else by_point,
-        colour,
+        by_cell=by_cell,
+        by_point=None if far else by_point,
+        colour=colour,
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# OSL: Blender's Cycles (the bpy wheel in .venv-bpy, `make bpy-env`)
+
+BLENDER_SCRIPT = ROOT / "tests" / "blender_osl.py"
+OSL_SIZE = 24  # pixels per side of each render
+
+# The cell form far out: a harness shader in place of gabor_designer (same functions above
+# it). The plane lies near the origin; its point P becomes the cell offset floor(P / side)
+# and frac P / side - floor, added to the far cell (CellX, CellY, CellZ) as integers.
+_OSL_HARNESS = """shader gn_harness(
+    point Position = P,
+    int Mode = 0,
+    int CellX = 0,
+    int CellY = 0,
+    int CellZ = 0,
+    float InvSideX = 1,
+    float InvSideY = 1,
+    float FracZ = 0,
+    output color Out = 0)
+{
+    float sx = Position[0] * InvSideX;
+    float sy = Position[1] * InvSideY;
+    float bx = floor(sx);
+    float by = floor(sy);
+    float fx = sx - bx;
+    float fy = sy - by;
+    float n = CALL;
+    Out = Mode == 0 ? color(n, fx, fy) : color(bx, by, 0);
+}
+"""
+
+_OSL_CALLS = {
+    "2d": "gn_noise_cell(CellX + (int)bx, CellY + (int)by, point(fx, fy, 0))",
+    "solid": "gn_noise_cell(CellX + (int)bx, CellY + (int)by, CellZ, point(fx, fy, FracZ))",
+    "surface": "gn_noise_cell(CellX + (int)bx, CellY + (int)by, CellZ, point(fx, fy, FracZ), "
+    "vector(0.3, -0.5, 0.8))",
+}
+
+
+def bpy_python() -> Path:
+    """The Blender environment's Python, or a skip (a failure under CI)."""
+    python = Path(os.environ.get("GN_BPY_PYTHON", ROOT / ".venv-bpy" / "bin" / "python"))
+    if not python.exists():
+        pytest.skip(f"{python} missing: `make bpy-env` makes the Blender (bpy) environment")
+    return python
+
+
+def read_exr(path: Path) -> NDArray[np.float32]:
+    """An EXR's RGB as float32, shape (H, W, 3)."""
+    import OpenImageIO as oiio
+
+    pixels = oiio.ImageBuf(str(path)).get_pixels(oiio.FLOAT)
+    assert pixels is not None and pixels.ndim == 3, f"{path}: unreadable"
+    return np.asarray(pixels[..., :3], dtype=np.float32)
+
+
+def render_osl(renders: list[dict[str, Any]], folder: Path) -> list[NDArray[np.float32]]:
+    """Render with Cycles (tests/blender_osl.py in the bpy environment); the EXRs' pixels."""
+    for index, render in enumerate(renders):
+        render.setdefault("size", OSL_SIZE)
+        render["output"] = str(folder / f"render{index}.exr")
+    job = folder / "job.json"
+    job.write_text(json.dumps({"renders": renders}))
+    run = subprocess.run(
+        [str(bpy_python()), str(BLENDER_SCRIPT), str(job)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    return [read_exr(Path(render["output"])) for render in renders]
+
+
+def srgb_encode(linear: NDArray[np.float32]) -> NDArray[np.float32]:
+    """Linear -> sRGB-encoded (the OSL shader's Color decodes the colormap)."""
+    value = np.clip(linear, 0.0, None)
+    encoded = np.where(value <= 0.0031308, 12.92 * value, 1.055 * value ** (1 / 2.4) - 0.055)
+    return encoded.astype(np.float32)
+
+
+@pytest.mark.parametrize("name", list(SPECS))
+def test_exported_osl_renders_in_cycles_and_matches_evaluate(tmp_path: Path, name: str) -> None:
+    """The exported ``gabor_designer`` shader as is (Value and Color at Position = P), and the
+    cell form 1e5 units out through a harness shader, rendered by Cycles."""
+    spec = make_spec(name)
+    params = noise_params(spec)
+    exported = designer.export_shader(spec, "osl")
+    assert exported.count(SHADER_MARKER) == 1
+    source = tmp_path / "exported.osl"
+    source.write_text(exported)
+    x0, y0, x1, y1 = spec.view.window
+    span = max(x1 - x0, y1 - y0)
+    view = {
+        "osl": str(source),
+        "center": [0.5 * (x0 + x1), 0.5 * (y0 + y1)],
+        "span": span,
+        "z": spec.view.z,
+        "tilt": 25.0 if spec.dimension == "surface" else 0.0,
+    }
+    # the far harness: cells around FAR_ORIGIN, the plane over [1, 1 + span] near the origin
+    sides = cell_sides(params)
+    far_cells, _ = split_points(spec, np.array([FAR_ORIGIN[: params.dims]]))
+    depth_cells, depth_fracs = (
+        split_axis(params, 2, np.array([FAR_ORIGIN[2]]))
+        if params.dims == 3
+        else (np.zeros(1, np.int64), np.zeros(1, np.float32))
+    )
+    harness = tmp_path / "harness.osl"
+    harness.write_text(
+        exported[: exported.index(SHADER_MARKER)]
+        + _OSL_HARNESS.replace("CALL", _OSL_CALLS[spec.dimension])
+    )
+    harness_params = {
+        "CellX": int(far_cells[0, 0]),
+        "CellY": int(far_cells[0, 1]),
+        "CellZ": int(depth_cells[0]),
+        "InvSideX": 1.0 / sides[0],
+        "InvSideY": 1.0 / sides[1],
+        "FracZ": float(depth_fracs[0]),
+    }
+    far_view = {
+        "osl": str(harness),
+        "center": [1.0 + 0.5 * span, 1.0 + 0.5 * span],
+        "span": span,
+        "z": 0.0,
+        "emission": "out",
+    }
+    value_position, position_normal, colour, far_value, far_cell = render_osl(
+        [
+            {**view, "emission": "value_position"},
+            {**view, "emission": "position_normal"},
+            {**view, "emission": "color"},
+            {**far_view, "params": {**harness_params, "Mode": 0}},
+            {**far_view, "params": {**harness_params, "Mode": 1}},
+        ],
+        tmp_path,
+    )
+    # near: the exported shader's point form at the P Cycles shaded (read back, float32)
+    xy = value_position[..., 1:].reshape(-1, 2).astype(np.float64)
+    z_nx_ny = position_normal.reshape(-1, 3).astype(np.float64)
+    points = xy if params.dims == 2 else np.column_stack([xy, z_nx_ny[:, 0]])
+    normals = None
+    if spec.dimension == "surface":
+        nx, ny = z_nx_ny[:, 1], z_nx_ny[:, 2]
+        normals = np.column_stack([nx, ny, np.sqrt(np.clip(1.0 - nx**2 - ny**2, 0.0, 1.0))])
+    check_against_evaluate(
+        spec,
+        points,
+        normals,
+        f"osl {name} near",
+        by_point=value_position[..., 0].ravel(),
+        colour=srgb_encode(colour.reshape(-1, 3)),
+    )
+    # far: the cell form at (far cell + offset + frac) * side
+    fracs = far_value[..., 1:].reshape(-1, 2).astype(np.float64)
+    offsets = far_cell[..., :2].reshape(-1, 2).astype(np.float64)
+    assert np.all(offsets == np.round(offsets)) and np.all((fracs >= 0) & (fracs < 1))
+    cells = far_cells[0, :2] + offsets
+    far_points = (cells + fracs) * np.array(sides)
+    if params.dims == 3:
+        depth = (float(depth_cells[0]) + float(depth_fracs[0])) * params.axis_cell_size(2)
+        far_points = np.column_stack([far_points, np.full(len(far_points), depth)])
+    far_normals = (
+        np.tile([0.3, -0.5, 0.8], (len(far_points), 1)) if spec.dimension == "surface" else None
+    )
+    check_against_evaluate(
+        spec, far_points, far_normals, f"osl {name} far", by_cell=far_value[..., 0].ravel()
     )

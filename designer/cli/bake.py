@@ -298,6 +298,7 @@ class ExportTargetName(StrEnum):
     webgl = "webgl"
     hlsl = "hlsl"
     wgsl = "wgsl"
+    osl = "osl"
 
 
 @app.command("export")

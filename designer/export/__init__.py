@@ -68,6 +68,7 @@ from ..baking import file_stem
 from ..params import NoiseParams, noise_params
 from .glsl import export_glsl
 from .hlsl import export_hlsl
+from .osl import export_osl
 from .shadertoy import export_shadertoy
 from .uniforms import uniforms_to_constants
 from .webgl import export_webgl
@@ -145,6 +146,9 @@ TARGETS: tuple[ExportTarget, ...] = (
         "HLSL (shader model 5): Unity Custom Function, Unreal Custom node", export_hlsl,
     ),
     ExportTarget("wgsl", ".wgsl", ".wgsl", "WGSL: WebGPU and three.js", export_wgsl),
+    ExportTarget(
+        "osl", ".osl", ".osl", "OSL shader: Blender Cycles, RenderMan, Arnold", export_osl
+    ),
 )
 """The export targets, in menu order."""
 

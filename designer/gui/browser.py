@@ -127,6 +127,9 @@ FILTERS: dict[str, FileFilter] = {
     "export_shader:wgsl": FileFilter(
         "WGSL (*.wgsl)", (".wgsl",), save=True, default_extension=".wgsl"
     ),
+    "export_shader:osl": FileFilter(
+        "OSL (*.osl)", (".osl",), save=True, default_extension=".osl"
+    ),
     "export_texture_set": FileFilter("Folders", (), save=True, directories=True),
     "import_image": FileFilter(
         "Image (*.png *.jpg *.jpeg *.tif *.tiff *.exr *.bmp)", IMAGE_IMPORT_EXTENSIONS

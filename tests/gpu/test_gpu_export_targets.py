@@ -173,10 +173,10 @@ def test_exported_hlsl_runs_and_matches_evaluate(
         spec,
         points,
         normals,
-        by_cell,
         f"hlsl {name} {'far' if far else 'near'}",
-        None if far else by_point,
-        colour,
+        by_cell=by_cell,
+        by_point=None if far else by_point,
+        colour=colour,
     )
 
 
@@ -196,4 +196,6 @@ def test_ir_glsl_emission_runs_and_matches_evaluate(
         normals,
         split_points(spec, points),
     )
-    check_against_evaluate(spec, points, normals, by_cell, f"ir glsl {name}", by_point, colour)
+    check_against_evaluate(
+        spec, points, normals, f"ir glsl {name}", by_cell=by_cell, by_point=by_point, colour=colour
+    )
