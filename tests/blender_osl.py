@@ -15,7 +15,8 @@ script node (OSL on the CPU: ``scene.cycles.shading_system``), with KIND:
 - ``"value_position"``: colour (Value, P.x, P.y), P from a Geometry node;
 - ``"position_normal"``: colour (P.z, N.x, N.y);
 - ``"color"``: the script's Color output;
-- ``"out"``: the script's Out output (a test harness shader).
+- ``"out"``: the script's Out output (a test harness shader);
+- ``"named"``: the script's output named by the render's ``"socket"``.
 
 Every input named in ``params`` is set on the script node. Prints one line per render.
 """
@@ -68,10 +69,9 @@ def _material(render: dict, text: bpy.types.Text) -> bpy.types.Material:
     output = tree.nodes.new("ShaderNodeOutputMaterial")
     tree.links.new(emission.outputs["Emission"], output.inputs["Surface"])
     kind = render["emission"]
-    if kind in ("color", "out"):
-        tree.links.new(
-            script.outputs["Color" if kind == "color" else "Out"], emission.inputs["Color"]
-        )
+    if kind in ("color", "out", "named"):
+        socket = {"color": "Color", "out": "Out"}.get(kind) or render["socket"]
+        tree.links.new(script.outputs[socket], emission.inputs["Color"])
         return material
     geometry = tree.nodes.new("ShaderNodeNewGeometry")
     position = tree.nodes.new("ShaderNodeSeparateXYZ")

@@ -26,11 +26,14 @@ from export_targets import (
     grid_points,
     make_spec,
     random_normals,
+    require_tool,
     split_points,
 )
 from numpy.typing import NDArray
 
 import designer
+from designer.export import companion_files, write_shader
+from designer.export.mtlx import node_name
 from designer.export.osl import SHADER_MARKER
 from designer.export.uniforms import cell_sides
 from designer.params import noise_params, split_axis
@@ -327,4 +330,125 @@ def test_exported_osl_renders_in_cycles_and_matches_evaluate(tmp_path: Path, nam
     )
     check_against_evaluate(
         spec, far_points, far_normals, f"osl {name} far", by_cell=far_value[..., 0].ravel()
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# MaterialX: validated by the materialx package, its GLSL generated and compiled by glslang
+
+
+def _materialx_generate(document_path: Path, material: str) -> dict[str, str]:
+    """Validate a document against MaterialX's standard libraries and generate the example
+    material's shaders: GLSL (vertex, pixel) and OSL."""
+    mx = pytest.importorskip("MaterialX")
+    from MaterialX import PyMaterialXGenGlsl, PyMaterialXGenOsl, PyMaterialXGenShader
+
+    document = mx.createDocument()
+    mx.readFromXmlFile(document, str(document_path))
+    library = mx.createDocument()
+    search = mx.getDefaultDataSearchPath()
+    mx.loadLibraries(mx.getDefaultDataLibraryFolders(), search, library)
+    document.setDataLibrary(library)
+    valid, message = document.validate()
+    assert valid, message
+    element = document.getChild(material)
+    assert element is not None, f"no {material} in {document_path}"
+    sources: dict[str, str] = {}
+    for language, generator in (
+        ("glsl", PyMaterialXGenGlsl.GlslShaderGenerator.create()),
+        ("osl", PyMaterialXGenOsl.OslShaderGenerator.create()),
+    ):
+        context = PyMaterialXGenShader.GenContext(generator)
+        context.registerSourceCodeSearchPath(search)
+        context.registerSourceCodeSearchPath(mx.FileSearchPath(str(document_path.parent)))
+        shader = generator.generate(material, element, context)
+        if language == "glsl":
+            sources["frag"] = shader.getSourceCode(PyMaterialXGenShader.PIXEL_STAGE)
+            sources["vert"] = shader.getSourceCode(PyMaterialXGenShader.VERTEX_STAGE)
+        else:
+            sources["osl"] = shader.getSourceCode(PyMaterialXGenShader.PIXEL_STAGE)
+    return sources
+
+
+@pytest.mark.parametrize("name", ["2d", "solid", "surface", "periodic-2d"])
+def test_mtlx_document_validates_and_its_generated_glsl_compiles(tmp_path: Path, name: str) -> None:
+    glslang = require_tool("glslangValidator")
+    spec = make_spec(name)
+    path = tmp_path / "noise.mtlx"
+    write_shader(spec, path)
+    node = node_name(spec)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        ["noise.mtlx", f"{node}.genglsl.glsl", f"{node}.genosl.osl"]
+    )
+    text = path.read_text()
+    assert f'<nodedef name="ND_{node}"' in text and 'version="1.39"' in text
+    assert 'target="genglsl"' in text and 'target="genosl"' in text
+    sources = _materialx_generate(path, f"M_{node}")
+    function = "gn_mx_" + node.removeprefix("gabor_designer_")
+    for stage in ("frag", "osl"):
+        assert f"void {function}(" in sources[stage] and f"    {function}(" in sources[stage]
+    for stage in ("vert", "frag"):
+        shader = tmp_path / f"material.{stage}"
+        shader.write_text(sources[stage])
+        result = subprocess.run(
+            [glslang, "-S", stage, str(shader)], capture_output=True, text=True, check=False
+        )
+        assert result.returncode == 0, result.stdout[-3000:]
+    print(
+        f"mtlx {name}: MaterialX-generated pixel shader {len(sources['frag'])} chars, "
+        f"compiles with glslang"
+    )
+
+
+_MX_OSL_HARNESS = """
+shader gn_mx_harness(point Position = P, output color Value = 0, output color Color = 0)
+{
+    float value;
+    color rgb;
+    CALL;
+    Value = color(value, Position[0], Position[1]);
+    Color = rgb;
+}
+"""
+
+
+@pytest.mark.parametrize("name", ["2d", "surface"])
+def test_mtlx_genosl_function_renders_in_cycles_and_matches_evaluate(
+    tmp_path: Path, name: str
+) -> None:
+    """The genosl implementation, called as MaterialX calls it, in a harness shader that
+    Cycles renders (the generated material itself needs MaterialX's OSL headers)."""
+    spec = make_spec(name)
+    companions = companion_files(spec, "mtlx")
+    node = node_name(spec)
+    function = "gn_mx_" + node.removeprefix("gabor_designer_")
+    call = (
+        f"{function}(Position, 1.0, 0.0, N, value, rgb)"
+        if spec.dimension == "surface"
+        else f"{function}(Position, 1.0, 0.0, value, rgb)"
+    )
+    source = tmp_path / "harness.osl"
+    source.write_text(companions[f"{node}.genosl.osl"] + _MX_OSL_HARNESS.replace("CALL", call))
+    x0, y0, x1, y1 = spec.view.window
+    view = {
+        "osl": str(source),
+        "center": [0.5 * (x0 + x1), 0.5 * (y0 + y1)],
+        "span": max(x1 - x0, y1 - y0),
+        "z": spec.view.z,
+        "emission": "out",
+    }
+    harness_value = {**view, "emission": "named", "socket": "Value"}
+    harness_colour = {**view, "emission": "named", "socket": "Color"}
+    value, colour = render_osl([harness_value, harness_colour], tmp_path)
+    points = value[..., 1:].reshape(-1, 2).astype(np.float64)
+    if spec.dimension != "2d":
+        points = np.column_stack([points, np.full(len(points), np.float32(spec.view.z))])
+    normals = np.tile([0.0, 0.0, 1.0], (len(points), 1)) if spec.dimension == "surface" else None
+    check_against_evaluate(
+        spec,
+        points,
+        normals,
+        f"mtlx genosl {name}",
+        by_point=value[..., 0].ravel(),
+        colour=srgb_encode(colour.reshape(-1, 3)),
     )

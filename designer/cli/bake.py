@@ -299,6 +299,7 @@ class ExportTargetName(StrEnum):
     hlsl = "hlsl"
     wgsl = "wgsl"
     osl = "osl"
+    mtlx = "mtlx"
 
 
 @app.command("export")

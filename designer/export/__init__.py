@@ -58,6 +58,7 @@ uniforms_to_constants
 
 from __future__ import annotations
 
+import contextlib
 import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -68,6 +69,7 @@ from ..baking import file_stem
 from ..params import NoiseParams, noise_params
 from .glsl import export_glsl
 from .hlsl import export_hlsl
+from .mtlx import export_mtlx, mtlx_companions
 from .osl import export_osl
 from .shadertoy import export_shadertoy
 from .uniforms import uniforms_to_constants
@@ -82,6 +84,7 @@ __all__ = [
     "TARGETS",
     "TARGET_NAMES",
     "ExportTarget",
+    "companion_files",
     "default_filename",
     "export_shader",
     "target_for_path",
@@ -120,6 +123,9 @@ class ExportTarget:
     render : callable
         ``render(spec, params) -> str``, the target's text for a spec and its
         ``noise_params`` (the target's module, e.g. :func:`designer.export.glsl.export_glsl`).
+    companions : callable or None
+        ``companions(spec, params) -> {file name: text}``: files written beside the main one
+        (the ``mtlx`` target's function files); None for a single-file target.
     """
 
     name: str
@@ -127,6 +133,9 @@ class ExportTarget:
     extension: str
     label: str
     render: Callable[[NoiseSpec, NoiseParams], str] = field(repr=False, compare=False)
+    companions: Callable[[NoiseSpec, NoiseParams], dict[str, str]] | None = field(
+        default=None, repr=False, compare=False
+    )
 
 
 TARGETS: tuple[ExportTarget, ...] = (
@@ -148,6 +157,10 @@ TARGETS: tuple[ExportTarget, ...] = (
     ExportTarget("wgsl", ".wgsl", ".wgsl", "WGSL: WebGPU and three.js", export_wgsl),
     ExportTarget(
         "osl", ".osl", ".osl", "OSL shader: Blender Cycles, RenderMan, Arnold", export_osl
+    ),
+    ExportTarget(
+        "mtlx", ".mtlx", ".mtlx", "MaterialX 1.39 node (GLSL and OSL) and example material",
+        export_mtlx, mtlx_companions,
     ),
 )
 """The export targets, in menu order."""
@@ -264,6 +277,31 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
     return chosen.render(spec, noise_params(spec))
 
 
+def companion_files(spec: NoiseSpec, target: str | ExportTarget) -> dict[str, str]:
+    """The files a target writes beside its main file (the ``mtlx`` function files).
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    target : str or ExportTarget
+
+    Returns
+    -------
+    dict of str to str
+        File name (no folder) to text; empty for single-file targets.
+
+    Raises
+    ------
+    ValueError
+        As :func:`export_shader`.
+    """
+    chosen = _target(target)
+    if chosen.companions is None:
+        return {}
+    export_shader(spec, chosen)  # the same checks
+    return chosen.companions(spec, noise_params(spec))
+
+
 def write_shader(
     spec: NoiseSpec,
     path: str | os.PathLike[str],
@@ -271,12 +309,15 @@ def write_shader(
 ) -> ExportTarget:
     """Export ``spec`` to ``path`` atomically (the old file or the new one, never half).
 
+    A target with companion files (``mtlx``) writes them beside ``path`` first, each
+    atomically; if any file cannot be written, the companions this call wrote are removed.
+
     Parameters
     ----------
     spec : NoiseSpec
     path : str or path-like
         Destination file; its directory must exist.
-    target : {"glsl", "shadertoy", "webgl"}, optional
+    target : {"glsl", "shadertoy", "webgl", "hlsl", "wgsl", "osl", "mtlx"}, optional
         Default: from the file name (:func:`target_for_path`).
 
     Returns
@@ -289,9 +330,23 @@ def write_shader(
     ValueError
         Unknown target or a file name that names none; nothing is written.
     OSError
-        If the file cannot be written; nothing is left behind.
+        If a file cannot be written; nothing new is left behind.
     """
     chosen = target_for_path(path) if target is None else _target(target)
     text = export_shader(spec, chosen)
-    write_text(path, text)
+    folder = os.path.dirname(os.fspath(path))
+    written: list[str] = []
+    try:
+        for name, companion in companion_files(spec, chosen).items():
+            companion_path = os.path.join(folder, name)
+            existed = os.path.exists(companion_path)
+            write_text(companion_path, companion)
+            if not existed:
+                written.append(companion_path)
+        write_text(path, text)
+    except OSError:
+        for companion_path in written:
+            with contextlib.suppress(OSError):
+                os.remove(companion_path)
+        raise
     return chosen

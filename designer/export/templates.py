@@ -14,7 +14,7 @@ before they are filled in), undefined names are errors, block tags leave no blan
 (``trim_blocks``, ``lstrip_blocks``), and a template line ending in a backslash continues on
 the next line (the backslash, the line end and the next line's indentation are removed
 before Jinja reads the template), so long prose lines stay readable in the file. Filters:
-``number`` (``6g``), ``comment`` (:func:`comment`).
+``number`` (``6g``), ``comment`` (:func:`comment`), ``xml_comment`` (:func:`xml_comment`).
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from ..gpu.shaderlib import read_shader
 if TYPE_CHECKING:
     import jinja2
 
-__all__ = ["comment", "number", "render", "software"]
+__all__ = ["comment", "number", "render", "software", "xml_comment"]
 
 FOLDER = "export"
 """Folder of the templates under the shaders root."""
@@ -74,7 +74,25 @@ def comment(text: str, width: int = 97) -> str:
     return _comment_lines(text.removesuffix("\n").split("\n"), width)
 
 
-def _comment_lines(lines: Sequence[str], width: int) -> str:
+def xml_comment(text: str, width: int = 97) -> str:
+    """The body of an XML comment (``<!-- ... -->``): :func:`comment`'s wrapping and ASCII,
+    each line indented by two spaces instead of ``//``, and ``--`` (not allowed inside an XML
+    comment) written ``- -``.
+
+    Parameters
+    ----------
+    text : str
+    width : int
+
+    Returns
+    -------
+    str
+    """
+    lines = text.removesuffix("\n").split("\n")
+    return _comment_lines(lines, width, prefix="  ").replace("--", "- -")
+
+
+def _comment_lines(lines: Sequence[str], width: int, prefix: str = "// ") -> str:
     out: list[str] = []
     for line in lines:
         text = str(line).encode("ascii", "xmlcharrefreplace").decode("ascii")
@@ -84,7 +102,7 @@ def _comment_lines(lines: Sequence[str], width: int) -> str:
                 part, width, subsequent_indent=indent + "    ", break_on_hyphens=False
             ) or [""]
             for piece in wrapped:
-                piece = ("// " + piece).rstrip()
+                piece = (prefix + piece).rstrip()
                 out.append(piece + "." if piece.endswith("\\") else piece)
     return "\n".join(out)
 
@@ -119,6 +137,7 @@ def _environment() -> jinja2.Environment:
     )
     env.filters["number"] = number
     env.filters["comment"] = comment
+    env.filters["xml_comment"] = xml_comment
     return env
 
 

@@ -130,6 +130,9 @@ FILTERS: dict[str, FileFilter] = {
     "export_shader:osl": FileFilter(
         "OSL (*.osl)", (".osl",), save=True, default_extension=".osl"
     ),
+    "export_shader:mtlx": FileFilter(
+        "MaterialX (*.mtlx)", (".mtlx",), save=True, default_extension=".mtlx"
+    ),
     "export_texture_set": FileFilter("Folders", (), save=True, directories=True),
     "import_image": FileFilter(
         "Image (*.png *.jpg *.jpeg *.tif *.tiff *.exr *.bmp)", IMAGE_IMPORT_EXTENSIONS

@@ -26,6 +26,8 @@ from export_targets import (
 from numpy.typing import NDArray
 
 import designer
+from designer.export import companion_files
+from designer.export.mtlx import node_name
 from designer.export.shading import emitted_code
 from designer.params import noise_params
 
@@ -198,4 +200,56 @@ def test_ir_glsl_emission_runs_and_matches_evaluate(
     )
     check_against_evaluate(
         spec, points, normals, f"ir glsl {name}", by_cell=by_cell, by_point=by_point, colour=colour
+    )
+
+
+_MTLX_HARNESS = """
+#version 430
+layout(local_size_x = 64) in;
+layout(std430, binding = 0) readonly buffer Cells { ivec4 g_cells[]; };
+layout(std430, binding = 1) readonly buffer Fracs { vec4 g_fracs[]; };
+layout(std430, binding = 2) readonly buffer Points { vec4 g_points[]; };
+layout(std430, binding = 3) readonly buffer Normals { vec4 g_normals[]; };
+layout(std430, binding = 4) buffer Out { vec4 g_out[]; };
+CODE
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    float value;
+    vec3 color;
+    FUNCTION(g_points[i].xyz, 1.0, 0.0NORMAL, value, color);
+    g_out[2u * i] = vec4(0.0, value, 0.0, 0.0);
+    g_out[2u * i + 1u] = vec4(color, 0.0);
+}
+"""
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", ["2d", "solid", "surface", "periodic-2d"])
+def test_mtlx_genglsl_function_runs_and_matches_evaluate(
+    gl_context: moderngl.Context, name: str
+) -> None:
+    """The mtlx target's genglsl implementation called as MaterialX calls it
+    (position, scale, time[, normal], out value, out color), run on Mesa."""
+    spec = make_spec(name)
+    node = node_name(spec)
+    code = companion_files(spec, "mtlx")[f"{node}.genglsl.glsl"]
+    source = (
+        _MTLX_HARNESS.replace("CODE", code)
+        .replace("FUNCTION", "gn_mx_" + node.removeprefix("gabor_designer_"))
+        .replace("NORMAL", ", g_normals[i].xyz" if spec.dimension == "surface" else "")
+    )
+    points = grid_points(spec)
+    if spec.dimension == "2d":
+        points3 = np.column_stack([points, np.zeros(len(points))])
+    else:
+        points3 = points
+    normals = random_normals(spec, len(points))
+    _, by_point, linear = run_compute(
+        gl_context, source, points3, normals, split_points(spec, points)
+    )
+    encoded = np.where(
+        linear <= 0.0031308, 12.92 * linear, 1.055 * np.clip(linear, 0, None) ** (1 / 2.4) - 0.055
+    ).astype(np.float32)
+    check_against_evaluate(
+        spec, points, normals, f"mtlx genglsl {name}", by_point=by_point, colour=encoded
     )
