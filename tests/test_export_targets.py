@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 from pathlib import Path
 from typing import Any
@@ -30,14 +31,19 @@ from export_targets import (
     split_points,
 )
 from numpy.typing import NDArray
+from typer.testing import CliRunner
 
 import designer
-from designer.export import companion_files, write_shader
+from designer.cli import app
+from designer.export import companion_files, default_filename, target_for_path, write_shader
+from designer.export.ir import EMITTERS, PUBLIC_NAMES, emit, noise_module
+from designer.export.ir.nodes import Module, literal
 from designer.export.mtlx import node_name
 from designer.export.osl import SHADER_MARKER
+from designer.export.shading import emitted_code
 from designer.export.uniforms import cell_sides
 from designer.params import noise_params, split_axis
-from designer.spec import NoiseSpec
+from designer.spec import NoiseSpec, load_spec
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -452,3 +458,189 @@ def test_mtlx_genosl_function_renders_in_cycles_and_matches_evaluate(
         by_point=value[..., 0].ravel(),
         colour=srgb_encode(colour.reshape(-1, 3)),
     )
+
+
+# --------------------------------------------------------------------------------------------
+# The text of each target, the one description, the CLI
+
+_SIGNATURES = {
+    "hlsl": {
+        "2d": [
+            "float gn_noise(float2 p)",
+            "float gn_noise(int2 cell, float2 frac)",
+            "float3 gn_noise_colormap(float2 p)",
+        ],
+        "solid": ["float gn_noise(float3 p)", "float gn_noise(int3 cell, float3 frac)"],
+        "surface": [
+            "float gn_noise(float3 p, float3 surface_normal)",
+            "float gn_noise(int3 cell, float3 frac, float3 surface_normal)",
+        ],
+    },
+    "wgsl": {
+        "2d": [
+            "fn gn_noise(p: vec2<f32>) -> f32",
+            "fn gn_noise_cell(cell: vec2<i32>, frac: vec2<f32>) -> f32",
+            "fn gn_noise_colormap(p: vec2<f32>) -> vec3<f32>",
+        ],
+        "solid": [
+            "fn gn_noise(p: vec3<f32>) -> f32",
+            "fn gn_noise_cell(cell: vec3<i32>, frac: vec3<f32>) -> f32",
+        ],
+        "surface": ["fn gn_noise(p: vec3<f32>, surface_normal: vec3<f32>) -> f32"],
+    },
+    "osl": {
+        "2d": [
+            "float gn_noise(point p)",
+            "float gn_noise_cell(int cell_x, int cell_y, point frac)",
+            "color gn_noise_colormap(point p)",
+        ],
+        "solid": ["float gn_noise_cell(int cell_x, int cell_y, int cell_z, point frac)"],
+        "surface": ["float gn_noise(point p, vector surface_normal)"],
+    },
+}
+
+_OSL_SHADER = (
+    "shader gabor_designer(\n    point Position = P,\n    float Scale = 1,\n"
+    "    float Time = 0,\n    output float Value = 0,\n    output color Color = 0)"
+)
+
+
+@pytest.mark.parametrize("dimension", ["2d", "solid", "surface"])
+@pytest.mark.parametrize("target", ["hlsl", "wgsl", "osl"])
+def test_each_target_declares_the_contracts_functions(target: str, dimension: str) -> None:
+    text = designer.export_shader(_spec_of(dimension), target)
+    for signature in _SIGNATURES[target][dimension]:
+        assert signature + " {" in text, signature
+        assert "    " + signature in text  # listed in the header, too
+    assert re.search(r"^\s*#\s*include", text, re.MULTILINE) is None
+    assert '"format": "gabor-noise-spec"' in text  # the spec, embedded
+    if target == "osl":
+        assert text.count(_OSL_SHADER) == 1
+        assert (
+            re.search(
+                r"\b(uint|bool|vec[234]|float[234])\b",
+                text.split(SHADER_MARKER)[0].split("\n#define", 1)[1],
+            )
+            is None
+        )
+    if target == "wgsl":  # WGSL has no overloads: every fn name once
+        names = re.findall(r"^fn (\w+)\(", text, re.MULTILINE)
+        assert len(names) == len(set(names))
+    if target == "hlsl":
+        assert "void gn_unity_noise_float(" in text and "void gn_unity_noise_half(" in text
+
+
+def _spec_of(dimension: str) -> NoiseSpec:
+    return make_spec({"2d": "2d", "solid": "solid", "surface": "surface"}[dimension])
+
+
+def test_the_targets_come_from_one_description() -> None:
+    """Every function of the IR module is in every language, in the same order, with the same
+    tables: the four files are spellings of one description."""
+    spec = make_spec("16-regions")
+    params = noise_params(spec)
+    module = noise_module(spec, params)
+    for language in ("glsl", "hlsl", "wgsl", "osl"):
+        code, signatures = emitted_code(spec, params, language)
+        emitter = EMITTERS[language](module)
+        positions = [code.index(emitter.signature(f)) for f in module.functions]
+        assert positions == sorted(positions), language
+        if language != "osl":  # OSL declares each table inside the functions that read it
+            for table in module.arrays:
+                assert table.name in code
+        assert len(signatures) == sum(f.public for f in module.functions)
+    public = {f.name for f in module.functions if f.public}
+    assert public == set(PUBLIC_NAMES["2d"])
+
+
+def test_ir_refuses_what_a_language_cannot_say() -> None:
+    module = Module()
+    with pytest.raises(TypeError, match="operand types differ"):
+        literal(1, "uint") + literal(1.0, "float")
+    with (
+        module.function("f", "uint", [("a", "uint")]) as f,
+        pytest.raises(TypeError, match="never assigned"),
+    ):
+        f.assign(f.params[0], 1)
+    with module.function("g", "bool", [("a", "uint")]) as f:
+        f.ret(f.params[0] < 3)
+    with pytest.raises(TypeError, match="OSL has no uint"):
+        emit(module, "osl")
+    assert "(a < 3u)" in emit(module, "hlsl")
+
+
+@pytest.mark.parametrize(
+    ("file_name", "target"),
+    [("wood.hlsl", "hlsl"), ("wood.WGSL", "wgsl"), ("a/wood.osl", "osl"), ("wood.mtlx", "mtlx")],
+)
+def test_new_targets_by_suffix(file_name: str, target: str) -> None:
+    assert target_for_path(file_name).name == target
+    assert default_filename(make_spec("2d"), target) == f"export-2d.{target}"
+
+
+def test_cli_exports_the_new_targets(tmp_path: Path) -> None:
+    runner = CliRunner()
+    preset = str(ROOT / "presets" / "wood-grain.json")
+    for suffix in ("hlsl", "wgsl", "osl", "mtlx"):
+        output = tmp_path / "out" / f"wood.{suffix}"
+        result = runner.invoke(app, ["export", preset, "-o", str(output)])
+        assert result.exit_code == 0, result.output
+        assert f"as {suffix} to" in result.stdout
+        assert output.read_text() == designer.export_shader(load_spec(preset), suffix)
+    beside = sorted(p.name for p in (tmp_path / "out").iterdir())
+    assert beside == [
+        "gabor_designer_wood_grain.genglsl.glsl",
+        "gabor_designer_wood_grain.genosl.osl",
+        "wood.hlsl",
+        "wood.mtlx",
+        "wood.osl",
+        "wood.wgsl",
+    ]
+
+
+def test_cli_bad_input_to_the_new_targets_is_one_line_exit_2_nothing_written(
+    tmp_path: Path,
+) -> None:
+    runner = CliRunner()
+    preset = str(ROOT / "presets" / "default.json")
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    phasor = tmp_path / "phasor.json"
+    data = json.loads((ROOT / "presets" / "default.json").read_text())
+    data.update(version=3, output={"mode": "phasor", "profile": "sine"})
+    phasor.write_text(json.dumps(data))
+    cases = [
+        (["export", preset, "-o", str(tmp_path / "a.osl"), "--target", "metal"], "--target"),
+        (["export", preset, "-o", str(tmp_path / "a.msl")], "cannot tell the export target"),
+        (["export", preset, "-o", str(blocker / "a.mtlx")], "file"),
+        (["export", preset, "-o", str(tmp_path / "d.mtlx"), "--target", "mtlx"], None),
+        (["export", str(phasor), "-o", str(tmp_path / "b.wgsl")], "output.mode"),
+    ]
+    (tmp_path / "d.mtlx").mkdir()
+    for args, needle in cases:
+        result = runner.invoke(app, args)
+        assert result.exit_code == 2, (args, result.output)
+        lines = [line for line in result.stderr.splitlines() if line.strip()]
+        assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
+        if needle is not None:
+            assert needle in lines[0]
+    assert sorted(os.listdir(tmp_path)) == ["d.mtlx", "file", "phasor.json"]
+    assert os.listdir(tmp_path / "d.mtlx") == []
+
+
+def test_mtlx_write_removes_its_companions_when_the_document_fails(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import designer.export as export_package
+
+    real_write = export_package.write_text
+
+    def failing(path: str | os.PathLike[str], text: str) -> None:
+        if os.fspath(path).endswith(".mtlx"):
+            raise OSError(28, "No space left on device")
+        real_write(path, text)
+
+    monkeypatch.setattr(export_package, "write_text", failing)
+    with pytest.raises(OSError, match="No space"):
+        write_shader(make_spec("2d"), tmp_path / "noise.mtlx")
+    assert os.listdir(tmp_path) == []

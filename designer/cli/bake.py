@@ -313,7 +313,9 @@ def export_command(
             "--output",
             "-o",
             metavar="FILE",
-            help="Output file: .glsl (glsl), .shadertoy.glsl (shadertoy) or .html (webgl).",
+            help="Output file: .glsl (glsl), .shadertoy.glsl (shadertoy), .html (webgl), "
+            ".hlsl, .wgsl, .osl or .mtlx (the target of that name; mtlx also writes its two "
+            "function files beside it).",
             show_default=False,
         ),
     ],
@@ -321,17 +323,20 @@ def export_command(
         ExportTargetName | None,
         typer.Option(
             help="glsl: a GLSL 3.30+ library defining gn_noise (no uniforms); shadertoy: a "
-            "GLSL ES 3.00 mainImage; webgl: a standalone WebGL2 page with pan and zoom. "
-            "Default: from FILE's suffix.",
+            "GLSL ES 3.00 mainImage; webgl: a standalone WebGL2 page with pan and zoom; "
+            "hlsl: HLSL (Unity, Unreal); wgsl: WGSL (WebGPU, three.js); osl: an OSL shader "
+            "(Cycles, RenderMan, Arnold); mtlx: a MaterialX 1.39 node with GLSL and OSL "
+            "implementations. Default: from FILE's suffix.",
             show_default=False,
         ),
     ] = None,
 ) -> None:
-    """Export a design as a self-contained shader: GLSL library, ShaderToy pass or WebGL page.
+    """Export a design as a self-contained shader: GLSL, ShaderToy, WebGL, HLSL, WGSL, OSL or
+    MaterialX.
 
     Example: gabor-designer export presets/wood-grain.json -o out/wood.glsl
     """
-    from ..export import target_for_path, write_shader
+    from ..export import companion_files, target_for_path, write_shader
     from ..spec import load_spec
 
     check_output_path(output)
@@ -351,6 +356,11 @@ def export_command(
         raise ValueError(f"{spec_path}: {error}") from None
     elapsed = time.perf_counter() - start
     size = os.path.getsize(output)
+    beside = ", ".join(companion_files(spec, chosen))
     make_console().print(
-        Text(f"exported {spec.name!r} as {chosen} to {output} ({size} bytes) in {elapsed:.3f} s")
+        Text(
+            f"exported {spec.name!r} as {chosen} to {output} ({size} bytes"
+            + (f"; beside it {beside}" if beside else "")
+            + f") in {elapsed:.3f} s"
+        )
     )
