@@ -148,7 +148,7 @@ def export_image(session: Session, path: str, size: int = 512) -> bool:
 
 
 def export_shader(session: Session, path: str, target: str) -> bool:
-    """Write the design as a shader (``designer.export``: glsl, shadertoy or webgl), atomically.
+    """Write the design as a shader (``designer.export``: any of its targets), atomically.
 
     Returns False (the error shown, nothing written) for a bad path or a design that cannot be
     exported.

@@ -75,6 +75,19 @@ def test_shader_filter_follows_the_target(tree: Path) -> None:
     }
 
 
+def test_every_export_target_has_its_file_type(tree: Path) -> None:
+    from designer.export import TARGETS
+
+    for target in TARGETS:
+        chosen = br.filter_for("export_shader", target.name)
+        assert chosen is br.FILTERS[f"export_shader:{target.name}"]
+        assert chosen.default_extension == target.suffix
+    (tree / "d.osl").write_text("")
+    (tree / "e.mtlx").write_text("")
+    names_of = [e.name for e in br.list_folder(tree, br.filter_for("export_shader", "mtlx"))]
+    assert names_of[2:] == ["e.mtlx"]
+
+
 def test_keyboard_navigation_opens_folders_and_goes_back_up(tree: Path) -> None:
     (tree / "b-folder" / "inner.json").write_text("{}")
     b = br.Browser("open", tree)
