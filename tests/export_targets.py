@@ -83,8 +83,40 @@ SPECS: dict[str, dict[str, Any]] = {
         "colormap": {"name": "magma"},
         "view": {"window": [0, 0, 1, 0.5], "z": 0.1, "periodic": True},
     },
+    "phasor-2d-sine": {
+        "seed": 31,
+        "kernel": {"bandwidth": 8, "truncation": 0.05, "impulses_per_kernel": 32},
+        "regions": [{"frequency": [10, 14], "orientation": [20, 60]}],
+        "colormap": {"name": "viridis"},
+        "view": {"window": [0, 0, 1, 1]},
+        "output": {"mode": "phasor", "profile": "sine"},
+    },
+    "phasor-solid-triangle": {
+        "seed": 32,
+        "dimension": "solid",
+        "kernel": {"bandwidth": 10, "truncation": 0.05, "impulses_per_kernel": 32},
+        "regions": [{"frequency": [8, 8], "orientation": [0, 360], "elevation": [-90, 90]}],
+        "view": {"window": [0, 0, 1, 1], "z": 0.2},
+        "output": {"mode": "phasor", "profile": "triangle"},
+    },
+    "phasor-surface-sawtooth": {
+        "seed": 33,
+        "dimension": "surface",
+        "kernel": {"bandwidth": 8, "truncation": 0.05, "impulses_per_kernel": 32},
+        "regions": [{"frequency": [9, 12], "orientation": [40, 50], "elevation": [0, 30]}],
+        "view": {"window": [1, 1, 2, 2], "z": 0.5},
+        "output": {"mode": "phasor", "profile": "sawtooth"},
+    },
+    "phasor-periodic-square": {
+        "seed": 34,
+        "kernel": {"bandwidth": 10, "truncation": 0.05, "impulses_per_kernel": 32},
+        "regions": [{"frequency": [12, 12], "orientation": [0, 180]}],
+        "view": {"window": [0, 0, 1, 1], "periodic": True},
+        "output": {"mode": "phasor", "profile": "square"},
+    },
 }
-"""The test designs: every dimension, one and 16 regions, hard colormap steps, periodic."""
+"""The test designs: every dimension, one and 16 regions, hard colormap steps, periodic, the
+four phasor profiles."""
 
 # A far window: x ~ 1e5 noise units, where a float32 position resolves only ~0.008.
 FAR_ORIGIN = (1.0e5 + 0.123, -3.0e4 + 0.456, 2.5e4 + 0.789)
@@ -166,10 +198,12 @@ def check_against_evaluate(
         figures["point_median"] = float(np.median(error))
         figures["point_max"] = float(error.max())
         assert float(np.mean(error <= TOLERANCE)) >= 0.995, f"{label}: point form {figures}"
-        assert float(error.max()) <= 2 * edge_step + TOLERANCE, f"{label}: point form {figures}"
+        if not spec.output.phasor:  # a kernel cut differently moves arg z by more near z ~ 0
+            assert float(error.max()) <= 2 * edge_step + TOLERANCE, f"{label}: point {figures}"
     if colour is not None:
         stops = spec.colormap.resolved_stops()
-        expected_colour = apply_colormap(expected[None, :], stops)[0]
+        span = 2.0 if spec.output.phasor else 6.0  # phasor: 0.5 + 0.5 * value
+        expected_colour = apply_colormap(expected[None, :], stops, span)[0]
         levels = np.abs(quantize(colour, 8).astype(int) - quantize(expected_colour, 8).astype(int))
         figures["colour_levels"] = float(levels.max())
         assert float(np.mean(levels <= 1)) >= 0.999, f"{label}: colour {figures}"

@@ -605,16 +605,16 @@ def test_cli_bad_input_to_the_new_targets_is_one_line_exit_2_nothing_written(
     preset = str(ROOT / "presets" / "default.json")
     blocker = tmp_path / "file"
     blocker.write_text("x")
-    phasor = tmp_path / "phasor.json"
+    far = tmp_path / "far.json"
     data = json.loads((ROOT / "presets" / "default.json").read_text())
-    data.update(version=3, output={"mode": "phasor", "profile": "sine"})
-    phasor.write_text(json.dumps(data))
+    data.update(version=3, view={"window": [1e12, 0, 1e12 + 1, 1]})
+    far.write_text(json.dumps(data))
     cases = [
         (["export", preset, "-o", str(tmp_path / "a.osl"), "--target", "metal"], "--target"),
         (["export", preset, "-o", str(tmp_path / "a.msl")], "cannot tell the export target"),
         (["export", preset, "-o", str(blocker / "a.mtlx")], "file"),
         (["export", preset, "-o", str(tmp_path / "d.mtlx"), "--target", "mtlx"], None),
-        (["export", str(phasor), "-o", str(tmp_path / "b.wgsl")], "output.mode"),
+        (["export", str(far), "-o", str(tmp_path / "b.wgsl")], "view.window"),
     ]
     (tmp_path / "d.mtlx").mkdir()
     for args, needle in cases:
@@ -624,8 +624,18 @@ def test_cli_bad_input_to_the_new_targets_is_one_line_exit_2_nothing_written(
         assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
         if needle is not None:
             assert needle in lines[0]
-    assert sorted(os.listdir(tmp_path)) == ["d.mtlx", "file", "phasor.json"]
+    assert sorted(os.listdir(tmp_path)) == ["d.mtlx", "far.json", "file"]
     assert os.listdir(tmp_path / "d.mtlx") == []
+
+
+def test_phasor_specs_export_to_the_new_targets_only() -> None:
+    spec = make_spec("phasor-2d-sine")
+    for target in ("hlsl", "wgsl", "osl"):
+        assert "_gn_phasor_value" in designer.export_shader(spec, target)
+    assert all("_gn_phasor_value" in text for text in companion_files(spec, "mtlx").values())
+    for target in ("glsl", "shadertoy", "webgl"):
+        with pytest.raises(ValueError, match=r"^output\.mode: 'phasor' is not supported"):
+            designer.export_shader(spec, target)
 
 
 def test_mtlx_write_removes_its_companions_when_the_document_fails(

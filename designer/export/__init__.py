@@ -1,4 +1,5 @@
-"""Export a design as a self-contained shader: a GLSL library, a ShaderToy pass, a WebGL page.
+"""Export a design as a self-contained shader: a GLSL library, a ShaderToy pass, a WebGL page,
+HLSL, WGSL, an OSL shader or a MaterialX node.
 
 Contract: "Exported shaders". Every target is generated from the project's own GLSL library
 (``shaders/lib``) and the export templates (``shaders/export``), so the exported noise uses the
@@ -36,13 +37,19 @@ hash's ``uvec2(cell) % k`` sees no negative cell). The ShaderToy and WebGL views
 per-axis cell sides and split their centre with :func:`designer.params.split_axis`.
 
 One module per target (:mod:`designer.export.glsl`, :mod:`~designer.export.shadertoy`,
-:mod:`~designer.export.webgl`), each a function ``(spec, params) -> str``; a new target is a
-module and a row of :data:`TARGETS`.
+:mod:`~designer.export.webgl`, :mod:`~designer.export.hlsl`, :mod:`~designer.export.wgsl`,
+:mod:`~designer.export.osl`, :mod:`~designer.export.mtlx`), each a function
+``(spec, params) -> str``; a new target is a module and a row of :data:`TARGETS`. The last
+four are not built from the GLSL library but from one description of the algorithm in a
+small IR (:mod:`designer.export.ir`), emitted per language; they also export phasor outputs.
 
 Public names
 ------------
 TARGETS, ExportTarget
-    The targets (``glsl``, ``shadertoy``, ``webgl``) with their default file suffixes.
+    The targets (``glsl``, ``shadertoy``, ``webgl``, ``hlsl``, ``wgsl``, ``osl``, ``mtlx``)
+    with their default file suffixes.
+companion_files(spec, target)
+    The files a target writes beside its main one (``mtlx``: its function files).
 export_shader(spec, target) -> str
     The exported text.
 write_shader(spec, path, target=None)
@@ -126,6 +133,9 @@ class ExportTarget:
     companions : callable or None
         ``companions(spec, params) -> {file name: text}``: files written beside the main one
         (the ``mtlx`` target's function files); None for a single-file target.
+    phasor : bool
+        Whether the target exports phasor outputs (``output.mode == "phasor"``): the targets
+        emitted from the noise's one description (:mod:`designer.export.ir`) do.
     """
 
     name: str
@@ -136,6 +146,7 @@ class ExportTarget:
     companions: Callable[[NoiseSpec, NoiseParams], dict[str, str]] | None = field(
         default=None, repr=False, compare=False
     )
+    phasor: bool = False
 
 
 TARGETS: tuple[ExportTarget, ...] = (
@@ -153,14 +164,16 @@ TARGETS: tuple[ExportTarget, ...] = (
     ExportTarget(
         "hlsl", ".hlsl", ".hlsl",
         "HLSL (shader model 5): Unity Custom Function, Unreal Custom node", export_hlsl,
+        phasor=True,
     ),
-    ExportTarget("wgsl", ".wgsl", ".wgsl", "WGSL: WebGPU and three.js", export_wgsl),
+    ExportTarget("wgsl", ".wgsl", ".wgsl", "WGSL: WebGPU and three.js", export_wgsl, phasor=True),
     ExportTarget(
-        "osl", ".osl", ".osl", "OSL shader: Blender Cycles, RenderMan, Arnold", export_osl
+        "osl", ".osl", ".osl", "OSL shader: Blender Cycles, RenderMan, Arnold", export_osl,
+        phasor=True,
     ),
     ExportTarget(
         "mtlx", ".mtlx", ".mtlx", "MaterialX 1.39 node (GLSL and OSL) and example material",
-        export_mtlx, mtlx_companions,
+        export_mtlx, mtlx_companions, phasor=True,
     ),
 )
 """The export targets, in menu order."""
@@ -235,18 +248,20 @@ def default_filename(spec: NoiseSpec, target: str | ExportTarget) -> str:
 
 
 def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
-    """A design as a self-contained shader (contract: "Exported shaders").
+    """A design as a self-contained shader (contract: "Exported shaders", "More export targets").
 
     Parameters
     ----------
     spec : NoiseSpec
-    target : {"glsl", "shadertoy", "webgl"} or ExportTarget
+    target : {"glsl", "shadertoy", "webgl", "hlsl", "wgsl", "osl", "mtlx"} or ExportTarget
         ``"glsl"``: a GLSL library (#version 330+, also ES 3.00) defining ``gn_noise`` for the
         spec's dimension (``float gn_noise(vec2 p)``, ``gn_noise(vec3 p)`` or
         ``gn_noise(vec3 p, vec3 normal)``, plus exact ``(ivec cell, vec frac)`` forms) and
         ``gn_noise_colormap``; ``"shadertoy"``: a GLSL ES 3.00 ``mainImage`` showing the
         colormapped noise over ``view.window``; ``"webgl"``: a standalone HTML page that draws
-        it live with WebGL2, with pan and zoom. A periodic spec (``view.periodic``) exports
+        it live with WebGL2, with pan and zoom; ``"hlsl"``, ``"wgsl"``, ``"osl"``, ``"mtlx"``:
+        the same functions in HLSL, WGSL, an OSL shader, a MaterialX node (docs/export.md;
+        :mod:`designer.export.ir`). A periodic spec (``view.periodic``) exports
         its periodic noise (periodic in x and y; the cell forms then take the cells of
         :func:`designer.params.split_periodic`, of side ``P / k``).
 
@@ -259,7 +274,8 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
     ------
     ValueError
         For an unknown target, a view too far out for 32-bit cell indices, or a phasor
-        output (``output.mode == "phasor"``: exported shaders compute the Gabor noise only);
+        output (``output.mode == "phasor"``) to the ``glsl``, ``shadertoy`` or ``webgl``
+        target (they compute the Gabor noise only; the other targets export the phasor value);
         one line, naming the field.
 
     Examples
@@ -269,7 +285,7 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
     >>> glsl = designer.export_shader(spec, "glsl")  # doctest: +SKIP
     """
     chosen = _target(target)
-    if spec.output.phasor:
+    if spec.output.phasor and not chosen.phasor:
         raise ValueError(
             "output.mode: 'phasor' is not supported by exported shaders (they compute the "
             "Gabor noise n); allowed: 'gabor'"

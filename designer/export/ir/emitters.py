@@ -540,6 +540,9 @@ class Emitter:
 class GlslEmitter(Emitter):
     """GLSL 3.30+ / ES 3.00 (``GN_PRECISE`` defined by the including template)."""
 
+    def call_builtin(self, name: str, args: list[str], node: Call) -> str:
+        return super().call_builtin("atan" if name == "atan2" else name, args, node)
+
     language = "glsl"
     type_names: ClassVar[dict[str, str]] = {
         "float": "float",

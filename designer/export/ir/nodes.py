@@ -7,7 +7,8 @@ direct translation:
 
 - scalar types ``float``, ``int``, ``uint`` (32-bit, wrapping), ``bool``; vectors only at a
   function's interface (``vec2``, ``vec3`` parameters read by component, ``ivec2``, ``ivec3``
-  cell parameters, a ``color`` result built from three floats);
+  cell parameters, a ``color`` result built from three floats), and ``vec2`` sums (``+``,
+  ``-``, ``*`` by a float: the complex sums of phasor outputs);
 - no ``out``/``inout`` parameters and no assignment to a parameter (WGSL has neither);
 - every function has a unique ``name`` (WGSL and OSL emit it); ``overload`` is the name the
   languages with overloading (GLSL, HLSL) give it, e.g. ``gn_noise`` for ``gn_noise_cell``;
@@ -89,7 +90,7 @@ class Expr:
     type: str
 
     def _binary(self, op: str, other: object, swapped: bool = False) -> Binary:
-        right = _coerce(other, self.type)
+        right = _coerce(other, "float" if self.type == "vec2" else self.type)
         left: Expr = self
         if swapped:
             left, right = right, left
@@ -218,6 +219,13 @@ class Binary(Expr):
 
     def __post_init__(self) -> None:
         a, b = self.left.type, self.right.type
+        if "vec2" in (a, b):  # the complex sums of phasor outputs: z + z, z - z, w * z
+            if (self.op in ("+", "-") and a == b) or (
+                self.op == "*" and {a, b} == {"vec2", "float"}
+            ):
+                self.type = "vec2"
+                return
+            raise TypeError(f"{a} {self.op} {b}: vec2 takes + and - of vec2, * by a float")
         if self.op in _SHIFTS:
             if a not in ("int", "uint") or b not in ("int", "uint"):
                 raise TypeError(f"shift of {a} by {b}")
@@ -332,6 +340,7 @@ BUILTINS: dict[str, str] = {
     "floor": "float",
     "ceil": "float",
     "abs": "float",
+    "atan2": "float",
     "max": "same",
     "min": "same",
     "clamp": "same",

@@ -129,8 +129,17 @@ class _Noise:
         self.values = uniform_values(spec, params)
         self.switches = program_switches(params)
         self.periodic = params.period is not None
+        # phasor outputs sum the complex Z = (Re, Im) (lib/kernel.glsl's GN_COMPLEX)
+        self.profile = params.output_profile
+        self.sum_type = "float" if self.profile is None else "vec2"
         self.module = Module()
         self.c: dict[str, Var] = {}
+
+    def zero(self) -> Expr:
+        """0 of the sums' type."""
+        if self.sum_type == "float":
+            return literal(0.0, "float")
+        return Construct("vec2", (literal(0.0, "float"), literal(0.0, "float")))
 
     # ---- constants and tables
 
@@ -406,12 +415,17 @@ class _Noise:
         m, c = self.module, self.c
         with m.function(
             "_gn_kernel",
-            "float",
+            self.sum_type,
             [("d2", "float"), ("phase", "float")],
             doc="exp(-q d2) cos(2 pi phase): d2 in cell units^2, phase in cycles",
         ) as f:
             d2, phase = f.params
-            f.ret(builtin("exp2", c["envelope"] * d2) * m.lookup("_gn_cos_cycles")(phase))
+            envelope = builtin("exp2", c["envelope"] * d2)
+            cos_cycles = m.lookup("_gn_cos_cycles")
+            if self.profile is None:
+                f.ret(envelope * cos_cycles(phase))
+            else:  # exp(-q d2) exp(i 2 pi phase)
+                f.ret(envelope * Construct("vec2", (cos_cycles(phase), cos_cycles(phase - 0.25))))
         with m.function(
             "_gn_axis_gap",
             "float",
@@ -453,14 +467,14 @@ class _Noise:
         m, c = self.module, self.c
         with m.function(
             "_gn_gabor2d_cell_sum",
-            "float",
+            self.sum_type,
             [("seed", "uint"), ("fx", "float"), ("fy", "float")],
             doc="un-normalised sum over one cell's impulses; (fx, fy) the point "
             "relative to the cell's origin, cell units",
         ) as f:
             seed, fx, fy = f.params
             state = f.let("state", seed)
-            total = f.let("total", 0.0, "float")
+            total = f.let("total", self.zero())
             count = f.let("count", m.lookup("_gn_poisson_count")(self.draw_float(f, state)))
             with f.for_("j", 0, count):
                 dx = f.let("dx", fx - self.draw_at(state, 1), precise=True)
@@ -490,13 +504,13 @@ class _Noise:
             f.ret(total)
         with m.function(
             "_gn_gabor2d_cell",
-            "float",
+            self.sum_type,
             [("cell_x", "int"), ("cell_y", "int"), ("frac_x", "float"), ("frac_y", "float")],
             doc="n at the point cell + frac (cell units, frac in [0, 1)): the near "
             "cells' impulses, whole cells beyond the radius culled",
         ) as f:
             cx, cy, frac_x, frac_y = f.params
-            total = f.let("total", 0.0, "float")
+            total = f.let("total", self.zero())
             with f.for_("oy", -c["r"], c["r"], inclusive=True) as oy:
                 gap_y = f.let("gap_y", m.lookup("_gn_axis_gap")(frac_y, oy))
                 rest = f.let("rest", c["cull2"] - gap_y * gap_y)
@@ -519,7 +533,7 @@ class _Noise:
             params += [("nx", "float"), ("ny", "float"), ("nz", "float")]
         with m.function(
             "_gn_gabor3d_cell_sum",
-            "float",
+            self.sum_type,
             params,
             doc="un-normalised sum over one 3D cell's impulses"
             + (
@@ -530,7 +544,7 @@ class _Noise:
         ) as f:
             seed, fx, fy, fz = f.params[:4]
             state = f.let("state", seed)
-            total = f.let("total", 0.0, "float")
+            total = f.let("total", self.zero())
             count = f.let("count", m.lookup("_gn_poisson_count")(self.draw_float(f, state)))
             with f.for_("j", 0, count):
                 dx = f.let("dx", fx - self.draw_at(state, 1), precise=True)
@@ -579,13 +593,13 @@ class _Noise:
             params += [("nx", "float"), ("ny", "float"), ("nz", "float")]
         with m.function(
             "_gn_gabor3d_cell",
-            "float",
+            self.sum_type,
             params,
             doc="n at the point cell + frac (cell units, frac in [0, 1))",
         ) as f:
             cx, cy, cz, frac_x, frac_y, frac_z = f.params[:6]
             normal = f.params[6:]
-            total = f.let("total", 0.0, "float")
+            total = f.let("total", self.zero())
             with f.for_("oz", -c["r"], c["r"], inclusive=True) as oz:
                 gap_z = f.let("gap_z", m.lookup("_gn_axis_gap")(frac_z, oz))
                 reach_z = f.let("reach_z", c["cull2"] - gap_z * gap_z)
@@ -633,10 +647,11 @@ class _Noise:
             "float",
             [("n", "float")],
             public=True,
-            doc="clamp(0.5 + n / 6, 0, 1); NaN -> 0",
+            doc="clamp(0.5 + n / 6, 0, 1) (phasor: 0.5 + n / 2); NaN -> 0",
         ) as f:
             (n,) = f.params
-            f.ret(select(builtin("isnan", n), 0.0, builtin("clamp", 0.5 + n / 6.0, 0.0, 1.0)))
+            width = 6.0 if self.profile is None else 2.0  # phasor values are in [-1, 1]
+            f.ret(select(builtin("isnan", n), 0.0, builtin("clamp", 0.5 + n / width, 0.0, 1.0)))
         r, g, b, position = self.stops
         size = self.stop_count
         with m.function(
@@ -675,6 +690,40 @@ class _Noise:
                     ),
                 )
             )
+
+    # ---- phasor outputs (lib/phasor.glsl)
+
+    def phasor(self) -> None:
+        if self.profile is None:
+            return
+        with self.module.function(
+            "_gn_phasor_value",
+            "float",
+            [("z", "vec2")],
+            doc=f"the {self.profile} profile of arg z in [-1, 1] (z = Z / sigma)",
+        ) as f:
+            (z,) = f.params
+            re, im = z[0], z[1]
+            at_zero = re.eq(0.0).and_(im.eq(0.0))
+            if self.profile == "sine":
+                modulus = f.let("modulus", builtin("sqrt", re * re + im * im))
+                f.ret(
+                    select(
+                        modulus > 0.0,
+                        builtin("clamp", im / builtin("max", modulus, 1e-30), -1.0, 1.0),
+                        0.0,
+                    )
+                )
+            elif self.profile == "square":
+                f.ret(select(im >= 0.0, 1.0, -1.0))
+            elif self.profile == "triangle":
+                angle = f.let(
+                    "angle", select(at_zero, 0.0, builtin("atan2", im, builtin("abs", re)))
+                )
+                f.ret(builtin("clamp", angle * (2.0 / math.pi), -1.0, 1.0))
+            else:  # sawtooth
+                angle = f.let("angle", select(at_zero, 0.0, builtin("atan2", im, re)))
+                f.ret(builtin("clamp", angle * (1.0 / math.pi), -1.0, 1.0))
 
     # ---- public functions (shaders/export/noise*.glsl, split.glsl)
 
@@ -733,7 +782,10 @@ class _Noise:
         ) as f:
             cell, frac = f.params[:2]
             cells = [self.wrapped(f, cell[i], i) for i in range(dims)]
-            f.ret(core(*cells, *(frac[i] for i in range(dims)), *normal_args(f)))
+            total = core(*cells, *(frac[i] for i in range(dims)), *normal_args(f))
+            if self.profile is not None:
+                total = m.lookup("_gn_phasor_value")(total)
+            f.ret(total)
         cell_form = m.lookup("gn_noise_cell")
         with m.function(
             "gn_noise",
@@ -808,6 +860,7 @@ class _Noise:
         else:
             self.gabor3d()
         self.colormap()
+        self.phasor()
         self.public()
         return self.module
 
