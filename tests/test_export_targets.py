@@ -80,7 +80,6 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 def wgpu_device() -> object:
     """A wgpu device on a software adapter (lavapipe), or a skip (a failure under CI)."""
     wgpu = pytest.importorskip("wgpu")
-    os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")
     try:
         adapter = wgpu.gpu.request_adapter_sync(power_preference="low-power")
     except Exception as error:  # no Vulkan driver
