@@ -361,22 +361,26 @@ def _materialx_generate(document_path: Path, material: str) -> dict[str, str]:
     sources: dict[str, str] = {}
     for language, generator in (
         ("glsl", PyMaterialXGenGlsl.GlslShaderGenerator.create()),
+        ("essl", PyMaterialXGenGlsl.EsslShaderGenerator.create()),
         ("osl", PyMaterialXGenOsl.OslShaderGenerator.create()),
     ):
         context = PyMaterialXGenShader.GenContext(generator)
         context.registerSourceCodeSearchPath(search)
         context.registerSourceCodeSearchPath(mx.FileSearchPath(str(document_path.parent)))
         shader = generator.generate(material, element, context)
-        if language == "glsl":
-            sources["frag"] = shader.getSourceCode(PyMaterialXGenShader.PIXEL_STAGE)
-            sources["vert"] = shader.getSourceCode(PyMaterialXGenShader.VERTEX_STAGE)
-        else:
+        if language == "osl":
             sources["osl"] = shader.getSourceCode(PyMaterialXGenShader.PIXEL_STAGE)
+        else:  # GLSL 4.00 and ESSL 3.00 (WebGL 2), both from the genglsl implementation
+            prefix = "" if language == "glsl" else "essl."
+            sources[prefix + "frag"] = shader.getSourceCode(PyMaterialXGenShader.PIXEL_STAGE)
+            sources[prefix + "vert"] = shader.getSourceCode(PyMaterialXGenShader.VERTEX_STAGE)
     return sources
 
 
 @pytest.mark.parametrize("name", ["2d", "solid", "surface", "periodic-2d"])
-def test_mtlx_document_validates_and_its_generated_glsl_compiles(tmp_path: Path, name: str) -> None:
+def test_mtlx_document_validates_and_its_generated_glsl_and_essl_compile(
+    tmp_path: Path, name: str
+) -> None:
     glslang = require_tool("glslangValidator")
     spec = make_spec(name)
     path = tmp_path / "noise.mtlx"
@@ -392,16 +396,18 @@ def test_mtlx_document_validates_and_its_generated_glsl_compiles(tmp_path: Path,
     function = "gn_mx_" + node.removeprefix("gabor_designer_")
     for stage in ("frag", "osl"):
         assert f"void {function}(" in sources[stage] and f"    {function}(" in sources[stage]
-    for stage in ("vert", "frag"):
-        shader = tmp_path / f"material.{stage}"
-        shader.write_text(sources[stage])
+    assert sources["essl.frag"].startswith("#version 300 es")
+    for key in ("vert", "frag", "essl.vert", "essl.frag"):
+        stage = key.rsplit(".", 1)[-1]
+        shader = tmp_path / f"material.{key}"
+        shader.write_text(sources[key])
         result = subprocess.run(
             [glslang, "-S", stage, str(shader)], capture_output=True, text=True, check=False
         )
         assert result.returncode == 0, result.stdout[-3000:]
     print(
-        f"mtlx {name}: MaterialX-generated pixel shader {len(sources['frag'])} chars, "
-        f"compiles with glslang"
+        f"mtlx {name}: MaterialX-generated GLSL 4.00 and ESSL 3.00 shaders "
+        f"({len(sources['frag'])} chars) compile with glslang"
     )
 
 
