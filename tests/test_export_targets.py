@@ -93,14 +93,19 @@ def run_wgsl(
     spec: NoiseSpec,
     points: NDArray[np.float64],
     normals: NDArray[np.float64] | None,
+    plane: bool = False,
 ) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]:
-    """(cell form, point form, colour of the cell form) computed by the exported WGSL."""
+    """(cell form, point form, colour of the cell form) computed by the exported WGSL; with
+    ``plane``, ``gn_noise_plane(cell.xy, frac.xy)`` in place of the cell form."""
     import wgpu
 
     cell_args, point_args = _WGSL_CALLS[spec.dimension]
-    source = designer.export_shader(spec, "wgsl") + _WGSL_HARNESS.replace(
-        "CELL_ARGS", cell_args
-    ).replace("POINT_ARGS", point_args)
+    harness = _WGSL_HARNESS
+    if plane:
+        harness = harness.replace("gn_noise_cell(CELL_ARGS)", "gn_noise_plane(cell.xy, frac.xy)")
+    source = designer.export_shader(spec, "wgsl") + harness.replace("CELL_ARGS", cell_args).replace(
+        "POINT_ARGS", point_args
+    )
     count = len(points)
     padded = -(-count // 64) * 64
     cells, fracs = split_points(spec, points)
@@ -165,6 +170,20 @@ def test_exported_wgsl_runs_on_wgpu_and_matches_evaluate(
         by_point=None if far else by_point,
         colour=colour,
     )
+
+
+@pytest.mark.parametrize("name", ["2d", "solid", "surface", "periodic-solid"])
+def test_exported_plane_form_is_n_on_the_view_plane(wgpu_device: object, name: str) -> None:
+    """``gn_noise_plane(cell, frac)``: n at (x, y, view.z) (3D: normal +z), the cell form of
+    the view plane that the ShaderToy and WebGL views call."""
+    spec = make_spec(name)
+    points = grid_points(spec)[:, :2]
+    by_plane, _, _ = run_wgsl(wgpu_device, spec, points, None, plane=True)
+    seen = points
+    if spec.dimension != "2d":
+        seen = np.column_stack([points, np.full(len(points), spec.view.z)])
+    normals = np.tile([0.0, 0.0, 1.0], (len(seen), 1)) if spec.dimension == "surface" else None
+    check_against_evaluate(spec, seen, normals, f"wgsl plane {name}", by_cell=by_plane)
 
 
 # --------------------------------------------------------------------------------------------
