@@ -314,13 +314,14 @@ def test_exported_osl_renders_in_cycles_and_matches_evaluate(tmp_path: Path, nam
         "z": 0.0,
         "emission": "out",
     }
-    value_position, position_normal, colour, far_value, far_cell = render_osl(
+    value_position, position_normal, colour, far_value, far_cell, scaled = render_osl(
         [
             {**view, "emission": "value_position"},
             {**view, "emission": "position_normal"},
             {**view, "emission": "color"},
             {**far_view, "params": {**harness_params, "Mode": 0}},
             {**far_view, "params": {**harness_params, "Mode": 1}},
+            {**view, "emission": "value_position", "params": {"Scale": 2.0}},
         ],
         tmp_path,
     )
@@ -340,6 +341,15 @@ def test_exported_osl_renders_in_cycles_and_matches_evaluate(tmp_path: Path, nam
         by_point=value_position[..., 0].ravel(),
         colour=srgb_encode(colour.reshape(-1, 3)),
     )
+    # Scale: Value = n(Position * Scale), here n(2 P) (2 P exact in float32)
+    if spec.dimension != "surface":  # (the tilted plane's P.z differs per render)
+        doubled = 2.0 * value_position[..., 1:].reshape(-1, 2).astype(np.float64)
+        if params.dims == 3:
+            doubled = np.column_stack([doubled, 2.0 * z_nx_ny[:, 0]])
+        assert np.array_equal(scaled[..., 1:], value_position[..., 1:])  # the same P
+        check_against_evaluate(
+            spec, doubled, None, f"osl {name} Scale 2", by_point=scaled[..., 0].ravel()
+        )
     # far: the cell form at (far cell + offset + frac) * side
     fracs = far_value[..., 1:].reshape(-1, 2).astype(np.float64)
     offsets = far_cell[..., :2].reshape(-1, 2).astype(np.float64)

@@ -216,7 +216,7 @@ void main() {
     uint i = gl_GlobalInvocationID.x;
     float value;
     vec3 color;
-    FUNCTION(g_points[i].xyz, 1.0, 0.0NORMAL, value, color);
+    FUNCTION(g_points[i].xyz, 0.5, 0.0NORMAL, value, color);  // position 2 p, scale 0.5
     g_out[2u * i] = vec4(0.0, value, 0.0, 0.0);
     g_out[2u * i + 1u] = vec4(color, 0.0);
 }
@@ -245,8 +245,8 @@ def test_mtlx_genglsl_function_runs_and_matches_evaluate(
         points3 = points
     normals = random_normals(spec, len(points))
     _, by_point, linear = run_compute(
-        gl_context, source, points3, normals, split_points(spec, points)
-    )
+        gl_context, source, 2.0 * points3, normals, split_points(spec, points)
+    )  # float32 (2 p) * 0.5 is float32 p exactly: the scale input is used
     encoded = np.where(
         linear <= 0.0031308, 12.92 * linear, 1.055 * np.clip(linear, 0, None) ** (1 / 2.4) - 0.055
     ).astype(np.float32)
