@@ -121,6 +121,18 @@ FILTERS: dict[str, FileFilter] = {
     "export_shader:webgl": FileFilter(
         "WebGL page (*.html)", (".html",), save=True, default_extension=".html"
     ),
+    "export_shader:hlsl": FileFilter(
+        "HLSL (*.hlsl)", (".hlsl",), save=True, default_extension=".hlsl"
+    ),
+    "export_shader:wgsl": FileFilter(
+        "WGSL (*.wgsl)", (".wgsl",), save=True, default_extension=".wgsl"
+    ),
+    "export_shader:osl": FileFilter(
+        "OSL (*.osl)", (".osl",), save=True, default_extension=".osl"
+    ),
+    "export_shader:mtlx": FileFilter(
+        "MaterialX (*.mtlx)", (".mtlx",), save=True, default_extension=".mtlx"
+    ),
     "export_texture_set": FileFilter("Folders", (), save=True, directories=True),
     "import_image": FileFilter(
         "Image (*.png *.jpg *.jpeg *.tif *.tiff *.exr *.bmp)", IMAGE_IMPORT_EXTENSIONS
