@@ -423,3 +423,26 @@ def test_cli_time_with_tiles_is_refused(
     result = _invoke(runner, animated_file, "-o", tmp_path / "t.exr", "--time", "1", "--tile", "64")
     assert result.exit_code == 2
     assert "'--time'" in result.stderr and not (tmp_path / "t.exr").exists()
+
+
+def test_cli_channels_go_to_exr_frames_and_the_value_to_png_and_video(
+    runner: CliRunner, tmp_path: Path
+) -> None:
+    """--channels without the value: EXR frames hold them, PNG frames and videos show the
+    value (rendered as an extra channel), as for a still render."""
+    from designer.imageio import read_channels
+
+    spec_path = PRESETS / "animated-water-ripples.json"
+    out = tmp_path / "out"
+    out.mkdir()
+    args = ("-o", out / "f.exr", "-o", out / "p.png", "-o", out / "v.gif", "--size", "16")
+    result = _invoke(runner, spec_path, *args, "--frames", "2", "--channels", "phase,intensity")
+    assert result.exit_code == 0, result.output
+    names = sorted(os.listdir(out))
+    assert names == ["f_0000.exr", "f_0001.exr", "p_0000.png", "p_0001.png", "v.gif"]
+    channels = read_channels(out / "f_0001.exr")
+    assert sorted(channels) == ["intensity", "phase"]
+    expected = render(load_spec(spec_path), 16, 16, backend="cpu", channels=["phase"], time=1 / 24)[
+        :, :, 0
+    ]
+    assert np.array_equal(channels["phase"], expected)

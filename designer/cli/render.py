@@ -166,6 +166,7 @@ def render(
     from ..imageio import image_kind, read_render_info, read_spec_from_image, write_images
     from ..scaleout import scheduler_address
     from ..spec import load_spec
+    from ..video import is_video
 
     outputs = list(output)
     times = _check_time_options(at_time, frames, fps)
@@ -213,6 +214,8 @@ def render(
         spec = override_spec(spec, "--seed", seed=seed)
     spec = with_window(spec, effective_window, "--window")
     for path in outputs:
+        if frames is not None and is_video(path):
+            continue  # a video shows the value (checked with the other animation outputs)
         if requested_channels is not None and image_kind(path) == "float":
             if os.path.splitext(path)[1].lower() != ".exr":
                 raise typer.BadParameter(
@@ -403,12 +406,7 @@ def _render_animation(
             check_animation_output(path, width, height)
         except ValueError as error:
             raise typer.BadParameter(str(error), param_hint="'-o'") from None
-        if channels is not None and is_video(path):
-            raise typer.BadParameter(
-                f"{path}: a video shows the value; write --channels to an .exr sequence",
-                param_hint="'--channels'",
-            )
-    rendered: tuple[str, ...] | None = channels
+    rendered: tuple[str, ...] | None = channels  # videos and PNGs show the value
     if channels is not None and "value" not in channels:
         rendered = (*channels, "value")
     info: dict[str, object] = {"window": list(window), "backend": backend.value, "fps": fps}
@@ -426,7 +424,7 @@ def _render_animation(
     with output_directories(outputs), progress_bar(*columns, console=errors) as bar:
         task = bar.add_task("frames", total=len(times) * len(outputs))
 
-        def frames_of(store: bool) -> Iterator[NDArray[np.float32]]:
+        def frames_of(store: bool, path: str) -> Iterator[NDArray[np.float32]]:
             for index, moment in enumerate(times):
                 if index < len(frames_cache):
                     image = frames_cache[index]
@@ -437,19 +435,19 @@ def _render_animation(
                     if store:
                         frames_cache.append(image)
                 bar.advance(task)
-                yield _frame_for_output(image, channels, rendered)  # type: ignore[arg-type]
+                yield _frame_for_output(image, channels, rendered, path)  # type: ignore[arg-type]
 
         for number, path in enumerate(outputs):
             # later outputs reuse the frames (kept only when there is a later output)
             write_frames(
                 path,
-                frames_of(number < len(outputs) - 1),
+                frames_of(number < len(outputs) - 1, path),
                 spec,
                 fps,
                 len(times),
                 bits=bits,
                 render_info={**info, "times": list(times)},
-                channels=channels if not is_video(path) else None,
+                channels=channels if _takes_channels(path) else None,
             )
     seconds = time.perf_counter() - started
     console = make_console()
@@ -468,17 +466,28 @@ def _render_animation(
             console.print(Text(f"wrote {names[0]} .. {names[-1]} ({len(times)} frames)"))
 
 
+def _takes_channels(path: str) -> bool:
+    """Whether an animation output holds the --channels (an EXR sequence) or the value alone
+    (a video, or a sequence of PNGs)."""
+    from ..imageio import image_kind
+    from ..video import is_video
+
+    return not is_video(path) and image_kind(path) == "float"
+
+
 def _frame_for_output(
     image: NDArray[np.float32],
     channels: tuple[str, ...] | None,
     rendered: tuple[str, ...] | None,
+    path: str,
 ) -> NDArray[np.float32]:
-    """The part of a rendered frame an output takes: the channels asked for, else the value."""
+    """The part of a rendered frame an output takes: the channels asked for (EXR), else the
+    value (videos, PNGs)."""
     if channels is None or rendered is None:
         return image
-    if rendered != channels:
-        return image[:, :, : len(channels)]
-    return image
+    if not _takes_channels(path):
+        return image[:, :, rendered.index("value")]
+    return image[:, :, : len(channels)]
 
 
 def _render_in_tiles(
