@@ -202,7 +202,8 @@ def write_frames(
     bits: int = 8,
     render_info: Mapping[str, Any] | None = None,
     channels: tuple[str, ...] | None = None,
-) -> list[str]:
+    stack: contextlib.ExitStack[Any] | None = None,
+) -> list[tuple[str, str]]:
     """Write an animation's frames to a video or an image sequence, all or nothing.
 
     Parameters
@@ -224,44 +225,62 @@ def write_frames(
         ``time`` (seconds) besides, from ``render_info["times"]`` when given.
     channels : tuple of str, optional
         EXR channels of a sequence (as :func:`designer.imageio.write_images`).
+    stack : contextlib.ExitStack, optional
+        Stage the files in this stack and do not rename them: the caller commits the returned
+        pairs (:func:`designer.atomic.commit`) once every output is staged, so that several
+        outputs are written all or nothing together; the stack removes the temporary files if
+        it unwinds with an exception. Default: commit here.
 
     Returns
     -------
-    list of str
-        The files written (one video, or the ``N`` frames).
+    list of (str, str)
+        ``(temporary file, destination)`` of each file (one video, or the ``N`` frames),
+        already renamed unless ``stack`` was given.
 
     Raises
     ------
     ValueError
         When ``frames`` yields another number of frames than ``count``.
     """
+    if stack is None:
+        with contextlib.ExitStack() as own:
+            staged_files = write_frames(
+                path,
+                frames,
+                spec,
+                fps,
+                count,
+                bits=bits,
+                render_info=render_info,
+                channels=channels,
+                stack=own,
+            )
+            for temp, target in staged_files:
+                commit(temp, target)
+        return staged_files
     text = os.fspath(path)
     suffix = Path(text).suffix.lower()
     if is_video(text):
-        with staged(text) as temp:
-            written = _encode(temp, suffix, frames, spec, fps)
-            if written != count:
-                raise ValueError(f"frames: got {written} frames, expected {count}")
-            commit(temp, text)
-        return [text]
+        temp = stack.enter_context(staged(text))
+        written = _encode(temp, suffix, frames, spec, fps)
+        if written != count:
+            raise ValueError(f"frames: got {written} frames, expected {count}")
+        return [(temp, text)]
     targets = sequence_paths(text, count)
     info = dict(render_info or {})
     times = list(info.pop("times", []))
-    with contextlib.ExitStack() as stack:
-        pending: list[tuple[str, str]] = []
-        for index, values in enumerate(_bounded(frames, count)):
-            target = targets[index]
-            temp = stack.enter_context(staged(target))
-            frame_info = {**info, "frame": index}
-            if index < len(times):
-                frame_info["time"] = float(times[index])
-            write_images([temp], values, spec, bits, render_info=frame_info, channels=channels)
-            pending.append((temp, target))
-        if len(pending) != count:
-            raise ValueError(f"frames: got {len(pending)} frames, expected {count}")
-        for temp, target in pending:
-            commit(temp, target)
-    return targets
+    pending: list[tuple[str, str]] = []
+    for index, values in enumerate(_bounded(frames, count)):
+        target = targets[index]
+        temp = stack.enter_context(staged(target))
+        frame_info = {**info, "frame": index}
+        if index < len(times):
+            frame_info["time"] = float(times[index])
+        write_images([temp], values, spec, bits, render_info=frame_info, channels=channels)
+        pending.append((temp, target))
+    if len(pending) != count:
+        raise ValueError(f"frames: got {len(pending)} frames, expected {count}")
+    return pending
 
 
 def _bounded(frames: Iterable[NDArray[np.float32]], count: int) -> Iterator[NDArray[np.float32]]:

@@ -446,3 +446,27 @@ def test_cli_channels_go_to_exr_frames_and_the_value_to_png_and_video(
         :, :, 0
     ]
     assert np.array_equal(channels["phase"], expected)
+
+
+def test_cli_outputs_are_written_together_or_not_at_all(
+    runner: CliRunner, animated_file: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A failure while the second output is written leaves the first one unwritten too."""
+    import designer.video
+
+    real = designer.video.write_images
+    calls = []
+
+    def failing(*args: Any, **kwargs: Any) -> Any:
+        calls.append(1)
+        if len(calls) == 4:  # the second output's second frame
+            raise OSError(28, "No space left on device (simulated)")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(designer.video, "write_images", failing)
+    out = tmp_path / "out"
+    out.mkdir()
+    args = ("-o", out / "a.exr", "-o", out / "b.png", "--size", "16", "--frames", "3")
+    result = _invoke(runner, animated_file, *args)
+    assert result.exit_code != 0
+    assert os.listdir(out) == []

@@ -395,9 +395,10 @@ def _render_animation(
     bits: int,
 ) -> None:
     """``render --frames``: every frame rendered once and written to each output (a video or
-    an image sequence), each output all or nothing."""
+    an image sequence); all outputs staged, then renamed together (all or nothing)."""
     from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeRemainingColumn
 
+    from ..atomic import commit
     from ..progress import progress_bar
     from ..video import check_animation_output, is_video, sequence_paths, write_frames
 
@@ -437,18 +438,23 @@ def _render_animation(
                 bar.advance(task)
                 yield _frame_for_output(image, channels, rendered, path)  # type: ignore[arg-type]
 
-        for number, path in enumerate(outputs):
-            # later outputs reuse the frames (kept only when there is a later output)
-            write_frames(
-                path,
-                frames_of(number < len(outputs) - 1, path),
-                spec,
-                fps,
-                len(times),
-                bits=bits,
-                render_info={**info, "times": list(times)},
-                channels=channels if _takes_channels(path) else None,
-            )
+        with contextlib.ExitStack() as stack:
+            pending: list[tuple[str, str]] = []
+            for number, path in enumerate(outputs):
+                # later outputs reuse the frames (kept only when there is a later output)
+                pending += write_frames(
+                    path,
+                    frames_of(number < len(outputs) - 1, path),
+                    spec,
+                    fps,
+                    len(times),
+                    bits=bits,
+                    render_info={**info, "times": list(times)},
+                    channels=channels if _takes_channels(path) else None,
+                    stack=stack,
+                )
+            for temp, target in pending:  # every output staged: all of them, or none
+                commit(temp, target)
     seconds = time.perf_counter() - started
     console = make_console()
     console.print(
