@@ -199,8 +199,9 @@ LOOP_SIZE = 192
 """Largest side of an animated preset's short loop on the gallery page, pixels."""
 LOOP_FPS = 12.0
 """Frames per second of that loop."""
-LOOP_SECONDS = 4.0
-"""Its length: the spec's ``animation.loop`` up to this, else this many seconds."""
+LOOP_SECONDS = 8.0
+"""Its length: the spec's ``animation.loop`` up to this (so the page's video closes exactly
+at the end of a loop), else this many seconds."""
 
 
 def is_animated(raw: object) -> bool:
