@@ -507,6 +507,14 @@ def _get(value: Any, path: tuple[Any, ...]) -> Any:
     return value
 
 
+MAX_TREE_TEXT = 1 << 20
+"""Characters of JSON past which :func:`mutated_tree` stops mutating: spec text over 256 KiB
+and state files over 8 MiB are refused by size before they are decoded, so a bigger tree finds
+nothing new, and repeating and nesting it further (``nest`` of ``repeat`` of ``nest`` ...)
+made generation itself take minutes (seed 1200 of the spec kind: an 11 MB case, the
+worker silent for 50 s while the harness, not a reader, enumerated the tree's paths)."""
+
+
 def _nest(value: Any, depth: int) -> Any:
     for _ in range(depth):
         value = [value]
@@ -521,6 +529,8 @@ def mutated_tree(draw: st.DrawFn, base: Any, field_names: list[str]) -> Any:
     reader's bound of 64), or a list made long."""
     tree = json.loads(json.dumps(base))
     for _ in range(draw(st.integers(1, 4))):
+        if len(json.dumps(tree)) > MAX_TREE_TEXT:  # big enough: the readers refuse it by size
+            break
         paths = _paths(tree)
         path = paths[draw(st.integers(0, len(paths) - 1))]
         operation = draw(
