@@ -39,7 +39,6 @@ __all__ = [
 ]
 
 
-
 def export_shader(spec: NoiseSpec, target: "str | ExportTarget" = "glsl") -> str:
     """A design as a self-contained shader: ``"glsl"``, ``"shadertoy"`` or ``"webgl"``.
 

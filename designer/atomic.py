@@ -214,9 +214,7 @@ def staged(path: str | os.PathLike[str]) -> Iterator[str]:
         remove_stale_temporaries(directory)
         _swept_directories.add(directory)
     owner = f"{os.getpid()}@{_host_tag()}"
-    fd, temp = tempfile.mkstemp(
-        prefix=f".{stem}.", suffix=f".{owner}.tmp{suffix}", dir=directory
-    )
+    fd, temp = tempfile.mkstemp(prefix=f".{stem}.", suffix=f".{owner}.tmp{suffix}", dir=directory)
     os.close(fd)
     try:
         yield temp

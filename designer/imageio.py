@@ -421,7 +421,6 @@ def write_float_image(
         commit(temp, path)
 
 
-
 @contextlib.contextmanager
 def tiled_float_output(
     path: str | os.PathLike[str],
@@ -621,9 +620,7 @@ def write_images(
                 _write_float_to(temp, os.fspath(path), noise, spec, render_info, channels)
             else:
                 if rgb is None:
-                    rgb = apply_colormap(
-                        shown, spec.colormap.resolved_stops(), _display_span(spec)
-                    )
+                    rgb = apply_colormap(shown, spec.colormap.resolved_stops(), _display_span(spec))
                 _write_display_to(temp, os.fspath(path), rgb, spec, bits, render_info)
             staged.append((temp, os.fspath(path)))
         for temp, target in staged:

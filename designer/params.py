@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .fields import VariationTables, local_design, variation_tables
 from .normalization import kernel_radius, noise_sigma
 
 if TYPE_CHECKING:
@@ -172,6 +173,7 @@ class NoiseParams:
     period: tuple[float, float] | None = None
     cell_scale: tuple[float, float] = (1.0, 1.0)
     output_profile: str | None = None
+    variation: VariationTables | None = None
 
     @property
     def draws_per_impulse(self) -> int:
@@ -265,6 +267,14 @@ def noise_params(spec: NoiseSpec, *, periodic: bool | None = None) -> NoiseParam
     """
     dims = 2 if spec.dimension == "2d" else 3
     kernel = spec.kernel
+    envelope_rate = -math.log(kernel.truncation) / CELLS_PER_RADIUS**2
+    variation = None
+    if getattr(spec, "has_variation", False):
+        variation = variation_tables(spec, noise_sigma(spec), envelope_rate)
+        if variation is None:  # constant fields: the frozen design, exactly
+            frozen = local_design(spec, (0.0, 0.0))
+            assert frozen is not None
+            spec = frozen
     radius = kernel_radius(kernel.bandwidth, kernel.truncation)
     cell_size = radius / CELLS_PER_RADIUS
     if dims == 2:
@@ -291,7 +301,7 @@ def noise_params(spec: NoiseSpec, *, periodic: bool | None = None) -> NoiseParam
         impulses_per_kernel=kernel.impulses_per_kernel,
         radius=radius,
         cell_size=cell_size,
-        envelope_rate=-math.log(kernel.truncation) / CELLS_PER_RADIUS**2,
+        envelope_rate=envelope_rate,
         mean_per_cell=mean_per_cell,
         poisson_cdf=poisson_cdf_table(mean_per_cell),
         regions=_region_table(spec, cell_size),
@@ -300,6 +310,7 @@ def noise_params(spec: NoiseSpec, *, periodic: bool | None = None) -> NoiseParam
         period=period,
         cell_scale=cell_scale,
         output_profile=_output_profile(spec),
+        variation=variation,
     )
 
 

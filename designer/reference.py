@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .fields import band_oscillation
 from .params import CELLS_PER_RADIUS, NoiseParams, PixelFilter, split_axis
 from .phasor import check_channels, needs_complex, output_channels
 from .prng import cell_seed, lcg_jump, pcg, to_unit_float
@@ -34,6 +35,7 @@ __all__ = [
     "evaluate_filtered",
     "evaluate_points",
     "generate_impulses",
+    "impulse_positions",
     "project_to_tangent_plane",
     "render_slice",
 ]
@@ -105,11 +107,18 @@ def generate_impulses(params: NoiseParams, cells: ArrayLike) -> Impulses:
     position = unit[:dims].T.copy()
     weight = (np.float32(2.0) * unit[dims] - np.float32(1.0)).astype(np.float64)
     table = params.regions
-    region = np.searchsorted(table.cumulative, unit[dims + 1], side="right")
-    region = np.minimum(region, len(table.cumulative) - 1)
     f_draw, theta_draw = unit[dims + 2].astype(np.float64), unit[dims + 3].astype(np.float64)
-    magnitude = np.sqrt(table.fc2_min[region] + f_draw * table.fc2_span[region])
-    theta = table.theta_min[region] + theta_draw * table.theta_span[region]
+    if params.variation is None:
+        region = np.searchsorted(table.cumulative, unit[dims + 1], side="right")
+        region = np.minimum(region, len(table.cumulative) - 1)
+        magnitude = np.sqrt(table.fc2_min[region] + f_draw * table.fc2_span[region])
+        theta = table.theta_min[region] + theta_draw * table.theta_span[region]
+    else:
+        at = impulse_positions(params, cells[owner], position)
+        region, turn, scale, gain = _varied_draws(params, at, unit[dims + 1])
+        magnitude = scale * np.sqrt(table.fc2_min[region] + f_draw * table.fc2_span[region])
+        theta = turn + (table.theta_min[region] + theta_draw * table.theta_span[region])
+        weight = weight * gain
     if dims == 2:
         direction = np.stack([np.cos(theta), np.sin(theta)], axis=1)
     else:
@@ -125,6 +134,85 @@ def generate_impulses(params: NoiseParams, cells: ArrayLike) -> Impulses:
         weight=weight,
         frequency=magnitude[:, None] * direction,
     )
+
+
+def impulse_positions(
+    params: NoiseParams, cells: NDArray[np.int64], position: NDArray[np.float32]
+) -> NDArray[np.float64]:
+    """Noise-unit positions of impulses in the plane, where their fields are read.
+
+    Parameters
+    ----------
+    params : NoiseParams
+    cells : ndarray of int64, shape (K, D)
+        Each impulse's (unwrapped) cell.
+    position : ndarray of float32, shape (K, D)
+        Position inside the cell, cell units.
+
+    Returns
+    -------
+    xy : ndarray of float64, shape (K, 2)
+        ``(cell + position) * side`` along x and y; for periodic noise the cell is taken
+        modulo ``k`` first, so the position lies in ``[0, P)`` and the fields (periodic
+        ones) are read identically in every period.
+    """
+    hashed = _hashed_cells(params, cells)
+    return np.stack(
+        [
+            (hashed[:, axis].astype(np.float64) + position[:, axis].astype(np.float64))
+            * params.axis_cell_size(axis)
+            for axis in (0, 1)
+        ],
+        axis=1,
+    )
+
+
+def _varied_draws(
+    params: NoiseParams, at: NDArray[np.float64], region_draw: NDArray[np.float32]
+) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Region, rotation (radians), frequency scale and amplitude factor of impulses at ``at``.
+
+    The region is drawn with probabilities ``w_j m_j / sum_k w_k m_k`` (float32 sums in region
+    order, as the shaders: region ``j`` is the number of cumulative sums ``<= u * total``,
+    kept to the last region of positive weight); the factor is the frozen design's
+    ``sigma / sigma(x_i)`` (:class:`designer.fields.VariationTables`), 0 where every weighted
+    mask is 0.
+    """
+    variation = params.variation
+    assert variation is not None
+    count = len(at)
+    table = params.regions
+    turn = np.zeros(count) if variation.rotation is None else variation.rotation.sample(at)
+    scale = (
+        np.ones(count)
+        if variation.frequency_scale is None
+        else variation.frequency_scale.sample(at)
+    )
+    if variation.masks is None:
+        region = np.searchsorted(table.cumulative, region_draw, side="right")
+        region = np.minimum(region, len(table.cumulative) - 1)
+        probability = np.broadcast_to(table.probability, (count, len(table.probability)))
+        live = np.ones(count, dtype=bool)
+    else:
+        masked = np.empty((count, len(variation.masks)), dtype=np.float32)
+        for index, mask in enumerate(variation.masks):
+            masked[:, index] = 1.0 if mask is None else mask.sample(at)
+        masked *= variation.weights.astype(np.float32)[None, :]
+        cumulative = np.cumsum(masked, axis=1, dtype=np.float32)
+        total = cumulative[:, -1]
+        region = np.sum(cumulative <= (region_draw * total)[:, None], axis=1)
+        positive = masked > 0
+        last = masked.shape[1] - 1 - np.argmax(positive[:, ::-1], axis=1)
+        region = np.minimum(region, last)
+        live = total > 0
+        probability = masked.astype(np.float64) / np.where(live, total, 1.0)[:, None]
+    oscillation = np.zeros(count)
+    rate = variation.energy_rate * scale * scale
+    for index in range(len(table.probability)):
+        band = band_oscillation(table.fc2_min[index], table.fc2_span[index], rate)
+        oscillation += probability[:, index] * (1.0 + band)
+    gain = np.where(live, variation.sigma_ratio / np.sqrt(np.where(live, oscillation, 1.0)), 0.0)
+    return region.astype(np.int64), turn, scale, gain
 
 
 def _hashed_cells(params: NoiseParams, cells: NDArray[np.int64]) -> NDArray[np.int64]:

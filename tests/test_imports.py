@@ -45,6 +45,7 @@ LAYERS: dict[str, int] = {
     "phasor": 1,
     "normalization": 1,
     "imageio": 1,
+    "fields": 1,
     "jsontext": 0,
     "spec": 0,
     "prng": 0,

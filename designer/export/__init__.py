@@ -128,11 +128,17 @@ class ExportTarget:
 
 TARGETS: tuple[ExportTarget, ...] = (
     ExportTarget(
-        "glsl", ".glsl", ".glsl", "GLSL library (#version 330+): gn_noise, no uniforms",
+        "glsl",
+        ".glsl",
+        ".glsl",
+        "GLSL library (#version 330+): gn_noise, no uniforms",
         export_glsl,
     ),
     ExportTarget(
-        "shadertoy", ".shadertoy.glsl", ".glsl", "ShaderToy image pass (GLSL ES 3.00 mainImage)",
+        "shadertoy",
+        ".shadertoy.glsl",
+        ".glsl",
+        "ShaderToy image pass (GLSL ES 3.00 mainImage)",
         export_shadertoy,
     ),
     ExportTarget(

@@ -44,9 +44,7 @@ def _portable(text: str) -> str:
     return in_code(r"\bprecise\b", "GN_PRECISE", text)
 
 
-def _used_defines(
-    defines: Mapping[str, DefineValue], body: str
-) -> list[tuple[str, DefineValue]]:
+def _used_defines(defines: Mapping[str, DefineValue], body: str) -> list[tuple[str, DefineValue]]:
     """The defines that ``body`` refers to (in the given order)."""
     used = set(_DEFINE_USE.findall(LINE_COMMENT.sub("", body)))
     return [(name, value) for name, value in defines.items() if name in used]

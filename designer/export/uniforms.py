@@ -134,16 +134,23 @@ def uniform_values(spec: NoiseSpec, params: NoiseParams) -> dict[str, Value]:
     values: dict[str, Value] = {}
     values.update(
         _block_values(
-            POISSON_BLOCK, poisson, {"_gn_poisson_cdf": int(poisson["_gn_poisson_info"][0]),
-                                     "_gn_poisson_guide": len(poisson["_gn_poisson_guide"])}
+            POISSON_BLOCK,
+            poisson,
+            {
+                "_gn_poisson_cdf": int(poisson["_gn_poisson_info"][0]),
+                "_gn_poisson_guide": len(poisson["_gn_poisson_guide"]),
+            },
         )
     )
     values.update(
         _block_values(
             REGIONS_BLOCK,
             regions,
-            {"_gn_region_cumulative": -(-count // 4), "_gn_region_frequency": count,
-             "_gn_region_direction": count},
+            {
+                "_gn_region_cumulative": -(-count // 4),
+                "_gn_region_frequency": count,
+                "_gn_region_direction": count,
+            },
         )
     )
     values.update(scalar_uniforms(params))

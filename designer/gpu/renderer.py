@@ -515,9 +515,7 @@ class GpuRenderer:
         return out
 
     @in_own_context
-    def colorize(
-        self, values: ArrayLike, stops: Stops, span: float = 6.0
-    ) -> NDArray[np.float32]:
+    def colorize(self, values: ArrayLike, stops: Stops, span: float = 6.0) -> NDArray[np.float32]:
         """Colour noise on the GPU with ``shaders/display.glsl`` (what the GUI shows).
 
         Parameters

@@ -175,7 +175,7 @@ def load_spec(path: str | os.PathLike[str]) -> NoiseSpec:
     except UnicodeDecodeError as exc:
         message = f"not UTF-8 text: byte 0x{data[exc.start]:02x} at offset {exc.start}"
         raise SpecError(source, [SpecProblem("", None, message)]) from exc
-    return _validate(_decode(text, source), source, decoded=True)
+    return _validate(_decode(text, source), source, decoded=True).located(source)
 
 
 # --------------------------------------------------------------------------------------------
@@ -256,4 +256,4 @@ def replace(spec: NoiseSpec, **changes: Any) -> NoiseSpec:
     """
     data = spec_to_dict(spec)
     data.update(changes)
-    return _validate(data, "<spec>")
+    return _validate(data, "<spec>").located(spec.source)

@@ -18,6 +18,7 @@ from pydantic import (
     BeforeValidator,
     ConfigDict,
     Field,
+    PrivateAttr,
     SerializerFunctionWrapHandler,
     ValidationError,
     model_serializer,
@@ -38,6 +39,7 @@ from .errors import (
     string_value,
     wrong_type,
 )
+from .fields import FieldSpec, MaskField, Variation
 
 FORMAT = "gabor-noise-spec"
 """The required value of a spec's ``format`` field."""
@@ -274,6 +276,9 @@ class Region(BaseModel):
     elevation : (float, float)
         ``(phi_min, phi_max)`` in degrees, ``-90 <= phi_min <= phi_max <= 90``; used by solid
         and surface noise only. Isotropic solid noise needs ``(-90, 90)``.
+    mask : FieldSpec, optional
+        Version 4, 2D only: a field in [0, 1] read at each impulse; the region is drawn with
+        probability ``w_j m_j(x_i) / sum_k w_k m_k(x_i)`` (absent: ``m = 1``).
     """
 
     model_config = _CONFIG
@@ -290,6 +295,16 @@ class Region(BaseModel):
     elevation: Annotated[
         tuple[_Elevation, _Elevation], ordered_pair(("phi_min", "phi_max"), Range(-90.0, 90.0))
     ] = Field((0.0, 0.0), description="[phi_min, phi_max] in degrees (solid and surface).")
+    mask: MaskField | None = Field(
+        None, description="Field in [0, 1] scaling the region's weight at each impulse."
+    )
+
+    @model_serializer(mode="wrap")
+    def _omit_unset_mask(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        data: dict[str, Any] = handler(self)
+        if data.get("mask", UNSET) is None:
+            del data["mask"]
+        return data
 
     @property
     def is_isotropic(self) -> bool:
@@ -623,6 +638,63 @@ def _period_fits_kernel(spec: NoiseSpec) -> NoiseSpec:
     return spec
 
 
+_OMITTED_WHEN_UNSET = ("variation",)
+"""Optional sections left out of a dumped spec when absent (None)."""
+
+
+def _spec_fields(spec: NoiseSpec) -> list[tuple[tuple[str | int, ...], FieldSpec]]:
+    """Every field of a spec with its path: variation's, then each region's mask."""
+    found: list[tuple[tuple[str | int, ...], FieldSpec]] = []
+    if spec.variation is not None:
+        for key in ("rotation", "frequency_scale"):
+            field = getattr(spec.variation, key)
+            if field is not None:
+                found.append((("variation", key), field))
+    for index, region in enumerate(spec.regions):
+        if region.mask is not None:
+            found.append((("regions", index, "mask"), region.mask))
+    return found
+
+
+def _dotted(path: tuple[str | int, ...]) -> str:
+    text = ""
+    for part in path:
+        text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else part)
+    return text
+
+
+def _variation_fits(spec: NoiseSpec) -> NoiseSpec:
+    """Refuse fields on solid and surface specs, and non-periodic fields on periodic specs."""
+    fields = _spec_fields(spec)
+    if not fields:
+        return spec
+    if spec.dimension != "2d":
+        path, field = fields[0]
+        raise Invalid(
+            f"{spec.dimension} specs take no variation or masks in version 4; allowed: 2d only",
+            field.model_dump(mode="json"),
+            at=path,
+        )
+    if spec.view.periodic:
+        period = spec.view.period
+        for path, field in fields:
+            if field.constant is not None:
+                continue
+            if field.image is not None and field.image_wrap == "repeat":
+                window = field.window or spec.view.window
+                size = (window[2] - window[0], window[3] - window[1])
+                if all(math.isclose(s, p, rel_tol=1e-9) for s, p in zip(size, period, strict=True)):
+                    continue
+            raise Invalid(
+                f"a {field.kind} field is not periodic; view.periodic allows constant fields "
+                "and images with wrap 'repeat' whose window is the period "
+                f"{period[0]:g} x {period[1]:g}",
+                field.model_dump(mode="json"),
+                at=path,
+            )
+    return spec
+
+
 class NoiseSpec(BaseModel):
     """A Gabor noise spec, format version 3.
 
@@ -653,6 +725,9 @@ class NoiseSpec(BaseModel):
     output : Output
         What a render outputs: the Gabor noise ``n`` or a phasor profile (version 3;
         default mode ``"gabor"``).
+    variation : Variation, optional
+        Version 4: rotation and frequency-scale fields read at each impulse (2D only; with
+        the regions' masks, see :mod:`designer.spec.fields`).
     """
 
     model_config = _CONFIG
@@ -686,10 +761,64 @@ class NoiseSpec(BaseModel):
     output: Output = Field(
         DEFAULT_OUTPUT, description="Gabor noise or a phasor profile (version 3)."
     )
+    variation: Variation | None = Field(
+        None, description="Rotation and frequency-scale fields over the plane (version 4)."
+    )
+    _source: str | None = PrivateAttr(None)
+
+    @model_serializer(mode="wrap")
+    def _omit_unset_sections(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        data: dict[str, Any] = handler(self)
+        for key in _OMITTED_WHEN_UNSET:
+            if data.get(key, UNSET) is None:
+                del data[key]
+        return data
 
     @model_validator(mode="after")
     def _period_fits(self) -> NoiseSpec:
-        return _period_fits_kernel(self)
+        return _variation_fits(_period_fits_kernel(self))
+
+    @property
+    def fields(self) -> list[tuple[str, FieldSpec]]:
+        """Every variation field and region mask with its path (``regions[1].mask``)."""
+        return [(_dotted(path), field) for path, field in _spec_fields(self)]
+
+    @property
+    def uses_images(self) -> bool:
+        """True when a field reads an image map (its path is relative to :attr:`source`)."""
+        return any(field.image is not None for _, field in _spec_fields(self))
+
+    @property
+    def source(self) -> str | None:
+        """The file this spec was read from, when it reads image maps (else None): their
+        relative paths resolve against its folder."""
+        return self._source
+
+    def located(self, source: str | None) -> NoiseSpec:
+        """This spec read from ``source`` (a file path): image maps resolve beside it.
+
+        Parameters
+        ----------
+        source : str or None
+            The spec file's path; None forgets it (relative maps resolve against the
+            working directory). Ignored, and ``self`` returned, when no field reads an image.
+
+        Returns
+        -------
+        NoiseSpec
+        """
+        if not self.uses_images or source == self._source:
+            return self
+        copy = self.model_copy()
+        copy._source = source
+        return copy
+
+    @property
+    def has_variation(self) -> bool:
+        """True when a variation field or a region mask is given (version 4)."""
+        return (self.variation is not None and self.variation.is_set) or any(
+            region.mask is not None for region in self.regions
+        )
 
     @property
     def dims(self) -> int:
@@ -717,7 +846,7 @@ class NoiseSpec(BaseModel):
         """
         data = self.model_dump(mode="json")
         data.update(changes)
-        return validate_current(data, "<spec>")
+        return validate_current(data, "<spec>").located(self._source)
 
 
 def validate_current(data: dict[str, Any], source: str) -> NoiseSpec:
