@@ -248,11 +248,11 @@ BAD_CASES: dict[str, str] = {
     ),
     "top_unknown_field.json": (
         "top_unknown_field.json: colour: unknown field; allowed fields: format, version, name, "
-        "description, seed, dimension, kernel, regions, colormap, view, material, output"
+        "description, seed, dimension, kernel, regions, colormap, view, material, output, variation"
     ),
     "region_unknown_field.json": (
         "region_unknown_field.json: regions[1].freqency: unknown field; "
-        "allowed fields: frequency, orientation, weight, elevation"
+        "allowed fields: frequency, orientation, weight, elevation, mask"
     ),
     "regions_empty.json": "regions_empty.json: regions: 0 regions; allowed: 1 to 16",
     "regions_17.json": "regions_17.json: regions: 17 regions; allowed: 1 to 16",
