@@ -35,12 +35,15 @@ if TYPE_CHECKING:
     from .spec import NoiseSpec
 
 __all__ = [
+    "GPU_UNSUPPORTED",
     "FieldSampler",
     "VariationTables",
     "band_oscillation",
     "field_image_path",
     "field_sampler",
+    "gpu_refusal",
     "local_design",
+    "non_constant_field",
     "read_field_image",
     "sample_bilinear",
     "variation_tables",
@@ -437,6 +440,49 @@ def variation_tables(spec: NoiseSpec, sigma: float, envelope_rate: float) -> Var
         energy_rate=2.0 * math.pi**2 / envelope_rate,
         sigma_ratio=sigma / math.sqrt(base),
     )
+
+
+GPU_UNSUPPORTED = (
+    "the GPU renderer does not vary fields across the plane yet ({field} is a {kind} field); "
+    "use backend 'cpu' (backend 'auto' does)"
+)
+"""Message of the GPU backends' refusal of a spec with non-constant fields."""
+
+
+def non_constant_field(spec: NoiseSpec) -> tuple[str, FieldSpec] | None:
+    """The first field of ``spec`` that is not a constant (path and field), else None.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+
+    Returns
+    -------
+    (str, FieldSpec) or None
+        A spec whose fields are all constant renders as its frozen design on every backend.
+    """
+    fields = spec.fields if getattr(spec, "has_variation", False) else []
+    for path, field in fields:
+        if field.constant is None:
+            return path, field
+    return None
+
+
+def gpu_refusal(spec: NoiseSpec) -> str | None:
+    """Why the GPU cannot render ``spec`` (a non-constant field), else None.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+
+    Returns
+    -------
+    str or None
+    """
+    found = non_constant_field(spec)
+    if found is None:
+        return None
+    return GPU_UNSUPPORTED.format(field=found[0], kind=found[1].kind)
 
 
 def band_oscillation(

@@ -173,7 +173,7 @@ def test_masks_of_zero_everywhere_give_zero() -> None:
     assert np.all(image == 0.0)
 
 
-# ---- orientation follows a vortex -----------------------------------------------------------------
+# ---- orientation follows a vortex ------------------------------------------------------------
 
 
 def orientation_error_degrees(image: np.ndarray, window: tuple[float, ...], center: Any) -> Any:

@@ -447,6 +447,11 @@ class GpuRenderer:
         before reading it back, and returns the image (see :meth:`render_later`)."""
         xs = np.asarray(x_centers, dtype=np.float64).ravel()
         ys = np.asarray(y_centers, dtype=np.float64).ravel()
+        if params.variation is not None:  # the shaders do not read fields yet
+            raise ValueError(
+                "backend: the GPU renderer does not vary fields across the plane yet; "
+                "use backend 'cpu' (backend 'auto' does)"
+            )
         if params.dims == 3 and z is None:
             raise ValueError("z: a slice depth is required for 3D noise")
         names = ("value",) if channels is None else check_channels(channels)
