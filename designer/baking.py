@@ -58,6 +58,7 @@ from numpy.typing import NDArray
 from .api import Backend
 from .atomic import commit, staged
 from .colormap import apply_colormap, to_display_unit
+from .fields import relocated_spec
 from .spec import NoiseSpec, replace, save_spec
 
 __all__ = [
@@ -455,7 +456,7 @@ def bake(
         for role, pixels in displays.items():
             write_display_image(temps[role], pixels, effective, 8, render_info=info)
         Path(temps["gltf"]).write_text(_gltf_text(stem, maps, glb_images), encoding="utf-8")
-        save_spec(effective, temps["spec"])
+        save_spec(relocated_spec(effective, folder / names["spec"]), temps["spec"])
         for role, temp in temps.items():
             commit(temp, folder / names[role])
     return BakeResult(files={role: folder / file for role, file in names.items()}, maps=maps)

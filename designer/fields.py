@@ -45,6 +45,7 @@ __all__ = [
     "local_design",
     "non_constant_field",
     "read_field_image",
+    "relocated_spec",
     "sample_bilinear",
     "variation_tables",
 ]
@@ -440,6 +441,55 @@ def variation_tables(spec: NoiseSpec, sigma: float, envelope_rate: float) -> Var
         energy_rate=2.0 * math.pi**2 / envelope_rate,
         sigma_ratio=sigma / math.sqrt(base),
     )
+
+
+def relocated_spec(spec: NoiseSpec, destination: str | os.PathLike[str]) -> NoiseSpec:
+    """The spec as a file written at ``destination`` must say it: image maps still reachable.
+
+    Every relative image path is rewritten relative to the destination's folder (an absolute
+    path stays absolute), so a spec saved elsewhere (the bake's effective ``NAME.json``, a
+    gallery copy) reads the same maps.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    destination : str or path-like
+        Where the spec file will be written.
+
+    Returns
+    -------
+    NoiseSpec
+        ``spec`` itself when no field reads an image; else a copy located at ``destination``.
+    """
+    if not spec.uses_images:
+        return spec
+    folder = Path(destination).absolute().parent
+
+    def moved(field: dict[str, object], original: FieldSpec) -> dict[str, object]:
+        if original.image is None or Path(original.image).is_absolute():
+            return field
+        target = field_image_path(spec, original).absolute()
+        try:
+            field["image"] = Path(os.path.relpath(target, folder)).as_posix()
+        except ValueError:  # another drive (Windows): keep it absolute
+            field["image"] = os.fspath(target)
+        return field
+
+    regions = []
+    for region in spec.regions:
+        data = region.model_dump(mode="json")
+        if region.mask is not None:
+            data["mask"] = moved(data["mask"], region.mask)
+        regions.append(data)
+    changes: dict[str, object] = {"regions": regions}
+    if spec.variation is not None:
+        variation = spec.variation.model_dump(mode="json")
+        for key in ("rotation", "frequency_scale"):
+            original = getattr(spec.variation, key)
+            if original is not None:
+                variation[key] = moved(variation[key], original)
+        changes["variation"] = variation
+    return replace(spec, **changes).located(os.fspath(destination))
 
 
 GPU_UNSUPPORTED = (

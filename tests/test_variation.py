@@ -507,3 +507,52 @@ def test_local_design_of_a_spec_without_variation_is_itself() -> None:
     spec = parse_spec(make())
     assert local_design(spec, (1.0, 2.0)) is spec
     assert math.isfinite(noise_params(spec).sigma)
+
+
+# ---- command line: render and bake with maps beside the spec ----------------------------------
+
+
+def spec_with_map(tmp_path: Path, periodic: bool) -> Path:
+    folder = tmp_path / "design"
+    write_map(folder / "maps" / "rot.png", np.array([[0, 64], [128, 255]], np.uint8), oiio.UINT8)
+    data = make(
+        view={"window": [0, 0, 2, 2], "periodic": periodic},
+        variation={"rotation": {"image": "maps/rot.png", "range": [0, 180], "wrap": "repeat"}},
+    )
+    path = folder / "spec.json"
+    path.write_text(json.dumps(data))
+    return path
+
+
+def test_cli_render_reads_maps_beside_the_spec_from_another_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    path = spec_with_map(tmp_path, periodic=False)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    result = CliRunner().invoke(
+        app, ["render", os.fspath(path), "-o", "out.exr", "--size", "32x32", "--backend", "cpu"]
+    )
+    assert result.exit_code == 0, result.output
+    written, _ = designer.imageio.read_image(elsewhere / "out.exr")
+    expected = designer.render(load_spec(path), 32, 32, backend="cpu")
+    np.testing.assert_array_equal(written[:, :, 0], expected)
+
+
+def test_bake_writes_an_effective_spec_whose_maps_resolve(tmp_path: Path) -> None:
+    path = spec_with_map(tmp_path, periodic=True)
+    out = tmp_path / "baked"
+    result = CliRunner().invoke(
+        app, ["bake", os.fspath(path), "-o", os.fspath(out), "--size", "32", "--backend", "cpu"]
+    )
+    assert result.exit_code == 0, result.output
+    (effective_file,) = out.glob("*.json")
+    effective = load_spec(effective_file)
+    assert effective.variation is not None and effective.variation.rotation is not None
+    assert effective.variation.rotation.image == "../design/maps/rot.png"
+    original = load_spec(path)
+    np.testing.assert_array_equal(
+        designer.render(effective, 24, 24, backend="cpu"),
+        designer.render(original, 24, 24, backend="cpu"),
+    )
