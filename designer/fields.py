@@ -2,8 +2,7 @@
 
 The spec describes its fields (:mod:`designer.spec.fields`); this module turns them into
 :class:`FieldSampler` objects (image maps read with OpenImageIO, at render time, relative to the
-spec file), samples them at points (pure numpy; the shaders' ``shaders/lib/fields.glsl`` does the
-same arithmetic), builds the per-spec :class:`VariationTables` the impulse generators use, and
+spec file), samples them at points (pure numpy; the GPU shaders do not read fields yet), builds the per-spec :class:`VariationTables` the impulse generators use, and
 gives the *frozen design* at a point, :func:`local_design` (contract, "Variation across the
 plane").
 

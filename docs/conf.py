@@ -193,6 +193,7 @@ numpydoc_validation_exclude = {
     r"^designer\.spectrum\.SpectrumReport$",
     r"^designer\.params\.(NoiseParams|PixelFilter|RegionTable|SampleGrid)$",
     r"^designer\.reference\.Impulses$",
+    r"^designer\.fields\.(FieldSampler|VariationTables)$",
     r"^designer\.gpu\.(ShaderError|ShaderSource)$",
     r"^designer\.export\.ExportTarget$",
     r"^designer\.baking\.(BakeResult|BakedMaps)$",

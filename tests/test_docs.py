@@ -58,6 +58,7 @@ PUBLIC_MODULES = (
     "designer.spec",
     "designer.spectrum",
     "designer.normalization",
+    "designer.fields",
     "designer.params",
     "designer.reference",
     "designer.gpu",

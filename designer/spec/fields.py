@@ -355,10 +355,6 @@ class FieldSpec(BaseModel):
         """``"clamp"`` (default) or ``"repeat"``."""
         return "clamp" if self.wrap is None else self.wrap
 
-    def constant_value(self) -> float | None:
-        """The value of a constant field, else None."""
-        return self.constant
-
 
 def _role(role: str) -> BeforeValidator:
     return BeforeValidator(lambda value: check_field(value, role))
