@@ -10,7 +10,6 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .fields import gpu_refusal
 from .params import SampleGrid, check_image_size, check_window, noise_params
 from .phasor import check_channels
 from .reference import evaluate_points, render_slice
@@ -129,11 +128,6 @@ def render(
         return render_cpu(spec, width, height, window, antialias, names)
     if backend not in ("gpu", "auto"):
         raise ValueError(f"backend: {backend!r} is not allowed; expected 'auto', 'gpu' or 'cpu'")
-    refusal = gpu_refusal(spec)
-    if refusal is not None:  # fields across the plane: the CPU reference only, for now
-        if backend == "gpu":
-            raise ValueError(f"backend: {refusal}")
-        return render_cpu(spec, width, height, window, antialias, names)
     try:
         renderer = shared_gpu_renderer()
     except BackendUnavailable as error:

@@ -30,6 +30,8 @@ from ..params import (
 from ..prng import pcg
 
 __all__ = [
+    "FIELDS_BLOCK",
+    "FIELD_ATLAS_WIDTH",
     "MAX_REGIONS",
     "POISSON_BLOCK",
     "POISSON_BLOCK_BYTES",
@@ -40,6 +42,9 @@ __all__ = [
     "MemberLayout",
     "UniformBlock",
     "axis_table",
+    "field_atlas",
+    "fields_block",
+    "fields_members",
     "filter_uniforms",
     "pixel_table",
     "poisson_block",
@@ -315,6 +320,30 @@ REGIONS_BLOCK = UniformBlock(
 """``GnRegions`` (``lib/regions.glsl``): ``ivec4 info`` (x = region count),
 ``vec4 cumulative[4]``, ``vec4 frequency[16]``, ``vec4 direction[16]``."""
 
+MAX_FIELDS = 2 + MAX_REGIONS
+"""Fields the ``GnFields`` block describes: rotation, frequency scale, one mask per region."""
+
+FIELDS_BLOCK = UniformBlock(
+    "GnFields",
+    "lib/fields.glsl",
+    (
+        BlockMember("_gn_field_info", "ivec4", MAX_FIELDS),
+        BlockMember("_gn_field_ramp", "vec4", MAX_FIELDS),
+        BlockMember("_gn_field_shape", "vec4", MAX_FIELDS),
+        BlockMember("_gn_field_extent", "ivec4", MAX_FIELDS),
+        BlockMember("_gn_variation_info", "vec4"),
+        BlockMember("_gn_variation_weight", "vec4", MAX_REGIONS // 4),
+    ),
+)
+"""``GnFields`` (``lib/fields.glsl``): per field ``ivec4 info`` (kind, wrap, atlas offset,
+width), ``vec4 ramp``, ``vec4 shape``, ``ivec4 extent``; ``vec4 variation_info``, ``vec4
+weight[4]``."""
+
+FIELD_ATLAS_WIDTH = 4096
+"""Texels per row of the RG32F field atlas (``GN_FIELD_ATLAS_WIDTH``)."""
+
+_FIELD_KINDS = {"constant": 1, "linear": 2, "radial": 3, "vortex": 4, "image": 5}
+
 POISSON_BLOCK_BYTES = POISSON_BLOCK.size
 """Size of the ``GnPoisson`` block, bytes (``16 + 16 * MAX_POISSON_TABLE + 4 * POISSON_GUIDE``)."""
 
@@ -433,6 +462,118 @@ def regions_block(params: NoiseParams) -> bytes:
     return REGIONS_BLOCK.pack(regions_members(params))
 
 
+def _field_images(params: NoiseParams) -> list[tuple[int, NDArray[np.float32]]]:
+    """(field index, RG texels of shape (H, W, 2)) of every image field, in block order."""
+    variation = params.variation
+    if variation is None:
+        return []
+    samplers = [variation.rotation, variation.frequency_scale, *(variation.masks or ())]
+    found = []
+    for index, sampler in enumerate(samplers):
+        if sampler is not None and sampler.pixels is not None:
+            pixels = np.asarray(sampler.pixels, dtype=np.float32)
+            if pixels.ndim == 2:
+                pixels = np.stack([pixels, np.zeros_like(pixels)], axis=-1)
+            found.append((index, pixels))
+    return found
+
+
+def fields_members(params: NoiseParams) -> dict[str, NDArray[np.generic]]:
+    """The ``GnFields`` block's member values (:data:`FIELDS_BLOCK`), by name.
+
+    Field 0 is the rotation (values in radians), 1 the frequency scale, ``2 + j`` the mask of
+    region ``j``; a field that is absent (or the identity) has kind 0. Image fields point
+    into :func:`field_atlas` (offsets in texels, in the same order).
+
+    Parameters
+    ----------
+    params : NoiseParams
+        With ``params.variation`` set.
+
+    Returns
+    -------
+    values : dict of str to ndarray
+    """
+    variation = params.variation
+    if variation is None:
+        raise ValueError("variation: the spec varies nothing across the plane")
+    info = np.zeros((MAX_FIELDS, 4), dtype=np.int32)
+    ramp = np.zeros((MAX_FIELDS, 4), dtype=np.float32)
+    shape = np.zeros((MAX_FIELDS, 4), dtype=np.float32)
+    extent = np.zeros((MAX_FIELDS, 4), dtype=np.int32)
+    samplers = [variation.rotation, variation.frequency_scale, *(variation.masks or ())]
+    offset = 0
+    for index, sampler in enumerate(samplers):
+        if sampler is None:
+            continue
+        v0, v1 = sampler.values
+        if sampler.rotation and sampler.kind in ("constant", "linear", "radial"):
+            v0, v1 = math.radians(v0), math.radians(v1)
+        info[index, 0] = _FIELD_KINDS[sampler.kind]
+        ramp[index] = (v0, v1, *sampler.start)
+        if sampler.kind == "linear":
+            shape[index, :2] = sampler.direction
+        elif sampler.kind == "radial":
+            shape[index, 0] = sampler.direction[0]
+        elif sampler.kind == "image":
+            assert sampler.pixels is not None
+            height, width = sampler.pixels.shape[:2]
+            x0, y0, x1, y1 = sampler.window
+            shape[index] = (x0, y1, width / (x1 - x0), height / (y1 - y0))
+            info[index, 1:] = (1 if sampler.wrap == "repeat" else 0, offset, width)
+            extent[index, 0] = height
+            offset += width * height
+    weights = np.zeros(MAX_REGIONS, dtype=np.float32)
+    weights[: len(variation.weights)] = variation.weights
+    total = float(np.sum(variation.weights))
+    return {
+        "_gn_field_info": info,
+        "_gn_field_ramp": ramp,
+        "_gn_field_shape": shape,
+        "_gn_field_extent": extent,
+        "_gn_variation_info": np.array(
+            [variation.energy_rate, variation.sigma_ratio, 1.0 / total, 0.0], dtype=np.float32
+        ),
+        "_gn_variation_weight": weights.reshape(-1, 4),
+    }
+
+
+def fields_block(params: NoiseParams) -> bytes:
+    """The ``GnFields`` block's std140 bytes (:func:`fields_members`).
+
+    Parameters
+    ----------
+    params : NoiseParams
+
+    Returns
+    -------
+    data : bytes
+    """
+    return FIELDS_BLOCK.pack(fields_members(params))
+
+
+def field_atlas(params: NoiseParams) -> NDArray[np.float32]:
+    """Every image field's texels in one RG32F atlas (``u_field_atlas`` of ``lib/fields.glsl``).
+
+    Parameters
+    ----------
+    params : NoiseParams
+
+    Returns
+    -------
+    atlas : ndarray of float32, shape (rows, FIELD_ATLAS_WIDTH, 2)
+        The images row-major one after the other (rotation images as ``(cos 2 phi,
+        sin 2 phi)``, others as ``(value, 0)``), at the offsets :func:`fields_members` gives;
+        at least one row.
+    """
+    images = [pixels.reshape(-1, 2) for _, pixels in _field_images(params)]
+    flat = np.concatenate(images) if images else np.zeros((0, 2), dtype=np.float32)
+    rows = max(1, -(-len(flat) // FIELD_ATLAS_WIDTH))
+    atlas = np.zeros((rows * FIELD_ATLAS_WIDTH, 2), dtype=np.float32)
+    atlas[: len(flat)] = flat
+    return atlas.reshape(rows, FIELD_ATLAS_WIDTH, 2)
+
+
 def program_switches(params: NoiseParams) -> dict[str, None]:
     """Compile-time switches of ``lib/regions.glsl`` that this spec allows.
 
@@ -445,6 +586,8 @@ def program_switches(params: NoiseParams) -> dict[str, None]:
         ``#define``). The shader then skips the draw's arithmetic, not its place in the stream.
         ``GN_PERIODIC`` for periodic noise (cell hashes modulo ``u_period_cells``, offsets
         scaled by ``u_cell_scale``; absent otherwise, so non-periodic programs are unchanged).
+        ``GN_VARIATION`` (and ``GN_VARY_ROTATION``, ``GN_VARY_SCALE``, ``GN_VARY_MASKS``) when
+        fields vary the design across the plane (``lib/fields.glsl``).
     """
     table = params.regions
     defines: dict[str, None] = {}
@@ -458,6 +601,15 @@ def program_switches(params: NoiseParams) -> dict[str, None]:
         defines["GN_FIXED_ELEVATION"] = None
     if params.periodic:
         defines["GN_PERIODIC"] = None
+    variation = params.variation
+    if variation is not None:  # version 4: fields read at each impulse (lib/fields.glsl)
+        defines["GN_VARIATION"] = None
+        if variation.rotation is not None:
+            defines["GN_VARY_ROTATION"] = None
+        if variation.frequency_scale is not None:
+            defines["GN_VARY_SCALE"] = None
+        if variation.masks is not None:
+            defines["GN_VARY_MASKS"] = None
     return defines
 
 
@@ -483,6 +635,8 @@ def scalar_uniforms(params: NoiseParams) -> dict[str, float | int | tuple[float,
     if params.period_cells is not None:
         values["u_period_cells"] = params.period_cells
         values["u_cell_scale"] = params.cell_scale
+    if params.variation is not None:
+        values["u_field_cell_side"] = (params.axis_cell_size(0), params.axis_cell_size(1))
     return values
 
 

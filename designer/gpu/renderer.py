@@ -46,6 +46,8 @@ from ..params import (
 )
 from ..phasor import CHANNELS, check_channels, needs_complex, profile_index
 from .blocks import (
+    field_atlas,
+    fields_block,
     POISSON_BLOCK_BYTES,
     REGIONS_BLOCK_BYTES,
     axis_table,
@@ -75,6 +77,8 @@ _GROUP_SIZE = 64
 _PARAMS_CACHE = 8  # specs whose NoiseParams are kept (deriving sigma takes tens of ms)
 _BINDING_POISSON = 0
 _BINDING_REGIONS = 1
+_BINDING_FIELDS = 2  # lib/fields.glsl
+_UNIT_FIELD_ATLAS = 2  # lib/fields.glsl
 _UNIT_COLUMNS, _UNIT_ROWS = 0, 1  # lib/pixel.glsl
 _UNIT_DISPLAY_NOISE, _UNIT_DISPLAY_STOPS = 0, 5  # display.glsl, lib/colormap.glsl
 _RECORD_BYTES = 24  # an RGBA32UI record (+ an RG32F depth record for solid noise)
@@ -447,11 +451,6 @@ class GpuRenderer:
         before reading it back, and returns the image (see :meth:`render_later`)."""
         xs = np.asarray(x_centers, dtype=np.float64).ravel()
         ys = np.asarray(y_centers, dtype=np.float64).ravel()
-        if params.variation is not None:  # the shaders do not read fields yet
-            raise ValueError(
-                "backend: the GPU renderer does not vary fields across the plane yet; "
-                "use backend 'cpu' (backend 'auto' does)"
-            )
         if params.dims == 3 and z is None:
             raise ValueError("z: a slice depth is required for 3D noise")
         names = ("value",) if channels is None else check_channels(channels)
@@ -472,13 +471,20 @@ class GpuRenderer:
             depth_cells, depth_fracs = split_axis(params, 2, np.array([z]))
             depth = (int(depth_cells[0]), float(depth_fracs[0]))
         method, bins = self._choose(params, xs, ys)
-        if antialias is not None:
+        if antialias is not None or params.variation is not None:
             method = "direct"
         components = 4 if complex_sum else 1
         tile = self._tile_shape(params, method, bins, xs, ys, components)
         self.last_tile, self.last_method = tile, method
         self._poisson.write(poisson_block(params))
         self._regions.write(regions_block(params))
+        fields = None
+        if params.variation is not None:  # version 4: the fields' block and image atlas
+            fields = self._buffer("fields", len(fields_block(params)))
+            fields.write(fields_block(params))
+            atlas = field_atlas(params)
+            atlas_texture = self._texture("field_atlas", (atlas.shape[1], atlas.shape[0]), 2, "f4")
+            atlas_texture.write(atlas.tobytes())
         output = _output_defines(params, complex_sum)
         picked = [CHANNELS.index(name) for name in names]  # RGBA32F: value, phase, intensity
         scratch: NDArray[np.float32] | None = None
@@ -486,6 +492,9 @@ class GpuRenderer:
             # bound per tile: other GL work may run while the generator is paused
             self._poisson.bind_to_uniform_block(_BINDING_POISSON)
             self._regions.bind_to_uniform_block(_BINDING_REGIONS)
+            if fields is not None:
+                fields.bind_to_uniform_block(_BINDING_FIELDS)
+                self._textures["field_atlas"].use(_UNIT_FIELD_ATLAS)
             self._upload_table("columns", columns[part.x0 : part.x0 + part.width], _UNIT_COLUMNS)
             self._upload_table("rows", rows[part.y0 : part.y0 + part.height], _UNIT_ROWS)
             fbo = self._framebuffer(tile, components, "channels" if complex_sum else "noise")
@@ -796,6 +805,8 @@ class GpuRenderer:
         program = self._program(name, defines)
         assert isinstance(program, moderngl.Program)
         values: dict[str, object] = dict(scalar_uniforms(params))
+        if params.variation is not None:
+            values["u_field_atlas"] = _UNIT_FIELD_ATLAS
         if antialias is not None:
             values.update(filter_uniforms(params, antialias))
         if depth is not None:

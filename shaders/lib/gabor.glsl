@@ -27,6 +27,15 @@
 #include "lib/poisson.glsl"
 #include "lib/regions.glsl"
 #include "lib/kernel.glsl"
+#if defined GN_VARIATION
+#include "lib/fields.glsl"
+// Variation (lib/fields.glsl): 2D impulses learn their cell, where their fields are read.
+#define GN_CELL_PARAM , ivec2 impulse_cell
+#define GN_CELL_ARG(cell) , cell
+#else
+#define GN_CELL_PARAM
+#define GN_CELL_ARG(cell)
+#endif
 
 uniform uint u_seed_hash;
 uniform float u_inv_sigma;
@@ -112,7 +121,7 @@ uniform float u_inv_cell_size;
 // Un-normalised sum over the impulses of one 2D cell, for the point at (fx, fy) relative to
 // the cell's origin (fx = frac.x - float(ox), already rounded as the truncation test needs).
 // Contribution of the impulse whose draws follow `state` (0 when outside the radius).
-GN_SUM_T _gn_gabor2d_impulse(uint state, float fx, float fy) {
+GN_SUM_T _gn_gabor2d_impulse(uint state, float fx, float fy GN_CELL_PARAM) {
     float px = _gn_stream_float_at(state, GN_JUMP1_MUL, GN_JUMP1_ADD);
     float py = _gn_stream_float_at(state, GN_JUMP2_MUL, GN_JUMP2_ADD);
     precise float dx = fx - px;
@@ -129,10 +138,15 @@ GN_SUM_T _gn_gabor2d_impulse(uint state, float fx, float fy) {
     GN_SUM_T value = GN_SUM_T(0.0);
     if (_gn_kernel_inside(d2)) {
         float weight = 2.0 * _gn_stream_float_at(state, GN_JUMP3_MUL, GN_JUMP3_ADD) - 1.0;
-        int region = _gn_region_choose(_gn_stream_float_at(state, GN_JUMP4_MUL, GN_JUMP4_ADD));
+        float u_region = _gn_stream_float_at(state, GN_JUMP4_MUL, GN_JUMP4_ADD);
         float u_f = _gn_stream_float_at(state, GN_JUMP5_MUL, GN_JUMP5_ADD);
         float u_theta = _gn_stream_float_at(state, GN_JUMP6_MUL, GN_JUMP6_ADD);
-        vec2 frequency = _gn_region_frequency2(region, u_f, u_theta);
+#if defined GN_VARIATION
+        vec2 frequency =
+            _gn_varied_frequency2(impulse_cell, vec2(px, py), u_region, u_f, u_theta, weight);
+#else
+        vec2 frequency = _gn_region_frequency2(_gn_region_choose(u_region), u_f, u_theta);
+#endif
 #if defined GN_ANTIALIAS
         weight *= _gn_filter_amplitude(frequency);
         frequency *= u_filter_shrink;
@@ -142,7 +156,7 @@ GN_SUM_T _gn_gabor2d_impulse(uint state, float fx, float fy) {
     return value;
 }
 
-GN_SUM_T _gn_gabor2d_cell_sum(uint state, float fx, float fy) {
+GN_SUM_T _gn_gabor2d_cell_sum(uint state, float fx, float fy GN_CELL_PARAM) {
     GN_SUM_T sum = GN_SUM_T(0.0);
     // `state` is positioned after the count draw; impulse j's draws k = 1..6 are read at
     // LCG^k of its base state, and the base advances by one 6-step jump per impulse.
@@ -150,7 +164,7 @@ GN_SUM_T _gn_gabor2d_cell_sum(uint state, float fx, float fy) {
     // impulse of an odd count costs a whole evaluation.)
     int count = _gn_poisson_count(_gn_stream_float(state));
     for (int j = 0; j < count; ++j) {
-        sum += _gn_gabor2d_impulse(state, fx, fy);
+        sum += _gn_gabor2d_impulse(state, fx, fy GN_CELL_ARG(impulse_cell));
         _gn_stream_jump(state, GN_JUMP6_MUL, GN_JUMP6_ADD);
     }
     return sum;
@@ -158,7 +172,8 @@ GN_SUM_T _gn_gabor2d_cell_sum(uint state, float fx, float fy) {
 
 GN_SUM_T _gn_gabor2d_cell(ivec2 cell, vec2 frac) {
     GN_SUM_T sum = GN_SUM_T(0.0);
-#define GN_VISIT(state, fx, fy) sum += _gn_gabor2d_cell_sum(state, fx, fy)
+#define GN_VISIT(state, fx, fy) \
+    sum += _gn_gabor2d_cell_sum(state, fx, fy GN_CELL_ARG(cell + ivec2(ox, oy)))
     GN_FOR_NEAR_CELLS2(cell, frac, GN_VISIT)
 #undef GN_VISIT
     return sum * u_inv_sigma;

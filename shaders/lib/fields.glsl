@@ -1,0 +1,191 @@
+// Fields over the plane (spec version 4, GN_VARIATION): rotation, frequency scale and region
+// masks read at each impulse's position, where the impulse is generated. Twin of
+// designer/fields.py (FieldSampler.sample, sample_bilinear) and designer/reference.py
+// (_varied_draws); docs/variation.md.
+//
+// Interface (library-internal: _gn_*; an exported shader's API is gn_*):
+//   block GnFields (std140, binding GN_BINDING_FIELDS = 2), GN_MAX_FIELDS = 2 + GN_MAX_REGIONS
+//   fields: 0 rotation, 1 frequency scale, 2 + j the mask of region j:
+//       ivec4 _gn_field_info[GN_MAX_FIELDS];   (kind, wrap, atlas offset, image width)
+//                                              kind 0 none (identity), 1 constant, 2 linear,
+//                                              3 radial, 4 vortex, 5 image; wrap 1 = repeat
+//       vec4  _gn_field_ramp[GN_MAX_FIELDS];   (v0, v1, start.x, start.y): values (radians for
+//                                              rotation), the ramp's start or the centre
+//       vec4  _gn_field_shape[GN_MAX_FIELDS];  linear (dir.x, dir.y) = (to - from) / |to - from|^2;
+//                                              radial (1 / R); image (x0, y1, W / (x1 - x0),
+//                                              H / (y1 - y0))
+//       ivec4 _gn_field_extent[GN_MAX_FIELDS]; image: (height, 0, 0, 0)
+//       vec4  _gn_variation_info;              (c = 2 pi^2 / q, sigma_ratio, 1 / sum w, 0)
+//       vec4  _gn_variation_weight[GN_MAX_REGIONS / 4];  region weights w_j, 4 per vec4
+//   uniform sampler2D u_field_atlas;  RG32F texels of every image field, row-major from its
+//                                     atlas offset, GN_FIELD_ATLAS_WIDTH texels per atlas row
+//                                     (rotation: (cos 2 phi, sin 2 phi); others: (value, 0))
+//   uniform vec2 u_field_cell_side;   cell side along x and y, noise units (P / k when periodic)
+//   vec2  _gn_impulse_position(ivec2 cell, vec2 p)   noise-unit position of an impulse (cell
+//                                                   taken modulo k for periodic noise)
+//   vec2  _gn_varied_frequency2(ivec2 cell, vec2 p, float u_region, float u_f, float u_theta,
+//                               inout float weight)
+//        the impulse's frequency vector (cycles per cell), its weight multiplied by the frozen
+//        design's sigma / sigma(x_i) (0 where every weighted mask is 0)
+//
+// Compile-time switches: GN_VARY_ROTATION, GN_VARY_SCALE, GN_VARY_MASKS (each set when that
+// field is given and not the identity constant).
+
+#include "lib/trig.glsl"
+
+#ifndef GN_BINDING_FIELDS
+#define GN_BINDING_FIELDS 2
+#endif
+#ifndef GN_FIELD_ATLAS_WIDTH
+#define GN_FIELD_ATLAS_WIDTH 4096
+#endif
+#define GN_MAX_FIELDS (2 + GN_MAX_REGIONS)
+
+layout(std140, binding = GN_BINDING_FIELDS) uniform GnFields {
+    ivec4 _gn_field_info[GN_MAX_FIELDS];
+    vec4 _gn_field_ramp[GN_MAX_FIELDS];
+    vec4 _gn_field_shape[GN_MAX_FIELDS];
+    ivec4 _gn_field_extent[GN_MAX_FIELDS];
+    vec4 _gn_variation_info;
+    vec4 _gn_variation_weight[GN_MAX_REGIONS / 4];
+};
+
+uniform sampler2D u_field_atlas;
+uniform vec2 u_field_cell_side;
+
+// ---- Private from here: _gn_* are the library's internals, not an exported shader's API
+
+vec2 _gn_impulse_position(ivec2 cell, vec2 p) {
+#if defined GN_PERIODIC
+    ivec2 wrapped = ivec2(uvec2(cell) % uvec2(u_period_cells));
+    return (vec2(wrapped) + p) * u_field_cell_side;
+#else
+    return (vec2(cell) + p) * u_field_cell_side;
+#endif
+}
+
+vec2 _gn_field_texel(int field, int column, int row) {
+    int index = _gn_field_info[field].z + row * _gn_field_info[field].w + column;
+    return texelFetch(u_field_atlas,
+                      ivec2(index % GN_FIELD_ATLAS_WIDTH, index / GN_FIELD_ATLAS_WIDTH), 0).xy;
+}
+
+// index mod size in [0, size) (GLSL's % is undefined for negative operands)
+int _gn_field_wrap(int index, int size) {
+    if (index >= 0) {
+        return int(uint(index) % uint(size));
+    }
+    return size - 1 - int(uint(-(index + 1)) % uint(size));
+}
+
+// Bilinear between pixel centres (designer.fields.sample_bilinear).
+vec2 _gn_field_image(int field, vec2 at) {
+    vec4 shape = _gn_field_shape[field];
+    int width = _gn_field_info[field].w;
+    int height = _gn_field_extent[field].x;
+    float u = (at.x - shape.x) * shape.z - 0.5;
+    float v = (shape.y - at.y) * shape.w - 0.5;
+    float column = floor(u);
+    float row = floor(v);
+    float fu = u - column;
+    float fv = v - row;
+    int c0 = int(column);
+    int r0 = int(row);
+    int c1, r1;
+    if (_gn_field_info[field].y == 1) {
+        c0 = _gn_field_wrap(c0, width);
+        r0 = _gn_field_wrap(r0, height);
+        c1 = c0 + 1 == width ? 0 : c0 + 1;
+        r1 = r0 + 1 == height ? 0 : r0 + 1;
+    } else {
+        c1 = clamp(c0 + 1, 0, width - 1);
+        r1 = clamp(r0 + 1, 0, height - 1);
+        c0 = clamp(c0, 0, width - 1);
+        r0 = clamp(r0, 0, height - 1);
+    }
+    vec2 top = _gn_field_texel(field, c0, r0) * (1.0 - fu) + _gn_field_texel(field, c1, r0) * fu;
+    vec2 bottom = _gn_field_texel(field, c0, r1) * (1.0 - fu) + _gn_field_texel(field, c1, r1) * fu;
+    return top * (1.0 - fv) + bottom * fv;
+}
+
+// A field's value at `at` (radians for rotation, whose images hold doubled-angle vectors).
+float _gn_field_value(int field, vec2 at) {
+    int kind = _gn_field_info[field].x;
+    vec4 ramp = _gn_field_ramp[field];
+    if (kind == 1) {
+        return ramp.x;
+    }
+    vec2 d = at - ramp.zw;
+    if (kind == 4) {
+        return atan(d.y, d.x);
+    }
+    if (kind == 5) {
+        vec2 texel = _gn_field_image(field, at);
+        return field == 0 ? 0.5 * atan(texel.y, texel.x) : texel.x;
+    }
+    vec4 shape = _gn_field_shape[field];
+    float t = kind == 2 ? d.x * shape.x + d.y * shape.y : length(d) * shape.x;
+    return ramp.x + clamp(t, 0.0, 1.0) * (ramp.y - ramp.x);
+}
+
+// X = E[exp(-r Fc^2)] over the band (designer.fields.band_oscillation), r = c s^2.
+float _gn_band_oscillation(int region, float rate) {
+    vec4 table = _gn_region_frequency[region];
+    float low = rate * table.x;
+    float width = rate * table.y;
+    float spread = width < 1.0e-2
+        ? 1.0 - width * (0.5 - width * (1.0 / 6.0 - width * (1.0 / 24.0)))
+        : (1.0 - exp(-width)) / width;
+    return exp(-low) * spread;
+}
+
+vec2 _gn_varied_frequency2(ivec2 cell, vec2 p, float u_region, float u_f, float u_theta,
+                           inout float weight) {
+    vec2 at = _gn_impulse_position(cell, p);
+    float turn = 0.0;
+    float scale = 1.0;
+#if defined GN_VARY_ROTATION
+    turn = _gn_field_value(0, at);
+#endif
+#if defined GN_VARY_SCALE
+    scale = _gn_field_value(1, at);
+#endif
+    float rate = _gn_variation_info.x * scale * scale;
+    int count = _gn_region_info.x;
+    int region;
+    float energy = 0.0;
+#if defined GN_VARY_MASKS
+    float masked[GN_MAX_REGIONS];
+    float total = 0.0;
+    int last = 0;
+    for (int j = 0; j < count; ++j) {
+        float m = _gn_field_info[2 + j].x == 0 ? 1.0 : _gn_field_value(2 + j, at);
+        masked[j] = m * _gn_variation_weight[j >> 2][j & 3];
+        total += masked[j];
+        if (masked[j] > 0.0) {
+            last = j;
+        }
+    }
+    float threshold = u_region * total;
+    float running = 0.0;
+    region = 0;
+    for (int j = 0; j < count; ++j) {
+        running += masked[j];
+        region += running <= threshold ? 1 : 0;
+        energy += masked[j] * (1.0 + _gn_band_oscillation(j, rate));
+    }
+    region = min(region, last);
+    energy = total > 0.0 ? energy / total : 0.0;
+#else
+    region = _gn_region_choose(u_region);
+    for (int j = 0; j < count; ++j) {
+        float probability = _gn_variation_weight[j >> 2][j & 3] * _gn_variation_info.z;
+        energy += probability * (1.0 + _gn_band_oscillation(j, rate));
+    }
+#endif
+    weight *= energy > 0.0 ? _gn_variation_info.y * inversesqrt(energy) : 0.0;
+    vec4 table = _gn_region_frequency[region];
+    float magnitude = scale * sqrt(table.x + u_f * table.y);
+    float turns = table.z + u_theta * table.w + turn * (1.0 / 6.283185307179586);
+    return magnitude * vec2(_gn_cos_cycles(turns), _gn_sin_cycles(turns));
+}
