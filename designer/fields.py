@@ -2,7 +2,8 @@
 
 The spec describes its fields (:mod:`designer.spec.fields`); this module turns them into
 :class:`FieldSampler` objects (image maps read with OpenImageIO, at render time, relative to the
-spec file), samples them at points (pure numpy; the GPU shaders do not read fields yet), builds the per-spec :class:`VariationTables` the impulse generators use, and
+spec file), samples them at points (pure numpy; ``shaders/lib/fields.glsl`` does the same
+arithmetic), builds the per-spec :class:`VariationTables` the impulse generators use, and
 gives the *frozen design* at a point, :func:`local_design` (contract, "Variation across the
 plane").
 
@@ -34,13 +35,11 @@ if TYPE_CHECKING:
     from .spec import NoiseSpec
 
 __all__ = [
-    "GPU_UNSUPPORTED",
     "FieldSampler",
     "VariationTables",
     "band_oscillation",
     "field_image_path",
     "field_sampler",
-    "gpu_refusal",
     "local_design",
     "non_constant_field",
     "read_field_image",
@@ -491,13 +490,6 @@ def relocated_spec(spec: NoiseSpec, destination: str | os.PathLike[str]) -> Nois
     return replace(spec, **changes).located(os.fspath(destination))
 
 
-GPU_UNSUPPORTED = (
-    "the GPU renderer does not vary fields across the plane yet ({field} is a {kind} field); "
-    "use backend 'cpu' (backend 'auto' does)"
-)
-"""Message of the GPU backends' refusal of a spec with non-constant fields."""
-
-
 def non_constant_field(spec: NoiseSpec) -> tuple[str, FieldSpec] | None:
     """The first field of ``spec`` that is not a constant (path and field), else None.
 
@@ -515,23 +507,6 @@ def non_constant_field(spec: NoiseSpec) -> tuple[str, FieldSpec] | None:
         if field.constant is None:
             return path, field
     return None
-
-
-def gpu_refusal(spec: NoiseSpec) -> str | None:
-    """Why the GPU cannot render ``spec`` (a non-constant field), else None.
-
-    Parameters
-    ----------
-    spec : NoiseSpec
-
-    Returns
-    -------
-    str or None
-    """
-    found = non_constant_field(spec)
-    if found is None:
-        return None
-    return GPU_UNSUPPORTED.format(field=found[0], kind=found[1].kind)
 
 
 def band_oscillation(

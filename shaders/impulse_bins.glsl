@@ -35,6 +35,13 @@
 #include "lib/regions.glsl"
 #include "lib/kernel.glsl"
 #include "lib/impulse_record.glsl"
+#if defined GN_VARIATION
+#include "lib/fields.glsl"
+// Variation (2D): records hold weight * gain / u_record_gain_bound (the gain is at most the
+// bound, so the packed weight stays in [-1, 1]); the pixel pass multiplies the bound back in
+// through its u_inv_sigma.
+uniform float u_record_gain_bound;
+#endif
 
 layout(local_size_x = GN_GROUP_SIZE) in;
 
@@ -132,9 +139,12 @@ void main() {
 #endif
 #else
             float weight = 2.0 * _gn_stream_float(state) - 1.0;
-            int region = _gn_region_choose(_gn_stream_float(state));
+            float u_region = _gn_stream_float(state);
             float u_f = _gn_stream_float(state);
             float u_theta = _gn_stream_float(state);
+#if !defined GN_VARIATION
+            int region = _gn_region_choose(u_region);
+#endif
 #if defined GN_SLICE3D
             float u_phi = _gn_stream_float(state);
             vec3 frequency = _gn_region_frequency3(region, u_f, u_theta, u_phi);
@@ -148,6 +158,10 @@ void main() {
                 : vec3(frequency.xy * (magnitude / tangent_length), 0.0);
 #endif
             weight *= exp2((-GN_LOG2E * u_envelope_rate) * dz2);
+#elif defined GN_VARIATION
+            vec2 frequency = _gn_varied_frequency2(cell, vec2(px, py), u_region, u_f, u_theta,
+                                                   weight);
+            weight /= u_record_gain_bound;
 #else
             vec2 frequency = _gn_region_frequency2(region, u_f, u_theta);
 #endif

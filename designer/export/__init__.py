@@ -65,6 +65,7 @@ from typing import TYPE_CHECKING
 
 from ..atomic import write_text
 from ..baking import file_stem
+from ..fields import non_constant_field
 from ..params import NoiseParams, noise_params
 from .glsl import export_glsl
 from .shadertoy import export_shadertoy
@@ -241,8 +242,9 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
     ------
     ValueError
         For an unknown target, a view too far out for 32-bit cell indices, or a phasor
-        output (``output.mode == "phasor"``: exported shaders compute the Gabor noise only);
-        one line, naming the field.
+        output (``output.mode == "phasor"``: exported shaders compute the Gabor noise only),
+        or a field that varies across the plane (version 4; constant fields export as their
+        frozen design); one line, naming the field.
 
     Examples
     --------
@@ -255,6 +257,13 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
         raise ValueError(
             "output.mode: 'phasor' is not supported by exported shaders (they compute the "
             "Gabor noise n); allowed: 'gabor'"
+        )
+    varying = non_constant_field(spec)
+    if varying is not None:  # exported shaders carry no field data yet (issue 25, later part)
+        path, field = varying
+        raise ValueError(
+            f"{path}: a {field.kind} field is not supported by exported shaders yet; "
+            "allowed: constant fields"
         )
     return chosen.render(spec, noise_params(spec))
 

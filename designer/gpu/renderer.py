@@ -46,11 +46,11 @@ from ..params import (
 )
 from ..phasor import CHANNELS, check_channels, needs_complex, profile_index
 from .blocks import (
-    field_atlas,
-    fields_block,
     POISSON_BLOCK_BYTES,
     REGIONS_BLOCK_BYTES,
     axis_table,
+    field_atlas,
+    fields_block,
     filter_uniforms,
     poisson_block,
     program_switches,
@@ -471,7 +471,7 @@ class GpuRenderer:
             depth_cells, depth_fracs = split_axis(params, 2, np.array([z]))
             depth = (int(depth_cells[0]), float(depth_fracs[0]))
         method, bins = self._choose(params, xs, ys)
-        if antialias is not None or params.variation is not None:
+        if antialias is not None:
             method = "direct"
         components = 4 if complex_sum else 1
         tile = self._tile_shape(params, method, bins, xs, ys, components)
@@ -862,6 +862,11 @@ class GpuRenderer:
             "u_grid_origin": origin,
             "u_grid_size": grid,
         }
+        if params.variation is not None:  # records hold weight * gain / bound (fields.glsl)
+            bound = params.variation.sigma_ratio
+            values["u_field_atlas"] = _UNIT_FIELD_ATLAS
+            values["u_record_gain_bound"] = bound
+            values["u_inv_sigma"] = bound / float(params.sigma)
         if depth is not None:
             values["u_depth_cell"], values["u_depth_frac"] = depth
         # The kernels index by u_grid_size, so bigger (reused) textures are fine.

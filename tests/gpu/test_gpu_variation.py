@@ -1,23 +1,34 @@
-"""Variation across the plane on the GPU backends (contract, "Variation across the plane").
+"""Variation across the plane on the GPU (contract, "Variation across the plane").
 
-The shaders do not read fields yet: a spec whose fields are all constant renders as its frozen
-design (identity constants exactly as version 3), and one with a varying field is refused by
-``backend="gpu"`` with one line naming the field, while ``backend="auto"`` renders it on the
-CPU reference.
+Constant fields render as their frozen design (identity constants exactly as version 3);
+varying fields are read where impulses are generated (``shaders/lib/fields.glsl``), by the
+direct and the binned paths, within 1e-3 of the CPU reference.
 """
 
 from __future__ import annotations
 
 import copy
+import json
+import sys
+from pathlib import Path
 from typing import Any
 
 import numpy as np
+import OpenImageIO as oiio
 import pytest
 
 import designer
 from designer.fields import local_design
 from designer.gpu import GpuRenderer
-from designer.spec import parse_spec
+from designer.spec import NoiseSpec, load_spec, parse_spec
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from test_variation import (
+    make,
+    orientation_error_degrees,
+    vortex_spec,
+    write_map,
+)
 
 BASE: dict[str, Any] = {
     "format": "gabor-noise-spec",
@@ -65,12 +76,87 @@ def test_constant_fields_render_their_frozen_design(renderer: GpuRenderer) -> No
     np.testing.assert_allclose(renderer.render(spec, 80, 60), cpu, atol=1e-3)
 
 
-def test_varying_fields_are_refused_by_gpu_and_rendered_by_auto_on_the_cpu() -> None:
-    data = copy.deepcopy(BASE)
-    data["variation"] = {"rotation": {"vortex": {"center": [1.5, 1.0]}}}
-    spec = parse_spec(data)
-    with pytest.raises(ValueError, match=r"variation\.rotation is a vortex field") as caught:
-        designer.render(spec, 32, 32, backend="gpu")
-    assert "\n" not in str(caught.value)
-    auto = designer.render(spec, 32, 32, backend="auto")
-    assert np.array_equal(auto, designer.render(spec, 32, 32, backend="cpu"))
+def varying_specs(folder: Path) -> dict[str, NoiseSpec]:
+    """Every kind of field, masks, image maps (8/16-bit, float; clamp and repeat), periodic."""
+    rng = np.random.default_rng(0)
+    write_map(
+        folder / "maps" / "rot.png", rng.uniform(0, 255, (9, 13)).astype(np.uint8), oiio.UINT8
+    )
+    write_map(
+        folder / "maps" / "mask.exr", rng.uniform(0, 1, (7, 5)).astype(np.float32), oiio.FLOAT
+    )
+    write_map(
+        folder / "maps" / "scale.tif", rng.uniform(0, 65535, (6, 6)).astype(np.uint16), oiio.UINT16
+    )
+    ramps = make(
+        variation={
+            "rotation": {"linear": {"from": [0, 0], "to": [3, 0], "values": [0, 80]}},
+            "frequency_scale": {"radial": {"center": [1.5, 1], "radius": 1.5, "values": [1, 2]}},
+        }
+    )
+    ramps["regions"][0]["mask"] = {"linear": {"from": [0, 0], "to": [0, 2], "values": [1, 0]}}
+    vortex = make(variation={"rotation": {"vortex": {"center": [1.5, 1.0]}}})
+    images = make(
+        view={"window": [0, 0, 2, 2], "periodic": True},
+        variation={
+            "rotation": {"image": "maps/rot.png", "range": [0, 180], "wrap": "repeat"},
+            "frequency_scale": {"image": "maps/scale.tif", "range": [0.7, 1.6], "wrap": "repeat"},
+        },
+    )
+    images["regions"][1]["mask"] = {"image": "maps/mask.exr", "wrap": "repeat"}
+    clamped = copy.deepcopy(images)
+    clamped["view"]["periodic"] = False
+    clamped["variation"]["rotation"]["wrap"] = "clamp"
+    specs = {}
+    for name, data in (
+        ("ramps", ramps),
+        ("vortex", vortex),
+        ("images", images),
+        ("clamped", clamped),
+    ):
+        path = folder / f"{name}.json"
+        path.write_text(json.dumps(data))
+        specs[name] = load_spec(path)
+    return specs
+
+
+@pytest.mark.parametrize("name", ["ramps", "vortex", "images", "clamped"])
+@pytest.mark.parametrize("method", ["direct", "binned"])
+def test_varying_fields_match_the_cpu_reference(
+    renderer: GpuRenderer, tmp_path: Path, name: str, method: str
+) -> None:
+    spec = varying_specs(tmp_path)[name]
+    window = (-0.5, -0.5, 3.5, 2.5)  # beyond the maps' edges too
+    cpu = designer.render(spec, 96, 72, window=window, backend="cpu")
+    renderer.method = method
+    try:
+        gpu = renderer.render(spec, 96, 72, window)
+        assert renderer.last_method == method
+    finally:
+        renderer.method = "auto"
+    np.testing.assert_allclose(gpu, cpu, atol=1e-3)
+    assert float(np.std(cpu)) > 0.5
+
+
+@pytest.mark.parametrize("name", ["ramps", "images"])
+def test_varying_fields_antialiased_and_phasor_match_the_cpu(
+    renderer: GpuRenderer, tmp_path: Path, name: str
+) -> None:
+    spec = varying_specs(tmp_path)[name]
+    cpu = designer.render(spec, 64, 48, backend="cpu", antialias=True)
+    np.testing.assert_allclose(renderer.render(spec, 64, 48, antialias=True), cpu, atol=1e-3)
+    phasor = spec.with_changes(output={"mode": "phasor", "profile": "sine"})
+    channels = ("value", "phase", "intensity")
+    cpu = designer.render(phasor, 64, 48, backend="cpu", channels=channels)
+    gpu = renderer.render(phasor, 64, 48, channels=channels)
+    np.testing.assert_allclose(gpu[:, :, 2], cpu[:, :, 2], atol=1e-3)
+    np.testing.assert_allclose(gpu[:, :, 0], cpu[:, :, 0], atol=2e-3)
+
+
+def test_vortex_orientation_follows_the_field_on_the_gpu(renderer: GpuRenderer) -> None:
+    spec = vortex_spec()
+    window = (-2.0, -2.0, 2.0, 2.0)
+    image = renderer.render(spec, 256, 256, window)
+    error, radius = orientation_error_degrees(image, window, (0.0, 0.0))
+    outside = (radius > 0.5) & (radius < 1.9)
+    assert float(np.median(error[outside])) <= 5.0
