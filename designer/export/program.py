@@ -81,7 +81,11 @@ def program(
     root = "\n".join(f'#include "{name}"' for name in files) + "\n"
 
     def read(name: str) -> str:
-        return root if name == _ROOT else read_shader(name)
+        if name == _ROOT:
+            return root
+        if name == "lib/fields.glsl" and params.variation is None:
+            return ""  # fields across the plane: none here (export refuses varying specs)
+        return read_shader(name)
 
     body = _portable(flatten(_ROOT, read=read))
     body = uniforms_to_constants(body, uniform_values(spec, params), keep)
