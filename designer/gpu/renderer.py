@@ -85,6 +85,10 @@ _RECORD_BYTES = 24  # an RGBA32UI record (+ an RG32F depth record for solid nois
 # Binned method: impulses generated per pixel above which the direct method is cheaper
 # (measured on llvmpipe at the Lagae parameters: binned wins up to about 20).
 _BINNED_MAX_IMPULSES_PER_PIXEL = 16.0
+# With fields across the plane the direct method reads them per pixel and impulse, the binned
+# one once per impulse: binned measured 4x faster at 21 impulses per pixel (llvmpipe,
+# bench/bench_variation.py's design over 16 x 16 units at 256^2), so the bound is raised.
+_BINNED_MAX_IMPULSES_PER_PIXEL_VARIED = 8 * _BINNED_MAX_IMPULSES_PER_PIXEL
 
 
 def create_headless_context() -> moderngl.Context:
@@ -621,7 +625,12 @@ class GpuRenderer:
         impulses_per_pixel = params.mean_per_cell * layers * pixel_area
         method = self.method
         if method == "auto":
-            binned_ok = impulses_per_pixel <= _BINNED_MAX_IMPULSES_PER_PIXEL
+            bound = (
+                _BINNED_MAX_IMPULSES_PER_PIXEL
+                if params.variation is None
+                else _BINNED_MAX_IMPULSES_PER_PIXEL_VARIED
+            )
+            binned_ok = impulses_per_pixel <= bound
             method = "binned" if binned_ok else "direct"
         bins = self.bins
         if bins is None:
