@@ -73,7 +73,7 @@ def specs(folder: Path) -> dict[str, NoiseSpec]:
     write_map(folder / "mask_b.png", np.round((1 - blend) * 255).astype(np.uint8), oiio.UINT8)
     plain: dict[str, Any] = {
         "format": "gabor-noise-spec",
-        "version": 3,
+        "version": 4,
         "name": "bench-variation",
         "seed": 3,
         "kernel": {"bandwidth": 16.0, "impulses_per_kernel": 64},

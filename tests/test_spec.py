@@ -716,7 +716,7 @@ def test_schema_content() -> None:
     assert schema["$id"] == spec_module.SCHEMA_ID
     assert schema["title"] == "Gabor noise spec, version 4"
     assert schema["required"] == ["format", "version", "name", "regions"]
-    assert list(schema["properties"]) == CONTRACT_KEYS
+    assert list(schema["properties"]) == [*CONTRACT_KEYS, "variation"]  # optional, version 4
     assert schema["additionalProperties"] is False
     assert schema["properties"]["regions"]["maxItems"] == 16
     assert schema["properties"]["format"]["const"] == "gabor-noise-spec"

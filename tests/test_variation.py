@@ -29,7 +29,7 @@ from designer.spec import NoiseSpec, SpecError, load_spec, parse_spec
 
 BASE: dict[str, Any] = {
     "format": "gabor-noise-spec",
-    "version": 3,
+    "version": 4,
     "name": "variation",
     "seed": 5,
     "kernel": {"bandwidth": 8.0, "impulses_per_kernel": 32},

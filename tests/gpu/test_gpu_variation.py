@@ -32,7 +32,7 @@ from test_variation import (
 
 BASE: dict[str, Any] = {
     "format": "gabor-noise-spec",
-    "version": 3,
+    "version": 4,
     "name": "variation-gpu",
     "seed": 9,
     "kernel": {"bandwidth": 8.0, "impulses_per_kernel": 32},
