@@ -156,6 +156,8 @@ def load_spec(path: str | os.PathLike[str]) -> NoiseSpec:
     Returns
     -------
     NoiseSpec
+        A spec whose fields read image maps (version 4) remembers the file's absolute path
+        (:attr:`NoiseSpec.source`): the maps' relative paths resolve against its folder.
 
     Raises
     ------
@@ -175,7 +177,9 @@ def load_spec(path: str | os.PathLike[str]) -> NoiseSpec:
     except UnicodeDecodeError as exc:
         message = f"not UTF-8 text: byte 0x{data[exc.start]:02x} at offset {exc.start}"
         raise SpecError(source, [SpecProblem("", None, message)]) from exc
-    return _validate(_decode(text, source), source, decoded=True).located(source)
+    spec = _validate(_decode(text, source), source, decoded=True)
+    # absolute, so that image maps resolve the same from any working directory (a worker's)
+    return spec.located(os.path.abspath(source))
 
 
 # --------------------------------------------------------------------------------------------
