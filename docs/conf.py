@@ -194,6 +194,7 @@ numpydoc_validation_exclude = {
     r"^designer\.params\.(NoiseParams|PixelFilter|RegionTable|SampleGrid)$",
     r"^designer\.reference\.Impulses$",
     r"^designer\.fields\.(FieldSampler|VariationTables)$",
+    r"^designer\.spec\.(FieldSpec|Variation)$",
     r"^designer\.gpu\.(ShaderError|ShaderSource)$",
     r"^designer\.export\.ExportTarget$",
     r"^designer\.baking\.(BakeResult|BakedMaps)$",

@@ -61,6 +61,9 @@ Version history:
   and the optional ``output`` section (:class:`Output`: mode ``"gabor"`` or ``"phasor"`` with
   a profile; default ``{"mode": "gabor"}``). Version 1 and 2 files are migrated unchanged
   (they are not periodic and output the Gabor noise); saving writes version 3.
+- **4** (variation across the plane): adds the optional ``variation`` section
+  (:class:`Variation`: ``rotation`` and ``frequency_scale`` fields) and ``regions[j].mask``,
+  each a :class:`FieldSpec` read at every impulse's position (``docs/variation.md``; 2D only).
 
 The JSON Schema of the format is :func:`json_schema`; the committed copy lives at
 ``designer/schema/noise-spec-v4.schema.json`` (the older versions' schemas are kept beside
@@ -77,6 +80,7 @@ from .document import (
     spec_to_dict,
 )
 from .errors import MigrationProblem, SpecError, SpecProblem
+from .fields import FieldSpec, Variation
 from .migrations import MIGRATIONS, migrate
 from .models import (
     ALBEDO_COLORMAP,
@@ -122,6 +126,7 @@ __all__ = [
     "SCHEMA_PATH",
     "UINT32_MAX",
     "Colormap",
+    "FieldSpec",
     "Kernel",
     "Material",
     "MigrationProblem",
@@ -130,6 +135,7 @@ __all__ = [
     "Region",
     "SpecError",
     "SpecProblem",
+    "Variation",
     "View",
     "dumps_spec",
     "json_schema",
