@@ -556,3 +556,15 @@ def test_bake_writes_an_effective_spec_whose_maps_resolve(tmp_path: Path) -> Non
         designer.render(effective, 24, 24, backend="cpu"),
         designer.render(original, 24, 24, backend="cpu"),
     )
+
+
+def test_material_preview_maps_a_varied_spec_frozen_at_the_view_centre() -> None:
+    from designer.material.preview import mapping_spec
+
+    spec = varied_spec()
+    surface = mapping_spec(spec, "surface")
+    assert surface.dimension == "surface" and not surface.has_variation
+    frozen = local_design(spec, (1.5, 1.0))
+    assert frozen is not None
+    assert surface.regions[0].orientation == frozen.regions[0].orientation
+    assert mapping_spec(spec, "uv") is spec

@@ -32,6 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..colormap import lookup
+from ..fields import local_design
 from ..gpu.context import in_own_context
 from ..params import NoiseParams, noise_params, split_axis, split_coordinates
 from ..reference import evaluate_points
@@ -101,7 +102,8 @@ def mapping_spec(spec: NoiseSpec, mapping: str) -> NoiseSpec:
 
     ``"uv"`` evaluates 2D noise (a solid or surface spec's regions used as 2D, elevation
     ignored); ``"surface"`` and ``"solid"`` evaluate 3D noise of that dimension (a 2D spec's
-    regions with elevation 0).
+    regions with elevation 0; a 2D spec that varies across the plane, version 4, shows its
+    design frozen at the centre of ``view.window``, since 3D noise takes no variation).
 
     Raises
     ------
@@ -111,7 +113,23 @@ def mapping_spec(spec: NoiseSpec, mapping: str) -> NoiseSpec:
     if mapping not in MAPPINGS:
         raise ValueError(f"mapping: {mapping!r} is not allowed; expected {', '.join(MAPPINGS)}")
     dimension = "2d" if mapping == "uv" else mapping
-    return spec if spec.dimension == dimension else replace(spec, dimension=dimension)
+    if spec.dimension == dimension:
+        return spec
+    if dimension != "2d" and spec.has_variation:
+        x0, y0, x1, y1 = spec.view.window
+        frozen = local_design(spec, (0.5 * (x0 + x1), 0.5 * (y0 + y1)))
+        spec = (
+            frozen
+            if frozen is not None
+            else replace(
+                spec,
+                variation=None,
+                regions=[
+                    {**region.model_dump(mode="json"), "mask": None} for region in spec.regions
+                ],
+            )
+        )
+    return replace(spec, dimension=dimension)
 
 
 @dataclass(frozen=True)
