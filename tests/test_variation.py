@@ -568,3 +568,23 @@ def test_material_preview_maps_a_varied_spec_frozen_at_the_view_centre() -> None
     assert frozen is not None
     assert surface.regions[0].orientation == frozen.regions[0].orientation
     assert mapping_spec(spec, "uv") is spec
+
+
+def test_gallery_renders_a_preset_with_maps_and_its_copy_still_reads_them(tmp_path: Path) -> None:
+    presets = tmp_path / "presets"
+    write_map(presets / "maps" / "rot.png", np.array([[0, 64], [128, 255]], np.uint8), oiio.UINT8)
+    data = make(name="varied", variation={"rotation": {"image": "maps/rot.png", "range": [0, 180]}})
+    (presets / "varied.json").write_text(json.dumps(data))
+    out = tmp_path / "out"
+    result = CliRunner().invoke(
+        app,
+        ["gallery", os.fspath(presets), "-o", os.fspath(out), "--size", "48", "--backend", "cpu"],
+    )
+    assert result.exit_code == 0, result.output
+    (copy_file,) = out.glob("*/varied.json")
+    copied = load_spec(copy_file)
+    original = load_spec(presets / "varied.json")
+    np.testing.assert_array_equal(
+        designer.render(copied, 24, 16, backend="cpu"),
+        designer.render(original, 24, 16, backend="cpu"),
+    )

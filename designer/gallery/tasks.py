@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import time
 import traceback
 from dataclasses import dataclass
@@ -213,12 +214,14 @@ def render_task(task: Task) -> Outcome:
 
 def _render_files(task: Task, start: float) -> Outcome:
     from .. import api
+    from ..fields import relocated_spec
     from ..imageio import write_images
     from ..phasor import real_part
     from ..spec import dumps_spec, parse_spec, replace
     from ..spectrum import spectrum_report
 
-    spec = parse_spec(task.spec_json, source=task.source)
+    # located: image maps of fields (version 4) resolve beside the preset file
+    spec = parse_spec(task.spec_json, source=task.source).located(os.path.abspath(task.source))
     directory = Path(task.directory)
     directory.mkdir(parents=True, exist_ok=True)
     files = find_preset_files(directory, task.name, spec.dims == 3, spec.view.periodic)
@@ -260,7 +263,7 @@ def _render_files(task: Task, start: float) -> Outcome:
     figure = spectrum_thumbnail(spec, report)
     with atomic_path(files["spectrum"]) as temp:
         figure.savefig(temp, format="png", dpi=SPECTRUM_DPI, metadata={"Software": RENDERER_ID})
-    write_text(files["json"], dumps_spec(spec))
+    write_text(files["json"], dumps_spec(relocated_spec(spec, files["json"])))
     if spec.view.periodic:
         _write_periodic_outputs(spec, noise, files, backend, info, task.antialias)
     if "material" in files:
