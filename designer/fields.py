@@ -38,6 +38,7 @@ __all__ = [
     "FieldSampler",
     "VariationTables",
     "band_oscillation",
+    "check_maps",
     "field_image_path",
     "field_sampler",
     "local_design",
@@ -488,6 +489,25 @@ def relocated_spec(spec: NoiseSpec, destination: str | os.PathLike[str]) -> Nois
                 variation[key] = moved(variation[key], original)
         changes["variation"] = variation
     return replace(spec, **changes).located(os.fspath(destination))
+
+
+def check_maps(spec: NoiseSpec) -> None:
+    """Read and check every image map of a spec's fields (what a render would read).
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+
+    Raises
+    ------
+    SpecError
+        The first map that cannot be used (:func:`read_field_image`), one line naming the
+        field and the file.
+    """
+    roles = {"variation.rotation": "rotation", "variation.frequency_scale": "frequency_scale"}
+    for path, field in spec.fields if spec.uses_images else []:
+        if field.image is not None:
+            read_field_image(spec, field, path, roles.get(path, "mask"))
 
 
 def non_constant_field(spec: NoiseSpec) -> tuple[str, FieldSpec] | None:

@@ -588,3 +588,14 @@ def test_gallery_renders_a_preset_with_maps_and_its_copy_still_reads_them(tmp_pa
         designer.render(copied, 24, 16, backend="cpu"),
         designer.render(original, 24, 16, backend="cpu"),
     )
+
+
+def test_validate_reads_the_maps(tmp_path: Path) -> None:
+    path = tmp_path / "spec.json"
+    path.write_text(json.dumps(make(variation={"rotation": {"image": "maps/none.png"}})))
+    result = CliRunner().invoke(app, ["validate", os.fspath(path)])
+    assert result.exit_code == 2
+    assert "variation.rotation.image: cannot read" in result.output
+    write_map(tmp_path / "maps" / "none.png", np.zeros((2, 2), np.uint8), oiio.UINT8)
+    result = CliRunner().invoke(app, ["validate", os.fspath(path)])
+    assert result.exit_code == 0, result.output

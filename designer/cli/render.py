@@ -263,6 +263,7 @@ def validate(
 
     Exit status 2 if any file is bad. Example: gabor-designer validate presets/*.json
     """
+    from ..fields import check_maps
     from ..imageio import SUPPORTED_EXTENSIONS, read_spec_from_image
     from ..spec import SpecError, load_spec
 
@@ -272,7 +273,7 @@ def validate(
             if os.path.splitext(path)[1].lower() in SUPPORTED_EXTENSIONS:
                 read_spec_from_image(path)
             else:
-                load_spec(path)
+                check_maps(load_spec(path))  # version 4: the fields' image maps too
         except SpecError as error:
             bad += 1
             for line in error.lines():
