@@ -261,7 +261,8 @@ def validate(
 ) -> None:
     """Check spec files; print every problem, one line each, and "ok: FILE" for good ones.
 
-    Exit status 2 if any file is bad. Example: gabor-designer validate presets/*.json
+    Image maps of fields (version 4) are read and checked too. Exit status 2 if any file is
+    bad. Example: gabor-designer validate presets/*.json
     """
     from ..fields import check_maps
     from ..imageio import SUPPORTED_EXTENSIONS, read_spec_from_image
