@@ -187,6 +187,7 @@ def setup(app: Any) -> None:
 numpydoc_validation_checks = {"GL08", "RT01", "PR01"}
 numpydoc_validation_exclude = {
     r"\.__init__$",  # dataclass and pydantic constructors: the class documents its fields
+    r"\.model_post_init$",  # pydantic's hook that sets private attributes (NoiseSpec.source)
     r"\.NormalConvention$",  # a typing.Literal alias (its doc comment is shown)
     # classes whose constructor parameters are their fields, listed under Attributes
     r"^designer\.spec\.(NoiseSpec|Colormap|Kernel|Material|Output|Region|View|SpecProblem)$",
