@@ -372,6 +372,9 @@ class VariationTables:
         so that the common division by the design's ``sigma`` leaves it divided by
         ``sigma(x_i)``, the frozen design's sigma in closed form (the untruncated kernel
         energy times ``1 - t^2``: exact at F = 0 and far above ``a``, within 0.25 % between).
+    constant_gain : float or None
+        That factor when neither a frequency scale nor a mask is given (a rotation alone does
+        not change sigma), computed once; None otherwise.
     """
 
     rotation: FieldSampler | None
@@ -380,6 +383,12 @@ class VariationTables:
     weights: NDArray[np.float64]
     energy_rate: float
     sigma_ratio: float
+    constant_gain: float | None = None
+
+    @property
+    def gain_varies(self) -> bool:
+        """True when the amplitude factor depends on the position (a scale or a mask)."""
+        return self.constant_gain is None
 
 
 def variation_tables(spec: NoiseSpec, sigma: float, envelope_rate: float) -> VariationTables | None:
@@ -432,13 +441,25 @@ def variation_tables(spec: NoiseSpec, sigma: float, envelope_rate: float) -> Var
     radius = math.sqrt(-math.log(kernel.truncation) / math.pi) / kernel.bandwidth
     density = kernel.impulses_per_kernel / (math.pi * radius**2)
     base = density * (1.0 - kernel.truncation**2) / (12.0 * kernel.bandwidth**2)
+    weights = np.array([region.weight for region in spec.regions], dtype=np.float64)
+    energy_rate = 2.0 * math.pi**2 / envelope_rate
+    sigma_ratio = sigma / math.sqrt(base)
+    constant_gain = None
+    if scale is None and masks is None:  # sigma(x_i) is the same everywhere
+        cell = radius / 2.0  # designer.params.CELLS_PER_RADIUS
+        f_min = np.array([region.frequency[0] for region in spec.regions]) * cell
+        f_max = np.array([region.frequency[1] for region in spec.regions]) * cell
+        oscillation = band_oscillation(f_min**2, f_max**2 - f_min**2, np.array(energy_rate))
+        energy = float(np.sum(weights / weights.sum() * (1.0 + oscillation)))
+        constant_gain = sigma_ratio / math.sqrt(energy)
     return VariationTables(
         rotation=rotation,
         frequency_scale=scale,
         masks=masks,
-        weights=np.array([region.weight for region in spec.regions], dtype=np.float64),
-        energy_rate=2.0 * math.pi**2 / envelope_rate,
-        sigma_ratio=sigma / math.sqrt(base),
+        weights=weights,
+        energy_rate=energy_rate,
+        sigma_ratio=sigma_ratio,
+        constant_gain=constant_gain,
     )
 
 

@@ -206,6 +206,8 @@ def _varied_draws(
         region = np.minimum(region, last)
         live = total > 0
         probability = masked.astype(np.float64) / np.where(live, total, 1.0)[:, None]
+    if variation.constant_gain is not None:  # a rotation alone: sigma(x_i) is constant
+        return region.astype(np.int64), turn, scale, np.full(count, variation.constant_gain)
     oscillation = np.zeros(count)
     rate = variation.energy_rate * scale * scale
     for index in range(len(table.probability)):

@@ -532,7 +532,13 @@ def fields_members(params: NoiseParams) -> dict[str, NDArray[np.generic]]:
         "_gn_field_shape": shape,
         "_gn_field_extent": extent,
         "_gn_variation_info": np.array(
-            [variation.energy_rate, variation.sigma_ratio, 1.0 / total, 0.0], dtype=np.float32
+            [
+                variation.energy_rate,
+                variation.sigma_ratio,
+                1.0 / total,
+                0.0 if variation.constant_gain is None else variation.constant_gain,
+            ],
+            dtype=np.float32,
         ),
         "_gn_variation_weight": weights.reshape(-1, 4),
     }

@@ -15,7 +15,8 @@
 //                                              radial (1 / R); image (x0, y1, W / (x1 - x0),
 //                                              H / (y1 - y0))
 //       ivec4 _gn_field_extent[GN_MAX_FIELDS]; image: (height, 0, 0, 0)
-//       vec4  _gn_variation_info;              (c = 2 pi^2 / q, sigma_ratio, 1 / sum w, 0)
+//       vec4  _gn_variation_info;              (c = 2 pi^2 / q, sigma_ratio, 1 / sum w,
+//                                              the constant gain of a rotation alone)
 //       vec4  _gn_variation_weight[GN_MAX_REGIONS / 4];  region weights w_j, 4 per vec4
 //   uniform sampler2D u_field_atlas;  RG32F texels of every image field, row-major from its
 //                                     atlas offset, GN_FIELD_ATLAS_WIDTH texels per atlas row
@@ -176,14 +177,20 @@ vec2 _gn_varied_frequency2(ivec2 cell, vec2 p, float u_region, float u_f, float 
     }
     region = min(region, last);
     energy = total > 0.0 ? energy / total : 0.0;
-#else
+#elif defined GN_VARY_SCALE
     region = _gn_region_choose(u_region);
     for (int j = 0; j < count; ++j) {
         float probability = _gn_variation_weight[j >> 2][j & 3] * _gn_variation_info.z;
         energy += probability * (1.0 + _gn_band_oscillation(j, rate));
     }
+#else
+    region = _gn_region_choose(u_region);
 #endif
+#if defined GN_VARY_SCALE || defined GN_VARY_MASKS
     weight *= energy > 0.0 ? _gn_variation_info.y * inversesqrt(energy) : 0.0;
+#else
+    weight *= _gn_variation_info.w;  // a rotation alone: the gain is constant
+#endif
     vec4 table = _gn_region_frequency[region];
     float magnitude = scale * sqrt(table.x + u_f * table.y);
     float turns = table.z + u_theta * table.w + turn * (1.0 / 6.283185307179586);
