@@ -512,12 +512,18 @@ def relocated_spec(spec: NoiseSpec, destination: str | os.PathLike[str]) -> Nois
     return replace(spec, **changes).located(os.fspath(destination))
 
 
-def check_maps(spec: NoiseSpec) -> None:
+def check_maps(spec: NoiseSpec) -> int:
     """Read and check every image map of a spec's fields (what a render would read).
 
     Parameters
     ----------
     spec : NoiseSpec
+        Its maps resolve against :attr:`~designer.spec.NoiseSpec.source`.
+
+    Returns
+    -------
+    int
+        The number of maps read (0 for a spec without image fields).
 
     Raises
     ------
@@ -526,9 +532,10 @@ def check_maps(spec: NoiseSpec) -> None:
         field and the file.
     """
     roles = {"variation.rotation": "rotation", "variation.frequency_scale": "frequency_scale"}
-    for path, field in spec.fields if spec.uses_images else []:
-        if field.image is not None:
-            read_field_image(spec, field, path, roles.get(path, "mask"))
+    images = [(path, field) for path, field in spec.fields if field.image is not None]
+    for path, field in images:
+        read_field_image(spec, field, path, roles.get(path, "mask"))
+    return len(images)
 
 
 def non_constant_field(spec: NoiseSpec) -> tuple[str, FieldSpec] | None:
