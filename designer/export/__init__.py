@@ -1,4 +1,5 @@
-"""Export a design as a self-contained shader: a GLSL library, a ShaderToy pass, a WebGL page.
+"""Export a design as a self-contained shader: a GLSL library, a ShaderToy pass, a WebGL page,
+HLSL, WGSL, an OSL shader or a MaterialX node.
 
 Contract: "Exported shaders". Every target is generated from the project's own GLSL library
 (``shaders/lib``) and the export templates (``shaders/export``), so the exported noise uses the
@@ -36,13 +37,19 @@ hash's ``uvec2(cell) % k`` sees no negative cell). The ShaderToy and WebGL views
 per-axis cell sides and split their centre with :func:`designer.params.split_axis`.
 
 One module per target (:mod:`designer.export.glsl`, :mod:`~designer.export.shadertoy`,
-:mod:`~designer.export.webgl`), each a function ``(spec, params) -> str``; a new target is a
-module and a row of :data:`TARGETS`.
+:mod:`~designer.export.webgl`, :mod:`~designer.export.hlsl`, :mod:`~designer.export.wgsl`,
+:mod:`~designer.export.osl`, :mod:`~designer.export.mtlx`), each a function
+``(spec, params) -> str``; a new target is a module and a row of :data:`TARGETS`. The last
+four are not built from the GLSL library but from one description of the algorithm in a
+small IR (:mod:`designer.export.ir`), emitted per language; they also export phasor outputs.
 
 Public names
 ------------
 TARGETS, ExportTarget
-    The targets (``glsl``, ``shadertoy``, ``webgl``) with their default file suffixes.
+    The targets (``glsl``, ``shadertoy``, ``webgl``, ``hlsl``, ``wgsl``, ``osl``, ``mtlx``)
+    with their default file suffixes.
+companion_files(spec, target)
+    The files a target writes beside its main one (``mtlx``: its function files).
 export_shader(spec, target) -> str
     The exported text.
 write_shader(spec, path, target=None)
@@ -58,6 +65,7 @@ uniforms_to_constants
 
 from __future__ import annotations
 
+import contextlib
 import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -68,9 +76,13 @@ from ..baking import file_stem
 from ..fields import non_constant_field
 from ..params import NoiseParams, noise_params
 from .glsl import export_glsl
+from .hlsl import export_hlsl
+from .mtlx import export_mtlx, mtlx_companions
+from .osl import export_osl
 from .shadertoy import export_shadertoy
 from .uniforms import uniforms_to_constants
 from .webgl import export_webgl
+from .wgsl import export_wgsl
 
 if TYPE_CHECKING:
     from ..spec import NoiseSpec
@@ -80,6 +92,7 @@ __all__ = [
     "TARGETS",
     "TARGET_NAMES",
     "ExportTarget",
+    "companion_files",
     "default_filename",
     "export_shader",
     "target_for_path",
@@ -118,6 +131,12 @@ class ExportTarget:
     render : callable
         ``render(spec, params) -> str``, the target's text for a spec and its
         ``noise_params`` (the target's module, e.g. :func:`designer.export.glsl.export_glsl`).
+    companions : callable or None
+        ``companions(spec, params) -> {file name: text}``: files written beside the main one
+        (the ``mtlx`` target's function files); None for a single-file target.
+    phasor : bool
+        Whether the target exports phasor outputs (``output.mode == "phasor"``): the targets
+        emitted from the noise's one description (:mod:`designer.export.ir`) do.
     """
 
     name: str
@@ -125,6 +144,10 @@ class ExportTarget:
     extension: str
     label: str
     render: Callable[[NoiseSpec, NoiseParams], str] = field(repr=False, compare=False)
+    companions: Callable[[NoiseSpec, NoiseParams], dict[str, str]] | None = field(
+        default=None, repr=False, compare=False
+    )
+    phasor: bool = False
 
 
 TARGETS: tuple[ExportTarget, ...] = (
@@ -144,6 +167,20 @@ TARGETS: tuple[ExportTarget, ...] = (
     ),
     ExportTarget(
         "webgl", ".html", ".html", "Standalone WebGL2 page with pan and zoom", export_webgl
+    ),
+    ExportTarget(
+        "hlsl", ".hlsl", ".hlsl",
+        "HLSL (shader model 5): Unity Custom Function, Unreal Custom node", export_hlsl,
+        phasor=True,
+    ),
+    ExportTarget("wgsl", ".wgsl", ".wgsl", "WGSL: WebGPU and three.js", export_wgsl, phasor=True),
+    ExportTarget(
+        "osl", ".osl", ".osl", "OSL shader: Blender Cycles, RenderMan, Arnold", export_osl,
+        phasor=True,
+    ),
+    ExportTarget(
+        "mtlx", ".mtlx", ".mtlx", "MaterialX 1.39 node (GLSL and OSL) and example material",
+        export_mtlx, mtlx_companions, phasor=True,
     ),
 )
 """The export targets, in menu order."""
@@ -218,18 +255,20 @@ def default_filename(spec: NoiseSpec, target: str | ExportTarget) -> str:
 
 
 def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
-    """A design as a self-contained shader (contract: "Exported shaders").
+    """A design as a self-contained shader (contract: "Exported shaders", "More export targets").
 
     Parameters
     ----------
     spec : NoiseSpec
-    target : {"glsl", "shadertoy", "webgl"} or ExportTarget
+    target : {"glsl", "shadertoy", "webgl", "hlsl", "wgsl", "osl", "mtlx"} or ExportTarget
         ``"glsl"``: a GLSL library (#version 330+, also ES 3.00) defining ``gn_noise`` for the
         spec's dimension (``float gn_noise(vec2 p)``, ``gn_noise(vec3 p)`` or
         ``gn_noise(vec3 p, vec3 normal)``, plus exact ``(ivec cell, vec frac)`` forms) and
         ``gn_noise_colormap``; ``"shadertoy"``: a GLSL ES 3.00 ``mainImage`` showing the
         colormapped noise over ``view.window``; ``"webgl"``: a standalone HTML page that draws
-        it live with WebGL2, with pan and zoom. A periodic spec (``view.periodic``) exports
+        it live with WebGL2, with pan and zoom; ``"hlsl"``, ``"wgsl"``, ``"osl"``, ``"mtlx"``:
+        the same functions in HLSL, WGSL, an OSL shader, a MaterialX node (docs/export.md;
+        :mod:`designer.export.ir`). A periodic spec (``view.periodic``) exports
         its periodic noise (periodic in x and y; the cell forms then take the cells of
         :func:`designer.params.split_periodic`, of side ``P / k``).
 
@@ -242,7 +281,8 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
     ------
     ValueError
         For an unknown target, a view too far out for 32-bit cell indices, or a phasor
-        output (``output.mode == "phasor"``: exported shaders compute the Gabor noise only),
+        output (``output.mode == "phasor"``) to the ``glsl``, ``shadertoy`` or ``webgl``
+        target (they compute the Gabor noise only; the other targets export the phasor value);
         or a field that varies across the plane (version 4; constant fields export as their
         frozen design); one line, naming the field.
 
@@ -253,7 +293,7 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
     >>> glsl = designer.export_shader(spec, "glsl")  # doctest: +SKIP
     """
     chosen = _target(target)
-    if spec.output.phasor:
+    if spec.output.phasor and not chosen.phasor:
         raise ValueError(
             "output.mode: 'phasor' is not supported by exported shaders (they compute the "
             "Gabor noise n); allowed: 'gabor'"
@@ -268,6 +308,31 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
     return chosen.render(spec, noise_params(spec))
 
 
+def companion_files(spec: NoiseSpec, target: str | ExportTarget) -> dict[str, str]:
+    """The files a target writes beside its main file (the ``mtlx`` function files).
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    target : str or ExportTarget
+
+    Returns
+    -------
+    dict of str to str
+        File name (no folder) to text; empty for single-file targets.
+
+    Raises
+    ------
+    ValueError
+        As :func:`export_shader`.
+    """
+    chosen = _target(target)
+    if chosen.companions is None:
+        return {}
+    export_shader(spec, chosen)  # the same checks
+    return chosen.companions(spec, noise_params(spec))
+
+
 def write_shader(
     spec: NoiseSpec,
     path: str | os.PathLike[str],
@@ -275,12 +340,15 @@ def write_shader(
 ) -> ExportTarget:
     """Export ``spec`` to ``path`` atomically (the old file or the new one, never half).
 
+    A target with companion files (``mtlx``) writes them beside ``path`` first, each
+    atomically; if any file cannot be written, the companions this call wrote are removed.
+
     Parameters
     ----------
     spec : NoiseSpec
     path : str or path-like
         Destination file; its directory must exist.
-    target : {"glsl", "shadertoy", "webgl"}, optional
+    target : {"glsl", "shadertoy", "webgl", "hlsl", "wgsl", "osl", "mtlx"}, optional
         Default: from the file name (:func:`target_for_path`).
 
     Returns
@@ -293,9 +361,23 @@ def write_shader(
     ValueError
         Unknown target or a file name that names none; nothing is written.
     OSError
-        If the file cannot be written; nothing is left behind.
+        If a file cannot be written; nothing new is left behind.
     """
     chosen = target_for_path(path) if target is None else _target(target)
     text = export_shader(spec, chosen)
-    write_text(path, text)
+    folder = os.path.dirname(os.fspath(path))
+    written: list[str] = []
+    try:
+        for name, companion in companion_files(spec, chosen).items():
+            companion_path = os.path.join(folder, name)
+            existed = os.path.exists(companion_path)
+            write_text(companion_path, companion)
+            if not existed:
+                written.append(companion_path)
+        write_text(path, text)
+    except OSError:
+        for companion_path in written:
+            with contextlib.suppress(OSError):
+                os.remove(companion_path)
+        raise
     return chosen
