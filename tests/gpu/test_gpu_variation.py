@@ -160,3 +160,24 @@ def test_vortex_orientation_follows_the_field_on_the_gpu(renderer: GpuRenderer) 
     error, radius = orientation_error_degrees(image, window, (0.0, 0.0))
     outside = (radius > 0.5) & (radius < 1.9)
     assert float(np.median(error[outside])) <= 5.0
+
+
+def test_fields_block_and_atlas_pack_every_field(tmp_path: Path) -> None:
+    """GnFields describes field 0 (rotation), 1 (scale), 2 + j (masks); images in the atlas."""
+    from designer.gpu.blocks import FIELD_ATLAS_WIDTH, FIELDS_BLOCK, field_atlas, fields_block
+    from designer.params import noise_params
+
+    params = noise_params(varying_specs(tmp_path)["images"])
+    values = FIELDS_BLOCK.unpack(fields_block(params))
+    info = values["_gn_field_info"]
+    assert info[0].tolist() == [5, 1, 0, 13]  # image, repeat, offset 0, 13 columns
+    assert info[1].tolist() == [5, 1, 9 * 13, 6]  # after the rotation map's 9 x 13 texels
+    assert info[2, 0] == 0 and info[3].tolist() == [5, 1, 9 * 13 + 36, 5]  # mask of region 1
+    assert values["_gn_field_extent"][:4, 0].tolist() == [9, 6, 0, 7]
+    atlas = field_atlas(params)
+    assert atlas.shape == (1, FIELD_ATLAS_WIDTH, 2)
+    rotation = params.variation.rotation  # type: ignore[union-attr]
+    assert rotation is not None and rotation.pixels is not None
+    np.testing.assert_array_equal(atlas[0, : 9 * 13], rotation.pixels.reshape(-1, 2))
+    doubled = atlas[0, : 9 * 13]
+    np.testing.assert_allclose(np.hypot(doubled[:, 0], doubled[:, 1]), 1.0, rtol=1e-6)
