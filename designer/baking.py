@@ -67,8 +67,7 @@ from numpy.typing import NDArray
 from .api import Backend
 from .atomic import commit, staged
 from .colormap import apply_colormap, to_display_unit
-from .fields import relocated_spec
-from .spec import NoiseSpec, replace, save_spec
+from .spec import NoiseSpec, relocate_maps, replace, save_spec
 
 __all__ = [
     "BakeResult",
@@ -482,7 +481,7 @@ def bake(
         if displace is not None:
             text = displaced_plane_gltf(f"{stem}_displaced", maps, displace, glb_images)
             Path(temps["displaced"]).write_text(text, encoding="utf-8")
-        save_spec(relocated_spec(effective, folder / names["spec"]), temps["spec"])
+        save_spec(relocate_maps(effective, folder / names["spec"]), temps["spec"])
         for role, temp in temps.items():
             commit(temp, folder / names[role])
     return BakeResult(files={role: folder / file for role, file in names.items()}, maps=maps)

@@ -44,7 +44,6 @@ __all__ = [
     "local_design",
     "non_constant_field",
     "read_field_image",
-    "relocated_spec",
     "sample_bilinear",
     "variation_tables",
 ]
@@ -461,55 +460,6 @@ def variation_tables(spec: NoiseSpec, sigma: float, envelope_rate: float) -> Var
         sigma_ratio=sigma_ratio,
         constant_gain=constant_gain,
     )
-
-
-def relocated_spec(spec: NoiseSpec, destination: str | os.PathLike[str]) -> NoiseSpec:
-    """The spec as a file written at ``destination`` must say it: image maps still reachable.
-
-    Every relative image path is rewritten relative to the destination's folder (an absolute
-    path stays absolute), so a spec saved elsewhere (the bake's effective ``NAME.json``, a
-    gallery copy) reads the same maps.
-
-    Parameters
-    ----------
-    spec : NoiseSpec
-    destination : str or path-like
-        Where the spec file will be written.
-
-    Returns
-    -------
-    NoiseSpec
-        ``spec`` itself when no field reads an image; else a copy located at ``destination``.
-    """
-    if not spec.uses_images:
-        return spec
-    folder = Path(destination).absolute().parent
-
-    def moved(field: dict[str, object], original: FieldSpec) -> dict[str, object]:
-        if original.image is None or Path(original.image).is_absolute():
-            return field
-        target = field_image_path(spec, original).absolute()
-        try:
-            field["image"] = Path(os.path.relpath(target, folder)).as_posix()
-        except ValueError:  # another drive (Windows): keep it absolute
-            field["image"] = os.fspath(target)
-        return field
-
-    regions = []
-    for region in spec.regions:
-        data = region.model_dump(mode="json")
-        if region.mask is not None:
-            data["mask"] = moved(data["mask"], region.mask)
-        regions.append(data)
-    changes: dict[str, object] = {"regions": regions}
-    if spec.variation is not None:
-        variation = spec.variation.model_dump(mode="json")
-        for key in ("rotation", "frequency_scale"):
-            original = getattr(spec.variation, key)
-            if original is not None:
-                variation[key] = moved(variation[key], original)
-        changes["variation"] = variation
-    return replace(spec, **changes).located(os.fspath(destination))
 
 
 def check_maps(spec: NoiseSpec) -> int:

@@ -599,3 +599,20 @@ def test_validate_reads_the_maps(tmp_path: Path) -> None:
     write_map(tmp_path / "maps" / "none.png", np.zeros((2, 2), np.uint8), oiio.UINT8)
     result = CliRunner().invoke(app, ["validate", os.fspath(path)])
     assert result.exit_code == 0, result.output
+
+
+def test_save_spec_elsewhere_keeps_the_maps_reachable(tmp_path: Path) -> None:
+    path = spec_with_map(tmp_path, periodic=False)
+    spec = load_spec(path)
+    elsewhere = tmp_path / "other" / "deeper" / "copy.json"
+    elsewhere.parent.mkdir(parents=True)
+    designer.save_spec(spec, elsewhere)
+    copy_spec = load_spec(elsewhere)
+    assert copy_spec.variation is not None and copy_spec.variation.rotation is not None
+    assert copy_spec.variation.rotation.image == "../../design/maps/rot.png"
+    np.testing.assert_array_equal(
+        designer.render(copy_spec, 20, 20, backend="cpu"),
+        designer.render(spec, 20, 20, backend="cpu"),
+    )
+    designer.save_spec(spec, path)  # saved in place: the path is unchanged
+    assert load_spec(path).variation == spec.variation

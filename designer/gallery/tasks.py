@@ -214,10 +214,9 @@ def render_task(task: Task) -> Outcome:
 
 def _render_files(task: Task, start: float) -> Outcome:
     from .. import api
-    from ..fields import relocated_spec
     from ..imageio import write_images
     from ..phasor import real_part
-    from ..spec import dumps_spec, parse_spec, replace
+    from ..spec import dumps_spec, parse_spec, relocate_maps, replace
     from ..spectrum import spectrum_report
 
     # located: image maps of fields (version 4) resolve beside the preset file
@@ -263,7 +262,7 @@ def _render_files(task: Task, start: float) -> Outcome:
     figure = spectrum_thumbnail(spec, report)
     with atomic_path(files["spectrum"]) as temp:
         figure.savefig(temp, format="png", dpi=SPECTRUM_DPI, metadata={"Software": RENDERER_ID})
-    write_text(files["json"], dumps_spec(relocated_spec(spec, files["json"])))
+    write_text(files["json"], dumps_spec(relocate_maps(spec, files["json"])))
     if spec.view.periodic:
         _write_periodic_outputs(spec, noise, files, backend, info, task.antialias)
     if "material" in files:

@@ -219,6 +219,50 @@ def dumps_spec(spec: NoiseSpec) -> str:
     return json.dumps(spec_to_dict(spec), indent=2, ensure_ascii=False, allow_nan=False) + "\n"
 
 
+def relocate_maps(spec: NoiseSpec, destination: str | os.PathLike[str]) -> NoiseSpec:
+    """The spec as a file written at ``destination`` must say it: image maps still reachable.
+
+    Every relative image path of its fields (version 4) is rewritten relative to the
+    destination's folder, resolving it first against :attr:`NoiseSpec.source` (else the
+    working directory); an absolute path stays absolute.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    destination : str or path-like
+        Where the spec file will be written.
+
+    Returns
+    -------
+    NoiseSpec
+        ``spec`` itself when no field reads an image; else a copy located at ``destination``
+        (absolute).
+    """
+    if not spec.uses_images:
+        return spec
+    target = Path(os.path.abspath(destination))
+    base = Path(os.path.abspath(spec.source)).parent if spec.source else Path.cwd()
+
+    def moved(field: dict[str, Any]) -> dict[str, Any]:
+        image = field.get("image")
+        if image is None or Path(image).is_absolute():
+            return field
+        absolute = Path(os.path.abspath(base / image))
+        try:
+            field["image"] = Path(os.path.relpath(absolute, target.parent)).as_posix()
+        except ValueError:  # another drive (Windows): keep it absolute
+            field["image"] = os.fspath(absolute)
+        return field
+
+    data = spec_to_dict(spec)
+    for region in data["regions"]:
+        if "mask" in region:
+            region["mask"] = moved(region["mask"])
+    for field in (data.get("variation") or {}).values():
+        moved(field)
+    return _validate(data, "<spec>").located(os.fspath(target))
+
+
 def save_spec(spec: NoiseSpec, path: str | os.PathLike[str]) -> None:
     """Write a spec as JSON (see :func:`dumps_spec`), atomically.
 
@@ -226,6 +270,8 @@ def save_spec(spec: NoiseSpec, path: str | os.PathLike[str]) -> None:
     renamed over ``path``: a reader, or a crash, sees the old file or the new one, never half a
     file. On failure the temporary file is removed and the original is untouched. A symbolic
     link is followed (its target is replaced); an existing file keeps its permissions.
+    Relative image map paths of fields (version 4) are rewritten for the new folder
+    (:func:`relocate_maps`), so the saved file still reads the same maps.
 
     Parameters
     ----------
@@ -233,7 +279,7 @@ def save_spec(spec: NoiseSpec, path: str | os.PathLike[str]) -> None:
     path : str or path-like
         Destination; its directory must exist.
     """
-    write_text(path, dumps_spec(spec))
+    write_text(path, dumps_spec(relocate_maps(spec, path)))
 
 
 def replace(spec: NoiseSpec, **changes: Any) -> NoiseSpec:
