@@ -187,12 +187,15 @@ def setup(app: Any) -> None:
 numpydoc_validation_checks = {"GL08", "RT01", "PR01"}
 numpydoc_validation_exclude = {
     r"\.__init__$",  # dataclass and pydantic constructors: the class documents its fields
+    r"\.model_post_init$",  # pydantic's hook that sets private attributes (NoiseSpec.source)
     r"\.NormalConvention$",  # a typing.Literal alias (its doc comment is shown)
     # classes whose constructor parameters are their fields, listed under Attributes
     r"^designer\.spec\.(NoiseSpec|Colormap|Displacement|Kernel|Material|Output|Region|View|SpecProblem)$",
     r"^designer\.spectrum\.SpectrumReport$",
     r"^designer\.params\.(NoiseParams|PixelFilter|RegionTable|SampleGrid)$",
     r"^designer\.reference\.Impulses$",
+    r"^designer\.fields\.(FieldSampler|VariationTables)$",
+    r"^designer\.spec\.(FieldSpec|Variation)$",
     r"^designer\.gpu\.(ShaderError|ShaderSource)$",
     r"^designer\.export\.ExportTarget$",
     r"^designer\.baking\.(BakeResult|BakedMaps)$",

@@ -49,6 +49,8 @@ from .blocks import (
     POISSON_BLOCK_BYTES,
     REGIONS_BLOCK_BYTES,
     axis_table,
+    field_atlas,
+    fields_block,
     filter_uniforms,
     poisson_block,
     program_switches,
@@ -75,12 +77,18 @@ _GROUP_SIZE = 64
 _PARAMS_CACHE = 8  # specs whose NoiseParams are kept (deriving sigma takes tens of ms)
 _BINDING_POISSON = 0
 _BINDING_REGIONS = 1
+_BINDING_FIELDS = 2  # lib/fields.glsl
+_UNIT_FIELD_ATLAS = 2  # lib/fields.glsl
 _UNIT_COLUMNS, _UNIT_ROWS = 0, 1  # lib/pixel.glsl
 _UNIT_DISPLAY_NOISE, _UNIT_DISPLAY_STOPS = 0, 5  # display.glsl, lib/colormap.glsl
 _RECORD_BYTES = 24  # an RGBA32UI record (+ an RG32F depth record for solid noise)
 # Binned method: impulses generated per pixel above which the direct method is cheaper
 # (measured on llvmpipe at the Lagae parameters: binned wins up to about 20).
 _BINNED_MAX_IMPULSES_PER_PIXEL = 16.0
+# With fields across the plane the direct method reads them per pixel and impulse, the binned
+# one once per impulse: binned measured 4x faster at 21 impulses per pixel (llvmpipe,
+# bench/bench_variation.py's design over 16 x 16 units at 256^2), so the bound is raised.
+_BINNED_MAX_IMPULSES_PER_PIXEL_VARIED = 8 * _BINNED_MAX_IMPULSES_PER_PIXEL
 
 
 def create_headless_context() -> moderngl.Context:
@@ -474,6 +482,13 @@ class GpuRenderer:
         self.last_tile, self.last_method = tile, method
         self._poisson.write(poisson_block(params))
         self._regions.write(regions_block(params))
+        fields = None
+        if params.variation is not None:  # version 4: the fields' block and image atlas
+            fields = self._buffer("fields", len(fields_block(params)))
+            fields.write(fields_block(params))
+            atlas = field_atlas(params)
+            atlas_texture = self._texture("field_atlas", (atlas.shape[1], atlas.shape[0]), 2, "f4")
+            atlas_texture.write(atlas.tobytes())
         output = _output_defines(params, complex_sum)
         picked = [CHANNELS.index(name) for name in names]  # RGBA32F: value, phase, intensity
         scratch: NDArray[np.float32] | None = None
@@ -481,6 +496,9 @@ class GpuRenderer:
             # bound per tile: other GL work may run while the generator is paused
             self._poisson.bind_to_uniform_block(_BINDING_POISSON)
             self._regions.bind_to_uniform_block(_BINDING_REGIONS)
+            if fields is not None:
+                fields.bind_to_uniform_block(_BINDING_FIELDS)
+                self._textures["field_atlas"].use(_UNIT_FIELD_ATLAS)
             self._upload_table("columns", columns[part.x0 : part.x0 + part.width], _UNIT_COLUMNS)
             self._upload_table("rows", rows[part.y0 : part.y0 + part.height], _UNIT_ROWS)
             fbo = self._framebuffer(tile, components, "channels" if complex_sum else "noise")
@@ -515,9 +533,7 @@ class GpuRenderer:
         return out
 
     @in_own_context
-    def colorize(
-        self, values: ArrayLike, stops: Stops, span: float = 6.0
-    ) -> NDArray[np.float32]:
+    def colorize(self, values: ArrayLike, stops: Stops, span: float = 6.0) -> NDArray[np.float32]:
         """Colour noise on the GPU with ``shaders/display.glsl`` (what the GUI shows).
 
         Parameters
@@ -609,7 +625,12 @@ class GpuRenderer:
         impulses_per_pixel = params.mean_per_cell * layers * pixel_area
         method = self.method
         if method == "auto":
-            binned_ok = impulses_per_pixel <= _BINNED_MAX_IMPULSES_PER_PIXEL
+            bound = (
+                _BINNED_MAX_IMPULSES_PER_PIXEL
+                if params.variation is None
+                else _BINNED_MAX_IMPULSES_PER_PIXEL_VARIED
+            )
+            binned_ok = impulses_per_pixel <= bound
             method = "binned" if binned_ok else "direct"
         bins = self.bins
         if bins is None:
@@ -793,6 +814,8 @@ class GpuRenderer:
         program = self._program(name, defines)
         assert isinstance(program, moderngl.Program)
         values: dict[str, object] = dict(scalar_uniforms(params))
+        if params.variation is not None:
+            values["u_field_atlas"] = _UNIT_FIELD_ATLAS
         if antialias is not None:
             values.update(filter_uniforms(params, antialias))
         if depth is not None:
@@ -848,6 +871,11 @@ class GpuRenderer:
             "u_grid_origin": origin,
             "u_grid_size": grid,
         }
+        if params.variation is not None:  # records hold weight * gain / bound (fields.glsl)
+            bound = params.variation.sigma_ratio
+            values["u_field_atlas"] = _UNIT_FIELD_ATLAS
+            values["u_record_gain_bound"] = bound
+            values["u_inv_sigma"] = bound / float(params.sigma)
         if depth is not None:
             values["u_depth_cell"], values["u_depth_frac"] = depth
         # The kernels index by u_grid_size, so bigger (reused) textures are fine.

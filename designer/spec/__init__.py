@@ -61,6 +61,9 @@ Version history:
   and the optional ``output`` section (:class:`Output`: mode ``"gabor"`` or ``"phasor"`` with
   a profile; default ``{"mode": "gabor"}``). Version 1 and 2 files are migrated unchanged
   (they are not periodic and output the Gabor noise); saving writes version 3.
+- **4** (variation across the plane): adds the optional ``variation`` section
+  (:class:`Variation`: ``rotation`` and ``frequency_scale`` fields) and ``regions[j].mask``,
+  each a :class:`FieldSpec` read at every impulse's position (``docs/variation.md``; 2D only).
 
 The JSON Schema of the format is :func:`json_schema`; the committed copy lives at
 ``designer/schema/noise-spec-v4.schema.json`` (the older versions' schemas are kept beside
@@ -72,11 +75,13 @@ from .document import (
     dumps_spec,
     load_spec,
     parse_spec,
+    relocate_maps,
     replace,
     save_spec,
     spec_to_dict,
 )
 from .errors import MigrationProblem, SpecError, SpecProblem
+from .fields import FieldSpec, Variation
 from .migrations import MIGRATIONS, migrate
 from .models import (
     ALBEDO_COLORMAP,
@@ -130,6 +135,7 @@ __all__ = [
     "UINT32_MAX",
     "Colormap",
     "Displacement",
+    "FieldSpec",
     "Kernel",
     "Material",
     "MigrationProblem",
@@ -138,12 +144,14 @@ __all__ = [
     "Region",
     "SpecError",
     "SpecProblem",
+    "Variation",
     "View",
     "dumps_spec",
     "json_schema",
     "load_spec",
     "migrate",
     "parse_spec",
+    "relocate_maps",
     "replace",
     "save_spec",
     "spec_to_dict",
