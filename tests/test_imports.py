@@ -46,6 +46,7 @@ LAYERS: dict[str, int] = {
     "normalization": 1,
     "imageio": 1,
     "video": 1,
+    "fields": 1,
     "jsontext": 0,
     "spec": 0,
     "prng": 0,

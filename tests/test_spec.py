@@ -250,11 +250,12 @@ BAD_CASES: dict[str, str] = {
     ),
     "top_unknown_field.json": (
         "top_unknown_field.json: colour: unknown field; allowed fields: format, version, name, "
-        "description, seed, dimension, kernel, regions, colormap, view, material, output, animation"
+        "description, seed, dimension, kernel, regions, colormap, view, material, output, "
+        "animation, variation"
     ),
     "region_unknown_field.json": (
         "region_unknown_field.json: regions[1].freqency: unknown field; "
-        "allowed fields: frequency, orientation, weight, elevation"
+        "allowed fields: frequency, orientation, weight, elevation, mask"
     ),
     "regions_empty.json": "regions_empty.json: regions: 0 regions; allowed: 1 to 16",
     "regions_17.json": "regions_17.json: regions: 17 regions; allowed: 1 to 16",
@@ -730,7 +731,7 @@ def test_schema_content() -> None:
     assert schema["$id"] == spec_module.SCHEMA_ID
     assert schema["title"] == "Gabor noise spec, version 4"
     assert schema["required"] == ["format", "version", "name", "regions"]
-    assert list(schema["properties"]) == CONTRACT_KEYS
+    assert list(schema["properties"]) == [*CONTRACT_KEYS, "variation"]  # optional, version 4
     assert schema["additionalProperties"] is False
     assert schema["properties"]["regions"]["maxItems"] == 16
     assert schema["properties"]["format"]["const"] == "gabor-noise-spec"

@@ -73,6 +73,7 @@ from typing import TYPE_CHECKING
 
 from ..atomic import write_text
 from ..baking import file_stem
+from ..fields import non_constant_field
 from ..params import NoiseParams, noise_params
 from .glsl import export_glsl
 from .hlsl import export_hlsl
@@ -151,11 +152,17 @@ class ExportTarget:
 
 TARGETS: tuple[ExportTarget, ...] = (
     ExportTarget(
-        "glsl", ".glsl", ".glsl", "GLSL library (#version 330+): gn_noise, no uniforms",
+        "glsl",
+        ".glsl",
+        ".glsl",
+        "GLSL library (#version 330+): gn_noise, no uniforms",
         export_glsl,
     ),
     ExportTarget(
-        "shadertoy", ".shadertoy.glsl", ".glsl", "ShaderToy image pass (GLSL ES 3.00 mainImage)",
+        "shadertoy",
+        ".shadertoy.glsl",
+        ".glsl",
+        "ShaderToy image pass (GLSL ES 3.00 mainImage)",
         export_shadertoy,
     ),
     ExportTarget(
@@ -276,7 +283,8 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
         For an unknown target, a view too far out for 32-bit cell indices, or a phasor
         output (``output.mode == "phasor"``) to the ``glsl``, ``shadertoy`` or ``webgl``
         target (they compute the Gabor noise only; the other targets export the phasor value);
-        one line, naming the field.
+        or a field that varies across the plane (version 4; constant fields export as their
+        frozen design); one line, naming the field.
 
     Examples
     --------
@@ -289,6 +297,13 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
         raise ValueError(
             "output.mode: 'phasor' is not supported by exported shaders (they compute the "
             "Gabor noise n); allowed: 'gabor'"
+        )
+    varying = non_constant_field(spec)
+    if varying is not None:  # exported shaders carry no field data yet (issue 25, later part)
+        path, field = varying
+        raise ValueError(
+            f"{path}: a {field.kind} field is not supported by exported shaders yet; "
+            "allowed: constant fields"
         )
     return chosen.render(spec, noise_params(spec))
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import time
 import traceback
 from collections.abc import Iterator
@@ -242,10 +243,11 @@ def _render_files(task: Task, start: float) -> Outcome:
     from .. import api
     from ..imageio import write_images
     from ..phasor import real_part
-    from ..spec import dumps_spec, parse_spec, replace
+    from ..spec import dumps_spec, parse_spec, relocate_maps, replace
     from ..spectrum import spectrum_report
 
-    spec = parse_spec(task.spec_json, source=task.source)
+    # located: image maps of fields (version 4) resolve beside the preset file
+    spec = parse_spec(task.spec_json, source=task.source).located(os.path.abspath(task.source))
     directory = Path(task.directory)
     directory.mkdir(parents=True, exist_ok=True)
     files = find_preset_files(
@@ -289,7 +291,7 @@ def _render_files(task: Task, start: float) -> Outcome:
     figure = spectrum_thumbnail(spec, report)
     with atomic_path(files["spectrum"]) as temp:
         figure.savefig(temp, format="png", dpi=SPECTRUM_DPI, metadata={"Software": RENDERER_ID})
-    write_text(files["json"], dumps_spec(spec))
+    write_text(files["json"], dumps_spec(relocate_maps(spec, files["json"])))
     if spec.view.periodic:
         _write_periodic_outputs(spec, noise, files, backend, info, task.antialias)
     if "loop" in files:
