@@ -63,6 +63,7 @@ from __future__ import annotations
 
 import argparse
 import atexit
+import collections
 import contextlib
 import functools
 import io
@@ -490,14 +491,27 @@ def hostile_json() -> st.SearchStrategy[Any]:
     )
 
 
-def _paths(value: Any, prefix: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
-    found = [prefix]
-    if isinstance(value, dict):
-        for key, child in value.items():
-            found += _paths(child, (*prefix, key))
-    elif isinstance(value, list):
-        for index, child in enumerate(value):
-            found += _paths(child, (*prefix, index))
+MAX_PATHS = 4096
+"""Most node paths :func:`_paths` lists (breadth first: the shallow nodes of a huge tree)."""
+
+
+def _paths(value: Any, limit: int = MAX_PATHS) -> list[tuple[Any, ...]]:
+    """Paths to the nodes of a JSON tree, breadth first, at most ``limit`` of them.
+
+    Bounded so that a tree the mutations made huge (a list of a thousand 70-deep nests) costs
+    no more to mutate again than a small one: listing every path of such a tree, each as long
+    as its depth, once took the harness past the worker's 50 s watchdog (spec, seeds 1200 and
+    1205).
+    """
+    found: list[tuple[Any, ...]] = []
+    queue: collections.deque[tuple[tuple[Any, ...], Any]] = collections.deque([((), value)])
+    while queue and len(found) < limit:
+        path, node = queue.popleft()
+        found.append(path)
+        if isinstance(node, dict):
+            queue.extend(((*path, key), child) for key, child in node.items())
+        elif isinstance(node, list):
+            queue.extend(((*path, index), child) for index, child in enumerate(node))
     return found
 
 

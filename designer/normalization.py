@@ -69,6 +69,7 @@ __all__ = [
 ]
 
 _F_NODES = 48
+_MAX_PERIODS = 160.0  # kernel_energy: past this many periods across 2 r, the closed form
 _RHO_NODE_STEP = 64  # the radial rule of kernel_energy has a multiple of this many nodes
 
 
@@ -156,9 +157,23 @@ def kernel_energy(
     """
     frequency = np.asarray(frequency, dtype=np.float64)
     a = bandwidth
+    gauss = 1.0 / (2 * a**2) if dims == 2 else 1.0 / (2 * a**2) ** 1.5
     if truncation is None:
-        gauss = 1.0 / (2 * a**2) if dims == 2 else 1.0 / (2 * a**2) ** 1.5
         return 0.5 * gauss * (1.0 + np.exp(-2 * math.pi * frequency**2 / a**2))
+    # Kernels of many periods across their radius: the oscillating half of the integrand
+    # needs ~24 nodes per period, so past _MAX_PERIODS it takes the untruncated closed form
+    # (exp(-2 pi F^2 / a^2) / (2 a^2)^(d/2), below e^-400 there); the truncation changes it by
+    # at most ~t^2 / (pi F r) of the first half, under 1e-5 at t = 0.05.
+    radius = math.sqrt(-math.log(truncation) / math.pi) / a
+    many = 2.0 * frequency * radius > _MAX_PERIODS
+    if np.any(many):
+        energy = np.empty_like(frequency)
+        few = ~many
+        if np.any(few):
+            energy[few] = kernel_energy(frequency[few], a, truncation, dims)
+        first = float(np.sum(_radial_rule(0.0, a, truncation, dims)[1]))  # no oscillation
+        energy[many] = 0.5 * (first + gauss * np.exp(-2 * math.pi * frequency[many] ** 2 / a**2))
+        return energy
     rho, radial = _radial_rule(float(np.max(frequency, initial=0.0)), a, truncation, dims)
     argument = 4 * math.pi * frequency[:, None] * rho[None, :]
     if dims == 2:
@@ -211,6 +226,21 @@ def _band_energy(
     region, or edits one of several, recomputes only what changed.
     """
     narrow = f_max - f_min <= 1e-3 * f_max
+    if truncation is not None and not narrow:
+        # past _MAX_PERIODS across 2 r the oscillating half takes the closed form (see
+        # kernel_energy): split the band there, by its share of the F^2 measure
+        radius = math.sqrt(-math.log(truncation) / math.pi) / bandwidth
+        f_cut = _MAX_PERIODS / (2.0 * radius)
+        if f_max > f_cut:
+            if f_min >= f_cut:
+                nodes, quad_weights = gauss_legendre(_F_NODES)
+                frequencies = np.sqrt(f_min**2 + 0.5 * (nodes + 1.0) * (f_max**2 - f_min**2))
+                energy = kernel_energy(frequencies, bandwidth, truncation, dims)
+                return float(np.sum(0.5 * quad_weights * energy))
+            low = (f_cut**2 - f_min**2) / (f_max**2 - f_min**2)
+            return low * _band_energy(f_min, f_cut, bandwidth, truncation, dims) + (
+                1.0 - low
+            ) * _band_energy(f_cut, f_max, bandwidth, truncation, dims)
     if truncation is None or narrow:
         if f_min == f_max:
             frequencies = np.array([f_min], dtype=np.float64)

@@ -643,6 +643,13 @@ def render_slice(
     if params.dims == 3:
         depth_cells, depth_fractions = split_axis(params, 2, np.array([z]))
         depth = (int(depth_cells[0]), depth_fractions[0])
+    if antialias is not None:
+        _check_filter_reach(antialias)
+    spanned = float(np.ptp(column_cells) + 5) * float(np.ptp(row_cells) + 5)
+    if antialias is None and spanned > _SPARSE_CELLS_PER_PIXEL * len(xs) * len(ys):
+        # pixels far apart (a window of many cells per pixel): splatting would visit every
+        # cell between them; evaluate each pixel's own neighbourhood instead (the same sum)
+        return _render_sparse(params, xs, ys, z, channels)
     column_centers = column_cells.astype(np.float64) + column_fractions.astype(np.float64)
     row_centers = row_cells.astype(np.float64) + row_fractions.astype(np.float64)
     shape = (len(ys), len(xs)) if channels is None else (len(ys), len(xs), len(names))
@@ -668,6 +675,48 @@ def render_slice(
             values = output_channels(block, imag_block, params.sigma, profile, names)
             image[rows] = values if channels is not None else values[:, :, 0]
     return image
+
+
+_SPARSE_CELLS_PER_PIXEL = 64.0
+"""Cells per pixel past which :func:`render_slice` evaluates pixels as points (no splat)."""
+_MAX_FILTER_CELLS = 1e6
+"""Most cells one anti-aliased pixel may visit (a filter far wider than the kernel)."""
+
+
+def _check_filter_reach(antialias: PixelFilter) -> None:
+    """Refuse a pixel filter so much wider than the kernel that a pixel visits too many cells."""
+    visited = (2 * antialias.reach[0] + 1) * (2 * antialias.reach[1] + 1)
+    if visited > _MAX_FILTER_CELLS:
+        raise ValueError(
+            f"antialias: each pixel's filter reaches {visited:.3g} cells (pixels "
+            f"{antialias.sigma[0] * 2:.3g} cells apart); allowed: at most "
+            f"{_MAX_FILTER_CELLS:.0e}: render a smaller window or more pixels, or without "
+            "anti-aliasing"
+        )
+
+
+def _render_sparse(
+    params: NoiseParams,
+    xs: NDArray[np.float64],
+    ys: NDArray[np.float64],
+    z: float | None,
+    channels: Sequence[str] | None,
+) -> NDArray[np.float32]:
+    """:func:`render_slice` of already shifted centres by point evaluation, in row blocks."""
+    width, height = len(xs), len(ys)
+    columns = 1 if channels is None else len(channels)
+    out = np.empty((height, width, columns), dtype=np.float32)
+    rows_per_block = max(1, (1 << 16) // max(1, width))
+    for first in range(0, height, rows_per_block):
+        block = ys[first : first + rows_per_block]
+        grid_x, grid_y = np.meshgrid(xs, block)
+        points = [grid_x.ravel(), grid_y.ravel()]
+        if params.dims == 3:
+            assert z is not None
+            points.append(np.full(grid_x.size, float(z)))
+        values = evaluate_points(params, np.stack(points, axis=1), channels=channels)
+        out[first : first + len(block)] = values.reshape(len(block), width, columns)
+    return out[:, :, 0] if channels is None else out
 
 
 def evaluate_filtered(

@@ -300,7 +300,7 @@ def test_bad_spec_is_one_line_naming_file_and_field_and_writes_nothing(
     lines = error_lines(result)
     assert len(lines) == 1
     assert lines[0].startswith(f"error: {bad_spec_file}: kernel.bandwidth: ")
-    assert "allowed: > 0" in lines[0] and "(and 2 more problems)" in lines[0]
+    assert "allowed: >= 1e-09" in lines[0] and "(and 2 more problems)" in lines[0]
     assert files_in(tmp_path) == before  # no output, no directory, no temporary file
     assert result.stdout == ""
 
@@ -451,7 +451,7 @@ def test_validate_reports_every_problem_one_line_each(
     assert result.stdout.splitlines() == [f"ok: {spec_file}"]
     lines = error_lines(result)
     assert lines == [
-        f"error: {bad_spec_file}: kernel.bandwidth: -1 is out of range; allowed: > 0",
+        f"error: {bad_spec_file}: kernel.bandwidth: -1 is out of range; allowed: >= 1e-09",
         f"error: {bad_spec_file}: kernel.truncation: 0.9 is out of range; allowed: (0, 0.5]",
         f"error: {bad_spec_file}: regions[0].frequency: F_min 40 > F_max 20",
         f"error: {broken}: invalid JSON at line 1 column 12: Expecting value",

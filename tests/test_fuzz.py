@@ -81,6 +81,7 @@ def test_the_time_bound_is_cpu_time_not_wall_time() -> None:
     assert failure is not None and failure.category == "hang"
     assert "CPU time" in failure.message
 
+
 def _refusal(error: BaseException, path: Path) -> str:
     text = str(error)
     assert "\n" not in text and "\r" not in text, text
@@ -357,3 +358,31 @@ def test_a_huge_state_file_is_ignored_unread(tmp_path: Path) -> None:
         "format": "gabor-designer-browser",
         "folders": [],
     }
+
+
+def test_a_bandwidth_too_small_to_have_a_radius_is_refused_in_one_line(tmp_path: Path) -> None:
+    # bench/fuzz.py --kind spec --seed 1200 (once the harness got past its own slow case): a
+    # periodic spec with bandwidth 1e-320 crashed validation (OverflowError: the kernel radius
+    # was infinite); 1e-12 and 1e-4 crashed the renderer (MemoryError in the normalisation's
+    # quadrature, 1e5 nodes per period count). Now bandwidths below 1e-9 are refused, and the
+    # quadrature takes the closed form past 160 periods, so tiny legal bandwidths render.
+    from designer.api import render
+    from designer.spec import load_spec, parse_spec
+
+    text = (
+        '{"format":"gabor-noise-spec","version":4,"name":".","kernel":{"bandwidth":1e-320},'
+        '"regions":[{"frequency":[0.5,3]}],"view":{"window":[0,0,2,2],"periodic":true}}'
+    )
+    path = tmp_path / "case.json"
+    path.write_text(text)
+    with pytest.raises(Exception) as caught:
+        load_spec(path)
+    assert str(caught.value) == (
+        f"{path}: kernel.bandwidth: 1e-320 is out of range; allowed: >= 1e-09"
+    )
+    for bandwidth in (1e-9, 1e-4):
+        spec = parse_spec(
+            text.replace("1e-320", repr(bandwidth)).replace('"periodic":true', '"z":0')
+        )
+        image = render(spec, 8, 8, backend="cpu")
+        assert np.all(np.isfinite(image))

@@ -380,3 +380,22 @@ def test_unique_rows_is_numpys_unique_along_rows() -> None:
         assert np.array_equal(unique, expected)
         assert np.array_equal(inverse, expected_inverse.reshape(-1))
         assert np.array_equal(unique[inverse], rows)
+
+
+def test_a_window_of_many_cells_per_pixel_renders_by_points_as_the_splat_would(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # 24 x 16 pixels over 60 noise units: ~1500 cells across, ~4000 cells per pixel. The splat
+    # visits every cell of the window (a 1e7-unit window asked 2.3 GB and failed); such a
+    # render now evaluates each pixel's neighbourhood. The same sum, to float rounding.
+    from designer import reference
+    from designer.params import SampleGrid
+
+    spec = make_spec([((10, 20), (0, 360), 1.0)], bandwidth=12.0)
+    grid = SampleGrid.of(spec, 24, 16, [0.0, 0.0, 60.0, 40.0], False)
+    args = (grid.params, grid.x_centers, grid.y_centers, grid.depth)
+    sparse = reference.render_slice(*args)
+    monkeypatch.setattr(reference, "_SPARSE_CELLS_PER_PIXEL", float("inf"))
+    splat = reference.render_slice(*args)
+    assert np.std(splat) > 0.5
+    assert np.abs(sparse - splat).max() < 1e-5

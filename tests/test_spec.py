@@ -224,7 +224,7 @@ BAD_CASES: dict[str, str] = {
         "bandwidth_bool.json: kernel.bandwidth: wrong type bool (True); expected a number"
     ),
     "bandwidth_negative.json": (
-        "bandwidth_negative.json: kernel.bandwidth: -1.0 is out of range; allowed: > 0"
+        "bandwidth_negative.json: kernel.bandwidth: -1.0 is out of range; allowed: >= 1e-09"
     ),
     "bandwidth_nan.json": (
         "bandwidth_nan.json: kernel.bandwidth: nan is not allowed; expected a finite number"
@@ -435,7 +435,7 @@ def test_all_problems_are_listed() -> None:
     source = str(BAD / "three_problems.json")
     assert caught.value.lines() == [
         f"{source}: seed: -1 is out of range; allowed: 0 to 4294967295",
-        f"{source}: kernel.bandwidth: 0 is out of range; allowed: > 0",
+        f"{source}: kernel.bandwidth: 0 is out of range; allowed: >= 1e-09",
         f"{source}: regions[0].frequency: F_min 32 > F_max 24",
     ]
     assert [(p.field, p.value) for p in caught.value.problems] == [

@@ -34,7 +34,7 @@ Every problem with a spec raises :class:`SpecError` (a :class:`ValueError`). It 
 there are more. :meth:`SpecError.lines` gives one such line per problem. Examples::
 
     presets/wood.json: regions[1].frequency: F_min 40 > F_max 20
-    x.json: kernel.bandwidth: -1.0 is out of range; allowed: > 0
+    x.json: kernel.bandwidth: -1.0 is out of range; allowed: >= 1e-09
     x.json: regions: 17 regions; allowed: 1 to 16
     x.json: kernel.bandwdith: unknown field; allowed fields: bandwidth, truncation, ...
     x.json: name: missing required field

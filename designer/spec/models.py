@@ -50,6 +50,10 @@ CURRENT_VERSION = 4
 MAX_REGIONS = 16
 """Most frequency regions a spec may have."""
 
+MIN_BANDWIDTH = 1e-9
+"""Smallest ``kernel.bandwidth`` (per noise unit): a kernel 10^9 noise units wide. The contract
+asks only ``a > 0``; smaller values overflowed the kernel radius and the impulse density (found
+by bench/fuzz.py: 1e-320 crashed validation of a periodic spec, 1e-12 the renderer)."""
 UINT32_MAX = 2**32 - 1
 """Largest ``seed``."""
 
@@ -245,8 +249,8 @@ class Kernel(BaseModel):
 
     model_config = _CONFIG
 
-    bandwidth: Annotated[float, number_field(Range(0.0, lo_open=True))] = Field(
-        16.0, gt=0, description="Gaussian bandwidth a, per noise unit."
+    bandwidth: Annotated[float, number_field(Range(MIN_BANDWIDTH))] = Field(
+        16.0, ge=MIN_BANDWIDTH, description="Gaussian bandwidth a, per noise unit."
     )
     truncation: Annotated[float, number_field(Range(0.0, 0.5, lo_open=True))] = Field(
         0.05, gt=0, le=0.5, description="Envelope value t at the cut-off radius."

@@ -72,7 +72,7 @@ def test_theta_span_and_kernel_messages() -> None:
     assert refusal(wide).startswith("region #1 theta: span 365.5 degrees > 360")
     assert "theta min -10" in refusal(wide) and "theta max 355.5" in refusal(wide)
     bandwidth = _refused(lambda: replace(SPEC, kernel={"bandwidth": -1.25}))
-    assert refusal(bandwidth) == "bandwidth a: -1.25 is out of range; allowed: > 0"
+    assert refusal(bandwidth) == "bandwidth a: -1.25 is out of range; allowed: >= 1e-09"
 
 
 def test_more_problems_are_counted() -> None:
