@@ -1,0 +1,202 @@
+"""Brush stamping and the Variation panel's spec edits, without a window."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from designer.fields import check_maps, field_sampler, local_design
+from designer.gui.brushes import (
+    Brush,
+    brush_weights,
+    comb_degrees,
+    comb_vectors,
+    empty_map,
+    paint_stroke,
+    pixel_centres,
+    stroke_samples,
+)
+from designer.gui.variation import (
+    FIELD_CHOICES,
+    PaintedMaps,
+    procedural_field,
+    set_region_mask,
+    set_variation_field,
+    write_maps,
+)
+from designer.spec import SpecError, load_spec, parse_spec, save_spec
+
+WINDOW = (-1.0, -1.0, 1.0, 1.0)
+
+
+def design(**extra: object) -> object:
+    data = {
+        "format": "gabor-noise-spec",
+        "version": 4,
+        "name": "brushes",
+        "seed": 0,
+        "dimension": "2d",
+        "kernel": {"bandwidth": 6},
+        "regions": [
+            {"frequency": [12, 12], "orientation": [0, 0]},
+            {"frequency": [20, 20], "orientation": [60, 60]},
+        ],
+        "view": {"window": list(WINDOW)},
+        **extra,
+    }
+    import json
+
+    return parse_spec(json.dumps(data))
+
+
+def test_pixel_centres_follow_the_image_field_convention() -> None:
+    points = pixel_centres(WINDOW, (4, 2))
+    assert points.shape == (4, 2, 2)
+    np.testing.assert_allclose(points[0, 0], [-0.5, 0.75])  # row 0 is the top
+    np.testing.assert_allclose(points[3, 1], [0.5, -0.75])
+
+
+def test_brush_weights_hardness_and_radius() -> None:
+    shape = (64, 64)
+    hard = brush_weights(WINDOW, shape, (0, 0), 0.5, 1.0)
+    assert set(np.unique(hard)) <= {0.0, 1.0}
+    soft = brush_weights(WINDOW, shape, (0, 0), 0.5, 0.0)
+    points = pixel_centres(WINDOW, shape)
+    distance = np.hypot(points[..., 0], points[..., 1])
+    assert np.all(soft[distance >= 0.5] == 0)
+    assert np.all((soft >= 0) & (soft <= 1))
+    assert soft.max() > 0.99
+    half = brush_weights(WINDOW, shape, (0, 0), 0.5, 0.5)
+    assert np.all(half[distance <= 0.25] == 1)
+    # softer brushes paint less beyond the hard core
+    assert soft.sum() < half.sum() < hard.sum()
+
+
+def test_stroke_samples_spacing_and_direction() -> None:
+    centres, directions = stroke_samples([(0, 0), (1, 0), (1, 1)], 0.3)
+    gaps = np.hypot(*np.diff(centres, axis=0).T)
+    assert gaps.max() <= 0.3 + 1e-12
+    np.testing.assert_allclose(centres[0], [0, 0])
+    np.testing.assert_allclose(centres[-1], [1, 1])
+    np.testing.assert_allclose(directions[0], [1, 0])
+    np.testing.assert_allclose(directions[-1], [0, 1])
+    still, still_dir = stroke_samples([(0.2, 0.2), (0.2, 0.2)], 0.1)
+    assert still.shape == (1, 2) and not still_dir.any()
+
+
+def test_comb_vectors_are_doubled_angles() -> None:
+    angles = np.radians([0.0, 30.0, 90.0, 135.0, 210.0])
+    d = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+    v = comb_vectors(d)
+    np.testing.assert_allclose(v[:, 0], np.cos(2 * angles), atol=1e-12)
+    np.testing.assert_allclose(v[:, 1], np.sin(2 * angles), atol=1e-12)
+    degrees = comb_degrees(v[None])[0]
+    np.testing.assert_allclose(degrees, [0, 30, 90, 135, 30], atol=1e-9)  # modulo 180
+
+
+def test_comb_stroke_turns_the_map_along_the_stroke() -> None:
+    start = empty_map("comb", (32, 32))
+    brush = Brush("comb", radius=0.4, hardness=0.8)
+    # a diagonal stroke through the centre: rotation 45 degrees under it
+    painted = paint_stroke(start, WINDOW, brush, [(-0.6, -0.6), (0.6, 0.6)])
+    assert np.array_equal(start, empty_map("comb", (32, 32)))  # the input is unchanged
+    degrees = comb_degrees(painted)
+    assert degrees[16, 16] == pytest.approx(45.0, abs=1e-6)
+    assert degrees[0, 31] == pytest.approx(0.0, abs=1e-9)  # far from the stroke
+    np.testing.assert_allclose(np.hypot(painted[..., 0], painted[..., 1]), 1.0, atol=1e-9)
+    # the reverse stroke gives the same orientation (modulo 180)
+    back = paint_stroke(start, WINDOW, brush, [(0.6, 0.6), (-0.6, -0.6)])
+    np.testing.assert_allclose(back, painted, atol=1e-12)
+
+
+def test_mask_paint_and_erase_stay_in_range() -> None:
+    start = empty_map("mask", (32, 32))
+    erase = Brush("mask", radius=0.3, hardness=0.5, erase=True)
+    erased = paint_stroke(start, WINDOW, erase, [(-0.5, 0), (0.5, 0)])
+    assert erased.min() == 0.0 and erased.max() == 1.0
+    assert erased[16, 16] == 0.0 and erased[0, 0] == 1.0
+    half = Brush("mask", radius=0.3, hardness=1.0, strength=0.5)
+    repainted = paint_stroke(erased, WINDOW, half, [(0, 0)])
+    assert 0.0 < repainted[16, 16] < 1.0
+    assert np.all((repainted >= 0) & (repainted <= 1))
+
+
+def test_scale_brush_moves_towards_its_factor() -> None:
+    start = empty_map("scale", (16, 16))
+    brush = Brush("scale", radius=0.5, hardness=1.0, factor=3.0)
+    painted = paint_stroke(start, WINDOW, brush, [(0, 0)])
+    assert painted[8, 8] == pytest.approx(3.0)
+    assert painted.min() == 1.0 and painted.max() == pytest.approx(3.0)
+
+
+def test_brush_settings_are_checked() -> None:
+    for bad in ({"kind": "blur"}, {"radius": 0}, {"hardness": 2}, {"strength": 0}, {"factor": 0}):
+        with pytest.raises(ValueError):
+            Brush(**bad)  # type: ignore[arg-type]
+
+
+def test_procedural_fields_for_every_choice() -> None:
+    spec = design()
+    for role, kinds in FIELD_CHOICES.items():
+        for kind in kinds:
+            value = procedural_field(kind, role, WINDOW)
+            if role == "mask":
+                new = set_region_mask(spec, 0, value)
+                assert (new.regions[0].mask is None) == (value is None)
+            else:
+                new = set_variation_field(spec, role, value)
+                assert (new.variation is None) == (value is None)
+    turned = set_variation_field(spec, "rotation", procedural_field("vortex", "rotation", WINDOW))
+    frozen = local_design(turned, (0.5, 0.5))
+    assert frozen is not None
+    assert frozen.regions[0].orientation[0] == pytest.approx(45.0)
+    removed = set_variation_field(turned, "rotation", None)
+    assert removed.variation is None
+
+
+def test_refused_field_edits_raise_spec_errors() -> None:
+    spec = design()
+    with pytest.raises(SpecError):
+        set_variation_field(spec, "frequency_scale", {"constant": 0})
+    with pytest.raises(SpecError):
+        set_region_mask(spec, 1, {"constant": 2})
+    with pytest.raises(SpecError):
+        set_variation_field(spec, "frequency_scale", {"vortex": {"center": [0, 0]}})
+
+
+def test_painted_maps_round_trip_through_save(tmp_path: Path) -> None:
+    spec = design()
+    maps = PaintedMaps(shape=(32, 32))
+    comb = paint_stroke(
+        maps.get("comb", 0), WINDOW, Brush("comb", 0.4, 0.8), [(-0.6, -0.6), (0.6, 0.6)]
+    )
+    maps = maps.with_map("comb", 0, comb)
+    mask = paint_stroke(
+        maps.get("mask", 1), WINDOW, Brush("mask", 0.3, 0.5, erase=True), [(-0.5, 0), (0.5, 0)]
+    )
+    maps = maps.with_map("mask", 1, mask)
+    target = tmp_path / "out" / "painted.json"
+    target.parent.mkdir()
+    saved = write_maps(spec, target, maps)
+    save_spec(saved, target)
+    assert (tmp_path / "out" / "painted_maps" / "rotation.exr").is_file()
+    assert (tmp_path / "out" / "painted_maps" / "mask1.exr").is_file()
+    reopened = load_spec(target)
+    assert reopened.variation is not None and reopened.variation.rotation is not None
+    assert reopened.variation.rotation.image == "painted_maps/rotation.exr"
+    assert reopened.regions[1].mask is not None
+    assert check_maps(reopened) == 2
+    # pixel centres read back exactly what was painted
+    points = pixel_centres(WINDOW, (32, 32)).reshape(-1, 2)
+    rotation = field_sampler(
+        reopened, reopened.variation.rotation, "variation.rotation", "rotation"
+    )
+    read = np.degrees(rotation.sample(points)).reshape(32, 32) % 180.0
+    expected = comb_degrees(comb)
+    diff = np.abs(read - expected)
+    assert np.minimum(diff, 180 - diff).max() < 1e-3
+    mask_field = reopened.regions[1].mask
+    sampler = field_sampler(reopened, mask_field, "regions[1].mask", "mask")
+    np.testing.assert_allclose(sampler.sample(points).reshape(32, 32), mask, atol=1e-6)
