@@ -190,7 +190,9 @@ numpydoc_validation_exclude = {
     r"\.model_post_init$",  # pydantic's hook that sets private attributes (NoiseSpec.source)
     r"\.NormalConvention$",  # a typing.Literal alias (its doc comment is shown)
     # classes whose constructor parameters are their fields, listed under Attributes
-    r"^designer\.spec\.(NoiseSpec|Colormap|Displacement|Kernel|Material|Output|Region|View|SpecProblem)$",
+    r"^designer\.spec\.(NoiseSpec|Animation|Colormap|Displacement|Kernel|Material|Output|Region"
+    r"|View|SpecProblem)$",
+    r"^designer\.animation\.Motion$",
     r"^designer\.spectrum\.SpectrumReport$",
     r"^designer\.params\.(NoiseParams|PixelFilter|RegionTable|SampleGrid)$",
     r"^designer\.reference\.Impulses$",

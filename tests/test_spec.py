@@ -60,6 +60,7 @@ CONTRACT_KEYS = [
     "view",
     "material",
     "output",
+    "animation",
 ]
 
 
@@ -249,7 +250,8 @@ BAD_CASES: dict[str, str] = {
     ),
     "top_unknown_field.json": (
         "top_unknown_field.json: colour: unknown field; allowed fields: format, version, name, "
-        "description, seed, dimension, kernel, regions, colormap, view, material, output, variation"
+        "description, seed, dimension, kernel, regions, colormap, view, material, output, "
+        "animation, variation"
     ),
     "region_unknown_field.json": (
         "region_unknown_field.json: regions[1].freqency: unknown field; "

@@ -104,6 +104,7 @@ def export_glsl(spec: NoiseSpec, params: NoiseParams) -> str:
         cell=cell,
         example=example,
         **precision_context(spec, params),
+        animated=params.motion is not None,
         spec_json=spec_json(spec, indent=None),
         program=program(spec, params, [NOISE_TEMPLATES[spec.dimension]]),
     )

@@ -86,6 +86,7 @@ from .migrations import MIGRATIONS, migrate
 from .models import (
     ALBEDO_COLORMAP,
     CURRENT_VERSION,
+    DEFAULT_ANIMATION,
     DEFAULT_COLORMAP,
     DEFAULT_DISPLACEMENT,
     DEFAULT_MATERIAL,
@@ -101,6 +102,7 @@ from .models import (
     PHASOR_DISPLAY_SPAN,
     PHASOR_PROFILES,
     UINT32_MAX,
+    Animation,
     Colormap,
     Displacement,
     Kernel,
@@ -115,6 +117,7 @@ from .schema import SCHEMA_ID, SCHEMA_PATH, json_schema, write_schema
 __all__ = [
     "ALBEDO_COLORMAP",
     "CURRENT_VERSION",
+    "DEFAULT_ANIMATION",
     "DEFAULT_COLORMAP",
     "DEFAULT_DISPLACEMENT",
     "DEFAULT_MATERIAL",
@@ -133,6 +136,7 @@ __all__ = [
     "SCHEMA_ID",
     "SCHEMA_PATH",
     "UINT32_MAX",
+    "Animation",
     "Colormap",
     "Displacement",
     "FieldSpec",
