@@ -17,6 +17,7 @@ from designer.gui.recent import add_recent
 from designer.gui.session import DialogState, Session
 from designer.gui.shortcuts import shortcut_text
 from designer.gui.state import Edit, redo, remap_after_remove, remove_region, undo
+from designer.gui.variation import save_painted_maps
 from designer.gui.widgets import try_edit
 from designer.spec import NoiseSpec, SpecError, load_spec, save_spec
 
@@ -116,7 +117,8 @@ def save_file(session: Session, path: str | None = None, export: bool = False) -
         session.dialog = DialogState("save_as", "", True)
         return False
     try:
-        save_spec(state.spec, target)
+        # painted maps are written beside the spec (<stem>_maps/) and read from there
+        save_spec(save_painted_maps(state.spec, target, session.painting.scratch), target)
     except OSError as error:
         session.refuse(f"{target}: cannot write: {error.strerror or error}")
         return False

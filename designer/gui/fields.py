@@ -134,6 +134,27 @@ FIELDS: dict[str, FieldInfo] = {
     "import.regions": FieldInfo(
         "most regions", DIMENSIONLESS, "the most regions of the fitted design", "1 .. 16"
     ),
+    "variation.rotation": FieldInfo(
+        "rotation", "degrees", "added to every impulse's orientation", "any"
+    ),
+    "variation.frequency_scale": FieldInfo(
+        "frequency scale", DIMENSIONLESS, "multiplies every impulse's frequency", "> 0"
+    ),
+    "variation.mask": FieldInfo(
+        "mask", DIMENSIONLESS, "the selected region's share where it is drawn", "0 to 1"
+    ),
+    "variation.point": FieldInfo("x / y", "noise units", "a field's from, to or centre", "any"),
+    "variation.radius": FieldInfo("radius", "noise units", "the radial ramp's radius", "> 0"),
+    "brush.radius": FieldInfo("radius", "noise units", "the brush disc's radius", "> 0"),
+    "brush.hardness": FieldInfo(
+        "hardness", DIMENSIONLESS, "fraction of the radius painted at full strength", "0 to 1"
+    ),
+    "brush.strength": FieldInfo(
+        "strength", DIMENSIONLESS, "how far one stamp moves towards the target", "0 to 1"
+    ),
+    "brush.factor": FieldInfo(
+        "scale", DIMENSIONLESS, "the frequency scale the Scale brush paints", "> 0"
+    ),
 }
 """The numeric fields of every panel and dialog, by key (spec path where there is one)."""
 

@@ -64,6 +64,7 @@ from designer.gui.jobs import (
 )
 from designer.gui.preview import DraftSizer, PreviewScheduler, Throttle
 from designer.gui.state import STATUS_KINDS, AppState, Edit, Status, apply_edit
+from designer.gui.variation import Painting
 from designer.gui.view import DesignView, Spectrum, SpectrumKey, Window
 from designer.gui.worker import LatestWorker
 
@@ -458,6 +459,8 @@ class Session:
     presets_requested: bool = False
     playback: Playback = field(default_factory=Playback)
     """The Animation panel's clock: the preview shows the design at its time (if it moves)."""
+    painting: Painting = field(default_factory=Painting)
+    """The Variation panel's brush, its stroke in progress and the painted maps."""
     animation_check: CorrelationCheck | None = None
     """The last temporal-correlation check of the Animation panel."""
     exemplar: FitResult | None = None

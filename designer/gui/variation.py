@@ -3,38 +3,47 @@
 Every function takes a spec and returns a new, validated spec (or raises
 :class:`~designer.spec.SpecError`), so a refused edit leaves the design as it was.
 
-Painted maps (:mod:`designer.gui.brushes`) live in memory as numpy arrays (the
-:class:`PaintedMaps` of the session); :func:`write_maps` writes them as one-channel float32 EXR
-files in a folder ``<spec stem>_maps/`` beside the spec (atomically, :mod:`designer.atomic`)
-and :func:`with_painted_maps` makes the spec reference them by relative path, with the map's
-window the spec's ``view.window``. Float EXR keeps the values exact (degrees in [0, 180) for
-a comb map, [0, 1] for a mask, > 0 for a scale), so no ``range`` is needed.
+Painted maps (:mod:`designer.gui.brushes`) live in memory as numpy arrays
+(:class:`MapScratch`); each stroke also writes its map to a new scratch file (float32 EXR) that
+the spec being edited references by absolute path, so the renderers read it and every undo
+step keeps its own map. Save (:func:`save_painted_maps`) writes the maps the saved spec uses to
+``<spec stem>_maps/`` beside it (atomically, :mod:`designer.atomic`) and references them by
+relative path, with the window they were painted over. Float EXR keeps the values exact
+(degrees in [0, 180) for a comb map, [0, 1] for a mask, > 0 for a scale), so no ``range`` is
+needed.
 """
 
 from __future__ import annotations
 
 import os
+import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-from designer.gui.brushes import comb_degrees, empty_map
+from designer.gui.brushes import Brush, comb_degrees, empty_map, paint_stroke, pixel_centres
 from designer.spec import NoiseSpec, relocate_maps, replace, spec_to_dict
 
 __all__ = [
+    "BRUSH_ROLES",
     "FIELD_CHOICES",
-    "PaintedMaps",
-    "map_file_names",
+    "MAP_SHAPE",
+    "MapScratch",
+    "Overlay",
+    "Painting",
+    "brush_field",
+    "overlay_samples",
     "procedural_field",
+    "save_painted_maps",
     "set_region_mask",
     "set_variation_field",
-    "with_painted_maps",
+    "starting_map",
+    "stroke_spec",
     "write_map",
-    "write_maps",
 ]
 
 FIELD_CHOICES: dict[str, tuple[str, ...]] = {
@@ -155,131 +164,189 @@ def set_region_mask(
     return replace(spec, regions=regions)
 
 
+MAP_SHAPE = (256, 256)
+"""``(H, W)`` of a new painted map (over the spec's ``view.window``)."""
+
+BRUSH_ROLES = {"comb": "rotation", "scale": "frequency_scale", "mask": "mask"}
+"""The field role each brush paints."""
+
+
 @dataclass
-class PaintedMaps:
-    """The maps painted in this session, in memory until Save writes them.
+class MapScratch:
+    """The painted maps of a session: in memory, each also in a scratch file the renderer reads.
+
+    Every stroke makes a new map, kept here by the absolute path of its scratch file (never
+    rewritten), so each undo step's spec keeps reading its own map; Save copies the ones the
+    saved spec uses beside it (:func:`save_painted_maps`).
 
     Attributes
     ----------
-    shape : (int, int)
-        ``(H, W)`` of every map.
-    rotation : ndarray or None
-        Comb map, doubled-angle vectors, shape (H, W, 2).
-    frequency_scale : ndarray or None
-        Shape (H, W).
-    masks : dict of int to ndarray
-        Region index to its mask, shape (H, W).
+    folder : Path or None
+        The scratch folder (made at the first stroke, in the system's temporary folder).
+    maps : dict of str to ndarray
+        Scratch path to the map as the brush paints it (comb: doubled-angle vectors, shape
+        (H, W, 2); mask and scale: shape (H, W)).
+    strokes : int
+        Strokes painted so far (names the scratch files).
     """
 
-    shape: tuple[int, int] = (256, 256)
-    rotation: NDArray[np.float64] | None = None
-    frequency_scale: NDArray[np.float64] | None = None
-    masks: dict[int, NDArray[np.float64]] = field(default_factory=dict)
+    folder: Path | None = None
+    maps: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    strokes: int = 0
 
-    def get(self, kind: str, region: int) -> NDArray[np.float64]:
-        """The map a brush paints on, started from the identity when there is none yet.
+    def owns(self, image: str | None) -> bool:
+        """True when ``image`` is one of this session's scratch maps.
 
         Parameters
         ----------
-        kind : {"comb", "mask", "scale"}
-        region : int
-            The selected region (mask only).
+        image : str or None
+            An image field's path.
 
         Returns
         -------
-        ndarray of float64
+        bool
         """
-        if kind == "comb":
-            return self.rotation if self.rotation is not None else empty_map(kind, self.shape)
-        if kind == "scale":
-            found = self.frequency_scale
-            return found if found is not None else empty_map(kind, self.shape)
-        found = self.masks.get(region)
-        return found if found is not None else empty_map(kind, self.shape)
+        return image is not None and image in self.maps
 
-    def with_map(self, kind: str, region: int, values: NDArray[np.float64]) -> PaintedMaps:
-        """A copy holding ``values`` as the map of a brush.
+    def add(self, role: str, values: NDArray[np.float64]) -> str:
+        """Keep a new map and write its scratch file; its absolute path.
 
         Parameters
         ----------
-        kind : {"comb", "mask", "scale"}
-        region : int
+        role : {"rotation", "frequency_scale", "mask"}
         values : ndarray of float64
+            As the brush paints it.
 
         Returns
         -------
-        PaintedMaps
+        str
         """
-        masks = dict(self.masks)
-        rotation, scale = self.rotation, self.frequency_scale
-        if kind == "comb":
-            rotation = values
-        elif kind == "scale":
-            scale = values
-        else:
-            masks[region] = values
-        return PaintedMaps(self.shape, rotation, scale, masks)
-
-    def images(self) -> dict[str, NDArray[np.float32]]:
-        """Each painted map as the values its image field reads, by file stem.
-
-        Returns
-        -------
-        dict of str to ndarray of float32, shape (H, W)
-            ``rotation`` (degrees), ``frequency_scale``, ``mask<j>`` (region j, 0-based).
-        """
-        found: dict[str, NDArray[np.float32]] = {}
-        if self.rotation is not None:
-            found["rotation"] = comb_degrees(self.rotation).astype(np.float32)
-        if self.frequency_scale is not None:
-            found["frequency_scale"] = self.frequency_scale.astype(np.float32)
-        for index, mask in sorted(self.masks.items()):
-            found[f"mask{index}"] = mask.astype(np.float32)
-        return found
+        if self.folder is None:
+            self.folder = Path(tempfile.mkdtemp(prefix="gabor-maps-"))
+        self.strokes += 1
+        path = os.fspath(self.folder / f"stroke{self.strokes:04d}-{role}.exr")
+        write_map(path, field_values(role, values))
+        self.maps[path] = values
+        return path
 
 
-def map_file_names(spec_path: str | os.PathLike[str], maps: PaintedMaps) -> dict[str, str]:
-    """Where each painted map goes, relative to the spec: ``<stem>_maps/<name>.exr``.
+def field_values(role: str, values: NDArray[np.float64]) -> NDArray[np.float32]:
+    """A painted map as its image field reads it.
 
     Parameters
     ----------
-    spec_path : str or path-like
-        The spec file being saved.
-    maps : PaintedMaps
+    role : {"rotation", "frequency_scale", "mask"}
+    values : ndarray of float64
+        As the brush paints it (comb: doubled-angle vectors, shape (H, W, 2)).
 
     Returns
     -------
-    dict of str to str
-        Map stem (as in :meth:`PaintedMaps.images`) to its relative POSIX path.
+    ndarray of float32, shape (H, W)
+        Degrees in [0, 180) for rotation, the values themselves otherwise.
     """
-    stem = Path(spec_path).stem
-    return {name: f"{stem}_maps/{name}.exr" for name in maps.images()}
+    if role == "rotation":
+        return comb_degrees(values).astype(np.float32)
+    return np.asarray(values, dtype=np.float32)
 
 
-def with_painted_maps(spec: NoiseSpec, maps: PaintedMaps, names: Mapping[str, str]) -> NoiseSpec:
-    """The spec with its fields reading the painted maps' files.
+def brush_field(spec: NoiseSpec, kind: str, region: int) -> tuple[str, Any]:
+    """The field a brush paints on: its path in the spec and its current value.
 
     Parameters
     ----------
     spec : NoiseSpec
-    maps : PaintedMaps
-    names : mapping of str to str
-        From :func:`map_file_names`.
+    kind : {"comb", "mask", "scale"}
+    region : int
+        The selected region (mask only).
+
+    Returns
+    -------
+    path : str
+        ``variation.rotation``, ``variation.frequency_scale`` or ``regions[j].mask``.
+    field : FieldSpec or None
+    """
+    role = BRUSH_ROLES[kind]
+    if role == "mask":
+        return f"regions[{region}].mask", spec.regions[region].mask
+    variation = spec.variation
+    return f"variation.{role}", None if variation is None else getattr(variation, role)
+
+
+def starting_map(
+    spec: NoiseSpec, scratch: MapScratch, kind: str, region: int
+) -> tuple[NDArray[np.float64], tuple[float, float, float, float]]:
+    """The map a stroke starts from, and the window it covers.
+
+    A scratch map is taken as it is; any other field (procedural or a file) is sampled at the
+    pixel centres of a :data:`MAP_SHAPE` map over ``view.window``, so painting refines it; no
+    field gives the identity (:func:`designer.gui.brushes.empty_map`).
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    scratch : MapScratch
+    kind : {"comb", "mask", "scale"}
+    region : int
+
+    Returns
+    -------
+    values : ndarray of float64
+    window : (x0, y0, x1, y1)
+
+    Raises
+    ------
+    SpecError
+        When the current field's map cannot be read.
+    """
+    from designer.fields import field_sampler
+
+    path, current = brush_field(spec, kind, region)
+    role = BRUSH_ROLES[kind]
+    window = tuple(spec.view.window)[:4]
+    if current is not None and scratch.owns(current.image):
+        assert current.window is not None
+        return np.array(scratch.maps[current.image]), current.window
+    if current is None:
+        return empty_map(kind, MAP_SHAPE), window  # type: ignore[return-value]
+    points = pixel_centres(window, MAP_SHAPE).reshape(-1, 2)  # type: ignore[arg-type]
+    sampled = field_sampler(spec, current, path, role).sample(points).reshape(MAP_SHAPE)
+    if role == "rotation":
+        return np.stack([np.cos(2 * sampled), np.sin(2 * sampled)], axis=-1), window  # type: ignore[return-value]
+    return sampled, window  # type: ignore[return-value]
+
+
+def stroke_spec(
+    spec: NoiseSpec, scratch: MapScratch, brush: Brush, points: ArrayLike, region: int
+) -> NoiseSpec:
+    """The spec after one brush stroke (one undo step): its field reads the new map.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    scratch : MapScratch
+        Keeps the new map (and writes its scratch file).
+    brush : Brush
+    points : array_like of float, shape (N, 2)
+        The stroke, noise units.
+    region : int
+        The selected region (mask brush).
 
     Returns
     -------
     NoiseSpec
-        Each painted map replaces its field by ``{"image": path, "window": view.window}``.
+
+    Raises
+    ------
+    SpecError
+        When the spec cannot take the field (e.g. a 3D spec).
     """
-    window = list(spec.view.window)
-    out = spec
-    for name in maps.images():
-        image = {"image": names[name], "window": window}
-        if name in ("rotation", "frequency_scale"):
-            out = set_variation_field(out, name, image)
-        else:
-            out = set_region_mask(out, int(name.removeprefix("mask")), image)
-    return out
+    values, window = starting_map(spec, scratch, brush.kind, region)
+    painted = paint_stroke(values, window, brush, points)
+    role = BRUSH_ROLES[brush.kind]
+    image = {"image": scratch.add(role, painted), "window": list(window)}
+    if role == "mask":
+        return set_region_mask(spec, region, image)
+    return set_variation_field(spec, role, image)
 
 
 def write_map(path: str | os.PathLike[str], values: NDArray[np.float32]) -> None:
@@ -318,33 +385,163 @@ def write_map(path: str | os.PathLike[str], values: NDArray[np.float32]) -> None
         commit(temp, target)
 
 
-def write_maps(spec: NoiseSpec, spec_path: str | os.PathLike[str], maps: PaintedMaps) -> NoiseSpec:
-    """Write the painted maps beside ``spec_path``; the spec that references them.
+def save_painted_maps(
+    spec: NoiseSpec, spec_path: str | os.PathLike[str], scratch: MapScratch
+) -> NoiseSpec:
+    """Write the painted maps the spec uses beside ``spec_path``; the spec that reads them.
+
+    Each field reading a scratch map is written to ``<stem>_maps/<name>.exr`` (``rotation``,
+    ``frequency_scale``, ``mask<j>``; float32 EXR, atomically) and referenced by that relative
+    path; the spec's other relative maps are rewritten for the new folder
+    (:func:`designer.spec.relocate_maps`). Save it with :func:`designer.spec.save_spec`.
 
     Parameters
     ----------
     spec : NoiseSpec
     spec_path : str or path-like
         The spec file about to be written.
-    maps : PaintedMaps
+    scratch : MapScratch
 
     Returns
     -------
     NoiseSpec
-        :func:`with_painted_maps` of the written files, located at ``spec_path`` (its other
-        relative maps rewritten for that folder); ``spec`` itself without painted maps.
+        Located at ``spec_path``; ``spec`` itself when it reads no scratch map.
 
     Raises
     ------
     OSError
         When a map cannot be written.
     """
-    images = maps.images()
-    if not images:
+    target = os.path.abspath(spec_path)
+    stem = Path(target).stem
+    painted: list[tuple[str, int, str]] = []
+    if spec.variation is not None:
+        for role in ("rotation", "frequency_scale"):
+            found = getattr(spec.variation, role)
+            if found is not None and found.image is not None and scratch.owns(found.image):
+                painted.append((role, -1, found.image))
+    for index, region in enumerate(spec.regions):
+        mask = region.mask
+        if mask is not None and mask.image is not None and scratch.owns(mask.image):
+            painted.append(("mask", index, mask.image))
+    if not painted:
         return spec
-    names = map_file_names(spec_path, maps)
-    folder = Path(spec_path).parent
-    for name, values in images.items():
-        write_map(folder / names[name], values)
-    moved = relocate_maps(spec, spec_path).located(os.path.abspath(spec_path))
-    return with_painted_maps(moved, maps, names).located(os.path.abspath(spec_path))
+    out = relocate_maps(spec, target).located(target)
+    for role, index, image in painted:
+        name = role if role != "mask" else f"mask{index}"
+        relative = f"{stem}_maps/{name}.exr"
+        write_map(Path(target).parent / relative, field_values(role, scratch.maps[image]))
+        old = getattr(out.variation, role) if role != "mask" else out.regions[index].mask
+        assert old is not None
+        data = old.model_dump(mode="json")
+        data["image"] = relative
+        if role == "mask":
+            out = set_region_mask(out, index, data)
+        else:
+            out = set_variation_field(out, role, data)
+    return out.located(target)
+
+
+@dataclass
+class Painting:
+    """The Variation panel's brush and what it is painting (part of the session, not the spec).
+
+    Attributes
+    ----------
+    tool : {"comb", "mask", "scale"} or None
+        The brush a left drag on the preview paints with; None: the drag pans.
+    radius, hardness, strength, erase, factor
+        The brush's settings (:class:`~designer.gui.brushes.Brush`).
+    stroke : list of (float, float)
+        The stroke being dragged, noise units (applied when the button is released).
+    scratch : MapScratch
+        The maps painted so far.
+    overlay : bool
+        Draw the fields over the preview (arrows for rotation, a tint for the mask).
+    """
+
+    tool: str | None = None
+    radius: float = 0.1
+    hardness: float = 0.5
+    strength: float = 1.0
+    erase: bool = False
+    factor: float = 2.0
+    stroke: list[tuple[float, float]] = field(default_factory=list)
+    scratch: MapScratch = field(default_factory=MapScratch)
+    overlay: bool = True
+
+    def brush(self) -> Brush:
+        """The current brush.
+
+        Returns
+        -------
+        Brush
+
+        Raises
+        ------
+        ValueError
+            When no tool is chosen or a setting is out of range.
+        """
+        if self.tool is None:
+            raise ValueError("no brush chosen")
+        return Brush(self.tool, self.radius, self.hardness, self.strength, self.erase, self.factor)
+
+
+@dataclass(frozen=True)
+class Overlay:
+    """What the preview overlay draws: the fields sampled on a grid over the shown window.
+
+    Attributes
+    ----------
+    points : ndarray of float64, shape (N, N, 2)
+        Grid cell centres, noise units, row 0 at the top.
+    angles : ndarray of float64, shape (N, N), or None
+        The rotation field there, radians (None without one).
+    mask : ndarray of float64, shape (N, N), or None
+        The selected region's mask there (None without one).
+    """
+
+    points: NDArray[np.float64]
+    angles: NDArray[np.float64] | None
+    mask: NDArray[np.float64] | None
+
+
+def overlay_samples(
+    spec: NoiseSpec, window: tuple[float, float, float, float], region: int, count: int
+) -> Overlay:
+    """The rotation field and the selected region's mask on a ``count`` x ``count`` grid.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    window : (x0, y0, x1, y1)
+        The window shown, noise units.
+    region : int
+        The selected region.
+    count : int
+        Grid cells per side.
+
+    Returns
+    -------
+    Overlay
+
+    Raises
+    ------
+    SpecError
+        When a field's map cannot be read.
+    """
+    from designer.fields import field_sampler
+
+    points = pixel_centres(window, (count, count))
+    flat = points.reshape(-1, 2)
+    angles = mask = None
+    rotation = spec.variation.rotation if spec.variation is not None else None
+    if rotation is not None:
+        sampler = field_sampler(spec, rotation, "variation.rotation", "rotation")
+        angles = sampler.sample(flat).reshape(count, count)
+    if 0 <= region < len(spec.regions) and spec.regions[region].mask is not None:
+        found = spec.regions[region].mask
+        assert found is not None
+        sampler = field_sampler(spec, found, f"regions[{region}].mask", "mask")
+        mask = sampler.sample(flat).reshape(count, count)
+    return Overlay(points, angles, mask)

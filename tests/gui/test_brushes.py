@@ -20,11 +20,13 @@ from designer.gui.brushes import (
 )
 from designer.gui.variation import (
     FIELD_CHOICES,
-    PaintedMaps,
+    MAP_SHAPE,
+    MapScratch,
     procedural_field,
+    save_painted_maps,
     set_region_mask,
     set_variation_field,
-    write_maps,
+    stroke_spec,
 )
 from designer.spec import SpecError, load_spec, parse_spec, save_spec
 
@@ -166,37 +168,57 @@ def test_refused_field_edits_raise_spec_errors() -> None:
         set_variation_field(spec, "frequency_scale", {"vortex": {"center": [0, 0]}})
 
 
-def test_painted_maps_round_trip_through_save(tmp_path: Path) -> None:
+def test_strokes_save_and_reopen(tmp_path: Path) -> None:
     spec = design()
-    maps = PaintedMaps(shape=(32, 32))
-    comb = paint_stroke(
-        maps.get("comb", 0), WINDOW, Brush("comb", 0.4, 0.8), [(-0.6, -0.6), (0.6, 0.6)]
-    )
-    maps = maps.with_map("comb", 0, comb)
-    mask = paint_stroke(
-        maps.get("mask", 1), WINDOW, Brush("mask", 0.3, 0.5, erase=True), [(-0.5, 0), (0.5, 0)]
-    )
-    maps = maps.with_map("mask", 1, mask)
+    scratch = MapScratch()
+    comb = Brush("comb", 0.4, 0.8)
+    combed = stroke_spec(spec, scratch, comb, [(-0.6, -0.6), (0.6, 0.6)], 0)
+    erase = Brush("mask", 0.3, 0.5, erase=True)
+    masked = stroke_spec(combed, scratch, erase, [(-0.5, 0), (0.5, 0)], 1)
+    again = stroke_spec(masked, scratch, erase, [(0, -0.5), (0, 0.5)], 1)
+    # each stroke its own map: the previous step (undo) still reads the one before
+    assert masked.regions[1].mask is not None and again.regions[1].mask is not None
+    assert masked.regions[1].mask.image != again.regions[1].mask.image
+    assert len(scratch.maps) == 3
+    mask_before = scratch.maps[masked.regions[1].mask.image]
     target = tmp_path / "out" / "painted.json"
     target.parent.mkdir()
-    saved = write_maps(spec, target, maps)
-    save_spec(saved, target)
+    save_spec(save_painted_maps(masked, target, scratch), target)
     assert (tmp_path / "out" / "painted_maps" / "rotation.exr").is_file()
     assert (tmp_path / "out" / "painted_maps" / "mask1.exr").is_file()
     reopened = load_spec(target)
     assert reopened.variation is not None and reopened.variation.rotation is not None
     assert reopened.variation.rotation.image == "painted_maps/rotation.exr"
     assert reopened.regions[1].mask is not None
+    assert reopened.regions[1].mask.image == "painted_maps/mask1.exr"
     assert check_maps(reopened) == 2
     # pixel centres read back exactly what was painted
-    points = pixel_centres(WINDOW, (32, 32)).reshape(-1, 2)
-    rotation = field_sampler(
-        reopened, reopened.variation.rotation, "variation.rotation", "rotation"
-    )
-    read = np.degrees(rotation.sample(points)).reshape(32, 32) % 180.0
-    expected = comb_degrees(comb)
+    points = pixel_centres(WINDOW, MAP_SHAPE).reshape(-1, 2)
+    rotation = reopened.variation.rotation
+    sampler = field_sampler(reopened, rotation, "variation.rotation", "rotation")
+    read = np.degrees(sampler.sample(points)).reshape(MAP_SHAPE) % 180.0
+    expected = comb_degrees(scratch.maps[combed.variation.rotation.image])  # type: ignore[union-attr]
     diff = np.abs(read - expected)
     assert np.minimum(diff, 180 - diff).max() < 1e-3
     mask_field = reopened.regions[1].mask
     sampler = field_sampler(reopened, mask_field, "regions[1].mask", "mask")
-    np.testing.assert_allclose(sampler.sample(points).reshape(32, 32), mask, atol=1e-6)
+    np.testing.assert_allclose(sampler.sample(points).reshape(MAP_SHAPE), mask_before, atol=1e-6)
+    # the reopened spec renders as the edited one (same fields, same values)
+    for x, y in [(0.1, 0.3), (-0.4, 0.05), (0.7, -0.7)]:
+        here, there = local_design(masked, (x, y)), local_design(reopened, (x, y))
+        assert here is not None and there is not None
+        for a, b in zip(here.regions, there.regions, strict=True):
+            assert a.weight == pytest.approx(b.weight, abs=1e-6)
+            assert a.orientation[0] == pytest.approx(b.orientation[0], abs=1e-3)
+
+
+def test_a_stroke_refines_a_procedural_field() -> None:
+    spec = set_variation_field(design(), "rotation", {"vortex": {"center": [0, 0]}})
+    scratch = MapScratch()
+    combed = stroke_spec(spec, scratch, Brush("comb", 0.2, 1.0), [(-0.9, 0.9), (-0.7, 0.9)], 0)
+    frozen = local_design(combed, (0.7, -0.7))  # far from the stroke: still the vortex
+    assert frozen is not None
+    assert frozen.regions[0].orientation[0] % 180 == pytest.approx(135.0, abs=0.5)
+    frozen = local_design(combed, (-0.8, 0.9))  # under the stroke: along +x
+    assert frozen is not None
+    assert frozen.regions[0].orientation[0] % 180 == pytest.approx(0.0, abs=0.5)

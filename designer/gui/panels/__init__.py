@@ -32,6 +32,7 @@ from designer.gui.panels.presets import gui_presets
 from designer.gui.panels.preview import gui_preview
 from designer.gui.panels.regions import gui_regions
 from designer.gui.panels.spectrum_canvas import gui_spectrum_canvas
+from designer.gui.panels.variation import gui_variation
 
 if TYPE_CHECKING:
     from designer.gui.session import Session
@@ -51,6 +52,7 @@ __all__ = [
     "gui_preview",
     "gui_regions",
     "gui_spectrum_canvas",
+    "gui_variation",
 ]
 
 
@@ -85,6 +87,8 @@ PANELS: tuple[Panel, ...] = (
     Panel("Colormap", "ColormapSpace", gui_colormap),
     # Noise in time (spec animation): a tab behind the Kernel panel.
     Panel("Animation", "KernelSpace", gui_animation),
+    # Fields and brushes (issue 25): a left drag on the preview paints with its brush.
+    Panel("Variation", "KernelSpace", gui_variation),
     Panel("Presets", "PresetsSpace", gui_presets),
     # A/B compare (Hold as B): behind the presets until a design is held.
     Panel("Compare", "PresetsSpace", gui_compare),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from typing import Any
 
 from designer.gui.actions import open_material_panel
@@ -117,6 +118,12 @@ def gui_preview(session: Session) -> Edit | None:
             _label(draw, pos, "B (held, read-only)")
         elif mode == "split":
             splitting = _split_line(session, draw, pos, side)
+    painting = session.painting
+    brushing = painting.tool is not None and not tiled and mode == "a"
+    if brushing and painting.overlay:
+        _draw_overlay(session, pos, side)
+    if brushing:
+        edit = _paint(session, pos, side) or edit
     if imgui.is_item_hovered() and not tiled and not splitting:
         io = imgui.get_io()
         u = (io.mouse_pos.x - pos.x) / side
@@ -124,7 +131,7 @@ def gui_preview(session: Session) -> Edit | None:
         window = state.shown_window
         if io.mouse_wheel:
             state.preview_window = zoom_window(window, 1.15**io.mouse_wheel, (u, v))
-        if imgui.is_mouse_dragging(imgui.MouseButton_.left):
+        if imgui.is_mouse_dragging(imgui.MouseButton_.left) and not brushing:
             x0, y0, x1, y1 = window
             dx = -io.mouse_delta.x / side * (x1 - x0)
             dy = io.mouse_delta.y / side * (y1 - y0)
@@ -175,3 +182,107 @@ def _split_line(session: Session, draw: Any, pos: Any, side: float) -> bool:
     _label(draw, imgui.ImVec2(pos.x + side - 60, pos.y), "B")
     session.probes.preview_split_x = x
     return compare.dragging_split
+
+
+OVERLAY_CELLS = 16
+"""Arrows (and tint cells) per side of the preview's field overlay."""
+
+
+def _noise_point(
+    session: Session, pos: Any, side: float, x: float, y: float
+) -> tuple[float, float]:
+    x0, y0, x1, y1 = session.state.shown_window
+    u = (x - pos.x) / side
+    v = 1.0 - (y - pos.y) / side
+    return x0 + u * (x1 - x0), y0 + v * (y1 - y0)
+
+
+def _paint(session: Session, pos: Any, side: float) -> Edit | None:
+    """A left drag on the preview paints one stroke with the Variation panel's brush; the
+    stroke is applied (one undo step) when the button is released."""
+    from imgui_bundle import imgui
+
+    from designer.gui.variation import stroke_spec
+    from designer.gui.widgets import try_edit, u32
+
+    painting = session.painting
+    io = imgui.get_io()
+    if imgui.is_item_hovered() and imgui.is_mouse_clicked(imgui.MouseButton_.left):
+        painting.stroke = []
+    if painting.stroke or (
+        imgui.is_item_hovered() and imgui.is_mouse_down(imgui.MouseButton_.left)
+    ):
+        if imgui.is_mouse_down(imgui.MouseButton_.left):
+            point = _noise_point(session, pos, side, io.mouse_pos.x, io.mouse_pos.y)
+            if not painting.stroke or painting.stroke[-1] != point:
+                painting.stroke.append(point)
+    x0, y0, x1, y1 = session.state.shown_window
+    draw = imgui.get_window_draw_list()
+    if len(painting.stroke) > 1:
+        screen = [
+            imgui.ImVec2(pos.x + (x - x0) / (x1 - x0) * side, pos.y + (y1 - y) / (y1 - y0) * side)
+            for x, y in painting.stroke
+        ]
+        for a, b in itertools.pairwise(screen):
+            draw.add_line(a, b, u32(1, 0.85, 0.2, 0.9), 2.0)
+    if imgui.is_item_hovered():
+        r = painting.radius / (x1 - x0) * side
+        draw.add_circle(io.mouse_pos, r, u32(1, 1, 1, 0.7), 32, 1.0)
+    if painting.stroke and not imgui.is_mouse_down(imgui.MouseButton_.left):
+        points, painting.stroke = painting.stroke, []
+        state = session.state
+        region = min(max(state.selection or 0, 0), len(state.spec.regions) - 1)
+        try:
+            brush = painting.brush()
+        except ValueError as error:
+            session.notify(f"refused: {error}", "refused")
+            return None
+        return try_edit(
+            session,
+            lambda: stroke_spec(state.spec, painting.scratch, brush, points, region),
+            f"{painting.tool} stroke",
+        )
+    return None
+
+
+def _draw_overlay(session: Session, pos: Any, side: float) -> None:
+    """Arrows along the rotation field and a tint where the selected region's mask is low."""
+    import math
+
+    from imgui_bundle import imgui
+
+    from designer.gui.variation import overlay_samples
+    from designer.gui.widgets import u32
+    from designer.spec import SpecError
+
+    state = session.state
+    region = min(max(state.selection or 0, 0), len(state.spec.regions) - 1)
+    try:
+        overlay = overlay_samples(state.spec, state.shown_window, region, OVERLAY_CELLS)
+    except SpecError:
+        return  # the preview's own error line says what is wrong
+    draw = imgui.get_window_draw_list()
+    cell = side / OVERLAY_CELLS
+    if overlay.mask is not None:
+        for row in range(OVERLAY_CELLS):
+            for col in range(OVERLAY_CELLS):
+                shade = 1.0 - float(overlay.mask[row, col])
+                if shade > 0.01:
+                    draw.add_rect_filled(
+                        imgui.ImVec2(pos.x + col * cell, pos.y + row * cell),
+                        imgui.ImVec2(pos.x + (col + 1) * cell, pos.y + (row + 1) * cell),
+                        u32(0.9, 0.2, 0.6, 0.45 * shade),
+                    )
+    if overlay.angles is not None:
+        half = 0.4 * cell
+        for row in range(OVERLAY_CELLS):
+            for col in range(OVERLAY_CELLS):
+                angle = float(overlay.angles[row, col])
+                cx = pos.x + (col + 0.5) * cell
+                cy = pos.y + (row + 0.5) * cell
+                dx, dy = half * math.cos(angle), -half * math.sin(angle)
+                colour = u32(0.2, 0.9, 1.0, 0.9)
+                draw.add_line(
+                    imgui.ImVec2(cx - dx, cy - dy), imgui.ImVec2(cx + dx, cy + dy), colour, 1.5
+                )
+                draw.add_circle_filled(imgui.ImVec2(cx + dx, cy + dy), 2.0, colour)
