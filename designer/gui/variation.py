@@ -15,7 +15,9 @@ needed.
 
 from __future__ import annotations
 
+import atexit
 import os
+import shutil
 import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -182,7 +184,8 @@ class MapScratch:
     Attributes
     ----------
     folder : Path or None
-        The scratch folder (made at the first stroke, in the system's temporary folder).
+        The scratch folder (made at the first stroke, in the system's temporary folder;
+        removed when the app exits: Save keeps the maps the design uses).
     maps : dict of str to ndarray
         Scratch path to the map as the brush paints it (comb: doubled-angle vectors, shape
         (H, W, 2); mask and scale: shape (H, W)).
@@ -223,6 +226,7 @@ class MapScratch:
         """
         if self.folder is None:
             self.folder = Path(tempfile.mkdtemp(prefix="gabor-maps-"))
+            atexit.register(shutil.rmtree, self.folder, ignore_errors=True)
         self.strokes += 1
         path = os.fspath(self.folder / f"stroke{self.strokes:04d}-{role}.exr")
         write_map(path, field_values(role, values))

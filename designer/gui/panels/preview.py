@@ -271,7 +271,7 @@ def _draw_overlay(session: Session, pos: Any, side: float) -> None:
                     draw.add_rect_filled(
                         imgui.ImVec2(pos.x + col * cell, pos.y + row * cell),
                         imgui.ImVec2(pos.x + (col + 1) * cell, pos.y + (row + 1) * cell),
-                        u32(0.9, 0.2, 0.6, 0.45 * shade),
+                        u32(0.2, 1.0, 0.35, 0.55 * shade),
                     )
     if overlay.angles is not None:
         half = 0.4 * cell

@@ -166,8 +166,9 @@ def gui_variation(session: Session) -> Edit | None:
     show_field_errors(state, "regions[")
     imgui.separator()
     imgui.text("Brush (left drag on the preview)")
-    for label, tool in _TOOLS:
-        imgui.same_line()
+    for index, (label, tool) in enumerate(_TOOLS):
+        if index:
+            imgui.same_line()
         if imgui.radio_button(label, painting.tool == tool):
             painting.tool = tool
             painting.stroke.clear()
