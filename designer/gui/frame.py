@@ -26,6 +26,7 @@ from designer.gui.jobs import (
 )
 from designer.gui.preview import PreviewRequest, aliases, rgba8, spectrum_rgba
 from designer.gui.session import HEAT_GRID, HEAT_GRID_DRAG, Session, Window
+from designer.gui.variation import local_probe
 from designer.gui.view import DesignView, pixel_spacing
 from designer.gui.worker import LatestWorker
 from designer.spec import NoiseSpec
@@ -336,7 +337,10 @@ def update_heat(session: Session) -> None:
         return
     # A coarse grid while dragging (the job is ~grid^2): the heat map keeps up, CPU is spared.
     grid = HEAT_GRID_DRAG if busy else HEAT_GRID
-    _ask_heat(session, session.a.view, state.spec, session.workers.heat, grid, busy)
+    # Over the preview, a varying design's canvas shows the local expected spectrum there.
+    probe = local_probe(state.spec, session.painting.hover, None, None)
+    shown = probe.spec if probe is not None else state.spec
+    _ask_heat(session, session.a.view, shown, session.workers.heat, grid, busy)
 
 
 def _show_heat(session: Session, view: DesignView, spec: NoiseSpec, result: Any) -> None:
@@ -399,13 +403,29 @@ def update_view(session: Session, view: DesignView, spec: NoiseSpec) -> None:
     still = not dragging and session.a.scheduler.is_final
     is_a = view is session.a.view
     decades = state.flags.log_floor_decades
+    # Over the preview, a varying design is measured in a window around the cursor, against
+    # the local design there (its theory and fidelity follow from the job's spec).
+    probe = None
+    if is_a and view.spec is not None and view.image is not None:
+        shape = (int(view.image.shape[0]), int(view.image.shape[1]))
+        probe = local_probe(view.spec, session.painting.hover, shape, view.window)
+    probe_key = None if probe is None else (probe.spec, probe.rows, probe.cols, view.serial)
+    if is_a and probe_key != session.painting.measured_at:
+        session.painting.measured_at = probe_key
+        view.measure_pending = True
     if view.measure_pending and (session.a.measure_throttle.go(dragging) if is_a else still):
         view.measure_pending = False
         image, window = view.image, view.window
         if image is not None and view.spec is not None and window is not None:
+            spacing = pixel_spacing(image, window) if min(image.shape) else (1.0, 1.0)
+            measured_spec = view.spec
+            if probe is not None:
+                (r0, r1), (c0, c1) = probe.rows, probe.cols
+                image, measured_spec = image[r0:r1, c0:c1].copy(), probe.spec
             if min(image.shape) >= FFT_SEGMENT:
-                spacing = pixel_spacing(image, window)
-                measure_worker.submit(MeasureJob(view.spec, image, spacing, view.filter, decades))
+                measure_worker.submit(
+                    MeasureJob(measured_spec, image, spacing, view.filter, decades)
+                )
     result = measure_worker.take()
     changed = False
     if result is not None and result.value is not None and (is_a or result.key.spec == spec):

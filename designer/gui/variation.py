@@ -33,11 +33,14 @@ from designer.spec import NoiseSpec, relocate_maps, replace, spec_to_dict
 __all__ = [
     "BRUSH_ROLES",
     "FIELD_CHOICES",
+    "LOCAL_WINDOW",
     "MAP_SHAPE",
+    "LocalProbe",
     "MapScratch",
     "Overlay",
     "Painting",
     "brush_field",
+    "local_probe",
     "overlay_samples",
     "procedural_field",
     "save_painted_maps",
@@ -462,6 +465,11 @@ class Painting:
         The maps painted so far.
     overlay : bool
         Draw the fields over the preview (arrows for rotation, a tint for the mask).
+    hover : (float, float) or None
+        The cursor over the preview this frame, noise units (None elsewhere): the spectrum
+        canvas and the FFT panel show the local design there (:func:`local_probe`).
+    measured_at : tuple or None
+        The probe the FFT panel's measurement was last asked for (point and window).
     """
 
     tool: str | None = None
@@ -473,6 +481,8 @@ class Painting:
     stroke: list[tuple[float, float]] = field(default_factory=list)
     scratch: MapScratch = field(default_factory=MapScratch)
     overlay: bool = True
+    hover: tuple[float, float] | None = None
+    measured_at: tuple[Any, ...] | None = None
 
     def brush(self) -> Brush:
         """The current brush.
@@ -549,3 +559,79 @@ def overlay_samples(
         sampler = field_sampler(spec, found, f"regions[{region}].mask", "mask")
         mask = sampler.sample(flat).reshape(count, count)
     return Overlay(points, angles, mask)
+
+
+LOCAL_WINDOW = 128
+"""Side, in preview pixels, of the window around the cursor the FFT panel measures."""
+
+
+@dataclass(frozen=True)
+class LocalProbe:
+    """The design frozen under the cursor, and the preview pixels around it.
+
+    Attributes
+    ----------
+    spec : NoiseSpec
+        :func:`designer.fields.local_design` at the cursor (no variation).
+    point : (float, float)
+        The cursor, noise units.
+    rows, cols : (int, int)
+        The window of the preview image to measure, ``[start, stop)`` (None-free; empty when
+        the image is smaller than a Welch segment).
+    """
+
+    spec: NoiseSpec
+    point: tuple[float, float]
+    rows: tuple[int, int]
+    cols: tuple[int, int]
+
+
+def local_probe(
+    spec: NoiseSpec,
+    point: tuple[float, float] | None,
+    image_shape: tuple[int, int] | None,
+    window: tuple[float, float, float, float] | None,
+    side: int = LOCAL_WINDOW,
+) -> LocalProbe | None:
+    """The local design at the cursor and the preview window around it.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    point : (float, float) or None
+        The cursor over the preview, noise units; None when it is elsewhere.
+    image_shape : (int, int) or None
+        ``(H, W)`` of the preview image (None: no image yet; the window is then empty).
+    window : (x0, y0, x1, y1) or None
+        The noise window the image shows.
+    side : int
+        Pixels per side of the measured window (clamped into the image).
+
+    Returns
+    -------
+    LocalProbe or None
+        None without variation, without a cursor point, where every mask is 0, or when a
+        field's map cannot be read (the preview's error line says so).
+    """
+    from designer.fields import local_design
+    from designer.spec import SpecError
+
+    if point is None or not spec.has_variation:
+        return None
+    try:
+        frozen = local_design(spec, point)
+    except SpecError:
+        return None
+    if frozen is None:
+        return None
+    rows = cols = (0, 0)
+    if image_shape is not None and window is not None:
+        height, width = image_shape
+        x0, y0, x1, y1 = window
+        col = (point[0] - x0) / (x1 - x0) * width
+        row = (y1 - point[1]) / (y1 - y0) * height
+        side_r, side_c = min(side, height), min(side, width)
+        r0 = int(min(max(round(row - side_r / 2), 0), height - side_r))
+        c0 = int(min(max(round(col - side_c / 2), 0), width - side_c))
+        rows, cols = (r0, r0 + side_r), (c0, c0 + side_c)
+    return LocalProbe(frozen, (float(point[0]), float(point[1])), rows, cols)

@@ -100,6 +100,41 @@ def main(argv: list[str]) -> int:
         check(turned is not None and abs((turned - 30.0 - 45.0 + 90) % 180 - 90) < 1.0, f"{turned}")
         screenshot(ctx, "e2e-brush-comb.png")
 
+    def t_local(ctx: Any) -> None:
+        from designer.fields import local_design
+
+        ctx.mouse_move_to_pos(to_screen(0.5, 0.5))
+        ctx.yield_(5)
+        hover = session.painting.hover
+        check(hover is not None, "no cursor point over the preview")
+        if hover is None:
+            return
+        frozen = local_design(session.state.spec, hover)
+        view = session.a.view
+        fidelity = None
+        for _ in range(900):  # the local theory takes ~1 s of quadrature on a worker
+            ctx.mouse_move_to_pos(to_screen(0.5, 0.5))
+            measured = view.measured
+            if measured is not None and measured[0] == frozen and view.fidelity is not None:
+                expected = view.expected
+                if expected is not None and expected[0] == frozen:
+                    fidelity = view.fidelity
+                    break
+            ctx.yield_()
+        heat_key = view.heat_key
+        check(heat_key is not None and heat_key[1] == frozen, "the canvas is not the local design")
+        check(fidelity is not None, "no local measured spectrum and fidelity")
+        notes["local_point"] = list(hover)
+        notes["local_orientation"] = frozen.regions[0].orientation if frozen else None
+        notes["local_fidelity"] = fidelity
+        notes["whole_preview_note"] = "measured window 128^2 px around the cursor"
+        ctx.capture_reset()
+        ctx.capture_set_filename(str(out_dir / "e2e-brush-local.png"))
+        check(bool(ctx.capture_screenshot(0)), "screenshot failed")
+        ctx.mouse_move_to_pos(imgui.ImVec2(20, 900))  # away: the whole design again
+        ctx.yield_(5)
+        check(session.painting.hover is None, "hover kept after leaving the preview")
+
     def t_mask(ctx: Any) -> None:
         ctx.item_click("//Variation/Mask")
         ctx.yield_(2)
@@ -157,6 +192,7 @@ def main(argv: list[str]) -> int:
 
     tests: list[tuple[str, TestFunc]] = [
         ("comb", t_comb),
+        ("local", t_local),
         ("mask", t_mask),
         ("undo", t_undo),
         ("save_reopen", t_save_reopen),

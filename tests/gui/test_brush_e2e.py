@@ -17,7 +17,7 @@ from test_app_e2e import ROOT, _check, _env, _run
 pytestmark = [pytest.mark.gl]
 
 DRIVER = Path(__file__).with_name("e2e_brush.py")
-SCENARIOS = ("comb", "mask", "undo", "save_reopen")
+SCENARIOS = ("comb", "local", "mask", "undo", "save_reopen")
 
 
 @pytest.fixture(scope="module")
@@ -58,6 +58,8 @@ def test_brush_interaction(results: dict[str, Any], name: str) -> None:
     _check(results, name)
 
 
-@pytest.mark.parametrize("name", ["e2e-brush-comb.png", "e2e-brush-mask-overlay.png"])
+@pytest.mark.parametrize(
+    "name", ["e2e-brush-comb.png", "e2e-brush-local.png", "e2e-brush-mask-overlay.png"]
+)
 def test_overlay_screenshots_written(results: dict[str, Any], name: str) -> None:
     assert (Path(results["dir"]) / name).stat().st_size > 10_000

@@ -7,6 +7,7 @@ import time
 from designer.gui.jobs import FFT_SEGMENT
 from designer.gui.output import fft_verdict
 from designer.gui.session import Session
+from designer.gui.variation import LOCAL_WINDOW
 
 
 def gui_fft(session: Session) -> None:
@@ -41,6 +42,12 @@ def gui_fft(session: Session) -> None:
         verdict = fft_verdict(session.state.spec, session.a.view.fidelity, FIDELITY_THRESHOLD)
         _verdict(verdict.tone, verdict.text)
     imgui.text_disabled(f"{FFT_SEGMENT}^2 Welch segments, log scale, {rate:.1f} updates/s (2 s)")
+    hover = session.painting.hover
+    if session.painting.measured_at is not None and hover is not None:
+        imgui.text_disabled(
+            f"local: {LOCAL_WINDOW}^2 pixels around ({hover[0]:.3g}, {hover[1]:.3g}) "
+            "against the design frozen there"
+        )
     if session.a.view.measured is not None and session.a.view.measured[2] is not None:
         imgui.text_disabled("anti-aliased preview: theory with the same pixel filter")
     # Show |f| up to 1.4 x the largest region frequency (or the Nyquist limit if lower).

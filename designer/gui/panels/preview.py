@@ -124,6 +124,9 @@ def gui_preview(session: Session) -> Edit | None:
         _draw_overlay(session, pos, side)
     if brushing:
         edit = _paint(session, pos, side) or edit
+    hovered = imgui.is_item_hovered() and not tiled and mode == "a"
+    mouse = imgui.get_io().mouse_pos
+    painting.hover = _noise_point(session, pos, side, mouse.x, mouse.y) if hovered else None
     if imgui.is_item_hovered() and not tiled and not splitting:
         io = imgui.get_io()
         u = (io.mouse_pos.x - pos.x) / side
