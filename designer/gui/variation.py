@@ -397,7 +397,9 @@ def save_painted_maps(
 ) -> NoiseSpec:
     """Write the painted maps the spec uses beside ``spec_path``; the spec that reads them.
 
-    Each field reading a scratch map is written to ``<stem>_maps/<name>.exr`` (``rotation``,
+    Maps saved with the spec before (in ``<old stem>_maps/`` beside its file) are copied to
+    ``<stem>_maps/`` when the spec goes elsewhere (Save As), so the copy owns its maps. Each
+    field reading a scratch map is written to ``<stem>_maps/<name>.exr`` (``rotation``,
     ``frequency_scale``, ``mask<j>``; float32 EXR, atomically) and referenced by that relative
     path; the spec's other relative maps are rewritten for the new folder
     (:func:`designer.spec.relocate_maps`). Save it with :func:`designer.spec.save_spec`.
@@ -417,10 +419,11 @@ def save_painted_maps(
     Raises
     ------
     OSError
-        When a map cannot be written.
+        When a map cannot be written, or a map to copy is missing (naming it and its field).
     """
     target = os.path.abspath(spec_path)
     stem = Path(target).stem
+    spec = _copy_own_maps(spec, target)
     painted: list[tuple[str, int, str]] = []
     if spec.variation is not None:
         for role in ("rotation", "frequency_scale"):
@@ -635,3 +638,39 @@ def local_probe(
         c0 = int(min(max(round(col - side_c / 2), 0), width - side_c))
         rows, cols = (r0, r0 + side_r), (c0, c0 + side_c)
     return LocalProbe(frozen, (float(point[0]), float(point[1])), rows, cols)
+
+
+def _copy_own_maps(spec: NoiseSpec, target: str) -> NoiseSpec:
+    """``spec`` with the maps of its own ``<stem>_maps/`` folder copied for ``target``."""
+    if spec.source is None or not spec.uses_images:
+        return spec
+    source = Path(os.path.abspath(spec.source))
+    own = source.parent / f"{source.stem}_maps"
+    new_folder = Path(target).parent / f"{Path(target).stem}_maps"
+    if own == new_folder:
+        return spec
+    from designer.atomic import commit, staged
+
+    moved = relocate_maps(spec, target).located(target)
+    out = moved
+    for where, found in spec.fields:
+        image = found.image
+        if image is None or Path(image).is_absolute():
+            continue
+        resolved = Path(os.path.abspath(source.parent / image))
+        if resolved.parent != own:
+            continue
+        if not resolved.is_file():
+            raise OSError(f"{where}.image: cannot copy {resolved}: no such file")
+        destination = new_folder / resolved.name
+        new_folder.mkdir(parents=True, exist_ok=True)
+        with staged(destination) as temp:
+            shutil.copyfile(resolved, temp)
+            commit(temp, destination)
+        data = found.model_dump(mode="json")
+        data["image"] = f"{new_folder.name}/{resolved.name}"
+        if where.startswith("variation."):
+            out = set_variation_field(out, where.removeprefix("variation."), data)
+        else:  # regions[j].mask
+            out = set_region_mask(out, int(where.split("[")[1].split("]")[0]), data)
+    return out.located(target)

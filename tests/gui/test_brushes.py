@@ -22,6 +22,7 @@ from designer.gui.variation import (
     FIELD_CHOICES,
     MAP_SHAPE,
     MapScratch,
+    local_probe,
     procedural_field,
     save_painted_maps,
     set_region_mask,
@@ -222,3 +223,39 @@ def test_a_stroke_refines_a_procedural_field() -> None:
     frozen = local_design(combed, (-0.8, 0.9))  # under the stroke: along +x
     assert frozen is not None
     assert frozen.regions[0].orientation[0] % 180 == pytest.approx(0.0, abs=0.5)
+
+
+def test_save_as_copies_the_maps_and_names_a_missing_one(tmp_path: Path) -> None:
+    scratch = MapScratch()
+    combed = stroke_spec(design(), scratch, Brush("comb", 0.4, 0.8), [(-0.6, -0.6), (0.6, 0.6)], 0)
+    first = tmp_path / "first.json"
+    save_spec(save_painted_maps(combed, first, scratch), first)
+    reopened = load_spec(first)
+    elsewhere = tmp_path / "copies" / "second.json"
+    elsewhere.parent.mkdir()
+    saved = save_painted_maps(reopened, elsewhere, MapScratch())
+    save_spec(saved, elsewhere)
+    again = load_spec(elsewhere)
+    assert again.variation is not None and again.variation.rotation is not None
+    assert again.variation.rotation.image == "second_maps/rotation.exr"
+    copied = tmp_path / "copies" / "second_maps" / "rotation.exr"
+    assert copied.read_bytes() == (tmp_path / "first_maps" / "rotation.exr").read_bytes()
+    assert check_maps(again) == 1
+    (tmp_path / "first_maps" / "rotation.exr").unlink()
+    with pytest.raises(OSError, match=r"variation\.rotation\.image: .*first_maps/rotation\.exr"):
+        save_painted_maps(reopened, tmp_path / "third.json", MapScratch())
+
+
+def test_local_probe_window_and_design() -> None:
+    spec = set_variation_field(design(), "rotation", {"vortex": {"center": [0, 0]}})
+    probe = local_probe(spec, (0.5, 0.5), (256, 256), WINDOW)
+    assert probe is not None
+    assert probe.spec.variation is None
+    assert probe.spec.regions[0].orientation[0] == pytest.approx(45.0)
+    assert probe.rows == (0, 128) and probe.cols == (128, 256)  # clamped into the image
+    centre = local_probe(spec, (0.0, 0.0), (256, 256), WINDOW)
+    assert centre is not None and centre.rows == (64, 192) and centre.cols == (64, 192)
+    assert local_probe(design(), (0.0, 0.0), (256, 256), WINDOW) is None  # no variation
+    assert local_probe(spec, None, (256, 256), WINDOW) is None
+    masked = set_region_mask(set_region_mask(design(), 0, {"constant": 0}), 1, {"constant": 0})
+    assert local_probe(masked, (0.0, 0.0), (256, 256), WINDOW) is None  # nothing drawn there
