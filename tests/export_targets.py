@@ -129,6 +129,46 @@ def make_spec(name: str) -> NoiseSpec:
     return parse_spec(data)
 
 
+ANIMATIONS: dict[str, tuple[str, dict[str, Any]]] = {
+    "2d-free": ("2d", {"phase_speed": 1.5}),
+    "2d-loop": ("2d", {"phase_speed": 2.0, "loop": 1.5}),
+    "periodic-loop-drift": ("periodic-2d", {"phase_speed": 0.75, "drift": [0.4, -0.1], "loop": 3.0}),
+    "solid-drift": ("solid", {"phase_speed": 1.0, "drift": [0.1, 0.2]}),
+    "surface-loop": ("surface", {"phase_speed": 1.0, "loop": 2.0}),
+    "phasor-free": ("phasor-2d-sine", {"phase_speed": 0.5, "drift": [0.05, 0.02]}),
+}
+"""Animated test designs (spec version 4): a test spec of :data:`SPECS` and its ``animation``:
+a free phase, a loop, a drifting loop on a periodic view, a drifting solid, a looping surface,
+a drifting phasor."""
+
+TIMES = (0.0, 0.37, 1234.5)
+"""The frames every target's time forms are checked at, seconds."""
+
+DRIFT_TIMES = (0.0, 0.37, 37.25)
+"""The frames of a drift that does not loop: the shift ``drift t`` is rounded to float32 in
+the shaders (as the glsl target's, tests/gpu/test_gpu_export_animation.py), so it stays within
+1e-3 only while ``drift t / cell side`` is a few thousand cells at most (docs/export.md)."""
+
+
+def frames_of(spec: NoiseSpec) -> tuple[float, ...]:
+    """The frames to check an animated spec at: :data:`TIMES`, or :data:`DRIFT_TIMES` for a
+    drift that does not loop."""
+    animation = spec.animation
+    assert animation is not None
+    if animation.loop is None and tuple(animation.drift) != (0.0, 0.0):
+        return DRIFT_TIMES
+    return TIMES
+
+
+def make_animated_spec(name: str) -> NoiseSpec:
+    """The animated test spec ``name`` of :data:`ANIMATIONS` (version 4)."""
+    base, animation = ANIMATIONS[name]
+    data: dict[str, Any] = {"format": "gabor-noise-spec", "version": 4, "name": f"anim-{name}"}
+    data.update(SPECS[base])
+    data["animation"] = animation
+    return parse_spec(data)
+
+
 def grid_points(spec: NoiseSpec, far: bool = False, grid: int = GRID) -> NDArray[np.float64]:
     """A jittered grid x grid of points over the spec's window (or a window of its size at
     :data:`FAR_ORIGIN`), shape (grid^2, 2 or 3); 3D points get z around ``view.z``."""
@@ -178,23 +218,39 @@ def check_against_evaluate(
     by_cell: NDArray[np.float32] | None = None,
     by_point: NDArray[np.float32] | None = None,
     colour: NDArray[np.float32] | None = None,
+    time: float | None = None,
 ) -> dict[str, float]:
     """Assert the cell form within 1e-3 of evaluate at every point; the point form (at the
     float32 positions it saw) within 1e-3 at 99.5 % of them and within two truncation steps
     everywhere (the glsl target's rule, tests/gpu/test_gpu_export.py); the colour (sRGB-encoded)
     within one 8-bit level at 99.9 % of points (hard colormap steps excepted). Returns the
-    errors."""
-    expected = designer.evaluate(spec, points, normals)
+    errors. With ``time`` (an animated spec's frame, seconds) against
+    ``evaluate(..., time=time)``; a drifting frame's cell form moves its fraction by
+    ``drift t / side`` in float32, so it is held to the point form's rule (as the glsl
+    target's, tests/gpu/test_gpu_export_animation.py)."""
+    expected = designer.evaluate(spec, points, normals, time=time)
+    drifting = (
+        time is not None
+        and time != 0.0
+        and spec.animation is not None
+        and tuple(spec.animation.drift) != (0.0, 0.0)
+    )
+    edge_step = spec.kernel.truncation / noise_params(spec).sigma
     figures: dict[str, float] = {}
     assert 0.3 < float(np.std(expected)) < 1.7, "not a real noise"
     if by_cell is not None:
-        cell_error = float(np.max(np.abs(by_cell - expected)))
+        cell_errors = np.abs(by_cell - expected)
+        cell_error = float(np.max(cell_errors))
         figures["cell"] = cell_error
-        assert cell_error <= TOLERANCE, f"{label}: cell form off by {cell_error:.2e}"
+        if drifting:
+            assert float(np.mean(cell_errors <= TOLERANCE)) >= 0.995, f"{label}: cell {figures}"
+            if not spec.output.phasor:
+                assert cell_error <= 2 * edge_step + TOLERANCE, f"{label}: cell {figures}"
+        else:
+            assert cell_error <= TOLERANCE, f"{label}: cell form off by {cell_error:.2e}"
     if by_point is not None:
         seen = points.astype(np.float32).astype(np.float64)
-        error = np.abs(by_point - designer.evaluate(spec, seen, normals))
-        edge_step = spec.kernel.truncation / noise_params(spec).sigma
+        error = np.abs(by_point - designer.evaluate(spec, seen, normals, time=time))
         figures["point_median"] = float(np.median(error))
         figures["point_max"] = float(error.max())
         assert float(np.mean(error <= TOLERANCE)) >= 0.995, f"{label}: point form {figures}"
@@ -222,13 +278,18 @@ def require_tool(name: str) -> str:
 
 
 __all__ = [
+    "ANIMATIONS",
+    "DRIFT_TIMES",
     "FAR_ORIGIN",
     "GRID",
     "SPECS",
+    "TIMES",
     "TOLERANCE",
     "check_against_evaluate",
+    "frames_of",
     "ci_requested",
     "grid_points",
+    "make_animated_spec",
     "make_spec",
     "random_normals",
     "require_tool",

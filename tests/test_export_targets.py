@@ -21,10 +21,13 @@ from typing import Any
 import numpy as np
 import pytest
 from export_targets import (
+    ANIMATIONS,
     FAR_ORIGIN,
     SPECS,
     check_against_evaluate,
+    frames_of,
     grid_points,
+    make_animated_spec,
     make_spec,
     random_normals,
     require_tool,
@@ -94,15 +97,21 @@ def run_wgsl(
     points: NDArray[np.float64],
     normals: NDArray[np.float64] | None,
     plane: bool = False,
+    time: float | None = None,
 ) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]:
     """(cell form, point form, colour of the cell form) computed by the exported WGSL; with
-    ``plane``, ``gn_noise_plane(cell.xy, frac.xy)`` in place of the cell form."""
+    ``plane``, ``gn_noise_plane(cell.xy, frac.xy)`` in place of the cell form; with ``time``
+    (an animated spec), the time forms ``gn_*_t(..., t)`` at that frame."""
     import wgpu
 
     cell_args, point_args = _WGSL_CALLS[spec.dimension]
     harness = _WGSL_HARNESS
     if plane:
         harness = harness.replace("gn_noise_cell(CELL_ARGS)", "gn_noise_plane(cell.xy, frac.xy)")
+    if time is not None:
+        frame = f"{float(np.float32(time))!r}"
+        for name in ("gn_noise_cell", "gn_noise", "gn_noise_colormap_cell", "gn_noise_plane"):
+            harness = re.sub(rf"\b{name}\(([^()]*)\)", rf"{name}_t(\1, {frame})", harness)
     source = designer.export_shader(spec, "wgsl") + harness.replace("CELL_ARGS", cell_args).replace(
         "POINT_ARGS", point_args
     )
@@ -170,6 +179,30 @@ def test_exported_wgsl_runs_on_wgpu_and_matches_evaluate(
         by_point=None if far else by_point,
         colour=colour,
     )
+
+
+@pytest.mark.parametrize("far", [False, True], ids=["near", "far"])
+@pytest.mark.parametrize("name", list(ANIMATIONS))
+def test_exported_wgsl_time_forms_match_evaluate_at_time(
+    wgpu_device: object, name: str, far: bool
+) -> None:
+    """``gn_noise_t(p, t)`` and the other time forms of an animated spec against
+    ``evaluate(..., time=t)`` at a few frames (0 is the still noise)."""
+    spec = make_animated_spec(name)
+    points = grid_points(spec, far)
+    normals = random_normals(spec, len(points))
+    for time in frames_of(spec):
+        by_cell, by_point, colour = run_wgsl(wgpu_device, spec, points, normals, time=time)
+        check_against_evaluate(
+            spec,
+            points,
+            normals,
+            f"wgsl {name} {'far' if far else 'near'} t={time}",
+            by_cell=by_cell,
+            by_point=None if far else by_point,
+            colour=colour,
+            time=time,
+        )
 
 
 @pytest.mark.parametrize("name", ["2d", "solid", "surface", "periodic-solid"])

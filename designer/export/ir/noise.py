@@ -30,10 +30,12 @@ in parentheses where it has):
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ...animation import SPEED_SALT
 from ...gpu.blocks import program_switches
 from ...params import CELLS_PER_RADIUS
 from ...prng import lcg_jump_constants
@@ -134,6 +136,13 @@ class _Noise:
         self.sum_type = "float" if self.profile is None else "vec2"
         self.module = Module()
         self.c: dict[str, Var] = {}
+        # animation (spec version 4): the phase term needs the four time numbers of
+        # designer.animation.time_uniform as parameters of the sums (timed_phase)
+        self.motion = params.motion
+        self.timed_phase = self.motion is not None and self.motion.phase_speed != 0.0
+        self.time_params: list[tuple[str, str]] = (
+            [(f"time_{name}", "float") for name in "xyzw"] if self.timed_phase else []
+        )
 
     def zero(self) -> Expr:
         """0 of the sums' type."""
@@ -204,12 +213,43 @@ class _Noise:
                 c[f"inv_pcell_{name}"] = m.constant(
                     f"GN_INV_PERIODIC_CELL_SIZE_{name.upper()}", "float", inverse[axis], "k / P"
                 )
+        if self.motion is not None:
+            self.animation_constants()
         if self.params.dims == 3:
             c["depth_cell"] = m.constant(
                 "GN_VIEW_DEPTH_CELL", "int", int(_number(v["u_view_depth_cell"])), "cell of view.z"
             )
             c["depth_frac"] = m.constant(
                 "GN_VIEW_DEPTH_FRAC", "float", _number(v["u_view_depth_frac"]), "fraction of view.z"
+            )
+
+    def animation_constants(self) -> None:
+        """The constants of an animated spec (shaders/export/animation.glsl's uniforms)."""
+        m, v, c = self.module, self.values, self.c
+        c["speed_salt"] = m.constant("GN_SPEED_SALT", "uint", SPEED_SALT, "speed draw salt")
+        c["phase_speed"] = m.constant(
+            "GN_PHASE_SPEED", "float", _number(v["u_phase_speed"]), "v, cycles per second"
+        )
+        drift = _vector(v["u_drift"])
+        for axis, name in enumerate("xy"):
+            c[f"drift_{name}"] = m.constant(
+                f"GN_DRIFT_{name.upper()}", "float", drift[axis], "noise units per second"
+            )
+        c["loop"] = m.constant("GN_LOOP", "float", _number(v["u_loop"]), "loop T, seconds")
+        c["loop_cycles"] = m.constant(
+            "GN_LOOP_CYCLES", "float", _number(v["u_loop_cycles"]), "float32(v T)"
+        )
+        sides = (
+            _vector(v["u_periodic_cell_size"])
+            if self.periodic
+            else (_number(v["u_cell_size"]),) * 2
+        )
+        for axis, name in enumerate("xy"):
+            c[f"drift_side_{name}"] = m.constant(
+                f"GN_DRIFT_CELL_SIDE_{name.upper()}",
+                "float",
+                sides[axis],
+                "cell side along the axis, noise units",
             )
 
     def tables(self) -> None:
@@ -309,6 +349,78 @@ class _Noise:
             ) as f:
                 cx, cy, cz = f.params
                 f.ret(pcg(seed2(cx, cy) + cast("uint", cz)))
+
+    def time_phase(self) -> None:
+        """``_gn_time_phase``: nu_i t mod 1 of an impulse (lib/animation.glsl)."""
+        if not self.timed_phase:
+            return
+        m, c = self.module, self.c
+        assert self.motion is not None
+        with m.function(
+            "_gn_time_phase",
+            "float",
+            [("state", "uint"), *self.time_params],
+            doc="nu_i t mod 1 (cycles) of the impulse of base state `state` "
+            "(lib/animation.glsl; time = designer.animation.time_uniform)",
+        ) as f:
+            state, tx, ty, tz, tw = f.params
+            draw = f.let("draw", m.lookup("_gn_pcg")(state ^ c["speed_salt"]))
+            if self.motion.loop is not None:
+                signed = f.let(
+                    "signed_speed", 2.0 * m.lookup("_gn_unit_float")(draw) - 1.0, precise=True
+                )
+                cycles = f.let(
+                    "cycles", builtin("floor", tx * signed + 0.5), precise=True
+                )
+                turns = f.let("turns", cycles * ty, precise=True)
+                f.ret(turns - builtin("floor", turns))
+            else:
+                mantissa = f.let("mantissa", draw >> 8)
+                high = f.let("high", cast("float", mantissa >> 16) * tx, precise=True)
+                middle = f.let(
+                    "middle", cast("float", (mantissa >> 8) & 255) * ty, precise=True
+                )
+                low = f.let("low", cast("float", mantissa & 255) * tz, precise=True)
+                total = f.let(
+                    "total",
+                    (high - builtin("floor", high))
+                    + (middle - builtin("floor", middle))
+                    + (low - builtin("floor", low)),
+                    precise=True,
+                )
+                f.assign(total, total - tw)
+                f.ret(total - builtin("floor", total))
+
+    def time_values(self, f: FunctionBuilder, t: Expr) -> list[Expr]:
+        """The four time numbers of the frame ``t`` (export/animation.glsl's
+        ``_gn_export_set_time``, float32), as locals of ``f``; empty when the phase is still."""
+        if not self.timed_phase:
+            return []
+        c = self.c
+        assert self.motion is not None
+        if self.motion.loop is not None:
+            turns = f.let("turns", t / c["loop"])
+            zero = literal(0.0, "float")
+            return [c["loop_cycles"], turns - builtin("floor", turns), zero, zero]
+        s = f.let("cycles", c["phase_speed"] * t)
+        values: list[Expr] = []
+        for name, scale in (("x", 1.0 / 128.0), ("y", 1.0 / 32768.0), ("z", 1.0 / 8388608.0)):
+            scaled = f.let(f"scaled_{name}", s * scale)
+            values.append(scaled - builtin("floor", scaled))
+        values.append(s - builtin("floor", s))
+        return values
+
+    def still_time(self) -> list[Expr]:
+        """The time numbers of frame 0 (the still noise: the phase term is 0 exactly)."""
+        return [literal(0.0, "float") for _ in self.time_params]
+
+    def elapsed(self, f: FunctionBuilder, t: Expr) -> Expr:
+        """The time the drift moves by: ``t``, or with a drifting loop ``t mod T``."""
+        assert self.motion is not None
+        if self.motion.loop is not None and self.motion.drift != (0.0, 0.0):
+            loop = self.c["loop"]
+            return f.let("elapsed", t - loop * builtin("floor", t / loop))
+        return t
 
     def draw_float(self, f: FunctionBuilder, state: Var) -> Expr:
         """Advance ``state`` one LCG step (an assignment) and read that draw as a float."""
@@ -456,9 +568,24 @@ class _Noise:
                 else:
                     f.ret(builtin("min", c["r"], cast("int", builtin("ceil", frac + reach)) - 1))
 
-    def impulse_term(self, f: FunctionBuilder, weight: Expr, d2: Expr, phase: Expr) -> Expr:
-        """One impulse's term ``w exp(-q d2) cos(2 pi phase)``: the one place where a
-        per-impulse term (animation's ``2 pi nu_i t``) joins the phase."""
+    def impulse_term(
+        self,
+        f: FunctionBuilder,
+        weight: Expr,
+        d2: Expr,
+        phase: Expr,
+        state: Expr,
+        time: Sequence[Expr],
+    ) -> Expr:
+        """One impulse's term ``w exp(-q d2) cos(2 pi (phase + nu_i t))``: the one place where
+        a per-impulse term joins the phase (animation's ``nu_i t`` of the impulse of base
+        state ``state``, from the sum's time parameters ``time``; none for a still phase)."""
+        if self.timed_phase:
+            phase = f.let(
+                "timed_phase",
+                phase + self.module.lookup("_gn_time_phase")(state, *time),
+                precise=True,
+            )
         return weight * self.module.lookup("_gn_kernel")(d2, phase)
 
     # ---- 2D (lib/gabor.glsl)
@@ -468,11 +595,12 @@ class _Noise:
         with m.function(
             "_gn_gabor2d_cell_sum",
             self.sum_type,
-            [("seed", "uint"), ("fx", "float"), ("fy", "float")],
+            [("seed", "uint"), ("fx", "float"), ("fy", "float"), *self.time_params],
             doc="un-normalised sum over one cell's impulses; (fx, fy) the point "
             "relative to the cell's origin, cell units",
         ) as f:
-            seed, fx, fy = f.params
+            seed, fx, fy = f.params[:3]
+            time = f.params[3:]
             state = f.let("state", seed)
             total = f.let("total", self.zero())
             count = f.let("count", m.lookup("_gn_poisson_count")(self.draw_float(f, state)))
@@ -498,18 +626,27 @@ class _Noise:
                         "wave_y", magnitude * m.lookup("_gn_region_sin")(region, u_theta)
                     )
                     f.assign(
-                        total, total + self.impulse_term(f, weight, d2, wave_x * dx + wave_y * dy)
+                        total,
+                        total
+                        + self.impulse_term(f, weight, d2, wave_x * dx + wave_y * dy, state, time),
                     )
                 self.jump(f, state, 6)
             f.ret(total)
         with m.function(
             "_gn_gabor2d_cell",
             self.sum_type,
-            [("cell_x", "int"), ("cell_y", "int"), ("frac_x", "float"), ("frac_y", "float")],
+            [
+                ("cell_x", "int"),
+                ("cell_y", "int"),
+                ("frac_x", "float"),
+                ("frac_y", "float"),
+                *self.time_params,
+            ],
             doc="n at the point cell + frac (cell units, frac in [0, 1)): the near "
             "cells' impulses, whole cells beyond the radius culled",
         ) as f:
-            cx, cy, frac_x, frac_y = f.params
+            cx, cy, frac_x, frac_y = f.params[:4]
+            time = f.params[4:]
             total = f.let("total", self.zero())
             with f.for_("oy", -c["r"], c["r"], inclusive=True) as oy:
                 gap_y = f.let("gap_y", m.lookup("_gn_axis_gap")(frac_y, oy))
@@ -520,7 +657,8 @@ class _Noise:
                 with f.for_("ox", low, high, inclusive=True) as ox:
                     fx = f.let("fx", frac_x - cast("float", ox), precise=True)
                     cell_seed = m.lookup("_gn_cell_seed2")(cx + ox, cy + oy)
-                    f.assign(total, total + m.lookup("_gn_gabor2d_cell_sum")(cell_seed, fx, fy))
+                    term = m.lookup("_gn_gabor2d_cell_sum")(cell_seed, fx, fy, *time)
+                    f.assign(total, total + term)
             f.ret(total * c["inv_sigma"])
 
     # ---- 3D: solid (lib/gabor.glsl) and surface (lib/surface.glsl)
@@ -531,6 +669,7 @@ class _Noise:
         params = [("seed", "uint"), ("fx", "float"), ("fy", "float"), ("fz", "float")]
         if surface:
             params += [("nx", "float"), ("ny", "float"), ("nz", "float")]
+        params += self.time_params
         with m.function(
             "_gn_gabor3d_cell_sum",
             self.sum_type,
@@ -543,6 +682,7 @@ class _Noise:
             ),
         ) as f:
             seed, fx, fy, fz = f.params[:4]
+            time = f.params[len(f.params) - len(self.time_params) :]
             state = f.let("state", seed)
             total = f.let("total", self.zero())
             count = f.let("count", m.lookup("_gn_poisson_count")(self.draw_float(f, state)))
@@ -576,9 +716,9 @@ class _Noise:
                     )
                     wave_z = f.let("wave_z", magnitude * sin_phi)
                     if surface:
-                        self.project(f, (wave_x, wave_y, wave_z), f.params[4:])
+                        self.project(f, (wave_x, wave_y, wave_z), f.params[4:7])
                     phase = wave_x * dx + wave_y * dy + wave_z * dz
-                    f.assign(total, total + self.impulse_term(f, weight, d2, phase))
+                    f.assign(total, total + self.impulse_term(f, weight, d2, phase, state, time))
                 self.jump(f, state, 8)
             f.ret(total)
         params = [
@@ -591,6 +731,7 @@ class _Noise:
         ]
         if surface:
             params += [("nx", "float"), ("ny", "float"), ("nz", "float")]
+        params += self.time_params
         with m.function(
             "_gn_gabor3d_cell",
             self.sum_type,
@@ -598,7 +739,8 @@ class _Noise:
             doc="n at the point cell + frac (cell units, frac in [0, 1))",
         ) as f:
             cx, cy, cz, frac_x, frac_y, frac_z = f.params[:6]
-            normal = f.params[6:]
+            normal = f.params[6:9] if surface else ()
+            time = f.params[len(f.params) - len(self.time_params) :]
             total = f.let("total", self.zero())
             with f.for_("oz", -c["r"], c["r"], inclusive=True) as oz:
                 gap_z = f.let("gap_z", m.lookup("_gn_axis_gap")(frac_z, oz))
@@ -615,7 +757,9 @@ class _Noise:
                     with f.for_("ox", low, high, inclusive=True) as ox:
                         fx = f.let("fx", frac_x - cast("float", ox), precise=True)
                         cell_seed = m.lookup("_gn_cell_seed3")(cx + ox, cy + oy, cz + oz)
-                        term = m.lookup("_gn_gabor3d_cell_sum")(cell_seed, fx, fy, fz, *normal)
+                        term = m.lookup("_gn_gabor3d_cell_sum")(
+                            cell_seed, fx, fy, fz, *normal, *time
+                        )
                         f.assign(total, total + term)
             f.ret(total * c["inv_sigma"])
 
@@ -782,7 +926,9 @@ class _Noise:
         ) as f:
             cell, frac = f.params[:2]
             cells = [self.wrapped(f, cell[i], i) for i in range(dims)]
-            total = core(*cells, *(frac[i] for i in range(dims)), *normal_args(f))
+            total = core(
+                *cells, *(frac[i] for i in range(dims)), *normal_args(f), *self.still_time()
+            )
             if self.profile is not None:
                 total = m.lookup("_gn_phasor_value")(total)
             f.ret(total)
@@ -849,10 +995,151 @@ class _Noise:
                     )
                 )
 
+    def drift_cell(
+        self, f: FunctionBuilder, cell: Expr, frac: Expr, t: Expr
+    ) -> tuple[list[Expr], list[Expr]]:
+        """(cells, fracs) of x and y moved by ``-drift t`` in cell units
+        (export/animated.glsl's ``_gn_export_drift``); unchanged without a drift."""
+        c = self.c
+        assert self.motion is not None
+        cells: list[Expr] = [cell[0], cell[1]]
+        fracs: list[Expr] = [frac[0], frac[1]]
+        if self.motion.drift == (0.0, 0.0):
+            return cells, fracs
+        elapsed = self.elapsed(f, t)
+        for axis, name in enumerate("xy"):
+            moved = f.let(
+                f"moved_{name}", fracs[axis] - c[f"drift_{name}"] * elapsed / c[f"drift_side_{name}"]
+            )
+            whole = f.let(f"whole_{name}", builtin("floor", moved))
+            moved_frac = f.let(f"moved_frac_{name}", moved - whole)
+            with f.if_(moved_frac >= 1.0):  # a tiny negative rounds to 1.0
+                f.assign(whole, whole + 1.0)
+                f.assign(moved_frac, 0.0)
+            cells[axis] = f.let(f"moved_cell_{name}", cells[axis] + cast("int", whole))
+            fracs[axis] = moved_frac
+        return cells, fracs
+
+    def timed_public(self) -> None:
+        """The time forms of an animated spec: the still forms with a last argument ``t``
+        (seconds), unique names ``gn_*_t`` (overloads where the language has them)."""
+        if self.motion is None:
+            return
+        m, c = self.module, self.c
+        dims = self.params.dims
+        surface = self.params.surface
+        vector, ivector = ("vec2", "ivec2") if dims == 2 else ("vec3", "ivec3")
+        normal_param = [("surface_normal", "vec3")] if surface else []
+        time_param = [("t", "float")]
+        core = m.lookup("_gn_gabor2d_cell" if dims == 2 else "_gn_gabor3d_cell")
+        display, colormap = m.lookup("gn_display_unit"), m.lookup("gn_colormap")
+
+        def evaluate(
+            f: FunctionBuilder, cells: Sequence[Expr], fracs: Sequence[Expr], t: Expr
+        ) -> Expr:
+            wrapped = [self.wrapped(f, cells[i], i) for i in range(dims)]
+            normal: list[Expr] = []
+            if surface:
+                n = f.params[-2]
+                length = f.let(
+                    "normal_length", builtin("sqrt", n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
+                )
+                normal = [n[i] / length for i in range(3)]
+            total: Expr = core(*wrapped, *fracs, *normal, *self.time_values(f, t))
+            if self.profile is not None:
+                total = m.lookup("_gn_phasor_value")(total)
+            return total
+
+        with m.function(
+            "gn_noise_cell_t",
+            "float",
+            [("cell", ivector), ("frac", vector), *normal_param, *time_param],
+            overload="gn_noise",
+            public=True,
+            doc="n at (cell + frac) * cell side and time t (seconds): exact at any distance",
+        ) as f:
+            cell, frac = f.params[:2]
+            t = f.params[-1]
+            cells, fracs = self.drift_cell(f, cell, frac, t)
+            if dims == 3:
+                cells.append(cell[2])
+                fracs.append(frac[2])
+            f.ret(evaluate(f, cells, fracs, t))
+        cell_form = m.lookup("gn_noise_cell_t")
+        with m.function(
+            "gn_noise_t",
+            "float",
+            [("p", vector), *normal_param, *time_param],
+            overload="gn_noise",
+            public=True,
+            doc="n at p (noise units) and time t (seconds): the point moved by -drift t",
+        ) as f:
+            p = f.params[0]
+            t = f.params[-1]
+            coordinates: list[Expr] = [p[i] for i in range(dims)]
+            if self.motion.drift != (0.0, 0.0):
+                elapsed = self.elapsed(f, t)
+                for axis, name in enumerate("xy"):
+                    coordinates[axis] = f.let(
+                        f"moved_{name}", coordinates[axis] - c[f"drift_{name}"] * elapsed
+                    )
+            pieces = [self.split(f, coordinates[i], i) for i in range(dims)]
+            f.ret(evaluate(f, [cell for cell, _ in pieces], [frac for _, frac in pieces], t))
+        point_form = m.lookup("gn_noise_t")
+        with m.function(
+            "gn_noise_colormap_cell_t",
+            "color",
+            [("cell", ivector), ("frac", vector), *normal_param, *time_param],
+            overload="gn_noise_colormap",
+            public=True,
+            doc="the spec's colour of n at time t (sRGB-encoded, [0, 1])",
+        ) as f:
+            f.ret(colormap(display(cell_form(*f.params))))
+        with m.function(
+            "gn_noise_colormap_t",
+            "color",
+            [("p", vector), *normal_param, *time_param],
+            overload="gn_noise_colormap",
+            public=True,
+            doc="the spec's colour of n at p and time t",
+        ) as f:
+            f.ret(colormap(display(point_form(*f.params))))
+        with m.function(
+            "gn_noise_plane_t",
+            "float",
+            [("cell", "ivec2"), ("frac", "vec2"), *time_param],
+            overload="gn_noise_plane",
+            public=True,
+            doc="n on the view plane" + (" z = view.z" if dims == 3 else "") + " at time t",
+        ) as f:
+            cell, frac, t = f.params
+            if dims == 2:
+                f.ret(cell_form(cell, frac, t))
+            else:
+                extra: list[Expr] = (
+                    [
+                        Construct(
+                            "vec3",
+                            (literal(0.0, "float"), literal(0.0, "float"), literal(1.0, "float")),
+                        )
+                    ]
+                    if surface
+                    else []
+                )
+                f.ret(
+                    cell_form(
+                        Construct("ivec3", (cell[0], cell[1], c["depth_cell"])),
+                        Construct("vec3", (frac[0], frac[1], c["depth_frac"])),
+                        *extra,
+                        t,
+                    )
+                )
+
     def build(self) -> Module:
         self.constants()
         self.tables()
         self.hash()
+        self.time_phase()
         self.sampling()
         self.kernel()
         if self.params.dims == 2:
@@ -862,6 +1149,7 @@ class _Noise:
         self.colormap()
         self.phasor()
         self.public()
+        self.timed_public()
         return self.module
 
 
