@@ -132,7 +132,10 @@ def make_spec(name: str) -> NoiseSpec:
 ANIMATIONS: dict[str, tuple[str, dict[str, Any]]] = {
     "2d-free": ("2d", {"phase_speed": 1.5}),
     "2d-loop": ("2d", {"phase_speed": 2.0, "loop": 1.5}),
-    "periodic-loop-drift": ("periodic-2d", {"phase_speed": 0.75, "drift": [0.4, -0.1], "loop": 3.0}),
+    "periodic-loop-drift": (
+        "periodic-2d",
+        {"phase_speed": 0.75, "drift": [0.4, -0.1], "loop": 3.0},
+    ),
     "solid-drift": ("solid", {"phase_speed": 1.0, "drift": [0.1, 0.2]}),
     "surface-loop": ("surface", {"phase_speed": 1.0, "loop": 2.0}),
     "phasor-free": ("phasor-2d-sine", {"phase_speed": 0.5, "drift": [0.05, 0.02]}),
@@ -286,8 +289,8 @@ __all__ = [
     "TIMES",
     "TOLERANCE",
     "check_against_evaluate",
-    "frames_of",
     "ci_requested",
+    "frames_of",
     "grid_points",
     "make_animated_spec",
     "make_spec",

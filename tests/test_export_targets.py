@@ -404,6 +404,106 @@ def test_exported_osl_renders_in_cycles_and_matches_evaluate(tmp_path: Path, nam
 # MaterialX: validated by the materialx package, its GLSL generated and compiled by glslang
 
 
+_OSL_TIMED_HARNESS = _OSL_HARNESS.replace(
+    "float FracZ = 0,", "float FracZ = 0,\n    float Time = 0,"
+)
+
+
+@pytest.mark.parametrize("name", ["2d-loop", "periodic-loop-drift", "solid-drift", "surface-loop"])
+def test_exported_osl_time_input_renders_in_cycles_and_matches_evaluate(
+    tmp_path: Path, name: str
+) -> None:
+    """The ``Time`` input of an animated spec's ``gabor_designer`` shader (Value at
+    Position = P) and ``gn_noise_cell_t`` 1e5 units out, rendered by Cycles at a few frames,
+    against ``evaluate(..., time=t)``."""
+    spec = make_animated_spec(name)
+    params = noise_params(spec)
+    exported = designer.export_shader(spec, "osl")
+    source = tmp_path / "exported.osl"
+    source.write_text(exported)
+    x0, y0, x1, y1 = spec.view.window
+    span = max(x1 - x0, y1 - y0)
+    view = {
+        "osl": str(source),
+        "center": [0.5 * (x0 + x1), 0.5 * (y0 + y1)],
+        "span": span,
+        "z": spec.view.z,
+        "tilt": 25.0 if spec.dimension == "surface" else 0.0,
+    }
+    sides = cell_sides(params)
+    far_cells, _ = split_points(spec, np.array([FAR_ORIGIN[: params.dims]]))
+    depth_cells, depth_fracs = (
+        split_axis(params, 2, np.array([FAR_ORIGIN[2]]))
+        if params.dims == 3
+        else (np.zeros(1, np.int64), np.zeros(1, np.float32))
+    )
+    call = _OSL_CALLS[spec.dimension].replace("gn_noise_cell(", "gn_noise_cell_t(")
+    harness = tmp_path / "harness.osl"
+    harness.write_text(
+        exported[: exported.index(SHADER_MARKER)]
+        + _OSL_TIMED_HARNESS.replace("CALL", call[:-1] + ", Time)")
+    )
+    harness_params = {
+        "CellX": int(far_cells[0, 0]),
+        "CellY": int(far_cells[0, 1]),
+        "CellZ": int(depth_cells[0]),
+        "InvSideX": 1.0 / sides[0],
+        "InvSideY": 1.0 / sides[1],
+        "FracZ": float(depth_fracs[0]),
+    }
+    far_view = {
+        "osl": str(harness),
+        "center": [1.0 + 0.5 * span, 1.0 + 0.5 * span],
+        "span": span,
+        "z": 0.0,
+        "emission": "out",
+    }
+    frames = frames_of(spec)
+    renders: list[dict[str, Any]] = []
+    for time in frames:
+        renders.append({**view, "emission": "value_position", "params": {"Time": time}})
+        renders.append({**view, "emission": "position_normal", "params": {"Time": time}})
+        renders.append({**far_view, "params": {**harness_params, "Mode": 0, "Time": time}})
+        renders.append({**far_view, "params": {**harness_params, "Mode": 1, "Time": time}})
+    images = render_osl(renders, tmp_path)
+    for index, time in enumerate(frames):
+        value_position, position_normal, far_value, far_cell = images[4 * index : 4 * index + 4]
+        xy = value_position[..., 1:].reshape(-1, 2).astype(np.float64)
+        z_nx_ny = position_normal.reshape(-1, 3).astype(np.float64)
+        points = xy if params.dims == 2 else np.column_stack([xy, z_nx_ny[:, 0]])
+        normals = None
+        if spec.dimension == "surface":
+            nx, ny = z_nx_ny[:, 1], z_nx_ny[:, 2]
+            normals = np.column_stack([nx, ny, np.sqrt(np.clip(1.0 - nx**2 - ny**2, 0.0, 1.0))])
+        check_against_evaluate(
+            spec,
+            points,
+            normals,
+            f"osl {name} near t={time}",
+            by_point=value_position[..., 0].ravel(),
+            time=time,
+        )
+        # far: the cell form at cell (far cell + floor(P / side)), frac read back
+        offsets = far_cell[..., :2].reshape(-1, 2).astype(np.int64)
+        fracs = far_value[..., 1:].reshape(-1, 2).astype(np.float64)
+        cells_xy = far_cells[0, :2] + offsets
+        far_points = (cells_xy + fracs) * np.asarray(sides[:2])
+        if params.dims == 3:
+            depth = (float(depth_cells[0]) + float(depth_fracs[0])) * params.axis_cell_size(2)
+            far_points = np.column_stack([far_points, np.full(len(far_points), depth)])
+        far_normals = None
+        if spec.dimension == "surface":
+            far_normals = np.tile([0.3, -0.5, 0.8], (len(far_points), 1))
+        check_against_evaluate(
+            spec,
+            far_points,
+            far_normals,
+            f"osl {name} far t={time}",
+            by_cell=far_value[..., 0].ravel(),
+            time=time,
+        )
+
+
 def _materialx_generate(document_path: Path, material: str) -> dict[str, str]:
     """Validate a document against MaterialX's standard libraries and generate the example
     material's shaders: GLSL (vertex, pixel) and OSL."""

@@ -369,18 +369,14 @@ class _Noise:
                 signed = f.let(
                     "signed_speed", 2.0 * m.lookup("_gn_unit_float")(draw) - 1.0, precise=True
                 )
-                cycles = f.let(
-                    "cycles", builtin("floor", tx * signed + 0.5), precise=True
-                )
+                cycles = f.let("cycles", builtin("floor", tx * signed + 0.5), precise=True)
                 turns = f.let("turns", cycles * ty, precise=True)
                 f.ret(turns - builtin("floor", turns))
             else:
-                mantissa = f.let("mantissa", draw >> 8)
-                high = f.let("high", cast("float", mantissa >> 16) * tx, precise=True)
-                middle = f.let(
-                    "middle", cast("float", (mantissa >> 8) & 255) * ty, precise=True
-                )
-                low = f.let("low", cast("float", mantissa & 255) * tz, precise=True)
+                # the 24 bits of U = draw >> 8 as bytes, by shifts only (OSL's uint is an int)
+                high = f.let("high", cast("float", draw >> 24) * tx, precise=True)
+                middle = f.let("middle", cast("float", (draw << 8) >> 24) * ty, precise=True)
+                low = f.let("low", cast("float", (draw << 16) >> 24) * tz, precise=True)
                 total = f.let(
                     "total",
                     (high - builtin("floor", high))
@@ -1009,7 +1005,8 @@ class _Noise:
         elapsed = self.elapsed(f, t)
         for axis, name in enumerate("xy"):
             moved = f.let(
-                f"moved_{name}", fracs[axis] - c[f"drift_{name}"] * elapsed / c[f"drift_side_{name}"]
+                f"moved_{name}",
+                fracs[axis] - c[f"drift_{name}"] * elapsed / c[f"drift_side_{name}"],
             )
             whole = f.let(f"whole_{name}", builtin("floor", moved))
             moved_frac = f.let(f"moved_frac_{name}", moved - whole)
