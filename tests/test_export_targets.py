@@ -539,12 +539,15 @@ def _materialx_generate(document_path: Path, material: str) -> dict[str, str]:
     return sources
 
 
-@pytest.mark.parametrize("name", ["2d", "solid", "surface", "periodic-2d"])
+@pytest.mark.parametrize(
+    "name", ["2d", "solid", "surface", "periodic-2d", "periodic-loop-drift", "surface-loop"]
+)
 def test_mtlx_document_validates_and_its_generated_glsl_and_essl_compile(
     tmp_path: Path, name: str
 ) -> None:
+    """(Animated specs too: their node's ``time`` input reaches ``gn_noise(p, time)``.)"""
     glslang = require_tool("glslangValidator")
-    spec = make_spec(name)
+    spec = make_animated_spec(name) if name in ANIMATIONS else make_spec(name)
     path = tmp_path / "noise.mtlx"
     write_shader(spec, path)
     node = node_name(spec)
@@ -625,6 +628,51 @@ def test_mtlx_genosl_function_renders_in_cycles_and_matches_evaluate(
         by_point=value[..., 0].ravel(),
         colour=srgb_encode(colour.reshape(-1, 3)),
     )
+
+
+@pytest.mark.parametrize("name", ["2d-free", "periodic-loop-drift", "surface-loop"])
+def test_mtlx_genosl_time_input_renders_in_cycles_and_matches_evaluate(
+    tmp_path: Path, name: str
+) -> None:
+    """The genosl implementation of an animated spec's node, called with its ``time`` input
+    at a few frames, against ``evaluate(..., time=t)``."""
+    spec = make_animated_spec(name)
+    companions = companion_files(spec, "mtlx")
+    node = node_name(spec)
+    function = "gn_mx_" + node.removeprefix("gabor_designer_")
+    x0, y0, x1, y1 = spec.view.window
+    frames = frames_of(spec)
+    renders: list[dict[str, Any]] = []
+    for index, time in enumerate(frames):
+        normal = ", N" if spec.dimension == "surface" else ""
+        call = f"{function}(Position, 1.0, {float(np.float32(time))!r}{normal}, value, rgb)"
+        source = tmp_path / f"harness{index}.osl"
+        source.write_text(companions[f"{node}.genosl.osl"] + _MX_OSL_HARNESS.replace("CALL", call))
+        renders.append(
+            {
+                "osl": str(source),
+                "center": [0.5 * (x0 + x1), 0.5 * (y0 + y1)],
+                "span": max(x1 - x0, y1 - y0),
+                "z": spec.view.z,
+                "emission": "named",
+                "socket": "Value",
+            }
+        )
+    for time, value in zip(frames, render_osl(renders, tmp_path), strict=True):
+        points = value[..., 1:].reshape(-1, 2).astype(np.float64)
+        if spec.dimension != "2d":
+            points = np.column_stack([points, np.full(len(points), np.float32(spec.view.z))])
+        normals = (
+            np.tile([0.0, 0.0, 1.0], (len(points), 1)) if spec.dimension == "surface" else None
+        )
+        check_against_evaluate(
+            spec,
+            points,
+            normals,
+            f"mtlx genosl {name} t={time}",
+            by_point=value[..., 0].ravel(),
+            time=time,
+        )
 
 
 # --------------------------------------------------------------------------------------------
