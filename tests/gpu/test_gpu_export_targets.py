@@ -15,9 +15,12 @@ import moderngl
 import numpy as np
 import pytest
 from export_targets import (
+    ANIMATIONS,
     SPECS,
     check_against_evaluate,
+    frames_of,
     grid_points,
+    make_animated_spec,
     make_spec,
     random_normals,
     require_tool,
@@ -148,8 +151,13 @@ def run_compute(
     return out[:, 0, 0], out[:, 0, 1], out[:, 1, :3]
 
 
-def _harness(template: str, spec_dimension: str, code: str) -> str:
+def _harness(template: str, spec_dimension: str, code: str, time: float | None = None) -> str:
+    """The harness calling the still forms, or with ``time`` the time forms at that frame
+    (the overloads ``gn_noise(..., t)``)."""
     cell_args, point_args = _CALLS[spec_dimension]
+    if time is not None:
+        frame = f", {float(np.float32(time))!r}"
+        cell_args, point_args = cell_args + frame, point_args + frame
     return (
         template.replace("CODE", code)
         .replace("CELL_ARGS", cell_args)
@@ -180,6 +188,37 @@ def test_exported_hlsl_runs_and_matches_evaluate(
         by_point=None if far else by_point,
         colour=colour,
     )
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("far", [False, True], ids=["near", "far"])
+@pytest.mark.parametrize("name", list(ANIMATIONS))
+def test_exported_hlsl_time_forms_match_evaluate_at_time(
+    gl_context: moderngl.Context, tmp_path: Path, name: str, far: bool
+) -> None:
+    """``gn_noise(p, t)``, ``gn_noise(cell, frac, t)`` and ``gn_noise_colormap(cell, frac, t)``
+    of an animated spec against ``evaluate(..., time=t)`` at a few frames."""
+    spec = make_animated_spec(name)
+    exported = designer.export_shader(spec, "hlsl")
+    points = grid_points(spec, far)
+    normals = random_normals(spec, len(points))
+    for time in frames_of(spec):
+        source = hlsl_to_glsl(
+            exported + _harness(_HLSL_HARNESS, spec.dimension, "", time), tmp_path
+        )
+        by_cell, by_point, colour = run_compute(
+            gl_context, source, points, normals, split_points(spec, points)
+        )
+        check_against_evaluate(
+            spec,
+            points,
+            normals,
+            f"hlsl {name} {'far' if far else 'near'} t={time}",
+            by_cell=by_cell,
+            by_point=None if far else by_point,
+            colour=colour,
+            time=time,
+        )
 
 
 @pytest.mark.gl
@@ -216,7 +255,7 @@ void main() {
     uint i = gl_GlobalInvocationID.x;
     float value;
     vec3 color;
-    FUNCTION(g_points[i].xyz, 0.5, 0.0NORMAL, value, color);  // position 2 p, scale 0.5
+    FUNCTION(g_points[i].xyz, 0.5, TIMENORMAL, value, color);  // position 2 p, scale 0.5
     g_out[2u * i] = vec4(0.0, value, 0.0, 0.0);
     g_out[2u * i + 1u] = vec4(color, 0.0);
 }
@@ -224,32 +263,47 @@ void main() {
 
 
 @pytest.mark.gl
-@pytest.mark.parametrize("name", ["2d", "solid", "surface", "periodic-2d"])
+@pytest.mark.parametrize(
+    "name",
+    ["2d", "solid", "surface", "periodic-2d", "2d-free", "periodic-loop-drift", "surface-loop"],
+)
 def test_mtlx_genglsl_function_runs_and_matches_evaluate(
     gl_context: moderngl.Context, name: str
 ) -> None:
     """The mtlx target's genglsl implementation called as MaterialX calls it
-    (position, scale, time[, normal], out value, out color), run on Mesa."""
-    spec = make_spec(name)
+    (position, scale, time[, normal], out value, out color), run on Mesa; an animated spec's
+    at a few frames of its ``time`` input."""
+    animated = name in ANIMATIONS
+    spec = make_animated_spec(name) if animated else make_spec(name)
     node = node_name(spec)
     code = companion_files(spec, "mtlx")[f"{node}.genglsl.glsl"]
-    source = (
-        _MTLX_HARNESS.replace("CODE", code)
-        .replace("FUNCTION", "gn_mx_" + node.removeprefix("gabor_designer_"))
-        .replace("NORMAL", ", g_normals[i].xyz" if spec.dimension == "surface" else "")
-    )
     points = grid_points(spec)
     if spec.dimension == "2d":
         points3 = np.column_stack([points, np.zeros(len(points))])
     else:
         points3 = points
     normals = random_normals(spec, len(points))
-    _, by_point, linear = run_compute(
-        gl_context, source, 2.0 * points3, normals, split_points(spec, points)
-    )  # float32 (2 p) * 0.5 is float32 p exactly: the scale input is used
-    encoded = np.where(
-        linear <= 0.0031308, 12.92 * linear, 1.055 * np.clip(linear, 0, None) ** (1 / 2.4) - 0.055
-    ).astype(np.float32)
-    check_against_evaluate(
-        spec, points, normals, f"mtlx genglsl {name}", by_point=by_point, colour=encoded
-    )
+    for time in frames_of(spec) if animated else (0.0,):
+        source = (
+            _MTLX_HARNESS.replace("CODE", code)
+            .replace("FUNCTION", "gn_mx_" + node.removeprefix("gabor_designer_"))
+            .replace("TIME", f"{float(np.float32(time))!r}")
+            .replace("NORMAL", ", g_normals[i].xyz" if spec.dimension == "surface" else "")
+        )
+        _, by_point, linear = run_compute(
+            gl_context, source, 2.0 * points3, normals, split_points(spec, points)
+        )  # float32 (2 p) * 0.5 is float32 p exactly: the scale input is used
+        encoded = np.where(
+            linear <= 0.0031308,
+            12.92 * linear,
+            1.055 * np.clip(linear, 0, None) ** (1 / 2.4) - 0.055,
+        ).astype(np.float32)
+        check_against_evaluate(
+            spec,
+            points,
+            normals,
+            f"mtlx genglsl {name}" + (f" t={time}" if animated else ""),
+            by_point=by_point,
+            colour=encoded,
+            time=time if animated else None,
+        )
