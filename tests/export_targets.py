@@ -150,7 +150,8 @@ TIMES = (0.0, 0.37, 1234.5)
 DRIFT_TIMES = (0.0, 0.37, 37.25)
 """The frames of a drift that does not loop: the shift ``drift t`` is rounded to float32 in
 the shaders (as the glsl target's, tests/gpu/test_gpu_export_animation.py), so it stays within
-1e-3 (at 99.5 % of points) only while ``drift t / cell side`` is a few hundred cells (docs/export.md)."""
+1e-3 (at 99.5 % of points) only while ``drift t / cell side`` is a few hundred cells
+(docs/export.md)."""
 
 
 def frames_of(spec: NoiseSpec) -> tuple[float, ...]:
