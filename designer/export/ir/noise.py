@@ -12,8 +12,8 @@ components), since OSL has no 2-vectors and no integer vectors, and nothing retu
 a parameter (WGSL has no ``out``).
 
 Where a later feature adds a per-impulse term (a phase speed ``nu_i`` for animation, a field
-read at ``x_i``), it is added once, in :func:`_impulse_term` (2D) or :func:`_kernel3_term`
-(3D), and every language gets it.
+read at ``x_i``), it is added once, in ``_Noise.impulse_term`` (2D and 3D), and every
+language gets it.
 
 Public functions (the user's API; ``name`` where a language has no overloads, overload name
 in parentheses where it has):
@@ -24,7 +24,12 @@ in parentheses where it has):
 - solid: the same with ``vec3`` / ``ivec3``;
 - surface: ``gn_noise(vec3 p, vec3 surface_normal)``, ``gn_noise_cell(ivec3, vec3, vec3)``,
   the colour forms likewise, ``gn_noise_plane``;
-- every dimension: ``gn_display_unit(float n)``, ``gn_colormap(float u) -> color``.
+- every dimension: ``gn_display_unit(float n)``, ``gn_colormap(float u) -> color``;
+- animated specs (spec version 4): each form above but the last two again with a last
+  argument ``float t`` (seconds), ``gn_noise_t`` ... ``gn_noise_plane_t`` (overload names
+  ``gn_noise`` ... ``gn_noise_plane``): the drift moves the point (or the cell form's fraction,
+  export/animated.glsl), the four time numbers of ``designer.animation.time_uniform`` are
+  computed from ``t`` and passed down to the cell sums, whose impulses add ``nu_i t``.
 """
 
 from __future__ import annotations
