@@ -21,10 +21,13 @@ from typing import Any
 import numpy as np
 import pytest
 from export_targets import (
+    ANIMATIONS,
     FAR_ORIGIN,
     SPECS,
     check_against_evaluate,
+    frames_of,
     grid_points,
+    make_animated_spec,
     make_spec,
     random_normals,
     require_tool,
@@ -94,15 +97,21 @@ def run_wgsl(
     points: NDArray[np.float64],
     normals: NDArray[np.float64] | None,
     plane: bool = False,
+    time: float | None = None,
 ) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]:
     """(cell form, point form, colour of the cell form) computed by the exported WGSL; with
-    ``plane``, ``gn_noise_plane(cell.xy, frac.xy)`` in place of the cell form."""
+    ``plane``, ``gn_noise_plane(cell.xy, frac.xy)`` in place of the cell form; with ``time``
+    (an animated spec), the time forms ``gn_*_t(..., t)`` at that frame."""
     import wgpu
 
     cell_args, point_args = _WGSL_CALLS[spec.dimension]
     harness = _WGSL_HARNESS
     if plane:
         harness = harness.replace("gn_noise_cell(CELL_ARGS)", "gn_noise_plane(cell.xy, frac.xy)")
+    if time is not None:
+        frame = f"{float(np.float32(time))!r}"
+        for name in ("gn_noise_cell", "gn_noise", "gn_noise_colormap_cell", "gn_noise_plane"):
+            harness = re.sub(rf"\b{name}\(([^()]*)\)", rf"{name}_t(\1, {frame})", harness)
     source = designer.export_shader(spec, "wgsl") + harness.replace("CELL_ARGS", cell_args).replace(
         "POINT_ARGS", point_args
     )
@@ -170,6 +179,30 @@ def test_exported_wgsl_runs_on_wgpu_and_matches_evaluate(
         by_point=None if far else by_point,
         colour=colour,
     )
+
+
+@pytest.mark.parametrize("far", [False, True], ids=["near", "far"])
+@pytest.mark.parametrize("name", list(ANIMATIONS))
+def test_exported_wgsl_time_forms_match_evaluate_at_time(
+    wgpu_device: object, name: str, far: bool
+) -> None:
+    """``gn_noise_t(p, t)`` and the other time forms of an animated spec against
+    ``evaluate(..., time=t)`` at a few frames (0 is the still noise)."""
+    spec = make_animated_spec(name)
+    points = grid_points(spec, far)
+    normals = random_normals(spec, len(points))
+    for time in frames_of(spec):
+        by_cell, by_point, colour = run_wgsl(wgpu_device, spec, points, normals, time=time)
+        check_against_evaluate(
+            spec,
+            points,
+            normals,
+            f"wgsl {name} {'far' if far else 'near'} t={time}",
+            by_cell=by_cell,
+            by_point=None if far else by_point,
+            colour=colour,
+            time=time,
+        )
 
 
 @pytest.mark.parametrize("name", ["2d", "solid", "surface", "periodic-solid"])
@@ -371,6 +404,106 @@ def test_exported_osl_renders_in_cycles_and_matches_evaluate(tmp_path: Path, nam
 # MaterialX: validated by the materialx package, its GLSL generated and compiled by glslang
 
 
+_OSL_TIMED_HARNESS = _OSL_HARNESS.replace(
+    "float FracZ = 0,", "float FracZ = 0,\n    float Time = 0,"
+)
+
+
+@pytest.mark.parametrize("name", ["2d-loop", "periodic-loop-drift", "solid-drift", "surface-loop"])
+def test_exported_osl_time_input_renders_in_cycles_and_matches_evaluate(
+    tmp_path: Path, name: str
+) -> None:
+    """The ``Time`` input of an animated spec's ``gabor_designer`` shader (Value at
+    Position = P) and ``gn_noise_cell_t`` 1e5 units out, rendered by Cycles at a few frames,
+    against ``evaluate(..., time=t)``."""
+    spec = make_animated_spec(name)
+    params = noise_params(spec)
+    exported = designer.export_shader(spec, "osl")
+    source = tmp_path / "exported.osl"
+    source.write_text(exported)
+    x0, y0, x1, y1 = spec.view.window
+    span = max(x1 - x0, y1 - y0)
+    view = {
+        "osl": str(source),
+        "center": [0.5 * (x0 + x1), 0.5 * (y0 + y1)],
+        "span": span,
+        "z": spec.view.z,
+        "tilt": 25.0 if spec.dimension == "surface" else 0.0,
+    }
+    sides = cell_sides(params)
+    far_cells, _ = split_points(spec, np.array([FAR_ORIGIN[: params.dims]]))
+    depth_cells, depth_fracs = (
+        split_axis(params, 2, np.array([FAR_ORIGIN[2]]))
+        if params.dims == 3
+        else (np.zeros(1, np.int64), np.zeros(1, np.float32))
+    )
+    call = _OSL_CALLS[spec.dimension].replace("gn_noise_cell(", "gn_noise_cell_t(")
+    harness = tmp_path / "harness.osl"
+    harness.write_text(
+        exported[: exported.index(SHADER_MARKER)]
+        + _OSL_TIMED_HARNESS.replace("CALL", call[:-1] + ", Time)")
+    )
+    harness_params = {
+        "CellX": int(far_cells[0, 0]),
+        "CellY": int(far_cells[0, 1]),
+        "CellZ": int(depth_cells[0]),
+        "InvSideX": 1.0 / sides[0],
+        "InvSideY": 1.0 / sides[1],
+        "FracZ": float(depth_fracs[0]),
+    }
+    far_view = {
+        "osl": str(harness),
+        "center": [1.0 + 0.5 * span, 1.0 + 0.5 * span],
+        "span": span,
+        "z": 0.0,
+        "emission": "out",
+    }
+    frames = frames_of(spec)
+    renders: list[dict[str, Any]] = []
+    for time in frames:
+        renders.append({**view, "emission": "value_position", "params": {"Time": time}})
+        renders.append({**view, "emission": "position_normal", "params": {"Time": time}})
+        renders.append({**far_view, "params": {**harness_params, "Mode": 0, "Time": time}})
+        renders.append({**far_view, "params": {**harness_params, "Mode": 1, "Time": time}})
+    images = render_osl(renders, tmp_path)
+    for index, time in enumerate(frames):
+        value_position, position_normal, far_value, far_cell = images[4 * index : 4 * index + 4]
+        xy = value_position[..., 1:].reshape(-1, 2).astype(np.float64)
+        z_nx_ny = position_normal.reshape(-1, 3).astype(np.float64)
+        points = xy if params.dims == 2 else np.column_stack([xy, z_nx_ny[:, 0]])
+        normals = None
+        if spec.dimension == "surface":
+            nx, ny = z_nx_ny[:, 1], z_nx_ny[:, 2]
+            normals = np.column_stack([nx, ny, np.sqrt(np.clip(1.0 - nx**2 - ny**2, 0.0, 1.0))])
+        check_against_evaluate(
+            spec,
+            points,
+            normals,
+            f"osl {name} near t={time}",
+            by_point=value_position[..., 0].ravel(),
+            time=time,
+        )
+        # far: the cell form at cell (far cell + floor(P / side)), frac read back
+        offsets = far_cell[..., :2].reshape(-1, 2).astype(np.int64)
+        fracs = far_value[..., 1:].reshape(-1, 2).astype(np.float64)
+        cells_xy = far_cells[0, :2] + offsets
+        far_points = (cells_xy + fracs) * np.asarray(sides[:2])
+        if params.dims == 3:
+            depth = (float(depth_cells[0]) + float(depth_fracs[0])) * params.axis_cell_size(2)
+            far_points = np.column_stack([far_points, np.full(len(far_points), depth)])
+        far_normals = None
+        if spec.dimension == "surface":
+            far_normals = np.tile([0.3, -0.5, 0.8], (len(far_points), 1))
+        check_against_evaluate(
+            spec,
+            far_points,
+            far_normals,
+            f"osl {name} far t={time}",
+            by_cell=far_value[..., 0].ravel(),
+            time=time,
+        )
+
+
 def _materialx_generate(document_path: Path, material: str) -> dict[str, str]:
     """Validate a document against MaterialX's standard libraries and generate the example
     material's shaders: GLSL (vertex, pixel) and OSL."""
@@ -406,12 +539,15 @@ def _materialx_generate(document_path: Path, material: str) -> dict[str, str]:
     return sources
 
 
-@pytest.mark.parametrize("name", ["2d", "solid", "surface", "periodic-2d"])
+@pytest.mark.parametrize(
+    "name", ["2d", "solid", "surface", "periodic-2d", "periodic-loop-drift", "surface-loop"]
+)
 def test_mtlx_document_validates_and_its_generated_glsl_and_essl_compile(
     tmp_path: Path, name: str
 ) -> None:
+    """(Animated specs too: their node's ``time`` input reaches ``gn_noise(p, time)``.)"""
     glslang = require_tool("glslangValidator")
-    spec = make_spec(name)
+    spec = make_animated_spec(name) if name in ANIMATIONS else make_spec(name)
     path = tmp_path / "noise.mtlx"
     write_shader(spec, path)
     node = node_name(spec)
@@ -492,6 +628,51 @@ def test_mtlx_genosl_function_renders_in_cycles_and_matches_evaluate(
         by_point=value[..., 0].ravel(),
         colour=srgb_encode(colour.reshape(-1, 3)),
     )
+
+
+@pytest.mark.parametrize("name", ["2d-free", "periodic-loop-drift", "surface-loop"])
+def test_mtlx_genosl_time_input_renders_in_cycles_and_matches_evaluate(
+    tmp_path: Path, name: str
+) -> None:
+    """The genosl implementation of an animated spec's node, called with its ``time`` input
+    at a few frames, against ``evaluate(..., time=t)``."""
+    spec = make_animated_spec(name)
+    companions = companion_files(spec, "mtlx")
+    node = node_name(spec)
+    function = "gn_mx_" + node.removeprefix("gabor_designer_")
+    x0, y0, x1, y1 = spec.view.window
+    frames = frames_of(spec)
+    renders: list[dict[str, Any]] = []
+    for index, time in enumerate(frames):
+        normal = ", N" if spec.dimension == "surface" else ""
+        call = f"{function}(Position, 1.0, {float(np.float32(time))!r}{normal}, value, rgb)"
+        source = tmp_path / f"harness{index}.osl"
+        source.write_text(companions[f"{node}.genosl.osl"] + _MX_OSL_HARNESS.replace("CALL", call))
+        renders.append(
+            {
+                "osl": str(source),
+                "center": [0.5 * (x0 + x1), 0.5 * (y0 + y1)],
+                "span": max(x1 - x0, y1 - y0),
+                "z": spec.view.z,
+                "emission": "named",
+                "socket": "Value",
+            }
+        )
+    for time, value in zip(frames, render_osl(renders, tmp_path), strict=True):
+        points = value[..., 1:].reshape(-1, 2).astype(np.float64)
+        if spec.dimension != "2d":
+            points = np.column_stack([points, np.full(len(points), np.float32(spec.view.z))])
+        normals = (
+            np.tile([0.0, 0.0, 1.0], (len(points), 1)) if spec.dimension == "surface" else None
+        )
+        check_against_evaluate(
+            spec,
+            points,
+            normals,
+            f"mtlx genosl {name} t={time}",
+            by_point=value[..., 0].ravel(),
+            time=time,
+        )
 
 
 # --------------------------------------------------------------------------------------------
