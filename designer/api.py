@@ -149,6 +149,7 @@ def evaluate(
     points: ArrayLike,
     normals: ArrayLike | None = None,
     channels: Sequence[str] | None = None,
+    gradient: bool = False,
 ) -> NDArray[np.float32]:
     """Evaluate unit-variance noise (or a phasor output) at arbitrary points (numpy reference).
 
@@ -162,11 +163,16 @@ def evaluate(
         Surface noise only: the surface normal at each point (default +z, the plane).
     channels : sequence of str, optional
         As for :func:`render`; default the value alone.
+    gradient : bool, optional
+        Also return the value's gradient, analytic (contract: Displacement); not together
+        with ``channels``. ``D`` is the noise's dimension (3 for solid and surface noise, also
+        when (N, 2) points are given); surface noise's gradient holds the normals fixed.
 
     Returns
     -------
-    values : ndarray of float32, shape (N,), or (N, C) when ``channels`` is given
-        The value: ``n``, or ``profile(arg Z)`` for ``spec.output.mode == "phasor"``.
+    values : ndarray of float32, shape (N,), (N, C) when ``channels`` is given, or (N, 1 + D)
+        The value: ``n``, or ``profile(arg Z)`` for ``spec.output.mode == "phasor"``; with
+        ``gradient``, its gradient per noise unit in columns 1 .. D.
     """
     names = None if channels is None else check_channels(channels)
     params = noise_params(spec)
@@ -177,4 +183,4 @@ def evaluate(
         array = np.column_stack([array, np.full(len(array), spec.view.z)])
     if normals is not None and not params.surface:
         raise ValueError("normals: only surface noise takes normals")
-    return evaluate_points(params, array, normals, names)
+    return evaluate_points(params, array, normals, names, gradient=gradient)

@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .fields import band_oscillation
 from .params import CELLS_PER_RADIUS, NoiseParams, PixelFilter, split_axis
-from .phasor import check_channels, needs_complex, output_channels
+from .phasor import check_channels, needs_complex, output_channels, profile_wave
 from .prng import cell_seed, lcg_jump, pcg, to_unit_float
 
 __all__ = [
@@ -310,6 +310,7 @@ def evaluate_points(
     points: ArrayLike,
     normals: ArrayLike | None = None,
     channels: Sequence[str] | None = None,
+    gradient: bool = False,
 ) -> NDArray[np.float32]:
     """Evaluate the normalised noise at arbitrary points.
 
@@ -323,13 +324,19 @@ def evaluate_points(
     channels : sequence of str, optional
         Names from :data:`designer.phasor.CHANNELS` (``"value"``, ``"phase"``,
         ``"intensity"``); default only the value.
+    gradient : bool, optional
+        Also return the value's gradient with respect to the point, analytic (each kernel's
+        derivative in closed form, ``docs/displacement.md``); not with ``channels``.
 
     Returns
     -------
-    values : ndarray of float32, shape (N,), or (N, C) when ``channels`` is given
+    values : ndarray of float32, shape (N,), (N, C) when ``channels`` is given, or (N, 1 + D)
         The value: ``n = N / sigma``, or ``profile(arg Z)`` for a phasor output
-        (``params.output_profile``); then the channels asked for.
+        (``params.output_profile``); then the channels asked for, or with ``gradient`` its
+        gradient, per noise unit (surface noise: with the normals held fixed).
     """
+    if gradient and channels is not None:
+        raise ValueError("gradient: only the value has a gradient; leave channels out")
     names = ("value",) if channels is None else check_channels(channels)
     profile = params.output_profile
     points = np.asarray(points, dtype=np.float64)
@@ -352,6 +359,8 @@ def evaluate_points(
     impulses = generate_impulses(params, unique_cells)
     total = np.zeros(len(points), dtype=np.float64)
     imag = np.zeros(len(points), dtype=np.float64) if needs_complex(profile, names) else None
+    slope = np.zeros((len(points), params.dims)) if gradient else None
+    slope_imag = np.zeros((len(points), params.dims)) if gradient and imag is not None else None
     max_count = int(impulses.cell_count.max(initial=0))
     for offset_index, offset in enumerate(offsets):
         cell_index = inverse[:, offset_index]
@@ -378,13 +387,76 @@ def evaluate_points(
                 frequency = project_to_tangent_plane(frequency, point_normals[live])
             phase = _TWO_PI * np.sum(frequency * delta64, axis=1)
             amplitude = impulses.weight[impulse] * envelope
-            total[live] += amplitude * np.cos(phase)
+            cosine, sine = np.cos(phase), np.sin(phase)
+            total[live] += amplitude * cosine
             if imag is not None:
-                imag[live] += amplitude * np.sin(phase)
+                imag[live] += amplitude * sine
+            if slope is not None:  # d/d delta of w exp(-a |d|^2) e^(2 pi i <f, d>)
+                radial = (-2.0 * params.envelope_rate) * delta64
+                wave = _TWO_PI * frequency
+                slope[live] += amplitude[:, None] * (
+                    radial * cosine[:, None] - wave * sine[:, None]
+                )
+                if slope_imag is not None:
+                    slope_imag[live] += amplitude[:, None] * (
+                        radial * sine[:, None] + wave * cosine[:, None]
+                    )
+    if slope is not None:
+        return _value_and_gradient(params, total, imag, slope, slope_imag)
     if channels is None and profile is None:
         return (total / params.sigma).astype(np.float32)
     out = output_channels(total, imag, params.sigma, profile, names)
     return out[:, 0] if channels is None else out
+
+
+def _cell_unit_rates(params: NoiseParams) -> NDArray[np.float64]:
+    """``d delta / d x`` per axis: kernel offsets (nominal cell units) per noise unit."""
+    rates = np.array([1.0 / params.axis_cell_size(axis) for axis in range(params.dims)])
+    scale = _offset_scale(params)
+    if scale is not None:
+        rates = rates * scale.astype(np.float64)
+    return rates
+
+
+def _value_and_gradient(
+    params: NoiseParams,
+    real: NDArray[np.float64],
+    imag: NDArray[np.float64] | None,
+    slope: NDArray[np.float64],
+    slope_imag: NDArray[np.float64] | None,
+) -> NDArray[np.float32]:
+    """The value and its gradient per noise unit, shape (N, 1 + D), from the sums.
+
+    ``slope`` (and ``slope_imag``) are the gradients of ``Re Z`` (``Im Z``) with respect to
+    the kernel offsets in nominal cell units. For a phasor output the profile's derivative is
+    taken through ``arg Z``: ``grad arg Z = (Re grad Im - Im grad Re) / |Z|^2`` (0 where
+    ``Z = 0``; the square profile's gradient is 0 away from its jumps).
+    """
+    rates = _cell_unit_rates(params)
+    profile = params.output_profile
+    out = np.empty((len(real), 1 + params.dims), dtype=np.float64)
+    if profile is None:
+        out[:, 0] = real / params.sigma
+        out[:, 1:] = slope * (rates / params.sigma)[None, :]
+        return out.astype(np.float32)
+    assert imag is not None and slope_imag is not None
+    modulus2 = real * real + imag * imag
+    safe = np.where(modulus2 > 0.0, modulus2, 1.0)[:, None]
+    live = (modulus2 > 0.0)[:, None]
+    out[:, 0] = profile_wave(real, imag, profile)
+    if profile == "square":
+        derivative = np.zeros_like(slope)
+    elif profile == "sine":  # sin(arg Z): cos(arg Z) grad arg Z
+        turn = (real[:, None] * slope_imag - imag[:, None] * slope) / safe
+        derivative = real[:, None] / np.sqrt(safe) * turn
+    elif profile == "sawtooth":  # arg Z / pi
+        derivative = (real[:, None] * slope_imag - imag[:, None] * slope) / safe / math.pi
+    else:  # triangle: atan2(Im, |Re|) 2 / pi
+        sign = np.where(real < 0.0, -1.0, 1.0)[:, None]
+        turn = (np.abs(real)[:, None] * slope_imag - imag[:, None] * sign * slope) / safe
+        derivative = turn * (2.0 / math.pi)
+    out[:, 1:] = np.where(live, derivative, 0.0) * rates[None, :]
+    return out.astype(np.float32)
 
 
 def _unit_normals(normals: ArrayLike | None, count: int) -> NDArray[np.float64]:
@@ -649,6 +721,7 @@ def evaluate_filtered(
     covariance: ArrayLike,
     normals: ArrayLike | None = None,
     max_reach: int | None = None,
+    gradient: bool = False,
 ) -> NDArray[np.float32]:
     """The noise at points, each convolved with its own Gaussian footprint (analytically).
 
@@ -675,13 +748,17 @@ def evaluate_filtered(
         (``shaders/lib/footprint.glsl``): ``K_i = clip(ceil(R sqrt(M_ii) - 0.1), R, K_max)``
         cells per axis, and the kernel cut at ``d^T M^-1 d < R_eff^2`` with
         ``R_eff = min(R, min_i K_i / sqrt(M_ii))``.
+    gradient : bool, optional
+        Also return the filtered value's gradient per noise unit (analytic, with the
+        footprint held fixed): ``d/dd`` of each kernel is
+        ``-(2 q M^-1 d cos(phi) + 2 pi M^-1 f sin(phi))`` times its amplitude.
 
     Returns
     -------
-    values : ndarray of float32, shape (N,)
-        ``n = N / sigma`` (the unfiltered sigma). The truncation test is computed in float64
-        here, so a kernel right at its edge may be cut differently from the shaders' float32
-        (a rare step of at most ``t / sigma`` times its amplitude).
+    values : ndarray of float32, shape (N,), or (N, 1 + D) with ``gradient``
+        ``n = N / sigma`` (the unfiltered sigma), then its gradient. The truncation test is
+        computed in float64 here, so a kernel right at its edge may be cut differently from
+        the shaders' float32 (a rare step of at most ``t / sigma`` times its amplitude).
     """
     points = np.asarray(points, dtype=np.float64)
     dims = params.dims
@@ -716,6 +793,7 @@ def evaluate_filtered(
     spans = [range(-int(k), int(k) + 1) for k in reach]
     offsets = np.array(list(itertools.product(*spans)), dtype=np.int64)
     total = np.zeros(len(points), dtype=np.float64)
+    slope = np.zeros((len(points), dims)) if gradient else None
     for offset in offsets:
         cells = point_cells + offset[None, :]
         unique_cells, inverse_index = unique_rows(cells)
@@ -743,5 +821,16 @@ def evaluate_filtered(
             amplitude = gain[live] * np.exp(-(math.pi**2) * lost / params.envelope_rate)
             phase = _TWO_PI * np.sum(filtered * delta64, axis=1)
             envelope = np.exp(-params.envelope_rate * quadratic)
-            total[live] += impulses.weight[impulse] * amplitude * envelope * np.cos(phase)
+            kernel = impulses.weight[impulse] * amplitude * envelope
+            total[live] += kernel * np.cos(phase)
+            if slope is not None:
+                radial = (-2.0 * params.envelope_rate) * np.einsum("nij,nj->ni", m_inv, delta64)
+                slope[live] += kernel[:, None] * (
+                    radial * np.cos(phase)[:, None] - _TWO_PI * filtered * np.sin(phase)[:, None]
+                )
+    if slope is not None:
+        out = np.empty((len(points), 1 + dims), dtype=np.float64)
+        out[:, 0] = total / params.sigma
+        out[:, 1:] = slope * (_cell_unit_rates(params) / params.sigma)[None, :]
+        return out.astype(np.float32)
     return (total / params.sigma).astype(np.float32)
