@@ -132,6 +132,20 @@ def test_gradient_under_variation() -> None:
     _assert_gradient_matches(out[:, 1:], numeric)
 
 
+@pytest.mark.parametrize("dimension", ["2d", "solid"])
+def test_gradient_of_animated_noise(dimension: str) -> None:
+    regions = ANISOTROPIC if dimension == "2d" else SOLID
+    still = make_spec(regions, dimension=dimension, truncation=1e-6, impulses=32, seed=8)
+    spec = replace(still, animation={"phase_speed": 1.5, "drift": [0.25, -0.5]})
+    dims = 2 if dimension == "2d" else 3
+    points = _points(300, dims)
+    out = designer.evaluate(spec, points, time=0.7, gradient=True)
+    assert not np.array_equal(out, designer.evaluate(spec, points, time=0.0, gradient=True))
+    np.testing.assert_array_equal(out[:, 0], designer.evaluate(spec, points, time=0.7))
+    numeric = _central_differences(lambda p: designer.evaluate(spec, p, time=0.7), points)
+    _assert_gradient_matches(out[:, 1:], numeric)
+
+
 @pytest.mark.parametrize(("regions", "dimension"), [(ANISOTROPIC, "2d"), (SOLID, "surface")])
 def test_gradient_of_the_filtered_noise(regions: Any, dimension: str) -> None:
     spec = make_spec(regions, dimension=dimension, truncation=1e-6, impulses=32, seed=7)
