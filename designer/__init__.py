@@ -39,7 +39,9 @@ __all__ = [
 ]
 
 
-def export_shader(spec: NoiseSpec, target: "str | ExportTarget" = "glsl") -> str:
+def export_shader(
+    spec: NoiseSpec, target: "str | ExportTarget" = "glsl", gradient: bool = False
+) -> str:
     """A design as a self-contained shader: ``"glsl"``, ``"shadertoy"`` or ``"webgl"``.
 
     See :func:`designer.export.export_shader` (imported on first use, so that ``import
@@ -51,6 +53,8 @@ def export_shader(spec: NoiseSpec, target: "str | ExportTarget" = "glsl") -> str
         The design.
     target : {"glsl", "shadertoy", "webgl"} or ExportTarget
         What to write (see :data:`designer.export.TARGETS`).
+    gradient : bool, optional
+        ``glsl`` only: also define ``gn_noise_gradient`` (the analytic gradient).
 
     Returns
     -------
@@ -59,4 +63,4 @@ def export_shader(spec: NoiseSpec, target: "str | ExportTarget" = "glsl") -> str
     """
     from .export import export_shader as export
 
-    return export(spec, target)
+    return export(spec, target, gradient)

@@ -59,6 +59,8 @@ target_for_path, default_filename
 PUBLIC_FUNCTIONS
     The GLSL functions an exported shader offers its user (``gn_*``); the library's own
     functions are ``_gn_*``.
+GRADIENT_FUNCTIONS
+    Those a gradient export adds (``gn_noise_gradient``).
 uniforms_to_constants
     The uniforms-to-constants rewrite of a GLSL text.
 """
@@ -88,6 +90,7 @@ if TYPE_CHECKING:
     from ..spec import NoiseSpec
 
 __all__ = [
+    "GRADIENT_FUNCTIONS",
     "PUBLIC_FUNCTIONS",
     "TARGETS",
     "TARGET_NAMES",
@@ -111,6 +114,11 @@ PUBLIC_FUNCTIONS: tuple[str, ...] = (
 ``lib/colormap_lookup.glsl``): the noise, its colour, the noise on the view plane, the
 colormap and the display mapping ``clamp(0.5 + n / 6, 0, 1)``. Every other function of an
 exported file is the library's (``_gn_*``, private; its names may change between versions)."""
+
+GRADIENT_FUNCTIONS: tuple[str, ...] = ("gn_noise_gradient",)
+"""The functions a ``glsl`` export with ``gradient=True`` offers besides
+:data:`PUBLIC_FUNCTIONS` (``export/gradient*.glsl``)."""
+
 
 
 @dataclass(frozen=True)
@@ -254,7 +262,9 @@ def default_filename(spec: NoiseSpec, target: str | ExportTarget) -> str:
     return file_stem(spec.name) + _target(target).suffix
 
 
-def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
+def export_shader(
+    spec: NoiseSpec, target: str | ExportTarget = "glsl", gradient: bool = False
+) -> str:
     """A design as a self-contained shader (contract: "Exported shaders", "More export targets").
 
     Parameters
@@ -271,6 +281,10 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
         :mod:`designer.export.ir`). A periodic spec (``view.periodic``) exports
         its periodic noise (periodic in x and y; the cell forms then take the cells of
         :func:`designer.params.split_periodic`, of side ``P / k``).
+    gradient : bool, optional
+        ``glsl`` only: also define ``gn_noise_gradient`` (same arguments as ``gn_noise``;
+        ``vec3`` (n, dn/dx, dn/dy) in 2D, ``vec4`` in 3D, per noise unit, analytic: contract
+        "Displacement"); the library then sums the value and its gradient together.
 
     Returns
     -------
@@ -305,6 +319,12 @@ def export_shader(spec: NoiseSpec, target: str | ExportTarget = "glsl") -> str:
             f"{path}: a {field.kind} field is not supported by exported shaders yet; "
             "allowed: constant fields"
         )
+    if gradient:
+        if chosen.name != "glsl":
+            raise ValueError(
+                f"gradient: the {chosen.name!r} target has no gradient function; allowed: 'glsl'"
+            )
+        return export_glsl(spec, noise_params(spec), gradient=True)
     return chosen.render(spec, noise_params(spec))
 
 

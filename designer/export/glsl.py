@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .header import header_context, spec_json
-from .program import NOISE_TEMPLATES, program
+from .program import GRADIENT_TEMPLATES, NOISE_TEMPLATES, program
 from .templates import render
 
 if TYPE_CHECKING:
@@ -83,7 +83,7 @@ def precision_context(spec: NoiseSpec, params: NoiseParams) -> dict[str, float]:
     return context
 
 
-def export_glsl(spec: NoiseSpec, params: NoiseParams) -> str:
+def export_glsl(spec: NoiseSpec, params: NoiseParams, gradient: bool = False) -> str:
     """The ``glsl`` target's text.
 
     Parameters
@@ -91,6 +91,8 @@ def export_glsl(spec: NoiseSpec, params: NoiseParams) -> str:
     spec : NoiseSpec
     params : NoiseParams
         ``noise_params(spec)``.
+    gradient : bool, optional
+        Compile the library with ``GN_GRADIENT``: ``gn_noise_gradient`` is defined too.
 
     Returns
     -------
@@ -106,5 +108,11 @@ def export_glsl(spec: NoiseSpec, params: NoiseParams) -> str:
         **precision_context(spec, params),
         animated=params.motion is not None,
         spec_json=spec_json(spec, indent=None),
-        program=program(spec, params, [NOISE_TEMPLATES[spec.dimension]]),
+        program=program(
+            spec,
+            params,
+            [NOISE_TEMPLATES[spec.dimension]]
+            + ([GRADIENT_TEMPLATES[spec.dimension]] if gradient else []),
+            switches={"GN_GRADIENT": None} if gradient else None,
+        ),
     )

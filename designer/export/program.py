@@ -25,7 +25,13 @@ if TYPE_CHECKING:
     from ..params import NoiseParams
     from ..spec import NoiseSpec
 
-__all__ = ["ANIMATED_TEMPLATES", "NOISE_TEMPLATES", "animation_defines", "program"]
+__all__ = [
+    "ANIMATED_TEMPLATES",
+    "GRADIENT_TEMPLATES",
+    "NOISE_TEMPLATES",
+    "animation_defines",
+    "program",
+]
 
 NOISE_TEMPLATES = {
     "2d": "export/noise2d.glsl",
@@ -41,6 +47,14 @@ ANIMATED_TEMPLATES = {
 }
 """The time forms of the public functions (``gn_noise(..., float t)``) of an animated spec,
 included right after its :data:`NOISE_TEMPLATES` file (``export/animation.glsl`` first)."""
+
+GRADIENT_TEMPLATES = {
+    "2d": "export/gradient2d.glsl",
+    "solid": "export/gradient_solid.glsl",
+    "surface": "export/gradient_surface.glsl",
+}
+"""``gn_noise_gradient`` per spec dimension (with its time forms for an animated spec), for a
+program compiled with ``GN_GRADIENT``; listed after the :data:`NOISE_TEMPLATES` file."""
 
 _ROOT = "<export>"  # name of the in-memory root file that includes the templates
 _DEFINE_USE = re.compile(r"\b(GN_[A-Z0-9_]+)\b")
@@ -103,6 +117,7 @@ def program(
     params: NoiseParams,
     files: Sequence[str],
     keep: frozenset[str] = frozenset(),
+    switches: Mapping[str, DefineValue] | None = None,
 ) -> str:
     """Flatten ``files`` (included in this order) and bake them: defines + body, no header.
 
@@ -115,6 +130,9 @@ def program(
         Shader files (root-relative), e.g. ``["export/noise2d.glsl", "export/view.glsl"]``.
     keep : frozenset of str
         Uniforms to leave as uniforms (the WebGL page's view).
+    switches : mapping of str to define value, optional
+        More compile-time switches, e.g. ``{"GN_GRADIENT": None}``: the library sums the
+        value and its gradient and the noise templates define ``gn_noise_gradient``.
 
     Returns
     -------
@@ -138,5 +156,10 @@ def program(
     body = _portable(flatten(_ROOT, read=read))
     body = uniforms_to_constants(body, uniform_values(spec, params), keep)
     body = re.sub(r"\n{3,}", "\n\n", body).strip("\n")
-    defines = {**library_defines(), **program_switches(params), **animation_defines(params)}
+    defines = {
+        **library_defines(),
+        **program_switches(params),
+        **animation_defines(params),
+        **(switches or {}),
+    }
     return render("program.glsl.j2", defines=_used_defines(defines, body), body=body)

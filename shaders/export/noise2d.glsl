@@ -24,7 +24,7 @@ float gn_noise(ivec2 cell, vec2 frac) {
 #if defined GN_PERIODIC
     cell = _gn_periodic_cells(cell);
 #endif
-    return _gn_gabor2d_cell(cell, frac);
+    return GN_VALUE(_gn_gabor2d_cell(cell, frac));
 }
 
 float gn_noise(vec2 p) {

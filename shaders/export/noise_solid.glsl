@@ -26,7 +26,7 @@ float gn_noise(ivec3 cell, vec3 frac) {
 #if defined GN_PERIODIC
     cell.xy = _gn_periodic_cells(cell.xy);
 #endif
-    return _gn_gabor3d_cell(cell, frac);
+    return GN_VALUE(_gn_gabor3d_cell(cell, frac));
 }
 
 float gn_noise(vec3 p) {

@@ -29,7 +29,7 @@ float gn_noise(ivec3 cell, vec3 frac, vec3 normal) {
 #if defined GN_PERIODIC
     cell.xy = _gn_periodic_cells(cell.xy);
 #endif
-    return _gn_surface3d_cell(cell, frac, normalize(normal));
+    return GN_VALUE(_gn_surface3d_cell(cell, frac, normalize(normal)));
 }
 
 float gn_noise(vec3 p, vec3 normal) {

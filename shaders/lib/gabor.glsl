@@ -161,7 +161,8 @@ GN_SUM_T _gn_gabor2d_impulse(uint state, float fx, float fy GN_CELL_PARAM) {
         weight *= _gn_filter_amplitude(frequency);
         frequency *= u_filter_shrink;
 #endif
-        value = weight * GN_TERM(d2, GN_TIME_PHASE(dot(frequency, vec2(dx, dy)), state));
+        value = weight * GN_TERM_AT(d2, GN_TIME_PHASE(dot(frequency, vec2(dx, dy)), state),
+                                    GN_HALF_SLOPE(vec3(dx, dy, 0.0)), vec3(frequency, 0.0));
     }
     return value;
 }
@@ -217,7 +218,8 @@ GN_SUM_T _gn_gabor3d_cell_sum(uint state, vec3 f) {
             weight *= _gn_filter_amplitude(frequency.xy);
             frequency.xy *= u_filter_shrink;
 #endif
-            sum += weight * GN_TERM(d2, GN_TIME_PHASE(dot(frequency, d), state));
+            sum += weight * GN_TERM_AT(d2, GN_TIME_PHASE(dot(frequency, d), state),
+                                       GN_HALF_SLOPE(d), frequency);
         }
         _gn_stream_jump(state, GN_JUMP8_MUL, GN_JUMP8_ADD);
     }

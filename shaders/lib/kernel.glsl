@@ -18,6 +18,11 @@
 //                                           defined (phasor outputs, phase and intensity
 //                                           channels) vec2 (Re Z, Im Z), _gn_kernel_complex
 //                                           and _gn_cis_cycles
+//   GN_TERM_AT(d2, phase, half_slope, wave), GN_VALUE(sum), GN_HALF_SLOPE(d)
+//                                           GN_TERM that also knows the offset and frequency;
+//                                           with GN_GRADIENT defined GN_SUM_T is vec4 (value,
+//                                           gradient with respect to d, cell units) and
+//                                           GN_VALUE(sum) its value (sum.x); else GN_TERM
 //   float _gn_axis_gap(float frac, int offset)
 //                                           distance along one axis from frac in [0, 1) to the
 //                                           cell [offset, offset + 1), cell units (>= 0)
@@ -82,6 +87,24 @@ vec2 _gn_kernel_complex(float d2, float phase) {
     return exp2((-GN_LOG2E * u_envelope_rate) * d2) * _gn_cis_cycles(phase);
 }
 
+#if defined GN_GRADIENT
+// The value and its gradient with respect to the offset d (nominal cell units) in one sum
+// (designer.reference.evaluate_points(..., gradient=True)): vec4 (n, dn/dd), z 0 in 2D.
+// `half_slope` is half the gradient of d2 with respect to d (d, or m * d anti-aliased) and
+// `wave` the kernel's frequency vector (cycles per cell, filtered), both vec3.
+#if defined GN_COMPLEX
+#error "gradient programs have no phasor outputs (the CPU reference's gradient covers them)"
+#endif
+vec4 _gn_kernel_gradient(float d2, float phase, vec3 half_slope, vec3 wave) {
+    float envelope = exp2((-GN_LOG2E * u_envelope_rate) * d2);
+    vec2 cis = _gn_cis_cycles(phase);
+    return envelope * vec4(cis.x, (-2.0 * u_envelope_rate * cis.x) * half_slope
+                                  - (GN_TWO_PI * cis.y) * wave);
+}
+#define GN_SUM_T vec4
+#define GN_TERM_AT(d2, phase, half_slope, wave) _gn_kernel_gradient(d2, phase, half_slope, wave)
+#define GN_VALUE(sum) ((sum).x)
+#else
 #if defined GN_COMPLEX
 #define GN_SUM_T vec2
 #define GN_TERM(d2, phase) _gn_kernel_complex(d2, phase)
@@ -90,6 +113,15 @@ vec2 _gn_kernel_complex(float d2, float phase) {
 #define GN_SUM_T float
 #define GN_TERM(d2, phase) _gn_kernel(d2, phase)
 #define GN_WAVE(phase) _gn_cos_cycles(phase)
+#endif
+#define GN_TERM_AT(d2, phase, half_slope, wave) GN_TERM(d2, phase)
+#define GN_VALUE(sum) (sum)
+#endif
+// GN_HALF_SLOPE(d): half the gradient of the truncation test's d2 with respect to d (vec3)
+#if defined GN_ANTIALIAS
+#define GN_HALF_SLOPE(d) ((d) * vec3(u_filter_shrink, 1.0))
+#else
+#define GN_HALF_SLOPE(d) (d)
 #endif
 
 float _gn_axis_gap(float frac, int offset) {

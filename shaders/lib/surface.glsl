@@ -82,7 +82,8 @@ GN_SUM_T _gn_surface3d_cell_sum(uint state, vec3 f, vec3 normal) {
         weight *= _gn_filter_amplitude(frequency.xy);
         frequency.xy *= u_filter_shrink;
 #endif
-        sum += weight * GN_TERM(d2, GN_TIME_PHASE(dot(frequency, d), base));
+        sum += weight * GN_TERM_AT(d2, GN_TIME_PHASE(dot(frequency, d), base),
+                                   GN_HALF_SLOPE(d), frequency);
     }
     return sum;
 }

@@ -185,6 +185,8 @@ def test_renderer_files_are_shipped_and_preprocess() -> None:
 PUBLIC_FUNCTIONS = {"gn_noise", "gn_noise_colormap", "gn_noise_plane", "gn_colormap",
                     "gn_display_unit"}
 """The functions an exported shader offers its user (designer.export.PUBLIC_FUNCTIONS)."""
+GRADIENT_FUNCTIONS = {"gn_noise_gradient"}
+"""Those a gradient export adds (designer.export.GRADIENT_FUNCTIONS; export/gradient*.glsl)."""
 PRIVATE_MARKER = "// ---- Private from here"
 # a function definition or prototype at column 0: `type name(...`, the rest of its line
 _FUNCTION = re.compile(r"^(?:[A-Za-z_]\w*[ \t]+)+(?P<name>[A-Za-z_]\w*)\s*\((?P<rest>.*)$",
@@ -198,9 +200,12 @@ def test_library_functions_are_private_except_the_exported_api() -> None:
     (``gl_*``, ``__``). A library file (``lib/``, ``export/``) defining ``_gn_`` functions marks
     where its private part starts, and defines its public functions above that line and its
     private ones below it."""
+    from designer.export import GRADIENT_FUNCTIONS as gradient_functions
     from designer.export import PUBLIC_FUNCTIONS as exported
 
     assert set(exported) == PUBLIC_FUNCTIONS
+    assert set(gradient_functions) == GRADIENT_FUNCTIONS
+    offered = PUBLIC_FUNCTIONS | GRADIENT_FUNCTIONS
     seen_public: set[str] = set()
     for name in list_shaders():
         text = read_shader(name)
@@ -218,19 +223,19 @@ def test_library_functions_are_private_except_the_exported_api() -> None:
             function = match["name"]
             line = code.count("\n", 0, match.start())
             definition = not match["rest"].rstrip().endswith(";")
-            assert not function.startswith("gn_") or function in PUBLIC_FUNCTIONS, function
+            assert not function.startswith("gn_") or function in offered, function
             if "/" not in name:
                 continue  # a renderer program (shaders/*.glsl): its own helpers, any name
-            assert (function.startswith("_gn_") or function in PUBLIC_FUNCTIONS
+            assert (function.startswith("_gn_") or function in offered
                     or function in {"main", "mainImage"}), (name, function)
             if not definition:
                 continue
             if function.startswith("_gn_"):
                 assert 0 <= marker < line, f"{name}: {function} above {PRIVATE_MARKER!r}"
-            elif function in PUBLIC_FUNCTIONS:
+            elif function in offered:
                 seen_public.add(function)
                 assert marker < 0 or line < marker, f"{name}: {function} below the marker"
-    assert seen_public == PUBLIC_FUNCTIONS
+    assert seen_public == offered
 
 
 @pytest.mark.gl
