@@ -1,8 +1,10 @@
 """Time ``displace``: seconds per million vertices of the noise evaluation, the normals and the
-file, on a subdivided sphere for each mapping (numpy reference)::
+file, on a subdivided sphere for each mapping, on both backends (numpy reference; GPU: the
+compute pass of ``designer.material.gpu_values``, its program compiled by a first warm-up
+call, not timed)::
 
     python bench/bench_displace.py                      # sphere, levels 2 and 3, all mappings
-    python bench/bench_displace.py --levels 4 --mapping surface
+    python bench/bench_displace.py --levels 4 --mapping surface --backend gpu
     python bench/bench_displace.py --preset presets/surface-plaster.json
 """
 
@@ -31,7 +33,14 @@ def main() -> None:
     parser.add_argument("--mesh", default="sphere")
     parser.add_argument("--levels", type=int, nargs="+", default=[2, 3])
     parser.add_argument("--mapping", nargs="+", default=["surface", "solid", "uv"])
+    parser.add_argument("--backend", nargs="+", default=["cpu", "gpu"], choices=["cpu", "gpu"])
     args = parser.parse_args()
+    ctx = None
+    if "gpu" in args.backend:
+        from designer.api import shared_gpu_renderer
+
+        ctx = shared_gpu_renderer().ctx
+        ctx.__enter__()  # current, as designer.gpu.context.in_own_context makes it
     base = designer.load_spec(args.preset)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(
@@ -45,27 +54,31 @@ def main() -> None:
         for mapping in args.mapping:
             material = {**base.material.model_dump(mode="json"), "mapping": mapping}
             spec = replace(base, material=material)
-            start = time.perf_counter()
-            displaced = displace_mesh(spec, source, amplitude=0.05)
-            middle = time.perf_counter()
-            with tempfile.TemporaryDirectory(prefix="bench-displace-") as temp:
-                write_mesh(
-                    Path(temp) / "mesh.glb", spec, displaced.mesh, displaced.values, 1024, "cpu"
+            for backend in args.backend:
+                context = ctx if backend == "gpu" else None
+                if context is not None:  # compile the program outside the timing
+                    displace_mesh(spec, subdivided_mesh(args.mesh, 0), 0.05, ctx=context)
+                start = time.perf_counter()
+                displaced = displace_mesh(spec, source, amplitude=0.05, ctx=context)
+                middle = time.perf_counter()
+                with tempfile.TemporaryDirectory(prefix="bench-displace-") as temp:
+                    write_mesh(
+                        Path(temp) / "mesh.glb", spec, displaced.mesh, displaced.values, 1024, "cpu"
+                    )
+                end = time.perf_counter()
+                per_million = (middle - start) / millions
+                print(
+                    f"  level {levels} ({source.vertex_count:,} vertices), {mapping}, {backend}: "
+                    f"displace {middle - start:6.2f} s ({per_million:.1f} s per million "
+                    f"vertices), GLB {end - middle:.2f} s"
                 )
-            end = time.perf_counter()
-            per_million = (middle - start) / millions
-            print(
-                f"  level {levels} ({source.vertex_count:,} vertices), {mapping}: displace "
-                f"{middle - start:6.2f} s ({per_million:.1f} s per million vertices), "
-                f"GLB {end - middle:.2f} s"
-            )
-            case = f"{args.mesh} level {levels}, {mapping}, cpu"
-            figures += [
-                (f"{case}, displace per million vertices", per_million, "s"),
-                (f"{case}, GLB with material", end - middle, "s"),
-            ]
+                case = f"{args.mesh} level {levels}, {mapping}, {backend}"
+                figures += [
+                    (f"{case}, displace per million vertices", per_million, "s"),
+                    (f"{case}, GLB with material", end - middle, "s"),
+                ]
     append_record(
-        __file__, figures, notes=f"displace {base.name} on {args.mesh} (numpy reference)"
+        __file__, figures, notes=f"displace {base.name} on {args.mesh} ({', '.join(args.backend)})"
     )
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import os
 import time
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
@@ -19,6 +19,9 @@ from .base import (
     make_console,
     output_directories,
 )
+
+if TYPE_CHECKING:
+    import moderngl
 
 __all__ = ["displace"]
 
@@ -111,7 +114,11 @@ def displace(
     with progress_bar(*columns, console=errors, transient=True) as bar:
         task = bar.add_task("displace (vertices)", total=source.vertex_count)
         displaced = displace_mesh(
-            spec, source, amplitude, on_progress=lambda done: bar.update(task, completed=done)
+            spec,
+            source,
+            amplitude,
+            on_progress=lambda done: bar.update(task, completed=done),
+            ctx=_vertex_context(backend),
         )
     with output_directories([output]):
         files = write_mesh(
@@ -126,3 +133,18 @@ def displace(
             f"{elapsed:.3f} s: {', '.join(str(path) for path in files)}"
         )
     )
+
+
+def _vertex_context(backend: BackendName) -> moderngl.Context | None:
+    """The GL context the vertices are displaced in: ``--backend gpu`` only (the shared
+    headless renderer's, made current); ``auto`` and ``cpu`` keep the numpy reference."""
+    if backend != BackendName.gpu:
+        return None
+    from ..api import BackendUnavailable, shared_gpu_renderer
+
+    try:
+        ctx = shared_gpu_renderer().ctx
+    except BackendUnavailable as error:
+        raise typer.BadParameter(str(error), param_hint="'--backend'") from None
+    ctx.__enter__()  # make it current, as designer.gpu.context.in_own_context does
+    return ctx

@@ -25,7 +25,7 @@ spec with a whole ``uv_scale``); the sphere's poles always part in that mapping 
 pole has its own ``u``). The 3D mappings evaluate the noise at the position (and normal), so
 copies move together.
 
-No GL is imported here.
+No GL is imported here (a GPU context is passed in: :mod:`designer.material.gpu_values`).
 """
 
 from __future__ import annotations
@@ -33,13 +33,17 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..spec import NoiseSpec
+from ..spec import NoiseSpec, spec_to_dict
 from .meshes import BUILTIN_MESHES, Mesh, load_mesh, plane, sphere, torus
-from .preview import mapping_setup, noise_points
+from .preview import MappingSetup, mapping_setup, noise_points
+
+if TYPE_CHECKING:
+    import moderngl
 
 __all__ = [
     "DEFAULT_LEVELS",
@@ -213,8 +217,9 @@ def mesh_values(
     spec: NoiseSpec,
     mesh: Mesh,
     on_progress: Callable[[int], None] | None = None,
+    ctx: moderngl.Context | None = None,
 ) -> NDArray[np.float32]:
-    """The noise ``n`` at every vertex, in the material's mapping (the numpy reference).
+    """The noise ``n`` at every vertex, in the material's mapping (numpy reference or GPU).
 
     Parameters
     ----------
@@ -223,6 +228,10 @@ def mesh_values(
     mesh : Mesh
     on_progress : callable, optional
         Called with the number of vertices done after each batch.
+    ctx : moderngl.Context, optional
+        Evaluate on the GPU in this OpenGL 4.3 context (:func:`designer.material.gpu_values.
+        gpu_evaluate`, the exported GLSL's cell form: the reference's impulses, float32
+        arithmetic); default the numpy reference.
 
     Returns
     -------
@@ -233,12 +242,41 @@ def mesh_values(
     from ..reference import evaluate_points
 
     setup = mapping_setup(spec, mesh, spec.material.mapping)
+    if ctx is not None:
+        return _gpu_mesh_values(ctx, setup, mesh, on_progress)
     values = np.empty(mesh.vertex_count, dtype=np.float32)
     for start in range(0, mesh.vertex_count, _EVALUATE_BATCH):
         stop = min(start + _EVALUATE_BATCH, mesh.vertex_count)
         points = noise_points(setup, mesh.positions[start:stop], mesh.uvs[start:stop])
         normals = mesh.normals[start:stop] if setup.params.surface else None
         values[start:stop] = evaluate_points(setup.params, points, normals)
+        if on_progress is not None:
+            on_progress(stop)
+    return values
+
+
+def _gpu_mesh_values(
+    ctx: moderngl.Context,
+    setup: MappingSetup,
+    mesh: Mesh,
+    on_progress: Callable[[int], None] | None,
+) -> NDArray[np.float32]:
+    """:func:`mesh_values` on the GPU: the mapping's noise spec exported and run per vertex."""
+    from ..params import noise_params
+    from ..spec import replace
+    from .gpu_values import gpu_evaluate
+
+    evaluated = setup.spec
+    if noise_params(evaluated).periodic != setup.params.periodic:  # 3D mapping of a tile
+        view = {**spec_to_dict(evaluated)["view"], "periodic": setup.params.periodic}
+        evaluated = replace(evaluated, view=view)
+    values = np.empty(mesh.vertex_count, dtype=np.float32)
+    batch = 8 * _EVALUATE_BATCH
+    for start in range(0, mesh.vertex_count, batch):
+        stop = min(start + batch, mesh.vertex_count)
+        points = noise_points(setup, mesh.positions[start:stop], mesh.uvs[start:stop])
+        normals = mesh.normals[start:stop] if setup.params.surface else None
+        values[start:stop] = gpu_evaluate(ctx, evaluated, points, normals)[:, 0]
         if on_progress is not None:
             on_progress(stop)
     return values
@@ -306,6 +344,7 @@ def displace_mesh(
     source: Mesh,
     amplitude: float | None = None,
     on_progress: Callable[[int], None] | None = None,
+    ctx: moderngl.Context | None = None,
 ) -> DisplacedMesh:
     """Move every vertex along its normal by ``A (n - midlevel)`` and recompute the normals.
 
@@ -319,6 +358,8 @@ def displace_mesh(
         ``A`` in object units per sigma; default ``spec.material.displacement.amplitude``.
     on_progress : callable, optional
         As for :func:`mesh_values`.
+    ctx : moderngl.Context, optional
+        As for :func:`mesh_values`: evaluate the noise on the GPU.
 
     Returns
     -------
@@ -329,7 +370,7 @@ def displace_mesh(
     gain = displacement.amplitude if amplitude is None else float(amplitude)
     if not math.isfinite(gain):
         raise ValueError(f"amplitude: {gain} is not finite")
-    values = mesh_values(spec, source, on_progress)
+    values = mesh_values(spec, source, on_progress, ctx)
     offset = gain * (values.astype(np.float64) - displacement.midlevel)
     moved = source.positions.astype(np.float64) + offset[:, None] * source.normals
     positions = moved.astype(np.float32)
