@@ -165,6 +165,7 @@ def evaluate(
     normals: ArrayLike | None = None,
     channels: Sequence[str] | None = None,
     time: float | None = None,
+    gradient: bool = False,
 ) -> NDArray[np.float32]:
     """Evaluate unit-variance noise (or a phasor output) at arbitrary points (numpy reference).
 
@@ -181,11 +182,17 @@ def evaluate(
     time : float, optional
         As for :func:`render`: the frame of an animated spec, seconds (default 0). The drift
         moves x and y (solid and surface points keep their z).
+    gradient : bool, optional
+        Also return the value's gradient, analytic (contract: Displacement); not together
+        with ``channels``. ``D`` is the noise's dimension (3 for solid and surface noise, also
+        when (N, 2) points are given); surface noise's gradient holds the normals fixed. It is
+        the spatial gradient at ``time`` (a drift only translates the noise).
 
     Returns
     -------
-    values : ndarray of float32, shape (N,), or (N, C) when ``channels`` is given
-        The value: ``n``, or ``profile(arg Z)`` for ``spec.output.mode == "phasor"``.
+    values : ndarray of float32, shape (N,), (N, C) when ``channels`` is given, or (N, 1 + D)
+        The value: ``n``, or ``profile(arg Z)`` for ``spec.output.mode == "phasor"``; with
+        ``gradient``, its gradient per noise unit in columns 1 .. D.
     """
     names = None if channels is None else check_channels(channels)
     params = noise_params(spec).at_time(time)
@@ -196,4 +203,4 @@ def evaluate(
         array = np.column_stack([array, np.full(len(array), spec.view.z)])
     if normals is not None and not params.surface:
         raise ValueError("normals: only surface noise takes normals")
-    return evaluate_points(params, array, normals, names)
+    return evaluate_points(params, array, normals, names, gradient=gradient)
