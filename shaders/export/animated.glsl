@@ -14,6 +14,16 @@
 //   void  _gn_export_drift(inout ivec2 cell, inout vec2 frac, float t)
 //                                         (cell, frac) of the plane moved by -drift t
 
+void _gn_export_drift(inout ivec2 cell, inout vec2 frac, float t);  // below
+
+float gn_noise_plane(ivec2 cell, vec2 frac, float t) {
+    _gn_export_drift(cell, frac, t);
+    _gn_export_set_time(t);
+    float n = gn_noise_plane(cell, frac);
+    _gn_export_set_time(0.0);
+    return n;
+}
+
 // ---- Private from here: _gn_* are the library's internals, not an exported shader's API
 
 float _gn_export_elapsed(float t) {
@@ -37,12 +47,4 @@ void _gn_export_drift(inout ivec2 cell, inout vec2 frac, float t) {
     whole += vec2(wrapped);
     frac = mix(frac, vec2(0.0), wrapped);
     cell += ivec2(whole);
-}
-
-float gn_noise_plane(ivec2 cell, vec2 frac, float t) {
-    _gn_export_drift(cell, frac, t);
-    _gn_export_set_time(t);
-    float n = gn_noise_plane(cell, frac);
-    _gn_export_set_time(0.0);
-    return n;
 }
