@@ -570,14 +570,20 @@ def mutated_tree(draw: st.DrawFn, base: Any, field_names: list[str]) -> Any:
         elif operation == "nest":
             parent[key] = _nest(node, draw(st.integers(50, 70)))
         elif operation == "repeat" and isinstance(node, list) and node:
-            parent[key] = node * draw(st.sampled_from([2, 17, 100, 1000]))
+            factor = draw(st.sampled_from([2, 17, 100, 1000]))
+            # a repeat of a big node stays within MAX_TREE_TEXT (seed 1205: a thousand copies
+            # of a tree near the bound ran the harness out of memory while dumping it)
+            factor = min(factor, max(1, MAX_TREE_TEXT // max(1, len(json.dumps(node)))))
+            parent[key] = node * factor
     return tree
 
 
 def _dump(tree: Any, draw: st.DrawFn) -> bytes:
-    text = json.dumps(
-        tree, ensure_ascii=draw(st.booleans()), indent=draw(st.sampled_from([None, 2]))
-    )
+    ascii_only, indent = draw(st.booleans()), draw(st.sampled_from([None, 2]))
+    compact = json.dumps(tree, ensure_ascii=ascii_only)
+    if len(compact) > MAX_TREE_TEXT // 4:  # indenting a deep big tree grows it quadratically
+        indent = None
+    text = compact if indent is None else json.dumps(tree, ensure_ascii=ascii_only, indent=2)
     data = text.encode("utf-8", errors="surrogatepass")
     return (b"\xef\xbb\xbf" + data) if draw(st.integers(0, 9)) == 0 else data
 
