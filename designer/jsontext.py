@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["MAX_DEPTH", "JSONLimitError", "loads", "nesting_error"]
+__all__ = ["MAX_DEPTH", "SCAN_CHUNK", "JSONLimitError", "loads", "nesting_error"]
 
 MAX_DEPTH = 64
 """Deepest nesting of arrays and objects accepted. A spec needs 4 (``regions[0].frequency``);
@@ -43,12 +43,20 @@ class JSONLimitError(ValueError):
         super().__init__(f"{message} at line {self.lineno} column {self.colno}")
 
 
+SCAN_CHUNK = 1 << 18
+"""Characters :func:`nesting_error` scans at a time: its working memory is about 30 bytes a
+character of one chunk (8 MiB), whatever the length of the text (a whole 55 MB text at once
+took 3 GB of int64 index arrays)."""
+
+
 def nesting_error(text: str, max_depth: int = MAX_DEPTH) -> JSONLimitError | None:
     """The first place ``text`` nests arrays and objects deeper than ``max_depth``, if any.
 
-    A few vectorised passes over the text (numpy), so it is safe and fast on hostile input of
-    any size and nesting: a quote preceded by an odd run of backslashes is escaped, the
-    others open and close strings, and brackets outside strings are counted. (A backslash
+    A few vectorised passes (numpy) over each chunk of :data:`SCAN_CHUNK` characters, so it is
+    fast on hostile input of any nesting and its memory is bounded on input of any size: a
+    quote preceded by an odd run of backslashes is escaped, the others open and close strings,
+    and brackets outside strings are counted. Between chunks it carries the depth, whether a
+    string is open and the parity of a run of backslashes the chunk ended in. (A backslash
     outside a string is invalid JSON: the decoder stops there, so the count before it is what
     matters, and is exact.)
 
@@ -63,25 +71,33 @@ def nesting_error(text: str, max_depth: int = MAX_DEPTH) -> JSONLimitError | Non
     -------
     JSONLimitError or None
     """
-    if not text:
-        return None
-    codes = np.frombuffer(text.encode("utf-32-le", "surrogatepass"), dtype="<u4")
-    index = np.arange(len(codes), dtype=np.int64)
-    backslash = codes == 92
-    # the last position <= i that is not a backslash (-1 before the first): a quote at i is
-    # escaped when the run of backslashes just before it is odd
-    last_other = np.maximum.accumulate(np.where(backslash, -1, index))
-    run_before = np.zeros(len(codes), dtype=np.int64)
-    run_before[1:] = index[:-1] - last_other[:-1]
-    quote = (codes == 34) & (run_before % 2 == 0)
-    inside = (np.cumsum(quote) % 2 == 1) & ~quote
-    opening = ((codes == 91) | (codes == 123)) & ~inside
-    closing = ((codes == 93) | (codes == 125)) & ~inside
-    depth = np.cumsum(opening.astype(np.int64) - closing.astype(np.int64))
-    too_deep = np.flatnonzero(depth > max_depth)
-    if too_deep.size:
-        message = f"nested deeper than {max_depth} levels (allowed: at most {max_depth})"
-        return JSONLimitError(message, text, int(too_deep[0]))
+    depth, in_string, odd_backslashes = 0, 0, 0
+    for start in range(0, len(text), SCAN_CHUNK):
+        chunk = text[start : start + SCAN_CHUNK].encode("utf-32-le", "surrogatepass")
+        codes = np.frombuffer(chunk, dtype="<u4")
+        index = np.arange(len(codes), dtype=np.int32)
+        backslash = codes == 92
+        # the last position <= i that is not a backslash (before the first: -1, or -2 when the
+        # previous chunk ended in an odd run, so the run counts one longer): a quote at i is
+        # escaped when the run of backslashes just before it is odd
+        last_other = np.maximum.accumulate(np.where(backslash, -1 - odd_backslashes, index))
+        run_before = np.empty(len(codes), dtype=np.int32)
+        run_before[0] = odd_backslashes
+        run_before[1:] = index[:-1] - last_other[:-1]
+        quote = (codes == 34) & (run_before % 2 == 0)
+        quotes = np.cumsum(quote, dtype=np.int32)
+        inside = ((quotes + in_string) % 2 == 1) & ~quote
+        opening = ((codes == 91) | (codes == 123)) & ~inside
+        closing = ((codes == 93) | (codes == 125)) & ~inside
+        steps = opening.astype(np.int8) - closing.astype(np.int8)
+        depths = np.cumsum(steps, dtype=np.int64) + depth
+        too_deep = np.flatnonzero(depths > max_depth)
+        if too_deep.size:
+            message = f"nested deeper than {max_depth} levels (allowed: at most {max_depth})"
+            return JSONLimitError(message, text, start + int(too_deep[0]))
+        depth = int(depths[-1])
+        in_string = int(quotes[-1] + in_string) % 2
+        odd_backslashes = int(len(codes) - 1 - last_other[-1]) % 2
     return None
 
 

@@ -182,3 +182,46 @@ def test_a_large_deeply_nested_state_file_stays_within_the_fuzz_bound(tmp_path: 
     case = fuzz.Case("browser.json", text.encode("utf-8"), "browser")
     assert len(case.data) > 1_400_000
     assert fuzz.check_case(fuzz.Targets(tmp_path), "state", case, 2.0) is None
+
+
+@settings(max_examples=300, derandomize=True, deadline=None)
+@given(
+    st.lists(st.sampled_from(['"', "\\", "[", "]", "{", "a"]), max_size=80),
+    st.integers(1, 5),
+    st.integers(1, 9),
+)
+def test_the_scan_carries_its_state_across_chunks(
+    characters: list[str], max_depth: int, chunk: int
+) -> None:
+    # the scan goes chunk by chunk (bounded memory); a chunk of a few characters puts chunk
+    # edges inside strings, inside runs of backslashes and between a backslash and its quote:
+    # the answer is the one-chunk scan's
+    text = "".join(characters)
+    whole = jsontext.nesting_error(text, max_depth)
+    original = jsontext.SCAN_CHUNK
+    jsontext.SCAN_CHUNK = chunk
+    try:
+        chunked = jsontext.nesting_error(text, max_depth)
+    finally:
+        jsontext.SCAN_CHUNK = original
+    assert _position(chunked, text) == _position(whole, text)
+
+
+def test_the_scan_of_a_long_text_stays_within_a_memory_bound() -> None:
+    # fuzz metadata, seed 1301: a 55 MB gabor:render text took the scan past the fuzzer's
+    # 2 GiB address space (int64 index arrays, 8 bytes a character, several at once); chunk by
+    # chunk it needs a few MiB. Here 8 M characters under a 512 MiB address-space limit (the
+    # whole-text scan ran out of memory on it): jsontext.py alone, in a subprocess, so the
+    # limit holds numpy and the text, not the whole package
+    module = Path(jsontext.__file__)
+    code = (
+        "import resource; resource.setrlimit(resource.RLIMIT_AS, (1 << 29, 1 << 29))\n"
+        "import importlib.util\n"
+        f"spec = importlib.util.spec_from_file_location('jsontext', {str(module)!r})\n"
+        "jsontext = importlib.util.module_from_spec(spec); spec.loader.exec_module(jsontext)\n"
+        "text = '[' * 64 + '\"' + 'x' * 8_000_000 + '\"' + '[' + ']' * 65\n"
+        "error = jsontext.nesting_error(text)\n"
+        "assert error is not None and error.colno == 64 + 8_000_000 + 2 + 1, error\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr[-2000:]
