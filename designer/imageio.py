@@ -53,9 +53,10 @@ import numpy as np
 import OpenImageIO as oiio
 from numpy.typing import ArrayLike, NDArray
 
-from . import jsontext
+from . import imageheader, jsontext
 from .atomic import commit, staged
 from .colormap import apply_colormap, quantize
+from .spec.document import MAX_SPEC_SIZE
 from .spec.errors import one_line, short_repr
 
 if TYPE_CHECKING:
@@ -759,13 +760,22 @@ def read_image(path: str | os.PathLike[str]) -> tuple[NDArray[np.float32], dict[
     Raises
     ------
     ImageIOError
-        If the file cannot be opened or read, or declares more than :data:`MAX_READ_VALUES`
-        values (refused before reading); one line naming the file, with OpenImageIO's error.
+        If the file cannot be opened or read, declares more than :data:`MAX_READ_VALUES`
+        values, or (EXR, PNG) holds an attribute beyond the bounds of
+        :func:`designer.imageheader.check_image_header` (both refused before OpenImageIO
+        reads the pixels or the header); one line naming the file, with the reason.
     """
     shown = os.fspath(path)
     if not os.path.isfile(shown):
         reason = "no such file" if not os.path.exists(shown) else "not a file"
         raise ImageIOError(f"cannot read {shown}: {reason}")
+    try:
+        imageheader.check_image_header(shown)
+    except imageheader.HeaderLimitError as error:
+        raise ImageIOError(f"cannot read {shown}: {error}") from error
+    except OSError as error:
+        reason = one_line(error.strerror or str(error))
+        raise ImageIOError(f"cannot read {shown}: {reason}") from error
     with _native_stderr_held():
         return _read_image_quietly(shown)
 
@@ -888,7 +898,8 @@ def read_render_info(path: str | os.PathLike[str]) -> dict[str, Any]:
     ------
     RenderInfoError
         A ``width`` or ``height`` that is not such an integer (a damaged or hostile
-        ``gabor:render``, or a larger image without one).
+        ``gabor:render``, or a larger image without one), or a ``gabor:render`` text longer
+        than ``MAX_SPEC_SIZE`` characters (:mod:`designer.spec.document`), refused unread.
     ImageIOError
         If the image cannot be read.
     """
@@ -896,6 +907,11 @@ def read_render_info(path: str | os.PathLike[str]) -> dict[str, Any]:
     pixels, metadata = read_image(path)
     info: dict[str, Any] = {}
     text = metadata.get(META_RENDER)
+    if isinstance(text, str) and len(text) > MAX_SPEC_SIZE:  # refused before it is scanned
+        raise RenderInfoError(
+            f"{shown}: {META_RENDER}: text of {len(text)} characters; allowed: at most "
+            f"{MAX_SPEC_SIZE}"
+        )
     if isinstance(text, str):
         with contextlib.suppress(ValueError):
             decoded = jsontext.loads(text)

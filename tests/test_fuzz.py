@@ -272,6 +272,53 @@ def test_render_from_an_image_with_a_window_too_large_for_a_float_uses_the_spec_
     assert read_render_info(out)["window"] == [0.0, 0.0, 1.0, 1.0]  # the preset's view.window
 
 
+def test_render_from_an_image_with_a_render_info_longer_than_a_spec_is_refused_unread(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # fuzz metadata, seed 1301: the gabor:render text is refused by its length before it is
+    # scanned or decoded (at most MAX_SPEC_SIZE characters, what a spec may be; this tool
+    # writes about 150). Valid JSON here, with a good width and height: read whole before.
+    from designer.imageio import RenderInfoError, read_render_info
+    from designer.spec.document import MAX_SPEC_SIZE
+
+    info = {"width": 4, "height": 4, "pad": "x" * MAX_SPEC_SIZE}
+    source = _from_image(tmp_path, info, ".exr")
+    length = len(json.dumps(info))
+    with pytest.raises(RenderInfoError) as caught:
+        read_render_info(source)
+    text = _refusal(caught.value, source)
+    expected = f"{source}: gabor:render: text of {length} characters; allowed: at most "
+    assert text == expected + str(MAX_SPEC_SIZE)
+    out = tmp_path / "out.png"
+    assert _render_from(source, out, capsys) == (2, f"error: {text}\n")
+    assert not out.exists()
+
+
+def test_the_69_mb_exr_of_metadata_seed_1301_is_refused_within_the_fuzz_bounds(
+    tmp_path: Path,
+) -> None:
+    # bench/fuzz.py --kind metadata --cases 10000 --seed 1301 (metadata-01.exr): a 4 x 4 EXR
+    # whose gabor:render was a 69 MB JSON text, its window's last number nested 32 deep and
+    # repeated a million times (mutated_tree: nest, then repeat). Reading every attribute,
+    # then scanning the text with int64 arrays, took the worker past its 2 GiB address space
+    # (MemoryError; 3.9 s of CPU to get there; in-process, without the limit, this test's
+    # check failed on over 2 s of CPU in the scan, and decoding it took 22 s). Rebuilt here the
+    # same way; the header walk refuses the attribute before OpenImageIO opens the file: one
+    # line naming the file and the attribute, exit 2 (0.1 s of CPU for the fuzzer's own file).
+    nested = "[" * 32 + "1.0" + "]" * 32
+    render = '{"width": 4, "height": 4, "window": [0.0, 0.0, ' + ", ".join([nested] * 1_000_000)
+    render += "]}"
+    assert len(render) > 69_000_000
+    spec = (ROOT / "presets" / "default.json").read_text(encoding="utf-8")
+    attributes = {"gabor:render": render, "gabor:spec": spec}
+    data = _image(tmp_path, "w.exr", np.full((4, 4, 3), 0.5), "float", **attributes)
+    case = fuzz.Case("case.exr", data)
+    assert fuzz.check_case(fuzz.Targets(tmp_path), "metadata", case, 2.0) is None
+    with pytest.raises(ImageIOError) as caught:
+        read_image(tmp_path / "case.exr")
+    assert "EXR attribute 'gabor:render' of type 'string' is" in str(caught.value)
+
+
 def test_the_render_info_bound_is_the_command_lines(tmp_path: Path) -> None:
     from designer.cli import MAX_SIDE
     from designer.imageio import MAX_RENDER_SIDE

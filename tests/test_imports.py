@@ -48,6 +48,7 @@ LAYERS: dict[str, int] = {
     "video": 1,
     "fields": 1,
     "jsontext": 0,
+    "imageheader": 0,
     "spec": 0,
     "prng": 0,
     "animation": 0,
