@@ -50,6 +50,8 @@ TARGETS, ExportTarget
     with their default file suffixes.
 companion_files(spec, target)
     The files a target writes beside its main one (``mtlx``: its function files).
+field_texture_file(spec, target)
+    The field texture (image fields, :mod:`designer.export.maps`) it writes beside it.
 export_shader(spec, target) -> str
     The exported text.
 write_shader(spec, path, target=None)
@@ -79,6 +81,7 @@ from ..fields import non_constant_field
 from ..params import NoiseParams, noise_params
 from .glsl import export_glsl
 from .hlsl import export_hlsl
+from .maps import field_texture, field_texture_name, image_field_paths, write_field_texture
 from .mtlx import export_mtlx, mtlx_companions
 from .osl import export_osl
 from .shadertoy import export_shadertoy
@@ -98,6 +101,7 @@ __all__ = [
     "companion_files",
     "default_filename",
     "export_shader",
+    "field_texture_file",
     "target_for_path",
     "uniforms_to_constants",
     "write_shader",
@@ -145,6 +149,10 @@ class ExportTarget:
     phasor : bool
         Whether the target exports phasor outputs (``output.mode == "phasor"``): the targets
         emitted from the noise's one description (:mod:`designer.export.ir`) do.
+    fields : {"none", "procedural", "embedded", "texture"}
+        How it carries fields that vary across the plane (:mod:`designer.export.maps`):
+        refused, procedural ones only, image fields inside the file, or image fields in a
+        texture written beside it (:func:`field_texture_file`).
     """
 
     name: str
@@ -156,6 +164,7 @@ class ExportTarget:
         default=None, repr=False, compare=False
     )
     phasor: bool = False
+    fields: str = "none"
 
 
 TARGETS: tuple[ExportTarget, ...] = (
@@ -297,8 +306,9 @@ def export_shader(
         For an unknown target, a view too far out for 32-bit cell indices, or a phasor
         output (``output.mode == "phasor"``) to the ``glsl``, ``shadertoy`` or ``webgl``
         target (they compute the Gabor noise only; the other targets export the phasor value);
-        or a field that varies across the plane (version 4; constant fields export as their
-        frozen design); one line, naming the field.
+        or a field that varies across the plane to a target that does not carry it
+        (:attr:`ExportTarget.fields`; constant fields export as their frozen design); one
+        line, naming the field.
 
     Examples
     --------
@@ -312,13 +322,7 @@ def export_shader(
             "output.mode: 'phasor' is not supported by exported shaders (they compute the "
             "Gabor noise n); allowed: 'gabor'"
         )
-    varying = non_constant_field(spec)
-    if varying is not None:  # exported shaders carry no field data yet (issue 25, later part)
-        path, field = varying
-        raise ValueError(
-            f"{path}: a {field.kind} field is not supported by exported shaders yet; "
-            "allowed: constant fields"
-        )
+    _check_fields(spec, chosen)
     if gradient:
         if chosen.name != "glsl":
             raise ValueError(
@@ -326,6 +330,45 @@ def export_shader(
             )
         return export_glsl(spec, noise_params(spec), gradient=True)
     return chosen.render(spec, noise_params(spec))
+
+
+def _check_fields(spec: NoiseSpec, target: ExportTarget) -> None:
+    varying = non_constant_field(spec)
+    if varying is None:
+        return
+    path, field = varying
+    if target.fields == "none":
+        raise ValueError(
+            f"{path}: a {field.kind} field is not supported by the {target.name!r} target; "
+            "allowed: constant fields"
+        )
+    images = image_field_paths(spec)
+    if target.fields == "procedural" and images:
+        raise ValueError(
+            f"{images[0]}: an image field cannot be loaded by the {target.name!r} target; "
+            "allowed: constant, linear, radial or vortex fields (or export to a target that "
+            "takes textures)"
+        )
+
+
+def field_texture_file(spec: NoiseSpec, target: str | ExportTarget) -> str | None:
+    """The field texture a target writes beside its file, if any (:mod:`designer.export.maps`).
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    target : str or ExportTarget
+
+    Returns
+    -------
+    str or None
+        ``<stem>_fields.exr`` when the target carries image fields as a texture input and the
+        spec has one; None otherwise.
+    """
+    chosen = _target(target)
+    if chosen.fields != "texture" or not image_field_paths(spec):
+        return None
+    return field_texture_name(spec)
 
 
 def companion_files(spec: NoiseSpec, target: str | ExportTarget) -> dict[str, str]:
@@ -360,7 +403,8 @@ def write_shader(
 ) -> ExportTarget:
     """Export ``spec`` to ``path`` atomically (the old file or the new one, never half).
 
-    A target with companion files (``mtlx``) writes them beside ``path`` first, each
+    A target with companion files (``mtlx``'s function files, the field texture of a design
+    with image fields: :func:`field_texture_file`) writes them beside ``path`` first, each
     atomically; if any file cannot be written, the companions this call wrote are removed.
 
     Parameters
@@ -387,7 +431,16 @@ def write_shader(
     text = export_shader(spec, chosen)
     folder = os.path.dirname(os.fspath(path))
     written: list[str] = []
+    texture_name = field_texture_file(spec, chosen)
     try:
+        if texture_name is not None:
+            atlas = field_texture(noise_params(spec))
+            assert atlas is not None
+            texture_path = os.path.join(folder, texture_name)
+            existed = os.path.exists(texture_path)
+            write_field_texture(texture_path, atlas, spec)
+            if not existed:
+                written.append(texture_path)
         for name, companion in companion_files(spec, chosen).items():
             companion_path = os.path.join(folder, name)
             existed = os.path.exists(companion_path)
