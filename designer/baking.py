@@ -66,7 +66,7 @@ from numpy.typing import NDArray
 
 from .api import Backend
 from .atomic import commit, staged
-from .colormap import apply_colormap, to_display_unit
+from .colormap import apply_colormap, quantize, to_display_unit
 from .spec import NoiseSpec, relocate_maps, replace, save_spec
 
 __all__ = [
@@ -256,10 +256,6 @@ def _encode_normal(normal: NDArray[np.float32], convention: NormalConvention) ->
     if convention == "directx":
         encoded[..., 1] = -encoded[..., 1]
     return np.clip(np.round((0.5 + 0.5 * encoded) * 255.0), 0, 255).astype(np.uint8)
-
-
-def _unit8(values: NDArray[np.floating]) -> NDArray[np.uint8]:
-    return np.clip(np.round(np.asarray(values, dtype=np.float64) * 255.0), 0, 255).astype(np.uint8)
 
 
 def _gltf_text(name: str, maps: BakedMaps, images: dict[str, str]) -> str:
@@ -460,9 +456,9 @@ def bake(
     }
     effective = maps.spec
     info = {"bake": True, "tileable": maps.tileable, "normal": normal}
-    roughness8, metalness8 = _unit8(maps.roughness), _unit8(maps.metalness)
+    roughness8, metalness8 = quantize(maps.roughness, 8), quantize(maps.metalness, 8)
     displays = {
-        "albedo": _unit8(maps.albedo),
+        "albedo": quantize(maps.albedo, 8),
         "roughness": roughness8,
         "metalness": metalness8,
         "orm": np.stack([np.full_like(roughness8, 255), roughness8, metalness8], axis=-1),

@@ -20,11 +20,20 @@ display images agree up to float32 rounding.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Literal, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["Stops", "apply_colormap", "lookup", "quantize", "stop_arrays", "to_display_unit"]
+__all__ = [
+    "Stops",
+    "apply_colormap",
+    "lookup",
+    "quantize",
+    "srgb_to_linear",
+    "stop_arrays",
+    "to_display_unit",
+]
 
 Stops = Sequence[tuple[float, Sequence[float]]]
 """Colormap stops ``(position, (r, g, b))``, as :meth:`Colormap.resolved_stops` gives them."""
@@ -162,6 +171,35 @@ def apply_colormap(n: ArrayLike, stops: Stops, span: float = 6.0) -> NDArray[np.
     [0.0, 0.5, 1.0]
     """
     return lookup(to_display_unit(n, span), stops)
+
+
+def srgb_to_linear(values: ArrayLike) -> NDArray[np.float64]:
+    """sRGB-encoded values to linear light (the IEC 61966-2-1 transfer function).
+
+    Parameters
+    ----------
+    values : array_like of float, any shape
+        Encoded values in [0, 1].
+
+    Returns
+    -------
+    linear : ndarray of float64, same shape
+
+    Examples
+    --------
+    >>> srgb_to_linear([0.0, 0.5, 1.0]).round(4).tolist()
+    [0.0, 0.214, 1.0]
+    """
+    encoded = np.asarray(values, dtype=np.float64)
+    return np.where(encoded <= 0.04045, encoded / 12.92, ((encoded + 0.055) / 1.055) ** 2.4)
+
+
+@overload
+def quantize(values: ArrayLike, bits: Literal[8]) -> NDArray[np.uint8]: ...
+@overload
+def quantize(values: ArrayLike, bits: Literal[16]) -> NDArray[np.uint16]: ...
+@overload
+def quantize(values: ArrayLike, bits: int) -> NDArray[np.uint8] | NDArray[np.uint16]: ...
 
 
 def quantize(values: ArrayLike, bits: int) -> NDArray[np.uint8] | NDArray[np.uint16]:

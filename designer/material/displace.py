@@ -38,8 +38,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from ..reference import unique_rows
 from ..spec import NoiseSpec, spec_to_dict
-from .meshes import BUILTIN_MESHES, Mesh, load_mesh, plane, sphere, torus
+from .meshes import BUILTIN_MESHES, Mesh, area_weighted_normals, load_mesh, plane, sphere, torus
 from .preview import MappingSetup, mapping_setup, noise_points
 
 if TYPE_CHECKING:
@@ -103,7 +104,7 @@ def _grid_size(columns: int, rows: int) -> MeshSize:
 
 def _edge_count(indices: NDArray[np.uint32]) -> int:
     edges = np.sort(np.concatenate([indices[:, [0, 1]], indices[:, [1, 2]], indices[:, [2, 0]]]), 1)
-    return len(np.unique(edges, axis=0))
+    return len(unique_rows(edges.astype(np.int64))[0])
 
 
 def displaced_size(base: Mesh | str, levels: int) -> MeshSize:
@@ -143,7 +144,7 @@ def _split_triangles(mesh: Mesh) -> Mesh:
     indices = mesh.indices.astype(np.int64)
     a, b, c = indices[:, 0], indices[:, 1], indices[:, 2]
     corners = np.concatenate([np.stack([a, b], 1), np.stack([b, c], 1), np.stack([c, a], 1)])
-    edges, edge_of = np.unique(np.sort(corners, axis=1), axis=0, return_inverse=True)
+    edges, edge_of = unique_rows(np.sort(corners, axis=1))
     edge_of = edge_of.reshape(3, len(indices))
     base = mesh.vertex_count
     ab, bc, ca = (base + edge_of[k] for k in range(3))
@@ -299,20 +300,10 @@ def recomputed_normals(
         Unit normals; vertices with the same position (a UV seam's copies) get the same one;
         +z where no triangle with area touches a vertex.
     """
-    points = positions.astype(np.float64)
-    triangles = indices.astype(np.int64)
-    _, welded = np.unique(positions, axis=0, return_inverse=True)
+    unique, welded = np.unique(positions, axis=0, return_inverse=True)
     welded = welded.ravel()
-    a, b, c = (points[triangles[:, k]] for k in range(3))
-    face = np.cross(b - a, c - a)  # length = 2 * area: area weighting
-    accumulated = np.zeros((int(welded.max(initial=-1)) + 1, 3))
-    for k in range(3):
-        np.add.at(accumulated, welded[triangles[:, k]], face)
-    per_vertex = accumulated[welded]
-    length = np.linalg.norm(per_vertex, axis=1, keepdims=True)
-    normals = np.where(length > 1e-30, per_vertex / np.where(length > 1e-30, length, 1.0), 0.0)
-    normals[length[:, 0] <= 1e-30] = (0.0, 0.0, 1.0)
-    return normals.astype(np.float32)
+    shared = area_weighted_normals(unique.astype(np.float64), welded[indices.astype(np.int64)])
+    return shared[welded].astype(np.float32)
 
 
 @dataclass(frozen=True, eq=False)

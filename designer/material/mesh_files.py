@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..atomic import commit, staged
-from ..colormap import apply_colormap, lookup, to_display_unit
+from ..colormap import apply_colormap, lookup, quantize, srgb_to_linear, to_display_unit
 from ..spec import NoiseSpec
 from .meshes import Mesh
 from .preview import mapping_setup
@@ -78,14 +78,6 @@ class MeshMaterial:
     vertex_colours: NDArray[np.float32] | None
     roughness: float
     metalness: float
-
-
-def _unit8(values: NDArray[np.floating]) -> NDArray[np.uint8]:
-    return np.clip(np.round(np.asarray(values, dtype=np.float64) * 255.0), 0, 255).astype(np.uint8)
-
-
-def _srgb_to_linear(values: NDArray[np.float64]) -> NDArray[np.float64]:
-    return np.where(values <= 0.04045, values / 12.92, ((values + 0.055) / 1.055) ** 2.4)
 
 
 def _ramps(spec: NoiseSpec, unit: NDArray[np.floating]) -> tuple[NDArray[np.float64], ...]:
@@ -137,7 +129,7 @@ def mesh_material(
             roughness_map=None,
             metalness_map=None,
             repeat=False,
-            vertex_colours=_srgb_to_linear(np.asarray(srgb, dtype=np.float64)).astype(np.float32),
+            vertex_colours=srgb_to_linear(srgb).astype(np.float32),
             roughness=float(roughness[0]),
             metalness=float(metalness[0]),
         )
@@ -166,9 +158,9 @@ def mesh_material(
     roughness, metalness = _ramps(spec, unit)
     return MeshMaterial(
         texcoords=texcoords.astype(np.float32),
-        albedo_map=_unit8(albedo),
-        roughness_map=_unit8(roughness),
-        metalness_map=_unit8(metalness),
+        albedo_map=quantize(albedo, 8),
+        roughness_map=quantize(roughness, 8),
+        metalness_map=quantize(metalness, 8),
         repeat=setup.periodic_uv,
         vertex_colours=None,
         roughness=1.0,

@@ -34,6 +34,7 @@ __all__ = [
     "BUILTIN_MESHES",
     "Mesh",
     "MeshError",
+    "area_weighted_normals",
     "builtin_mesh",
     "load_mesh",
     "load_obj",
@@ -125,10 +126,23 @@ def _normalise_rows(
     return np.where(length > 1e-20, vectors / safe, fallback)
 
 
-def _smooth_normals(
+def area_weighted_normals(
     positions: NDArray[np.float64], triangles: NDArray[np.int64]
 ) -> NDArray[np.float64]:
-    """Area-weighted vertex normals; +z where a vertex has no non-degenerate triangle."""
+    """Area-weighted vertex normals of a triangle mesh.
+
+    Parameters
+    ----------
+    positions : ndarray of float64, shape (V, 3)
+    triangles : ndarray of int64, shape (T, 3)
+        Counter-clockwise vertex indices.
+
+    Returns
+    -------
+    normals : ndarray of float64, shape (V, 3)
+        Unit normals: the sum of the faces' cross products (twice their areas) at each vertex,
+        normalised; +z where a vertex has no non-degenerate triangle.
+    """
     a, b, c = (positions[triangles[:, k]] for k in range(3))
     face = np.cross(b - a, c - a)  # length = 2 * area: area weighting
     accumulated = np.zeros_like(positions)
@@ -542,7 +556,7 @@ def _build_obj_mesh(
     if has_normal:
         vertex_normals = np.asarray(normals, dtype=np.float64)[unique[:, 2]]
     else:  # smooth normals shared by every corner of the same position
-        shared = _smooth_normals(
+        shared = area_weighted_normals(
             (np.asarray(vertices, dtype=np.float64) - centre) / radius,
             np.asarray(corner_array[:, 0], dtype=np.int64)[np.asarray(triangles_c)],
         )

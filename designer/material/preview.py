@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..colormap import lookup
+from ..colormap import lookup, srgb_to_linear
 from ..fields import local_design
 from ..gpu.context import in_own_context
 from ..params import NoiseParams, noise_params, split_axis, split_coordinates
@@ -531,7 +531,7 @@ class MaterialPreviewRenderer:
             self._colormap.use(location=_COLORMAP_BINDING)
             albedo = material.albedo_rgb
             _set(program, "u_use_colormap", 1 if albedo is None else 0)
-            linear = tuple(_srgb_to_linear(c) for c in (albedo or (1.0, 1.0, 1.0)))
+            linear = tuple(float(c) for c in srgb_to_linear(albedo or (1.0, 1.0, 1.0)))
             _set(program, "u_albedo", linear)
             _set(program, "u_roughness", material.roughness)
             _set(program, "u_metalness", material.metalness)
@@ -707,7 +707,3 @@ def _unit(vector: ArrayLike) -> NDArray[np.float64]:
     return array / np.linalg.norm(array)
 
 
-def _srgb_to_linear(value: float) -> float:
-    if value <= 0.04045:
-        return value / 12.92
-    return float(((value + 0.055) / 1.055) ** 2.4)
