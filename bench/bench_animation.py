@@ -24,7 +24,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from record import append_record
+from record import append_record, ratio_row
 from rich.console import Console
 from rich.table import Table
 
@@ -100,13 +100,8 @@ def main() -> None:
             rates["cpu"] = best_fps(cpu_frame, 2, 1)
         if not base:
             base = dict(rates)
-        cells = [label]
-        for key in rates:
-            where = {"binned": "GPU binned", "direct": "GPU direct", "cpu": "CPU reference"}[key]
-            cells += [f"{rates[key]:.2f}", f"{rates[key] / base[key]:.2f}x"]
-            figures.append((f"{label}, {where}", rates[key], "frames/s"))
-            if label != "still":
-                figures.append((f"{label} / still, {where}", rates[key] / base[key], "x"))
+        cells, found = ratio_row(label, rates, base, "still", "frames/s")
+        figures += found
         table.add_row(*cells)
     console.print(table)
     console.print(

@@ -24,7 +24,7 @@ import time
 from collections.abc import Callable, Sequence
 
 from bench_reference import lagae_spec  # the Lagae demo spec, one definition
-from record import append_record
+from record import append_record, ratio_row
 from rich.console import Console
 from rich.table import Table
 
@@ -92,13 +92,8 @@ def main() -> None:
         rates["cpu"] = best_rate(cpu, samples, args.cpu_repeats)
         if not base:
             base = dict(rates)
-        cells: list[str] = [label]
-        for key in ("binned", "direct", "cpu"):
-            cells += [f"{rates[key]:.2f}", f"{rates[key] / base[key]:.2f}x"]
-            where = {"binned": "GPU binned", "direct": "GPU direct", "cpu": "CPU reference"}[key]
-            figures.append((f"{label}, {where}", rates[key], "Msamples/s"))
-            if label != "gabor":
-                figures.append((f"{label} / gabor, {where}", rates[key] / base[key], "x"))
+        cells, found = ratio_row(label, rates, base, "gabor", "Msamples/s")
+        figures += found
         table.add_row(*cells)
     console.print(table)
     console.print(

@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 import OpenImageIO as oiio
-from record import append_record
+from record import append_record, ratio_row
 from rich.console import Console
 from rich.table import Table
 
@@ -135,13 +135,8 @@ def main() -> None:
             rates["cpu"] = best_rate(cpu, samples, args.cpu_repeats)
             if not base:
                 base = dict(rates)
-            cells: list[str] = [label]
-            for key in ("binned", "direct", "cpu"):
-                cells += [f"{rates[key]:.2f}", f"{rates[key] / base[key]:.2f}x"]
-                where = {"binned": "GPU binned", "direct": "GPU direct", "cpu": "CPU reference"}
-                figures.append((f"{label}, {where[key]}", rates[key], "Msamples/s"))
-                if label != "plain":
-                    figures.append((f"{label} / plain, {where[key]}", rates[key] / base[key], "x"))
+            cells, found = ratio_row(label, rates, base, "plain", "Msamples/s")
+            figures += found
             table.add_row(*cells)
     console.print(table)
     console.print(

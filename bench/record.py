@@ -253,6 +253,54 @@ def append_record(
     return target
 
 
+BACKEND_LABELS: dict[str, str] = {
+    "binned": "GPU binned",
+    "direct": "GPU direct",
+    "cpu": "CPU reference",
+}
+"""How a ratio table names the renderer's methods and the numpy reference."""
+
+
+def ratio_row(
+    label: str,
+    rates: dict[str, float],
+    base: dict[str, float],
+    baseline: str,
+    unit: str,
+) -> tuple[list[str], list[tuple[str, float, str]]]:
+    """One row of a "rate and ratio to the baseline" table, and its figures for the record.
+
+    Parameters
+    ----------
+    label : str
+        The row's case (``"animated"``, ...).
+    rates : dict of str to float
+        Rate per backend key of :data:`BACKEND_LABELS`, in ``unit``.
+    base : dict of str to float
+        The baseline row's rates, same keys (measured in the same run).
+    baseline : str
+        The baseline row's label; that row records no ratio figure.
+    unit : str
+        ``"frames/s"``, ``"Msamples/s"``, ...
+
+    Returns
+    -------
+    cells : list of str
+        ``label`` then rate and ``ratio x`` per backend.
+    figures : list of (str, float, str)
+        ``"<label>, <backend>"`` in ``unit`` and ``"<label> / <baseline>, <backend>"`` in x.
+    """
+    cells = [label]
+    figures: list[tuple[str, float, str]] = []
+    for key, rate in rates.items():
+        where = BACKEND_LABELS[key]
+        cells += [f"{rate:.2f}", f"{rate / base[key]:.2f}x"]
+        figures.append((f"{label}, {where}", rate, unit))
+        if label != baseline:
+            figures.append((f"{label} / {baseline}, {where}", rate / base[key], "x"))
+    return cells, figures
+
+
 def _rounded(value: Any) -> Any:
     if isinstance(value, dict):
         return {key: _rounded(v) for key, v in value.items()}
