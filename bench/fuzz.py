@@ -1240,6 +1240,7 @@ def run_kind(kind: str, args: argparse.Namespace, out: Path) -> KindResult:
         reader.start()
         last_event = time.monotonic()
         ended = False
+        reported: dict[str, str] = {}  # signature -> message, of the worker's "failure" events
         while True:
             try:
                 line = lines.get(timeout=0.2)
@@ -1256,6 +1257,7 @@ def run_kind(kind: str, args: argparse.Namespace, out: Path) -> KindResult:
                         print(f"  {kind}: {result.cases + progressed} cases", flush=True)
                 elif event["event"] == "failure":
                     print(f"  {kind}: new failure {event['signature']}", flush=True)
+                    reported[event["signature"]] = event["message"]
                 elif event["event"] == "failure-final":
                     failure = Failure(
                         event["category"], event["signature"], event["message"], event["details"]
@@ -1277,6 +1279,8 @@ def run_kind(kind: str, args: argparse.Namespace, out: Path) -> KindResult:
                 _record_dead(result, workdir, "hang", "worker stopped reporting")
                 break
         result.cases += progressed
+        if not finished:
+            record_unfinished(result, reported)
         if not finished and worker.returncode not in (None, 0, -signal.SIGKILL):
             reason = (
                 f"signal {signal.Signals(-worker.returncode).name}"
@@ -1306,6 +1310,22 @@ def _newest_case_time(workdir: Path) -> float:
             age = time.time() - path.stat().st_mtime
             newest = max(newest, time.monotonic() - age)
     return newest
+
+
+def record_unfinished(result: KindResult, reported: dict[str, str]) -> None:
+    """Keep the failures a worker reported as found but did not live to send in full (it
+    sends each failure's input at its end): seed 1301 lost a MemoryError so, its worker
+    killed later; counted once each, their input unknown."""
+    for signature, message in reported.items():
+        if signature in result.failures:
+            continue
+        category = signature.split(":", 1)[0]
+        details = "the worker ended before it sent this failure's input and traceback"
+        result.failures[signature] = (
+            Failure(category, signature, message, details),
+            Case("unknown", b""),
+        )
+        result.counts[category] = result.counts.get(category, 0) + 1
 
 
 def _record_dead(result: KindResult, workdir: Path, category: str, message: str) -> None:

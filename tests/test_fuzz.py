@@ -56,6 +56,29 @@ def test_a_fixed_seed_sample_finds_no_failure(kind: str, tmp_path: Path) -> None
     assert found == {}
 
 
+def test_a_failure_reported_by_a_worker_that_did_not_finish_is_kept() -> None:
+    # metadata seed 1301: a worker reported "new failure memory: MemoryError ..." and was
+    # killed by the watchdog later, before it sent the failure's input; the summary showed
+    # only the hang. Both are kept now, the first with its input unknown.
+    result = fuzz.KindResult("metadata")
+    result.failures["hang: worker stopped reporting"] = (
+        fuzz.Failure("hang", "hang: worker stopped reporting", "", ""),
+        fuzz.Case("case.exr", b"x"),
+    )
+    reported = {
+        "memory: MemoryError at designer/jsontext.py:73": "Unable to allocate 421. MiB",
+        "hang: worker stopped reporting": "",
+    }
+    fuzz.record_unfinished(result, reported)
+    failure, case = result.failures["memory: MemoryError at designer/jsontext.py:73"]
+    assert (failure.category, failure.message, case.data) == (
+        "memory",
+        "Unable to allocate 421. MiB",
+        b"",
+    )
+    assert result.counts == {"memory": 1} and len(result.failures) == 2
+
+
 class _Spinning:
     """A reader that computes for ``spin`` seconds of CPU time, or sleeps for ``sleep``."""
 
