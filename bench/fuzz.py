@@ -574,7 +574,10 @@ def mutated_tree(draw: st.DrawFn, base: Any, field_names: list[str]) -> Any:
             # a repeat of a big node stays within MAX_TREE_TEXT (seed 1205: a thousand copies
             # of a tree near the bound ran the harness out of memory while dumping it)
             factor = min(factor, max(1, MAX_TREE_TEXT // max(1, len(json.dumps(node)))))
-            parent[key] = node * factor
+            # copies, not one node listed `factor` times: a later mutation of a node inside
+            # it changed every copy at once (seed 1301: a repeat inside a repeat made a 69 MB
+            # tree of a 1 MiB bound)
+            parent[key] = json.loads(json.dumps(node * factor))
     return tree
 
 
@@ -928,6 +931,11 @@ RENDER_INFO = {
 }
 
 
+HUGE_ATTRIBUTE_SIZES = [(1 << 18) + 1, (1 << 20) + 1, 8 << 20, 70_000_000]
+"""Sizes of the one huge attribute of 1 metadata case in 100, characters: just over a spec's
+bound, just over a header text attribute's, and two far over (seed 1301 found a 69 MB one)."""
+
+
 def _valid_metadata_image() -> bytes:
     attributes = {
         "gabor:spec": (PRESETS / "default.json").read_text(encoding="utf-8"),
@@ -941,7 +949,8 @@ def metadata_case(draw: st.DrawFn) -> Case:
     """A 4 x 4 PNG or EXR as this tool writes it (``gabor:spec``, ``gabor:render``,
     ``ImageDescription``), its metadata mutated: the render info and the spec as JSON trees
     (hostile width, height, window, channels, antialias), attributes dropped, of the wrong
-    type (numbers, arrays) or not JSON; sometimes the file's bytes mutated too."""
+    type (numbers, arrays) or not JSON; one case in 100 with one attribute huge
+    (:data:`HUGE_ATTRIBUTE_SIZES`); sometimes the file's bytes mutated too."""
     spec = draw(st.sampled_from(_preset_documents()))
     info = dict(RENDER_INFO)
     if draw(st.booleans()):
@@ -964,6 +973,11 @@ def metadata_case(draw: st.DrawFn) -> Case:
             attributes[name] = tuple(draw(st.lists(st.floats(width=32), min_size=1, max_size=4)))
         elif form == "text":
             attributes[name] = draw(st.text(max_size=40))
+    if draw(st.integers(0, 99)) == 0:  # one attribute huge (the readers bound the header)
+        name = draw(st.sampled_from(["gabor:spec", "gabor:render", "ImageDescription"]))
+        size = draw(st.sampled_from(HUGE_ATTRIBUTE_SIZES))
+        piece = json.dumps(info if name == "gabor:render" else spec)
+        attributes[name] = (piece * (size // max(1, len(piece)) + 1))[:size]
     extension = draw(st.sampled_from([".png", ".exr"]))
     pixel_type = "uint8" if extension == ".png" else "float"
     channels = draw(st.sampled_from([1, 3]))
