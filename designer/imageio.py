@@ -838,12 +838,13 @@ def read_channels(path: str | os.PathLike[str]) -> dict[str, NDArray[np.float32]
     return {str(name): np.ascontiguousarray(pixels[:, :, i]) for i, name in enumerate(names)}
 
 
-def _embedded_spec_text(metadata: Mapping[str, Any]) -> str | None:
+def _embedded_spec_text(metadata: Mapping[str, Any]) -> tuple[str, str] | None:
+    """The attribute holding the spec and its text, if any."""
     for key in (META_SPEC, META_DESCRIPTION):
         value = metadata.get(key)
         if isinstance(value, str) and value.lstrip().startswith("{"):
             if key == META_SPEC or '"gabor-noise-spec"' in value:
-                return value
+                return key, value
     return None
 
 
@@ -863,20 +864,25 @@ def read_spec_from_image(path: str | os.PathLike[str]) -> NoiseSpec:
     MissingSpecError
         If the image has no embedded spec.
     SpecError
-        If the embedded spec is invalid (errors name the image as the source).
+        If the embedded spec is invalid (errors name the image as the source), or longer than
+        ``MAX_SPEC_SIZE`` characters (:mod:`designer.spec.document`; the attribute named).
     ImageIOError
         If the image cannot be read.
     """
-    from .spec import parse_spec
+    from .spec import SpecError, SpecProblem, parse_spec
 
     shown = os.fspath(path)
     _, metadata = read_image(path)
-    text = _embedded_spec_text(metadata)
-    if text is None:
+    found = _embedded_spec_text(metadata)
+    if found is None:
         raise MissingSpecError(
             f"{shown}: no embedded noise spec (no {META_SPEC!r} or spec-like "
             f"{META_DESCRIPTION!r} attribute); was it written by gabor-designer?"
         )
+    key, text = found
+    if len(text) > MAX_SPEC_SIZE:  # parse_spec refuses it too, without naming the attribute
+        message = f"{key}: spec is {len(text)} characters; allowed: at most {MAX_SPEC_SIZE}"
+        raise SpecError(shown, [SpecProblem("", None, message)])
     return parse_spec(text, source=shown)
 
 

@@ -317,6 +317,25 @@ def test_render_from_an_image_with_a_render_info_longer_than_a_spec_is_refused_u
     assert not out.exists()
 
 
+@pytest.mark.parametrize("attribute", ["gabor:spec", "ImageDescription"])
+def test_render_from_an_image_with_a_spec_longer_than_allowed_names_the_attribute(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], attribute: str
+) -> None:
+    # under the header's 1 MiB bound for text, over a spec's 256 KiB: refused by its length
+    # before it is decoded, naming the attribute that holds it
+    from designer.spec.document import MAX_SPEC_SIZE
+
+    text = json.dumps({"format": "gabor-noise-spec", "description": "x" * MAX_SPEC_SIZE})
+    data = _image(tmp_path, "w.png", np.full((4, 4, 3), 0.5), "uint8", **{attribute: text})
+    source = tmp_path / "long.png"
+    source.write_bytes(data)
+    out = tmp_path / "out.png"
+    code, errors = _render_from(source, out, capsys)
+    shown = f"{attribute}: spec is {len(text)} characters; allowed: at most {MAX_SPEC_SIZE}"
+    assert (code, errors) == (2, f"error: {source}: {shown}\n")
+    assert not out.exists()
+
+
 def test_the_69_mb_exr_of_metadata_seed_1301_is_refused_within_the_fuzz_bounds(
     tmp_path: Path,
 ) -> None:
