@@ -931,9 +931,13 @@ RENDER_INFO = {
 }
 
 
-HUGE_ATTRIBUTE_SIZES = [(1 << 18) + 1, (1 << 20) + 1, 8 << 20, 70_000_000]
+HUGE_ATTRIBUTE_SIZES = [(1 << 18) + 1, (1 << 20) + 1, 8 << 20]
 """Sizes of the one huge attribute of 1 metadata case in 100, characters: just over a spec's
-bound, just over a header text attribute's, and two far over (seed 1301 found a 69 MB one)."""
+bound, just over a header text attribute's, and far over (the readers refuse all three by the
+size in the header, whatever it is; tests/test_fuzz.py keeps seed 1301's 69 MB one). A 70 MB
+one, written by OpenImageIO inside the worker's 2 GiB, failed there (seed 1310: OpenEXR's
+EXR_ERR_OUT_OF_MEMORY, a worker killed by SIGSEGV, Hypothesis's FlakyStrategyDefinition):
+failures of the harness, not of a reader."""
 
 
 def _valid_metadata_image() -> bytes:
