@@ -9,8 +9,11 @@ for the cell form, far from the origin (x ~ 1e5), to 1e-3 (the contract's tolera
 
 from __future__ import annotations
 
+import copy
 import itertools
+import json
 import shutil
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -21,7 +24,7 @@ from numpy.typing import NDArray
 import designer
 from designer.colormap import apply_colormap, quantize
 from designer.params import noise_params, split_axis
-from designer.spec import NoiseSpec, parse_spec
+from designer.spec import NoiseSpec, load_spec, parse_spec
 
 TOLERANCE = 1e-3
 GRID = 24  # points per side of each test grid
@@ -173,6 +176,58 @@ def make_animated_spec(name: str) -> NoiseSpec:
     return parse_spec(data)
 
 
+VARIED: dict[str, dict[str, Any]] = {
+    "varied-procedural": {
+        "variation": {
+            "rotation": {"vortex": {"center": [0.2, 0.7]}},
+            "frequency_scale": {
+                "radial": {"center": [0.1, 0.6], "radius": 0.8, "values": [0.7, 1.3]}
+            },
+        },
+        "masks": {1: {"linear": {"from": [-0.3, 0.2], "to": [0.7, 1.2], "values": [0, 1]}}},
+    },
+    "varied-image": {
+        "variation": {
+            "rotation": {"image": "rot.exr", "window": [-0.3, 0.2, 0.7, 1.2], "wrap": "repeat"}
+        },
+        "masks": {0: {"image": "mask.png", "window": [0.0, 0.4, 0.5, 1.0], "wrap": "clamp"}},
+    },
+}
+"""Designs that vary across the plane (spec version 4), on the "2d" test design: a vortex
+rotation, a radial frequency scale and a linear mask (procedural: code only); an image
+rotation (repeat, 64 x 72 pixels: the field atlas has two rows, so its row order is checked)
+and an image mask (clamp, 5 x 4, over part of the view)."""
+
+
+def make_varied_spec(name: str, folder: Path) -> NoiseSpec:
+    """The varied test spec ``name`` of :data:`VARIED`, its maps and spec file in ``folder``."""
+    import OpenImageIO as oiio
+
+    rng = np.random.default_rng(5)
+    rows, columns = np.mgrid[0:72, 0:64]
+    rotation = 60 * np.sin(columns / 9.0) + 40 * np.cos(rows / 7.0)
+    rotation += rng.uniform(-10, 10, rows.shape)
+    mask = rng.integers(0, 256, (4, 5))
+    for file_name, pixels, kind in (
+        ("rot.exr", rotation.astype(np.float32), oiio.FLOAT),
+        ("mask.png", mask.astype(np.uint8), oiio.UINT8),
+    ):
+        out = oiio.ImageOutput.create(str(folder / file_name))
+        assert out is not None
+        height, width = pixels.shape
+        assert out.open(str(folder / file_name), oiio.ImageSpec(width, height, 1, kind))
+        assert out.write_image(np.ascontiguousarray(pixels[:, :, None]))
+        out.close()
+    data: dict[str, Any] = {"format": "gabor-noise-spec", "version": 4, "name": f"export-{name}"}
+    data.update(copy.deepcopy(SPECS["2d"]))
+    data["variation"] = copy.deepcopy(VARIED[name]["variation"])
+    for region, mask_field in VARIED[name]["masks"].items():
+        data["regions"][region]["mask"] = copy.deepcopy(mask_field)
+    path = folder / f"{name}.json"
+    path.write_text(json.dumps(data))
+    return load_spec(path)
+
+
 def grid_points(spec: NoiseSpec, far: bool = False, grid: int = GRID) -> NDArray[np.float64]:
     """A jittered grid x grid of points over the spec's window (or a window of its size at
     :data:`FAR_ORIGIN`), shape (grid^2, 2 or 3); 3D points get z around ``view.z``."""
@@ -289,12 +344,14 @@ __all__ = [
     "SPECS",
     "TIMES",
     "TOLERANCE",
+    "VARIED",
     "check_against_evaluate",
     "ci_requested",
     "frames_of",
     "grid_points",
     "make_animated_spec",
     "make_spec",
+    "make_varied_spec",
     "random_normals",
     "require_tool",
     "split_points",

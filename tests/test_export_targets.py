@@ -24,11 +24,13 @@ from export_targets import (
     ANIMATIONS,
     FAR_ORIGIN,
     SPECS,
+    VARIED,
     check_against_evaluate,
     frames_of,
     grid_points,
     make_animated_spec,
     make_spec,
+    make_varied_spec,
     random_normals,
     require_tool,
     split_points,
@@ -38,13 +40,21 @@ from typer.testing import CliRunner
 
 import designer
 from designer.cli import app
-from designer.export import companion_files, default_filename, target_for_path, write_shader
+from designer.export import (
+    companion_files,
+    default_filename,
+    field_texture_file,
+    target_for_path,
+    write_shader,
+)
 from designer.export.ir import EMITTERS, PUBLIC_NAMES, emit, noise_module
 from designer.export.ir.nodes import Module, literal
 from designer.export.mtlx import node_name
 from designer.export.osl import SHADER_MARKER
 from designer.export.shading import emitted_code
 from designer.export.uniforms import cell_sides
+from designer.export.wgsl import FIELD_ATLAS_BINDING, FIELD_ATLAS_GROUP
+from designer.imageio import read_channels
 from designer.params import noise_params, split_axis
 from designer.spec import NoiseSpec, load_spec
 
@@ -98,10 +108,13 @@ def run_wgsl(
     normals: NDArray[np.float64] | None,
     plane: bool = False,
     time: float | None = None,
+    written: Path | None = None,
 ) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]:
     """(cell form, point form, colour of the cell form) computed by the exported WGSL; with
     ``plane``, ``gn_noise_plane(cell.xy, frac.xy)`` in place of the cell form; with ``time``
-    (an animated spec), the time forms ``gn_*_t(..., t)`` at that frame."""
+    (an animated spec), the time forms ``gn_*_t(..., t)`` at that frame. ``written``: the
+    export as ``write_shader`` wrote it, its field atlas (image fields) read from the file
+    beside it and bound where its header says."""
     import wgpu
 
     cell_args, point_args = _WGSL_CALLS[spec.dimension]
@@ -112,9 +125,8 @@ def run_wgsl(
         frame = f"{float(np.float32(time))!r}"
         for name in ("gn_noise_cell", "gn_noise", "gn_noise_colormap_cell", "gn_noise_plane"):
             harness = re.sub(rf"\b{name}\(([^()]*)\)", rf"{name}_t(\1, {frame})", harness)
-    source = designer.export_shader(spec, "wgsl") + harness.replace("CELL_ARGS", cell_args).replace(
-        "POINT_ARGS", point_args
-    )
+    exported = designer.export_shader(spec, "wgsl") if written is None else written.read_text()
+    source = exported + harness.replace("CELL_ARGS", cell_args).replace("POINT_ARGS", point_args)
     count = len(points)
     padded = -(-count // 64) * 64
     cells, fracs = split_points(spec, points)
@@ -149,10 +161,35 @@ def run_wgsl(
             for i, b in enumerate(buffers)
         ],
     )
+    texture_name = field_texture_file(spec, "wgsl")
+    atlas_group = None
+    if texture_name is not None:
+        assert written is not None, "an export with image fields runs from its written files"
+        atlas = read_atlas(written.parent / texture_name)
+        texture = device.create_texture(
+            size=(atlas.shape[1], atlas.shape[0], 1),
+            format=wgpu.TextureFormat.rg32float,
+            usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST,
+        )
+        device.queue.write_texture(
+            {"texture": texture},
+            atlas.tobytes(),
+            {"bytes_per_row": atlas.shape[1] * 8, "rows_per_image": atlas.shape[0]},
+            (atlas.shape[1], atlas.shape[0], 1),
+        )
+        assert f"@group({FIELD_ATLAS_GROUP}) @binding({FIELD_ATLAS_BINDING}) var u_field_atlas" in (
+            exported
+        )
+        atlas_group = device.create_bind_group(
+            layout=pipeline.get_bind_group_layout(FIELD_ATLAS_GROUP),
+            entries=[{"binding": FIELD_ATLAS_BINDING, "resource": texture.create_view()}],
+        )
     encoder = device.create_command_encoder()
     compute = encoder.begin_compute_pass()
     compute.set_pipeline(pipeline)
     compute.set_bind_group(0, bind_group)
+    if atlas_group is not None:
+        compute.set_bind_group(FIELD_ATLAS_GROUP, atlas_group)
     compute.dispatch_workgroups(padded // 64)
     compute.end()
     device.queue.submit([encoder.finish()])
@@ -174,6 +211,37 @@ def test_exported_wgsl_runs_on_wgpu_and_matches_evaluate(
         spec,
         points,
         normals,
+        f"wgsl {name} {'far' if far else 'near'}",
+        by_cell=by_cell,
+        by_point=None if far else by_point,
+        colour=colour,
+    )
+
+
+def read_atlas(path: Path) -> NDArray[np.float32]:
+    """A written field atlas (``<stem>_fields.exr``) as float32 (rows, width, 2), channels R, G
+    as stored (OpenImageIO, no conversion)."""
+    channels = read_channels(path)
+    return np.ascontiguousarray(np.stack([channels["R"], channels["G"]], axis=-1), np.float32)
+
+
+@pytest.mark.parametrize("far", [False, True], ids=["near", "far"])
+@pytest.mark.parametrize("name", list(VARIED))
+def test_exported_wgsl_of_a_varied_design_matches_evaluate(
+    wgpu_device: object, tmp_path: Path, name: str, far: bool
+) -> None:
+    """Variation across the plane (procedural fields as code; image fields read from the
+    field atlas written beside the file, bound as its header says)."""
+    spec = make_varied_spec(name, tmp_path)
+    written = tmp_path / "out" / "noise.wgsl"
+    written.parent.mkdir()
+    write_shader(spec, written)
+    points = grid_points(spec, far)
+    by_cell, by_point, colour = run_wgsl(wgpu_device, spec, points, None, written=written)
+    check_against_evaluate(
+        spec,
+        points,
+        None,
         f"wgsl {name} {'far' if far else 'near'}",
         by_cell=by_cell,
         by_point=None if far else by_point,

@@ -188,16 +188,19 @@ TARGETS: tuple[ExportTarget, ...] = (
     ExportTarget(
         "hlsl", ".hlsl", ".hlsl",
         "HLSL (shader model 5): Unity Custom Function, Unreal Custom node", export_hlsl,
-        phasor=True,
+        phasor=True, fields="texture",
     ),
-    ExportTarget("wgsl", ".wgsl", ".wgsl", "WGSL: WebGPU and three.js", export_wgsl, phasor=True),
+    ExportTarget(
+        "wgsl", ".wgsl", ".wgsl", "WGSL: WebGPU and three.js", export_wgsl, phasor=True,
+        fields="texture",
+    ),
     ExportTarget(
         "osl", ".osl", ".osl", "OSL shader: Blender Cycles, RenderMan, Arnold", export_osl,
-        phasor=True,
+        phasor=True, fields="texture",
     ),
     ExportTarget(
         "mtlx", ".mtlx", ".mtlx", "MaterialX 1.39 node (GLSL and OSL) and example material",
-        export_mtlx, mtlx_companions, phasor=True,
+        export_mtlx, mtlx_companions, phasor=True, fields="texture",
     ),
 )
 """The export targets, in menu order."""

@@ -13,7 +13,13 @@ if TYPE_CHECKING:
     from ..params import NoiseParams
     from ..spec import NoiseSpec
 
-__all__ = ["export_wgsl"]
+__all__ = ["FIELD_ATLAS_BINDING", "FIELD_ATLAS_GROUP", "export_wgsl"]
+
+FIELD_ATLAS_GROUP = 1
+"""The bind group of the field atlas (``u_field_atlas``) in an export with image fields."""
+
+FIELD_ATLAS_BINDING = 0
+"""Its binding in that group."""
 
 
 def export_wgsl(spec: NoiseSpec, params: NoiseParams) -> str:
@@ -29,4 +35,9 @@ def export_wgsl(spec: NoiseSpec, params: NoiseParams) -> str:
     -------
     str
     """
-    return render("wgsl.wgsl.j2", **shading_context(spec, params, "wgsl"))
+    return render(
+        "wgsl.wgsl.j2",
+        **shading_context(spec, params, "wgsl"),
+        field_group=FIELD_ATLAS_GROUP,
+        field_binding=FIELD_ATLAS_BINDING,
+    )

@@ -5,16 +5,22 @@ operation parenthesised, so no precedence rule of any language matters). What di
 
 =========  ==========================================================================
 GLSL       ``const`` scalars and arrays; overloads; ``precise`` spelt ``GN_PRECISE``
-           (defined by the file's template: ``precise`` from GLSL 4.00 / ES 3.20)
-HLSL       ``static const``; overloads; ``precise``; ``(T)(x)`` casts
+           (defined by the file's template: ``precise`` from GLSL 4.00 / ES 3.20);
+           a ``texture`` parameter is a ``sampler2D`` read by ``texelFetch``
+HLSL       ``static const``; overloads; ``precise``; ``(T)(x)`` casts; ``texture``
+           parameters dropped: texels are ``GN_FIELD_ATLAS.Load`` of the global the
+           template declares
 WGSL       ``const`` scalars, ``var<private>`` arrays; unique names (no overloads);
-           ``select``; shift amounts ``u32``; ``x != x`` for ``isnan``
+           ``select``; shift amounts ``u32``; ``x != x`` for ``isnan``; ``texture``
+           parameters dropped: ``textureLoad`` of the template's ``u_field_atlas``
 OSL        no globals: scalars as ``#define``, each array declared inside the functions
            that read it; no ``uint`` (the bits live in an ``int``: ``+ - * ^ & | <<``
            are the same bits in two's complement, ``>>`` is made logical with a mask,
            literals are written as their signed equivalent); no ``bool`` (``int``);
            ``ivec`` parameters as one ``int`` each (``cell_x``, ``cell_y``); vectors as
-           ``point`` / ``color``, components ``p[0]``; unique names
+           ``point`` / ``color``, components ``p[0]``; unique names; a ``texture``
+           is a ``string`` (the file), a texel ``texture(file, s, t)`` at its centre
+           with ``"interp", "closest"``
 =========  ==========================================================================
 """
 
@@ -45,6 +51,7 @@ from .nodes import (
     Return,
     Select,
     Stmt,
+    Texel,
     Unary,
     Var,
     While,
@@ -93,6 +100,8 @@ class Emitter:
     language = ""
     type_names: ClassVar[dict[str, str]] = {}
     overloads = True
+    global_resources = False
+    """Whether ``texture`` parameters are dropped (the language reads a global resource)."""
 
     def __init__(self, module: Module) -> None:
         self.module = module
@@ -243,7 +252,7 @@ class Emitter:
         -------
         list of str
         """
-        return [self.expr(a) for a in node.args]
+        return [self.expr(a) for a in self.kept(node.args)]
 
     def index(self, node: Index) -> str:
         """``array[i]``.
@@ -257,6 +266,35 @@ class Emitter:
         str
         """
         return f"{node.array.name}[{self.expr(node.index)}]"
+
+    def texel(self, node: Texel) -> str:
+        """A texel read of the field atlas (two channels).
+
+        Parameters
+        ----------
+        node : Texel
+
+        Returns
+        -------
+        str
+        """
+        raise TypeError(f"{self.language}: no texture reads")
+
+    def kept(self, params: tuple[Var, ...] | tuple[Expr, ...]) -> list[Expr]:
+        """The parameters (or arguments) the language spells: all, or all but the
+        ``texture`` ones where it reads a global resource.
+
+        Parameters
+        ----------
+        params : tuple of Var or Expr
+
+        Returns
+        -------
+        list of Expr
+        """
+        if not self.global_resources:
+            return list(params)
+        return [p for p in params if p.type != "texture"]
 
     def variable(self, node: Var) -> str:
         """A variable's name.
@@ -300,6 +338,8 @@ class Emitter:
             return self.construct(node)
         if isinstance(node, Index):
             return self.index(node)
+        if isinstance(node, Texel):
+            return self.texel(node)
         if isinstance(node, Call):
             if isinstance(node.function, str):
                 return self.call_builtin(node.function, [self.expr(a) for a in node.args], node)
@@ -409,7 +449,7 @@ class Emitter:
         -------
         str
         """
-        return ", ".join(f"{self.type_name(p.type)} {p.name}" for p in function.params)
+        return ", ".join(f"{self.type_name(p.type)} {p.name}" for p in self.kept(function.params))
 
     def signature(self, function: Function) -> str:
         """A function's declaration line, up to ``{``.
@@ -554,7 +594,14 @@ class GlslEmitter(Emitter):
         "ivec2": "ivec2",
         "ivec3": "ivec3",
         "color": "vec3",
+        "texture": "sampler2D",
     }
+
+    def texel(self, node: Texel) -> str:
+        return (
+            f"texelFetch({self.expr(node.texture)}, ivec2({self.expr(node.column)}, "
+            f"{self.expr(node.row)}), 0).xy"
+        )
 
     def declare(self, node: Declare) -> str:
         prefix = "GN_PRECISE " if node.precise else ""
@@ -565,6 +612,7 @@ class HlslEmitter(Emitter):
     """HLSL, shader model 5 (Unity, Unreal; glslang's HLSL front end)."""
 
     language = "hlsl"
+    global_resources = True
     type_names: ClassVar[dict[str, str]] = {
         "float": "float",
         "int": "int",
@@ -580,6 +628,11 @@ class HlslEmitter(Emitter):
     def cast(self, node: Cast) -> str:
         return f"(({self.type_name(node.type)})({self.expr(node.operand)}))"
 
+    def texel(self, node: Texel) -> str:
+        return (
+            f"GN_FIELD_ATLAS.Load(int3({self.expr(node.column)}, {self.expr(node.row)}, 0)).xy"
+        )
+
     def constant_line(self, name: str, kind: str, value: int | float | bool) -> str:
         return "static " + super().constant_line(name, kind, value)
 
@@ -593,6 +646,7 @@ class WgslEmitter(Emitter):
 
     language = "wgsl"
     overloads = False
+    global_resources = True
     type_names: ClassVar[dict[str, str]] = {
         "float": "f32",
         "int": "i32",
@@ -625,6 +679,12 @@ class WgslEmitter(Emitter):
             f"{self.expr(node.condition)})"
         )
 
+    def texel(self, node: Texel) -> str:
+        return (
+            f"textureLoad(u_field_atlas, vec2<i32>({self.expr(node.column)}, "
+            f"{self.expr(node.row)}), 0).xy"
+        )
+
     def call_builtin(self, name: str, args: list[str], node: Call) -> str:
         if name == "isnan":
             return f"({args[0]} != {args[0]})"
@@ -642,7 +702,7 @@ class WgslEmitter(Emitter):
         )
 
     def parameters(self, function: Function) -> str:
-        return ", ".join(f"{p.name}: {self.type_name(p.type)}" for p in function.params)
+        return ", ".join(f"{p.name}: {self.type_name(p.type)}" for p in self.kept(function.params))
 
     def signature(self, function: Function) -> str:
         return (
@@ -676,7 +736,14 @@ class OslEmitter(Emitter):
         "vec2": "point",
         "vec3": "point",
         "color": "color",
+        "texture": "string",
     }
+
+    def texel(self, node: Texel) -> str:
+        return (
+            f"_gn_atlas_texel({self.expr(node.texture)}, {self.expr(node.column)}, "
+            f"{self.expr(node.row)}, {float_literal(node.width)}, {float_literal(node.rows)})"
+        )
 
     def literal(self, node: Literal) -> str:
         if node.type == "bool":
@@ -806,13 +873,26 @@ class OslEmitter(Emitter):
         ]
 
     def prelude(self) -> list[str]:
-        return [
+        lines = [
             "// OSL has no unsigned int: the 32-bit hash keeps its bits in an int (two's",
             "// complement: + - * ^ & | << give the same bits); >> is made logical.",
             "int _gn_shift_right(int value, int shift) {",
             f"{INDENT}return shift == 0 ? value : ((value >> shift) & ~((-1) << (32 - shift)));",
             "}",
         ]
+        if any(p.type == "texture" for f in self.module.functions for p in f.params):
+            lines += [
+                "",
+                "// texel (column, row) of the field atlas file, channels (R, G): the texture",
+                "// lookup at the texel's centre, nearest texel, no filter width (no blur)",
+                "point _gn_atlas_texel(string atlas, int column, int row, float width, "
+                "float rows) {",
+                f"{INDENT}color texel = texture(atlas, (column + 0.5) / width, (row + 0.5) / rows,",
+                f'{INDENT}{INDENT}"interp", "closest", "width", 0.0, "wrap", "clamp");',
+                f"{INDENT}return point(texel[0], texel[1], 0.0);",
+                "}",
+            ]
+        return lines
 
 
 EMITTERS: dict[str, type[Emitter]] = {

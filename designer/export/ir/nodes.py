@@ -13,6 +13,9 @@ direct translation:
 - every function has a unique ``name`` (WGSL and OSL emit it); ``overload`` is the name the
   languages with overloading (GLSL, HLSL) give it, e.g. ``gn_noise`` for ``gn_noise_cell``;
 - module-level scalar constants and constant arrays, indexed at run time;
+- one resource type, ``texture``: the field atlas (:mod:`designer.export.maps`), only as a
+  parameter, read texel by texel (:class:`Texel`, a ``vec2`` of its two channels); the
+  languages with global resources (HLSL, WGSL) drop the parameter and read their global;
 - strict operand types: a binary operator takes two operands of one type (a Python number
   beside an expression takes the expression's type), shifts excepted (the amount is a
   ``uint`` or ``int`` like the value), and conversions are explicit (:func:`cast`).
@@ -52,6 +55,7 @@ __all__ = [
     "Return",
     "Select",
     "Stmt",
+    "Texel",
     "Unary",
     "Var",
     "While",
@@ -73,7 +77,10 @@ VECTORS = {
 }
 """Vector types: (component type, size)."""
 
-TYPES = SCALARS + tuple(VECTORS)
+RESOURCES = ("texture",)
+"""Resource types (parameters only): ``texture``, a two-channel float texture read by texel."""
+
+TYPES = SCALARS + tuple(VECTORS) + RESOURCES
 """Every IR type."""
 
 _ARITHMETIC = {"+", "-", "*", "/", "%"}
@@ -334,7 +341,29 @@ class Select(Expr):
         self.type = self.if_true.type
 
 
+@dataclass(eq=False)
+class Texel(Expr):
+    """Texel ``(column, row)`` of a ``texture`` parameter, its two channels as a ``vec2``
+    (no filtering; row 0 is the texture file's first scanline). ``width`` and ``rows`` are the
+    texture's size in texels (OSL addresses a texel by its centre's texture coordinates)."""
+
+    texture: Expr
+    column: Expr
+    row: Expr
+    width: int
+    rows: int
+    type: str = field(init=False)
+
+    def __post_init__(self) -> None:
+        if self.texture.type != "texture":
+            raise TypeError(f"texel of {self.texture.type}")
+        if self.column.type != "int" or self.row.type != "int":
+            raise TypeError("texel coordinates must be int")
+        self.type = "vec2"
+
+
 BUILTINS: dict[str, str] = {
+    "exp": "float",
     "exp2": "float",
     "sqrt": "float",
     "floor": "float",

@@ -15,6 +15,21 @@ Where a later feature adds a per-impulse term (a phase speed ``nu_i`` for animat
 read at ``x_i``), it is added once, in ``_Noise.impulse_term`` (2D and 3D), and every
 language gets it.
 
+Variation across the plane (spec version 4 ``variation``, region masks; 2D only) is
+``lib/fields.glsl`` written once here (``_Noise.fields``, ``_Noise.varied_frequency``): each
+field that varies becomes one function ``_gn_field_<name>(x, y)`` of the impulse's position,
+specialised to its kind with the renderer's block values
+(:func:`designer.gpu.blocks.fields_members`) as float32 literals (a linear, radial or
+vortex field is a few lines of arithmetic); an image field reads the *field atlas*
+(:mod:`designer.export.maps`) texel by texel through the IR's ``texture`` parameter
+``field_atlas`` and interpolates by hand (bilinear between pixel centres, clamp or repeat,
+rotation as doubled angles), so no host's texture filtering is involved. The region draw
+under masks, the frequency scale and the closed-form sigma ratio follow
+``_gn_varied_frequency2`` (the per-region loops unrolled: the IR has no local arrays). With
+an image field every 2D public function takes the atlas as its last argument where the
+language cannot read a global resource (OSL: a ``string`` file name; GLSL: a ``sampler2D``);
+HLSL and WGSL read their global ``u_field_atlas`` (the emitters drop the parameter).
+
 Public functions (the user's API; ``name`` where a language has no overloads, overload name
 in parentheses where it has):
 
@@ -36,14 +51,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ...animation import SPEED_SALT
-from ...gpu.blocks import program_switches
+from ...gpu.blocks import fields_members, program_switches, scalar_uniforms
 from ...params import CELLS_PER_RADIUS
 from ...prng import lcg_jump_constants
+from ..maps import field_texture
 from ..uniforms import uniform_values
 from .nodes import (
     Construct,
@@ -51,6 +68,7 @@ from .nodes import (
     Function,
     FunctionBuilder,
     Module,
+    Texel,
     Var,
     builtin,
     cast,
@@ -59,6 +77,7 @@ from .nodes import (
 )
 
 if TYPE_CHECKING:
+    from ...fields import FieldSampler
     from ...params import NoiseParams
     from ...spec import NoiseSpec
 
@@ -95,6 +114,7 @@ PUBLIC_NAMES: dict[str, tuple[str, ...]] = {
 }
 """The unique names of the public functions per dimension."""
 
+_FIELD_LABELS = {1: "constant", 2: "linear", 3: "radial", 4: "vortex", 5: "image"}
 _LOG2E = 1.4426950408889634
 _CULL_MARGIN2 = 1.0e-2
 _CULL_MARGIN = 1.0e-3
@@ -127,6 +147,77 @@ def _rows(value: object) -> list[tuple[float, ...]]:
     return [_vector(item) if isinstance(item, tuple) else (_number(item),) for item in value]
 
 
+@dataclass(frozen=True)
+class _CellTerm:
+    """``(part * factor mod modulus) * scale`` of an int ``part`` (exact in int32): one
+    piece of ``cell * k mod N`` (``_Noise.cell_pixel``)."""
+
+    factor: int
+    modulus: int
+    scale: float
+
+
+@dataclass(frozen=True)
+class _RepeatImage:
+    """The constants of a repeating image field's exact pixel coordinates.
+
+    ``step``: pixels per cell along x and y (``k = side * W / (x1 - x0)``, float64);
+    ``start``: ``(-x0 W / (x1 - x0) - 0.5, y1 H / (y1 - y0) - 0.5)``; ``size``: ``(W, H)``;
+    ``terms``: per axis, the exact pieces of ``(cell >> 16) * (2^16 k mod N)`` and of
+    ``(cell & 0xffff) * (k mod N)`` (8 significant bits each), ``remainders``: per axis, what
+    those pieces leave of ``2^16 k mod N`` and ``k mod N``, multiplied in float32.
+    """
+
+    step: tuple[float, float]
+    start: tuple[float, float]
+    size: tuple[int, int]
+    terms: tuple[tuple[tuple[_CellTerm, ...], tuple[_CellTerm, ...]], ...]
+    remainders: tuple[tuple[float, float], ...]
+
+
+def _cell_terms(value: float, period: int) -> tuple[tuple[_CellTerm, ...], float]:
+    """Two pieces of ``value`` in [0, period) with 8 significant bits each (a 16-bit part
+    times one is exact in int32) and the float remainder."""
+    terms: list[_CellTerm] = []
+    rest = value
+    for _ in range(2):
+        if rest <= 0.0:
+            break
+        exponent = math.floor(math.log2(rest)) - 7
+        mantissa = math.floor(rest / 2.0**exponent)
+        modulus = period * 2 ** max(-exponent, 0)
+        factor = mantissa * 2 ** max(exponent, 0)
+        if modulus >= 2**31 or factor * 2**16 >= 2**31:
+            break  # a tiny piece: left to the float remainder
+        terms.append(_CellTerm(factor, modulus, 2.0 ** min(exponent, 0)))
+        rest -= mantissa * 2.0**exponent
+    return tuple(terms), rest
+
+
+def _repeat_image(sampler: FieldSampler, sides: tuple[float, float]) -> _RepeatImage:
+    """The exact-coordinate constants of a repeating image field (:class:`_RepeatImage`)."""
+    assert sampler.pixels is not None
+    height, width = sampler.pixels.shape[:2]
+    x0, y0, x1, y1 = sampler.window
+    per = (width / (x1 - x0), height / (y1 - y0))
+    step = (sides[0] * per[0], sides[1] * per[1])
+    terms = []
+    remainders = []
+    for axis, period in enumerate((width, height)):
+        reduced = math.fmod(step[axis], period)
+        high, high_rest = _cell_terms(math.fmod(65536.0 * reduced, period), period)
+        low, low_rest = _cell_terms(reduced, period)
+        terms.append((high, low))
+        remainders.append((high_rest, low_rest))
+    return _RepeatImage(
+        step,
+        (-x0 * per[0] - 0.5, y1 * per[1] - 0.5),
+        (width, height),
+        tuple(terms),
+        tuple(remainders),
+    )
+
+
 class _Noise:
     """Builds the module for one spec (see the module notes)."""
 
@@ -148,6 +239,30 @@ class _Noise:
         self.time_params: list[tuple[str, str]] = (
             [(f"time_{name}", "float") for name in "xyzw"] if self.timed_phase else []
         )
+        # variation across the plane (spec version 4, 2D): the renderer's block values, and
+        # the field atlas's size when a field is an image (designer.export.maps)
+        self.variation = params.variation
+        self.field_values = fields_members(params) if self.variation is not None else {}
+        atlas = field_texture(params) if self.variation is not None else None
+        self.atlas_size = (0, 0) if atlas is None else (atlas.shape[1], atlas.shape[0])
+        self.atlas_params: list[tuple[str, str]] = (
+            [("field_atlas", "texture")] if atlas is not None else []
+        )
+        self.field_functions: dict[int, Function] = {}
+        # repeating image fields read at exact pixel coordinates (_Noise.cell_pixel): the
+        # float32 position (cell + p) side of lib/fields.glsl resolves only ~1e-2 units at
+        # x ~ 1e5, where a repeating image still varies
+        self.repeat_fields: dict[int, _RepeatImage] = {}
+        if self.variation is not None:
+            samplers = [
+                self.variation.rotation,
+                self.variation.frequency_scale,
+                *(self.variation.masks or ()),
+            ]
+            sides = (params.axis_cell_size(0), params.axis_cell_size(1))
+            for index, sampler in enumerate(samplers):
+                if sampler is not None and sampler.kind == "image" and sampler.wrap == "repeat":
+                    self.repeat_fields[index] = _repeat_image(sampler, sides)
 
     def zero(self) -> Expr:
         """0 of the sums' type."""
@@ -589,43 +704,397 @@ class _Noise:
             )
         return weight * self.module.lookup("_gn_kernel")(d2, phase)
 
+
+    # ---- variation across the plane (lib/fields.glsl; spec version 4, 2D)
+
+    def fields(self) -> None:
+        """One function per varying field, ``_gn_field_<name>(x, y[, field_atlas])``: its
+        value at the noise-unit position (radians for rotation), the kind's code with the
+        renderer's block values (lib/fields.glsl's ``_gn_field_value``)."""
+        if self.variation is None:
+            return
+        m = self.module
+        values = self.field_values
+        info, ramp, shape = (
+            values["_gn_field_info"],
+            values["_gn_field_ramp"],
+            values["_gn_field_shape"],
+        )
+        extent = values["_gn_field_extent"]
+        kinds = [int(info[index, 0]) for index in range(2 + self.region_count)]
+        if 5 in kinds:
+            self.field_texel()
+        if self.repeat_fields:
+            with m.function(
+                "_gn_field_cell_term",
+                "float",
+                [("part", "int"), ("factor", "int"), ("modulus", "int"), ("scale", "float")],
+                doc="(part factor mod modulus) scale: one exact piece of cell k mod N",
+            ) as f:
+                part, factor, modulus, scale = f.params
+                f.ret(cast("float", m.lookup("_gn_field_wrap")(part * factor, modulus)) * scale)
+        for index, kind in enumerate(kinds):
+            if kind == 0:
+                continue
+            name = "rotation" if index == 0 else "scale" if index == 1 else f"mask{index - 2}"
+            repeat_params = (
+                [("px", "float"), ("py", "float")] if index in self.repeat_fields else []
+            )
+            with m.function(
+                f"_gn_field_{name}",
+                "float",
+                [("x", "float"), ("y", "float"), *repeat_params, *self.atlas_params],
+                doc=f"the {_FIELD_LABELS[kind]} field "
+                + ("rotation (radians)" if index == 0 else "frequency scale" if index == 1
+                   else f"mask of region {index - 2}")
+                + (
+                    " at the impulse (px, py) of the cell whose origin is at pixel (x, y) of the"
+                    " repeating image (mod its size)"
+                    if repeat_params
+                    else " at (x, y), noise units"
+                ),
+            ) as f:
+                x, y = f.params[:2]
+                atlas = f.params[2:]
+                v0, v1, start_x, start_y = (float(v) for v in ramp[index])
+                if kind == 1:
+                    f.ret(v0)
+                elif kind == 5:
+                    x0, y1, per_x, per_y = (float(v) for v in shape[index])
+                    repeat = int(info[index, 1]) == 1
+                    if repeat:  # (x, y) = the cell's pixel (u, v) offsets, then px, py
+                        exact = self.repeat_fields[index]
+                        px, py = f.params[2:4]
+                        atlas = f.params[4:]
+                        u = f.let("u", x + px * exact.step[0] + exact.start[0])
+                        v = f.let("v", literal(exact.start[1], "float") - (y + py * exact.step[1]))
+                    else:
+                        u = f.let("u", (x - x0) * per_x - 0.5)
+                        v = f.let("v", (literal(y1, "float") - y) * per_y - 0.5)
+                    texel = self.field_image(
+                        f,
+                        (u, v),
+                        (repeat, int(info[index, 2]), int(info[index, 3]), int(extent[index, 0])),
+                        atlas[0],
+                    )
+                    if index == 0:  # doubled-angle texels
+                        f.ret(0.5 * builtin("atan2", texel[1], texel[0]))
+                    else:
+                        f.ret(texel[0])
+                else:
+                    dx = f.let("dx", x - start_x)
+                    dy = f.let("dy", y - start_y)
+                    if kind == 4:
+                        f.ret(builtin("atan2", dy, dx))
+                    else:
+                        along = f.let(
+                            "along",
+                            dx * float(shape[index, 0]) + dy * float(shape[index, 1])
+                            if kind == 2
+                            else builtin("sqrt", dx * dx + dy * dy) * float(shape[index, 0]),
+                        )
+                        f.ret(
+                            literal(v0, "float")
+                            + builtin("clamp", along, 0.0, 1.0)
+                            * (literal(v1, "float") - literal(v0, "float"))
+                        )
+            self.field_functions[index] = m.lookup(f"_gn_field_{name}")
+
+    def field_texel(self) -> None:
+        """``_gn_field_wrap`` and ``_gn_field_texel``: atlas texels by linear index."""
+        m = self.module
+        width, rows = self.atlas_size
+        with m.function(
+            "_gn_field_wrap",
+            "int",
+            [("index", "int"), ("size", "int")],
+            doc="index mod size in [0, size)",
+        ) as f:
+            index, size = f.params
+            with f.if_(index >= 0):
+                f.ret(index % size)
+            f.ret(size - 1 - (-(index + 1)) % size)
+        with m.function(
+            "_gn_field_texel",
+            "vec2",
+            [("index", "int"), *self.atlas_params],
+            doc=f"texel `index` of the field atlas ({width} texels per row, row-major)",
+        ) as f:
+            index, atlas = f.params
+            f.ret(Texel(atlas, index % width, index / width, width, rows))
+
+    def field_image(
+        self,
+        f: FunctionBuilder,
+        pixel: tuple[Var, Var],
+        layout: tuple[bool, int, int, int],
+        atlas: Expr,
+    ) -> Var:
+        """An image field's texels interpolated at the pixel coordinates ``(u, v)`` (pixel
+        centres at integers + 0.5 - 0.5: lib/fields.glsl's ``_gn_field_image``, bilinear
+        between pixel centres, clamp or repeat); a vec2 local."""
+        m = self.module
+        repeat, offset, width, height = layout
+        u, v = pixel
+        column = f.let("column", builtin("floor", u))
+        row = f.let("row", builtin("floor", v))
+        fu = f.let("fu", u - column)
+        fv = f.let("fv", v - row)
+        c0 = f.let("c0", cast("int", column))
+        r0 = f.let("r0", cast("int", row))
+        if repeat:
+            wrap = m.lookup("_gn_field_wrap")
+            f.assign(c0, wrap(c0, width))
+            f.assign(r0, wrap(r0, height))
+            c1 = f.let("c1", select((c0 + 1).eq(width), 0, c0 + 1))
+            r1 = f.let("r1", select((r0 + 1).eq(height), 0, r0 + 1))
+        else:
+            def clamp(index: Expr, size: int) -> Expr:  # int clamp (OSL has none)
+                return builtin("max", builtin("min", index, size - 1), 0)
+
+            c1 = f.let("c1", clamp(c0 + 1, width))
+            r1 = f.let("r1", clamp(r0 + 1, height))
+            f.assign(c0, clamp(c0, width))
+            f.assign(r0, clamp(r0, height))
+        texel = m.lookup("_gn_field_texel")
+
+        def at_texel(name: str, c: Expr, r: Expr) -> Var:
+            return f.let(name, texel(offset + r * width + c, atlas))
+
+        t00 = at_texel("t00", c0, r0)
+        t10 = at_texel("t10", c1, r0)
+        t01 = at_texel("t01", c0, r1)
+        t11 = at_texel("t11", c1, r1)
+        top = f.let("top", t00 * (1.0 - fu) + t10 * fu)
+        bottom = f.let("bottom", t01 * (1.0 - fu) + t11 * fu)
+        return f.let("texel", top * (1.0 - fv) + bottom * fv)
+
+    def cell_pixel(
+        self, f: FunctionBuilder, cell: tuple[Expr, Expr]
+    ) -> dict[int, tuple[Var, Var]]:
+        """Each repeating image's pixel coordinates of the cell's origin, modulo its size,
+        exact to float32 rounding at any int32 cell: ``cell k mod N`` as int32 products of
+        16-bit halves of the cell with 8-bit pieces of ``k`` (:class:`_RepeatImage`)."""
+        if not self.repeat_fields:
+            return {}
+        term = self.module.lookup("_gn_field_cell_term")
+        halves = []
+        for axis, name in enumerate("xy"):
+            high = f.let(f"cell_high_{name}", cell[axis] >> 16)
+            low = f.let(f"cell_low_{name}", cell[axis] & 65535)
+            halves.append((high, low))
+        pixels: dict[int, tuple[Var, Var]] = {}
+        for index, exact in self.repeat_fields.items():
+            found = []
+            for axis, name in enumerate("uv"):
+                total: Expr = literal(0.0, "float")
+                for half, terms, rest in zip(
+                    halves[axis], exact.terms[axis], exact.remainders[axis], strict=True
+                ):
+                    for piece in terms:
+                        total = total + term(half, piece.factor, piece.modulus, piece.scale)
+                    total = total + cast("float", half) * rest
+                value = f.let(f"pixel_{name}{index}", total)
+                period = float(exact.size[axis])
+                f.assign(value, value - period * builtin("floor", value * (1.0 / period)))
+                found.append(value)
+            pixels[index] = (found[0], found[1])
+        return pixels
+
+    def band_oscillation(self) -> None:
+        """``_gn_band_oscillation(region, rate)``: X = E[exp(-r Fc^2)] over the band
+        (designer.fields.band_oscillation; lib/fields.glsl)."""
+        needed = {"GN_VARY_SCALE", "GN_VARY_MASKS"} & set(self.switches)
+        if self.variation is None or not needed:
+            return
+        with self.module.function(
+            "_gn_band_oscillation",
+            "float",
+            [("region", "int"), ("rate", "float")],
+            doc="E[exp(-rate Fc^2)] over a region's band Fc^2 in [min, min + span]",
+        ) as f:
+            region, rate = f.params
+            low = f.let("low", rate * self.frequency[0][region])
+            width = f.let("width", rate * self.frequency[1][region])
+            spread = f.let(
+                "spread",
+                select(
+                    width < 1.0e-2,
+                    1.0 - width * (0.5 - width * (1.0 / 6.0 - width * (1.0 / 24.0))),
+                    (1.0 - builtin("exp", -width)) / builtin("max", width, 1.0e-30),
+                ),
+            )
+            f.ret(builtin("exp", -low) * spread)
+
+    def varied_frequency(
+        self,
+        f: FunctionBuilder,
+        cell: tuple[Expr, Expr],
+        position: tuple[Expr, Expr],
+        state: Var,
+        weight: Var,
+        atlas: Sequence[Expr],
+        pixels: dict[int, tuple[Var, Var]],
+    ) -> tuple[Var, Var]:
+        """The frequency (wave_x, wave_y) of a 2D impulse under variation, ``weight``
+        multiplied by sigma / sigma(x_i) (lib/fields.glsl's ``_gn_varied_frequency2``)."""
+        m, c = self.module, self.c
+        values = self.field_values
+        variation_info = [float(v) for v in values["_gn_variation_info"]]
+        weights = [float(v) for v in values["_gn_variation_weight"].ravel()]
+        sides = scalar_uniforms(self.params)["u_field_cell_side"]
+        assert isinstance(sides, tuple)
+        u_region = f.let("u_region", self.draw_at(state, 4))
+        u_f = f.let("u_f", self.draw_at(state, 5))
+        u_theta = f.let("u_theta", self.draw_at(state, 6))
+        # the impulse's position in noise units (lib/fields.glsl's _gn_impulse_position)
+        coordinates: list[Var] = []
+        for axis, name in enumerate("xy"):
+            whole: Expr = cell[axis]
+            if self.periodic:
+                whole = whole % c[f"k_{name}"]  # the cells are >= 0 here (wrapped + shift)
+            coordinates.append(
+                f.let(f"at_{name}", (cast("float", whole) + position[axis]) * float(sides[axis]))
+            )
+        at = (coordinates[0], coordinates[1])
+
+        def field(index: int) -> Expr | None:
+            function = self.field_functions.get(index)
+            if function is None:
+                return None
+            if index in pixels:  # a repeating image: the cell's exact pixel offsets
+                return function(*pixels[index], *position, *atlas)
+            return function(*at, *atlas)
+
+        turn = field(0)
+        scale_value = field(1)
+        scale = f.let("scale", 1.0 if scale_value is None else scale_value, "float")
+        rate = f.let("rate", variation_info[0] * scale * scale)
+        count = self.region_count
+        vary_scale = "GN_VARY_SCALE" in self.switches
+        vary_masks = "GN_VARY_MASKS" in self.switches
+        energy = f.let("energy", 0.0, "float")
+        if vary_masks:
+            band = m.lookup("_gn_band_oscillation")
+            total = f.let("total", 0.0, "float")
+            last = f.let("last", 0, "int")
+            masked: list[Var] = []
+            for j in range(count):
+                mask = field(2 + j)
+                share = f.let(
+                    f"masked{j}",
+                    (literal(1.0, "float") if mask is None else mask) * weights[j],
+                )
+                f.assign(total, total + share)
+                f.assign(last, select(share > 0.0, j, last))
+                masked.append(share)
+            threshold = f.let("threshold", u_region * total)
+            running = f.let("running", 0.0, "float")
+            region = f.let("region", 0, "int")
+            for j in range(count):
+                f.assign(running, running + masked[j])
+                f.assign(region, region + select(running <= threshold, literal(1, "int"), 0))
+                f.assign(energy, energy + masked[j] * (1.0 + band(j, rate)))
+            f.assign(region, builtin("min", region, last))
+            f.assign(energy, select(total > 0.0, energy / builtin("max", total, 1.0e-30), 0.0))
+        else:
+            region = f.let("region", m.lookup("_gn_region_choose")(u_region))
+            if vary_scale:
+                band = m.lookup("_gn_band_oscillation")
+                for j in range(count):
+                    probability = literal(weights[j], "float") * variation_info[2]
+                    f.assign(energy, energy + probability * (1.0 + band(j, rate)))
+        if vary_scale or vary_masks:
+            gain = select(
+                energy > 0.0,
+                variation_info[1] * (1.0 / builtin("sqrt", builtin("max", energy, 1.0e-30))),
+                0.0,
+            )
+            f.assign(weight, weight * gain)
+        else:
+            f.assign(weight, weight * variation_info[3])  # a rotation alone: a constant gain
+        magnitude = f.let(
+            "magnitude",
+            scale * builtin("sqrt", self.frequency[0][region] + u_f * self.frequency[1][region]),
+        )
+        turns = self.frequency[2][region] + u_theta * self.frequency[3][region]
+        if turn is not None:
+            turns = turns + turn * (1.0 / 6.283185307179586)
+        turns_var = f.let("turns", turns)
+        cos_cycles = m.lookup("_gn_cos_cycles")
+        wave_x = f.let("wave_x", magnitude * cos_cycles(turns_var))
+        wave_y = f.let("wave_y", magnitude * cos_cycles(turns_var - 0.25))
+        return wave_x, wave_y
+
     # ---- 2D (lib/gabor.glsl)
 
     def gabor2d(self) -> None:
         m, c = self.module, self.c
+        varied = self.variation is not None
+        cell_params = [("cell_x", "int"), ("cell_y", "int")] if varied else []
+        cell_params += [
+            (f"pixel_{name}{index}", "float") for index in self.repeat_fields for name in "uv"
+        ]
         with m.function(
             "_gn_gabor2d_cell_sum",
             self.sum_type,
-            [("seed", "uint"), ("fx", "float"), ("fy", "float"), *self.time_params],
+            [
+                ("seed", "uint"),
+                ("fx", "float"),
+                ("fy", "float"),
+                *cell_params,
+                *self.time_params,
+                *self.atlas_params,
+            ],
             doc="un-normalised sum over one cell's impulses; (fx, fy) the point "
-            "relative to the cell's origin, cell units",
+            "relative to the cell's origin, cell units"
+            + ("; (cell_x, cell_y) the cell, where its impulses read the fields" if varied else ""),
         ) as f:
             seed, fx, fy = f.params[:3]
-            time = f.params[3:]
+            cell = f.params[3 : 3 + len(cell_params)]
+            time = f.params[3 + len(cell_params) : 3 + len(cell_params) + len(self.time_params)]
+            atlas = f.params[len(f.params) - len(self.atlas_params) :]
             state = f.let("state", seed)
             total = f.let("total", self.zero())
             count = f.let("count", m.lookup("_gn_poisson_count")(self.draw_float(f, state)))
             with f.for_("j", 0, count):
-                dx = f.let("dx", fx - self.draw_at(state, 1), precise=True)
-                dy = f.let("dy", fy - self.draw_at(state, 2), precise=True)
+                if varied:
+                    px = f.let("px", self.draw_at(state, 1))
+                    py = f.let("py", self.draw_at(state, 2))
+                    dx = f.let("dx", fx - px, precise=True)
+                    dy = f.let("dy", fy - py, precise=True)
+                else:
+                    dx = f.let("dx", fx - self.draw_at(state, 1), precise=True)
+                    dy = f.let("dy", fy - self.draw_at(state, 2), precise=True)
                 if self.periodic:
                     f.assign(dx, dx * c["scale_x"])
                     f.assign(dy, dy * c["scale_y"])
                 d2 = f.let("d2", dx * dx + dy * dy, precise=True)
                 with f.if_(d2 < c["radius2"]):
                     weight = f.let("weight", 2.0 * self.draw_at(state, 3) - 1.0)
-                    region = f.let("region", m.lookup("_gn_region_choose")(self.draw_at(state, 4)))
-                    magnitude = f.let(
-                        "magnitude",
-                        m.lookup("_gn_region_magnitude")(region, self.draw_at(state, 5)),
-                    )
-                    u_theta = f.let("u_theta", self.draw_at(state, 6))
-                    wave_x = f.let(
-                        "wave_x", magnitude * m.lookup("_gn_region_cos")(region, u_theta)
-                    )
-                    wave_y = f.let(
-                        "wave_y", magnitude * m.lookup("_gn_region_sin")(region, u_theta)
-                    )
+                    if varied:
+                        pixels = {
+                            index: (cell[2 + 2 * k], cell[3 + 2 * k])
+                            for k, index in enumerate(self.repeat_fields)
+                        }
+                        wave_x, wave_y = self.varied_frequency(
+                            f, (cell[0], cell[1]), (px, py), state, weight, atlas, pixels
+                        )
+                    else:
+                        region = f.let(
+                            "region", m.lookup("_gn_region_choose")(self.draw_at(state, 4))
+                        )
+                        magnitude = f.let(
+                            "magnitude",
+                            m.lookup("_gn_region_magnitude")(region, self.draw_at(state, 5)),
+                        )
+                        u_theta = f.let("u_theta", self.draw_at(state, 6))
+                        wave_x = f.let(
+                            "wave_x", magnitude * m.lookup("_gn_region_cos")(region, u_theta)
+                        )
+                        wave_y = f.let(
+                            "wave_y", magnitude * m.lookup("_gn_region_sin")(region, u_theta)
+                        )
                     f.assign(
                         total,
                         total
@@ -642,13 +1111,16 @@ class _Noise:
                 ("frac_x", "float"),
                 ("frac_y", "float"),
                 *self.time_params,
+                *self.atlas_params,
             ],
             doc="n at the point cell + frac (cell units, frac in [0, 1)): the near "
             "cells' impulses, whole cells beyond the radius culled",
         ) as f:
             cx, cy, frac_x, frac_y = f.params[:4]
-            time = f.params[4:]
+            time = f.params[4 : 4 + len(self.time_params)]
+            atlas = f.params[4 + len(self.time_params) :]
             total = f.let("total", self.zero())
+            origin_pixels = self.cell_pixel(f, (cx, cy))
             with f.for_("oy", -c["r"], c["r"], inclusive=True) as oy:
                 gap_y = f.let("gap_y", m.lookup("_gn_axis_gap")(frac_y, oy))
                 rest = f.let("rest", c["cull2"] - gap_y * gap_y)
@@ -658,7 +1130,16 @@ class _Noise:
                 with f.for_("ox", low, high, inclusive=True) as ox:
                     fx = f.let("fx", frac_x - cast("float", ox), precise=True)
                     cell_seed = m.lookup("_gn_cell_seed2")(cx + ox, cy + oy)
-                    term = m.lookup("_gn_gabor2d_cell_sum")(cell_seed, fx, fy, *time)
+                    impulse_cell: list[Expr] = [cx + ox, cy + oy] if varied else []
+                    for index, (pixel_u, pixel_v) in origin_pixels.items():
+                        step = self.repeat_fields[index].step
+                        impulse_cell += [
+                            pixel_u + cast("float", ox) * step[0],
+                            pixel_v + cast("float", oy) * step[1],
+                        ]
+                    term = m.lookup("_gn_gabor2d_cell_sum")(
+                        cell_seed, fx, fy, *impulse_cell, *time, *atlas
+                    )
                     f.assign(total, total + term)
             f.ret(total * c["inv_sigma"])
 
@@ -906,7 +1387,11 @@ class _Noise:
         surface = self.params.surface
         vector, ivector = ("vec2", "ivec2") if dims == 2 else ("vec3", "ivec3")
         normal_param = [("surface_normal", "vec3")] if surface else []
+        atlas_param = self.atlas_params  # 2D with an image field: the field atlas, last
         core = m.lookup("_gn_gabor2d_cell" if dims == 2 else "_gn_gabor3d_cell")
+
+        def atlas_args(f: FunctionBuilder) -> list[Expr]:
+            return list(f.params[len(f.params) - len(atlas_param) :])
 
         def normal_args(f: FunctionBuilder) -> list[Expr]:
             if not surface:
@@ -920,7 +1405,7 @@ class _Noise:
         with m.function(
             "gn_noise_cell",
             "float",
-            [("cell", ivector), ("frac", vector), *normal_param],
+            [("cell", ivector), ("frac", vector), *normal_param, *atlas_param],
             overload="gn_noise",
             public=True,
             doc="n at (cell + frac) * cell side, frac in [0, 1): exact at any distance",
@@ -928,7 +1413,11 @@ class _Noise:
             cell, frac = f.params[:2]
             cells = [self.wrapped(f, cell[i], i) for i in range(dims)]
             total = core(
-                *cells, *(frac[i] for i in range(dims)), *normal_args(f), *self.still_time()
+                *cells,
+                *(frac[i] for i in range(dims)),
+                *normal_args(f),
+                *self.still_time(),
+                *atlas_args(f),
             )
             if self.profile is not None:
                 total = m.lookup("_gn_phasor_value")(total)
@@ -937,7 +1426,7 @@ class _Noise:
         with m.function(
             "gn_noise",
             "float",
-            [("p", vector), *normal_param],
+            [("p", vector), *normal_param, *atlas_param],
             public=True,
             doc="n at p (noise units), split in float32",
         ) as f:
@@ -953,7 +1442,7 @@ class _Noise:
         with m.function(
             "gn_noise_colormap_cell",
             "color",
-            [("cell", ivector), ("frac", vector), *normal_param],
+            [("cell", ivector), ("frac", vector), *normal_param, *atlas_param],
             overload="gn_noise_colormap",
             public=True,
             doc="the spec's colour of n (sRGB-encoded, [0, 1])",
@@ -962,7 +1451,7 @@ class _Noise:
         with m.function(
             "gn_noise_colormap",
             "color",
-            [("p", vector), *normal_param],
+            [("p", vector), *normal_param, *atlas_param],
             public=True,
             doc="the spec's colour of n at p",
         ) as f:
@@ -970,13 +1459,13 @@ class _Noise:
         with m.function(
             "gn_noise_plane",
             "float",
-            [("cell", "ivec2"), ("frac", "vec2")],
+            [("cell", "ivec2"), ("frac", "vec2"), *atlas_param],
             public=True,
             doc="n on the view plane" + (" z = view.z" if dims == 3 else ""),
         ) as f:
-            cell, frac = f.params
+            cell, frac = f.params[:2]
             if dims == 2:
-                f.ret(cell_form(cell, frac))
+                f.ret(cell_form(cell, frac, *atlas_args(f)))
             else:
                 extra: list[Expr] = (
                     [
@@ -1033,6 +1522,14 @@ class _Noise:
         vector, ivector = ("vec2", "ivec2") if dims == 2 else ("vec3", "ivec3")
         normal_param = [("surface_normal", "vec3")] if surface else []
         time_param = [("t", "float")]
+        atlas_param = self.atlas_params  # after t (2D with an image field)
+
+        def atlas_args(f: FunctionBuilder) -> list[Expr]:
+            return list(f.params[len(f.params) - len(atlas_param) :])
+
+        def time_arg(f: FunctionBuilder) -> Var:
+            return f.params[len(f.params) - 1 - len(atlas_param)]
+
         core = m.lookup("_gn_gabor2d_cell" if dims == 2 else "_gn_gabor3d_cell")
         display, colormap = m.lookup("gn_display_unit"), m.lookup("gn_colormap")
 
@@ -1042,12 +1539,14 @@ class _Noise:
             wrapped = [self.wrapped(f, cells[i], i) for i in range(dims)]
             normal: list[Expr] = []
             if surface:
-                n = f.params[-2]
+                n = f.params[-2]  # (3D: no atlas)
                 length = f.let(
                     "normal_length", builtin("sqrt", n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
                 )
                 normal = [n[i] / length for i in range(3)]
-            total: Expr = core(*wrapped, *fracs, *normal, *self.time_values(f, t))
+            total: Expr = core(
+                *wrapped, *fracs, *normal, *self.time_values(f, t), *atlas_args(f)
+            )
             if self.profile is not None:
                 total = m.lookup("_gn_phasor_value")(total)
             return total
@@ -1055,13 +1554,13 @@ class _Noise:
         with m.function(
             "gn_noise_cell_t",
             "float",
-            [("cell", ivector), ("frac", vector), *normal_param, *time_param],
+            [("cell", ivector), ("frac", vector), *normal_param, *time_param, *atlas_param],
             overload="gn_noise",
             public=True,
             doc="n at (cell + frac) * cell side and time t (seconds): exact at any distance",
         ) as f:
             cell, frac = f.params[:2]
-            t = f.params[-1]
+            t = time_arg(f)
             cells, fracs = self.drift_cell(f, cell, frac, t)
             if dims == 3:
                 cells.append(cell[2])
@@ -1071,13 +1570,13 @@ class _Noise:
         with m.function(
             "gn_noise_t",
             "float",
-            [("p", vector), *normal_param, *time_param],
+            [("p", vector), *normal_param, *time_param, *atlas_param],
             overload="gn_noise",
             public=True,
             doc="n at p (noise units) and time t (seconds): the point moved by -drift t",
         ) as f:
             p = f.params[0]
-            t = f.params[-1]
+            t = time_arg(f)
             coordinates: list[Expr] = [p[i] for i in range(dims)]
             if self.motion.drift != (0.0, 0.0):
                 elapsed = self.elapsed(f, t)
@@ -1091,7 +1590,7 @@ class _Noise:
         with m.function(
             "gn_noise_colormap_cell_t",
             "color",
-            [("cell", ivector), ("frac", vector), *normal_param, *time_param],
+            [("cell", ivector), ("frac", vector), *normal_param, *time_param, *atlas_param],
             overload="gn_noise_colormap",
             public=True,
             doc="the spec's colour of n at time t (sRGB-encoded, [0, 1])",
@@ -1100,7 +1599,7 @@ class _Noise:
         with m.function(
             "gn_noise_colormap_t",
             "color",
-            [("p", vector), *normal_param, *time_param],
+            [("p", vector), *normal_param, *time_param, *atlas_param],
             overload="gn_noise_colormap",
             public=True,
             doc="the spec's colour of n at p and time t",
@@ -1109,14 +1608,14 @@ class _Noise:
         with m.function(
             "gn_noise_plane_t",
             "float",
-            [("cell", "ivec2"), ("frac", "vec2"), *time_param],
+            [("cell", "ivec2"), ("frac", "vec2"), *time_param, *atlas_param],
             overload="gn_noise_plane",
             public=True,
             doc="n on the view plane" + (" z = view.z" if dims == 3 else "") + " at time t",
         ) as f:
-            cell, frac, t = f.params
+            cell, frac, t = f.params[:3]
             if dims == 2:
-                f.ret(cell_form(cell, frac, t))
+                f.ret(cell_form(cell, frac, t, *atlas_args(f)))
             else:
                 extra: list[Expr] = (
                     [
@@ -1144,6 +1643,8 @@ class _Noise:
         self.time_phase()
         self.sampling()
         self.kernel()
+        self.fields()
+        self.band_oscillation()
         if self.params.dims == 2:
             self.gabor2d()
         else:
