@@ -8,6 +8,7 @@ target's genglsl code) directly, as a check of the emitter beside the hand-writt
 
 from __future__ import annotations
 
+import re
 import subprocess
 from pathlib import Path
 
@@ -17,11 +18,13 @@ import pytest
 from export_targets import (
     ANIMATIONS,
     SPECS,
+    VARIED,
     check_against_evaluate,
     frames_of,
     grid_points,
     make_animated_spec,
     make_spec,
+    make_varied_spec,
     random_normals,
     require_tool,
     split_points,
@@ -29,9 +32,10 @@ from export_targets import (
 from numpy.typing import NDArray
 
 import designer
-from designer.export import companion_files
+from designer.export import companion_files, field_texture_file, write_shader
 from designer.export.mtlx import node_name
 from designer.export.shading import emitted_code
+from designer.imageio import read_channels
 from designer.params import noise_params
 
 _CALLS = {
@@ -118,9 +122,12 @@ def run_compute(
     points: NDArray[np.float64],
     normals: NDArray[np.float64] | None,
     cells_fracs: tuple[NDArray[np.int64], NDArray[np.float32]],
+    atlas: NDArray[np.float32] | None = None,
 ) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]:
     """(cell form, point form, colour of the cell form) from a compute shader with the
-    harness's buffers (bindings 0..4)."""
+    harness's buffers (bindings 0..4); ``atlas`` (rows, width, 2): the field atlas as an RG32F
+    texture on unit 0, for the shader's one sampler2D uniform (row 0 = the file's first
+    scanline)."""
     count = len(points)
     padded = -(-count // 64) * 64
     cells, fracs = cells_fracs
@@ -139,13 +146,25 @@ def run_compute(
         ctx.buffer(reserve=padded * 2 * 16),
     ]
     shader = ctx.compute_shader(source)
+    texture = None
     try:
+        if atlas is not None:
+            samplers = re.findall(r"^uniform sampler2D (\w+);", source, re.MULTILINE)
+            assert len(samplers) == 1, samplers
+            texture = ctx.texture(
+                (atlas.shape[1], atlas.shape[0]), 2, np.ascontiguousarray(atlas).tobytes(),
+                dtype="f4",
+            )
+            texture.use(0)
+            shader[samplers[0]].value = 0
         for binding, buffer in enumerate(buffers):
             buffer.bind_to_storage_buffer(binding)
         shader.run(group_x=padded // 64)
         out = np.frombuffer(buffers[4].read(), np.float32).reshape(padded, 2, 4)[:count]
     finally:
         shader.release()
+        if texture is not None:
+            texture.release()
         for buffer in buffers:
             buffer.release()
     return out[:, 0, 0], out[:, 0, 1], out[:, 1, :3]
@@ -183,6 +202,44 @@ def test_exported_hlsl_runs_and_matches_evaluate(
         spec,
         points,
         normals,
+        f"hlsl {name} {'far' if far else 'near'}",
+        by_cell=by_cell,
+        by_point=None if far else by_point,
+        colour=colour,
+    )
+
+
+def read_atlas(path: Path) -> NDArray[np.float32]:
+    """A written field atlas as float32 (rows, width, 2) (channels R, G as stored)."""
+    channels = read_channels(path)
+    return np.ascontiguousarray(np.stack([channels["R"], channels["G"]], axis=-1), np.float32)
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("far", [False, True], ids=["near", "far"])
+@pytest.mark.parametrize("name", list(VARIED))
+def test_exported_hlsl_of_a_varied_design_matches_evaluate(
+    gl_context: moderngl.Context, tmp_path: Path, name: str, far: bool
+) -> None:
+    """Variation across the plane: the file as written, its field atlas (image fields) read
+    from the texture file written beside it and bound to the Texture2D it declares."""
+    spec = make_varied_spec(name, tmp_path)
+    written = tmp_path / "out" / "noise.hlsl"
+    written.parent.mkdir()
+    write_shader(spec, written)
+    texture_name = field_texture_file(spec, "hlsl")
+    atlas = None if texture_name is None else read_atlas(written.parent / texture_name)
+    exported = written.read_text()
+    assert ("Texture2D<float2> u_field_atlas;" in exported) == (atlas is not None)
+    source = hlsl_to_glsl(exported + _harness(_HLSL_HARNESS, spec.dimension, ""), tmp_path)
+    points = grid_points(spec, far)
+    by_cell, by_point, colour = run_compute(
+        gl_context, source, points, None, split_points(spec, points), atlas
+    )
+    check_against_evaluate(
+        spec,
+        points,
+        None,
         f"hlsl {name} {'far' if far else 'near'}",
         by_cell=by_cell,
         by_point=None if far else by_point,
@@ -307,3 +364,46 @@ def test_mtlx_genglsl_function_runs_and_matches_evaluate(
             colour=encoded,
             time=time if animated else None,
         )
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", list(VARIED))
+def test_mtlx_genglsl_of_a_varied_design_runs_and_matches_evaluate(
+    gl_context: moderngl.Context, tmp_path: Path, name: str
+) -> None:
+    """The genglsl implementation of a varied design's node, its ``field_atlas`` (filename)
+    input passed as MaterialX passes it (a sampler2D argument), the texture read from the
+    file written beside the document."""
+    spec = make_varied_spec(name, tmp_path)
+    written = tmp_path / "out" / "noise.mtlx"
+    written.parent.mkdir()
+    write_shader(spec, written)
+    node = node_name(spec)
+    code = (written.parent / f"{node}.genglsl.glsl").read_text()
+    texture_name = field_texture_file(spec, "mtlx")
+    atlas = None if texture_name is None else read_atlas(written.parent / texture_name)
+    if atlas is not None:
+        assert f'<input name="field_atlas" type="filename" value="{texture_name}"' in (
+            written.read_text()
+        )
+    points = grid_points(spec)
+    declaration = "uniform sampler2D u_atlas;\n" if atlas is not None else ""
+    source = (
+        _MTLX_HARNESS.replace("CODE", declaration + code)
+        .replace("FUNCTION", "gn_mx_" + node.removeprefix("gabor_designer_"))
+        .replace("TIMENORMAL", "0.0" + (", u_atlas" if atlas is not None else ""))
+    )
+    _, by_point, linear = run_compute(
+        gl_context,
+        source,
+        2.0 * np.column_stack([points, np.zeros(len(points))]),
+        None,
+        split_points(spec, points),
+        atlas,
+    )
+    encoded = np.where(
+        linear <= 0.0031308, 12.92 * linear, 1.055 * np.clip(linear, 0, None) ** (1 / 2.4) - 0.055
+    ).astype(np.float32)
+    check_against_evaluate(
+        spec, points, None, f"mtlx genglsl {name}", by_point=by_point, colour=encoded
+    )
