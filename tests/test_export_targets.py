@@ -468,6 +468,77 @@ def test_exported_osl_renders_in_cycles_and_matches_evaluate(tmp_path: Path, nam
     )
 
 
+_OSL_ATLAS_HARNESS = _OSL_HARNESS.replace(
+    "float FracZ = 0,", 'float FracZ = 0,\n    string FieldAtlas = "",'
+)
+
+
+@pytest.mark.parametrize("name", list(VARIED))
+def test_exported_osl_of_a_varied_design_renders_in_cycles_and_matches_evaluate(
+    tmp_path: Path, name: str
+) -> None:
+    """Variation across the plane: the ``gabor_designer`` shader as written (near), its
+    ``FieldAtlas`` parameter naming the field texture written beside it (image fields, read
+    by Cycles's OpenImageIO texture system), and the cell form 1e5 units out."""
+    spec = make_varied_spec(name, tmp_path)
+    params = noise_params(spec)
+    written = tmp_path / "out" / "noise.osl"
+    written.parent.mkdir()
+    write_shader(spec, written)
+    exported = written.read_text()
+    texture_name = field_texture_file(spec, "osl")
+    atlas_params: dict[str, Any] = {}
+    call = _OSL_CALLS["2d"]
+    if texture_name is not None:
+        assert f'string FieldAtlas = "{texture_name}"' in exported
+        atlas_params = {"FieldAtlas": str(written.parent / texture_name)}
+        call = call.replace("0))", "0), FieldAtlas)")
+    x0, y0, x1, y1 = spec.view.window
+    span = max(x1 - x0, y1 - y0)
+    view = {"osl": str(written), "center": [0.5 * (x0 + x1), 0.5 * (y0 + y1)], "span": span}
+    sides = cell_sides(params)
+    far_cells, _ = split_points(spec, np.array([FAR_ORIGIN[:2]]))
+    harness = tmp_path / "harness.osl"
+    harness.write_text(
+        exported[: exported.index(SHADER_MARKER)] + _OSL_ATLAS_HARNESS.replace("CALL", call)
+    )
+    harness_params = {
+        "CellX": int(far_cells[0, 0]),
+        "CellY": int(far_cells[0, 1]),
+        "InvSideX": 1.0 / sides[0],
+        "InvSideY": 1.0 / sides[1],
+        **atlas_params,
+    }
+    far_view = {
+        "osl": str(harness),
+        "center": [1.0 + 0.5 * span, 1.0 + 0.5 * span],
+        "span": span,
+        "z": 0.0,
+        "emission": "out",
+    }
+    value_position, far_value, far_cell = render_osl(
+        [
+            {**view, "z": 0.0, "emission": "value_position", "params": atlas_params},
+            {**far_view, "params": {**harness_params, "Mode": 0}},
+            {**far_view, "params": {**harness_params, "Mode": 1}},
+        ],
+        tmp_path,
+    )
+    check_against_evaluate(
+        spec,
+        value_position[..., 1:].reshape(-1, 2).astype(np.float64),
+        None,
+        f"osl {name} near",
+        by_point=value_position[..., 0].ravel(),
+    )
+    fracs = far_value[..., 1:].reshape(-1, 2).astype(np.float64)
+    offsets = far_cell[..., :2].reshape(-1, 2).astype(np.float64)
+    far_points = (far_cells[0, :2] + offsets + fracs) * np.array(sides)
+    check_against_evaluate(
+        spec, far_points, None, f"osl {name} far", by_cell=far_value[..., 0].ravel()
+    )
+
+
 # --------------------------------------------------------------------------------------------
 # MaterialX: validated by the materialx package, its GLSL generated and compiled by glslang
 
