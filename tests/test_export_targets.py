@@ -715,6 +715,37 @@ def test_mtlx_document_validates_and_its_generated_glsl_and_essl_compile(
     )
 
 
+def test_mtlx_document_of_a_varied_design_validates_and_generates(tmp_path: Path) -> None:
+    """An image field's atlas is the node's ``field_atlas`` filename input: the document
+    validates, MaterialX's GLSL generator passes it to the function as a sampler2D uniform
+    and its OSL generator as a textureresource, and the GLSL compiles (glslang)."""
+    glslang = require_tool("glslangValidator")
+    spec = make_varied_spec("varied-image", tmp_path)
+    path = tmp_path / "out" / "noise.mtlx"
+    path.parent.mkdir()
+    write_shader(spec, path)
+    node = node_name(spec)
+    texture_name = field_texture_file(spec, "mtlx")
+    assert sorted(p.name for p in path.parent.iterdir()) == sorted(
+        ["noise.mtlx", f"{node}.genglsl.glsl", f"{node}.genosl.osl", str(texture_name)]
+    )
+    sources = _materialx_generate(path, f"M_{node}")
+    function = "gn_mx_" + node.removeprefix("gabor_designer_")
+    sampler = re.search(r"^uniform sampler2D (\w*field_atlas\w*);", sources["frag"], re.MULTILINE)
+    assert sampler is not None, "no sampler2D for the field_atlas input"
+    call = re.search(rf"^\s+{function}\((.*)\);", sources["frag"], re.MULTILINE)
+    assert call is not None and sampler.group(1) in call.group(1)
+    assert "textureresource" in sources["osl"] and f"    {function}(" in sources["osl"]
+    for key in ("vert", "frag", "essl.vert", "essl.frag"):
+        stage = key.rsplit(".", 1)[-1]
+        shader = tmp_path / f"material.{key}"
+        shader.write_text(sources[key])
+        result = subprocess.run(
+            [glslang, "-S", stage, str(shader)], capture_output=True, text=True, check=False
+        )
+        assert result.returncode == 0, result.stdout[-3000:]
+
+
 _MX_OSL_HARNESS = """
 shader gn_mx_harness(point Position = P, output color Value = 0, output color Color = 0)
 {
@@ -766,6 +797,55 @@ def test_mtlx_genosl_function_renders_in_cycles_and_matches_evaluate(
         f"mtlx genosl {name}",
         by_point=value[..., 0].ravel(),
         colour=srgb_encode(colour.reshape(-1, 3)),
+    )
+
+
+def test_mtlx_genosl_of_a_varied_design_renders_in_cycles_and_matches_evaluate(
+    tmp_path: Path,
+) -> None:
+    """The genosl implementation of a node with a ``field_atlas`` input, called as MaterialX
+    calls it (a ``textureresource`` of the file's name), rendered by Cycles."""
+    spec = make_varied_spec("varied-image", tmp_path)
+    written = tmp_path / "out" / "noise.mtlx"
+    written.parent.mkdir()
+    write_shader(spec, written)
+    node = node_name(spec)
+    function = "gn_mx_" + node.removeprefix("gabor_designer_")
+    harness = _MX_OSL_HARNESS.replace(
+        "output color Value", 'string FieldAtlas = "", output color Value'
+    ).replace(
+        "    CALL;",
+        '    textureresource atlas = {FieldAtlas, ""};\n'
+        f"    {function}(Position, 1.0, 0.0, atlas, value, rgb);",
+    )
+    source = tmp_path / "harness.osl"
+    source.write_text(
+        "struct textureresource { string filename; string colorspace; };\n"
+        + (written.parent / f"{node}.genosl.osl").read_text()
+        + harness
+    )
+    x0, y0, x1, y1 = spec.view.window
+    atlas_path = written.parent / str(field_texture_file(spec, "mtlx"))
+    (value,) = render_osl(
+        [
+            {
+                "osl": str(source),
+                "center": [0.5 * (x0 + x1), 0.5 * (y0 + y1)],
+                "span": max(x1 - x0, y1 - y0),
+                "z": 0.0,
+                "emission": "named",
+                "socket": "Value",
+                "params": {"FieldAtlas": str(atlas_path)},
+            }
+        ],
+        tmp_path,
+    )
+    check_against_evaluate(
+        spec,
+        value[..., 1:].reshape(-1, 2).astype(np.float64),
+        None,
+        "mtlx genosl varied-image",
+        by_point=value[..., 0].ravel(),
     )
 
 
