@@ -1062,6 +1062,59 @@ def test_cli_bad_input_to_the_new_targets_is_one_line_exit_2_nothing_written(
     assert os.listdir(tmp_path / "d.mtlx") == []
 
 
+def test_cli_exports_a_varied_design_with_its_field_texture(tmp_path: Path) -> None:
+    """Image fields: the field atlas is written beside the file and named in the CLI's line;
+    one that cannot be written is one line, exit 2, and nothing is written."""
+    runner = CliRunner()
+    spec = make_varied_spec("varied-image", tmp_path)
+    spec_path = str(tmp_path / "varied-image.json")
+    texture_name = str(field_texture_file(spec, "osl"))
+    for suffix in ("hlsl", "wgsl", "osl", "mtlx"):
+        output = tmp_path / "out" / f"noise.{suffix}"
+        result = runner.invoke(app, ["export", spec_path, "-o", str(output)])
+        assert result.exit_code == 0, result.output
+        assert texture_name in result.stdout
+        assert (tmp_path / "out" / texture_name).is_file()
+    blocked = tmp_path / "blocked"
+    (blocked / texture_name).mkdir(parents=True)  # a folder where the texture goes
+    for suffix in ("hlsl", "wgsl", "osl", "mtlx"):
+        result = runner.invoke(app, ["export", spec_path, "-o", str(blocked / f"a.{suffix}")])
+        assert result.exit_code == 2, result.output
+        lines = [line for line in result.stderr.splitlines() if line.strip()]
+        assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
+        assert texture_name in lines[0]
+        assert os.listdir(blocked) == [texture_name]
+        assert os.listdir(blocked / texture_name) == []
+
+
+@pytest.mark.parametrize("name", list(VARIED))
+def test_each_target_says_which_texture_to_bind_to_which_input(tmp_path: Path, name: str) -> None:
+    """The header names the field texture and the input it goes to (image fields), and the
+    fields that vary; a design with procedural fields only declares no texture."""
+    spec = make_varied_spec(name, tmp_path)
+    texture_name = field_texture_file(spec, "hlsl")
+    inputs = {
+        "hlsl": "Texture2D<float2> u_field_atlas",
+        "wgsl": "var u_field_atlas: texture_2d<f32>",
+        "osl": 'string FieldAtlas = "',
+        "mtlx": '<input name="field_atlas" type="filename"',
+    }
+    for target, declaration in inputs.items():
+        text = designer.export_shader(spec, target)
+        assert "Variation across the plane" in text
+        for path, _ in spec.fields:
+            assert path in text
+        if texture_name is None:
+            assert declaration not in text and "field_atlas" not in text.lower()
+            continue
+        header = text.split("Parameters:")[0]
+        assert texture_name in header and declaration in text
+        assert "no flip" in header
+    if texture_name is not None:
+        for code in companion_files(spec, "mtlx").values():
+            assert "field_atlas" in code
+
+
 def test_phasor_specs_export_to_the_new_targets_only() -> None:
     spec = make_spec("phasor-2d-sine")
     for target in ("hlsl", "wgsl", "osl"):
