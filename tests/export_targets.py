@@ -150,20 +150,11 @@ a drifting phasor."""
 TIMES = (0.0, 0.37, 1234.5)
 """The frames every target's time forms are checked at, seconds."""
 
-DRIFT_TIMES = (0.0, 0.37, 37.25)
-"""The frames of a drift that does not loop: the shift ``drift t`` is rounded to float32 in
-the shaders (as the glsl target's, tests/gpu/test_gpu_export_animation.py), so it stays within
-1e-3 (at 99.5 % of points) only while ``drift t / cell side`` is a few hundred cells
-(docs/export.md)."""
-
-
 def frames_of(spec: NoiseSpec) -> tuple[float, ...]:
-    """The frames to check an animated spec at: :data:`TIMES`, or :data:`DRIFT_TIMES` for a
-    drift that does not loop."""
-    animation = spec.animation
-    assert animation is not None
-    if animation.loop is None and tuple(animation.drift) != (0.0, 0.0):
-        return DRIFT_TIMES
+    """The frames to check an animated spec at: :data:`TIMES` (also for a drift that does not
+    loop: the IR targets shift by ``drift t`` exactly in cells, docs/export.md; they were
+    checked at 37.25 s while the shift was rounded to float32)."""
+    assert spec.animation is not None
     return TIMES
 
 
@@ -284,16 +275,9 @@ def check_against_evaluate(
     everywhere (the glsl target's rule, tests/gpu/test_gpu_export.py); the colour (sRGB-encoded)
     within one 8-bit level at 99.9 % of points (hard colormap steps excepted). Returns the
     errors. With ``time`` (an animated spec's frame, seconds) against
-    ``evaluate(..., time=time)``; a drifting frame's cell form moves its fraction by
-    ``drift t / side`` in float32, so it is held to the point form's rule (as the glsl
-    target's, tests/gpu/test_gpu_export_animation.py)."""
+    ``evaluate(..., time=time)``; a drifting frame's cell form too is held to 1e-3 at every
+    point (the IR targets move it by ``drift t`` exactly in cells)."""
     expected = designer.evaluate(spec, points, normals, time=time)
-    drifting = (
-        time is not None
-        and time != 0.0
-        and spec.animation is not None
-        and tuple(spec.animation.drift) != (0.0, 0.0)
-    )
     edge_step = spec.kernel.truncation / noise_params(spec).sigma
     figures: dict[str, float] = {}
     assert 0.3 < float(np.std(expected)) < 1.7, "not a real noise"
@@ -301,12 +285,7 @@ def check_against_evaluate(
         cell_errors = np.abs(by_cell - expected)
         cell_error = float(np.max(cell_errors))
         figures["cell"] = cell_error
-        if drifting:
-            assert float(np.mean(cell_errors <= TOLERANCE)) >= 0.995, f"{label}: cell {figures}"
-            if not spec.output.phasor:
-                assert cell_error <= 2 * edge_step + TOLERANCE, f"{label}: cell {figures}"
-        else:
-            assert cell_error <= TOLERANCE, f"{label}: cell form off by {cell_error:.2e}"
+        assert cell_error <= TOLERANCE, f"{label}: cell form off by {cell_error:.2e}"
     if by_point is not None:
         seen = points.astype(np.float32).astype(np.float64)
         error = np.abs(by_point - designer.evaluate(spec, seen, normals, time=time))
@@ -338,7 +317,6 @@ def require_tool(name: str) -> str:
 
 __all__ = [
     "ANIMATIONS",
-    "DRIFT_TIMES",
     "FAR_ORIGIN",
     "GRID",
     "SPECS",

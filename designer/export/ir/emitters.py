@@ -26,7 +26,7 @@ OSL        no globals: scalars as ``#define``, each array declared inside the fu
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import ClassVar, TypeVar
 
 import numpy as np
 
@@ -69,6 +69,8 @@ __all__ = [
 ]
 
 INDENT = "    "
+
+_Node = TypeVar("_Node", bound=Expr)
 
 
 def float_literal(value: float) -> str:
@@ -280,7 +282,7 @@ class Emitter:
         """
         raise TypeError(f"{self.language}: no texture reads")
 
-    def kept(self, params: tuple[Var, ...] | tuple[Expr, ...]) -> list[Expr]:
+    def kept(self, params: tuple[_Node, ...]) -> list[_Node]:
         """The parameters (or arguments) the language spells: all, or all but the
         ``texture`` ones where it reads a global resource.
 

@@ -128,6 +128,14 @@ _COS_POLY = (
 )
 
 
+def _significant(value: float, bits: int) -> float:
+    """``value`` rounded to ``bits`` significant bits (0 stays 0)."""
+    if value == 0.0:
+        return 0.0
+    exponent = math.floor(math.log2(abs(value))) - (bits - 1)
+    return float(round(value / 2.0**exponent) * 2.0**exponent)
+
+
 def _number(value: object) -> float:
     if not isinstance(value, (int, float)):
         raise TypeError(f"{value!r} is not a number")
@@ -370,6 +378,23 @@ class _Noise:
                 "float",
                 sides[axis],
                 "cell side along the axis, noise units",
+            )
+        # the drift in cells per second, D = drift / side (float64), as three float32 pieces
+        # of 12, 12 and the remaining significant bits (drift_shift: D t exact to ~1e-7 cells)
+        for axis, name in enumerate("xy"):
+            assert self.motion is not None
+            rate = self.motion.drift[axis] / self.params.axis_cell_size(axis)
+            high = _significant(rate, 12)
+            middle = _significant(rate - high, 12)
+            for piece, value in (("hi", high), ("mid", middle), ("lo", rate - high - middle)):
+                c[f"drift_cells_{piece}_{name}"] = m.constant(
+                    f"GN_DRIFT_CELLS_{piece.upper()}_{name.upper()}",
+                    "float",
+                    value,
+                    f"drift / side, cells per second: piece {piece}",
+                )
+            c[f"drift_cells_{name}"] = m.constant(
+                f"GN_DRIFT_CELLS_{name.upper()}", "float", rate, "drift / side, cells per second"
             )
 
     def tables(self) -> None:
@@ -1486,28 +1511,56 @@ class _Noise:
                 )
 
     def drift_cell(
-        self, f: FunctionBuilder, cell: Expr, frac: Expr, t: Expr
+        self, f: FunctionBuilder, cells: list[Expr], fracs: list[Expr], t: Expr
     ) -> tuple[list[Expr], list[Expr]]:
-        """(cells, fracs) of x and y moved by ``-drift t`` in cell units
-        (export/animated.glsl's ``_gn_export_drift``); unchanged without a drift."""
+        """(cells, fracs) of x and y moved by ``-drift t`` in cell units; unchanged without a
+        drift. The shift ``D t`` (``D = drift / side``) is split exactly: ``t`` into whole
+        seconds ``4096 a + b`` and a fraction, ``D`` into pieces of 12 significant bits, so
+        each product ``D_piece b``, ``D_piece a`` is exact in float32 and its whole cells are
+        taken out before anything is rounded: the shift is exact to ~1e-7 cells for
+        |t| < 2^24 s and |D t| < 2^24 cells (export/animated.glsl's ``_gn_export_drift``
+        rounds ``drift t / side`` to float32 instead)."""
         c = self.c
         assert self.motion is not None
-        cells: list[Expr] = [cell[0], cell[1]]
-        fracs: list[Expr] = [frac[0], frac[1]]
+        cells, fracs = list(cells), list(fracs)
         if self.motion.drift == (0.0, 0.0):
             return cells, fracs
         elapsed = self.elapsed(f, t)
+        seconds = f.let("seconds", builtin("floor", elapsed), precise=True)
+        fraction = f.let("fraction", elapsed - seconds, precise=True)
+        blocks = f.let("blocks", builtin("floor", seconds * (1.0 / 4096.0)), precise=True)
+        rest = f.let("rest", seconds - blocks * 4096.0, precise=True)
         for axis, name in enumerate("xy"):
-            moved = f.let(
-                f"moved_{name}",
-                fracs[axis] - c[f"drift_{name}"] * elapsed / c[f"drift_side_{name}"],
+            if self.motion.drift[axis] == 0.0:
+                continue
+            whole: Expr = literal(0.0, "float")
+            part: Expr = literal(0.0, "float")
+            for piece in ("hi", "mid"):
+                rate = c[f"drift_cells_{piece}_{name}"]
+                for label, product in (("rest", rate * rest), ("blocks", rate * blocks * 4096.0)):
+                    exact = f.let(f"shift_{piece}_{label}_{name}", product, precise=True)
+                    floor_value = f.let(
+                        f"shift_{piece}_{label}_whole_{name}", builtin("floor", exact)
+                    )
+                    whole = whole + floor_value
+                    part = part + (exact - floor_value)
+            part = (
+                part
+                + c[f"drift_cells_lo_{name}"] * seconds
+                + c[f"drift_cells_{name}"] * fraction
             )
-            whole = f.let(f"whole_{name}", builtin("floor", moved))
-            moved_frac = f.let(f"moved_frac_{name}", moved - whole)
+            shift_whole = f.let(f"shift_whole_{name}", whole, precise=True)
+            shift_part = f.let(f"shift_part_{name}", part, precise=True)
+            moved = f.let(f"moved_{name}", fracs[axis] - shift_part)
+            moved_whole = f.let(f"whole_{name}", builtin("floor", moved))
+            moved_frac = f.let(f"moved_frac_{name}", moved - moved_whole)
             with f.if_(moved_frac >= 1.0):  # a tiny negative rounds to 1.0
-                f.assign(whole, whole + 1.0)
+                f.assign(moved_whole, moved_whole + 1.0)
                 f.assign(moved_frac, 0.0)
-            cells[axis] = f.let(f"moved_cell_{name}", cells[axis] + cast("int", whole))
+            cells[axis] = f.let(
+                f"moved_cell_{name}",
+                cells[axis] - cast("int", shift_whole) + cast("int", moved_whole),
+            )
             fracs[axis] = moved_frac
         return cells, fracs
 
@@ -1561,10 +1614,9 @@ class _Noise:
         ) as f:
             cell, frac = f.params[:2]
             t = time_arg(f)
-            cells, fracs = self.drift_cell(f, cell, frac, t)
-            if dims == 3:
-                cells.append(cell[2])
-                fracs.append(frac[2])
+            cells, fracs = self.drift_cell(
+                f, [cell[i] for i in range(dims)], [frac[i] for i in range(dims)], t
+            )
             f.ret(evaluate(f, cells, fracs, t))
         cell_form = m.lookup("gn_noise_cell_t")
         with m.function(
@@ -1573,19 +1625,16 @@ class _Noise:
             [("p", vector), *normal_param, *time_param, *atlas_param],
             overload="gn_noise",
             public=True,
-            doc="n at p (noise units) and time t (seconds): the point moved by -drift t",
+            doc="n at p (noise units) and time t (seconds): p split in float32, then moved "
+            "by -drift t in cells (exact)",
         ) as f:
             p = f.params[0]
             t = time_arg(f)
-            coordinates: list[Expr] = [p[i] for i in range(dims)]
-            if self.motion.drift != (0.0, 0.0):
-                elapsed = self.elapsed(f, t)
-                for axis, name in enumerate("xy"):
-                    coordinates[axis] = f.let(
-                        f"moved_{name}", coordinates[axis] - c[f"drift_{name}"] * elapsed
-                    )
-            pieces = [self.split(f, coordinates[i], i) for i in range(dims)]
-            f.ret(evaluate(f, [cell for cell, _ in pieces], [frac for _, frac in pieces], t))
+            pieces = [self.split(f, p[i], i) for i in range(dims)]
+            cells, fracs = self.drift_cell(
+                f, [cell for cell, _ in pieces], [frac for _, frac in pieces], t
+            )
+            f.ret(evaluate(f, cells, fracs, t))
         point_form = m.lookup("gn_noise_t")
         with m.function(
             "gn_noise_colormap_cell_t",
