@@ -183,11 +183,19 @@ VARIED: dict[str, dict[str, Any]] = {
         },
         "masks": {0: {"image": "mask.png", "window": [0.0, 0.4, 0.5, 1.0], "wrap": "clamp"}},
     },
+    "varied-periodic": {
+        "base": "periodic-2d",
+        "variation": {
+            "rotation": {"image": "rot.exr", "window": [0.25, -0.5, 1.25, 0.25], "wrap": "repeat"}
+        },
+        "masks": {},
+    },
 }
 """Designs that vary across the plane (spec version 4), on the "2d" test design: a vortex
 rotation, a radial frequency scale and a linear mask (procedural: code only); an image
 rotation (repeat, 64 x 72 pixels: the field atlas has two rows, so its row order is checked)
-and an image mask (clamp, 5 x 4, over part of the view)."""
+and an image mask (clamp, 5 x 4, over part of the view); a periodic view with a repeating image
+rotation whose window is the period (the only image field a periodic view takes)."""
 
 
 def make_varied_spec(name: str, folder: Path) -> NoiseSpec:
@@ -210,7 +218,7 @@ def make_varied_spec(name: str, folder: Path) -> NoiseSpec:
         assert out.write_image(np.ascontiguousarray(pixels[:, :, None]))
         out.close()
     data: dict[str, Any] = {"format": "gabor-noise-spec", "version": 4, "name": f"export-{name}"}
-    data.update(copy.deepcopy(SPECS["2d"]))
+    data.update(copy.deepcopy(SPECS[VARIED[name].get("base", "2d")]))
     data["variation"] = copy.deepcopy(VARIED[name]["variation"])
     for region, mask_field in VARIED[name]["masks"].items():
         data["regions"][region]["mask"] = copy.deepcopy(mask_field)

@@ -250,6 +250,40 @@ def test_exported_wgsl_of_a_varied_design_matches_evaluate(
 
 
 @pytest.mark.parametrize("far", [False, True], ids=["near", "far"])
+def test_exported_wgsl_of_a_varied_animated_design_matches_evaluate_at_time(
+    wgpu_device: object, tmp_path: Path, far: bool
+) -> None:
+    """Image fields and a drift without a loop together: the time forms take the field atlas
+    after ``t`` where a language passes it (OSL, GLSL); the impulses read their fields where
+    they are, in the drifting noise's own frame."""
+    make_varied_spec("varied-image", tmp_path)  # its maps and spec file
+    data = json.loads((tmp_path / "varied-image.json").read_text())
+    data["animation"] = {"phase_speed": 1.0, "drift": [0.05, 0.02]}
+    (tmp_path / "varied-image.json").write_text(json.dumps(data))
+    spec = load_spec(tmp_path / "varied-image.json")
+    written = tmp_path / "out" / "noise.wgsl"
+    written.parent.mkdir()
+    write_shader(spec, written)
+    osl = designer.export_shader(spec, "osl")
+    assert "gn_noise_t(point(p[0], p[1], 0.0), Time, FieldAtlas)" in osl
+    points = grid_points(spec, far)
+    for time in (0.37, 1234.5):
+        by_cell, by_point, colour = run_wgsl(
+            wgpu_device, spec, points, None, time=time, written=written
+        )
+        check_against_evaluate(
+            spec,
+            points,
+            None,
+            f"wgsl varied-image drift {'far' if far else 'near'} t={time}",
+            by_cell=by_cell,
+            by_point=None if far else by_point,
+            colour=colour,
+            time=time,
+        )
+
+
+@pytest.mark.parametrize("far", [False, True], ids=["near", "far"])
 @pytest.mark.parametrize("name", list(ANIMATIONS))
 def test_exported_wgsl_time_forms_match_evaluate_at_time(
     wgpu_device: object, name: str, far: bool
