@@ -245,6 +245,18 @@ def test_exported_hlsl_of_a_varied_design_matches_evaluate(
         by_point=None if far else by_point,
         colour=colour,
     )
+    if atlas is not None and atlas.shape[0] > 1 and not far:
+        # a host that stores the file bottom row first: GN_FIELD_ATLAS_FLIP_Y reads it right
+        flipped = hlsl_to_glsl(
+            "#define GN_FIELD_ATLAS_FLIP_Y\n"
+            + exported
+            + _harness(_HLSL_HARNESS, spec.dimension, ""),
+            tmp_path,
+        )
+        by_cell_flipped, _, _ = run_compute(
+            gl_context, flipped, points, None, split_points(spec, points), atlas[::-1]
+        )
+        assert np.array_equal(by_cell_flipped, by_cell)
 
 
 @pytest.mark.gl

@@ -9,7 +9,8 @@ GLSL       ``const`` scalars and arrays; overloads; ``precise`` spelt ``GN_PRECI
            a ``texture`` parameter is a ``sampler2D`` read by ``texelFetch``
 HLSL       ``static const``; overloads; ``precise``; ``(T)(x)`` casts; ``texture``
            parameters dropped: texels are ``GN_FIELD_ATLAS.Load`` of the global the
-           template declares
+           template declares, at row ``GN_FIELD_ROW(row)`` (the template's macro: the row,
+           or counted from the bottom with ``GN_FIELD_ATLAS_FLIP_Y``)
 WGSL       ``const`` scalars, ``var<private>`` arrays; unique names (no overloads);
            ``select``; shift amounts ``u32``; ``x != x`` for ``isnan``; ``texture``
            parameters dropped: ``textureLoad`` of the template's ``u_field_atlas``
@@ -632,7 +633,8 @@ class HlslEmitter(Emitter):
 
     def texel(self, node: Texel) -> str:
         return (
-            f"GN_FIELD_ATLAS.Load(int3({self.expr(node.column)}, {self.expr(node.row)}, 0)).xy"
+            f"GN_FIELD_ATLAS.Load(int3({self.expr(node.column)}, "
+            f"GN_FIELD_ROW({self.expr(node.row)}), 0)).xy"
         )
 
     def constant_line(self, name: str, kind: str, value: int | float | bool) -> str:
