@@ -204,3 +204,96 @@ def test_webgl_page_says_when_webgl2_is_missing(tmp_path: Path) -> None:
     assert visible
     assert "needs WebGL2" in message
     assert error is not None and "needs WebGL2" in error
+
+
+def _varied_spec(folder: Path) -> NoiseSpec:
+    """Spec version 4 fields: a repeating rotation image (float degrees), a clamped 8-bit mask
+    on region 1 and a radial frequency scale (code), so the page's embedded atlas is read."""
+    import json
+
+    import OpenImageIO as oiio
+
+    from designer.spec import load_spec
+
+    rng = np.random.default_rng(12)
+    maps = folder / "maps"
+    maps.mkdir(parents=True, exist_ok=True)
+    for name, pixels, kind in (
+        ("rotation.exr", rng.uniform(-90, 90, (4, 6, 1)).astype(np.float32), oiio.FLOAT),
+        ("mask.png", np.array([[0, 255, 90], [255, 30, 200]], np.uint8)[:, :, None], oiio.UINT8),
+    ):
+        out = oiio.ImageOutput.create(str(maps / name))
+        assert out is not None
+        height, width, _ = pixels.shape
+        assert out.open(str(maps / name), oiio.ImageSpec(width, height, 1, kind))
+        assert out.write_image(pixels)
+        out.close()
+    data: dict[str, Any] = {
+        "format": "gabor-noise-spec", "version": 4, "name": "web-varied", "seed": 4,
+        "kernel": {"bandwidth": 9, "truncation": 0.05, "impulses_per_kernel": 32},
+        "regions": [{"frequency": [14, 14], "orientation": [0, 0]},
+                    {"frequency": [6, 9], "orientation": [0, 360], "weight": 0.7,
+                     "mask": {"image": "maps/mask.png", "window": [0.2, 0.1, 0.9, 0.8]}}],
+        "colormap": {"name": "viridis"},
+        "view": {"window": [0, 0, 1, 1]},
+        "variation": {
+            "rotation": {"image": "maps/rotation.exr", "window": [0.1, 0.2, 0.6, 0.7],
+                         "wrap": "repeat"},
+            "frequency_scale": {"radial": {"center": [0.5, 0.5], "radius": 0.7,
+                                           "values": [0.8, 1.2]}},
+        },
+    }
+    path = folder / "spec.json"
+    path.write_text(json.dumps(data))
+    return load_spec(path)
+
+
+def test_webgl_page_of_a_varied_design_embeds_its_maps_and_pans(tmp_path: Path) -> None:
+    """The page of a design with image and procedural fields: standalone (the atlas embedded,
+    no map file read), the canvas within a few levels of the CPU render, before and after a
+    drag (the fields move with the noise)."""
+    from playwright import sync_api
+
+    executable = _chromium()
+    assert executable is not None, "no Chromium (Debian package 'chromium'; .ci/system-deps.sh)"
+    spec = _varied_spec(tmp_path / "design")
+    page_path = tmp_path / "page" / "varied.html"
+    page_path.parent.mkdir()
+    write_shader(spec, page_path)
+    assert sorted(p.name for p in page_path.parent.iterdir()) == ["varied.html"]
+    with sync_api.sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=executable, args=WEBGL_ARGS)
+        try:
+            context = browser.new_context(
+                viewport={"width": SIZE, "height": SIZE}, device_scale_factor=1
+            )
+            requests: list[str] = []
+
+            def refuse(route: Any) -> None:
+                requests.append(route.request.url)
+                route.abort()
+
+            context.route("http*://**", refuse)  # no network: anything asked for fails
+            page = context.new_page()
+            errors: list[str] = []
+            page.on("pageerror", lambda error: errors.append(str(error)))
+            page.goto(page_path.resolve().as_uri(), wait_until="load")
+            page.wait_for_function("window.gnViewer !== undefined", timeout=60_000)
+            assert page.evaluate("gnViewer.error") is None, page.evaluate("gnViewer.error")
+            _assert_close(_canvas(page), _expected(spec), "varied")
+            page.screenshot(path=str(_artifacts() / "export-webgl-varied.png"))
+            x0, y0, x1, y1 = spec.view.window
+            page.mouse.move(64, 64)
+            page.mouse.down()
+            page.mouse.move(96, 32, steps=4)
+            page.mouse.up()
+            page.wait_for_timeout(100)
+            shift = 0.25 * (x1 - x0)
+            moved = (x0 - shift, y0 - shift, x1 - shift, y1 - shift)
+            np.testing.assert_allclose(page.evaluate("gnViewer.window()"), moved,
+                                       rtol=0, atol=1e-6)
+            _assert_close(_canvas(page), _expected(spec, moved), "varied dragged")
+        finally:
+            browser.close()
+    assert requests == []
+    assert errors == []

@@ -360,7 +360,8 @@ def export_command(
             metavar="FILE",
             help="Output file: .glsl (glsl), .shadertoy.glsl (shadertoy), .html (webgl), "
             ".hlsl, .wgsl, .osl or .mtlx (the target of that name; mtlx also writes its two "
-            "function files beside it).",
+            "function files beside it, and a design with image fields its field texture "
+            "<name>_fields.exr where the target takes textures).",
             show_default=False,
         ),
     ],
@@ -381,7 +382,7 @@ def export_command(
 
     Example: gabor-designer export presets/wood-grain.json -o out/wood.glsl
     """
-    from ..export import companion_files, target_for_path, write_shader
+    from ..export import companion_files, field_texture_file, target_for_path, write_shader
     from ..spec import load_spec
 
     check_output_path(output)
@@ -401,7 +402,11 @@ def export_command(
         raise ValueError(f"{spec_path}: {error}") from None
     elapsed = time.perf_counter() - start
     size = os.path.getsize(output)
-    beside = ", ".join(companion_files(spec, chosen))
+    texture = field_texture_file(spec, chosen)
+    beside = ", ".join(
+        [*companion_files(spec, chosen)]
+        + ([f"the field texture {texture}, to bind as u_field_atlas"] if texture else [])
+    )
     make_console().print(
         Text(
             f"exported {spec.name!r} as {chosen} to {output} ({size} bytes"

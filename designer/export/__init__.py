@@ -174,6 +174,7 @@ TARGETS: tuple[ExportTarget, ...] = (
         ".glsl",
         "GLSL library (#version 330+): gn_noise, no uniforms",
         export_glsl,
+        fields="texture",
     ),
     ExportTarget(
         "shadertoy",
@@ -181,9 +182,11 @@ TARGETS: tuple[ExportTarget, ...] = (
         ".glsl",
         "ShaderToy image pass (GLSL ES 3.00 mainImage)",
         export_shadertoy,
+        fields="procedural",
     ),
     ExportTarget(
-        "webgl", ".html", ".html", "Standalone WebGL2 page with pan and zoom", export_webgl
+        "webgl", ".html", ".html", "Standalone WebGL2 page with pan and zoom", export_webgl,
+        fields="embedded",
     ),
     ExportTarget(
         "hlsl", ".hlsl", ".hlsl",

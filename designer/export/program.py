@@ -8,6 +8,13 @@
    block with :func:`~designer.export.uniforms.uniform_values`.
 4. ``program.glsl.j2`` adds the definition of ``GN_PRECISE`` and only the ``#define`` lines
    the text uses, with the renderer's compile-time switches for the spec.
+
+Fields across the plane (spec version 4, ``lib/fields.glsl``): the ``GnFields`` block is
+baked like the others, so procedural fields (constant, linear, radial, vortex) are code
+reading constants. Image fields stay one texture input, the field atlas ``u_field_atlas``
+(``lib/field_images.glsl``, :mod:`designer.export.maps`), with ``GN_FIELD_ATLAS_WIDTH`` its
+texels per row (:func:`~designer.export.maps.field_texture_width`); a design without image
+fields leaves that file out and defines ``GN_PROCEDURAL_FIELDS``: no sampler is declared.
 """
 
 from __future__ import annotations
@@ -18,6 +25,7 @@ from typing import TYPE_CHECKING
 
 from ..gpu.blocks import program_switches
 from ..gpu.shaderlib import DefineValue, flatten, library_defines, read_shader
+from .maps import FIELD_TEXTURE_INPUT, field_texture_width
 from .templates import render
 from .uniforms import LINE_COMMENT, in_code, uniform_values, uniforms_to_constants
 
@@ -129,7 +137,9 @@ def program(
     files : sequence of str
         Shader files (root-relative), e.g. ``["export/noise2d.glsl", "export/view.glsl"]``.
     keep : frozenset of str
-        Uniforms to leave as uniforms (the WebGL page's view).
+        Uniforms to leave as uniforms (the WebGL page's view); the field atlas
+        (:data:`~designer.export.maps.FIELD_TEXTURE_INPUT`) is always kept when the spec has
+        image fields.
     switches : mapping of str to define value, optional
         More compile-time switches, e.g. ``{"GN_GRADIENT": None}``: the library sums the
         value and its gradient and the noise templates define ``gn_noise_gradient``.
@@ -145,13 +155,24 @@ def program(
         If a uniform has no value (:func:`~designer.export.uniforms.uniforms_to_constants`).
     """
     root = "\n".join(f'#include "{name}"' for name in _with_animation(params, files)) + "\n"
+    atlas_width = field_texture_width(params)
 
     def read(name: str) -> str:
         if name == _ROOT:
             return root
         if name == "lib/fields.glsl" and params.variation is None:
-            return ""  # fields across the plane: none here (export refuses varying specs)
+            return ""  # no field varies across the plane
+        if name == "lib/field_images.glsl" and atlas_width == 0:
+            return ""  # no image field: no texture input (GN_PROCEDURAL_FIELDS)
         return read_shader(name)
+
+    field_switches: dict[str, DefineValue] = {}
+    if params.variation is not None:
+        if atlas_width > 0:
+            field_switches["GN_FIELD_ATLAS_WIDTH"] = atlas_width
+            keep = keep | {FIELD_TEXTURE_INPUT}
+        else:
+            field_switches["GN_PROCEDURAL_FIELDS"] = None
 
     body = _portable(flatten(_ROOT, read=read))
     body = uniforms_to_constants(body, uniform_values(spec, params), keep)
@@ -160,6 +181,13 @@ def program(
         **library_defines(),
         **program_switches(params),
         **animation_defines(params),
+        **field_switches,
         **(switches or {}),
     }
-    return render("program.glsl.j2", defines=_used_defines(defines, body), body=body)
+    return render(
+        "program.glsl.j2",
+        defines=_used_defines(defines, body),
+        body=body,
+        kept=sorted(name for name in keep if re.search(rf"\buniform\s+\w+\s+{name}\b", body)),
+        field_texture=FIELD_TEXTURE_INPUT if atlas_width > 0 else None,
+    )

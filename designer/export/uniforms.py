@@ -1,8 +1,9 @@
 """Uniforms as constants: every value an export template declares, and the text rewrite.
 
 :func:`uniform_values` gives the value of each uniform (by its ``u_`` name) and each
-uniform-block member (by its member name, read from :func:`designer.gpu.blocks.poisson_members`
-and :func:`~designer.gpu.blocks.regions_members`, the values the renderer packs, sized to the
+uniform-block member (by its member name, read from :func:`designer.gpu.blocks.poisson_members`,
+:func:`~designer.gpu.blocks.regions_members` and, for fields that vary across the plane,
+:func:`~designer.gpu.blocks.fields_members`: the values the renderer packs, sized to the
 spec); :func:`uniforms_to_constants` turns the declarations of a GLSL text into ``const``
 declarations of those values, written as exact float32 literals.
 """
@@ -18,9 +19,11 @@ import numpy as np
 
 from ..colormap import stop_arrays
 from ..gpu.blocks import (
+    FIELDS_BLOCK,
     POISSON_BLOCK,
     REGIONS_BLOCK,
     UniformBlock,
+    fields_members,
     poisson_members,
     regions_members,
     scalar_uniforms,
@@ -134,7 +137,9 @@ def uniform_values(spec: NoiseSpec, params: NoiseParams) -> dict[str, Value]:
     -------
     values : dict of str to Value
         By ``u_`` name (uniforms) or member name (the ``GnPoisson`` and ``GnRegions``
-        members, their arrays cut to the spec's table size and region count).
+        members, their arrays cut to the spec's table size and region count; with fields
+        that vary across the plane also the ``GnFields`` members, cut to ``2 + regions``
+        fields, and ``u_field_cell_side``).
 
     Raises
     ------
@@ -166,6 +171,21 @@ def uniform_values(spec: NoiseSpec, params: NoiseParams) -> dict[str, Value]:
             },
         )
     )
+    if params.variation is not None:  # GnFields: rotation, frequency scale, a mask per region
+        fields = 2 + count
+        values.update(
+            _block_values(
+                FIELDS_BLOCK,
+                fields_members(params),
+                {
+                    "_gn_field_info": fields,
+                    "_gn_field_ramp": fields,
+                    "_gn_field_shape": fields,
+                    "_gn_field_extent": fields,
+                    "_gn_variation_weight": -(-count // 4),
+                },
+            )
+        )
     values.update(scalar_uniforms(params))
     sides = cell_sides(params)
     if params.period is not None:

@@ -4,16 +4,26 @@
 the fragment stage (``shaders/export/webgl.glsl`` on the library, baked except the view
 uniforms the page's script sets for pan and zoom) and the vertex stage
 (``lib/fullscreen.glsl``), both GLSL ES 3.00 (``shaders/export/webgl_stage.glsl.j2``).
+
+A design with image fields (spec version 4) embeds its field atlas
+(:func:`designer.export.maps.field_texture`) in the page as base64 of its little-endian
+float32 texels (``script#gn-fields``); the script uploads it as an RG32F texture, nearest, and
+binds it to ``u_field_atlas``, which the shader reads texel by texel (so the page matches
+:func:`designer.evaluate` whatever the browser's filtering). Procedural fields are code.
 """
 
 from __future__ import annotations
 
+import base64
 import html
 import json
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from ..gpu.shaderlib import flatten
 from .header import spec_json
+from .maps import FIELD_TEXTURE_INPUT, field_texture
 from .program import NOISE_TEMPLATES, program
 from .templates import render, software
 from .uniforms import cell_sides
@@ -61,6 +71,17 @@ def export_webgl(spec: NoiseSpec, params: NoiseParams) -> str:
         body=program(spec, params, files, _kept_uniforms(params)),
     )
     vertex = render("webgl_stage.glsl.j2", stage="vertex", body=flatten("lib/fullscreen.glsl"))
+    atlas = field_texture(params)
+    atlas_base64 = ""
+    atlas_config = None
+    if atlas is not None:
+        atlas_bytes = np.ascontiguousarray(atlas, dtype="<f4").tobytes()
+        atlas_base64 = base64.b64encode(atlas_bytes).decode("ascii")
+        atlas_config = {
+            "width": int(atlas.shape[1]),
+            "height": int(atlas.shape[0]),
+            "uniform": FIELD_TEXTURE_INPUT,
+        }
     config = {
         "name": spec.name,
         "window": [float(v) for v in spec.view.window],
@@ -70,6 +91,7 @@ def export_webgl(spec: NoiseSpec, params: NoiseParams) -> str:
         "periodCells": None if params.period_cells is None else list(params.period_cells),
         "animated": params.motion is not None,
         "loop": None if params.motion is None else params.motion.loop,
+        "fieldAtlas": atlas_config,
         "vertex": vertex,
         "fragment": fragment,
     }
@@ -81,4 +103,5 @@ def export_webgl(spec: NoiseSpec, params: NoiseParams) -> str:
         TITLE=html.escape(title),
         SPEC_JSON=_script_json(json.loads(spec_json(spec))),
         CONFIG_JSON=_script_json(config),
+        FIELDS_BASE64=atlas_base64,
     )

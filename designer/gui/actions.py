@@ -153,17 +153,23 @@ def export_shader(session: Session, path: str, target: str) -> bool:
     """Write the design as a shader (``designer.export``: any of its targets), atomically.
 
     Returns False (the error shown, nothing written) for a bad path or a design that cannot be
-    exported.
+    exported. A design with image fields exported to a target that takes textures also writes
+    its field texture beside the file (``designer.export.field_texture_file``); the message
+    names it.
     """
-    from designer.export import write_shader
+    from designer.export import field_texture_file, write_shader
 
     state = session.state
     try:
         write_shader(state.spec, path, target)
-    except (OSError, ValueError) as error:
-        session.refuse(f"{path}: {getattr(error, 'strerror', None) or error}")
+        texture = field_texture_file(state.spec, target)
+    except (OSError, ValueError) as error:  # the file that failed (the texture, say) named
+        failed = getattr(error, "filename", None) or path
+        reason = getattr(error, "strerror", None)
+        session.refuse(f"{failed}: {reason}" if reason else f"{path}: {error}")
         return False
-    session.notify(f"exported {target} shader to {path}", "done")
+    beside = f" and its field texture {texture} beside it" if texture else ""
+    session.notify(f"exported {target} shader to {path}{beside}", "done")
     return True
 
 

@@ -18,9 +18,10 @@
 //       vec4  _gn_variation_info;              (c = 2 pi^2 / q, sigma_ratio, 1 / sum w,
 //                                              the constant gain of a rotation alone)
 //       vec4  _gn_variation_weight[GN_MAX_REGIONS / 4];  region weights w_j, 4 per vec4
-//   uniform sampler2D u_field_atlas;  RG32F texels of every image field, row-major from its
-//                                     atlas offset, GN_FIELD_ATLAS_WIDTH texels per atlas row
-//                                     (rotation: (cos 2 phi, sin 2 phi); others: (value, 0))
+//   uniform sampler2D u_field_atlas;  (lib/field_images.glsl) RG32F texels of every image
+//                                     field, row-major from its atlas offset,
+//                                     GN_FIELD_ATLAS_WIDTH texels per atlas row (rotation:
+//                                     (cos 2 phi, sin 2 phi); others: (value, 0))
 //   uniform vec2 u_field_cell_side;   cell side along x and y, noise units (P / k when periodic)
 //   vec2  _gn_impulse_position(ivec2 cell, vec2 p)   noise-unit position of an impulse (cell
 //                                                   taken modulo k for periodic noise)
@@ -30,15 +31,13 @@
 //        design's sigma / sigma(x_i) (0 where every weighted mask is 0)
 //
 // Compile-time switches: GN_VARY_ROTATION, GN_VARY_SCALE, GN_VARY_MASKS (each set when that
-// field is given and not the identity constant).
+// field is given and not the identity constant); GN_PROCEDURAL_FIELDS (exported shaders only:
+// no field is an image, so no atlas is declared or read).
 
 #include "lib/trig.glsl"
 
 #ifndef GN_BINDING_FIELDS
 #define GN_BINDING_FIELDS 2
-#endif
-#ifndef GN_FIELD_ATLAS_WIDTH
-#define GN_FIELD_ATLAS_WIDTH 4096
 #endif
 #define GN_MAX_FIELDS (2 + GN_MAX_REGIONS)
 
@@ -51,8 +50,13 @@ layout(std140, binding = GN_BINDING_FIELDS) uniform GnFields {
     vec4 _gn_variation_weight[GN_MAX_REGIONS / 4];
 };
 
-uniform sampler2D u_field_atlas;
 uniform vec2 u_field_cell_side;
+
+// Image fields: the atlas and its bilinear reads (lib/field_images.glsl). An exported shader
+// without image fields defines GN_PROCEDURAL_FIELDS and leaves that file out: no texture.
+#if !defined GN_PROCEDURAL_FIELDS
+#include "lib/field_images.glsl"
+#endif
 
 // ---- Private from here: _gn_* are the library's internals, not an exported shader's API
 
@@ -63,50 +67,6 @@ vec2 _gn_impulse_position(ivec2 cell, vec2 p) {
 #else
     return (vec2(cell) + p) * u_field_cell_side;
 #endif
-}
-
-vec2 _gn_field_texel(int field, int column, int row) {
-    int index = _gn_field_info[field].z + row * _gn_field_info[field].w + column;
-    return texelFetch(u_field_atlas,
-                      ivec2(index % GN_FIELD_ATLAS_WIDTH, index / GN_FIELD_ATLAS_WIDTH), 0).xy;
-}
-
-// index mod size in [0, size) (GLSL's % is undefined for negative operands)
-int _gn_field_wrap(int index, int size) {
-    if (index >= 0) {
-        return int(uint(index) % uint(size));
-    }
-    return size - 1 - int(uint(-(index + 1)) % uint(size));
-}
-
-// Bilinear between pixel centres (designer.fields.sample_bilinear).
-vec2 _gn_field_image(int field, vec2 at) {
-    vec4 shape = _gn_field_shape[field];
-    int width = _gn_field_info[field].w;
-    int height = _gn_field_extent[field].x;
-    float u = (at.x - shape.x) * shape.z - 0.5;
-    float v = (shape.y - at.y) * shape.w - 0.5;
-    float column = floor(u);
-    float row = floor(v);
-    float fu = u - column;
-    float fv = v - row;
-    int c0 = int(column);
-    int r0 = int(row);
-    int c1, r1;
-    if (_gn_field_info[field].y == 1) {
-        c0 = _gn_field_wrap(c0, width);
-        r0 = _gn_field_wrap(r0, height);
-        c1 = c0 + 1 == width ? 0 : c0 + 1;
-        r1 = r0 + 1 == height ? 0 : r0 + 1;
-    } else {
-        c1 = clamp(c0 + 1, 0, width - 1);
-        r1 = clamp(r0 + 1, 0, height - 1);
-        c0 = clamp(c0, 0, width - 1);
-        r0 = clamp(r0, 0, height - 1);
-    }
-    vec2 top = _gn_field_texel(field, c0, r0) * (1.0 - fu) + _gn_field_texel(field, c1, r0) * fu;
-    vec2 bottom = _gn_field_texel(field, c0, r1) * (1.0 - fu) + _gn_field_texel(field, c1, r1) * fu;
-    return top * (1.0 - fv) + bottom * fv;
 }
 
 // A field's value at `at` (radians for rotation, whose images hold doubled-angle vectors).
@@ -120,10 +80,12 @@ float _gn_field_value(int field, vec2 at) {
     if (kind == 4) {
         return atan(d.y, d.x);
     }
+#if !defined GN_PROCEDURAL_FIELDS
     if (kind == 5) {
         vec2 texel = _gn_field_image(field, at);
         return field == 0 ? 0.5 * atan(texel.y, texel.x) : texel.x;
     }
+#endif
     vec4 shape = _gn_field_shape[field];
     float t = kind == 2 ? d.x * shape.x + d.y * shape.y : length(d) * shape.x;
     return ramp.x + clamp(t, 0.0, 1.0) * (ramp.y - ramp.x);
