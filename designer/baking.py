@@ -541,7 +541,7 @@ def displaced_plane(
         ``n`` at the vertices.
     """
     from .api import evaluate
-    from .material.displace import recomputed_normals
+    from .material.meshes import recomputed_normals
 
     spec = maps.spec
     quads = 8 << levels

@@ -40,7 +40,7 @@ from numpy.typing import NDArray
 
 from ..reference import unique_rows
 from ..spec import NoiseSpec, spec_to_dict
-from .meshes import BUILTIN_MESHES, Mesh, area_weighted_normals, load_mesh, plane, sphere, torus
+from .meshes import BUILTIN_MESHES, Mesh, load_mesh, plane, recomputed_normals, sphere, torus
 from .preview import MappingSetup, mapping_setup, noise_points
 
 if TYPE_CHECKING:
@@ -281,29 +281,6 @@ def _gpu_mesh_values(
         if on_progress is not None:
             on_progress(stop)
     return values
-
-
-def recomputed_normals(
-    positions: NDArray[np.float32], indices: NDArray[np.uint32]
-) -> NDArray[np.float32]:
-    """Area-weighted vertex normals of a triangle mesh, shared by vertices at one position.
-
-    Parameters
-    ----------
-    positions : ndarray of float32, shape (V, 3)
-    indices : ndarray of uint32, shape (T, 3)
-        Counter-clockwise triangles.
-
-    Returns
-    -------
-    normals : ndarray of float32, shape (V, 3)
-        Unit normals; vertices with the same position (a UV seam's copies) get the same one;
-        +z where no triangle with area touches a vertex.
-    """
-    unique, welded = np.unique(positions, axis=0, return_inverse=True)
-    welded = welded.ravel()
-    shared = area_weighted_normals(unique.astype(np.float64), welded[indices.astype(np.int64)])
-    return shared[welded].astype(np.float32)
 
 
 @dataclass(frozen=True, eq=False)

@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..export.glsl import export_glsl
-from ..fields import non_constant_field
+from ..export.maps import FIELD_TEXTURE_INPUT, field_texture
 from ..params import noise_params, split_axis
 
 if TYPE_CHECKING:
@@ -69,8 +69,9 @@ def gpu_evaluate(
     ctx : moderngl.Context
         An OpenGL 4.3 context (compute shaders).
     spec : NoiseSpec
-        A still spec (an animated one is evaluated at t = 0), no phasor output, no field that
-        varies across the plane (as the ``glsl`` export).
+        A still spec (an animated one is evaluated at t = 0), no phasor output. Fields that
+        vary across the plane are read as the ``glsl`` export reads them (its field atlas
+        bound as ``u_field_atlas`` when a field is an image).
     points : array_like of float, shape (N, D)
         Noise-unit points, D the noise's dimension.
     normals : array_like of float, shape (N, 3), optional
@@ -84,14 +85,10 @@ def gpu_evaluate(
     Raises
     ------
     ValueError
-        For a phasor output, a field that varies across the plane, or points of the wrong
-        shape.
+        For a phasor output or points of the wrong shape.
     """
     if spec.output.phasor:
         raise ValueError("output.mode: 'phasor' has no GPU gradient; allowed: 'gabor'")
-    varying = non_constant_field(spec)
-    if varying is not None:  # as the glsl export: no field data in the program yet
-        raise ValueError(f"{varying[0]}: a {varying[1].kind} field is not supported on the GPU")
     params = noise_params(spec)
     array = np.asarray(points, dtype=np.float64)
     if array.ndim != 2 or array.shape[1] != params.dims:
@@ -119,7 +116,16 @@ def gpu_evaluate(
     program = ctx.compute_shader(source)
     buffers = [ctx.buffer(data.tobytes()) for data in (cells, fracs, normal4)]
     buffers.append(ctx.buffer(reserve=count * 16))
+    atlas = field_texture(params)  # image fields: the export's one texture input
+    textures: list[moderngl.Texture] = []
+    if atlas is not None:
+        texture = ctx.texture((atlas.shape[1], atlas.shape[0]), 2, atlas.tobytes(), dtype="f4")
+        texture.filter = (ctx.NEAREST, ctx.NEAREST)
+        textures.append(texture)
     try:
+        for unit, texture in enumerate(textures):
+            texture.use(unit)
+            program[FIELD_TEXTURE_INPUT].value = unit
         for binding, buffer in enumerate(buffers):
             buffer.bind_to_storage_buffer(binding)
         program["u_point_count"].value = count
@@ -128,5 +134,7 @@ def gpu_evaluate(
     finally:
         for buffer in buffers:
             buffer.release()
+        for texture in textures:
+            texture.release()
         program.release()
     return values[:, : 1 + params.dims].copy()

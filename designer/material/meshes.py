@@ -39,6 +39,7 @@ __all__ = [
     "load_mesh",
     "load_obj",
     "plane",
+    "recomputed_normals",
     "sphere",
     "spherical_uv",
     "torus",
@@ -149,6 +150,29 @@ def area_weighted_normals(
     for k in range(3):
         np.add.at(accumulated, triangles[:, k], face)
     return _normalise_rows(accumulated, np.array([0.0, 0.0, 1.0]))
+
+
+def recomputed_normals(
+    positions: NDArray[np.float32], indices: NDArray[np.uint32]
+) -> NDArray[np.float32]:
+    """Area-weighted vertex normals of a triangle mesh, shared by vertices at one position.
+
+    Parameters
+    ----------
+    positions : ndarray of float32, shape (V, 3)
+    indices : ndarray of uint32, shape (T, 3)
+        Counter-clockwise triangles.
+
+    Returns
+    -------
+    normals : ndarray of float32, shape (V, 3)
+        Unit normals; vertices with the same position (a UV seam's copies) get the same one;
+        +z where no triangle with area touches a vertex.
+    """
+    unique, welded = np.unique(positions, axis=0, return_inverse=True)
+    welded = welded.ravel()
+    shared = area_weighted_normals(unique.astype(np.float64), welded[indices.astype(np.int64)])
+    return shared[welded].astype(np.float32)
 
 
 def _tangents(

@@ -359,6 +359,24 @@ def test_gradient_export_with_image_fields_matches_evaluate(
     assert float(error[:, 1:].max()) <= TOLERANCE * scale
 
 
+@pytest.mark.gl
+def test_gpu_evaluate_reads_the_fields_as_the_export(
+    fresh_context: moderngl.Context, tmp_path: Path
+) -> None:
+    """``designer.material.gpu_values.gpu_evaluate`` (displacement's GPU path) runs the
+    gradient export with its field atlas bound: the same values as evaluate."""
+    from designer.material.gpu_values import gpu_evaluate
+
+    spec = _images(tmp_path)
+    points = _grid(spec)[::4]
+    values = gpu_evaluate(fresh_context, spec, points)
+    expected = designer.evaluate(spec, points, gradient=True)
+    error = np.abs(values - expected)
+    print(f"gpu_evaluate: value {error[:, 0].max():.2e}, slope {error[:, 1:].max():.2e}")
+    assert float(error[:, 0].max()) <= TOLERANCE
+    assert float(error[:, 1:].max()) <= TOLERANCE * float(np.max(np.abs(expected[:, 1:])))
+
+
 # --------------------------------------------------------------------------------------------
 # shadertoy and glslangValidator
 
