@@ -368,8 +368,10 @@ def export_command(
     target: Annotated[
         ExportTargetName | None,
         typer.Option(
-            help="glsl: a GLSL 3.30+ library defining gn_noise (no uniforms); shadertoy: a "
-            "GLSL ES 3.00 mainImage; webgl: a standalone WebGL2 page with pan and zoom; "
+            help="glsl: a GLSL 3.30+ library defining gn_noise (no uniforms; image fields: "
+            "one texture input, written beside); shadertoy: a GLSL ES 3.00 mainImage "
+            "(procedural fields only); webgl: a standalone WebGL2 page with pan and zoom "
+            "(field maps embedded); "
             "hlsl: HLSL (Unity, Unreal); wgsl: WGSL (WebGPU, three.js); osl: an OSL shader "
             "(Cycles, RenderMan, Arnold); mtlx: a MaterialX 1.39 node with GLSL and OSL "
             "implementations. Default: from FILE's suffix.",

@@ -18,7 +18,9 @@ same hash, random stream, Poisson table, region sampling and truncation test as 
    packer of :class:`designer.gpu.blocks.UniformBlock`), the plain uniforms from
    :func:`~designer.gpu.blocks.scalar_uniforms`, written as exact float32 literals
    (:mod:`designer.export.uniforms`). A uniform without a value is an error, so a new uniform
-   in the library cannot silently stay unset. Only the WebGL page keeps its view uniforms.
+   in the library cannot silently stay unset. Only the WebGL page keeps its view uniforms,
+   and a design with image fields its field atlas ``u_field_atlas`` (the ``GnFields`` block
+   is baked like the others, so procedural fields are code; :mod:`designer.export.maps`).
 3. Portability: ``precise`` (GLSL 4.00 / ES 3.20) becomes ``GN_PRECISE``, defined as
    ``precise`` where the version has it and empty elsewhere; backslash-continued macro lines
    are joined (GLSL 3.30 has no line continuation); only the ``#define`` lines the text uses
@@ -292,7 +294,11 @@ def export_shader(
         the same functions in HLSL, WGSL, an OSL shader, a MaterialX node (docs/export.md;
         :mod:`designer.export.ir`). A periodic spec (``view.periodic``) exports
         its periodic noise (periodic in x and y; the cell forms then take the cells of
-        :func:`designer.params.split_periodic`, of side ``P / k``).
+        :func:`designer.params.split_periodic`, of side ``P / k``). Fields that vary across
+        the plane (spec version 4) export with the design as :attr:`ExportTarget.fields`
+        says: in ``glsl`` procedural fields are code and image fields one texture input
+        ``u_field_atlas`` (written beside by :func:`write_shader`); ``shadertoy`` takes the
+        procedural ones; ``webgl`` embeds the maps (docs/export.md).
     gradient : bool, optional
         ``glsl`` only: also define ``gn_noise_gradient`` (same arguments as ``gn_noise``;
         ``vec3`` (n, dn/dx, dn/dy) in 2D, ``vec4`` in 3D, per noise unit, analytic: contract
