@@ -132,7 +132,7 @@ def _load(folder: Path, data: dict[str, Any]) -> NoiseSpec:
     return load_spec(path)
 
 
-def _images(folder: Path) -> NoiseSpec:
+def _images(folder: Path, rotation_wrap: str = "repeat") -> NoiseSpec:
     """An image rotation (float degrees, repeating, a window smaller than the view) and an
     8-bit mask (clamped) on region 0."""
     rng = np.random.default_rng(3)
@@ -141,7 +141,7 @@ def _images(folder: Path) -> NoiseSpec:
     _write_map(folder / "maps" / "mask.png",
                np.array([[0, 255, 40], [255, 128, 200], [10, 255, 90]], np.uint8), oiio.UINT8)
     data = _base("varied images", variation={"rotation": {
-        "image": "maps/rotation.exr", "window": [0.1, 0.2, 0.6, 0.7], "wrap": "repeat"}})
+        "image": "maps/rotation.exr", "window": [0.1, 0.2, 0.6, 0.7], "wrap": rotation_wrap}})
     data["regions"][0]["mask"] = {"image": "maps/mask.png", "window": [0.2, 0.1, 0.9, 0.8]}
     return _load(folder, data)
 
@@ -311,6 +311,19 @@ def test_image_fields_read_from_the_written_texture_match_evaluate(
     # the texture matters: without it bound (all texels 0) the noise is another one
     blank = _run(fresh_context, spec, exported, np.zeros_like(atlas), points, version=version)
     assert float(np.max(np.abs(blank[:, 0] - values[:, 0]))) > 0.5
+
+
+@pytest.mark.gl
+def test_clamped_image_fields_are_exact_far_from_the_origin(
+    fresh_context: moderngl.Context, tmp_path: Path
+) -> None:
+    """1e5 units out a clamped image holds its edge texels, read exactly (a repeating image on
+    a non-periodic spec is read at the impulse's float32 position there: docs/export.md)."""
+    spec = _images(tmp_path, rotation_wrap="clamp")
+    exported, atlas = _written(spec, tmp_path)
+    far = _grid(spec, FAR)
+    _check(spec, _run(fresh_context, spec, exported, atlas, far), far, "clamped images far",
+           point_form=False)
 
 
 @pytest.mark.gl
