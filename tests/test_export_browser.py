@@ -251,7 +251,7 @@ def _varied_spec(folder: Path) -> NoiseSpec:
 def test_webgl_page_of_a_varied_design_embeds_its_maps_and_pans(tmp_path: Path) -> None:
     """The page of a design with image and procedural fields: standalone (the atlas embedded,
     no map file read), the canvas within a few levels of the CPU render, before and after a
-    drag (the fields move with the noise)."""
+    drag and a zoom (the fields move and scale with the noise)."""
     from playwright import sync_api
 
     executable = _chromium()
@@ -293,6 +293,11 @@ def test_webgl_page_of_a_varied_design_embeds_its_maps_and_pans(tmp_path: Path) 
             np.testing.assert_allclose(page.evaluate("gnViewer.window()"), moved,
                                        rtol=0, atol=1e-6)
             _assert_close(_canvas(page), _expected(spec, moved), "varied dragged")
+            page.mouse.wheel(0, 150)  # zoom out about the cursor: more of the maps in view
+            page.wait_for_timeout(100)
+            zoomed = page.evaluate("gnViewer.window()")
+            assert zoomed[2] - zoomed[0] > 1.2 * (x1 - x0)
+            _assert_close(_canvas(page), _expected(spec, zoomed), "varied zoomed")
         finally:
             browser.close()
     assert requests == []
