@@ -360,16 +360,18 @@ def export_command(
             metavar="FILE",
             help="Output file: .glsl (glsl), .shadertoy.glsl (shadertoy), .html (webgl), "
             ".hlsl, .wgsl, .osl or .mtlx (the target of that name; mtlx also writes its two "
-            "function files beside it, and those four targets write a design's image fields "
-            "beside it as NAME_fields.exr).",
+            "function files beside it, and a design with image fields its field texture "
+            "<name>_fields.exr where the target takes textures).",
             show_default=False,
         ),
     ],
     target: Annotated[
         ExportTargetName | None,
         typer.Option(
-            help="glsl: a GLSL 3.30+ library defining gn_noise (no uniforms); shadertoy: a "
-            "GLSL ES 3.00 mainImage; webgl: a standalone WebGL2 page with pan and zoom; "
+            help="glsl: a GLSL 3.30+ library defining gn_noise (no uniforms; image fields: "
+            "one texture input, written beside); shadertoy: a GLSL ES 3.00 mainImage "
+            "(procedural fields only); webgl: a standalone WebGL2 page with pan and zoom "
+            "(field maps embedded); "
             "hlsl: HLSL (Unity, Unreal); wgsl: WGSL (WebGPU, three.js); osl: an OSL shader "
             "(Cycles, RenderMan, Arnold); mtlx: a MaterialX 1.39 node with GLSL and OSL "
             "implementations. Default: from FILE's suffix.",
@@ -402,8 +404,11 @@ def export_command(
         raise ValueError(f"{spec_path}: {error}") from None
     elapsed = time.perf_counter() - start
     size = os.path.getsize(output)
-    texture = field_texture_file(spec, chosen)  # the field atlas of image fields, if any
-    beside = ", ".join([*companion_files(spec, chosen), *([texture] if texture else [])])
+    texture = field_texture_file(spec, chosen)
+    beside = ", ".join(
+        [*companion_files(spec, chosen)]
+        + ([f"the field texture {texture}, to bind as u_field_atlas"] if texture else [])
+    )
     make_console().print(
         Text(
             f"exported {spec.name!r} as {chosen} to {output} ({size} bytes"
