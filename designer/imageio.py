@@ -687,11 +687,15 @@ def _read_error(*sources: Any, default: str) -> str:
 
 def _attributes(spec: Any) -> dict[str, Any]:
     """Every attribute of ``spec`` by name; one whose name or text is not UTF-8 is left out
-    (OpenImageIO's binding cannot decode it; no attribute this tool reads is such)."""
+    (OpenImageIO's binding cannot decode it, or decodes it with lone surrogates standing for
+    the bad bytes, which no writer can encode again; no attribute this tool reads is such)."""
     attributes: dict[str, Any] = {}
     for attribute in spec.extra_attribs:
-        with contextlib.suppress(UnicodeDecodeError):
-            attributes[attribute.name] = _attribute_value(attribute.value)
+        with contextlib.suppress(UnicodeError):
+            value = _attribute_value(attribute.value)
+            if isinstance(value, str):
+                value.encode("utf-8")  # fuzz metadata seed 1313: '\udc80' in gabor:spec
+            attributes[attribute.name.encode("utf-8").decode("utf-8")] = value
     return attributes
 
 

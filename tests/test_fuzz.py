@@ -361,6 +361,27 @@ def test_the_69_mb_exr_of_metadata_seed_1301_is_refused_within_the_fuzz_bounds(
     assert "EXR attribute 'gabor:render' of type 'string' is" in str(caught.value)
 
 
+def test_render_from_an_image_whose_spec_text_is_not_utf8_is_refused_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # bench/fuzz.py --kind metadata --cases 10000 --seed 1313 (metadata-01.exr): a byte 0x80
+    # in gabor:spec's description. OpenImageIO's binding decoded it as a lone surrogate
+    # ('\\udc80'), the spec took it, and writing the output raised RuntimeError ("basic_string:
+    # construction from null is not valid", exit 1). Text that is not UTF-8 is left out as
+    # unreadable, so the image has no embedded spec: one line, exit 2, nothing written.
+    text = (ROOT / "presets" / "default.json").read_text(encoding="utf-8")
+    text = text.replace('"description": "', '"description": "@', 1)
+    data = _image(tmp_path, "w.exr", np.full((4, 4, 3), 0.5), "float", **{"gabor:spec": text})
+    assert data.count(b'"description": "@') == 1
+    source = tmp_path / "bad-utf8.exr"
+    source.write_bytes(data.replace(b'"description": "@', b'"description": "\x80'))
+    out = tmp_path / "out.png"
+    code, errors = _render_from(source, out, capsys)
+    assert code == 2 and errors.count("\n") == 1, errors
+    assert errors.startswith(f"error: {source}: no embedded noise spec")
+    assert not out.exists()
+
+
 def test_the_render_info_bound_is_the_command_lines(tmp_path: Path) -> None:
     from designer.cli import MAX_SIDE
     from designer.imageio import MAX_RENDER_SIDE
