@@ -64,6 +64,7 @@ void main() {
 #elif defined FRAGMENT_SHADER
 
 #include "lib/noise_fd.glsl"
+#include "material_mapping.glsl"
 #if defined GN_FOOTPRINT
 #include "lib/footprint.glsl"
 uniform int u_footprint_fixed;        // 1: u_footprint_covariance at every point (tests)
@@ -77,25 +78,11 @@ in vec2 v_uv;
 in vec3 v_dpdu;
 in vec3 v_dpdv;
 
-uniform ivec3 u_center_cell;     // cell of the noise point c of the object's centre
-uniform vec3 u_center_frac;      // its frac (cell units); 2D mapping: .xy only
-uniform float u_object_to_cells; // k / s: cells per object unit (surface, solid)
-uniform vec2 u_uv_to_cells;      // uv_scale * k * e / s: cells per UV unit (uv; periodic:
-                                 // uv_scale * (k_x, k_y) periodic cells per UV unit)
 uniform float u_fd_step;         // finite-difference step, object units
 
 #if !defined OUTPUT_VALUES
-layout(binding = 2) uniform sampler2D u_colormap;  // 256 x 1, sRGB-encoded colormap of t
-uniform int u_use_colormap;
-uniform vec3 u_albedo;           // linear RGB, when u_use_colormap == 0
-uniform vec2 u_roughness;        // (r_min, r_max)
-uniform vec2 u_metalness;        // (m_min, m_max)
 uniform float u_height;          // bump height at t = 1, object units
 uniform vec3 u_eye;              // camera position, object units
-uniform vec3 u_light_direction[2];  // towards each light, unit
-uniform vec3 u_light_color[2];      // radiance-scaled colour (linear)
-uniform vec3 u_sky;              // hemisphere ambient, upper
-uniform vec3 u_ground;           // hemisphere ambient, lower
 layout(location = 0) out vec4 f_colour;
 #else
 layout(location = 0) out float f_noise;
@@ -105,36 +92,6 @@ layout(location = 3) out vec2 f_uv;
 #endif
 
 // ---- noise through the mapping -------------------------------------------------------------
-
-// The point's (cell, frac), as designer.params.split_coordinates makes them (in float32 here).
-#if defined MAPPING_UV
-void mapped_cell(vec3 point, vec2 uv, out ivec2 cell, out vec2 frac) {
-#if defined GN_PERIODIC
-    vec2 q = u_center_frac.xy + uv * u_uv_to_cells;  // uv (0, 0) at (x0, y0)
-#else
-    vec2 q = u_center_frac.xy + (uv - 0.5) * u_uv_to_cells;
-#endif
-    vec2 base = floor(q);
-    frac = q - base;
-    cell = u_center_cell.xy + ivec2(base);
-    bvec2 wrapped = greaterThanEqual(frac, vec2(1.0));
-    cell += ivec2(wrapped);
-    frac = mix(frac, vec2(0.0), wrapped);
-#if defined GN_PERIODIC
-    cell = _gn_periodic_cells(cell);  // any uv: cells >= 0 for the hash, hashed as cell mod k
-#endif
-}
-#else
-void mapped_cell(vec3 point, vec2 uv, out ivec3 cell, out vec3 frac) {
-    vec3 q = u_center_frac + point * u_object_to_cells;
-    vec3 base = floor(q);
-    frac = q - base;
-    cell = u_center_cell + ivec3(base);
-    bvec3 wrapped = greaterThanEqual(frac, vec3(1.0));
-    cell += ivec3(wrapped);
-    frac = mix(frac, vec3(0.0), wrapped);
-}
-#endif
 
 vec3 mapped_noise_fd(vec3 point, vec3 normal, vec2 uv, vec3 o1, vec3 o2);
 
@@ -233,10 +190,6 @@ vec3 mapped_noise_fd(vec3 point, vec3 normal, vec2 uv, vec3 o1, vec3 o2) {
 #endif
 }
 
-float unit_of(float n) {
-    return clamp(0.5 + n / 6.0, 0.0, 1.0);
-}
-
 #if defined OUTPUT_VALUES
 
 void main() {
@@ -252,63 +205,7 @@ void main() {
 
 #else
 
-// ---- shading --------------------------------------------------------------------------------
-
-const float PI = 3.141592653589793;
-
-vec3 srgb_to_linear(vec3 c) {
-    return mix(c / 12.92, pow((c + 0.055) / 1.055, vec3(2.4)), step(vec3(0.04045), c));
-}
-
-vec3 linear_to_srgb(vec3 c) {
-    c = clamp(c, 0.0, 1.0);
-    return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
-}
-
-// GGX / Trowbridge-Reitz normal distribution, alpha = roughness^2.
-float ndf_ggx(float n_dot_h, float alpha) {
-    float a2 = alpha * alpha;
-    float d = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
-    return a2 / (PI * d * d);
-}
-
-// Smith height-correlated visibility V = G / (4 n.l n.v) (Heitz 2014).
-float visibility_smith(float n_dot_v, float n_dot_l, float alpha) {
-    float a2 = alpha * alpha;
-    float gv = n_dot_l * sqrt(n_dot_v * n_dot_v * (1.0 - a2) + a2);
-    float gl = n_dot_v * sqrt(n_dot_l * n_dot_l * (1.0 - a2) + a2);
-    return 0.5 / max(gv + gl, 1.0e-7);
-}
-
-vec3 fresnel_schlick(vec3 f0, float cosine) {
-    return f0 + (1.0 - f0) * pow(1.0 - clamp(cosine, 0.0, 1.0), 5.0);
-}
-
-vec3 direct_light(vec3 n, vec3 v, vec3 l, vec3 base, float roughness, float metalness) {
-    float n_dot_l = dot(n, l);
-    if (n_dot_l <= 0.0) {
-        return vec3(0.0);
-    }
-    float alpha = max(roughness * roughness, 2.0e-3);
-    vec3 h = normalize(v + l);
-    float n_dot_v = max(dot(n, v), 1.0e-4);
-    float n_dot_h = max(dot(n, h), 0.0);
-    vec3 f0 = mix(vec3(0.04), base, metalness);
-    vec3 fresnel = fresnel_schlick(f0, dot(v, h));
-    vec3 specular = ndf_ggx(n_dot_h, alpha) * visibility_smith(n_dot_v, n_dot_l, alpha) * fresnel;
-    vec3 diffuse = (1.0 - fresnel) * (1.0 - metalness) * base / PI;
-    return (diffuse + specular) * n_dot_l;
-}
-
-vec3 ambient_light(vec3 n, vec3 v, vec3 base, float roughness, float metalness) {
-    vec3 f0 = mix(vec3(0.04), base, metalness);
-    vec3 irradiance = mix(u_ground, u_sky, 0.5 + 0.5 * n.y);
-    vec3 r = reflect(-v, n);
-    vec3 reflected = mix(u_ground, u_sky, smoothstep(-0.3, 0.3, r.y));
-    vec3 fresnel = fresnel_schlick(f0, max(dot(n, v), 0.0)) * (1.0 - 0.6 * roughness);
-    vec3 glossy = mix(reflected, irradiance, roughness);
-    return (1.0 - fresnel) * (1.0 - metalness) * base * irradiance + fresnel * glossy;
-}
+#include "material_shading.glsl"
 
 // Offset in UV of an object-space offset `delta` in the tangent plane (least squares through
 // the Jacobian [dP/du dP/dv]); ok = false where the parametrisation is degenerate.
@@ -363,17 +260,7 @@ void main() {
         shading_normal = -shading_normal;  // back faces (the plane seen from behind)
     }
 
-    vec3 base = u_use_colormap != 0
-        ? srgb_to_linear(texture(u_colormap, vec2((t * 255.0 + 0.5) / 256.0, 0.5)).rgb)
-        : u_albedo;
-    float roughness = clamp(mix(u_roughness.x, u_roughness.y, t), 0.0, 1.0);
-    float metalness = clamp(mix(u_metalness.x, u_metalness.y, t), 0.0, 1.0);
-
-    vec3 colour = ambient_light(shading_normal, view, base, roughness, metalness);
-    for (int i = 0; i < 2; ++i) {
-        colour += u_light_color[i]
-            * direct_light(shading_normal, view, u_light_direction[i], base, roughness, metalness);
-    }
+    vec3 colour = shaded_colour(shading_normal, view, t);
     f_colour = vec4(linear_to_srgb(colour), 1.0);
 }
 

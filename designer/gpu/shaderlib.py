@@ -425,7 +425,17 @@ def _map_log(source: ShaderSource, log: str) -> tuple[str, list[tuple[str, int]]
     return log, locations
 
 
-ProgramKind = Literal["render", "compute"]
+ProgramKind = Literal["render", "compute", "tessellation"]
+_KIND_STAGES: dict[str, tuple[str, ...]] = {
+    "render": ("VERTEX_SHADER", "FRAGMENT_SHADER"),
+    "compute": ("COMPUTE_SHADER",),
+    "tessellation": (
+        "VERTEX_SHADER",
+        "TESS_CONTROL_SHADER",
+        "TESS_EVALUATION_SHADER",
+        "FRAGMENT_SHADER",
+    ),
+}
 
 
 def compile_program(
@@ -436,7 +446,7 @@ def compile_program(
     kind: ProgramKind = "render",
     read: Reader | None = None,
 ) -> moderngl.Program | moderngl.ComputeShader:
-    """Compile a program file: vertex + fragment stages, or one compute stage.
+    """Compile a program file: vertex + fragment stages (and tessellation), or one compute stage.
 
     Parameters
     ----------
@@ -445,9 +455,11 @@ def compile_program(
         Program file, relative to the shaders root.
     defines : mapping, optional
         Extra ``#define`` lines (after the library defines of :func:`library_defines`).
-    kind : {"render", "compute"}
+    kind : {"render", "compute", "tessellation"}
         "render" compiles the file twice with ``VERTEX_SHADER`` and ``FRAGMENT_SHADER``
-        defined; "compute" once with ``COMPUTE_SHADER``.
+        defined; "compute" once with ``COMPUTE_SHADER``; "tessellation" four times, with
+        ``VERTEX_SHADER``, ``TESS_CONTROL_SHADER``, ``TESS_EVALUATION_SHADER`` and
+        ``FRAGMENT_SHADER`` (OpenGL 4.0 tessellation; drawn as patches).
     read : callable, optional
         File reader (see :func:`preprocess`).
 
@@ -464,11 +476,18 @@ def compile_program(
     import moderngl
 
     base = {**library_defines(), **(defines or {})}
-    stages = ("COMPUTE_SHADER",) if kind == "compute" else ("VERTEX_SHADER", "FRAGMENT_SHADER")
+    stages = _KIND_STAGES[kind]
     sources = {stage: preprocess(name, {stage: None, **base}, read=read) for stage in stages}
     try:
         if kind == "compute":
             return ctx.compute_shader(sources["COMPUTE_SHADER"].text)
+        if kind == "tessellation":
+            return ctx.program(
+                vertex_shader=sources["VERTEX_SHADER"].text,
+                tess_control_shader=sources["TESS_CONTROL_SHADER"].text,
+                tess_evaluation_shader=sources["TESS_EVALUATION_SHADER"].text,
+                fragment_shader=sources["FRAGMENT_SHADER"].text,
+            )
         return ctx.program(
             vertex_shader=sources["VERTEX_SHADER"].text,
             fragment_shader=sources["FRAGMENT_SHADER"].text,

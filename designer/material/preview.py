@@ -11,6 +11,16 @@ window, at ``view.z``; ``k = scale * (x1 - x0) / 2`` noise units per object unit
 The pure functions :func:`mapping_setup`, :func:`noise_points` and :func:`reference_values`
 describe the same mapping on the CPU (numpy reference) for checking the GPU values.
 
+Displacement (``material.displacement``, contract *Displacement*): besides the bump-only
+shading (``method="bump"``) the preview moves the geometry to ``p + A (n(p) - midlevel) nu``
+(``shaders/material_displaced.glsl``, :data:`DISPLACEMENT_METHODS`): ``"tessellated"`` by
+GPU tessellation (the level from each edge's screen length, :attr:`MaterialPreviewRenderer.
+pixels_per_edge`), ``"per-pixel"`` by relief mapping on the undivided mesh
+(:mod:`designer.material.relief`). Both shade with the analytic gradient of the noise and are
+point-sampled (4x MSAA, no footprint filtering). :meth:`MaterialPreviewRenderer.
+tessellated_vertices` reads the tessellated vertices back and :meth:`~MaterialPreviewRenderer.
+tessellated_primitives` counts the triangles, for tests.
+
 Periodic designs (``view.periodic``) in the ``"uv"`` mapping use the baked texture set's
 mapping (:mod:`designer.baking`): texture coordinate ``(u, v)`` (OpenGL / OBJ convention, v up;
 glTF's ``TEXCOORD_0`` is ``(u, 1 - v)``) is the noise point
@@ -39,16 +49,20 @@ from ..reference import evaluate_points
 from ..spec import CURRENT_VERSION, MAPPINGS, NoiseSpec, replace
 from .camera import OrbitCamera
 from .meshes import Mesh
+from .relief import RELIEF_SIGMAS, relief_layer, vertex_curvatures
 
 if TYPE_CHECKING:
     import moderngl
 
 __all__ = [
     "BACKGROUND",
+    "DISPLACEMENT_METHODS",
     "Lighting",
     "MappingSetup",
     "MaterialPreviewRenderer",
     "MeshSamples",
+    "PreviewFrame",
+    "TessellatedVertices",
     "mapping_setup",
     "mapping_spec",
     "noise_points",
@@ -60,6 +74,13 @@ BACKGROUND = (0.16, 0.17, 0.19)
 """Background colour of previews, sRGB in [0, 1]."""
 
 _PROGRAM = "material.glsl"
+_DISPLACED_PROGRAM = "material_displaced.glsl"
+DISPLACEMENT_METHODS = ("bump", "tessellated", "per-pixel")
+"""How the preview shows ``material.displacement``: ``"bump"`` only shades (the silhouette
+stays), ``"tessellated"`` and ``"per-pixel"`` move the surface (module docstring)."""
+_METHOD_DEFINES = {"tessellated": "DISPLACE_TESSELLATED", "per-pixel": "DISPLACE_PER_PIXEL"}
+_BINDING_RECORD_COUNT = 4  # GnDisplacedCount of shaders/material_displaced.glsl
+_BINDING_RECORDS = 5  # GnDisplacedRecords
 _BINDING_POISSON = 0  # GN_BINDING_POISSON of shaders/lib/poisson.glsl
 _BINDING_REGIONS = 1  # GN_BINDING_REGIONS of shaders/lib/regions.glsl
 _COLORMAP_BINDING = 2
@@ -322,7 +343,8 @@ def shader_cells(
 # Rendering
 
 
-_ProgramKey = tuple[str, bool, tuple[str, ...]]  # (mapping, values output, library switches)
+# (mapping, values output, library switches, displacement method)
+_ProgramKey = tuple[str, bool, tuple[str, ...], str]
 FOOTPRINT_REACH = {"uv": 6, "3d": 3}
 """Cells per axis the footprint-filtered kernels may reach (``lib/footprint.glsl``): beyond
 that (far or grazing views) they are cut at the envelope level that fits."""
@@ -366,6 +388,50 @@ class MeshSamples:
     uv: NDArray[np.float32]
 
 
+@dataclass(frozen=True)
+class PreviewFrame:
+    """A shaded preview and its coverage (:meth:`MaterialPreviewRenderer.render_frame`).
+
+    Attributes
+    ----------
+    image : ndarray of uint8, shape (H, W, 3)
+        sRGB, row 0 at the top; :data:`BACKGROUND` off the object.
+    coverage : ndarray of float32, shape (H, W)
+        Fraction of each pixel's samples on the object (0 to 1, in steps of 1/255).
+    """
+
+    image: NDArray[np.uint8]
+    coverage: NDArray[np.float32]
+
+
+@dataclass(frozen=True)
+class TessellatedVertices:
+    """The vertices the tessellation made (:meth:`MaterialPreviewRenderer.tessellated_vertices`).
+
+    Attributes
+    ----------
+    base : ndarray of float32, shape (N, 3)
+        The interpolated (undisplaced) point ``p`` of each, object units.
+    normal : ndarray of float32, shape (N, 3)
+        Its interpolated unit normal ``nu``.
+    uv : ndarray of float32, shape (N, 2)
+        Its interpolated texture coordinate.
+    noise : ndarray of float32, shape (N,)
+        The GPU's ``n(p)`` in the mapping.
+    displaced : ndarray of float32, shape (N, 3)
+        Where it was drawn: ``p + A (n - midlevel) nu``.
+    total : int
+        Vertices evaluated (more than ``N`` when the buffer was full).
+    """
+
+    base: NDArray[np.float32]
+    normal: NDArray[np.float32]
+    uv: NDArray[np.float32]
+    noise: NDArray[np.float32]
+    displaced: NDArray[np.float32]
+    total: int
+
+
 def _size(size: int | tuple[int, int]) -> tuple[int, int]:
     width, height = (size, size) if isinstance(size, int | np.integer) else size
     for label, value in (("width", width), ("height", height)):
@@ -393,19 +459,39 @@ class MaterialPreviewRenderer:
         Headless (EGL) or a window's context; its bound framebuffer and flags are restored
         after every render.
     lighting : Lighting, optional
+    pixels_per_edge : float
+        Tessellated displacement: the screen length of one tessellated segment, pixels
+        (each mesh edge gets ``length / pixels_per_edge`` segments, 1 to the GL maximum).
+    relief_steps, relief_refine : int
+        Per-pixel displacement: linear-search steps along the view ray at normal incidence
+        (up to 2.5 times more at grazing incidence), then regula falsi steps. Keep their sum
+        under about 40 on llvmpipe: it cuts every fragment's loops after 65535 iterations
+        in all, and one noise evaluation takes a few hundred.
 
     Notes
     -----
-    Programs (one per mapping and output) are compiled on first use and cached; the vertex
-    buffers of the last few meshes are cached by identity. Call :meth:`release` when done.
+    Programs (one per mapping, output and method) are compiled on first use and cached; the
+    vertex buffers of the last few meshes are cached by identity. Call :meth:`release` when
+    done.
     """
 
-    def __init__(self, ctx: moderngl.Context, lighting: Lighting | None = None) -> None:
+    def __init__(
+        self,
+        ctx: moderngl.Context,
+        lighting: Lighting | None = None,
+        pixels_per_edge: float = 4.0,
+        relief_steps: int = 14,
+        relief_refine: int = 4,
+    ) -> None:
         self.ctx = ctx
         ctx.__enter__()  # its buffers and textures below belong to the current context
         self.lighting = lighting if lighting is not None else Lighting()
+        self.pixels_per_edge = float(pixels_per_edge)
+        self.relief_steps = int(relief_steps)
+        self.relief_refine = int(relief_refine)
         self._programs: dict[_ProgramKey, moderngl.Program] = {}
         self._meshes: dict[int, tuple[Mesh, moderngl.Buffer, moderngl.Buffer]] = {}
+        self._curvatures: dict[int, moderngl.Buffer] = {}
         self._arrays: dict[tuple[int, _ProgramKey], moderngl.VertexArray] = {}
         from ..gpu.blocks import poisson_block, regions_block
 
@@ -422,12 +508,19 @@ class MaterialPreviewRenderer:
         if key not in self._programs:
             from ..gpu.shaderlib import compile_program
 
-            mapping, values, switches = key
+            mapping, values, switches, method = key
             defines: dict[str, Any] = {f"MAPPING_{mapping.upper()}": None}
             if values:
                 defines["OUTPUT_VALUES"] = None
+            if method != "bump":
+                defines.update({"GN_GRADIENT": None, _METHOD_DEFINES[method]: None})
+                defines["GN_RELIEF_SIGMAS"] = RELIEF_SIGMAS
             defines.update(dict.fromkeys(switches))
-            program = compile_program(self.ctx, _PROGRAM, defines, kind="render")
+            if method == "bump":
+                program = compile_program(self.ctx, _PROGRAM, defines, kind="render")
+            else:
+                kind = "tessellation" if method == "tessellated" else "render"
+                program = compile_program(self.ctx, _DISPLACED_PROGRAM, defines, kind=kind)
             self._programs[key] = program  # type: ignore[assignment]
         return self._programs[key]
 
@@ -442,9 +535,14 @@ class MaterialPreviewRenderer:
         array_key = (mesh_key, key)
         if array_key not in self._arrays:
             _, vbo, ibo = self._meshes[mesh_key]
-            content = [
+            content: list[Any] = [
                 (vbo, "3f 3f 2f 3f 3f", "in_position", "in_normal", "in_uv", "in_dpdu", "in_dpdv")
             ]
+            if key[3] == "per-pixel":
+                if mesh_key not in self._curvatures:
+                    curvature = vertex_curvatures(mesh.positions, mesh.normals, mesh.indices)
+                    self._curvatures[mesh_key] = self.ctx.buffer(curvature.tobytes())
+                content.append((self._curvatures[mesh_key], "1f", "in_curvature"))
             self._arrays[array_key] = self.ctx.vertex_array(
                 self._program(key), content, ibo, index_element_size=4, skip_errors=True
             )
@@ -458,6 +556,9 @@ class MaterialPreviewRenderer:
             vbo.release()
             ibo.release()
         self._meshes.clear()
+        for buffer in self._curvatures.values():
+            buffer.release()
+        self._curvatures.clear()
 
     def release(self) -> None:
         """Free every GL object this renderer made."""
@@ -481,15 +582,24 @@ class MaterialPreviewRenderer:
         aspect: float,
         antialias: bool = False,
         footprint: ArrayLike | None = None,
+        method: str = "bump",
+        viewport: tuple[int, int] = (256, 256),
+        record_capacity: int = 0,
     ) -> moderngl.VertexArray:
         from ..gpu.blocks import poisson_block, program_switches, regions_block, scalar_uniforms
 
+        if method not in DISPLACEMENT_METHODS:
+            raise ValueError(
+                f"method: {method!r} is not allowed; expected {', '.join(DISPLACEMENT_METHODS)}"
+            )
         setup = mapping_setup(spec, mesh, mapping)
         params = setup.params
         switches = set(program_switches(params))
-        if antialias:
+        if antialias and method == "bump":
             switches.add("GN_FOOTPRINT")
-        key: _ProgramKey = (mapping, values, tuple(sorted(switches)))
+        if record_capacity > 0:
+            switches.add("DEBUG_VERTICES")
+        key: _ProgramKey = (mapping, values, tuple(sorted(switches)), method)
         array = self._vertex_array(mesh, key)
         program = self._program(key)
         self._poisson.write(poisson_block(params))
@@ -522,6 +632,18 @@ class MaterialPreviewRenderer:
             _set(program, "u_footprint_covariance", tuple(fixed.T.astype(np.float32).ravel()))
         view_projection = camera.view_projection(aspect)
         _set(program, "u_view_projection", tuple(view_projection.T.astype(np.float32).ravel()))
+        if method != "bump":
+            displacement = spec.material.displacement
+            low, high = relief_layer(displacement)
+            _set(program, "u_amplitude", float(displacement.amplitude))
+            _set(program, "u_midlevel", float(displacement.midlevel))
+            _set(program, "u_viewport", (float(viewport[0]), float(viewport[1])))
+            _set(program, "u_pixels_per_edge", self.pixels_per_edge)
+            _set(program, "u_height_low", low)
+            _set(program, "u_height_high", high)
+            _set(program, "u_relief_steps", self.relief_steps)
+            _set(program, "u_relief_refine", self.relief_refine)
+            _set(program, "u_record_capacity", int(record_capacity))
         if not values:
             material = spec.material
             stops = spec.colormap.resolved_stops()
@@ -556,6 +678,7 @@ class MaterialPreviewRenderer:
         size: int | tuple[int, int] = 256,
         camera: OrbitCamera | None = None,
         antialias: bool = True,
+        method: str = "bump",
     ) -> NDArray[np.uint8]:
         """Render a shaded preview.
 
@@ -572,19 +695,54 @@ class MaterialPreviewRenderer:
         antialias : bool
             Filter every kernel with the shaded point's screen-space footprint
             (``shaders/lib/footprint.glsl``), so distant and grazing parts of the mesh show
-            the noise's mean instead of moire (default); False: point samples.
+            the noise's mean instead of moire (default); False: point samples. Only the
+            ``"bump"`` method filters.
+        method : {"bump", "tessellated", "per-pixel"}
+            How ``material.displacement`` shows (:data:`DISPLACEMENT_METHODS`).
 
         Returns
         -------
         image : ndarray of uint8, shape (H, W, 3)
             sRGB, row 0 at the top; :data:`BACKGROUND` off the object.
         """
+        return self.render_frame(spec, mesh, mapping, size, camera, antialias, method).image
+
+    @in_own_context
+    def render_frame(
+        self,
+        spec: NoiseSpec,
+        mesh: Mesh,
+        mapping: str | None = None,
+        size: int | tuple[int, int] = 256,
+        camera: OrbitCamera | None = None,
+        antialias: bool = True,
+        method: str = "bump",
+    ) -> PreviewFrame:
+        """:meth:`render`, with the object's coverage of each pixel.
+
+        Parameters
+        ----------
+        spec, mesh, mapping, size, camera, antialias, method
+            As for :meth:`render`.
+
+        Returns
+        -------
+        PreviewFrame
+        """
         import moderngl
 
         width, height = _size(size)
         chosen = spec.material.mapping if mapping is None else mapping
         array = self._prepare(
-            spec, mesh, chosen, False, camera or OrbitCamera(), width / height, antialias
+            spec,
+            mesh,
+            chosen,
+            False,
+            camera or OrbitCamera(),
+            width / height,
+            antialias,
+            method=method,
+            viewport=(width, height),
         )
         samples = min(4, int(self.ctx.info.get("GL_MAX_SAMPLES", 4) or 0))
         colour_ms = self.ctx.renderbuffer((width, height), 4, samples=samples)
@@ -595,15 +753,144 @@ class MaterialPreviewRenderer:
         try:
             with self.ctx.scope(target, enable_only=moderngl.DEPTH_TEST):
                 target.viewport = (0, 0, width, height)
-                target.clear(*BACKGROUND, 1.0, depth=1.0)
-                array.render(moderngl.TRIANGLES)
+                target.clear(*BACKGROUND, 0.0, depth=1.0)
+                self._draw(array, method)
             self.ctx.copy_framebuffer(resolved, target)
-            data = resolved.read(components=3, dtype="f1", alignment=1)
+            data = resolved.read(components=4, dtype="f1", alignment=1)
         finally:
             for item in (target, resolved, colour_ms, depth_ms, colour):
                 item.release()
-        image = np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)
-        return np.ascontiguousarray(image[::-1])
+        pixels = np.frombuffer(data, dtype=np.uint8).reshape(height, width, 4)[::-1]
+        return PreviewFrame(
+            image=np.ascontiguousarray(pixels[..., :3]),
+            coverage=np.ascontiguousarray(pixels[..., 3], dtype=np.float32) / 255.0,
+        )
+
+    def _draw(self, array: moderngl.VertexArray, method: str) -> None:
+        import moderngl
+
+        if method == "tessellated":
+            array.patch_vertices = 3
+            array.render(moderngl.PATCHES)
+        else:
+            array.render(moderngl.TRIANGLES)
+
+    @in_own_context
+    def tessellated_primitives(
+        self,
+        spec: NoiseSpec,
+        mesh: Mesh,
+        mapping: str | None = None,
+        size: int | tuple[int, int] = 128,
+        camera: OrbitCamera | None = None,
+    ) -> int:
+        """Triangles the tessellated preview draws (a ``GL_PRIMITIVES_GENERATED`` query).
+
+        Parameters
+        ----------
+        spec, mesh, mapping, size, camera
+            As for :meth:`render`.
+
+        Returns
+        -------
+        int
+        """
+        import moderngl
+
+        width, height = _size(size)
+        chosen = spec.material.mapping if mapping is None else mapping
+        array = self._prepare(
+            spec,
+            mesh,
+            chosen,
+            False,
+            camera or OrbitCamera(),
+            width / height,
+            method="tessellated",
+            viewport=(width, height),
+        )
+        colour = self.ctx.renderbuffer((width, height), 4)
+        depth = self.ctx.depth_renderbuffer((width, height))
+        target = self.ctx.framebuffer([colour], depth)
+        query = self.ctx.query(primitives=True)
+        try:
+            with self.ctx.scope(target, enable_only=moderngl.DEPTH_TEST):
+                target.viewport = (0, 0, width, height)
+                target.clear(*BACKGROUND, 0.0, depth=1.0)
+                with query:
+                    self._draw(array, "tessellated")
+            count = int(query.primitives)
+        finally:
+            for item in (target, colour, depth):
+                item.release()
+        return count
+
+    @in_own_context
+    def tessellated_vertices(
+        self,
+        spec: NoiseSpec,
+        mesh: Mesh,
+        mapping: str | None = None,
+        size: int | tuple[int, int] = 128,
+        camera: OrbitCamera | None = None,
+        capacity: int = 1 << 18,
+    ) -> TessellatedVertices:
+        """The vertices the tessellation evaluates, read back from a storage buffer.
+
+        Parameters
+        ----------
+        spec, mesh, mapping, size, camera
+            As for :meth:`render` (the size and camera set the tessellation levels).
+        capacity : int
+            Most vertices kept (the rest are counted in ``total``).
+
+        Returns
+        -------
+        TessellatedVertices
+            Vertices shared by neighbouring patches appear once per patch.
+        """
+        import moderngl
+
+        width, height = _size(size)
+        chosen = spec.material.mapping if mapping is None else mapping
+        array = self._prepare(
+            spec,
+            mesh,
+            chosen,
+            False,
+            camera or OrbitCamera(),
+            width / height,
+            method="tessellated",
+            viewport=(width, height),
+            record_capacity=int(capacity),
+        )
+        counter = self.ctx.buffer(np.zeros(1, dtype=np.uint32).tobytes())
+        records = self.ctx.buffer(reserve=int(capacity) * 64)
+        colour = self.ctx.renderbuffer((width, height), 4)
+        depth = self.ctx.depth_renderbuffer((width, height))
+        target = self.ctx.framebuffer([colour], depth)
+        try:
+            counter.bind_to_storage_buffer(_BINDING_RECORD_COUNT)
+            records.bind_to_storage_buffer(_BINDING_RECORDS)
+            with self.ctx.scope(target, enable_only=moderngl.DEPTH_TEST):
+                target.viewport = (0, 0, width, height)
+                target.clear(*BACKGROUND, 0.0, depth=1.0)
+                self._draw(array, "tessellated")
+            total = int(np.frombuffer(counter.read(), dtype=np.uint32)[0])
+            kept = min(total, int(capacity))
+            data = np.frombuffer(records.read(size=max(kept, 1) * 64), dtype=np.float32)
+        finally:
+            for item in (target, colour, depth, counter, records):
+                item.release()
+        rows = data[: kept * 16].reshape(kept, 4, 4)
+        return TessellatedVertices(
+            base=np.ascontiguousarray(rows[:, 0, :3]),
+            normal=np.ascontiguousarray(rows[:, 1, :3]),
+            uv=np.ascontiguousarray(rows[:, 3, :2]),
+            noise=np.ascontiguousarray(rows[:, 0, 3]),
+            displaced=np.ascontiguousarray(rows[:, 2, :3]),
+            total=total,
+        )
 
     @in_own_context
     def render_values(
@@ -699,6 +986,37 @@ class MaterialPreviewRenderer:
         image : ndarray of uint8, shape (size, 3 * size, 3)
         """
         panels = [self.render(spec, mesh, mapping, size, camera) for mapping in MAPPINGS]
+        return np.concatenate(panels, axis=1)
+
+    @in_own_context
+    def render_displacement_comparison(
+        self,
+        spec: NoiseSpec,
+        mesh: Mesh,
+        size: int = 256,
+        camera: OrbitCamera | None = None,
+        mapping: str | None = None,
+    ) -> NDArray[np.uint8]:
+        """Tessellated and per-pixel displacement side by side (left, right).
+
+        Parameters
+        ----------
+        spec : NoiseSpec
+        mesh : Mesh
+        size : int
+            Side of each square panel, pixels.
+        camera : OrbitCamera, optional
+        mapping : {"uv", "surface", "solid"}, optional
+            Default ``spec.material.mapping``.
+
+        Returns
+        -------
+        image : ndarray of uint8, shape (size, 2 * size, 3)
+        """
+        panels = [
+            self.render(spec, mesh, mapping, size, camera, method=method)
+            for method in ("tessellated", "per-pixel")
+        ]
         return np.concatenate(panels, axis=1)
 
 
