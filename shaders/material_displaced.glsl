@@ -342,13 +342,19 @@ void main() {
     vec3 entry = v_shell;
     vec3 direction = normalize(entry - u_eye);
     float cosine = -dot(direction, g_nu0);
-    // Length of the ray inside the layer: down to the lowest height (plane), or across the
-    // shell's sphere and back (convex: the chord 2 (R + h_high) cos, R = 1 / kappa).
+    // Length of the ray inside the layer: down to the lowest height (plane; an upper bound
+    // when concave), or, convex, to the inner sphere of radius R + h_low about the model's
+    // centre (R = 1 / kappa), or across the shell's sphere and out when it passes beside it.
     float thickness = u_height_high - u_height_low;
     float travel = thickness / max(cosine, 0.02);
-    if (g_kappa > 0.0) {
-        float radius = 1.0 / g_kappa + u_height_high;
-        travel = min(travel, 2.0 * radius * cosine + 1.0e-4);
+    if (g_kappa > 1.0e-3) {
+        float radius = 1.0 / g_kappa;
+        vec3 e = entry - (g_p0 - radius * g_nu0);
+        float b = dot(e, direction);
+        float inner = max(radius + u_height_low, 0.0);
+        float disc = b * b - (dot(e, e) - inner * inner);
+        travel = disc > 0.0 ? -b - sqrt(disc) : -2.0 * b;
+        travel = max(travel, 0.0) * 1.001 + 1.0e-4;
     }
     // no steps on a back face (cosine <= 0: the ray leaves the surface there). Few steps:
     // llvmpipe ends every loop of a fragment after 65535 iterations in all (its loop
