@@ -519,8 +519,12 @@ class MaterialPreviewRenderer:
             if method == "bump":
                 program = compile_program(self.ctx, _PROGRAM, defines, kind="render")
             else:
-                kind = "tessellation" if method == "tessellated" else "render"
-                program = compile_program(self.ctx, _DISPLACED_PROGRAM, defines, kind=kind)
+                program = compile_program(
+                    self.ctx,
+                    _DISPLACED_PROGRAM,
+                    defines,
+                    kind="tessellation" if method == "tessellated" else "render",
+                )
             self._programs[key] = program  # type: ignore[assignment]
         return self._programs[key]
 
@@ -770,7 +774,7 @@ class MaterialPreviewRenderer:
         import moderngl
 
         if method == "tessellated":
-            array.patch_vertices = 3
+            array.patch_vertices = 3  # type: ignore[attr-defined]
             array.render(moderngl.PATCHES)
         else:
             array.render(moderngl.TRIANGLES)
