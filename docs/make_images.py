@@ -8,7 +8,10 @@
 - ``docs/images/mappings.png``: the stripes preset as a material on a sphere, uv | surface |
   solid mappings (``gabor-designer preview --mapping all``);
 - ``docs/images/phasor.png``: each ``presets/phasor-*.json`` as its Gabor noise (``Re Z``,
-  the same spec in mode "gabor") beside its phasor output.
+  the same spec in mode "gabor") beside its phasor output;
+- ``docs/images/displacement.png``: coarse solid noise displacing a sphere (top) and the
+  plane (bottom), bump only | tessellated | per-pixel (``MaterialPreviewRenderer.render``
+  with each method).
 
 Each image is written atomically (to a temporary name, then renamed); a failing step stops
 the script with its output and leaves the old image in place.
@@ -28,7 +31,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 IMAGES = ROOT / "docs" / "images"
-NAMES = ("contact-sheet", "gui", "mappings", "phasor")
+NAMES = ("contact-sheet", "gui", "mappings", "phasor", "displacement")
+DISPLACEMENT_PANEL = 256  # pixels per side of each panel of displacement.png
 PHASOR_PANEL = 224  # pixels per side of each panel of phasor.png
 PHASOR_GAP = 8
 
@@ -93,6 +97,47 @@ def gui(work: Path) -> None:
         display=True,
     )
     _install(shot, "gui")
+
+
+def displacement(work: Path) -> None:
+    """Bump-only, tessellated and per-pixel displacement side by side, sphere and plane."""
+    import moderngl
+    import numpy as np
+
+    from designer.imageio import write_display_image
+    from designer.material.camera import OrbitCamera
+    from designer.material.meshes import builtin_mesh
+    from designer.material.preview import DISPLACEMENT_METHODS, MaterialPreviewRenderer
+    from designer.spec import load_spec, replace, spec_to_dict
+
+    spec = load_spec(ROOT / "presets" / "solid-isotropic.json")
+    material = {**spec_to_dict(spec)["material"], "mapping": "solid"}
+    material["displacement"] = {"amplitude": 0.04, "midlevel": 0.0}
+    regions = [{"frequency": [3.0, 4.5], "orientation": [0, 360], "elevation": [-90, 90]}]
+    spec = replace(spec, material=material, regions=regions, seed=5)
+    ctx = moderngl.create_standalone_context(backend="egl", require=430)
+    renderer = MaterialPreviewRenderer(ctx)
+    rows = []
+    for mesh_name, camera in (
+        ("sphere", OrbitCamera()),
+        ("plane", OrbitCamera(pitch=40.0, distance=3.2)),
+    ):
+        mesh = builtin_mesh(mesh_name)
+        size = DISPLACEMENT_PANEL
+        rows.append(
+            np.concatenate(
+                [
+                    renderer.render(spec, mesh, None, size, camera, False, m)
+                    for m in DISPLACEMENT_METHODS
+                ],
+                axis=1,
+            )
+        )
+    renderer.release()
+    ctx.release()
+    shot = work / "displacement.png"
+    write_display_image(shot, np.concatenate(rows, axis=0), spec)
+    _install(shot, "displacement")
 
 
 def mappings(work: Path) -> None:
@@ -160,6 +205,8 @@ def main() -> int:
             mappings(work)
         if "phasor" in args.only:
             phasor(work)
+        if "displacement" in args.only:
+            displacement(work)
     return 0
 
 

@@ -131,6 +131,15 @@ FIELDS: dict[str, FieldInfo] = {
         "multiplier of the automatic UV scale (periodic spec: periods per UV unit)",
         "(0, 1e6]",
     ),
+    "material.displacement.amplitude": FieldInfo(
+        "amplitude",
+        "object units",
+        "A, per unit of n: a point moves by A (n - midlevel) along its normal",
+        "-1 .. 1",
+    ),
+    "material.displacement.midlevel": FieldInfo(
+        "midlevel", DIMENSIONLESS, "the value of n (unit variance) that stays in place", "-10 .. 10"
+    ),
     "import.regions": FieldInfo(
         "most regions", DIMENSIONLESS, "the most regions of the fitted design", "1 .. 16"
     ),

@@ -3,7 +3,8 @@
 Run by ``test_material_gui.py`` in a subprocess (it needs a display: Xvfb in CI):
 ``python gui_material_app.py RESULT.json``. The test function opens the panel, waits for the
 previews, edits the material (height slider, mapping combo), drags on the image to orbit,
-switches the mesh and the side-by-side view, and writes what it saw to RESULT.json.
+switches the mesh and the side-by-side view, sets the displacement amplitude and shows the
+tessellated and per-pixel previews side by side, and writes what it saw to RESULT.json.
 """
 
 from __future__ import annotations
@@ -86,6 +87,17 @@ def main(result_path: str) -> None:
         result["edits"] = app.edits
         result["failures"] = app.panel.render_failures
         result["final_error"] = app.panel.error
+        edits = app.edits
+        ctx.item_input_value("Amplitude", 0.03)  # displacement: one edit, then side by side
+        ctx.yield_(2)
+        result["amplitude"] = app.spec.material.displacement.amplitude
+        result["amplitude_edits"] = app.edits - edits
+        ctx.combo_click("Displacement/side by side")
+        ctx.yield_(2)
+        wait_for_previews(ctx)
+        result["displaced_textures"] = sorted(app.panel._textures)
+        result["displaced_failures"] = app.panel.render_failures
+        result["displaced_error"] = app.panel.error
 
     params = hello_imgui.RunnerParams()
     params.app_window_params.window_title = "material panel test"

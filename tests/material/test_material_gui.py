@@ -13,9 +13,12 @@ import pytest
 from designer.gui.panels.material import (
     MESH_CHOICES,
     OBJ_CHOICE,
+    PREVIEW_MODES,
     RenderQueue,
+    displacement_edit,
     drag_camera,
     material_edit,
+    preview_views,
     resolve_mesh,
     wheel_camera,
 )
@@ -49,6 +52,44 @@ def test_material_edit_validates() -> None:
     with pytest.raises(SpecError) as caught:
         material_edit(spec, roughness=(0.9, 0.1))
     assert str(caught.value) == "<spec>: material.roughness: r_min 0.9 > r_max 0.1"
+
+
+def test_displacement_edit_changes_amplitude_and_midlevel() -> None:
+    spec = load_spec(ROOT / "presets" / "stripes.json")
+    assert displacement_edit(spec) is spec
+    assert displacement_edit(spec, amplitude=spec.material.displacement.amplitude) is spec
+    edited = displacement_edit(spec, amplitude=0.03)
+    assert edited.material.displacement.amplitude == pytest.approx(0.03)
+    assert edited.material.displacement.midlevel == spec.material.displacement.midlevel
+    again = displacement_edit(edited, midlevel=-0.5)
+    assert (again.material.displacement.amplitude, again.material.displacement.midlevel) == (
+        pytest.approx(0.03),
+        pytest.approx(-0.5),
+    )
+    assert again.material.roughness == spec.material.roughness  # nothing else changes
+    assert again.regions == spec.regions
+    with pytest.raises(SpecError) as caught:
+        displacement_edit(spec, amplitude=2.0)
+    assert "material.displacement.amplitude" in str(caught.value)
+
+
+def test_preview_views_follow_the_mode() -> None:
+    assert PREVIEW_MODES == ("bump", "tessellated", "per-pixel", "side by side")
+    assert preview_views("bump", "surface", False) == [("surface", "bump")]
+    assert preview_views("bump", "surface", True) == [
+        ("uv", "bump"),
+        ("surface", "bump"),
+        ("solid", "bump"),
+    ]
+    assert preview_views("tessellated", "uv", False) == [("uv", "tessellated")]
+    assert [m for _, m in preview_views("per-pixel", "uv", True)] == ["per-pixel"] * 3
+    for compare in (False, True):  # side by side: the spec's mapping, both methods
+        assert preview_views("side by side", "solid", compare) == [
+            ("solid", "tessellated"),
+            ("solid", "per-pixel"),
+        ]
+    with pytest.raises(ValueError, match="mode: 'relief'"):
+        preview_views("relief", "uv", False)
 
 
 def test_resolve_mesh_caches_meshes_and_errors(tmp_path: Path) -> None:
@@ -119,3 +160,7 @@ def test_panel_under_the_test_engine(tmp_path: Path) -> None:
     assert result["compare"] is False
     assert result["edits"] == 2
     assert result["failures"] == 0 and result["final_error"] is None
+    assert result["amplitude"] == pytest.approx(0.03)  # the amplitude slider edited the spec
+    assert result["amplitude_edits"] == 1
+    assert {"tessellated:solid", "per-pixel:solid"} <= set(result["displaced_textures"])
+    assert result["displaced_failures"] == 0 and result["displaced_error"] is None

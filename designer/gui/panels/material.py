@@ -7,16 +7,21 @@ layout:
   moderngl context attached to imgui's), ``release()`` before it goes (``before_exit``);
 - ``gui(spec)`` each frame inside the panel's window: it draws the controls and the preview
   and returns a new :class:`~designer.spec.NoiseSpec` when the user edited the material
-  (mapping, albedo, roughness, metalness, height, scales), else None.
+  (mapping, albedo, roughness, metalness, height, scales, displacement amplitude and
+  midlevel), else None.
 
 The preview shows the spec on a sphere, torus, plane or an OBJ file, with the spec's mapping
 or the three mappings side by side (uv, surface, solid); dragging on the image orbits the
-camera, the mouse wheel zooms. Rendering is progressive: while the view changes, small draft
-images are rendered, one mapping per frame; once it has been still for a moment, full-size
-ones.
+camera, the mouse wheel zooms. The *Displacement* mode (:data:`PREVIEW_MODES`) picks how
+``material.displacement`` shows: ``bump`` (shading only), ``tessellated`` (GPU tessellation),
+``per-pixel`` (relief mapping on the undivided mesh) or ``side by side`` (tessellated and
+per-pixel next to each other, the spec's mapping). Rendering is progressive: while the view
+changes, small draft images are rendered, one image per frame; once it has been still for a
+moment, full-size ones.
 
 The logic is in pure functions with tests (no window): :func:`drag_camera`,
-:func:`wheel_camera`, :func:`material_edit`, :func:`resolve_mesh` and :class:`RenderQueue`.
+:func:`wheel_camera`, :func:`material_edit`, :func:`displacement_edit`,
+:func:`preview_views`, :func:`resolve_mesh` and :class:`RenderQueue`.
 """
 
 from __future__ import annotations
@@ -43,10 +48,13 @@ if TYPE_CHECKING:
 __all__ = [
     "MESH_CHOICES",
     "OBJ_CHOICE",
+    "PREVIEW_MODES",
     "MaterialPanel",
     "RenderQueue",
+    "displacement_edit",
     "drag_camera",
     "material_edit",
+    "preview_views",
     "resolve_mesh",
     "wheel_camera",
 ]
@@ -59,6 +67,13 @@ MESH_CHOICES = (*BUILTIN_MESHES, OBJ_CHOICE)
 
 DEGREES_PER_PIXEL = 0.4
 """Orbit rotation per pixel of mouse drag."""
+
+PREVIEW_MODES = ("bump", "tessellated", "per-pixel", "side by side")
+"""Entries of the *Displacement* combo: how ``material.displacement`` shows in the preview."""
+
+AMPLITUDE_LIMIT = 0.2
+"""The amplitude slider's range, +-object units per unit of n (the spec allows -1 to 1; type
+a value with Ctrl+click for more)."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -107,6 +122,69 @@ def material_edit(spec: NoiseSpec, **changes: Any) -> NoiseSpec:
     if updated == material:
         return spec
     return replace(spec, material=updated)
+
+
+def displacement_edit(
+    spec: NoiseSpec, amplitude: float | None = None, midlevel: float | None = None
+) -> NoiseSpec:
+    """``spec`` with ``material.displacement`` changed, validated like a loaded file.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    amplitude : float, optional
+        ``A``, object units per unit of ``n``; default unchanged.
+    midlevel : float, optional
+        The ``n`` that stays in place; default unchanged.
+
+    Returns
+    -------
+    NoiseSpec
+        ``spec`` itself when nothing changes.
+
+    Raises
+    ------
+    SpecError
+        When a value is out of range (e.g. ``material.displacement.amplitude``).
+    """
+    current = spec.material.displacement
+    changed = {
+        "amplitude": float(current.amplitude if amplitude is None else amplitude),
+        "midlevel": float(current.midlevel if midlevel is None else midlevel),
+    }
+    if changed == {"amplitude": current.amplitude, "midlevel": current.midlevel}:
+        return spec
+    return material_edit(spec, displacement=changed)
+
+
+def preview_views(mode: str, mapping: str, compare: bool) -> list[tuple[str, str]]:
+    """The images the preview shows, left to right, as ``(mapping, method)`` pairs.
+
+    Parameters
+    ----------
+    mode : str
+        One of :data:`PREVIEW_MODES`.
+    mapping : str
+        The spec's ``material.mapping``.
+    compare : bool
+        *All three side by side*: every mapping, in the mode's method (ignored by
+        ``"side by side"``, which shows the spec's mapping tessellated and per pixel).
+
+    Returns
+    -------
+    list of (str, str)
+        Methods are those of :data:`designer.material.preview.DISPLACEMENT_METHODS`.
+
+    Raises
+    ------
+    ValueError
+        For a mode not in :data:`PREVIEW_MODES`.
+    """
+    if mode not in PREVIEW_MODES:
+        raise ValueError(f"mode: {mode!r} is not one of {', '.join(PREVIEW_MODES)}")
+    if mode == "side by side":
+        return [(mapping, "tessellated"), (mapping, "per-pixel")]
+    return [(each, mode) for each in (MAPPINGS if compare else (mapping,))]
 
 
 def _jsonable(value: Any) -> Any:
@@ -238,6 +316,8 @@ class MaterialPanel:
         The orbit camera (changed by dragging on the preview).
     compare : bool
         Show the three mappings side by side (else only the spec's mapping).
+    mode : int
+        Index in :data:`PREVIEW_MODES` of the displacement view.
     error : str or None
         The last problem shown in the panel (bad edit, no GL, render failure).
     up_to_date : bool
@@ -250,6 +330,7 @@ class MaterialPanel:
         self.obj_path = ""
         self.obj_path_input = ""
         self.compare = True
+        self.mode = 0
         self.error: str | None = None
         self.queue = RenderQueue(draft=draft, full=full)
         self._meshes: dict[str, Mesh | str] = {}
@@ -360,6 +441,34 @@ class MaterialPanel:
         )
         if changed:
             changes["height"] = height
+        imgui.set_next_item_width(140)
+        _, self.mode = imgui.combo("Displacement", self.mode, list(PREVIEW_MODES))
+        displacement = material.displacement
+        imgui.set_next_item_width(220)
+        changed, amplitude = number(
+            "material.displacement.amplitude",
+            imgui.slider_float,
+            "Amplitude",
+            displacement.amplitude,
+            -AMPLITUDE_LIMIT,
+            AMPLITUDE_LIMIT,
+            "%.4f",
+        )
+        if changed:
+            changes["displacement"] = {"amplitude": amplitude, "midlevel": displacement.midlevel}
+        imgui.set_next_item_width(220)
+        changed, midlevel = number(
+            "material.displacement.midlevel",
+            imgui.slider_float,
+            "Midlevel",
+            displacement.midlevel,
+            -3.0,
+            3.0,
+            "%.3f",
+        )
+        if changed:
+            amplitude = changes.get("displacement", {}).get("amplitude", displacement.amplitude)
+            changes["displacement"] = {"amplitude": amplitude, "midlevel": midlevel}
         for label, name, value in (
             ("Scale", "scale", material.scale),
             ("UV scale", "uv_scale", material.uv_scale),
@@ -390,7 +499,11 @@ class MaterialPanel:
     def _preview(self, spec: NoiseSpec, mesh: Mesh) -> None:
         from imgui_bundle import imgui
 
-        mappings: list[str] = list(MAPPINGS) if self.compare else [spec.material.mapping]
+        views = preview_views(PREVIEW_MODES[self.mode], spec.material.mapping, self.compare)
+        # image labels: the mapping (bump, as before), else "method:mapping"
+        mappings = [
+            mapping if method == "bump" else f"{method}:{mapping}" for mapping, method in views
+        ]
         available = imgui.get_content_region_avail()
         side = max(64.0, min(available.x / len(mappings) - 4.0, available.y - 4.0))
         origin = imgui.get_cursor_pos()
@@ -423,28 +536,31 @@ class MaterialPanel:
         self.up_to_date = job is None
         if job is None:
             return
-        mapping, size = job
+        label, size = job
+        method, mapping = label.split(":", 1) if ":" in label else ("bump", label)
         try:
             # drafts (shown enlarged while the view moves) are point-sampled, for speed; the
             # full-size image is filtered with each pixel's footprint
             filtered = size >= self.queue.full
-            image = self._renderer.render(spec, mesh, mapping, size, self.camera, filtered)
+            image = self._renderer.render(
+                spec, mesh, mapping, size, self.camera, filtered, method=method
+            )
         except Exception as error:  # a driver or shader failure: show it, keep the app alive
             self.render_failures += 1
             self.error = f"material preview failed ({type(error).__name__}: {error})"
-            self.queue.done(mapping, key, self.queue.full)
+            self.queue.done(label, key, self.queue.full)
             return
         rgba = np.concatenate([image, np.full((*image.shape[:2], 1), 255, np.uint8)], axis=2)
-        texture = self._textures.get(mapping)
+        texture = self._textures.get(label)
         if texture is None or texture.size != (size, size):
             if texture is not None:
                 texture.release()
             texture = self._ctx.texture((size, size), 4, rgba.tobytes())
             texture.filter = (self._ctx.LINEAR, self._ctx.LINEAR)
-            self._textures[mapping] = texture
+            self._textures[label] = texture
         else:
             texture.write(rgba.tobytes())
-        self.queue.done(mapping, key, size)
+        self.queue.done(label, key, size)
 
 
 def _hex(rgb: Sequence[float]) -> str:
