@@ -202,5 +202,6 @@ numpydoc_validation_exclude = {
     r"^designer\.export\.ExportTarget$",
     r"^designer\.baking\.(BakeResult|BakedMaps)$",
     r"^designer\.gallery\.(GalleryResult|PresetResult|SheetLayout)$",
-    r"^designer\.material\.(MappingSetup|Mesh|MeshSamples|OrbitCamera)$",
+    r"^designer\.material\.(MappingSetup|Mesh|MeshSamples|OrbitCamera|PreviewFrame"
+    r"|TessellatedVertices)$",
 }
