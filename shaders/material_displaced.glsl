@@ -23,8 +23,9 @@
 //   regula falsi) until it is below the height
 //   field A (n - midlevel), with n clamped to +-GN_RELIEF_SIGMAS. Heights are measured from a
 //   local model of the base surface: the sphere (or plane) through the fragment's base
-//   point p0 with normal nu0 and the vertex curvature kappa interpolated
-//   (designer.material.relief.vertex_curvatures): for a point x, d = x - p0,
+//   point p0 with normal nu0 whose curvature kappa is the mesh's normal curvature along the
+//   ray's tangential direction t, kappa = t^T S t with S the vertex shape tensors
+//   interpolated (designer.material.relief.vertex_shape_tensors): for a point x, d = x - p0,
 //   m = kappa d + nu0,
 //       height(x) = (kappa |d|^2 + 2 <d, nu0>) / (1 + |m|),  foot normal m / |m|,
 //   exact for a sphere of radius 1 / kappa (kappa < 0: concave) and the plane (kappa = 0).
@@ -40,7 +41,8 @@
 // a relative error of about |H| kappa on curved meshes.
 //
 // Vertex attributes: in_position, in_normal, in_uv, in_dpdu, in_dpdv (Mesh.interleaved) and,
-// per pixel, in_curvature (object units^-1).
+// per pixel, in_shape_diagonal (S_xx, S_yy, S_zz) and in_shape_off_diagonal (S_xy, S_xz,
+// S_yz) of the shape tensor (object units^-1).
 
 #if !defined GN_GRADIENT
 #error "material_displaced.glsl needs GN_GRADIENT"
@@ -74,7 +76,8 @@ void main() {
     gl_Position = u_view_projection * vec4(in_position, 1.0);
 }
 #else
-layout(location = 5) in float in_curvature;
+layout(location = 5) in vec3 in_shape_diagonal;
+layout(location = 6) in vec3 in_shape_off_diagonal;
 uniform float u_height_high;     // the shell's height above the mesh, object units
 
 // centroid: a pixel the shell only partly covers is evaluated inside the shell, not at an
@@ -85,7 +88,8 @@ centroid out vec2 v_uv;
 centroid out vec3 v_dpdu;
 centroid out vec3 v_dpdv;
 centroid out vec3 v_shell;
-centroid out float v_curvature;
+centroid out vec3 v_shape_diagonal;
+centroid out vec3 v_shape_off_diagonal;
 
 void main() {
     v_position = in_position;
@@ -93,7 +97,8 @@ void main() {
     v_uv = in_uv;
     v_dpdu = in_dpdu;
     v_dpdv = in_dpdv;
-    v_curvature = in_curvature;
+    v_shape_diagonal = in_shape_diagonal;
+    v_shape_off_diagonal = in_shape_off_diagonal;
     v_shell = in_position + u_height_high * in_normal;
     gl_Position = u_view_projection * vec4(v_shell, 1.0);
 }
@@ -292,7 +297,8 @@ centroid in vec2 v_uv;
 centroid in vec3 v_dpdu;
 centroid in vec3 v_dpdv;
 centroid in vec3 v_shell;
-centroid in float v_curvature;
+centroid in vec3 v_shape_diagonal;
+centroid in vec3 v_shape_off_diagonal;
 
 uniform float u_height_low;      // the layer's lowest height, object units
 uniform float u_height_high;     // its highest (the shell)
@@ -338,10 +344,21 @@ float clearance(vec3 x, out vec3 foot, out vec3 foot_normal, out vec4 noise) {
 void main() {
     g_p0 = v_position;
     g_nu0 = normalize(v_normal);
-    g_kappa = v_curvature;
     vec3 entry = v_shell;
     vec3 direction = normalize(entry - u_eye);
     float cosine = -dot(direction, g_nu0);
+    vec3 diagonal = v_shape_diagonal;
+    vec3 off = v_shape_off_diagonal;
+    mat3 shape = mat3(diagonal.x, off.x, off.y, off.x, diagonal.y, off.z, off.y, off.z,
+                      diagonal.z);
+    vec3 tangential = direction + cosine * g_nu0;
+    float tangential_length = length(tangential);
+    if (tangential_length > 1.0e-4) {
+        vec3 t = tangential / tangential_length;
+        g_kappa = dot(t, shape * t);  // normal curvature along the ray's direction
+    } else {
+        g_kappa = 0.5 * (diagonal.x + diagonal.y + diagonal.z);  // head-on: the mean
+    }
     // Length of the ray inside the layer: down to the lowest height (plane; an upper bound
     // when concave), or, convex, to the inner sphere of radius R + h_low about the model's
     // centre (R = 1 / kappa), or across the shell's sphere and out when it passes beside it.

@@ -49,7 +49,7 @@ from ..reference import evaluate_points
 from ..spec import CURRENT_VERSION, MAPPINGS, NoiseSpec, replace
 from .camera import OrbitCamera
 from .meshes import Mesh
-from .relief import RELIEF_SIGMAS, relief_layer, vertex_curvatures
+from .relief import RELIEF_SIGMAS, relief_layer, vertex_shape_tensors
 
 if TYPE_CHECKING:
     import moderngl
@@ -544,9 +544,16 @@ class MaterialPreviewRenderer:
             ]
             if key[3] == "per-pixel":
                 if mesh_key not in self._curvatures:
-                    curvature = vertex_curvatures(mesh.positions, mesh.normals, mesh.indices)
-                    self._curvatures[mesh_key] = self.ctx.buffer(curvature.tobytes())
-                content.append((self._curvatures[mesh_key], "1f", "in_curvature"))
+                    shape = vertex_shape_tensors(mesh.positions, mesh.normals, mesh.indices)
+                    self._curvatures[mesh_key] = self.ctx.buffer(shape.tobytes())
+                content.append(
+                    (
+                        self._curvatures[mesh_key],
+                        "3f 3f",
+                        "in_shape_diagonal",
+                        "in_shape_off_diagonal",
+                    )
+                )
             self._arrays[array_key] = self.ctx.vertex_array(
                 self._program(key), content, ibo, index_element_size=4, skip_errors=True
             )

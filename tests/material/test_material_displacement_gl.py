@@ -114,7 +114,7 @@ def test_tessellated_and_per_pixel_agree_away_from_the_silhouette(
     preview_renderer: Any, checked_gl: Any
 ) -> None:
     """Mean absolute difference of interior pixels (sRGB, 0 to 1) under 0.04 on the plane and
-    0.06 on the sphere. They differ by the tessellation's linear interpolation between
+    0.03 on the sphere (measured 0.020 and 0.009). They differ by the tessellation's linear interpolation between
     vertices about 4 pixels apart (the shading point moves by a fraction of a pixel), by the
     relief search's finite steps, and on the sphere by the relief's local sphere model of
     the base surface (exact on this mesh only up to its flat facets); specular highlights
@@ -123,7 +123,7 @@ def test_tessellated_and_per_pixel_agree_away_from_the_silhouette(
     spec = displaced_spec()
     camera = OrbitCamera(pitch=35.0, distance=3.0)
     reach = AMPLITUDE * (RELIEF_SIGMAS + abs(MIDLEVEL)) * pixels_per_unit(camera, SIZE)
-    for mesh_name, tolerance in (("plane", 0.04), ("sphere", 0.06)):
+    for mesh_name, tolerance in (("plane", 0.04), ("sphere", 0.03)):
         mesh = builtin_mesh(mesh_name)
         frames = [
             preview_renderer.render_frame(spec, mesh, "solid", SIZE, camera, method=method)
@@ -149,3 +149,39 @@ def test_vertex_curvatures_of_the_builtin_meshes() -> None:
     assert relief_layer(displaced_spec(-0.05, 0.0).material.displacement) == pytest.approx(
         (-0.2, 0.2)
     )
+
+
+@pytest.mark.parametrize(("mesh_name", "overlap"), [("torus", 0.85), ("octahedron.obj", 0.5)])
+def test_every_mesh_displaces_by_both_methods(
+    preview_renderer: Any, checked_gl: Any, mesh_name: str, overlap: float
+) -> None:
+    """The torus (saddles inside) and an OBJ's eight flat faces: the tessellated silhouette
+    stays within the band of the bump-only one, and the per-pixel coverage overlaps the
+    tessellated one (intersection over union at least ``overlap``). The relief's local model
+    of the base surface (a sphere of the normal curvature along the ray, its positions
+    curving with its normals) misses part of the torus's inner wall seen at grazing
+    incidence, and on the octahedron, whose positions are flat while its smooth normals turn
+    by 110 degrees from face to face, it leaves gaps along the edges (measured 0.89 and 0.58
+    at 64 px): per-pixel displacement is for meshes whose normals follow their shape."""
+    from designer.material.meshes import load_obj
+
+    mesh = (
+        load_obj(Path(__file__).parent / "data" / mesh_name)
+        if mesh_name.endswith(".obj")
+        else builtin_mesh(mesh_name)
+    )
+    spec = displaced_spec()
+    frames = [
+        preview_renderer.render_frame(spec, mesh, "solid", 64, method=method)
+        for method in ("bump", "tessellated", "per-pixel")
+    ]
+    bump, tessellated, per_pixel = (frame.coverage > 0.5 for frame in frames)
+    assert bump.sum() > 0.1 * 64 * 64
+    reach = AMPLITUDE * (RELIEF_SIGMAS + abs(MIDLEVEL)) * pixels_per_unit(OrbitCamera(), 64)
+    edge = bump ^ binary_erosion(bump)
+    near = distance_transform_edt(~edge) <= reach + 2.0
+    assert np.all((tessellated == bump) | near)
+    union = (tessellated | per_pixel).sum()
+    assert (tessellated & per_pixel).sum() >= overlap * union, (
+        tessellated & per_pixel
+    ).sum() / union
