@@ -114,10 +114,11 @@ def test_tessellated_and_per_pixel_agree_away_from_the_silhouette(
     preview_renderer: Any, checked_gl: Any
 ) -> None:
     """Mean absolute difference of interior pixels (sRGB, 0 to 1) under 0.04 on the plane and
-    0.03 on the sphere (measured 0.020 and 0.009). They differ by the tessellation's linear interpolation between
-    vertices about 4 pixels apart (the shading point moves by a fraction of a pixel), by the
-    relief search's finite steps, and on the sphere by the relief's local sphere model of
-    the base surface (exact on this mesh only up to its flat facets); specular highlights
+    0.03 on the sphere (measured 0.020 and 0.009). They differ by the tessellation's linear
+    interpolation between vertices about 4 pixels apart (the shading point moves by a
+    fraction of a pixel), by the relief search's finite steps, and on the sphere by the
+    relief's local sphere model of the base surface (exact on this mesh only up to its flat
+    facets); specular highlights
     magnify sub-pixel shifts. The images differ by ~0.3 where the geometry differs (the
     silhouette), hence the band of the previous test is left out."""
     spec = displaced_spec()
