@@ -18,7 +18,9 @@ same hash, random stream, Poisson table, region sampling and truncation test as 
    packer of :class:`designer.gpu.blocks.UniformBlock`), the plain uniforms from
    :func:`~designer.gpu.blocks.scalar_uniforms`, written as exact float32 literals
    (:mod:`designer.export.uniforms`). A uniform without a value is an error, so a new uniform
-   in the library cannot silently stay unset. Only the WebGL page keeps its view uniforms.
+   in the library cannot silently stay unset. Only the WebGL page keeps its view uniforms,
+   and a design with image fields its field atlas ``u_field_atlas`` (the ``GnFields`` block
+   is baked like the others, so procedural fields are code; :mod:`designer.export.maps`).
 3. Portability: ``precise`` (GLSL 4.00 / ES 3.20) becomes ``GN_PRECISE``, defined as
    ``precise`` where the version has it and empty elsewhere; backslash-continued macro lines
    are joined (GLSL 3.30 has no line continuation); only the ``#define`` lines the text uses
@@ -50,6 +52,8 @@ TARGETS, ExportTarget
     with their default file suffixes.
 companion_files(spec, target)
     The files a target writes beside its main one (``mtlx``: its function files).
+field_texture_file(spec, target)
+    The field texture (image fields, :mod:`designer.export.maps`) it writes beside it.
 export_shader(spec, target) -> str
     The exported text.
 write_shader(spec, path, target=None)
@@ -79,6 +83,7 @@ from ..fields import non_constant_field
 from ..params import NoiseParams, noise_params
 from .glsl import export_glsl
 from .hlsl import export_hlsl
+from .maps import field_texture, field_texture_name, image_field_paths, write_field_texture
 from .mtlx import export_mtlx, mtlx_companions
 from .osl import export_osl
 from .shadertoy import export_shadertoy
@@ -98,6 +103,7 @@ __all__ = [
     "companion_files",
     "default_filename",
     "export_shader",
+    "field_texture_file",
     "target_for_path",
     "uniforms_to_constants",
     "write_shader",
@@ -145,6 +151,10 @@ class ExportTarget:
     phasor : bool
         Whether the target exports phasor outputs (``output.mode == "phasor"``): the targets
         emitted from the noise's one description (:mod:`designer.export.ir`) do.
+    fields : {"none", "procedural", "embedded", "texture"}
+        How it carries fields that vary across the plane (:mod:`designer.export.maps`):
+        refused, procedural ones only, image fields inside the file, or image fields in a
+        texture written beside it (:func:`field_texture_file`).
     """
 
     name: str
@@ -156,6 +166,7 @@ class ExportTarget:
         default=None, repr=False, compare=False
     )
     phasor: bool = False
+    fields: str = "none"
 
 
 TARGETS: tuple[ExportTarget, ...] = (
@@ -165,6 +176,7 @@ TARGETS: tuple[ExportTarget, ...] = (
         ".glsl",
         "GLSL library (#version 330+): gn_noise, no uniforms",
         export_glsl,
+        fields="texture",
     ),
     ExportTarget(
         "shadertoy",
@@ -172,23 +184,28 @@ TARGETS: tuple[ExportTarget, ...] = (
         ".glsl",
         "ShaderToy image pass (GLSL ES 3.00 mainImage)",
         export_shadertoy,
+        fields="procedural",
     ),
     ExportTarget(
-        "webgl", ".html", ".html", "Standalone WebGL2 page with pan and zoom", export_webgl
+        "webgl", ".html", ".html", "Standalone WebGL2 page with pan and zoom", export_webgl,
+        fields="embedded",
     ),
     ExportTarget(
         "hlsl", ".hlsl", ".hlsl",
         "HLSL (shader model 5): Unity Custom Function, Unreal Custom node", export_hlsl,
-        phasor=True,
+        phasor=True, fields="texture",
     ),
-    ExportTarget("wgsl", ".wgsl", ".wgsl", "WGSL: WebGPU and three.js", export_wgsl, phasor=True),
+    ExportTarget(
+        "wgsl", ".wgsl", ".wgsl", "WGSL: WebGPU and three.js", export_wgsl, phasor=True,
+        fields="texture",
+    ),
     ExportTarget(
         "osl", ".osl", ".osl", "OSL shader: Blender Cycles, RenderMan, Arnold", export_osl,
-        phasor=True,
+        phasor=True, fields="texture",
     ),
     ExportTarget(
         "mtlx", ".mtlx", ".mtlx", "MaterialX 1.39 node (GLSL and OSL) and example material",
-        export_mtlx, mtlx_companions, phasor=True,
+        export_mtlx, mtlx_companions, phasor=True, fields="texture",
     ),
 )
 """The export targets, in menu order."""
@@ -280,7 +297,11 @@ def export_shader(
         the same functions in HLSL, WGSL, an OSL shader, a MaterialX node (docs/export.md;
         :mod:`designer.export.ir`). A periodic spec (``view.periodic``) exports
         its periodic noise (periodic in x and y; the cell forms then take the cells of
-        :func:`designer.params.split_periodic`, of side ``P / k``).
+        :func:`designer.params.split_periodic`, of side ``P / k``). Fields that vary across
+        the plane (spec version 4) export with the design as :attr:`ExportTarget.fields`
+        says: in ``glsl`` procedural fields are code and image fields one texture input
+        ``u_field_atlas`` (written beside by :func:`write_shader`); ``shadertoy`` takes the
+        procedural ones; ``webgl`` embeds the maps (docs/export.md).
     gradient : bool, optional
         ``glsl`` only: also define ``gn_noise_gradient`` (same arguments as ``gn_noise``;
         ``vec3`` (n, dn/dx, dn/dy) in 2D, ``vec4`` in 3D, per noise unit, analytic: contract
@@ -297,8 +318,9 @@ def export_shader(
         For an unknown target, a view too far out for 32-bit cell indices, or a phasor
         output (``output.mode == "phasor"``) to the ``glsl``, ``shadertoy`` or ``webgl``
         target (they compute the Gabor noise only; the other targets export the phasor value);
-        or a field that varies across the plane (version 4; constant fields export as their
-        frozen design); one line, naming the field.
+        or a field that varies across the plane to a target that does not carry it
+        (:attr:`ExportTarget.fields`; constant fields export as their frozen design); one
+        line, naming the field.
 
     Examples
     --------
@@ -312,13 +334,7 @@ def export_shader(
             "output.mode: 'phasor' is not supported by exported shaders (they compute the "
             "Gabor noise n); allowed: 'gabor'"
         )
-    varying = non_constant_field(spec)
-    if varying is not None:  # exported shaders carry no field data yet (issue 25, later part)
-        path, field = varying
-        raise ValueError(
-            f"{path}: a {field.kind} field is not supported by exported shaders yet; "
-            "allowed: constant fields"
-        )
+    _check_fields(spec, chosen)
     if gradient:
         if chosen.name != "glsl":
             raise ValueError(
@@ -326,6 +342,45 @@ def export_shader(
             )
         return export_glsl(spec, noise_params(spec), gradient=True)
     return chosen.render(spec, noise_params(spec))
+
+
+def _check_fields(spec: NoiseSpec, target: ExportTarget) -> None:
+    varying = non_constant_field(spec)
+    if varying is None:
+        return
+    path, field = varying
+    if target.fields == "none":
+        raise ValueError(
+            f"{path}: a {field.kind} field is not supported by the {target.name!r} target; "
+            "allowed: constant fields"
+        )
+    images = image_field_paths(spec)
+    if target.fields == "procedural" and images:
+        raise ValueError(
+            f"{images[0]}: an image field cannot be loaded by the {target.name!r} target; "
+            "allowed: constant, linear, radial or vortex fields (or export to a target that "
+            "takes textures)"
+        )
+
+
+def field_texture_file(spec: NoiseSpec, target: str | ExportTarget) -> str | None:
+    """The field texture a target writes beside its file, if any (:mod:`designer.export.maps`).
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    target : str or ExportTarget
+
+    Returns
+    -------
+    str or None
+        ``<stem>_fields.exr`` when the target carries image fields as a texture input and the
+        spec has one; None otherwise.
+    """
+    chosen = _target(target)
+    if chosen.fields != "texture" or not image_field_paths(spec):
+        return None
+    return field_texture_name(spec)
 
 
 def companion_files(spec: NoiseSpec, target: str | ExportTarget) -> dict[str, str]:
@@ -360,7 +415,8 @@ def write_shader(
 ) -> ExportTarget:
     """Export ``spec`` to ``path`` atomically (the old file or the new one, never half).
 
-    A target with companion files (``mtlx``) writes them beside ``path`` first, each
+    A target with companion files (``mtlx``'s function files, the field texture of a design
+    with image fields: :func:`field_texture_file`) writes them beside ``path`` first, each
     atomically; if any file cannot be written, the companions this call wrote are removed.
 
     Parameters
@@ -387,7 +443,16 @@ def write_shader(
     text = export_shader(spec, chosen)
     folder = os.path.dirname(os.fspath(path))
     written: list[str] = []
+    texture_name = field_texture_file(spec, chosen)
     try:
+        if texture_name is not None:
+            atlas = field_texture(noise_params(spec))
+            assert atlas is not None
+            texture_path = os.path.join(folder, texture_name)
+            existed = os.path.exists(texture_path)
+            write_field_texture(texture_path, atlas, spec)
+            if not existed:
+                written.append(texture_path)
         for name, companion in companion_files(spec, chosen).items():
             companion_path = os.path.join(folder, name)
             existed = os.path.exists(companion_path)

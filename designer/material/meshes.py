@@ -34,10 +34,12 @@ __all__ = [
     "BUILTIN_MESHES",
     "Mesh",
     "MeshError",
+    "area_weighted_normals",
     "builtin_mesh",
     "load_mesh",
     "load_obj",
     "plane",
+    "recomputed_normals",
     "sphere",
     "spherical_uv",
     "torus",
@@ -125,16 +127,52 @@ def _normalise_rows(
     return np.where(length > 1e-20, vectors / safe, fallback)
 
 
-def _smooth_normals(
+def area_weighted_normals(
     positions: NDArray[np.float64], triangles: NDArray[np.int64]
 ) -> NDArray[np.float64]:
-    """Area-weighted vertex normals; +z where a vertex has no non-degenerate triangle."""
+    """Area-weighted vertex normals of a triangle mesh.
+
+    Parameters
+    ----------
+    positions : ndarray of float64, shape (V, 3)
+    triangles : ndarray of int64, shape (T, 3)
+        Counter-clockwise vertex indices.
+
+    Returns
+    -------
+    normals : ndarray of float64, shape (V, 3)
+        Unit normals: the sum of the faces' cross products (twice their areas) at each vertex,
+        normalised; +z where a vertex has no non-degenerate triangle.
+    """
     a, b, c = (positions[triangles[:, k]] for k in range(3))
     face = np.cross(b - a, c - a)  # length = 2 * area: area weighting
     accumulated = np.zeros_like(positions)
     for k in range(3):
         np.add.at(accumulated, triangles[:, k], face)
     return _normalise_rows(accumulated, np.array([0.0, 0.0, 1.0]))
+
+
+def recomputed_normals(
+    positions: NDArray[np.float32], indices: NDArray[np.uint32]
+) -> NDArray[np.float32]:
+    """Area-weighted vertex normals of a triangle mesh, shared by vertices at one position.
+
+    Parameters
+    ----------
+    positions : ndarray of float32, shape (V, 3)
+    indices : ndarray of uint32, shape (T, 3)
+        Counter-clockwise triangles.
+
+    Returns
+    -------
+    normals : ndarray of float32, shape (V, 3)
+        Unit normals; vertices with the same position (a UV seam's copies) get the same one;
+        +z where no triangle with area touches a vertex.
+    """
+    unique, welded = np.unique(positions, axis=0, return_inverse=True)
+    welded = welded.ravel()
+    shared = area_weighted_normals(unique.astype(np.float64), welded[indices.astype(np.int64)])
+    return shared[welded].astype(np.float32)
 
 
 def _tangents(
@@ -542,7 +580,7 @@ def _build_obj_mesh(
     if has_normal:
         vertex_normals = np.asarray(normals, dtype=np.float64)[unique[:, 2]]
     else:  # smooth normals shared by every corner of the same position
-        shared = _smooth_normals(
+        shared = area_weighted_normals(
             (np.asarray(vertices, dtype=np.float64) - centre) / radius,
             np.asarray(corner_array[:, 0], dtype=np.int64)[np.asarray(triangles_c)],
         )
