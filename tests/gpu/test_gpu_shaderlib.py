@@ -212,9 +212,13 @@ def test_library_functions_are_private_except_the_exported_api() -> None:
         code = re.sub(r"//[^\n]*", "", text)
         reserved = set(re.findall(r"\b\w*__\w*\b", code)) - {"__VERSION__", "__LINE__", "__FILE__"}
         assert not reserved, (name, reserved)
+        # built-ins the programs read or write (the tessellation stages' and gl_FragDepth of
+        # the displaced material preview among them); any other gl_ name is reserved
         assert not re.search(r"\bgl_(?!Position|FragCoord|VertexID|GlobalInvocationID|"
                              r"LocalInvocationID|WorkGroupID|WorkGroupSize|NumWorkGroups|"
-                             r"LocalInvocationIndex|FrontFacing)\w+", code), name
+                             r"LocalInvocationIndex|FrontFacing|InvocationID|TessCoord|"
+                             r"TessLevelOuter|TessLevelInner|MaxTessGenLevel|FragDepth\b)\w+",
+                             code), name
         lines = text.splitlines()
         markers = [n for n, line in enumerate(lines) if line.startswith(PRIVATE_MARKER)]
         assert len(markers) <= 1, name
