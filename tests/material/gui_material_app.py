@@ -1,10 +1,12 @@
 """A minimal imgui app holding only the material panel, driven by the imgui test engine.
 
 Run by ``test_material_gui.py`` in a subprocess (it needs a display: Xvfb in CI):
-``python gui_material_app.py RESULT.json``. The test function opens the panel, waits for the
-previews, edits the material (height slider, mapping combo), drags on the image to orbit,
-switches the mesh and the side-by-side view, sets the displacement amplitude and shows the
-tessellated and per-pixel previews side by side, and writes what it saw to RESULT.json.
+``python gui_material_app.py RESULT.json [displacement]``. The test function opens the panel,
+waits for the previews, edits the material (height slider, mapping combo), drags on the image
+to orbit, switches the mesh and the side-by-side view, and writes what it saw to RESULT.json.
+The ``displacement`` scenario (a run of its own: the test engine stops a test after 60 s)
+picks the plane, sets the displacement amplitude and shows the tessellated and per-pixel
+previews side by side.
 """
 
 from __future__ import annotations
@@ -49,7 +51,7 @@ class App:
         imgui.end()
 
 
-def main(result_path: str) -> None:
+def main(result_path: str, scenario: str = "material") -> None:
     app = App()
     result: dict[str, Any] = {}
 
@@ -87,11 +89,16 @@ def main(result_path: str) -> None:
         result["edits"] = app.edits
         result["failures"] = app.panel.render_failures
         result["final_error"] = app.panel.error
-        edits = app.edits
-        ctx.item_input_value("Amplitude", 0.03)  # displacement: one edit, then side by side
+
+    def test_displacement(ctx: imgui.test_engine.TestContext) -> None:
+        ctx.set_ref("//Material")
+        ctx.combo_click("Mesh/plane")  # 128 triangles: quick to tessellate and to relief-map
+        ctx.yield_(2)
+        wait_for_previews(ctx)
+        ctx.item_input_value("Amplitude", 0.03)  # one edit, then side by side
         ctx.yield_(2)
         result["amplitude"] = app.spec.material.displacement.amplitude
-        result["amplitude_edits"] = app.edits - edits
+        result["amplitude_edits"] = app.edits
         ctx.combo_click("Displacement/side by side")
         ctx.yield_(2)
         wait_for_previews(ctx)
@@ -107,9 +114,10 @@ def main(result_path: str) -> None:
     params.callbacks.before_exit = app.before_exit
     params.ini_disable = True
     params.fps_idling.enable_idling = False
-    testing.run(test_function=test, runner_params=params)
+    chosen = test_displacement if scenario == "displacement" else test
+    testing.run(test_function=chosen, runner_params=params)
     Path(result_path).write_text(json.dumps(result), encoding="utf-8")
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    main(*sys.argv[1:3])

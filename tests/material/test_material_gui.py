@@ -160,7 +160,24 @@ def test_panel_under_the_test_engine(tmp_path: Path) -> None:
     assert result["compare"] is False
     assert result["edits"] == 2
     assert result["failures"] == 0 and result["final_error"] is None
+
+
+@pytest.mark.gl
+@pytest.mark.skipif(not os.environ.get("DISPLAY"), reason="needs a display (run under xvfb-run)")
+def test_displacement_controls_under_the_test_engine(tmp_path: Path) -> None:
+    result_path = tmp_path / "result.json"
+    completed = subprocess.run(
+        [sys.executable, str(HERE / "gui_material_app.py"), str(result_path), "displacement"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
+    assert completed.returncode == 0, completed.stdout[-3000:] + completed.stderr[-3000:]
+    result = json.loads(result_path.read_text(encoding="utf-8"))
     assert result["amplitude"] == pytest.approx(0.03)  # the amplitude slider edited the spec
-    assert result["amplitude_edits"] == 1
-    assert {"tessellated:solid", "per-pixel:solid"} <= set(result["displaced_textures"])
+    assert result["amplitude_edits"] == 1  # one edit (one undo step in the app)
+    # side by side: the spec's mapping (stripes: surface), tessellated and per pixel
+    assert {"tessellated:surface", "per-pixel:surface"} <= set(result["displaced_textures"])
     assert result["displaced_failures"] == 0 and result["displaced_error"] is None
