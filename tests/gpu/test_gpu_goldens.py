@@ -55,6 +55,11 @@ pytestmark = pytest.mark.gl
 
 PRESETS = preset_paths()
 TOLERANCE = {"direct": 1e-5, "binned": 1e-4}
+VARIED_TOLERANCE = {"direct": 1e-4, "binned": 1e-4}
+"""A varied preset (version 4 fields) on either path: its rotation and frequency scale are read
+from maps in float32 on the GPU and every kernel's phase carries their rounding (measured
+1.6e-5 and 1.9e-5 direct on wood-around-a-knot and fabric-following-a-fold); the contract
+allows 1e-3 for variation, this holds them ten times tighter than that."""
 
 _HASH_KERNEL = """
 #if defined COMPUTE_SHADER
@@ -142,9 +147,10 @@ def test_gpu_preset_render_matches_golden(method_renderer: GpuRenderer, path: Pa
         return
     worst = float(np.max(np.abs(image.astype(np.float64) - golden)))
     print(f"{method_renderer.method} {path.stem}: max |gpu - golden| = {worst:.3g}")
-    assert worst <= TOLERANCE[method_renderer.method], (
+    allowed = (VARIED_TOLERANCE if spec.has_variation else TOLERANCE)[method_renderer.method]
+    assert worst <= allowed, (
         f"{path.name}: the {method_renderer.method} GPU render is {worst:.3g} from the CPU "
-        f"golden (allowed {TOLERANCE[method_renderer.method]:g})"
+        f"golden (allowed {allowed:g})"
     )
 
 
