@@ -3,8 +3,10 @@
 Both artifacts are built with ``python -m build`` from this checkout, installed with pip into
 a new venv each (dependencies from pip's cache or the index, never from the checkout), and
 the installed ``gabor-designer`` is run from a folder outside the checkout: ``render`` of a
-spec, ``gallery`` of the bundled presets (no PRESETS argument), ``export`` and ``bake``. The
-venv's ``designer`` must import from its own site-packages, and every output is read back.
+spec, ``gallery`` of the bundled presets (no PRESETS argument), ``render`` of a bundled
+varied preset whose image maps live beside it in the installed package, ``export`` and
+``bake``. The venv's ``designer`` must import from its own site-packages, and every output is
+read back.
 This is what broke before: ``designer.fit`` and ``designer.spectrum`` were missing from an
 explicit package list and the presets were not in the wheel at all.
 """
@@ -24,10 +26,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import designer
 from designer.imageio import read_image
 
 ROOT = Path(__file__).resolve().parents[1]
 PRESETS = sorted((ROOT / "presets").glob("*.json"))
+PRESET_MAPS = sorted(path for path in (ROOT / "presets").glob("*_maps/*") if path.is_file())
+VARIED_PRESET = "wood-around-a-knot"  # reads two image maps from presets/wood-around-a-knot_maps/
 
 pytestmark = pytest.mark.install
 
@@ -67,6 +72,10 @@ def test_wheel_lists_every_package_and_the_data(artifacts: dict[str, Path]) -> N
         assert f"{package}/__init__.py" in names, f"package {package} missing from the wheel"
     for preset in PRESETS:
         assert f"designer/presets/{preset.name}" in names
+    assert PRESET_MAPS, "no preset maps in the checkout"
+    for image in PRESET_MAPS:
+        relative = image.relative_to(ROOT / "presets").as_posix()
+        assert f"designer/presets/{relative}" in names, f"{relative} missing from the wheel"
     shader_files = [
         path
         for path in (ROOT / "shaders").rglob("*")
@@ -84,6 +93,8 @@ def test_sdist_carries_what_the_wheel_is_built_from(artifacts: dict[str, Path]) 
         names = {name.split("/", 1)[1] for name in sdist.getnames() if "/" in name}
     assert {"pyproject.toml", "setup.py", "README.md", "presets/default.json"} <= names
     assert "designer/fit/__init__.py" in names and "shaders/lib/hash.glsl" in names
+    for image in PRESET_MAPS:
+        assert image.relative_to(ROOT).as_posix() in names, f"{image.name} missing from the sdist"
 
 
 @pytest.fixture(scope="module", params=["wheel", "sdist"])
@@ -118,6 +129,7 @@ def test_installed_copy_runs_outside_the_checkout(installed: tuple[Path, Path]) 
         cwd=work,
     ).stdout.split("\n")
     site = bin_dir.parent.resolve()
+    installed_presets = Path(where[1])
     for line in where[:3]:
         assert Path(line).resolve().is_relative_to(site), f"{line} is not in the venv {site}"
     tool = str(bin_dir / "gabor-designer")
@@ -135,6 +147,19 @@ def test_installed_copy_runs_outside_the_checkout(installed: tuple[Path, Path]) 
         name = json.loads(preset.read_text(encoding="utf-8")).get("name", preset.stem)
         assert name in index, f"bundled preset {preset.name} missing from the gallery page"
     assert len(list((work / "gallery").rglob("*.exr"))) >= len(PRESETS)
+
+    # a varied preset of the package, its maps read beside it in site-packages: the same
+    # pixels as the checkout's (CPU reference on both sides)
+    varied = installed_presets / f"{VARIED_PRESET}.json"
+    _run(
+        [tool, "render", str(varied), "-o", "varied.exr", "--size", "48", "--backend", "cpu"],
+        cwd=work,
+    )
+    image, _ = read_image(work / "varied.exr")
+    spec_here = designer.load_spec(ROOT / "presets" / f"{VARIED_PRESET}.json")
+    assert spec_here.uses_images
+    expected = designer.render(spec_here, 48, 48, backend="cpu")
+    np.testing.assert_array_equal(image[:, :, 0], expected)
 
     _run([tool, "export", str(spec), "-o", "wood.glsl"], cwd=work)
     shader = (work / "wood.glsl").read_text(encoding="utf-8")

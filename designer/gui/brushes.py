@@ -15,12 +15,17 @@ weight falls smoothly to 0 at the radius):
 - *Scale*: blend the frequency scale towards a factor (> 0).
 
 Each stroke returns a new map (the input is not changed), so one stroke is one undo step.
+A stroke being dragged is a :class:`LiveStroke`: it stamps each new stretch of the drag as the
+mouse moves (only the pixels under a stamp's disc are touched) and gives the map so far at any
+time, so the preview can follow the brush; :func:`paint_stroke` is a live stroke fed the whole
+polyline at once, so the map at the release is the same either way, bit for bit.
 """
 
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -28,6 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 __all__ = [
     "BRUSH_KINDS",
     "Brush",
+    "LiveStroke",
     "brush_weights",
     "comb_degrees",
     "comb_vectors",
@@ -241,6 +247,170 @@ def comb_degrees(vectors: ArrayLike) -> NDArray[np.float64]:
     return np.where(degrees >= 180.0, 0.0, degrees)
 
 
+def _stamp_box(
+    window: Window, shape: tuple[int, int], center: NDArray[np.float64], radius: float
+) -> tuple[int, int, int, int]:
+    """Rows and columns ``[r0, r1) x [c0, c1)`` holding every pixel centre within ``radius``
+    of ``center`` (a pixel or two more: the weight is 0 beyond the radius anyway)."""
+    x0, y0, x1, y1 = window
+    height, width = shape
+    dx, dy = (x1 - x0) / width, (y1 - y0) / height
+    cx, cy = float(center[0]), float(center[1])
+    c0 = max(0, math.floor((cx - radius - x0) / dx - 0.5))
+    c1 = min(width, math.ceil((cx + radius - x0) / dx + 0.5) + 1)
+    r0 = max(0, math.floor((y1 - (cy + radius)) / dy - 0.5))
+    r1 = min(height, math.ceil((y1 - (cy - radius)) / dy + 0.5) + 1)
+    return r0, max(r0, r1), c0, max(c0, c1)
+
+
+@dataclass
+class LiveStroke:
+    """A stroke being painted: each point added stamps the stretch of the drag up to it.
+
+    Stamps are the same as :func:`paint_stroke`'s (a disc every quarter radius along the
+    polyline, each moving the pixels under it ``strength * weight`` of the way towards the
+    brush's target), computed only over the pixels under each disc, so any prefix of the drag
+    gives, through :meth:`result`, the map :func:`paint_stroke` gives for that prefix.
+
+    Attributes
+    ----------
+    brush : Brush
+    window : (x0, y0, x1, y1)
+        Noise units the map covers.
+    values : ndarray of float64
+        The map being painted, as stamped so far (comb: not yet renormalised; use
+        :meth:`result`). Shape (H, W, 2) for comb, (H, W) for mask and scale.
+    points : list of (float, float)
+        The drag so far, noise units.
+    stamps : int
+        Stamps made so far.
+    """
+
+    brush: Brush
+    window: Window
+    values: NDArray[np.float64]
+    points: list[tuple[float, float]] = field(default_factory=list)
+    stamps: int = 0
+    _first_pending: bool = field(default=False, repr=False)
+
+    @classmethod
+    def begin(cls, values: ArrayLike, window: Window, brush: Brush) -> LiveStroke:
+        """A stroke on a copy of ``values`` (which is not changed).
+
+        Parameters
+        ----------
+        values : array_like of float
+            The map the stroke starts from (:func:`empty_map` shapes).
+        window : (x0, y0, x1, y1)
+        brush : Brush
+
+        Returns
+        -------
+        LiveStroke
+        """
+        return cls(brush, tuple(window), np.array(values, dtype=np.float64, copy=True))  # type: ignore[arg-type]
+
+    def _stamp(self, centre: NDArray[np.float64], direction: NDArray[np.float64] | None) -> None:
+        brush = self.brush
+        shape = (self.values.shape[0], self.values.shape[1])
+        r0, r1, c0, c1 = _stamp_box(self.window, shape, centre, brush.radius)
+        if r0 == r1 or c0 == c1:
+            return
+        weight = brush.strength * _disc_weights(
+            self.window, shape, (r0, r1, c0, c1), centre, brush.radius, brush.hardness
+        )
+        part = self.values[r0:r1, c0:c1]
+        if brush.kind == "comb":
+            assert direction is not None
+            part += weight[..., None] * (comb_vectors(direction) - part)
+        else:
+            target = (0.0 if brush.erase else 1.0) if brush.kind == "mask" else brush.factor
+            part += weight * (target - part)
+        self.stamps += 1
+
+    def add(self, point: ArrayLike) -> int:
+        """Extend the drag to ``point`` and stamp the new stretch.
+
+        Parameters
+        ----------
+        point : array_like of 2 float
+            Noise units.
+
+        Returns
+        -------
+        int
+            Stamps made (0 when the point repeats the last one, or a comb stroke that has not
+            moved yet: its first stamp needs the direction).
+        """
+        xy = np.asarray(point, dtype=np.float64).reshape(2)
+        before = self.stamps
+        if not self.points:
+            self.points.append((float(xy[0]), float(xy[1])))
+            if self.brush.kind == "comb":
+                self._first_pending = True  # stamped once the first direction is known
+            else:
+                self._stamp(xy, None)
+            return self.stamps - before
+        start = np.asarray(self.points[-1], dtype=np.float64)
+        step = xy - start
+        length = float(np.hypot(*step))
+        if length == 0.0:
+            return 0
+        self.points.append((float(xy[0]), float(xy[1])))
+        unit = step / length
+        if self._first_pending:
+            self._stamp(start, unit)
+            self._first_pending = False
+        count = max(1, int(np.ceil(length / (self.brush.radius / 4.0))))
+        for k in range(1, count + 1):
+            self._stamp(start + step * (k / count), unit)
+        return self.stamps - before
+
+    def result(self) -> NDArray[np.float64]:
+        """The map as painted so far: a new array (comb vectors renormalised where not zero, a
+        mask clipped to [0, 1]).
+
+        Returns
+        -------
+        ndarray of float64
+            Same shape as :attr:`values`.
+        """
+        out = np.array(self.values, copy=True)
+        if self.brush.kind == "comb":
+            length = np.hypot(out[..., 0], out[..., 1])
+            safe = np.where(length > 1e-12, length, 1.0)
+            out /= safe[..., None]
+        elif self.brush.kind == "mask":
+            np.clip(out, 0.0, 1.0, out=out)
+        return out
+
+
+def _disc_weights(
+    window: Window,
+    shape: tuple[int, int],
+    box: tuple[int, int, int, int],
+    center: NDArray[np.float64],
+    radius: float,
+    hardness: float,
+) -> NDArray[np.float64]:
+    """:func:`brush_weights` over the pixels ``box`` = (r0, r1, c0, c1) only (the same values:
+    pixel centres by the same arithmetic)."""
+    x0, y0, x1, y1 = window
+    height, width = shape
+    r0, r1, c0, c1 = box
+    xs = x0 + (np.arange(width)[c0:c1] + 0.5) * (x1 - x0) / width
+    ys = y1 - (np.arange(height)[r0:r1] + 0.5) * (y1 - y0) / height
+    grid_x, grid_y = np.meshgrid(xs, ys)
+    cx, cy = float(center[0]), float(center[1])
+    distance = np.hypot(grid_x - cx, grid_y - cy)
+    inner = hardness * radius
+    if radius - inner <= 0:
+        return (distance < radius).astype(np.float64)
+    t = np.clip((radius - distance) / (radius - inner), 0.0, 1.0)
+    weights: NDArray[np.float64] = t * t * (3.0 - 2.0 * t)
+    return weights
+
+
 def paint_stroke(
     values: ArrayLike, window: Window, brush: Brush, points: ArrayLike
 ) -> NDArray[np.float64]:
@@ -249,7 +419,7 @@ def paint_stroke(
     Stamps a disc every quarter radius along the stroke; each stamp moves every pixel by
     ``strength * weight`` of the way towards the target: the stroke direction's doubled-angle
     vector (comb; renormalised afterwards where it is not zero), 1 or 0 (mask paint / erase),
-    ``brush.factor`` (scale).
+    ``brush.factor`` (scale). The same as a :class:`LiveStroke` fed the points one by one.
 
     Parameters
     ----------
@@ -267,25 +437,7 @@ def paint_stroke(
         Same shape as ``values``; a mask stays in [0, 1] and a scale between its old values
         and the factor.
     """
-    out = np.array(values, dtype=np.float64, copy=True)
-    shape = (out.shape[0], out.shape[1])
-    centres, directions = stroke_samples(points, brush.radius / 4.0)
-    for centre, direction in zip(centres, directions, strict=True):
-        weight = brush.strength * brush_weights(window, shape, centre, brush.radius, brush.hardness)
-        if brush.kind == "comb":
-            if not direction.any():
-                continue
-            target = comb_vectors(direction)
-            out += weight[..., None] * (target - out)
-        elif brush.kind == "mask":
-            target_value = 0.0 if brush.erase else 1.0
-            out += weight * (target_value - out)
-        else:
-            out += weight * (brush.factor - out)
-    if brush.kind == "comb":
-        length = np.hypot(out[..., 0], out[..., 1])
-        safe = np.where(length > 1e-12, length, 1.0)
-        out /= safe[..., None]
-    elif brush.kind == "mask":
-        np.clip(out, 0.0, 1.0, out=out)
-    return out
+    live = LiveStroke.begin(values, window, brush)
+    for point in np.asarray(points, dtype=np.float64).reshape(-1, 2):
+        live.add(point)
+    return live.result()

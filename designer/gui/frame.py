@@ -107,7 +107,7 @@ def update_preview(session: Session) -> None:
             else:
                 session.a.view.error = result.error
                 session.a.scheduler.shown(job.request)  # do not retry a failing design
-    dragging = state.drag is not None
+    dragging = state.drag is not None or session.painting.is_painting  # a stroke: a drag too
     finished = session.a.was_dragging and not dragging  # released: the design is final
     session.a.was_dragging = dragging
     if session.gl.gpu is not None:
@@ -322,7 +322,7 @@ def update_heat(session: Session) -> None:
         session.a.view.heat_bounds = bounds
     if not state.flags.show_heatmap or state.canvas.width < 2:
         return
-    busy = state.drag is not None
+    busy = state.drag is not None or session.painting.is_painting
     decades = state.flags.log_floor_decades
     if measured:
         image, window = session.a.view.image, session.a.view.window
@@ -399,7 +399,7 @@ def update_view(session: Session, view: DesignView, spec: NoiseSpec) -> None:
     if measure_worker is None or expected_worker is None:
         return
     state = session.state
-    dragging = state.drag is not None
+    dragging = state.drag is not None or session.painting.is_painting
     still = not dragging and session.a.scheduler.is_final
     is_a = view is session.a.view
     decades = state.flags.log_floor_decades
@@ -494,7 +494,7 @@ def update_compare(session: Session) -> None:
     update_view(session, view, held)
     _show_heat(session, view, held, heat_result)
     state = session.state
-    if state.drag is not None or not session.a.scheduler.is_final:
+    if state.drag is not None or session.painting.is_painting or not session.a.scheduler.is_final:
         return  # A first: B waits until A is still
     window = state.shown_window
     filtered = _filtered(session, held, window)

@@ -11,6 +11,14 @@ step keeps its own map. Save (:func:`save_painted_maps`) writes the maps the sav
 relative path, with the window they were painted over. Float EXR keeps the values exact
 (degrees in [0, 180) for a comb map, [0, 1] for a mask, > 0 for a scale), so no ``range`` is
 needed.
+
+Painting is live (:class:`LivePaint`): the press starts a :class:`~designer.gui.brushes.LiveStroke`
+on the field's map, every mouse move stamps the new stretch at once (the overlay samples that
+map in memory every frame, :func:`live_overlay`), and the spec reading the map so far
+(:func:`live_stroke_spec`) replaces the design at most every :data:`LIVE_INTERVAL` seconds, so
+the preview follows the brush; all of a stroke's specs share one undo key
+(:attr:`LivePaint.undo_key`), so the stroke stays one undo step, and the spec at the release is
+the one :func:`stroke_spec` gives for the whole drag.
 """
 
 from __future__ import annotations
@@ -27,21 +35,36 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from designer.gui.brushes import Brush, comb_degrees, empty_map, paint_stroke, pixel_centres
+from designer.gui.brushes import (
+    Brush,
+    LiveStroke,
+    comb_degrees,
+    empty_map,
+    paint_stroke,
+    pixel_centres,
+)
+from designer.gui.preview import Throttle
 from designer.spec import NoiseSpec, relocate_maps, replace, spec_to_dict
 
 __all__ = [
     "BRUSH_ROLES",
     "FIELD_CHOICES",
+    "LIVE_INTERVAL",
     "LOCAL_WINDOW",
     "MAP_SHAPE",
+    "LivePaint",
     "LocalProbe",
     "MapScratch",
     "Overlay",
     "Painting",
+    "begin_live_stroke",
     "brush_field",
+    "finish_live_stroke",
+    "live_overlay",
+    "live_stroke_spec",
     "local_probe",
     "overlay_samples",
+    "painted_spec",
     "procedural_field",
     "save_painted_maps",
     "set_region_mask",
@@ -193,12 +216,15 @@ class MapScratch:
         Scratch path to the map as the brush paints it (comb: doubled-angle vectors, shape
         (H, W, 2); mask and scale: shape (H, W)).
     strokes : int
-        Strokes painted so far (names the scratch files).
+        Maps written so far (names the scratch files; a live stroke writes several).
+    strokes_begun : int
+        Strokes begun so far (names each stroke's undo key).
     """
 
     folder: Path | None = None
     maps: dict[str, NDArray[np.float64]] = field(default_factory=dict)
     strokes: int = 0
+    strokes_begun: int = 0
 
     def owns(self, image: str | None) -> bool:
         """True when ``image`` is one of this session's scratch maps.
@@ -235,6 +261,17 @@ class MapScratch:
         write_map(path, field_values(role, values))
         self.maps[path] = values
         return path
+
+    def forget(self, image: str) -> None:
+        """Drop a map no spec of the history reads any more (a live stroke's superseded map);
+        its file stays until the app exits (a render may still be reading it).
+
+        Parameters
+        ----------
+        image : str
+            A scratch path from :meth:`add`.
+        """
+        self.maps.pop(image, None)
 
 
 def field_values(role: str, values: NDArray[np.float64]) -> NDArray[np.float32]:
@@ -349,11 +386,211 @@ def stroke_spec(
     """
     values, window = starting_map(spec, scratch, brush.kind, region)
     painted = paint_stroke(values, window, brush, points)
-    role = BRUSH_ROLES[brush.kind]
-    image = {"image": scratch.add(role, painted), "window": list(window)}
+    return painted_spec(spec, scratch, brush.kind, painted, window, region)
+
+
+def painted_spec(
+    spec: NoiseSpec,
+    scratch: MapScratch,
+    kind: str,
+    values: NDArray[np.float64],
+    window: tuple[float, float, float, float],
+    region: int,
+) -> NoiseSpec:
+    """The spec whose brush field reads a painted map (kept in ``scratch``, a new file).
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+    scratch : MapScratch
+    kind : {"comb", "mask", "scale"}
+    values : ndarray of float64
+        The map as the brush paints it.
+    window : (x0, y0, x1, y1)
+        Noise units the map covers.
+    region : int
+        The selected region (mask brush).
+
+    Returns
+    -------
+    NoiseSpec
+
+    Raises
+    ------
+    SpecError
+        When the spec cannot take the field.
+    """
+    role = BRUSH_ROLES[kind]
+    image = {"image": scratch.add(role, values), "window": list(window)}
     if role == "mask":
         return set_region_mask(spec, region, image)
     return set_variation_field(spec, role, image)
+
+
+LIVE_INTERVAL = 0.1
+"""Seconds between two live specs while a stroke is dragged (each one a new scratch map, a new
+design to render: about 10 preview updates a second; the overlay follows every frame)."""
+
+
+@dataclass
+class LivePaint:
+    """A stroke being dragged on the preview.
+
+    Attributes
+    ----------
+    base : NoiseSpec
+        The design when the stroke began (each live spec is it with the map so far).
+    region : int
+        The selected region (mask brush).
+    stroke : LiveStroke
+        The map being painted.
+    undo_key : str
+        The undo key every spec of this stroke carries (one undo step per stroke).
+    pushed_stamps : int
+        :attr:`LiveStroke.stamps` when the last live spec was made (-1: none yet).
+    spec : NoiseSpec or None
+        The last live spec (None: none yet).
+    """
+
+    base: NoiseSpec
+    region: int
+    stroke: LiveStroke
+    undo_key: str
+    pushed_stamps: int = -1
+    spec: NoiseSpec | None = None
+
+    @property
+    def role(self) -> str:
+        """The field the stroke paints (``rotation``, ``frequency_scale`` or ``mask``)."""
+        return BRUSH_ROLES[self.stroke.brush.kind]
+
+
+def begin_live_stroke(
+    spec: NoiseSpec, scratch: MapScratch, brush: Brush, region: int, point: tuple[float, float]
+) -> LivePaint:
+    """Start a stroke at ``point`` (stamped at once, but for a comb that needs a direction).
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+        The design now.
+    scratch : MapScratch
+    brush : Brush
+    region : int
+    point : (float, float)
+        Where the button went down, noise units.
+
+    Returns
+    -------
+    LivePaint
+
+    Raises
+    ------
+    SpecError
+        When the field's current map cannot be read.
+    """
+    values, window = starting_map(spec, scratch, brush.kind, region)
+    stroke = LiveStroke.begin(values, window, brush)
+    stroke.add(point)
+    scratch.strokes_begun += 1
+    return LivePaint(spec, region, stroke, f"brush stroke {scratch.strokes_begun}")
+
+
+def live_stroke_spec(live: LivePaint, scratch: MapScratch) -> NoiseSpec | None:
+    """The base design reading the map painted so far; None when nothing was stamped since
+    the last one (or at all).
+
+    The previous live map is dropped from ``scratch`` (the stroke's undo step now holds this
+    one).
+
+    Parameters
+    ----------
+    live : LivePaint
+    scratch : MapScratch
+
+    Returns
+    -------
+    NoiseSpec or None
+
+    Raises
+    ------
+    SpecError
+        When the spec cannot take the field.
+    """
+    stamps = live.stroke.stamps
+    if stamps == 0 or stamps == live.pushed_stamps:
+        return None
+    previous = live.spec
+    spec = painted_spec(
+        live.base,
+        scratch,
+        live.stroke.brush.kind,
+        live.stroke.result(),
+        live.stroke.window,
+        live.region,
+    )
+    if previous is not None:
+        _, old = brush_field(previous, live.stroke.brush.kind, live.region)
+        if old is not None and old.image is not None:
+            scratch.forget(old.image)
+    live.pushed_stamps = stamps
+    live.spec = spec
+    return spec
+
+
+def finish_live_stroke(live: LivePaint, scratch: MapScratch) -> NoiseSpec | None:
+    """The design at the release: the base reading the whole stroke's map (the last live spec
+    when nothing was stamped since); None for a stroke that stamped nothing.
+
+    Parameters
+    ----------
+    live : LivePaint
+    scratch : MapScratch
+
+    Returns
+    -------
+    NoiseSpec or None
+
+    Raises
+    ------
+    SpecError
+        When the spec cannot take the field.
+    """
+    return live_stroke_spec(live, scratch) or live.spec
+
+
+def live_overlay(overlay: Overlay, live: LivePaint, region: int) -> Overlay:
+    """``overlay`` with the field being painted sampled from the live map (every frame).
+
+    Parameters
+    ----------
+    overlay : Overlay
+        Of the design now (:func:`overlay_samples`).
+    live : LivePaint
+    region : int
+        The selected region (the overlay's mask is that region's).
+
+    Returns
+    -------
+    Overlay
+        The rotation (comb) or the mask (mask brush, same region) replaced by bilinear samples
+        of the map as stamped so far; ``overlay`` itself for a scale stroke.
+    """
+    from designer.fields import sample_bilinear
+
+    role = live.role
+    if role == "frequency_scale" or (role == "mask" and region != live.region):
+        return overlay
+    stroke = live.stroke
+    flat = overlay.points.reshape(-1, 2)
+    shape = overlay.points.shape[:2]
+    if role == "rotation":
+        c = sample_bilinear(stroke.values[..., 0], stroke.window, "clamp", flat)
+        s = sample_bilinear(stroke.values[..., 1], stroke.window, "clamp", flat)
+        angles = (0.5 * np.arctan2(s, c)).reshape(shape)
+        return Overlay(overlay.points, angles, overlay.mask)
+    mask = np.clip(sample_bilinear(stroke.values, stroke.window, "clamp", flat), 0.0, 1.0)
+    return Overlay(overlay.points, overlay.angles, mask.reshape(shape))
 
 
 def write_map(path: str | os.PathLike[str], values: NDArray[np.float32]) -> None:
@@ -463,7 +700,11 @@ class Painting:
     radius, hardness, strength, erase, factor
         The brush's settings (:class:`~designer.gui.brushes.Brush`).
     stroke : list of (float, float)
-        The stroke being dragged, noise units (applied when the button is released).
+        The stroke being dragged, noise units (drawn over the preview).
+    live : LivePaint or None
+        The stroke being painted, while the button is down.
+    throttle : Throttle
+        Paces the live specs of a stroke (:data:`LIVE_INTERVAL`).
     scratch : MapScratch
         The maps painted so far.
     overlay : bool
@@ -482,6 +723,8 @@ class Painting:
     erase: bool = False
     factor: float = 2.0
     stroke: list[tuple[float, float]] = field(default_factory=list)
+    live: LivePaint | None = None
+    throttle: Throttle = field(default_factory=lambda: Throttle(LIVE_INTERVAL))
     scratch: MapScratch = field(default_factory=MapScratch)
     overlay: bool = True
     hover: tuple[float, float] | None = None
@@ -502,6 +745,11 @@ class Painting:
         if self.tool is None:
             raise ValueError("no brush chosen")
         return Brush(self.tool, self.radius, self.hardness, self.strength, self.erase, self.factor)
+
+    @property
+    def is_painting(self) -> bool:
+        """Whether a stroke is being dragged (the preview treats it as a drag: drafts)."""
+        return self.live is not None
 
 
 @dataclass(frozen=True)

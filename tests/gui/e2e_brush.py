@@ -6,7 +6,10 @@ Opens PRESET (stripes), picks the Comb brush in the Variation panel, drags a dia
 over the preview, then the Mask brush (erase) and a horizontal stroke, undoes the mask stroke,
 paints it again, takes screenshots with the overlay (``OUT_DIR/e2e-brush-*.png``), saves with
 Save As to ``OUT_DIR/painted.json`` and reopens the file: its maps must read back what was
-painted and it must render as the edited design. Results go to RESULTS.json for
+painted and it must render as the edited design. Last, a live stroke: halfway through a comb
+drag (the button still down) the design already reads the map so far and the preview's pixels
+differ from a render of the design before the stroke (screenshot ``e2e-brush-live.png``
+mid-drag); released, the stroke is one undo step. Results go to RESULTS.json for
 ``test_brush_e2e.py``.
 """
 
@@ -190,12 +193,62 @@ def main(argv: list[str]) -> int:
         check(difference <= 1e-5, f"the reopened spec renders differently: {difference}")
         notes["render_std"] = float(a.std())
 
+    def t_live(ctx: Any) -> None:
+        from designer.api import render
+
+        wait_preview(ctx)
+        ctx.item_click("//Variation/Comb")
+        ctx.yield_(2)
+        session.painting.radius = 0.12
+        before = session.state.spec
+        before_label = session.state.history.undo_label
+        ctx.mouse_move_to_pos(to_screen(0.1, 0.9))
+        ctx.mouse_down(0)
+        for i in range(1, 7):  # half of the drag to (0.9, 0.1)
+            t = 0.5 * i / 6
+            ctx.mouse_move_to_pos(to_screen(0.1 + 0.8 * t, 0.9 - 0.8 * t))
+        ctx.yield_(20)  # still held: the live spec (every 0.1 s) and its draft preview
+        live_spec = session.state.spec
+        view = session.a.view
+        check(session.painting.live is not None, "the stroke is not live while the button is down")
+        check(live_spec != before, "the design did not change during the stroke")
+        check(view.spec == live_spec, "the preview does not show the live design")
+        if view.image is not None and view.window is not None:
+            side = view.image.shape[0]
+            old = render(before, side, side, tuple(view.window), backend="cpu")
+            moved = float(np.abs(np.asarray(view.image, dtype=np.float64) - old).max())
+            notes["live_preview_side"] = side
+            notes["live_preview_max_change"] = moved
+            check(moved > 0.1, f"the preview mid-stroke equals the design before it ({moved})")
+        else:
+            check(False, "no preview image mid-stroke")
+        ctx.capture_reset()
+        ctx.capture_set_filename(str(out_dir / "e2e-brush-live.png"))
+        check(bool(ctx.capture_screenshot(0)), "live screenshot failed")
+        for i in range(1, 7):
+            t = 0.5 + 0.5 * i / 6
+            ctx.mouse_move_to_pos(to_screen(0.1 + 0.8 * t, 0.9 - 0.8 * t))
+        ctx.mouse_up(0)
+        ctx.yield_(3)
+        check(session.painting.live is None, "the stroke is still live after the release")
+        after = session.state.spec
+        check(after != live_spec, "the release did not apply the whole stroke")
+        check(session.state.history.undo_label == "comb stroke", session.state.history.undo_label)
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.z)
+        ctx.yield_(3)
+        check(session.state.spec == before, "one undo did not take the whole stroke back")
+        check(session.state.history.undo_label == before_label, "the stroke left extra steps")
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.mod_shift | imgui.Key.z)
+        ctx.yield_(3)
+        check(session.state.spec == after, "redo did not restore the stroke")
+
     tests: list[tuple[str, TestFunc]] = [
         ("comb", t_comb),
         ("local", t_local),
         ("mask", t_mask),
         ("undo", t_undo),
         ("save_reopen", t_save_reopen),
+        ("live", t_live),
     ]
     registered: list[Any] = []
     statuses: dict[str, str] = {}

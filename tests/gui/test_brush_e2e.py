@@ -1,7 +1,9 @@
 """End-to-end test of the variation brushes (``e2e_brush.py``): a comb stroke and a mask stroke
 painted on the preview, one undone, Save As, the file reopened: its maps round-trip and it
-renders as the edited design. Screenshots with the overlay are written beside the results
-(``e2e-brush-comb.png``, ``e2e-brush-mask-overlay.png``). Run under ``xvfb-run``."""
+renders as the edited design; then a live stroke: halfway through the drag the preview already
+shows it, and it is one undo step. Screenshots with the overlay are written beside the results
+(``e2e-brush-comb.png``, ``e2e-brush-mask-overlay.png``, ``e2e-brush-live.png`` mid-drag).
+Run under ``xvfb-run``."""
 
 from __future__ import annotations
 
@@ -17,7 +19,7 @@ from test_app_e2e import ROOT, _check, _env, _run
 pytestmark = [pytest.mark.gl]
 
 DRIVER = Path(__file__).with_name("e2e_brush.py")
-SCENARIOS = ("comb", "local", "mask", "undo", "save_reopen")
+SCENARIOS = ("comb", "local", "mask", "undo", "save_reopen", "live")
 
 
 @pytest.fixture(scope="module")
@@ -59,7 +61,13 @@ def test_brush_interaction(results: dict[str, Any], name: str) -> None:
 
 
 @pytest.mark.parametrize(
-    "name", ["e2e-brush-comb.png", "e2e-brush-local.png", "e2e-brush-mask-overlay.png"]
+    "name",
+    [
+        "e2e-brush-comb.png",
+        "e2e-brush-local.png",
+        "e2e-brush-mask-overlay.png",
+        "e2e-brush-live.png",
+    ],
 )
 def test_overlay_screenshots_written(results: dict[str, Any], name: str) -> None:
     assert (Path(results["dir"]) / name).stat().st_size > 10_000

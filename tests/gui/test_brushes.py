@@ -10,6 +10,7 @@ import pytest
 from designer.fields import check_maps, field_sampler, local_design
 from designer.gui.brushes import (
     Brush,
+    LiveStroke,
     brush_weights,
     comb_degrees,
     comb_vectors,
@@ -18,11 +19,19 @@ from designer.gui.brushes import (
     pixel_centres,
     stroke_samples,
 )
+from designer.gui.history import History
+from designer.gui.preview import Throttle
 from designer.gui.variation import (
     FIELD_CHOICES,
     MAP_SHAPE,
     MapScratch,
+    Painting,
+    begin_live_stroke,
+    finish_live_stroke,
+    live_overlay,
+    live_stroke_spec,
     local_probe,
+    overlay_samples,
     procedural_field,
     save_painted_maps,
     set_region_mask,
@@ -259,3 +268,141 @@ def test_local_probe_window_and_design() -> None:
     assert local_probe(spec, None, (256, 256), WINDOW) is None
     masked = set_region_mask(set_region_mask(design(), 0, {"constant": 0}), 1, {"constant": 0})
     assert local_probe(masked, (0.0, 0.0), (256, 256), WINDOW) is None  # nothing drawn there
+
+
+# ---- live strokes -------------------------------------------------------------------------------
+
+
+def _reference_stroke(
+    values: np.ndarray, brush: Brush, points: list[tuple[float, float]]
+) -> np.ndarray:
+    """The stroke as stamped before live painting: every stamp over the whole map."""
+    out = np.array(values, dtype=np.float64, copy=True)
+    centres, directions = stroke_samples(points, brush.radius / 4.0)
+    for centre, direction in zip(centres, directions, strict=True):
+        weight = brush.strength * brush_weights(
+            WINDOW, out.shape[:2], centre, brush.radius, brush.hardness
+        )
+        if brush.kind == "comb":
+            if direction.any():
+                out += weight[..., None] * (comb_vectors(direction) - out)
+        else:
+            target = (0.0 if brush.erase else 1.0) if brush.kind == "mask" else brush.factor
+            out += weight * (target - out)
+    if brush.kind == "comb":
+        length = np.hypot(out[..., 0], out[..., 1])
+        out /= np.where(length > 1e-12, length, 1.0)[..., None]
+    elif brush.kind == "mask":
+        np.clip(out, 0.0, 1.0, out=out)
+    return out
+
+
+@pytest.mark.parametrize(
+    "brush",
+    [
+        Brush("comb", 0.3, 0.6, 0.8),
+        Brush("mask", 0.25, 1.0, 0.7, erase=True),
+        Brush("mask", 0.2, 0.0),
+        Brush("scale", 0.35, 0.4, 0.5, factor=1.6),
+    ],
+    ids=["comb", "mask-hard-erase", "mask-soft", "scale"],
+)
+def test_a_live_stroke_is_the_stroke_of_its_prefix_bit_for_bit(brush: Brush) -> None:
+    """Fed point by point (a repeated point, a pause, points off the map), every prefix's map
+    is exactly what painting that prefix at once gives, and what whole-map stamping gave."""
+    rng = np.random.default_rng(7)
+    shape = (40, 56)  # not square: rows and columns are not mixed up
+    start = empty_map(brush.kind, shape)
+    if brush.kind != "comb":
+        start = start * rng.uniform(0.3, 1.0, shape)
+    points = [(-0.8, -0.7), (-0.8, -0.7), (-0.3, -0.2), (0.1, 0.4), (0.1, 0.4), (1.3, 0.9)]
+    live = LiveStroke.begin(start, WINDOW, brush)
+    for count, point in enumerate(points, start=1):
+        live.add(point)
+        prefix = points[:count]
+        expected = paint_stroke(start, WINDOW, brush, prefix)
+        assert np.array_equal(live.result(), expected), count
+        assert np.array_equal(expected, _reference_stroke(start, brush, prefix)), count
+    assert np.array_equal(start, start * 1)  # the starting map is not changed
+
+
+def test_a_live_stamp_touches_only_the_pixels_under_its_disc() -> None:
+    live = LiveStroke.begin(
+        empty_map("mask", (64, 64)), WINDOW, Brush("mask", 0.2, 0.5, erase=True)
+    )
+    assert live.add((0.3, -0.4)) == 1
+    changed = live.values < 1.0
+    distance = np.hypot(*(pixel_centres(WINDOW, (64, 64)) - [0.3, -0.4]).transpose(2, 0, 1))
+    assert changed.any() and np.all(distance[changed] < 0.2)
+    comb = LiveStroke.begin(empty_map("comb", (8, 8)), WINDOW, Brush("comb", 0.5))
+    assert comb.add((0.0, 0.0)) == 0  # a comb waits for the direction
+    assert comb.add((0.0, 0.0)) == 0
+    assert comb.add((0.25, 0.0)) == 3  # the first point, then a stamp every quarter radius
+
+
+def test_a_live_stroke_is_one_undo_step_and_ends_as_the_whole_stroke() -> None:
+    spec = design()
+    scratch = MapScratch()
+    brush = Brush("comb", 0.3, 0.7)
+    points = [(-0.7, -0.6), (-0.2, -0.1), (0.3, 0.2), (0.6, 0.6)]
+    history = History(spec)
+    live = begin_live_stroke(spec, scratch, brush, 0, points[0])
+    assert live_stroke_spec(live, scratch) is None  # a comb: nothing stamped yet
+    previews = []
+    for point in points[1:]:
+        live.stroke.add(point)
+        preview = live_stroke_spec(live, scratch)
+        assert preview is not None
+        assert live_stroke_spec(live, scratch) is None  # nothing new since
+        history.push(preview, "comb stroke", live.undo_key)
+        previews.append(preview)
+    final = finish_live_stroke(live, scratch)
+    assert final is previews[-1]  # nothing stamped since the last live spec
+    history.push(final, "comb stroke", live.undo_key)
+    # the previews differ (the preview follows the brush), each reads its own map, and only
+    # the last one is kept in memory
+    images = [p.variation.rotation.image for p in previews]  # type: ignore[union-attr]
+    assert len(set(images)) == len(images)
+    assert list(scratch.maps) == [images[-1]]
+    whole = stroke_spec(spec, MapScratch(), brush, points, 0)
+    assert np.array_equal(
+        scratch.maps[images[-1]],
+        paint_stroke(empty_map("comb", MAP_SHAPE), WINDOW, brush, points),
+    )
+    assert final.variation.rotation.window == whole.variation.rotation.window  # type: ignore[union-attr]
+    assert history.undo() == spec  # one step back: the design before the stroke
+    # a second stroke is a second step (its own undo key)
+    history.redo()
+    second = begin_live_stroke(final, scratch, Brush("mask", 0.2), 1, (0.0, 0.0))
+    assert second.undo_key != live.undo_key
+    masked = live_stroke_spec(second, scratch)  # a mask stamps at the press
+    assert masked is not None and masked.regions[1].mask is not None
+    history.push(masked, "mask stroke", second.undo_key)
+    assert history.undo() == final
+
+
+def test_live_overlay_shows_the_map_being_painted() -> None:
+    spec = design()
+    scratch = MapScratch()
+    live = begin_live_stroke(spec, scratch, Brush("comb", 0.6, 1.0), 0, (-0.9, -0.9))
+    live.stroke.add((0.9, 0.9))  # along 45 degrees, over the whole diagonal
+    overlay = overlay_samples(spec, WINDOW, 0, 8)
+    assert overlay.angles is None  # the design has no rotation yet
+    shown = live_overlay(overlay, live, 0)
+    assert shown.angles is not None
+    diagonal = np.degrees(np.diagonal(np.flipud(shown.angles)))  # rows top down: y falls
+    np.testing.assert_allclose(diagonal, 45.0, atol=1e-6)
+    erase = begin_live_stroke(spec, scratch, Brush("mask", 0.3, 1.0, erase=True), 1, (0.0, 0.0))
+    assert live_overlay(overlay, erase, 0) is overlay  # another region's mask
+    tinted = live_overlay(overlay_samples(spec, WINDOW, 1, 8), erase, 1)
+    assert tinted.mask is not None and tinted.mask.min() == 0.0 and tinted.mask.max() == 1.0
+
+
+def test_live_specs_are_paced_by_the_painting_throttle() -> None:
+    now = [0.0]
+    painting = Painting(throttle=Throttle(0.1, clock=lambda: now[0]))
+    goes = []
+    for step in range(10):  # 40 ms frames: a live spec every third frame
+        now[0] = 0.04 * step
+        goes.append(painting.throttle.go(True))
+    assert goes == [True, False, False, True, False, False, True, False, False, True]

@@ -124,6 +124,8 @@ def gui_preview(session: Session) -> Edit | None:
         _draw_overlay(session, pos, side)
     if brushing:
         edit = _paint(session, pos, side) or edit
+    elif painting.live is not None:  # the brush was put down mid-stroke: the stroke ends there
+        painting.live, painting.stroke = None, []
     hovered = imgui.is_item_hovered() and not tiled and mode == "a"
     mouse = imgui.get_io().mouse_pos
     painting.hover = _noise_point(session, pos, side, mouse.x, mouse.y) if hovered else None
@@ -201,25 +203,37 @@ def _noise_point(
 
 
 def _paint(session: Session, pos: Any, side: float) -> Edit | None:
-    """A left drag on the preview paints one stroke with the Variation panel's brush; the
-    stroke is applied (one undo step) when the button is released."""
+    """A left drag on the preview paints one stroke with the Variation panel's brush, live:
+    each move stamps the map at once (the overlay shows it), the design follows at most every
+    :data:`~designer.gui.variation.LIVE_INTERVAL` seconds and at the release, all of it one
+    undo step (:class:`~designer.gui.variation.LivePaint`)."""
     from imgui_bundle import imgui
 
-    from designer.gui.variation import stroke_spec
-    from designer.gui.widgets import try_edit, u32
+    from designer.gui.state import Edit
+    from designer.gui.variation import begin_live_stroke, finish_live_stroke, live_stroke_spec
+    from designer.gui.widgets import u32
+    from designer.spec import SpecError
 
     painting = session.painting
+    state = session.state
     io = imgui.get_io()
+    down = imgui.is_mouse_down(imgui.MouseButton_.left)
+    point = _noise_point(session, pos, side, io.mouse_pos.x, io.mouse_pos.y)
     if imgui.is_item_hovered() and imgui.is_mouse_clicked(imgui.MouseButton_.left):
-        painting.stroke = []
-    if painting.stroke or (
-        imgui.is_item_hovered() and imgui.is_mouse_down(imgui.MouseButton_.left)
-    ):
-        if imgui.is_mouse_down(imgui.MouseButton_.left):
-            point = _noise_point(session, pos, side, io.mouse_pos.x, io.mouse_pos.y)
-            if not painting.stroke or painting.stroke[-1] != point:
-                painting.stroke.append(point)
-    x0, y0, x1, y1 = session.state.shown_window
+        region = min(max(state.selection or 0, 0), len(state.spec.regions) - 1)
+        painting.stroke = [point]
+        try:
+            painting.live = begin_live_stroke(
+                state.spec, painting.scratch, painting.brush(), region, point
+            )
+        except (SpecError, ValueError) as error:
+            painting.live, painting.stroke = None, []
+            session.notify(f"refused: {error}", "refused")
+    live = painting.live
+    if live is not None and down and (painting.stroke[-1] != point):
+        painting.stroke.append(point)
+        live.stroke.add(point)
+    x0, y0, x1, y1 = state.shown_window
     draw = imgui.get_window_draw_list()
     if len(painting.stroke) > 1:
         screen = [
@@ -231,21 +245,22 @@ def _paint(session: Session, pos: Any, side: float) -> Edit | None:
     if imgui.is_item_hovered():
         r = painting.radius / (x1 - x0) * side
         draw.add_circle(io.mouse_pos, r, u32(1, 1, 1, 0.7), 32, 1.0)
-    if painting.stroke and not imgui.is_mouse_down(imgui.MouseButton_.left):
-        points, painting.stroke = painting.stroke, []
-        state = session.state
-        region = min(max(state.selection or 0, 0), len(state.spec.regions) - 1)
-        try:
-            brush = painting.brush()
-        except ValueError as error:
-            session.notify(f"refused: {error}", "refused")
-            return None
-        return try_edit(
-            session,
-            lambda: stroke_spec(state.spec, painting.scratch, brush, points, region),
-            f"{painting.tool} stroke",
-        )
-    return None
+    if live is None:
+        return None
+    label = f"{live.stroke.brush.kind} stroke"
+    try:
+        if down:
+            if not painting.throttle.go(True):
+                return None
+            spec = live_stroke_spec(live, painting.scratch)
+        else:
+            painting.live, painting.stroke = None, []
+            spec = finish_live_stroke(live, painting.scratch)
+    except SpecError as error:
+        painting.live, painting.stroke = None, []
+        session.notify(f"refused: {error}", "refused")
+        return None
+    return None if spec is None else Edit(spec, label, live.undo_key)
 
 
 def _draw_overlay(session: Session, pos: Any, side: float) -> None:
@@ -254,7 +269,7 @@ def _draw_overlay(session: Session, pos: Any, side: float) -> None:
 
     from imgui_bundle import imgui
 
-    from designer.gui.variation import overlay_samples
+    from designer.gui.variation import live_overlay, overlay_samples
     from designer.gui.widgets import u32
     from designer.spec import SpecError
 
@@ -264,6 +279,8 @@ def _draw_overlay(session: Session, pos: Any, side: float) -> None:
         overlay = overlay_samples(state.spec, state.shown_window, region, OVERLAY_CELLS)
     except SpecError:
         return  # the preview's own error line says what is wrong
+    if session.painting.live is not None:  # the stroke so far, at once
+        overlay = live_overlay(overlay, session.painting.live, region)
     draw = imgui.get_window_draw_list()
     cell = side / OVERLAY_CELLS
     if overlay.mask is not None:
