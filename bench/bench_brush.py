@@ -3,9 +3,12 @@ empty window (the bound of the designer's drag frame, ``bench/bench_gui.py``).
 
 Runs ``bench/empty_window.py`` before and after (the floor is their mean) and in between
 ``bench/brush_drag.py`` on ``presets/stripes.json``: one stroke of STEPS frames across the
-preview with the Comb brush (radius 0.15, the overlay on). The stroke is stamped when the
-button is released, so the frames while dragging draw the overlay, the brush circle and the
-stroke line; the release's cost shows in the time to the full-resolution preview.
+preview with the Comb brush (radius 0.15, the overlay on). Painting is live: the frames while
+dragging stamp the new stretch of the stroke, draw the overlay from the map so far, the brush
+circle and the stroke line, and about every 0.1 s make the design read the map so far (a
+scratch map, a draft preview of it); the release's cost (the last map, the full render) shows
+in the time to the full-resolution preview. The designer's bound for a drag frame is the
+region drag's (``bench/bench_gui.py``, the same ratio to the empty window).
 
 Usage: ``python bench/bench_brush.py [--steps N] [--frames N]``
 """
@@ -71,6 +74,10 @@ def main() -> int:
     )
     print(f"idle before the stroke: {paint['idle_frame_mean_ms']:.1f} ms")
     print(f"release -> full preview: {paint['release_to_full_preview_ms']:.0f} ms")
+    print(
+        f"live: {paint['live_designs']} designs, {paint['live_previews']} preview images shown"
+        " during the stroke"
+    )
     append_record(
         __file__,
         [
@@ -80,9 +87,11 @@ def main() -> int:
             ("frame time while painting, p95", paint["paint_frame_p95_ms"], "ms"),
             ("idle frame time (same run)", paint["idle_frame_mean_ms"], "ms"),
             ("release -> full preview", paint["release_to_full_preview_ms"], "ms"),
+            ("live designs during the stroke", paint["live_designs"], "count"),
+            ("preview images shown during the stroke", paint["live_previews"], "count"),
         ],
         notes=(
-            f"comb stroke of {args.steps} frames on stripes, overlay on; "
+            f"live comb stroke of {args.steps} frames on stripes, overlay on; "
             f"{paint.get('gpu_note', '')}; load {load[0]:.2f}"
         ),
     )

@@ -6,7 +6,9 @@ Variation panel once the app has settled, presses on the preview and moves the m
 in STEPS frames, then releases. Writes the frame intervals while the button is down
 (``paint_frame_mean_ms``, ``paint_frame_p95_ms``), the same for the frames before the stroke
 (``idle_frame_mean_ms``), and the time from the release to the full-resolution preview of the
-painted design (``release_to_full_preview_ms``: stamping, the scratch map, the render).
+painted design (``release_to_full_preview_ms``: the last scratch map, the render), and how
+live the stroke was: the designs made from the map so far while the button was down
+(``live_designs``) and the preview images shown meanwhile (``live_previews``).
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ def main(argv: list[str]) -> int:
     last = [time.perf_counter()]
     figures: dict[str, Any] = {}
     released = [0.0]
+    live = {"designs": 0, "previews": 0, "serial": 0, "spec": None}
 
     def to_screen(u: float, v: float) -> Any:
         x, y, side, _ = session.probes.preview_rect
@@ -85,6 +88,15 @@ def main(argv: list[str]) -> int:
         if phase[0] in times:
             times[phase[0]].append(now - last[0])
         last[0] = now
+        if phase[0] == "paint":
+            if session.state.spec != live["spec"]:
+                live["designs"] += live["spec"] is not None
+                live["spec"] = session.state.spec
+            if session.a.view.serial != live["serial"]:
+                live["previews"] += 1
+        live["serial"] = session.a.view.serial
+        if phase[0] == "idle":
+            live["spec"] = session.state.spec
         if app_before_render is not None:
             app_before_render()
         if "painted" in figures:
@@ -103,6 +115,8 @@ def main(argv: list[str]) -> int:
         idle_frame_mean_ms=idle_mean * 1e3,
         idle_frame_p95_ms=idle_p95 * 1e3,
         gpu_note=session.gl.gpu_note,
+        live_designs=live["designs"],
+        live_previews=live["previews"],
     )
     out.write_text(json.dumps(figures, indent=2, default=str) + "\n")
     return 0

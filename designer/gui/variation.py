@@ -258,7 +258,7 @@ class MapScratch:
             atexit.register(shutil.rmtree, self.folder, ignore_errors=True)
         self.strokes += 1
         path = os.fspath(self.folder / f"stroke{self.strokes:04d}-{role}.exr")
-        write_map(path, field_values(role, values))
+        write_map(path, field_values(role, values), durable=False)
         self.maps[path] = values
         return path
 
@@ -593,40 +593,55 @@ def live_overlay(overlay: Overlay, live: LivePaint, region: int) -> Overlay:
     return Overlay(overlay.points, overlay.angles, mask.reshape(shape))
 
 
-def write_map(path: str | os.PathLike[str], values: NDArray[np.float32]) -> None:
-    """Write one map as a one-channel float32 EXR, atomically.
+def write_map(
+    path: str | os.PathLike[str], values: NDArray[np.float32], durable: bool = True
+) -> None:
+    """Write one map as a one-channel float32 EXR.
 
     Parameters
     ----------
     path : str or path-like
         ``.exr``; its folder is made if missing.
     values : ndarray of float32, shape (H, W)
+    durable : bool
+        True (Save): atomically (a staged file synced and renamed over the target; the old
+        file, if any, is unchanged on failure), zip-compressed. False (a session's scratch
+        map, a new path never rewritten, read only once its spec exists): written in place,
+        uncompressed and not synced, which is several times cheaper while a stroke is live.
 
     Raises
     ------
     OSError
-        When the file cannot be written (the old file, if any, is unchanged).
+        When the file cannot be written.
     """
-    import OpenImageIO as oiio
-
     from designer.atomic import commit, staged
 
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
+    if not durable:
+        _write_exr(os.fspath(target), target, values, "none")
+        return
+    with staged(target) as temp:
+        _write_exr(temp, target, values, "zip")
+        commit(temp, target)
+
+
+def _write_exr(file: str, target: Path, values: NDArray[np.float32], compression: str) -> None:
+    import OpenImageIO as oiio
+
     pixels = np.ascontiguousarray(values, dtype=np.float32)[:, :, None]
     height, width = pixels.shape[:2]
-    with staged(target) as temp:
-        output = oiio.ImageOutput.create(temp)
-        if output is None:
-            raise OSError(f"cannot write {target}: {oiio.geterror() or 'no EXR writer'}")
-        image_spec = oiio.ImageSpec(width, height, 1, oiio.FLOAT)
-        image_spec.channelnames = ("Y",)
-        ok = output.open(temp, image_spec) and output.write_image(pixels)
-        message = output.geterror()
-        output.close()
-        if not ok:
-            raise OSError(f"cannot write {target}: {message or 'write failed'}")
-        commit(temp, target)
+    output = oiio.ImageOutput.create(file)
+    if output is None:
+        raise OSError(f"cannot write {target}: {oiio.geterror() or 'no EXR writer'}")
+    image_spec = oiio.ImageSpec(width, height, 1, oiio.FLOAT)
+    image_spec.channelnames = ("Y",)
+    image_spec.attribute("compression", compression)
+    ok = output.open(file, image_spec) and output.write_image(pixels)
+    message = output.geterror()
+    output.close()
+    if not ok:
+        raise OSError(f"cannot write {target}: {message or 'write failed'}")
 
 
 def save_painted_maps(
@@ -795,6 +810,30 @@ def overlay_samples(
     SpecError
         When a field's map cannot be read.
     """
+    key = (spec, spec.source, tuple(window), region, count)
+    cached = _OVERLAYS.get(key)
+    if cached is None:
+        cached = _overlay_samples(spec, window, region, count)
+        _remember(_OVERLAYS, key, cached)
+    return cached
+
+
+_CACHE_SIZE = 4
+_OVERLAYS: dict[tuple[Any, ...], Overlay] = {}
+_FROZEN: dict[tuple[Any, ...], NoiseSpec | None] = {}
+
+
+def _remember(cache: dict[tuple[Any, ...], Any], key: tuple[Any, ...], value: Any) -> None:
+    """Keep the newest few (the overlay and the probe are asked every frame for the design
+    shown: sampling a map's field, e.g. a rotation's doubled angles, is milliseconds)."""
+    cache[key] = value
+    while len(cache) > _CACHE_SIZE:
+        del cache[next(iter(cache))]
+
+
+def _overlay_samples(
+    spec: NoiseSpec, window: tuple[float, float, float, float], region: int, count: int
+) -> Overlay:
     from designer.fields import field_sampler
 
     points = pixel_centres(window, (count, count))
@@ -869,10 +908,15 @@ def local_probe(
 
     if point is None or not spec.has_variation:
         return None
-    try:
-        frozen = local_design(spec, point)
-    except SpecError:
-        return None
+    key = (spec, spec.source, float(point[0]), float(point[1]))
+    if key in _FROZEN:
+        frozen = _FROZEN[key]
+    else:
+        try:
+            frozen = local_design(spec, point)
+        except SpecError:
+            return None
+        _remember(_FROZEN, key, frozen)
     if frozen is None:
         return None
     rows = cols = (0, 0)
