@@ -590,6 +590,43 @@ def test_gallery_renders_a_preset_with_maps_and_its_copy_still_reads_them(tmp_pa
     )
 
 
+def test_gallery_copies_the_maps_so_its_folder_is_whole(tmp_path: Path) -> None:
+    """The gallery copies a preset's maps into ``NAME/maps/`` and its copy of the spec reads
+    them: the gallery moved elsewhere still renders; the page shows the maps."""
+    presets = tmp_path / "presets"
+    write_map(presets / "maps" / "rot.png", np.array([[0, 64], [128, 255]], np.uint8), oiio.UINT8)
+    data = make(
+        name="varied",
+        variation={"rotation": {"image": "maps/rot.png", "range": [0, 180]}},
+        regions=[
+            {"frequency": [12, 12], "orientation": [0, 0]},
+            {"frequency": [20, 20], "orientation": [60, 60], "mask": {"image": "maps/rot.png"}},
+        ],
+    )
+    (presets / "varied.json").write_text(json.dumps(data))
+    out = tmp_path / "out"
+    result = CliRunner().invoke(
+        app,
+        ["gallery", os.fspath(presets), "-o", os.fspath(out), "--size", "48", "--backend", "cpu"],
+    )
+    assert result.exit_code == 0, result.output
+    copy_data = json.loads((out / "varied" / "varied.json").read_text())
+    assert copy_data["variation"]["rotation"]["image"] == "maps/rotation.png"
+    assert copy_data["regions"][1]["mask"]["image"] == "maps/mask1.png"
+    for name in ("rotation.png", "mask1.png"):
+        copied = (out / "varied" / "maps" / name).read_bytes()
+        assert copied == (presets / "maps" / "rot.png").read_bytes()
+    index = (out / "index.html").read_text(encoding="utf-8")
+    assert 'src="varied/maps/rotation.png"' in index and "varied/maps/mask1.png" in index
+    moved = tmp_path / "moved"
+    os.rename(out, moved)
+    os.rename(presets, tmp_path / "gone")  # the originals are not needed any more
+    np.testing.assert_array_equal(
+        designer.render(load_spec(moved / "varied" / "varied.json"), 24, 16, backend="cpu"),
+        designer.render(load_spec(tmp_path / "gone" / "varied.json"), 24, 16, backend="cpu"),
+    )
+
+
 def test_validate_reads_the_maps(tmp_path: Path) -> None:
     path = tmp_path / "spec.json"
     path.write_text(json.dumps(make(variation={"rotation": {"image": "maps/none.png"}})))

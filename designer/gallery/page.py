@@ -8,7 +8,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from .plan import CONTACT_SHEET, RELIABLE_SIZE, RENDERER_ID, is_animated
+from .plan import CONTACT_SHEET, MAPS_FOLDER, RELIABLE_SIZE, RENDERER_ID, gallery_maps, is_animated
 
 if TYPE_CHECKING:
     import jinja2
@@ -92,6 +92,11 @@ class _Card:
     """Link of an animated preset's short loop (MP4), shown beside the still; else None."""
     motion: str | None = None
     """The animation in words (phase speed, drift, loop), or None."""
+    varied: bool = False
+    """The design varies across the plane (version 4 fields): the fidelity is of the whole
+    render against the design without variation, which no varied preset follows."""
+    maps: tuple[tuple[str, str], ...] = ()
+    """(field path, link) of each image map, copied beside the preset's files."""
 
 
 def _card(preset: PresetResult) -> _Card:
@@ -113,6 +118,8 @@ def _card(preset: PresetResult) -> _Card:
         rows.insert(5, ("slice", (f"z = {_number(spec.view.z)}",)))
     if spec.output.phasor:
         rows.insert(1, ("output", (f"phasor, {spec.output.profile} profile of arg Z",)))
+    if spec.has_variation:
+        rows.append(("variation", tuple(_field_lines(spec))))
     if preset.width >= preset.height:
         display_w = _DISPLAY_WIDTH
     else:
@@ -154,7 +161,21 @@ def _card(preset: PresetResult) -> _Card:
         baked=baked,
         loop=_href(name, name + "-loop.mp4") if is_animated(spec) else None,
         motion=_motion_text(spec) if is_animated(spec) else None,
+        varied=spec.has_variation,
+        maps=tuple((where, _href(name, MAPS_FOLDER, file)) for where, file in gallery_maps(spec)),
     )
+
+
+def _field_lines(spec: NoiseSpec) -> list[str]:
+    """One line per field of a varied design: where, and its kind (an image: its file)."""
+    lines = []
+    for where, found in spec.fields:
+        kind = found.kind
+        if kind == "image":
+            lines.append(f"{where}: image map {found.image}")
+        else:
+            lines.append(f"{where}: {kind}")
+    return lines
 
 
 def _motion_text(spec: NoiseSpec) -> str:

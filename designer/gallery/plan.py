@@ -195,6 +195,35 @@ def find_preset_files(
     return files
 
 
+MAPS_FOLDER = "maps"
+"""Folder beside a preset's gallery files holding copies of its image maps (version 4)."""
+
+
+def gallery_maps(spec: Any) -> list[tuple[str, str]]:
+    """``(field path, file name in MAPS_FOLDER)`` of every image field of a spec.
+
+    The name is the field's (``rotation``, ``frequency_scale``, ``mask<j>`` for region ``j``)
+    with the map's own extension, so the copies of one preset never collide.
+
+    Parameters
+    ----------
+    spec : NoiseSpec
+
+    Returns
+    -------
+    list of (str, str)
+    """
+    names = []
+    for where, found in spec.fields:
+        if found.image is None:
+            continue
+        stem = where.removeprefix("variation.")
+        if where.startswith("regions["):
+            stem = "mask" + where.split("[", 1)[1].split("]", 1)[0]
+        names.append((where, stem + Path(found.image).suffix.lower()))
+    return names
+
+
 LOOP_SIZE = 192
 """Largest side of an animated preset's short loop on the gallery page, pixels."""
 LOOP_FPS = 12.0

@@ -20,11 +20,13 @@ from .plan import (
     LOOP_FPS,
     LOOP_SECONDS,
     LOOP_SIZE,
+    MAPS_FOLDER,
     MIN_SIZE,
     RENDERER_ID,
     SPECTRUM_DPI,
     atomic_path,
     find_preset_files,
+    gallery_maps,
     image_size,
     is_animated,
     one_line,
@@ -239,11 +241,38 @@ def render_task(task: Task) -> Outcome:
         )
 
 
+def _copy_maps(spec: Any, directory: Path, json_path: Path) -> str:
+    """Copy the spec's image maps into ``directory/maps/`` (:func:`gallery_maps` names) and
+    return the text of the gallery's copy of the spec, reading those copies (relative paths),
+    so the preset's folder in the gallery is whole: it can be moved and still renders."""
+    import shutil
+
+    from ..fields import field_image_path
+    from ..spec import dumps_spec, parse_spec, relocate_maps, spec_to_dict
+
+    names = gallery_maps(spec)
+    if not names:
+        return dumps_spec(relocate_maps(spec, json_path))
+    fields = dict(spec.fields)
+    data = spec_to_dict(spec)
+    for where, name in names:
+        target = directory / MAPS_FOLDER / name
+        target.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_path(target) as temp:
+            shutil.copyfile(field_image_path(spec, fields[where]), temp)
+        if where.startswith("variation."):
+            entry = data["variation"][where.removeprefix("variation.")]
+        else:
+            entry = data["regions"][int(where.split("[", 1)[1].split("]", 1)[0])]["mask"]
+        entry["image"] = f"{MAPS_FOLDER}/{name}"
+    return dumps_spec(parse_spec(data))
+
+
 def _render_files(task: Task, start: float) -> Outcome:
     from .. import api
     from ..imageio import write_images
     from ..phasor import real_part
-    from ..spec import dumps_spec, parse_spec, relocate_maps, replace
+    from ..spec import parse_spec, replace
     from ..spectrum import spectrum_report
 
     # located: image maps of fields (version 4) resolve beside the preset file
@@ -291,7 +320,7 @@ def _render_files(task: Task, start: float) -> Outcome:
     figure = spectrum_thumbnail(spec, report)
     with atomic_path(files["spectrum"]) as temp:
         figure.savefig(temp, format="png", dpi=SPECTRUM_DPI, metadata={"Software": RENDERER_ID})
-    write_text(files["json"], dumps_spec(relocate_maps(spec, files["json"])))
+    write_text(files["json"], _copy_maps(spec, directory, files["json"]))
     if spec.view.periodic:
         _write_periodic_outputs(spec, noise, files, backend, info, task.antialias)
     if "loop" in files:

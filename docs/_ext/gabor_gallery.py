@@ -67,6 +67,7 @@ class PresetGallery(SphinxDirective):
     def run(self) -> list[nodes.Node]:
         self.env.note_dependency(__file__)  # a changed extension re-renders its page
         from designer.gallery import RELIABLE_SIZE, build_gallery, regions_summary
+        from designer.gallery.plan import MAPS_FOLDER, gallery_maps
         from designer.spectrum import FIDELITY_THRESHOLD
 
         presets = sorted(Path(self.config.gabor_presets_dir).glob("*.json"))
@@ -132,6 +133,16 @@ class PresetGallery(SphinxDirective):
             for path in (noise, files["spectrum"], files.get("material")):
                 if path is not None:
                     self.env.note_dependency(str(path))
+            maps = gallery_maps(spec)
+            if maps:  # a varied preset's image maps, as the gallery copied them
+                strip = nodes.container(classes=["gabor-preset-maps"])
+                for where, name in maps:
+                    path = out / preset.name / MAPS_FOLDER / name
+                    image = self._image(path, f"{spec.name}: the {where} map")
+                    image["width"] = "96px"
+                    strip += image
+                    self.env.note_dependency(str(path))
+                section += strip
 
             kernel = spec.kernel
             regions = nodes.bullet_list()
@@ -141,6 +152,8 @@ class PresetGallery(SphinxDirective):
                 regions += item
             x0, y0, x1, y1 = spec.view.window
             verdict = "matches theory" if preset.matches else "above the threshold"
+            if spec.has_variation:
+                verdict += "; the design varies, this is against it without variation"
             fidelity = "-" if preset.fidelity is None else f"{preset.fidelity:.3f} ({verdict})"
             source = nodes.paragraph()
             source += nodes.literal(text=f"presets/{preset.source.name}")
@@ -163,6 +176,16 @@ class PresetGallery(SphinxDirective):
                     + (", periodic" if spec.view.periodic else ""),
                 ),
                 ("image", f"{preset.width} x {preset.height} pixels"),
+                *(
+                    [
+                        (
+                            "variation",
+                            "; ".join(f"{where}: {found.kind}" for where, found in spec.fields),
+                        )
+                    ]
+                    if spec.has_variation
+                    else []
+                ),
                 ("fidelity", fidelity),
             ]
             section += _table(rows)
