@@ -189,11 +189,14 @@ def fabric_fields(x: Array, y: Array) -> tuple[Array, Array]:
     flat = np.stack([x.ravel(), y.ravel()], axis=-1)
     nearest = np.empty(len(flat), dtype=np.int64)
     distance = np.empty(len(flat))
-    for start in range(0, len(flat), 4096):
-        chunk = flat[start : start + 4096]
-        d2 = np.sum((chunk[:, None, :] - points[None, :, :]) ** 2, axis=-1)
-        nearest[start : start + 4096] = np.argmin(d2, axis=1)
-        distance[start : start + 4096] = np.sqrt(np.min(d2, axis=1))
+    step = 256  # pixels per chunk: a (256, samples) distance table stays in the cache
+    for start in range(0, len(flat), step):
+        chunk = flat[start : start + step]
+        dx = chunk[:, 0:1] - points[None, :, 0]
+        dy = chunk[:, 1:2] - points[None, :, 1]
+        d2 = dx * dx + dy * dy
+        nearest[start : start + step] = np.argmin(d2, axis=1)
+        distance[start : start + step] = np.sqrt(np.min(d2, axis=1))
     weight = np.exp(-((distance / FOLD_WIDTH) ** 2)) * np.sin(np.pi * t[nearest])
     # the turn that brings the nearest of the threads (every 90 degrees) along the fold
     turn = np.degrees(tangent[nearest])

@@ -120,6 +120,21 @@ def test_varied_preset_maps_resolve_beside_it(path: Path) -> None:
         )
 
 
+def test_preset_maps_are_what_make_maps_writes() -> None:
+    """The committed maps are reproducible: ``presets/make_maps.py --check`` finds every map
+    equal, pixel for pixel, to what its closed forms give (no opaque blobs)."""
+    import importlib.util
+
+    source = importlib.util.spec_from_file_location("make_maps", PRESET_DIR / "make_maps.py")
+    assert source is not None and source.loader is not None
+    module = importlib.util.module_from_spec(source)
+    source.loader.exec_module(module)
+    assert module.main(["--check"]) == 0
+    written = {PRESET_DIR / relative for relative in module.all_maps()}
+    shipped = {path for path in PRESET_DIR.glob("*_maps/*") if path.is_file()}
+    assert written == shipped, "a map folder holds a file make_maps.py does not write"
+
+
 def test_enough_varied_presets_and_their_maps() -> None:
     """Issue 25's four presets that need variation; at least one reads image maps, and every
     map folder in ``presets/`` belongs to a preset (no stray files to ship)."""
