@@ -9,8 +9,11 @@ for the cell form, far from the origin (x ~ 1e5), to 1e-3 (the contract's tolera
 
 from __future__ import annotations
 
+import copy
 import itertools
+import json
 import shutil
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -21,7 +24,7 @@ from numpy.typing import NDArray
 import designer
 from designer.colormap import apply_colormap, quantize
 from designer.params import noise_params, split_axis
-from designer.spec import NoiseSpec, parse_spec
+from designer.spec import NoiseSpec, load_spec, parse_spec
 
 TOLERANCE = 1e-3
 GRID = 24  # points per side of each test grid
@@ -147,20 +150,11 @@ a drifting phasor."""
 TIMES = (0.0, 0.37, 1234.5)
 """The frames every target's time forms are checked at, seconds."""
 
-DRIFT_TIMES = (0.0, 0.37, 37.25)
-"""The frames of a drift that does not loop: the shift ``drift t`` is rounded to float32 in
-the shaders (as the glsl target's, tests/gpu/test_gpu_export_animation.py), so it stays within
-1e-3 (at 99.5 % of points) only while ``drift t / cell side`` is a few hundred cells
-(docs/export.md)."""
-
-
 def frames_of(spec: NoiseSpec) -> tuple[float, ...]:
-    """The frames to check an animated spec at: :data:`TIMES`, or :data:`DRIFT_TIMES` for a
-    drift that does not loop."""
-    animation = spec.animation
-    assert animation is not None
-    if animation.loop is None and tuple(animation.drift) != (0.0, 0.0):
-        return DRIFT_TIMES
+    """The frames to check an animated spec at: :data:`TIMES` (also for a drift that does not
+    loop: the IR targets shift by ``drift t`` exactly in cells, docs/export.md; they were
+    checked at 37.25 s while the shift was rounded to float32)."""
+    assert spec.animation is not None
     return TIMES
 
 
@@ -171,6 +165,66 @@ def make_animated_spec(name: str) -> NoiseSpec:
     data.update(SPECS[base])
     data["animation"] = animation
     return parse_spec(data)
+
+
+VARIED: dict[str, dict[str, Any]] = {
+    "varied-procedural": {
+        "variation": {
+            "rotation": {"vortex": {"center": [0.2, 0.7]}},
+            "frequency_scale": {
+                "radial": {"center": [0.1, 0.6], "radius": 0.8, "values": [0.7, 1.3]}
+            },
+        },
+        "masks": {1: {"linear": {"from": [-0.3, 0.2], "to": [0.7, 1.2], "values": [0, 1]}}},
+    },
+    "varied-image": {
+        "variation": {
+            "rotation": {"image": "rot.exr", "window": [-0.3, 0.2, 0.7, 1.2], "wrap": "repeat"}
+        },
+        "masks": {0: {"image": "mask.png", "window": [0.0, 0.4, 0.5, 1.0], "wrap": "clamp"}},
+    },
+    "varied-periodic": {
+        "base": "periodic-2d",
+        "variation": {
+            "rotation": {"image": "rot.exr", "window": [0.25, -0.5, 1.25, 0.25], "wrap": "repeat"}
+        },
+        "masks": {},
+    },
+}
+"""Designs that vary across the plane (spec version 4), on the "2d" test design: a vortex
+rotation, a radial frequency scale and a linear mask (procedural: code only); an image
+rotation (repeat, 64 x 72 pixels: the field atlas has two rows, so its row order is checked)
+and an image mask (clamp, 5 x 4, over part of the view); a periodic view with a repeating image
+rotation whose window is the period (the only image field a periodic view takes)."""
+
+
+def make_varied_spec(name: str, folder: Path) -> NoiseSpec:
+    """The varied test spec ``name`` of :data:`VARIED`, its maps and spec file in ``folder``."""
+    import OpenImageIO as oiio
+
+    rng = np.random.default_rng(5)
+    rows, columns = np.mgrid[0:72, 0:64]
+    rotation = 60 * np.sin(columns / 9.0) + 40 * np.cos(rows / 7.0)
+    rotation += rng.uniform(-10, 10, rows.shape)
+    mask = rng.integers(0, 256, (4, 5))
+    for file_name, pixels, kind in (
+        ("rot.exr", rotation.astype(np.float32), oiio.FLOAT),
+        ("mask.png", mask.astype(np.uint8), oiio.UINT8),
+    ):
+        out = oiio.ImageOutput.create(str(folder / file_name))
+        assert out is not None
+        height, width = pixels.shape
+        assert out.open(str(folder / file_name), oiio.ImageSpec(width, height, 1, kind))
+        assert out.write_image(np.ascontiguousarray(pixels[:, :, None]))
+        out.close()
+    data: dict[str, Any] = {"format": "gabor-noise-spec", "version": 4, "name": f"export-{name}"}
+    data.update(copy.deepcopy(SPECS[VARIED[name].get("base", "2d")]))
+    data["variation"] = copy.deepcopy(VARIED[name]["variation"])
+    for region, mask_field in VARIED[name]["masks"].items():
+        data["regions"][region]["mask"] = copy.deepcopy(mask_field)
+    path = folder / f"{name}.json"
+    path.write_text(json.dumps(data))
+    return load_spec(path)
 
 
 def grid_points(spec: NoiseSpec, far: bool = False, grid: int = GRID) -> NDArray[np.float64]:
@@ -229,16 +283,9 @@ def check_against_evaluate(
     everywhere (the glsl target's rule, tests/gpu/test_gpu_export.py); the colour (sRGB-encoded)
     within one 8-bit level at 99.9 % of points (hard colormap steps excepted). Returns the
     errors. With ``time`` (an animated spec's frame, seconds) against
-    ``evaluate(..., time=time)``; a drifting frame's cell form moves its fraction by
-    ``drift t / side`` in float32, so it is held to the point form's rule (as the glsl
-    target's, tests/gpu/test_gpu_export_animation.py)."""
+    ``evaluate(..., time=time)``; a drifting frame's cell form too is held to 1e-3 at every
+    point (the IR targets move it by ``drift t`` exactly in cells)."""
     expected = designer.evaluate(spec, points, normals, time=time)
-    drifting = (
-        time is not None
-        and time != 0.0
-        and spec.animation is not None
-        and tuple(spec.animation.drift) != (0.0, 0.0)
-    )
     edge_step = spec.kernel.truncation / noise_params(spec).sigma
     figures: dict[str, float] = {}
     assert 0.3 < float(np.std(expected)) < 1.7, "not a real noise"
@@ -246,12 +293,7 @@ def check_against_evaluate(
         cell_errors = np.abs(by_cell - expected)
         cell_error = float(np.max(cell_errors))
         figures["cell"] = cell_error
-        if drifting:
-            assert float(np.mean(cell_errors <= TOLERANCE)) >= 0.995, f"{label}: cell {figures}"
-            if not spec.output.phasor:
-                assert cell_error <= 2 * edge_step + TOLERANCE, f"{label}: cell {figures}"
-        else:
-            assert cell_error <= TOLERANCE, f"{label}: cell form off by {cell_error:.2e}"
+        assert cell_error <= TOLERANCE, f"{label}: cell form off by {cell_error:.2e}"
     if by_point is not None:
         seen = points.astype(np.float32).astype(np.float64)
         error = np.abs(by_point - designer.evaluate(spec, seen, normals, time=time))
@@ -283,18 +325,19 @@ def require_tool(name: str) -> str:
 
 __all__ = [
     "ANIMATIONS",
-    "DRIFT_TIMES",
     "FAR_ORIGIN",
     "GRID",
     "SPECS",
     "TIMES",
     "TOLERANCE",
+    "VARIED",
     "check_against_evaluate",
     "ci_requested",
     "frames_of",
     "grid_points",
     "make_animated_spec",
     "make_spec",
+    "make_varied_spec",
     "random_normals",
     "require_tool",
     "split_points",

@@ -24,11 +24,13 @@ from export_targets import (
     ANIMATIONS,
     FAR_ORIGIN,
     SPECS,
+    VARIED,
     check_against_evaluate,
     frames_of,
     grid_points,
     make_animated_spec,
     make_spec,
+    make_varied_spec,
     random_normals,
     require_tool,
     split_points,
@@ -38,13 +40,21 @@ from typer.testing import CliRunner
 
 import designer
 from designer.cli import app
-from designer.export import companion_files, default_filename, target_for_path, write_shader
+from designer.export import (
+    companion_files,
+    default_filename,
+    field_texture_file,
+    target_for_path,
+    write_shader,
+)
 from designer.export.ir import EMITTERS, PUBLIC_NAMES, emit, noise_module
 from designer.export.ir.nodes import Module, literal
 from designer.export.mtlx import node_name
 from designer.export.osl import SHADER_MARKER
 from designer.export.shading import emitted_code
 from designer.export.uniforms import cell_sides
+from designer.export.wgsl import FIELD_ATLAS_BINDING, FIELD_ATLAS_GROUP
+from designer.imageio import read_channels
 from designer.params import noise_params, split_axis
 from designer.spec import NoiseSpec, load_spec
 
@@ -98,10 +108,13 @@ def run_wgsl(
     normals: NDArray[np.float64] | None,
     plane: bool = False,
     time: float | None = None,
+    written: Path | None = None,
 ) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]:
     """(cell form, point form, colour of the cell form) computed by the exported WGSL; with
     ``plane``, ``gn_noise_plane(cell.xy, frac.xy)`` in place of the cell form; with ``time``
-    (an animated spec), the time forms ``gn_*_t(..., t)`` at that frame."""
+    (an animated spec), the time forms ``gn_*_t(..., t)`` at that frame. ``written``: the
+    export as ``write_shader`` wrote it, its field atlas (image fields) read from the file
+    beside it and bound where its header says."""
     import wgpu
 
     cell_args, point_args = _WGSL_CALLS[spec.dimension]
@@ -112,9 +125,8 @@ def run_wgsl(
         frame = f"{float(np.float32(time))!r}"
         for name in ("gn_noise_cell", "gn_noise", "gn_noise_colormap_cell", "gn_noise_plane"):
             harness = re.sub(rf"\b{name}\(([^()]*)\)", rf"{name}_t(\1, {frame})", harness)
-    source = designer.export_shader(spec, "wgsl") + harness.replace("CELL_ARGS", cell_args).replace(
-        "POINT_ARGS", point_args
-    )
+    exported = designer.export_shader(spec, "wgsl") if written is None else written.read_text()
+    source = exported + harness.replace("CELL_ARGS", cell_args).replace("POINT_ARGS", point_args)
     count = len(points)
     padded = -(-count // 64) * 64
     cells, fracs = split_points(spec, points)
@@ -149,10 +161,35 @@ def run_wgsl(
             for i, b in enumerate(buffers)
         ],
     )
+    texture_name = field_texture_file(spec, "wgsl")
+    atlas_group = None
+    if texture_name is not None:
+        assert written is not None, "an export with image fields runs from its written files"
+        atlas = read_atlas(written.parent / texture_name)
+        texture = device.create_texture(
+            size=(atlas.shape[1], atlas.shape[0], 1),
+            format=wgpu.TextureFormat.rg32float,
+            usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST,
+        )
+        device.queue.write_texture(
+            {"texture": texture},
+            atlas.tobytes(),
+            {"bytes_per_row": atlas.shape[1] * 8, "rows_per_image": atlas.shape[0]},
+            (atlas.shape[1], atlas.shape[0], 1),
+        )
+        assert f"@group({FIELD_ATLAS_GROUP}) @binding({FIELD_ATLAS_BINDING}) var u_field_atlas" in (
+            exported
+        )
+        atlas_group = device.create_bind_group(
+            layout=pipeline.get_bind_group_layout(FIELD_ATLAS_GROUP),
+            entries=[{"binding": FIELD_ATLAS_BINDING, "resource": texture.create_view()}],
+        )
     encoder = device.create_command_encoder()
     compute = encoder.begin_compute_pass()
     compute.set_pipeline(pipeline)
     compute.set_bind_group(0, bind_group)
+    if atlas_group is not None:
+        compute.set_bind_group(FIELD_ATLAS_GROUP, atlas_group)
     compute.dispatch_workgroups(padded // 64)
     compute.end()
     device.queue.submit([encoder.finish()])
@@ -179,6 +216,71 @@ def test_exported_wgsl_runs_on_wgpu_and_matches_evaluate(
         by_point=None if far else by_point,
         colour=colour,
     )
+
+
+def read_atlas(path: Path) -> NDArray[np.float32]:
+    """A written field atlas (``<stem>_fields.exr``) as float32 (rows, width, 2), channels R, G
+    as stored (OpenImageIO, no conversion)."""
+    channels = read_channels(path)
+    return np.ascontiguousarray(np.stack([channels["R"], channels["G"]], axis=-1), np.float32)
+
+
+@pytest.mark.parametrize("far", [False, True], ids=["near", "far"])
+@pytest.mark.parametrize("name", list(VARIED))
+def test_exported_wgsl_of_a_varied_design_matches_evaluate(
+    wgpu_device: object, tmp_path: Path, name: str, far: bool
+) -> None:
+    """Variation across the plane (procedural fields as code; image fields read from the
+    field atlas written beside the file, bound as its header says)."""
+    spec = make_varied_spec(name, tmp_path)
+    written = tmp_path / "out" / "noise.wgsl"
+    written.parent.mkdir()
+    write_shader(spec, written)
+    points = grid_points(spec, far)
+    by_cell, by_point, colour = run_wgsl(wgpu_device, spec, points, None, written=written)
+    check_against_evaluate(
+        spec,
+        points,
+        None,
+        f"wgsl {name} {'far' if far else 'near'}",
+        by_cell=by_cell,
+        by_point=None if far else by_point,
+        colour=colour,
+    )
+
+
+@pytest.mark.parametrize("far", [False, True], ids=["near", "far"])
+def test_exported_wgsl_of_a_varied_animated_design_matches_evaluate_at_time(
+    wgpu_device: object, tmp_path: Path, far: bool
+) -> None:
+    """Image fields and a drift without a loop together: the time forms take the field atlas
+    after ``t`` where a language passes it (OSL, GLSL); the impulses read their fields where
+    they are, in the drifting noise's own frame."""
+    make_varied_spec("varied-image", tmp_path)  # its maps and spec file
+    data = json.loads((tmp_path / "varied-image.json").read_text())
+    data["animation"] = {"phase_speed": 1.0, "drift": [0.05, 0.02]}
+    (tmp_path / "varied-image.json").write_text(json.dumps(data))
+    spec = load_spec(tmp_path / "varied-image.json")
+    written = tmp_path / "out" / "noise.wgsl"
+    written.parent.mkdir()
+    write_shader(spec, written)
+    osl = designer.export_shader(spec, "osl")
+    assert "gn_noise_t(point(p[0], p[1], 0.0), Time, FieldAtlas)" in osl
+    points = grid_points(spec, far)
+    for time in (0.37, 1234.5):
+        by_cell, by_point, colour = run_wgsl(
+            wgpu_device, spec, points, None, time=time, written=written
+        )
+        check_against_evaluate(
+            spec,
+            points,
+            None,
+            f"wgsl varied-image drift {'far' if far else 'near'} t={time}",
+            by_cell=by_cell,
+            by_point=None if far else by_point,
+            colour=colour,
+            time=time,
+        )
 
 
 @pytest.mark.parametrize("far", [False, True], ids=["near", "far"])
@@ -400,6 +502,77 @@ def test_exported_osl_renders_in_cycles_and_matches_evaluate(tmp_path: Path, nam
     )
 
 
+_OSL_ATLAS_HARNESS = _OSL_HARNESS.replace(
+    "float FracZ = 0,", 'float FracZ = 0,\n    string FieldAtlas = "",'
+)
+
+
+@pytest.mark.parametrize("name", list(VARIED))
+def test_exported_osl_of_a_varied_design_renders_in_cycles_and_matches_evaluate(
+    tmp_path: Path, name: str
+) -> None:
+    """Variation across the plane: the ``gabor_designer`` shader as written (near), its
+    ``FieldAtlas`` parameter naming the field texture written beside it (image fields, read
+    by Cycles's OpenImageIO texture system), and the cell form 1e5 units out."""
+    spec = make_varied_spec(name, tmp_path)
+    params = noise_params(spec)
+    written = tmp_path / "out" / "noise.osl"
+    written.parent.mkdir()
+    write_shader(spec, written)
+    exported = written.read_text()
+    texture_name = field_texture_file(spec, "osl")
+    atlas_params: dict[str, Any] = {}
+    call = _OSL_CALLS["2d"]
+    if texture_name is not None:
+        assert f'string FieldAtlas = "{texture_name}"' in exported
+        atlas_params = {"FieldAtlas": str(written.parent / texture_name)}
+        call = call.replace("0))", "0), FieldAtlas)")
+    x0, y0, x1, y1 = spec.view.window
+    span = max(x1 - x0, y1 - y0)
+    view = {"osl": str(written), "center": [0.5 * (x0 + x1), 0.5 * (y0 + y1)], "span": span}
+    sides = cell_sides(params)
+    far_cells, _ = split_points(spec, np.array([FAR_ORIGIN[:2]]))
+    harness = tmp_path / "harness.osl"
+    harness.write_text(
+        exported[: exported.index(SHADER_MARKER)] + _OSL_ATLAS_HARNESS.replace("CALL", call)
+    )
+    harness_params = {
+        "CellX": int(far_cells[0, 0]),
+        "CellY": int(far_cells[0, 1]),
+        "InvSideX": 1.0 / sides[0],
+        "InvSideY": 1.0 / sides[1],
+        **atlas_params,
+    }
+    far_view = {
+        "osl": str(harness),
+        "center": [1.0 + 0.5 * span, 1.0 + 0.5 * span],
+        "span": span,
+        "z": 0.0,
+        "emission": "out",
+    }
+    value_position, far_value, far_cell = render_osl(
+        [
+            {**view, "z": 0.0, "emission": "value_position", "params": atlas_params},
+            {**far_view, "params": {**harness_params, "Mode": 0}},
+            {**far_view, "params": {**harness_params, "Mode": 1}},
+        ],
+        tmp_path,
+    )
+    check_against_evaluate(
+        spec,
+        value_position[..., 1:].reshape(-1, 2).astype(np.float64),
+        None,
+        f"osl {name} near",
+        by_point=value_position[..., 0].ravel(),
+    )
+    fracs = far_value[..., 1:].reshape(-1, 2).astype(np.float64)
+    offsets = far_cell[..., :2].reshape(-1, 2).astype(np.float64)
+    far_points = (far_cells[0, :2] + offsets + fracs) * np.array(sides)
+    check_against_evaluate(
+        spec, far_points, None, f"osl {name} far", by_cell=far_value[..., 0].ravel()
+    )
+
+
 # --------------------------------------------------------------------------------------------
 # MaterialX: validated by the materialx package, its GLSL generated and compiled by glslang
 
@@ -576,6 +749,37 @@ def test_mtlx_document_validates_and_its_generated_glsl_and_essl_compile(
     )
 
 
+def test_mtlx_document_of_a_varied_design_validates_and_generates(tmp_path: Path) -> None:
+    """An image field's atlas is the node's ``field_atlas`` filename input: the document
+    validates, MaterialX's GLSL generator passes it to the function as a sampler2D uniform
+    and its OSL generator as a textureresource, and the GLSL compiles (glslang)."""
+    glslang = require_tool("glslangValidator")
+    spec = make_varied_spec("varied-image", tmp_path)
+    path = tmp_path / "out" / "noise.mtlx"
+    path.parent.mkdir()
+    write_shader(spec, path)
+    node = node_name(spec)
+    texture_name = field_texture_file(spec, "mtlx")
+    assert sorted(p.name for p in path.parent.iterdir()) == sorted(
+        ["noise.mtlx", f"{node}.genglsl.glsl", f"{node}.genosl.osl", str(texture_name)]
+    )
+    sources = _materialx_generate(path, f"M_{node}")
+    function = "gn_mx_" + node.removeprefix("gabor_designer_")
+    sampler = re.search(r"^uniform sampler2D (\w*field_atlas\w*);", sources["frag"], re.MULTILINE)
+    assert sampler is not None, "no sampler2D for the field_atlas input"
+    call = re.search(rf"^\s+{function}\((.*)\);", sources["frag"], re.MULTILINE)
+    assert call is not None and sampler.group(1) in call.group(1)
+    assert "textureresource" in sources["osl"] and f"    {function}(" in sources["osl"]
+    for key in ("vert", "frag", "essl.vert", "essl.frag"):
+        stage = key.rsplit(".", 1)[-1]
+        shader = tmp_path / f"material.{key}"
+        shader.write_text(sources[key])
+        result = subprocess.run(
+            [glslang, "-S", stage, str(shader)], capture_output=True, text=True, check=False
+        )
+        assert result.returncode == 0, result.stdout[-3000:]
+
+
 _MX_OSL_HARNESS = """
 shader gn_mx_harness(point Position = P, output color Value = 0, output color Color = 0)
 {
@@ -627,6 +831,55 @@ def test_mtlx_genosl_function_renders_in_cycles_and_matches_evaluate(
         f"mtlx genosl {name}",
         by_point=value[..., 0].ravel(),
         colour=srgb_encode(colour.reshape(-1, 3)),
+    )
+
+
+def test_mtlx_genosl_of_a_varied_design_renders_in_cycles_and_matches_evaluate(
+    tmp_path: Path,
+) -> None:
+    """The genosl implementation of a node with a ``field_atlas`` input, called as MaterialX
+    calls it (a ``textureresource`` of the file's name), rendered by Cycles."""
+    spec = make_varied_spec("varied-image", tmp_path)
+    written = tmp_path / "out" / "noise.mtlx"
+    written.parent.mkdir()
+    write_shader(spec, written)
+    node = node_name(spec)
+    function = "gn_mx_" + node.removeprefix("gabor_designer_")
+    harness = _MX_OSL_HARNESS.replace(
+        "output color Value", 'string FieldAtlas = "", output color Value'
+    ).replace(
+        "    CALL;",
+        '    textureresource atlas = {FieldAtlas, ""};\n'
+        f"    {function}(Position, 1.0, 0.0, atlas, value, rgb);",
+    )
+    source = tmp_path / "harness.osl"
+    source.write_text(
+        "struct textureresource { string filename; string colorspace; };\n"
+        + (written.parent / f"{node}.genosl.osl").read_text()
+        + harness
+    )
+    x0, y0, x1, y1 = spec.view.window
+    atlas_path = written.parent / str(field_texture_file(spec, "mtlx"))
+    (value,) = render_osl(
+        [
+            {
+                "osl": str(source),
+                "center": [0.5 * (x0 + x1), 0.5 * (y0 + y1)],
+                "span": max(x1 - x0, y1 - y0),
+                "z": 0.0,
+                "emission": "named",
+                "socket": "Value",
+                "params": {"FieldAtlas": str(atlas_path)},
+            }
+        ],
+        tmp_path,
+    )
+    check_against_evaluate(
+        spec,
+        value[..., 1:].reshape(-1, 2).astype(np.float64),
+        None,
+        "mtlx genosl varied-image",
+        by_point=value[..., 0].ravel(),
     )
 
 
@@ -841,6 +1094,59 @@ def test_cli_bad_input_to_the_new_targets_is_one_line_exit_2_nothing_written(
             assert needle in lines[0]
     assert sorted(os.listdir(tmp_path)) == ["d.mtlx", "far.json", "file"]
     assert os.listdir(tmp_path / "d.mtlx") == []
+
+
+def test_cli_exports_a_varied_design_with_its_field_texture(tmp_path: Path) -> None:
+    """Image fields: the field atlas is written beside the file and named in the CLI's line;
+    one that cannot be written is one line, exit 2, and nothing is written."""
+    runner = CliRunner()
+    spec = make_varied_spec("varied-image", tmp_path)
+    spec_path = str(tmp_path / "varied-image.json")
+    texture_name = str(field_texture_file(spec, "osl"))
+    for suffix in ("hlsl", "wgsl", "osl", "mtlx"):
+        output = tmp_path / "out" / f"noise.{suffix}"
+        result = runner.invoke(app, ["export", spec_path, "-o", str(output)])
+        assert result.exit_code == 0, result.output
+        assert texture_name in result.stdout
+        assert (tmp_path / "out" / texture_name).is_file()
+    blocked = tmp_path / "blocked"
+    (blocked / texture_name).mkdir(parents=True)  # a folder where the texture goes
+    for suffix in ("hlsl", "wgsl", "osl", "mtlx"):
+        result = runner.invoke(app, ["export", spec_path, "-o", str(blocked / f"a.{suffix}")])
+        assert result.exit_code == 2, result.output
+        lines = [line for line in result.stderr.splitlines() if line.strip()]
+        assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
+        assert texture_name in lines[0]
+        assert os.listdir(blocked) == [texture_name]
+        assert os.listdir(blocked / texture_name) == []
+
+
+@pytest.mark.parametrize("name", list(VARIED))
+def test_each_target_says_which_texture_to_bind_to_which_input(tmp_path: Path, name: str) -> None:
+    """The header names the field texture and the input it goes to (image fields), and the
+    fields that vary; a design with procedural fields only declares no texture."""
+    spec = make_varied_spec(name, tmp_path)
+    texture_name = field_texture_file(spec, "hlsl")
+    inputs = {
+        "hlsl": "Texture2D<float2> u_field_atlas",
+        "wgsl": "var u_field_atlas: texture_2d<f32>",
+        "osl": 'string FieldAtlas = "',
+        "mtlx": '<input name="field_atlas" type="filename"',
+    }
+    for target, declaration in inputs.items():
+        text = designer.export_shader(spec, target)
+        assert "Variation across the plane" in text
+        for path, _ in spec.fields:
+            assert path in text
+        if texture_name is None:
+            assert declaration not in text and "field_atlas" not in text.lower()
+            continue
+        header = text.split("Parameters:")[0]
+        assert texture_name in header and declaration in text
+        assert "no flip" in header
+    if texture_name is not None:
+        for code in companion_files(spec, "mtlx").values():
+            assert "field_atlas" in code
 
 
 def test_phasor_specs_export_to_the_new_targets_only() -> None:
