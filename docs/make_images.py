@@ -11,7 +11,10 @@
   the same spec in mode "gabor") beside its phasor output;
 - ``docs/images/displacement.png``: coarse solid noise displacing a sphere (top) and the
   plane (bottom), bump only | tessellated | per-pixel (``MaterialPreviewRenderer.render``
-  with each method).
+  with each method);
+- ``docs/images/gui-material.png``: the Material panel on the plane, displacement "side by
+  side" (tessellated | per-pixel, captioned), through the imgui test engine scenario
+  ``tests/material/gui_material_app.py ... displacement SHOT.png`` (under ``xvfb-run``).
 
 Each image is written atomically (to a temporary name, then renamed); a failing step stops
 the script with its output and leaves the old image in place.
@@ -31,7 +34,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 IMAGES = ROOT / "docs" / "images"
-NAMES = ("contact-sheet", "gui", "mappings", "phasor", "displacement")
+NAMES = ("contact-sheet", "gui", "mappings", "phasor", "displacement", "gui-material")
 DISPLACEMENT_PANEL = 256  # pixels per side of each panel of displacement.png
 PHASOR_PANEL = 224  # pixels per side of each panel of phasor.png
 PHASOR_GAP = 8
@@ -140,6 +143,17 @@ def displacement(work: Path) -> None:
     _install(shot, "displacement")
 
 
+def gui_material(work: Path) -> None:
+    """The Material panel showing the plane tessellated and per-pixel side by side."""
+    shot = work / "gui-material.png"
+    script = ROOT / "tests" / "material" / "gui_material_app.py"
+    result = work / "gui-material.json"
+    _run([sys.executable, str(script), str(result), "displacement", str(shot)], display=True)
+    if not shot.exists():
+        raise SystemExit(f"docs images: {script.name} wrote no screenshot")
+    _install(shot, "gui-material")
+
+
 def mappings(work: Path) -> None:
     """The stripes preset on a sphere with the three mappings side by side."""
     shot = work / "mappings.png"
@@ -207,6 +221,8 @@ def main() -> int:
             phasor(work)
         if "displacement" in args.only:
             displacement(work)
+        if "gui-material" in args.only:
+            gui_material(work)
     return 0
 
 

@@ -1,12 +1,14 @@
 """A minimal imgui app holding only the material panel, driven by the imgui test engine.
 
 Run by ``test_material_gui.py`` in a subprocess (it needs a display: Xvfb in CI):
-``python gui_material_app.py RESULT.json [displacement]``. The test function opens the panel,
-waits for the previews, edits the material (height slider, mapping combo), drags on the image
-to orbit, switches the mesh and the side-by-side view, and writes what it saw to RESULT.json.
+``python gui_material_app.py RESULT.json [displacement [SHOT.png]]``. The test function opens
+the panel, waits for the previews, edits the material (height slider, mapping combo), drags on
+the image to orbit, switches the mesh and the side-by-side view, and writes what it saw to
+RESULT.json.
 The ``displacement`` scenario (a run of its own: the test engine stops a test after 60 s)
 picks the plane, sets the displacement amplitude and shows the tessellated and per-pixel
-previews side by side.
+previews side by side; with SHOT.png it then writes the window's last frame there (the
+docs' ``docs/images/gui-material.png``).
 """
 
 from __future__ import annotations
@@ -26,9 +28,9 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 class App:
-    def __init__(self) -> None:
+    def __init__(self, full: int = 48) -> None:
         self.spec = load_spec(ROOT / "presets" / "stripes.json")
-        self.panel = MaterialPanel(draft=24, full=48)
+        self.panel = MaterialPanel(draft=24, full=full)
         self.ctx: Any = None
         self.edits = 0
 
@@ -42,6 +44,7 @@ class App:
         self.panel.release()
 
     def gui(self) -> None:
+        imgui.set_next_window_pos(imgui.ImVec2(0, 0), imgui.Cond_.once)  # whole, not clipped
         imgui.set_next_window_size(imgui.ImVec2(900, 600), imgui.Cond_.once)
         imgui.begin("Material")
         edited = self.panel.gui(self.spec)
@@ -51,8 +54,8 @@ class App:
         imgui.end()
 
 
-def main(result_path: str, scenario: str = "material") -> None:
-    app = App()
+def main(result_path: str, scenario: str = "material", shot: str = "") -> None:
+    app = App(full=160 if shot else 48)  # the screenshot's images sharp, the tests' quick
     result: dict[str, Any] = {}
 
     def wait_for_previews(ctx: imgui.test_engine.TestContext) -> None:
@@ -116,8 +119,15 @@ def main(result_path: str, scenario: str = "material") -> None:
     params.fps_idling.enable_idling = False
     chosen = test_displacement if scenario == "displacement" else test
     testing.run(test_function=chosen, runner_params=params)
+    if shot:
+        from PIL import Image
+
+        pixels = hello_imgui.final_app_window_screenshot()
+        result["shot"] = bool(pixels is not None and pixels.size)
+        if result["shot"]:
+            Image.fromarray(pixels[..., :3].copy()).save(shot)
     Path(result_path).write_text(json.dumps(result), encoding="utf-8")
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:3])
+    main(*sys.argv[1:4])

@@ -20,6 +20,7 @@ from designer.gui.panels.material import (
     material_edit,
     preview_views,
     resolve_mesh,
+    view_caption,
     wheel_camera,
 )
 from designer.material.camera import OrbitCamera
@@ -90,6 +91,12 @@ def test_preview_views_follow_the_mode() -> None:
         ]
     with pytest.raises(ValueError, match="mode: 'relief'"):
         preview_views("relief", "uv", False)
+
+
+def test_view_caption_says_which_image_is_which() -> None:
+    captions = [view_caption(*view) for view in preview_views("side by side", "surface", True)]
+    assert captions == ["tessellated, surface mapping", "per-pixel, surface mapping"]
+    assert view_caption("uv", "bump") == "bump, uv mapping"
 
 
 def test_resolve_mesh_caches_meshes_and_errors(tmp_path: Path) -> None:

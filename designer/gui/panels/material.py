@@ -21,7 +21,7 @@ moment, full-size ones.
 
 The logic is in pure functions with tests (no window): :func:`drag_camera`,
 :func:`wheel_camera`, :func:`material_edit`, :func:`displacement_edit`,
-:func:`preview_views`, :func:`resolve_mesh` and :class:`RenderQueue`.
+:func:`preview_views`, :func:`view_caption`, :func:`resolve_mesh` and :class:`RenderQueue`.
 """
 
 from __future__ import annotations
@@ -56,6 +56,7 @@ __all__ = [
     "material_edit",
     "preview_views",
     "resolve_mesh",
+    "view_caption",
     "wheel_camera",
 ]
 
@@ -185,6 +186,24 @@ def preview_views(mode: str, mapping: str, compare: bool) -> list[tuple[str, str
     if mode == "side by side":
         return [(mapping, "tessellated"), (mapping, "per-pixel")]
     return [(each, mode) for each in (MAPPINGS if compare else (mapping,))]
+
+
+def view_caption(mapping: str, method: str) -> str:
+    """The caption above one preview image: what it shows.
+
+    Parameters
+    ----------
+    mapping : str
+        The image's mapping (one of :data:`designer.spec.MAPPINGS`).
+    method : str
+        How the displacement shows (``"bump"``, ``"tessellated"`` or ``"per-pixel"``).
+
+    Returns
+    -------
+    str
+        ``"<method>, <mapping> mapping"``, e.g. ``"tessellated, solid mapping"``.
+    """
+    return f"{method}, {mapping} mapping"
 
 
 def _jsonable(value: Any) -> Any:
@@ -403,7 +422,10 @@ class MaterialPanel:
         if changed:
             changes["mapping"] = MAPPINGS[index]
         imgui.same_line()
+        # side by side shows the spec's mapping, tessellated and per pixel: the box does nothing
+        imgui.begin_disabled(PREVIEW_MODES[self.mode] == "side by side")
         _, self.compare = imgui.checkbox("All three side by side", self.compare)
+        imgui.end_disabled()
 
         use_colormap = material.albedo_rgb is None
         changed, use_colormap = imgui.checkbox("Albedo from colormap", use_colormap)
@@ -504,8 +526,18 @@ class MaterialPanel:
         mappings = [
             mapping if method == "bump" else f"{method}:{mapping}" for mapping, method in views
         ]
+        spacing = imgui.get_style().item_spacing.x
         available = imgui.get_content_region_avail()
-        side = max(64.0, min(available.x / len(mappings) - 4.0, available.y - 4.0))
+        caption_height = imgui.get_text_line_height_with_spacing()
+        side = max(
+            64.0,
+            min(available.x / len(mappings) - spacing, available.y - caption_height - 4.0),
+        )
+        left = imgui.get_cursor_pos_x()
+        for position, (mapping, method) in enumerate(views):  # which image is which
+            if position:
+                imgui.same_line(left + position * (side + spacing))
+            imgui.text(view_caption(mapping, method))
         origin = imgui.get_cursor_pos()
         for position, mapping in enumerate(mappings):
             if position:
@@ -516,7 +548,7 @@ class MaterialPanel:
             else:
                 imgui.image(imgui.ImTextureRef(texture.glo), imgui.ImVec2(side, side))
         imgui.set_cursor_pos(origin)
-        width = side * len(mappings) + imgui.get_style().item_spacing.x * (len(mappings) - 1)
+        width = side * len(mappings) + spacing * (len(mappings) - 1)
         imgui.invisible_button("##orbit", imgui.ImVec2(width, side))
         io = imgui.get_io()
         dragging = imgui.is_item_active()
