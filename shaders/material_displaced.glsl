@@ -30,7 +30,9 @@
 //       height(x) = (kappa |d|^2 + 2 <d, nu0>) / (1 + |m|),  foot normal m / |m|,
 //   exact for a sphere of radius 1 / kappa (kappa < 0: concave) and the plane (kappa = 0).
 //   A ray that leaves the shell again without a hit is discarded, so the silhouette moves.
-//   Back faces (the ray leaving the surface) are discarded. The depth written is the hit's.
+//   Back faces (the ray leaving the surface) of curved parts are discarded; those of flat
+//   parts (S = 0: the plane seen from behind) show the un-displaced base plane, shaded
+//   with the displacement's bumps. The depth written is the hit's.
 //
 // Both shade each pixel alike (material_shading.glsl): n and its gradient are evaluated at
 // the pixel's base point (the tessellation's interpolated p, or the relief's foot point),
@@ -424,6 +426,25 @@ void main() {
         vec4 clip = u_view_projection * vec4(hit, 1.0);
         gl_FragDepth = clamp(0.5 + 0.5 * clip.z / clip.w, 0.0, 1.0);
         f_colour = shade(foot_normal, noise, hit);
+    }
+    // A back face of a flat part (the plane seen from behind, S = 0): no relief (the
+    // height field is seen from below), the un-displaced base plane instead, where the ray
+    // crosses it, shaded with the displacement's bumps. Curved back faces (closed meshes)
+    // stay discarded: they are hidden, and at a moved silhouette they must not show.
+    float facing = dot(direction, g_nu0);
+    // (flat: every entry of the shape tensor ~0, not only the curvature along this ray, so
+    // a torus's back, flat along one direction, stays discarded)
+    vec3 flatness = max(abs(diagonal), abs(off));
+    bool flat_part = max(flatness.x, max(flatness.y, flatness.z)) < 1.0e-3;
+    if (!found && cosine <= 0.0 && flat_part && facing > 1.0e-4) {
+        vec3 base = entry + (dot(g_p0 - entry, g_nu0) / facing) * direction;
+        noise = surface_noise(base, g_nu0, foot_uv(base), v_dpdu, v_dpdv);
+        vec4 clip = u_view_projection * vec4(base, 1.0);
+        gl_FragDepth = clamp(0.5 + 0.5 * clip.z / clip.w, 0.0, 1.0);
+        // seen from the -nu side: the front's shading normal negated (normal -nu, gradient
+        // negated), so no bumped normal turns towards the light that the back faces away from
+        f_colour = shade(-g_nu0, vec4(noise.x, -noise.yzw), base);
+        found = true;
     }
     if (!found) {
         discard;

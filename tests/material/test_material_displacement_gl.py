@@ -138,6 +138,34 @@ def test_tessellated_and_per_pixel_agree_away_from_the_silhouette(
         assert difference < tolerance, (mesh_name, difference)
 
 
+def test_per_pixel_plane_seen_from_behind_shows_its_base(
+    preview_renderer: Any, checked_gl: Any
+) -> None:
+    """From behind (yaw 180 + 25), the relief's flat back faces show the un-displaced plane,
+    bump-shaded, not nothing: inside the bump preview's outline, short of it by at most the
+    shell's offset (the shell, pushed away from this viewer by the layer's top height, is what
+    is rasterised), and shaded like the tessellated back (mean abs difference of interior
+    pixels under 0.06, measured 0.039; the tessellated back is displaced, this one is flat).
+    Without the fallback nothing shows (coverage 0)."""
+    spec = displaced_spec()
+    mesh = builtin_mesh("plane")
+    camera = OrbitCamera(yaw=205.0, pitch=35.0, distance=3.0)
+    frames = {
+        method: preview_renderer.render_frame(spec, mesh, "solid", SIZE, camera, method=method)
+        for method in ("bump", "per-pixel", "tessellated")
+    }
+    base = frames["bump"].coverage > 0.5
+    shown = frames["per-pixel"].coverage > 0.5
+    assert shown.sum() > 0.85 * base.sum() > 0.1 * SIZE * SIZE, (shown.sum(), base.sum())
+    reach = AMPLITUDE * (RELIEF_SIGMAS + abs(MIDLEVEL)) * pixels_per_unit(camera, SIZE)
+    edge = base ^ binary_erosion(base)
+    assert distance_transform_edt(~edge)[base != shown].max(initial=0.0) <= reach + 2.0
+    interior = binary_erosion(base & shown, iterations=int(np.ceil(reach)) + 1)
+    a, b = (frames[m].image.astype(np.float64) / 255.0 for m in ("per-pixel", "tessellated"))
+    difference = np.abs(a - b).mean(axis=2)[interior].mean()
+    assert difference < 0.06, difference
+
+
 def test_vertex_curvatures_of_the_builtin_meshes() -> None:
     sphere = builtin_mesh("sphere")
     np.testing.assert_allclose(
