@@ -193,7 +193,7 @@ numpydoc_validation_exclude = {
     r"^designer\.spec\.(NoiseSpec|Animation|Colormap|Displacement|Kernel|Material|Output|Region"
     r"|View|SpecProblem)$",
     r"^designer\.animation\.Motion$",
-    r"^designer\.spectrum\.SpectrumReport$",
+    r"^designer\.spectrum\.(SpectrumReport|LocalCheck)$",
     r"^designer\.params\.(NoiseParams|PixelFilter|RegionTable|SampleGrid)$",
     r"^designer\.reference\.Impulses$",
     r"^designer\.fields\.(FieldSampler|VariationTables)$",

@@ -25,16 +25,14 @@ import pytest
 from numpy.typing import NDArray
 
 import designer
-from designer.fields import field_image_path, local_design
+from designer.fields import field_image_path
 from designer.phasor import real_part
 from designer.spec import NAMED_COLORMAPS, NoiseSpec, dumps_spec, parse_spec, replace
 from designer.spectrum import (
-    DEFAULT_SEGMENT,
     FIDELITY_THRESHOLD,
+    LOCAL_POINTS,
     SpectrumReport,
-    expected_welch_spectrum,
-    fidelity,
-    measured_spectrum,
+    local_check,
     spectrum_report,
 )
 
@@ -195,118 +193,28 @@ def test_phasor_preset_values_are_the_profile(path: Path) -> None:
 
 # ---- varied presets: the local check ----------------------------------------------------------
 
-LOCAL_FRACTION = 0.3
-"""Side of a local window as a fraction of the view's (0.6 units of a 2-unit view)."""
-LOCAL_PIXELS = 256  # per side: 64-pixel Welch segments, as the stationary check
-LOCAL_SEEDS = 3
-LOCAL_POINTS = 3
-CANDIDATES = 5  # per side of the grid of candidate windows over the view
-CALM_TURN = 10.0  # degrees
-CALM_SCALE = 0.2  # relative
-CALM_SHARE = 0.1  # of a region's share of the impulses
-
-
-def _frozen_at(spec: NoiseSpec, point: tuple[float, float]) -> NoiseSpec:
-    frozen = local_design(spec, point)
-    assert frozen is not None, f"every mask is 0 at {point}"
-    return frozen
-
-
-def _spread(spec: NoiseSpec, window: tuple[float, float, float, float]) -> tuple[float, ...]:
-    """How far the fields move over a window: the largest turn (degrees, modulo 180), relative
-    frequency change and change of a region's share, between its centre and its corners and
-    edge midpoints."""
-    x0, y0, x1, y1 = window
-    centre = _frozen_at(spec, ((x0 + x1) / 2, (y0 + y1) / 2))
-
-    def fields(design: NoiseSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        weights = np.array([region.weight for region in design.regions])
-        return (
-            np.array([region.orientation[0] for region in design.regions]),
-            np.array([region.frequency[0] for region in design.regions]),
-            weights / weights.sum(),
-        )
-
-    turn0, frequency0, share0 = fields(centre)
-    turn = scale = share = 0.0
-    for x in (x0, (x0 + x1) / 2, x1):
-        for y in (y0, (y0 + y1) / 2, y1):
-            here_turn, here_frequency, here_share = fields(_frozen_at(spec, (x, y)))
-            turn = max(turn, float(np.max(np.abs((here_turn - turn0 + 90.0) % 180.0 - 90.0))))
-            scale = max(scale, float(np.max(np.abs(here_frequency / frequency0 - 1.0))))
-            share = max(share, float(np.max(np.abs(here_share - share0))))
-    return turn, scale, share
-
-
-def calm_windows(spec: NoiseSpec) -> list[tuple[float, float, float, float]]:
-    """The :data:`LOCAL_POINTS` windows of a grid of candidates (side :data:`LOCAL_FRACTION` of
-    the view, inside it) over which the fields move least, each within the calm limits."""
-    x0, y0, x1, y1 = spec.view.window
-    side = (LOCAL_FRACTION * (x1 - x0), LOCAL_FRACTION * (y1 - y0))
-    scored = []
-    for i in range(CANDIDATES):
-        for j in range(CANDIDATES):
-            cx = x0 + side[0] / 2 + (x1 - x0 - side[0]) * i / (CANDIDATES - 1)
-            cy = y0 + side[1] / 2 + (y1 - y0 - side[1]) * j / (CANDIDATES - 1)
-            window = (cx - side[0] / 2, cy - side[1] / 2, cx + side[0] / 2, cy + side[1] / 2)
-            turn, scale, share = _spread(spec, window)
-            if turn <= CALM_TURN and scale <= CALM_SCALE and share <= CALM_SHARE:
-                scored.append((turn / CALM_TURN + scale / CALM_SCALE + share / CALM_SHARE, window))
-    scored.sort()
-    return [window for _, window in scored[:LOCAL_POINTS]]
-
-
-def local_fidelity(spec: NoiseSpec, window: tuple[float, float, float, float]) -> float:
-    """TV distance of the window's Welch spectrum, averaged over :data:`LOCAL_SEEDS` seeds, from
-    the expected Welch spectrum of the design frozen at the window's centre (a phasor preset:
-    of ``Re Z`` against the Gabor noise's theory)."""
-    x0, y0, x1, y1 = window
-    spacing = ((x1 - x0) / LOCAL_PIXELS, (y1 - y0) / LOCAL_PIXELS)
-    frozen = _frozen_at(spec, ((x0 + x1) / 2, (y0 + y1) / 2))
-    if spec.output.phasor:
-        frozen = replace(frozen, output={"mode": "gabor"})
-    total = None
-    for k in range(LOCAL_SEEDS):
-        seeded = replace(spec, seed=spec.seed + k).located(spec.source)
-        if spec.output.phasor:
-            channels = designer.render(
-                seeded,
-                LOCAL_PIXELS,
-                LOCAL_PIXELS,
-                window=window,
-                backend="cpu",
-                channels=("value", "phase", "intensity"),
-            )
-            image = real_part(channels[:, :, 1], channels[:, :, 2])
-        else:
-            image = designer.render(
-                seeded, LOCAL_PIXELS, LOCAL_PIXELS, window=window, backend="cpu"
-            )
-        fx, fy, measured = measured_spectrum(image, spacing, DEFAULT_SEGMENT)
-        total = measured if total is None else total + measured
-    assert total is not None
-    _, _, expected = expected_welch_spectrum(frozen, (len(fy), len(fx)), spacing)
-    return fidelity(total, expected)
-
 
 @pytest.mark.parametrize("path", VARIED, ids=[path.stem for path in VARIED])
 def test_varied_preset_local_spectra_match_local_theory(path: Path) -> None:
-    """The local check of a varied preset, in place of the stationary one.
+    """The local check of a varied preset, in place of the stationary one
+    (:func:`designer.spectrum.local_check`, the rule the gallery's cards use too).
 
-    Windows: side 0.3 of the view's (:data:`LOCAL_FRACTION`), rendered at 256 x 256 pixels
-    (64-pixel Welch segments, as the stationary check), the :data:`LOCAL_POINTS` = 3 calmest
-    of a 5 x 5 grid of candidates over the view: over each the fields move by at most 10
-    degrees, 20 % in frequency and 0.1 in a region's share (a preset must have such zones to be
-    checkable). Tolerance: the Welch spectrum averaged over 3 seeds (the preset's and the next
-    two) is within ``FIDELITY_THRESHOLD`` (0.15, TV distance) of the expected Welch spectrum
-    of the design frozen at the window's centre. Averaging seeds brings the estimator's floor
-    for windows of a few kernel radii down to about 0.05-0.08 (one seed: 0.05-0.2 for the
-    fabric, whose line spectrum is the noisiest); fields that move within the limits add a
-    few hundredths (measured on the presets: 0.03-0.09 averaged).
+    Windows: side 0.3 of the view's, rendered at 256 x 256 pixels (64-pixel Welch segments,
+    as the stationary check), the 3 calmest of a 5 x 5 grid of candidates over the view: over
+    each the fields move by at most 10 degrees, 20 % in frequency and 0.1 in a region's share
+    (a preset must have such zones to be checkable). Tolerance: the Welch spectrum averaged
+    over 3 seeds (the preset's and the next two) is within ``FIDELITY_THRESHOLD`` (0.15, TV
+    distance) of the expected Welch spectrum of the design frozen at the window's centre.
+    Averaging seeds brings the estimator's floor for windows of a few kernel radii down to
+    about 0.05-0.08 (one seed: 0.05-0.2 for the fabric, whose line spectrum is the noisiest);
+    fields that move within the limits add a few hundredths (measured on the presets:
+    0.03-0.09 averaged).
     """
     spec = designer.load_spec(path)
-    windows = calm_windows(spec)
-    assert len(windows) == LOCAL_POINTS, f"{path.name}: too few calm zones for the local check"
-    for window in windows:
-        score = local_fidelity(spec, window)
+    check = local_check(spec, backend="cpu")
+    assert len(check.windows) == LOCAL_POINTS, (
+        f"{path.name}: too few calm zones for the local check"
+    )
+    for window, score in zip(check.windows, check.scores, strict=True):
         assert score < FIDELITY_THRESHOLD, f"{path.name} at {window}: fidelity {score:.3f}"
+    assert check.matches

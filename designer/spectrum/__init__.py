@@ -86,6 +86,16 @@ from __future__ import annotations
 
 from .analytic import analytic_spectrum, frequency_grid
 from .correlation import analytic_autocorrelation, filtered_variance
+from .local import (
+    LOCAL_PIXELS,
+    LOCAL_POINTS,
+    LocalCheck,
+    calm_windows,
+    local_check,
+    local_fidelity,
+    render_window,
+    window_spread,
+)
 from .profiles import (
     angular_profile,
     dominant_orientation,
@@ -108,11 +118,15 @@ from .welch import DEFAULT_SEGMENT, expected_welch_spectrum, measured_spectrum
 __all__ = [
     "DEFAULT_SEGMENT",
     "FIDELITY_THRESHOLD",
+    "LOCAL_PIXELS",
+    "LOCAL_POINTS",
     "PHASOR_NOTE",
+    "LocalCheck",
     "SpectrumReport",
     "analytic_autocorrelation",
     "analytic_spectrum",
     "angular_profile",
+    "calm_windows",
     "display_extent",
     "display_limits",
     "dominant_orientation",
@@ -121,11 +135,15 @@ __all__ = [
     "filtered_variance",
     "frame_correlation",
     "frequency_grid",
+    "local_check",
+    "local_fidelity",
     "loop_speed_distribution",
     "mean_radial_frequency",
     "measured_spectrum",
     "phase_correlation",
     "radial_profile",
+    "render_window",
     "spectral_anisotropy",
     "spectrum_report",
+    "window_spread",
 ]
