@@ -32,7 +32,14 @@ from .plan import (
 )
 from .results import GalleryResult, PresetResult
 from .sheet import read_rgb, write_contact_sheet
-from .tasks import Outcome, Task, cached_outcome, render_task, resolve_backend
+from .tasks import (
+    Outcome,
+    Task,
+    cached_outcome,
+    local_from_record,
+    render_task,
+    resolve_backend,
+)
 
 if TYPE_CHECKING:
     from distributed import Client
@@ -195,6 +202,7 @@ def _build(
                 width=int(record.get("width", 0)),
                 height=int(record.get("height", 0)),
                 backend=str(record.get("backend")),
+                local=local_from_record(record),
             )
         else:
             tasks.append(task)
@@ -233,6 +241,7 @@ def _build(
                 width=outcome.width,
                 height=outcome.height,
                 backend=outcome.backend or task.backend,
+                local=outcome.local,
             )
         else:
             results[task.index] = PresetResult(

@@ -97,6 +97,9 @@ class _Card:
     render against the design without variation, which no varied preset follows."""
     maps: tuple[tuple[str, str], ...] = ()
     """(field path, link) of each image map, copied beside the preset's files."""
+    local: tuple[str, ...] | None = None
+    """A varied preset's local check, one line per calm window (``[x0, y0, x1, y1]: score``);
+    the card's fidelity is then the worst window's. None: no local check."""
 
 
 def _card(preset: PresetResult) -> _Card:
@@ -163,6 +166,17 @@ def _card(preset: PresetResult) -> _Card:
         motion=_motion_text(spec) if is_animated(spec) else None,
         varied=spec.has_variation,
         maps=tuple((where, _href(name, MAPS_FOLDER, file)) for where, file in gallery_maps(spec)),
+        local=_local_lines(preset),
+    )
+
+
+def _local_lines(preset: PresetResult) -> tuple[str, ...] | None:
+    """``[x0, y0, x1, y1]: 0.071`` for each window of a preset's local check, or None."""
+    if preset.local is None:
+        return None
+    return tuple(
+        f"[{', '.join(_number(value) for value in window)}]: {score:.3f}"
+        for window, score in zip(preset.local.windows, preset.local.scores, strict=True)
     )
 
 
@@ -233,7 +247,7 @@ def render_index(presets: Sequence[PresetResult], size: int, has_sheet: bool, ba
     str
         The HTML document.
     """
-    from ..spectrum import FIDELITY_THRESHOLD
+    from ..spectrum import FIDELITY_THRESHOLD, LOCAL_POINTS
 
     good = [preset for preset in presets if preset.ok]
     bad = [preset for preset in presets if not preset.ok]
@@ -252,5 +266,6 @@ def render_index(presets: Sequence[PresetResult], size: int, has_sheet: bool, ba
             contact_sheet=CONTACT_SHEET,
             backend=backend,
             threshold=f"{FIDELITY_THRESHOLD:g}",
+            local_points=LOCAL_POINTS,
         )
     )

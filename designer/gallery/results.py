@@ -20,6 +20,7 @@ if TYPE_CHECKING:
     from rich.table import Table
 
     from ..spec import NoiseSpec
+    from ..spectrum import LocalCheck
 
 
 # --------------------------------------------------------------------------------------------
@@ -42,7 +43,7 @@ class PresetResult:
         Time spent on it in this run (render, spectrum and writes; ~0 when cached).
     fidelity : float or None
         Spectral fidelity score (TV distance, :func:`designer.spectrum.fidelity`); None when
-        failed.
+        failed. A varied preset's is its local check's (the worst calm window).
     failure : {"invalid", "render"} or None
         Why it failed: invalid input (unreadable file, bad JSON, invalid spec) or a render
         (or write) failure.
@@ -54,6 +55,9 @@ class PresetResult:
         Image size, pixels (0 when failed).
     backend : str or None
         Backend that rendered the images ("cpu" or "gpu").
+    local : LocalCheck or None
+        A varied preset's local check (:func:`designer.spectrum.local_check`): its windows and
+        their scores; None for a stationary preset.
     """
 
     name: str
@@ -67,6 +71,7 @@ class PresetResult:
     width: int = 0
     height: int = 0
     backend: str | None = None
+    local: LocalCheck | None = None
 
     @property
     def ok(self) -> bool:
@@ -75,9 +80,12 @@ class PresetResult:
 
     @property
     def matches(self) -> bool:
-        """Whether the fidelity score is below :data:`designer.spectrum.FIDELITY_THRESHOLD`."""
+        """Whether the fidelity score is below :data:`designer.spectrum.FIDELITY_THRESHOLD` (a
+        varied preset: every window of its local check, and all of them were found)."""
         from ..spectrum import FIDELITY_THRESHOLD
 
+        if self.local is not None:
+            return self.local.matches
         return self.fidelity is not None and self.fidelity < FIDELITY_THRESHOLD
 
     def files(self, out_dir: Path) -> dict[str, Path]:

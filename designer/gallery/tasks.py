@@ -37,7 +37,7 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from ..spec import NoiseSpec
-    from ..spectrum import SpectrumReport
+    from ..spectrum import LocalCheck, SpectrumReport
 
 
 def _write_periodic_outputs(
@@ -153,13 +153,16 @@ class Outcome:
     detail: str | None = None
     backend: str | None = None
     output_error: str | None = None  # the output cannot be written at all: the gallery stops
+    local: LocalCheck | None = None  # a varied preset's local check (its fidelity is the worst)
 
 
 def _log_spectrum(values: NDArray[np.float64], floor: float) -> NDArray[np.float64]:
     return np.log10(np.maximum(values, floor))
 
 
-def spectrum_thumbnail(spec: NoiseSpec, report: SpectrumReport) -> Figure:
+def spectrum_thumbnail(
+    spec: NoiseSpec, report: SpectrumReport, local: LocalCheck | None = None
+) -> Figure:
     """Measured beside analytic spectrum, log-scaled on one shared scale, with the score.
 
     Parameters
@@ -167,6 +170,9 @@ def spectrum_thumbnail(spec: NoiseSpec, report: SpectrumReport) -> Figure:
     spec : NoiseSpec
     report : SpectrumReport
         :func:`designer.spectrum.spectrum_report` of a render of ``spec``.
+    local : LocalCheck or None
+        A varied preset's local check: the title gives its verdict (the analytic panel is
+        then the design without variation, which a varied preset does not follow).
 
     Returns
     -------
@@ -212,8 +218,16 @@ def spectrum_thumbnail(spec: NoiseSpec, report: SpectrumReport) -> Figure:
     bar = figure.colorbar(image, ax=list(axes), shrink=0.85)
     bar.set_label("log$_{10}$ power", fontsize=8)
     bar.ax.tick_params(labelsize=6.5)
-    verdict = "matches theory" if report.fidelity < FIDELITY_THRESHOLD else "differs from theory"
     of = "Re Z " if spec.output.phasor else ""  # a phasor preset: the Gabor noise under it
+    if local is not None:
+        verdict = "matches local theory" if local.matches else "differs from local theory"
+        figure.suptitle(
+            f"{spec.name}: {of}local fidelity {local.fidelity:.3f} ({verdict});\n"
+            f"analytic: the design without variation ({report.fidelity:.3f})",
+            fontsize=9,
+        )
+        return figure
+    verdict = "matches theory" if report.fidelity < FIDELITY_THRESHOLD else "differs from theory"
     figure.suptitle(f"{spec.name}: {of}fidelity {report.fidelity:.3f} ({verdict})", fontsize=10)
     return figure
 
@@ -273,7 +287,7 @@ def _render_files(task: Task, start: float) -> Outcome:
     from ..imageio import write_images
     from ..phasor import real_part
     from ..spec import parse_spec, replace
-    from ..spectrum import spectrum_report
+    from ..spectrum import LOCAL_PIXELS, local_check, spectrum_report
 
     # located: image maps of fields (version 4) resolve beside the preset file
     spec = parse_spec(task.spec_json, source=task.source).located(os.path.abspath(task.source))
@@ -313,11 +327,16 @@ def _render_files(task: Task, start: float) -> Outcome:
             raise ValueError("render produced non-finite values")
         report = spectrum_report(spec, noise, spacing, pixel_filter=pixel_filter)
 
+    local = None
+    if spec.has_variation:  # no stationary theory: the local check gives the verdict
+        pixels = max(DEFAULT_LOCAL_MIN, min(LOCAL_PIXELS, task.size))
+        local = local_check(spec, "gpu" if backend == "gpu" else "cpu", pixels)
+
     info: dict[str, Any] = {"backend": backend, "gallery": RENDERER_ID}
     if task.antialias:
         info["antialias"] = True
     write_images([files["exr"], files["png"]], noise, spec, 8, render_info=info)
-    figure = spectrum_thumbnail(spec, report)
+    figure = spectrum_thumbnail(spec, report, local)
     with atomic_path(files["spectrum"]) as temp:
         figure.savefig(temp, format="png", dpi=SPECTRUM_DPI, metadata={"Software": RENDERER_ID})
     write_text(files["json"], _copy_maps(spec, directory, files["json"]))
@@ -340,12 +359,50 @@ def _render_files(task: Task, start: float) -> Outcome:
         "width": width,
         "height": height,
         "backend": backend,
-        "fidelity": report.fidelity,
+        "fidelity": report.fidelity if local is None else local.fidelity,
         "render_seconds": round(seconds, 4),
     }
+    if local is not None:
+        record["whole_fidelity"] = report.fidelity
+        record["local_windows"] = [list(window) for window in local.windows]
+        record["local_scores"] = list(local.scores)
     write_text(files["key"], json.dumps(record, indent=2) + "\n")
     return Outcome(
-        task.index, seconds, fidelity=report.fidelity, width=width, height=height, backend=backend
+        task.index,
+        seconds,
+        fidelity=report.fidelity if local is None else local.fidelity,
+        width=width,
+        height=height,
+        backend=backend,
+        local=local,
+    )
+
+
+DEFAULT_LOCAL_MIN = 64
+"""Smallest side of a local window's render in the gallery (one Welch segment); the local
+check renders at the gallery's size up to :data:`designer.spectrum.LOCAL_PIXELS`."""
+
+
+def local_from_record(record: dict[str, Any]) -> LocalCheck | None:
+    """The local check stored in a preset's key record, or None (a stationary preset).
+
+    Parameters
+    ----------
+    record : dict
+        The key record (JSON) of a preset's outputs.
+
+    Returns
+    -------
+    LocalCheck or None
+    """
+    from ..spectrum import LocalCheck
+
+    windows, scores = record.get("local_windows"), record.get("local_scores")
+    if not isinstance(windows, list) or not isinstance(scores, list):
+        return None
+    return LocalCheck(
+        tuple((float(a), float(b), float(c), float(d)) for a, b, c, d in windows),
+        tuple(float(score) for score in scores),
     )
 
 
@@ -363,6 +420,11 @@ def cached_outcome(task: Task) -> dict[str, Any] | None:
         return None
     fidelity = record.get("fidelity")
     if not isinstance(fidelity, int | float) or not math.isfinite(fidelity):
+        return None
+    varied = "variation" in raw or any(
+        isinstance(region, dict) and "mask" in region for region in raw.get("regions", [])
+    )
+    if varied and local_from_record(record) is None:  # written before the local check
         return None
     return record
 

@@ -198,7 +198,10 @@ class LocalCheck:
 
 
 def render_window(
-    spec: NoiseSpec, window: Window, backend: Literal["cpu", "gpu"] = "cpu"
+    spec: NoiseSpec,
+    window: Window,
+    backend: Literal["cpu", "gpu"] = "cpu",
+    pixels: int = LOCAL_PIXELS,
 ) -> NDArray[np.float32]:
     """Render one window of a design for the local check.
 
@@ -210,10 +213,12 @@ def render_window(
         ``(x0, y0, x1, y1)``, noise units.
     backend : {"cpu", "gpu"}
         Renderer.
+    pixels : int
+        Side of the render, pixels.
 
     Returns
     -------
-    ndarray of float32, shape (LOCAL_PIXELS, LOCAL_PIXELS)
+    ndarray of float32, shape (pixels, pixels)
         The noise, or ``Re Z`` for a phasor design.
     """
     from .. import api
@@ -222,17 +227,19 @@ def render_window(
     if spec.output.phasor:
         channels = api.render(
             spec,
-            LOCAL_PIXELS,
-            LOCAL_PIXELS,
+            pixels,
+            pixels,
             window=window,
             backend=backend,
             channels=("value", "phase", "intensity"),
         )
         return real_part(channels[:, :, 1], channels[:, :, 2]).astype(np.float32)
-    return api.render(spec, LOCAL_PIXELS, LOCAL_PIXELS, window=window, backend=backend)
+    return api.render(spec, pixels, pixels, window=window, backend=backend)
 
 
-def local_check(spec: NoiseSpec, backend: Literal["cpu", "gpu"] = "cpu") -> LocalCheck:
+def local_check(
+    spec: NoiseSpec, backend: Literal["cpu", "gpu"] = "cpu", pixels: int = LOCAL_PIXELS
+) -> LocalCheck:
     """The local spectral check of a varied design (the module's rule).
 
     Parameters
@@ -241,6 +248,9 @@ def local_check(spec: NoiseSpec, backend: Literal["cpu", "gpu"] = "cpu") -> Loca
         A varied design, located so that its image maps resolve.
     backend : {"cpu", "gpu"}
         Renderer of the :data:`LOCAL_SEEDS` x :data:`LOCAL_POINTS` window renders.
+    pixels : int
+        Side of each window's render (the rule: :data:`LOCAL_PIXELS`; smaller is faster and
+        noisier, as the stationary verdict below 256 pixels).
 
     Returns
     -------
@@ -251,7 +261,9 @@ def local_check(spec: NoiseSpec, backend: Literal["cpu", "gpu"] = "cpu") -> Loca
     scores = []
     for window in windows:
         images = [
-            render_window(replace(spec, seed=spec.seed + k).located(spec.source), window, backend)
+            render_window(
+                replace(spec, seed=spec.seed + k).located(spec.source), window, backend, pixels
+            )
             for k in range(LOCAL_SEEDS)
         ]
         scores.append(local_fidelity(spec, window, images))
