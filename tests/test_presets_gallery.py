@@ -56,6 +56,9 @@ def test_varied_card_shows_the_local_score_and_its_verdict(
     assert f"{max(scores):.3f}" in card
     assert "[0.1, 0, 0.7, 0.6]: 0.070" in card  # each window named with its score
     assert "differs from theory" not in card and "matches theory" not in card
+    # the windows drawn over the noise image (view [0, 0, 2, 2], row 0 at the top)
+    assert card.count('class="window"') == len(scores)
+    assert "left: 0.00%; top: 70.00%; width: 30.00%; height: 30.00%" in card
     if matches:
         assert '<span class="badge ok">matches local theory</span>' in card
     else:

@@ -100,6 +100,9 @@ class _Card:
     local: tuple[str, ...] | None = None
     """A varied preset's local check, one line per calm window (``[x0, y0, x1, y1]: score``);
     the card's fidelity is then the worst window's. None: no local check."""
+    boxes: tuple[tuple[str, str, str, str], ...] = ()
+    """CSS ``left, top, width, height`` (percent of the noise image) of each local window,
+    drawn over the image (not on a periodic preset's 2 x 2 tiles)."""
 
 
 def _card(preset: PresetResult) -> _Card:
@@ -167,7 +170,26 @@ def _card(preset: PresetResult) -> _Card:
         varied=spec.has_variation,
         maps=tuple((where, _href(name, MAPS_FOLDER, file)) for where, file in gallery_maps(spec)),
         local=_local_lines(preset),
+        boxes=() if periodic else _local_boxes(preset),
     )
+
+
+def _local_boxes(preset: PresetResult) -> tuple[tuple[str, str, str, str], ...]:
+    """Each local window as CSS percentages of the view (row 0 at the top, y up)."""
+    if preset.local is None or preset.spec is None:
+        return ()
+    x0, y0, x1, y1 = preset.spec.view.window
+    boxes = []
+    for wx0, wy0, wx1, wy1 in preset.local.windows:
+        boxes.append(
+            (
+                f"{100 * (wx0 - x0) / (x1 - x0):.2f}%",
+                f"{100 * (y1 - wy1) / (y1 - y0):.2f}%",
+                f"{100 * (wx1 - wx0) / (x1 - x0):.2f}%",
+                f"{100 * (wy1 - wy0) / (y1 - y0):.2f}%",
+            )
+        )
+    return tuple(boxes)
 
 
 def _local_lines(preset: PresetResult) -> tuple[str, ...] | None:

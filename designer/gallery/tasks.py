@@ -336,7 +336,10 @@ def _render_files(task: Task, start: float) -> Outcome:
     if task.antialias:
         info["antialias"] = True
     write_images([files["exr"], files["png"]], noise, spec, 8, render_info=info)
-    figure = spectrum_thumbnail(spec, report, local)
+    if local is None:
+        figure = spectrum_thumbnail(spec, report)
+    else:
+        figure = spectrum_thumbnail(spec, report, local)
     with atomic_path(files["spectrum"]) as temp:
         figure.savefig(temp, format="png", dpi=SPECTRUM_DPI, metadata={"Software": RENDERER_ID})
     write_text(files["json"], _copy_maps(spec, directory, files["json"]))
