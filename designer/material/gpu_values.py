@@ -67,7 +67,7 @@ def gpu_evaluate(
     Parameters
     ----------
     ctx : moderngl.Context
-        An OpenGL 4.3 context (compute shaders).
+        An OpenGL 4.3 context (compute shaders); made current and left current.
     spec : NoiseSpec
         A still spec (an animated one is evaluated at t = 0), no phasor output. Fields that
         vary across the plane are read as the ``glsl`` export reads them (its field atlas
@@ -89,6 +89,10 @@ def gpu_evaluate(
     """
     if spec.output.phasor:
         raise ValueError("output.mode: 'phasor' has no GPU gradient; allowed: 'gabor'")
+    # moderngl issues GL calls to whichever context is current; another one (designer.render's
+    # shared renderer, a CLI command's) may be: make ``ctx`` current and leave it so
+    # (designer.gpu.context)
+    ctx.__enter__()
     params = noise_params(spec)
     array = np.asarray(points, dtype=np.float64)
     if array.ndim != 2 or array.shape[1] != params.dims:

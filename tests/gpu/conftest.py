@@ -28,14 +28,27 @@ def gl_context() -> Iterator[moderngl.Context]:
 
 @pytest.fixture(autouse=True)
 def _gl_error_free(request: pytest.FixtureRequest) -> Iterator[None]:
-    """Around every GL test: no pending GL error before, none left behind after."""
-    if request.node.get_closest_marker("gl") is None:
+    """Around every GL test (marked ``gl`` or using the session context or renderer): the
+    session context current and free of GL errors before; after, no GL error left in the
+    context the test left current nor in the session context.
+
+    moderngl issues GL calls to whichever context is current, and code under test may leave
+    another one current (``designer.render``'s shared renderer, a CLI command's: by design,
+    see designer.gpu.context); a later test that uses ``gl_context`` directly would then send
+    its calls there (GL_INVALID_OPERATION on the session context's object names). Hence the
+    session context is made current before each test, and errors are read in both.
+    """
+    uses_context = {"gl_context", "renderer"} & set(request.fixturenames)
+    if request.node.get_closest_marker("gl") is None and not uses_context:
         yield
         return
     ctx: moderngl.Context = request.getfixturevalue("gl_context")
+    ctx.__enter__()
     assert ctx.error == "GL_NO_ERROR", "a GL error was pending before the test"
     yield
-    assert ctx.error == "GL_NO_ERROR"
+    assert ctx.error == "GL_NO_ERROR", "a GL error left in the context the test left current"
+    ctx.__enter__()
+    assert ctx.error == "GL_NO_ERROR", "a GL error left in the session context"
 
 
 @pytest.fixture(scope="session")
