@@ -182,6 +182,9 @@ def uniform_values(spec: NoiseSpec, params: NoiseParams) -> dict[str, Value]:
                     "_gn_field_ramp": fields,
                     "_gn_field_shape": fields,
                     "_gn_field_extent": fields,
+                    "_gn_field_step": fields,
+                    "_gn_field_cell_factor": 2 * fields,
+                    "_gn_field_cell_scale": 2 * fields,
                     "_gn_variation_weight": -(-count // 4),
                 },
             )

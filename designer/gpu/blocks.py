@@ -45,6 +45,7 @@ __all__ = [
     "animation_switches",
     "animation_uniforms",
     "axis_table",
+    "cell_pixel_terms",
     "field_atlas",
     "fields_block",
     "fields_members",
@@ -334,13 +335,17 @@ FIELDS_BLOCK = UniformBlock(
         BlockMember("_gn_field_ramp", "vec4", MAX_FIELDS),
         BlockMember("_gn_field_shape", "vec4", MAX_FIELDS),
         BlockMember("_gn_field_extent", "ivec4", MAX_FIELDS),
+        BlockMember("_gn_field_step", "vec4", MAX_FIELDS),
+        BlockMember("_gn_field_cell_factor", "ivec4", 2 * MAX_FIELDS),
+        BlockMember("_gn_field_cell_scale", "vec4", 2 * MAX_FIELDS),
         BlockMember("_gn_variation_info", "vec4"),
         BlockMember("_gn_variation_weight", "vec4", MAX_REGIONS // 4),
     ),
 )
 """``GnFields`` (``lib/fields.glsl``): per field ``ivec4 info`` (kind, wrap, atlas offset,
-width), ``vec4 ramp``, ``vec4 shape``, ``ivec4 extent``; ``vec4 variation_info``, ``vec4
-weight[4]``."""
+width), ``vec4 ramp``, ``vec4 shape``, ``ivec4 extent``, ``vec4 step``; per field and axis
+``ivec4 cell_factor``, ``vec4 cell_scale`` (:func:`cell_pixel_terms`); ``vec4 variation_info``,
+``vec4 weight[4]``."""
 
 FIELD_ATLAS_WIDTH = 4096
 """Texels per row of the RG32F field atlas (``GN_FIELD_ATLAS_WIDTH``)."""
@@ -481,6 +486,45 @@ def _field_images(params: NoiseParams) -> list[tuple[int, NDArray[np.float32]]]:
     return found
 
 
+def cell_pixel_terms(step: float, size: int) -> tuple[tuple[int, int, float, float], ...]:
+    """How ``lib/field_images.glsl`` (``_gn_field_cell_pixel``) computes ``cell * step mod
+    size`` exactly to float32 rounding at any int32 cell.
+
+    The cell is split into halves, ``cell = high * 2^16 + low`` (``high`` signed, ``low`` in
+    [0, 2^16)); each half ``h`` multiplies ``Q = 2^16 step mod size`` (high) or ``step mod
+    size`` (low), written ``Q = factor * scale + rest`` with ``factor`` a 15-bit integer and
+    ``scale`` a power of two, so that ``(h * factor mod modulus) * scale`` (``modulus = size /
+    scale < 2^30``) is exact in int32 and only ``h * rest`` (``|rest| < 2^-14 Q``) is rounded.
+
+    Parameters
+    ----------
+    step : float
+        Pixels per cell (``cell side * W / (x1 - x0)``), float64.
+    size : int
+        The image's size along the axis, pixels (the repeat period).
+
+    Returns
+    -------
+    terms : tuple of (factor, modulus, scale, rest)
+        For the high half, then the low half; a piece too small for int32 (``factor = 0``,
+        ``modulus = 1``) is left in ``rest``.
+    """
+    terms = []
+    for value in (math.fmod(65536.0 * math.fmod(step, size), size), math.fmod(step, size)):
+        value = value + size if value < 0.0 else value
+        factor, modulus, scale, rest = 0, 1, 0.0, value
+        if value > 0.0:
+            exponent = math.floor(math.log2(value)) - 14
+            mantissa = math.floor(value / 2.0**exponent)
+            candidate = (mantissa * 2 ** max(exponent, 0), size * 2 ** max(-exponent, 0))
+            if candidate[1] < 2**30 and candidate[0] * 2**16 < 2**31:
+                factor, modulus = candidate
+                scale = 2.0 ** min(exponent, 0)
+                rest = value - mantissa * 2.0**exponent
+        terms.append((factor, modulus, scale, rest))
+    return tuple(terms)
+
+
 def fields_members(params: NoiseParams) -> dict[str, NDArray[np.generic]]:
     """The ``GnFields`` block's member values (:data:`FIELDS_BLOCK`), by name.
 
@@ -504,6 +548,11 @@ def fields_members(params: NoiseParams) -> dict[str, NDArray[np.generic]]:
     ramp = np.zeros((MAX_FIELDS, 4), dtype=np.float32)
     shape = np.zeros((MAX_FIELDS, 4), dtype=np.float32)
     extent = np.zeros((MAX_FIELDS, 4), dtype=np.int32)
+    step = np.zeros((MAX_FIELDS, 4), dtype=np.float32)
+    cell_factor = np.zeros((2 * MAX_FIELDS, 4), dtype=np.int32)
+    cell_factor[:, 1::2] = 1  # moduli (no piece: 0 mod 1)
+    cell_scale = np.zeros((2 * MAX_FIELDS, 4), dtype=np.float32)
+    sides = (params.axis_cell_size(0), params.axis_cell_size(1))
     samplers = [variation.rotation, variation.frequency_scale, *(variation.masks or ())]
     offset = 0
     for index, sampler in enumerate(samplers):
@@ -526,6 +575,15 @@ def fields_members(params: NoiseParams) -> dict[str, NDArray[np.generic]]:
             info[index, 1:] = (1 if sampler.wrap == "repeat" else 0, offset, width)
             extent[index, 0] = height
             offset += width * height
+            if sampler.wrap == "repeat":  # exact pixel coordinates (_gn_field_cell_pixel)
+                per = (width / (x1 - x0), height / (y1 - y0))
+                step[index] = (sides[0] * per[0], sides[1] * per[1], -x0 * per[0], y1 * per[1])
+                for axis, size in enumerate((width, height)):
+                    (f0, m0, s0, r0), (f1, m1, s1, r1) = cell_pixel_terms(
+                        sides[axis] * per[axis], size
+                    )
+                    cell_factor[2 * index + axis] = (f0, m0, f1, m1)
+                    cell_scale[2 * index + axis] = (s0, r0, s1, r1)
     weights = np.zeros(MAX_REGIONS, dtype=np.float32)
     weights[: len(variation.weights)] = variation.weights
     total = float(np.sum(variation.weights))
@@ -534,6 +592,9 @@ def fields_members(params: NoiseParams) -> dict[str, NDArray[np.generic]]:
         "_gn_field_ramp": ramp,
         "_gn_field_shape": shape,
         "_gn_field_extent": extent,
+        "_gn_field_step": step,
+        "_gn_field_cell_factor": cell_factor,
+        "_gn_field_cell_scale": cell_scale,
         "_gn_variation_info": np.array(
             [
                 variation.energy_rate,

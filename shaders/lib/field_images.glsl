@@ -8,8 +8,10 @@
 //   uniform sampler2D u_field_atlas;  RG32F, GN_FIELD_ATLAS_WIDTH texels per row; image field
 //                                     `field`'s texel (column, row) at the linear index
 //                                     offset + row * width + column (_gn_field_info[field].zw)
-//   vec2 _gn_field_image(int field, vec2 at)   the field's texel value at the noise-unit
-//                                              position `at` (bilinear; wrap: clamp/repeat)
+//   float _gn_field_cell_pixel(int field, int axis, int cell, int size)   a repeating image's
+//                                              pixel coordinate of the cell's origin, mod size
+//   vec2 _gn_field_image(int field, vec2 uv)   the field's texel value at the pixel
+//                                              coordinates `uv` (bilinear; wrap: clamp/repeat)
 
 #ifndef GN_FIELD_ATLAS_WIDTH
 #define GN_FIELD_ATLAS_WIDTH 4096
@@ -37,13 +39,42 @@ int _gn_field_wrap(int index, int size) {
     return size - 1 - int(uint(-(index + 1)) % uint(size));
 }
 
-// Bilinear between pixel centres (designer.fields.sample_bilinear).
-vec2 _gn_field_image(int field, vec2 at) {
-    vec4 shape = _gn_field_shape[field];
+// x mod m in [0, m) for |x| < 2^31, 0 < m < 2^30 and |x / m| < 2^20, without an integer
+// division (scalarised on SIMD CPUs such as llvmpipe; measured 2x slower in the direct path):
+// the float32 quotient is off by at most one, which the two steps correct (int32 arithmetic
+// wraps, and the true remainder before them lies in (-m, 2m)).
+int _gn_field_mod(int x, int m) {
+    int r = x - int(floor(float(x) / float(m))) * m;
+    r += r < 0 ? m : 0;
+    r -= r >= m ? m : 0;
+    return r;
+}
+
+// The pixel coordinate of a cell's origin along one axis of a repeating image, modulo its size
+// `size` (pixels), exact to float32 rounding at any int32 cell: cell k mod N from the cell's
+// 16-bit halves times 15-bit pieces of k (int32 products, exact; designer.gpu.blocks
+// cell_pixel_terms). The float32 position (cell + p) side resolves only ~1e-2 noise units at
+// |x| ~ 1e5, where a repeating image still varies.
+float _gn_field_cell_pixel(int field, int axis, int cell, int size) {
+    ivec4 factor = _gn_field_cell_factor[2 * field + axis];
+    vec4 scale = _gn_field_cell_scale[2 * field + axis];
+    int high = cell >> 16;  // sign-extending: cell = high 2^16 + low
+    int low = cell & 0xffff;
+    float total = float(_gn_field_mod(high * factor.x, factor.y)) * scale.x
+        + float(high) * scale.y
+        + float(_gn_field_mod(low * factor.z, factor.w)) * scale.z
+        + float(low) * scale.w;
+    float period = float(size);
+    return total - period * floor(total / period);
+}
+
+// Bilinear between pixel centres (designer.fields.sample_bilinear), at the pixel coordinates
+// `uv` (0 at the image's left / top edge; pixel centres at integers + 0.5).
+vec2 _gn_field_image(int field, vec2 uv) {
     int width = _gn_field_info[field].w;
     int height = _gn_field_extent[field].x;
-    float u = (at.x - shape.x) * shape.z - 0.5;
-    float v = (shape.y - at.y) * shape.w - 0.5;
+    float u = uv.x - 0.5;
+    float v = uv.y - 0.5;
     float column = floor(u);
     float row = floor(v);
     float fu = u - column;

@@ -15,6 +15,16 @@
 //                                              radial (1 / R); image (x0, y1, W / (x1 - x0),
 //                                              H / (y1 - y0))
 //       ivec4 _gn_field_extent[GN_MAX_FIELDS]; image: (height, 0, 0, 0)
+//       repeating image fields, at exact pixel coordinates far out (_gn_field_cell_pixel):
+//       vec4  _gn_field_step[GN_MAX_FIELDS];   (k_x, k_y, u0, v0): pixels per cell along x and
+//                                              y, the pixel coordinates of the origin
+//                                              (u = x W / (x1 - x0) + u0, v = v0 - y H / (y1 - y0))
+//       ivec4 _gn_field_cell_factor[2 * GN_MAX_FIELDS];  per field and axis (2 field + axis):
+//                                              (factor, modulus) of the cell's high 16 bits, then
+//                                              of its low 16 bits
+//       vec4  _gn_field_cell_scale[2 * GN_MAX_FIELDS];   (scale, rest) of the high, then low half
+//                                              (cell k mod N = sum over halves of
+//                                              (half factor mod modulus) scale + half rest)
 //       vec4  _gn_variation_info;              (c = 2 pi^2 / q, sigma_ratio, 1 / sum w,
 //                                              the constant gain of a rotation alone)
 //       vec4  _gn_variation_weight[GN_MAX_REGIONS / 4];  region weights w_j, 4 per vec4
@@ -46,6 +56,9 @@ layout(std140, binding = GN_BINDING_FIELDS) uniform GnFields {
     vec4 _gn_field_ramp[GN_MAX_FIELDS];
     vec4 _gn_field_shape[GN_MAX_FIELDS];
     ivec4 _gn_field_extent[GN_MAX_FIELDS];
+    vec4 _gn_field_step[GN_MAX_FIELDS];
+    ivec4 _gn_field_cell_factor[2 * GN_MAX_FIELDS];
+    vec4 _gn_field_cell_scale[2 * GN_MAX_FIELDS];
     vec4 _gn_variation_info;
     vec4 _gn_variation_weight[GN_MAX_REGIONS / 4];
 };
@@ -60,17 +73,22 @@ uniform vec2 u_field_cell_side;
 
 // ---- Private from here: _gn_* are the library's internals, not an exported shader's API
 
-vec2 _gn_impulse_position(ivec2 cell, vec2 p) {
+// The impulse's cell, taken modulo k for periodic noise.
+ivec2 _gn_impulse_cell(ivec2 cell) {
 #if defined GN_PERIODIC
-    ivec2 wrapped = ivec2(uvec2(cell) % uvec2(u_period_cells));
-    return (vec2(wrapped) + p) * u_field_cell_side;
+    return ivec2(uvec2(cell) % uvec2(u_period_cells));
 #else
-    return (vec2(cell) + p) * u_field_cell_side;
+    return cell;
 #endif
 }
 
-// A field's value at `at` (radians for rotation, whose images hold doubled-angle vectors).
-float _gn_field_value(int field, vec2 at) {
+vec2 _gn_impulse_position(ivec2 cell, vec2 p) {
+    return (vec2(_gn_impulse_cell(cell)) + p) * u_field_cell_side;
+}
+
+// A field's value at `at` (radians for rotation, whose images hold doubled-angle vectors);
+// `cell` and `p`, the impulse's cell and its position in it, place repeating images exactly.
+float _gn_field_value(int field, vec2 at, ivec2 cell, vec2 p) {
     int kind = _gn_field_info[field].x;
     vec4 ramp = _gn_field_ramp[field];
     if (kind == 1) {
@@ -82,7 +100,18 @@ float _gn_field_value(int field, vec2 at) {
     }
 #if !defined GN_PROCEDURAL_FIELDS
     if (kind == 5) {
-        vec2 texel = _gn_field_image(field, at);
+        vec2 uv;
+        if (_gn_field_info[field].y == 1) {  // repeat: exact pixel coordinates
+            vec4 exact = _gn_field_step[field];
+            uv = vec2(_gn_field_cell_pixel(field, 0, cell.x, _gn_field_info[field].w)
+                          + p.x * exact.x + exact.z,
+                      exact.w - (_gn_field_cell_pixel(field, 1, cell.y, _gn_field_extent[field].x)
+                                + p.y * exact.y));
+        } else {
+            vec4 shape = _gn_field_shape[field];
+            uv = vec2((at.x - shape.x) * shape.z, (shape.y - at.y) * shape.w);
+        }
+        vec2 texel = _gn_field_image(field, uv);
         return field == 0 ? 0.5 * atan(texel.y, texel.x) : texel.x;
     }
 #endif
@@ -104,14 +133,15 @@ float _gn_band_oscillation(int region, float rate) {
 
 vec2 _gn_varied_frequency2(ivec2 cell, vec2 p, float u_region, float u_f, float u_theta,
                            inout float weight) {
-    vec2 at = _gn_impulse_position(cell, p);
+    ivec2 wrapped = _gn_impulse_cell(cell);
+    vec2 at = (vec2(wrapped) + p) * u_field_cell_side;
     float turn = 0.0;
     float scale = 1.0;
 #if defined GN_VARY_ROTATION
-    turn = _gn_field_value(0, at);
+    turn = _gn_field_value(0, at, wrapped, p);
 #endif
 #if defined GN_VARY_SCALE
-    scale = _gn_field_value(1, at);
+    scale = _gn_field_value(1, at, wrapped, p);
 #endif
     float rate = _gn_variation_info.x * scale * scale;
     int count = _gn_region_info.x;
@@ -122,7 +152,7 @@ vec2 _gn_varied_frequency2(ivec2 cell, vec2 p, float u_region, float u_f, float 
     float total = 0.0;
     int last = 0;
     for (int j = 0; j < count; ++j) {
-        float m = _gn_field_info[2 + j].x == 0 ? 1.0 : _gn_field_value(2 + j, at);
+        float m = _gn_field_info[2 + j].x == 0 ? 1.0 : _gn_field_value(2 + j, at, wrapped, p);
         masked[j] = m * _gn_variation_weight[j >> 2][j & 3];
         total += masked[j];
         if (masked[j] > 0.0) {

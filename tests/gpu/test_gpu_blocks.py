@@ -4,6 +4,7 @@ descriptions against the library's GLSL declarations."""
 from __future__ import annotations
 
 import re
+from fractions import Fraction
 
 import moderngl
 import numpy as np
@@ -16,6 +17,7 @@ from designer.gpu.blocks import (
     REGIONS_BLOCK_BYTES,
     BlockMember,
     UniformBlock,
+    cell_pixel_terms,
     poisson_block,
     poisson_members,
     regions_block,
@@ -192,3 +194,28 @@ def test_the_driver_reads_the_packed_block(gl_context: moderngl.Context) -> None
                 15.0, 16.0, -17.0, float(2**32 - 18 - 4294967000), 1.0, 0.0, 19.0, 20.0, 21.0,
                 22.0]
     assert got == expected
+
+
+def test_cell_pixel_terms_give_cell_times_step_mod_size_at_any_int32_cell() -> None:
+    """``_gn_field_cell_pixel`` emulated (int32 pieces exact, the rest and the sum in float32)
+    against exact rationals: within 1e-6 of the image size for steps from 1e-3 to 3e3 pixels
+    per cell and cells up to +-2^31 (measured 2.7e-7); every int32 product stays in range."""
+    rng = np.random.default_rng(1)
+    cells = [0, 1, -1, 65535, 65536, -65537, 98765, -123456, 2**31 - 1, -(2**31)]
+    for _ in range(60):
+        size = int(rng.integers(2, 4097))
+        step = float(rng.uniform(0.01, 300.0)) * 10.0 ** float(rng.integers(-1, 2))
+        terms = cell_pixel_terms(step, size)
+        for cell in cells:
+            total = np.float32(0.0)
+            for half, (factor, modulus, scale, rest) in zip(
+                (cell >> 16, cell & 0xFFFF), terms, strict=True
+            ):
+                assert abs(half * factor) < 2**31 and 0 < modulus < 2**30
+                assert abs(half * factor / modulus) < 2**20  # _gn_field_mod's bound
+                total += np.float32(half * factor % modulus) * np.float32(scale)
+                total += np.float32(half) * np.float32(rest)
+            found = float(total) % size
+            exact = float(Fraction(cell) * Fraction(step) % size)
+            error = abs(found - exact)
+            assert min(error, size - error) <= 1e-6 * size, (size, step, cell)

@@ -16,7 +16,8 @@ Tolerance: the contract's 1e-3 (units of sigma) on every point for the cell form
 ~1e-5: the fields are read at the impulse's float32 position, as in the renderer); the point
 forms by the rule of tests/gpu/test_gpu_export.py. Far from the origin (x ~ 1e5): the cell
 forms of the procedural and the periodic designs (whose impulse positions wrap into the
-period); a non-periodic image field there is read at a float32 position (docs/export.md).
+period), of clamped images and of repeating images on a non-periodic spec (read at exact pixel
+coordinates: lib/field_images.glsl's ``_gn_field_cell_pixel``).
 """
 
 from __future__ import annotations
@@ -317,12 +318,25 @@ def test_image_fields_read_from_the_written_texture_match_evaluate(
 def test_clamped_image_fields_are_exact_far_from_the_origin(
     fresh_context: moderngl.Context, tmp_path: Path
 ) -> None:
-    """1e5 units out a clamped image holds its edge texels, read exactly (a repeating image on
-    a non-periodic spec is read at the impulse's float32 position there: docs/export.md)."""
+    """1e5 units out a clamped image holds its edge texels, read exactly."""
     spec = _images(tmp_path, rotation_wrap="clamp")
     exported, atlas = _written(spec, tmp_path)
     far = _grid(spec, FAR)
     _check(spec, _run(fresh_context, spec, exported, atlas, far), far, "clamped images far",
+           point_form=False)
+
+
+@pytest.mark.gl
+def test_repeating_image_fields_are_exact_far_from_the_origin(
+    fresh_context: moderngl.Context, tmp_path: Path
+) -> None:
+    """1e5 units out on a non-periodic spec a repeating rotation image still varies; it is read
+    at exact pixel coordinates (cell k mod N in int32 pieces), not at the float32 impulse
+    position (which was off by ~1e-2 units there)."""
+    spec = _images(tmp_path)
+    exported, atlas = _written(spec, tmp_path)
+    far = _grid(spec, FAR)
+    _check(spec, _run(fresh_context, spec, exported, atlas, far), far, "repeating images far",
            point_form=False)
 
 

@@ -138,6 +138,32 @@ def test_varying_fields_match_the_cpu_reference(
     assert float(np.std(cpu)) > 0.5
 
 
+@pytest.mark.parametrize("method", ["direct", "binned"])
+def test_repeating_image_fields_are_exact_far_from_the_origin(
+    renderer: GpuRenderer, tmp_path: Path, method: str
+) -> None:
+    """A non-periodic spec with repeating image fields (rotation, scale, mask) 1e5 units out:
+    the images are read at exact pixel coordinates (``_gn_field_cell_pixel``). The float32
+    impulse position (cell + p) side was off by 0.98 there (1.1e-2 at x = 140); measured
+    3e-5 (the CPU reference computes the position in float64)."""
+    varying_specs(tmp_path)
+    data = json.loads((tmp_path / "images.json").read_text())
+    data["view"]["periodic"] = False
+    path = tmp_path / "far.json"
+    path.write_text(json.dumps(data))
+    spec = load_spec(path)
+    window = (1.0e5 + 0.123, -3.0e4 + 0.456, 1.0e5 + 3.123, -3.0e4 + 2.456)
+    cpu = designer.render(spec, 64, 48, window=window, backend="cpu")
+    renderer.method = method
+    try:
+        gpu = renderer.render(spec, 64, 48, window)
+        assert renderer.last_method == method
+    finally:
+        renderer.method = "auto"
+    np.testing.assert_allclose(gpu, cpu, atol=1e-3)
+    assert float(np.std(cpu)) > 0.5
+
+
 @pytest.mark.parametrize("name", ["ramps", "images"])
 def test_varying_fields_antialiased_and_phasor_match_the_cpu(
     renderer: GpuRenderer, tmp_path: Path, name: str
