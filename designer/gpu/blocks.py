@@ -657,7 +657,8 @@ def program_switches(params: NoiseParams) -> dict[str, None]:
         ``GN_PERIODIC`` for periodic noise (cell hashes modulo ``u_period_cells``, offsets
         scaled by ``u_cell_scale``; absent otherwise, so non-periodic programs are unchanged).
         ``GN_VARIATION`` (and ``GN_VARY_ROTATION``, ``GN_VARY_SCALE``, ``GN_VARY_MASKS``) when
-        fields vary the design across the plane (``lib/fields.glsl``).
+        fields vary the design across the plane (``lib/fields.glsl``); ``GN_FIELD_REPEAT``
+        when one of them is a repeating image (read at exact pixel coordinates).
     """
     table = params.regions
     defines: dict[str, None] = {}
@@ -680,6 +681,9 @@ def program_switches(params: NoiseParams) -> dict[str, None]:
             defines["GN_VARY_SCALE"] = None
         if variation.masks is not None:
             defines["GN_VARY_MASKS"] = None
+        samplers = [variation.rotation, variation.frequency_scale, *(variation.masks or ())]
+        if any(s is not None and s.kind == "image" and s.wrap == "repeat" for s in samplers):
+            defines["GN_FIELD_REPEAT"] = None  # exact pixel coordinates (_gn_field_cell_pixel)
     return defines
 
 

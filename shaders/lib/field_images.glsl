@@ -51,7 +51,7 @@ int _gn_field_mod(int x, int m) {
 }
 
 // The pixel coordinate of a cell's origin along one axis of a repeating image, modulo its size
-// `size` (pixels), exact to float32 rounding at any int32 cell: cell k mod N from the cell's
+// `size` (pixels; up to a multiple of it), exact to float32 rounding at any int32 cell: cell k mod N from the cell's
 // 16-bit halves times 15-bit pieces of k (int32 products, exact; designer.gpu.blocks
 // cell_pixel_terms). The float32 position (cell + p) side resolves only ~1e-2 noise units at
 // |x| ~ 1e5, where a repeating image still varies.
@@ -60,12 +60,12 @@ float _gn_field_cell_pixel(int field, int axis, int cell, int size) {
     vec4 scale = _gn_field_cell_scale[2 * field + axis];
     int high = cell >> 16;  // sign-extending: cell = high 2^16 + low
     int low = cell & 0xffff;
-    float total = float(_gn_field_mod(high * factor.x, factor.y)) * scale.x
-        + float(high) * scale.y
-        + float(_gn_field_mod(low * factor.z, factor.w)) * scale.z
-        + float(low) * scale.w;
-    float period = float(size);
-    return total - period * floor(total / period);
+    float total = float(_gn_field_mod(low * factor.z, factor.w)) * scale.z + float(low) * scale.w;
+    if (high != 0) {  // |cell| >= 2^16 only: skipped near the origin
+        total += float(_gn_field_mod(high * factor.x, factor.y)) * scale.x
+            + float(high) * scale.y;
+    }
+    return total;  // in [0, 2 size + 1): _gn_field_image wraps the texel indices
 }
 
 // Bilinear between pixel centres (designer.fields.sample_bilinear), at the pixel coordinates

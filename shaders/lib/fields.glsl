@@ -41,7 +41,8 @@
 //        design's sigma / sigma(x_i) (0 where every weighted mask is 0)
 //
 // Compile-time switches: GN_VARY_ROTATION, GN_VARY_SCALE, GN_VARY_MASKS (each set when that
-// field is given and not the identity constant); GN_PROCEDURAL_FIELDS (exported shaders only:
+// field is given and not the identity constant); GN_FIELD_REPEAT (a field is a repeating image:
+// its exact pixel coordinates are computed); GN_PROCEDURAL_FIELDS (exported shaders only:
 // no field is an image, so no atlas is declared or read).
 
 #include "lib/trig.glsl"
@@ -100,17 +101,17 @@ float _gn_field_value(int field, vec2 at, ivec2 cell, vec2 p) {
     }
 #if !defined GN_PROCEDURAL_FIELDS
     if (kind == 5) {
-        vec2 uv;
+        vec4 shape = _gn_field_shape[field];
+        vec2 uv = vec2((at.x - shape.x) * shape.z, (shape.y - at.y) * shape.w);
+#if defined GN_FIELD_REPEAT
         if (_gn_field_info[field].y == 1) {  // repeat: exact pixel coordinates
             vec4 exact = _gn_field_step[field];
             uv = vec2(_gn_field_cell_pixel(field, 0, cell.x, _gn_field_info[field].w)
                           + p.x * exact.x + exact.z,
                       exact.w - (_gn_field_cell_pixel(field, 1, cell.y, _gn_field_extent[field].x)
                                 + p.y * exact.y));
-        } else {
-            vec4 shape = _gn_field_shape[field];
-            uv = vec2((at.x - shape.x) * shape.z, (shape.y - at.y) * shape.w);
         }
+#endif
         vec2 texel = _gn_field_image(field, uv);
         return field == 0 ? 0.5 * atan(texel.y, texel.x) : texel.x;
     }
