@@ -125,9 +125,13 @@ four phasor profiles."""
 FAR_ORIGIN = (1.0e5 + 0.123, -3.0e4 + 0.456, 2.5e4 + 0.789)
 
 
-def make_spec(name: str) -> NoiseSpec:
-    """The test spec ``name`` of :data:`SPECS`."""
-    data: dict[str, Any] = {"format": "gabor-noise-spec", "version": 3, "name": f"export-{name}"}
+def make_spec(name: str, version: int = 3) -> NoiseSpec:
+    """The test spec ``name`` of :data:`SPECS`, written as spec ``version``."""
+    data: dict[str, Any] = {
+        "format": "gabor-noise-spec",
+        "version": version,
+        "name": f"export-{name}",
+    }
     data.update(SPECS[name])
     return parse_spec(data)
 
@@ -227,23 +231,26 @@ def make_varied_spec(name: str, folder: Path) -> NoiseSpec:
     return load_spec(path)
 
 
-def grid_points(spec: NoiseSpec, far: bool = False, grid: int = GRID) -> NDArray[np.float64]:
+def grid_points(
+    spec: NoiseSpec,
+    far: bool = False,
+    grid: int = GRID,
+    origin: tuple[float, float, float] | None = None,
+) -> NDArray[np.float64]:
     """A jittered grid x grid of points over the spec's window (or a window of its size at
-    :data:`FAR_ORIGIN`), shape (grid^2, 2 or 3); 3D points get z around ``view.z``."""
+    :data:`FAR_ORIGIN` with ``far``, or at ``origin``), shape (grid^2, 2 or 3); 3D points get
+    z around ``view.z`` (around the corner's z when moved). The jitter's seed is the spec
+    name's length (+ 7 with ``far``)."""
     x0, y0, x1, y1 = spec.view.window
-    if far:
-        x0, y0, x1, y1 = (
-            FAR_ORIGIN[0],
-            FAR_ORIGIN[1],
-            FAR_ORIGIN[0] + x1 - x0,
-            FAR_ORIGIN[1] + y1 - y0,
-        )
+    corner = FAR_ORIGIN if far else origin
+    if corner is not None:
+        x0, y0, x1, y1 = corner[0], corner[1], corner[0] + x1 - x0, corner[1] + y1 - y0
     rng = np.random.default_rng(len(spec.name) + (7 if far else 0))
     u = (np.arange(grid) + 0.5) / grid
     grid_x, grid_y = np.meshgrid(x0 + u * (x1 - x0), y0 + u * (y1 - y0))
     columns = [grid_x.ravel(), grid_y.ravel()]
     if spec.dimension != "2d":
-        depth = FAR_ORIGIN[2] if far else spec.view.z
+        depth = spec.view.z if corner is None else corner[2]
         columns.append(depth + rng.uniform(-0.05, 0.05, grid * grid))
     points = np.column_stack(columns)
     points[:, :2] += rng.uniform(-0.2, 0.2, points[:, :2].shape) * (x1 - x0) / grid

@@ -26,6 +26,18 @@ def gl_context() -> Iterator[moderngl.Context]:
     ctx.release()
 
 
+@pytest.fixture(scope="module")
+def fresh_context() -> Iterator[moderngl.Context]:
+    """A new standalone OpenGL 4.3 context per test module (not the session's nor the
+    renderer's): the exported shaders' tests compile in a context of their own."""
+    try:
+        ctx = moderngl.create_standalone_context(backend="egl", require=430)
+    except Exception as error:
+        pytest.skip(f"no OpenGL 4.3 context through EGL: {error}")
+    yield ctx
+    ctx.release()
+
+
 @pytest.fixture(autouse=True)
 def _gl_error_free(request: pytest.FixtureRequest) -> Iterator[None]:
     """Around every GL test: no pending GL error before, none left behind after."""

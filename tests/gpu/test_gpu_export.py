@@ -26,79 +26,38 @@ not such a float32 the reduction rounds (documented; not asserted here).
 
 from __future__ import annotations
 
-import shutil
-import subprocess
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import moderngl
 import numpy as np
 import pytest
+from export_targets import FAR_ORIGIN, TOLERANCE, random_normals, split_points
+from export_targets import SPECS as TARGET_SPECS
+from export_targets import grid_points as target_grid_points
+from export_targets import make_spec as target_spec
+from glsl_harness import (
+    assert_levels_close,
+    cpu_levels,
+    draw_points,
+    draw_shadertoy,
+    shadertoy_fragment,
+    validate,
+)
 from numpy.typing import NDArray
 
 import designer
 from designer.colormap import apply_colormap, quantize
-from designer.params import noise_params, split_axis
+from designer.params import noise_params
 from designer.spec import NoiseSpec, load_spec, parse_spec
 
-TOLERANCE = 1e-3
 GRID = 48  # points per side of each test grid
 
 SPECS: dict[str, dict[str, Any]] = {
-    "2d": {
-        "seed": 12345,
-        "kernel": {"bandwidth": 10, "truncation": 0.05, "impulses_per_kernel": 48},
-        "regions": [
-            {"frequency": [8, 12], "orientation": [0, 90], "weight": 1.0},
-            {"frequency": [20, 20], "orientation": [120, 120], "weight": 2.0},
-        ],
-        "colormap": {"name": "viridis"},
-        "view": {"window": [-0.3, 0.2, 0.7, 1.2]},
-    },
-    "solid": {
-        "seed": 2**32 - 1,
-        "dimension": "solid",
-        "kernel": {"bandwidth": 12, "truncation": 0.05, "impulses_per_kernel": 64},
-        "regions": [{"frequency": [10, 14], "orientation": [0, 360], "elevation": [-90, 90]}],
-        "colormap": {"name": "magma"},
-        "view": {"window": [0, 0, 1, 1], "z": 0.37},
-    },
-    "surface": {
-        "seed": 6,
-        "dimension": "surface",
-        "kernel": {"bandwidth": 8, "truncation": 0.05, "impulses_per_kernel": 48},
-        "regions": [
-            {"frequency": [16, 16], "orientation": [30, 30], "elevation": [50, 50]},
-            {"frequency": [6, 10], "orientation": [0, 360], "elevation": [-90, 90]},
-        ],
-        "view": {"window": [3, -1, 4, 0], "z": -0.4},
-    },
-    "16-regions": {
-        "seed": 77,
-        "kernel": {"bandwidth": 9, "truncation": 0.1, "impulses_per_kernel": 40},
-        "regions": [
-            {
-                "frequency": [2 + 1.5 * i, 4 + 1.5 * i + (i % 3)],
-                "orientation": [22.5 * i, 22.5 * i + 10 * (i % 2)],
-                "weight": 0.5 + 0.25 * i,
-            }
-            for i in range(16)
-        ],
-        "colormap": {"stops": [[0, "#102030"], [0.5, "#ff8000"], [0.5, "#00ff00"], [1, "#fff"]]},
-        "view": {"window": [0, 0, 1, 1]},
-    },
+    name: TARGET_SPECS[name] for name in ("2d", "solid", "surface", "16-regions")
 }
-
-# A far window: x ~ 1e5 noise units, where a float32 position resolves only ~0.008.
-FAR_ORIGIN = (1.0e5 + 0.123, -3.0e4 + 0.456, 2.5e4 + 0.789)
-
-_VERTEX = """
-void main() {
-    vec2 corner = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
-    gl_Position = vec4(corner * 2.0 - 1.0, 0.0, 1.0);
-}
-"""
+"""The export targets' test designs (tests/export_targets.py) that the glsl target takes
+(every dimension, one and 16 regions, hard colormap steps; no phasor)."""
 
 # The harness: point k = pixel (k % W, k / W); its cell, fraction, position and normal in
 # four textures; outputs (n of the cell form, n of the point form) and the cell form's colour.
@@ -136,52 +95,14 @@ _CALLS = {
 
 
 def make_spec(name: str) -> NoiseSpec:
-    data: dict[str, Any] = {"format": "gabor-noise-spec", "version": 1, "name": f"export-{name}"}
-    data.update(SPECS[name])
-    return parse_spec(data)
-
-
-@pytest.fixture(scope="module")
-def fresh_context() -> Iterator[moderngl.Context]:
-    """A new standalone context of this module's own (not the renderer's)."""
-    try:
-        ctx = moderngl.create_standalone_context(backend="egl", require=430)
-    except Exception as error:
-        pytest.skip(f"no OpenGL 4.3 context through EGL: {error}")
-    yield ctx
-    ctx.release()
+    """The test design ``name`` of :data:`SPECS`, written as a version 1 spec."""
+    return target_spec(name, version=1)
 
 
 def _points(spec: NoiseSpec, origin: tuple[float, float, float] | None) -> NDArray[np.float64]:
     """A GRID x GRID grid over the spec's window (or a window of the same size at ``origin``),
     plus a little jitter so that points are not all on one lattice."""
-    x0, y0, x1, y1 = spec.view.window
-    if origin is not None:
-        x0, y0, x1, y1 = origin[0], origin[1], origin[0] + x1 - x0, origin[1] + y1 - y0
-    rng = np.random.default_rng(len(spec.name))
-    u = (np.arange(GRID) + 0.5) / GRID
-    grid_x, grid_y = np.meshgrid(x0 + u * (x1 - x0), y0 + u * (y1 - y0))
-    columns = [grid_x.ravel(), grid_y.ravel()]
-    if spec.dimension != "2d":
-        depth = spec.view.z if origin is None else origin[2]
-        columns.append(depth + rng.uniform(-0.05, 0.05, GRID * GRID))
-    points = np.column_stack(columns)
-    points[:, :2] += rng.uniform(-0.2, 0.2, points[:, :2].shape) * (x1 - x0) / GRID
-    return points
-
-
-def split_points(
-    spec: NoiseSpec, points: NDArray[np.float64]
-) -> tuple[NDArray[np.int64], NDArray[np.float32]]:
-    """(cells, fracs) of points as the exported cell form takes them: per axis
-    ``designer.params.split_axis`` (``split_coordinates``; ``split_periodic`` on a periodic
-    axis, unwrapped cells of any sign)."""
-    params = noise_params(spec)
-    pieces = [split_axis(params, axis, points[:, axis]) for axis in range(points.shape[1])]
-    return (
-        np.stack([cells for cells, _ in pieces], axis=1),
-        np.stack([fracs for _, fracs in pieces], axis=1),
-    )
+    return target_grid_points(spec, grid=GRID, origin=origin)
 
 
 def _run_harness(
@@ -201,59 +122,26 @@ def _run_harness(
         .replace("POINT_CALL", point_call)
         .replace("COLOUR_CALL", colour_call)
     )
-    header = f"#version {version}\n"
-    program = ctx.program(
-        vertex_shader=header + _VERTEX, fragment_shader=header + exported + fragment
-    )
-    count = len(points)
-    width, height = GRID, -(-count // GRID)
     if cells_fracs is None:
         cells_fracs = split_points(spec, points)
     cells, fracs = cells_fracs
-    padded = 3 - points.shape[1]
-
-    def texture(data: NDArray[Any], dtype: str) -> moderngl.Texture:
-        table = np.zeros((width * height, 4), dtype=np.int32 if dtype == "i4" else np.float32)
-        table[:count, : data.shape[1]] = data
-        result = ctx.texture((width, height), 4, table.tobytes(), dtype=dtype)
-        result.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        return result
-
-    normal_data = np.tile([0.0, 0.0, 1.0], (count, 1)) if normals is None else normals
-    textures = [
-        texture(np.pad(cells, ((0, 0), (0, padded))).astype(np.int32), "i4"),
-        texture(np.pad(fracs, ((0, 0), (0, padded))), "f4"),
-        texture(np.pad(points, ((0, 0), (0, padded))).astype(np.float32), "f4"),
-        texture(normal_data.astype(np.float32), "f4"),
-    ]
-    targets = [ctx.texture((width, height), 4, dtype="f4") for _ in range(2)]
-    fbo = ctx.framebuffer(color_attachments=targets)
-    vao = ctx.vertex_array(program, [])
-    try:
-        for unit, name in enumerate(("t_cell", "t_frac", "t_position", "t_normal")):
-            textures[unit].use(unit)
-            if name in program:
-                program[name].value = unit
-        fbo.use()
-        fbo.viewport = (0, 0, width, height)
-        vao.render(moderngl.TRIANGLES, vertices=3)
-        noise = np.frombuffer(fbo.read(components=4, dtype="f4", attachment=0), np.float32)
-        colour = np.frombuffer(fbo.read(components=4, dtype="f4", attachment=1), np.float32)
-    finally:
-        ctx.detect_framebuffer(0).use()  # not the framebuffer about to be released
-        for item in (vao, fbo, program, *targets, *textures):
-            item.release()
-    noise = noise.reshape(-1, 4)[:count]
-    colour = colour.reshape(-1, 4)[:count, :3]
-    return noise[:, 0], noise[:, 1], colour
-
-
-def _normals(spec: NoiseSpec, count: int) -> NDArray[np.float64] | None:
-    if spec.dimension != "surface":
-        return None
-    rng = np.random.default_rng(3)
-    directions = rng.normal(size=(count, 3))
-    return directions * rng.uniform(0.5, 2.0, (count, 1))  # any length: both normalise
+    count = len(points)
+    noise, colour = draw_points(
+        ctx,
+        version,
+        exported + fragment,
+        {
+            "t_cell": cells.astype(np.int32),
+            "t_frac": fracs,
+            "t_position": points.astype(np.float32),
+            "t_normal": (
+                np.tile([0.0, 0.0, 1.0], (count, 1)) if normals is None else normals
+            ).astype(np.float32),
+        },
+        GRID,
+        attachments=2,
+    )
+    return noise[:, 0], noise[:, 1], colour[:, :3]
 
 
 @pytest.mark.gl
@@ -264,7 +152,7 @@ def test_exported_glsl_matches_evaluate(
 ) -> None:
     spec = make_spec(name)
     points = _points(spec, None)
-    normals = _normals(spec, len(points))
+    normals = random_normals(spec, len(points))
     by_cell, _, colour = _run_harness(fresh_context, spec, version, points, normals)
     expected = designer.evaluate(spec, points, normals)
     cell_error = float(np.max(np.abs(by_cell - expected)))
@@ -290,7 +178,7 @@ def test_exported_point_form_near_the_origin(fresh_context: moderngl.Context, na
     point); the threshold 0.5 % is five times the worst rate measured over these specs."""
     spec = make_spec(name)
     points = _points(spec, None)
-    normals = _normals(spec, len(points))
+    normals = random_normals(spec, len(points))
     _, by_point, _ = _run_harness(fresh_context, spec, "330", points, normals)
     # compare at the positions the shader received (float32), not the float64 ones
     seen = points.astype(np.float32).astype(np.float64)
@@ -317,7 +205,7 @@ def test_exported_point_form_at_its_documented_reach(
     axes = 2 if spec.dimension == "2d" else 3
     offset = 1000.0 / scale / np.sqrt(axes)  # |p| = 1000 / scale along the diagonal
     points = _points(spec, (offset, offset, offset))
-    normals = _normals(spec, len(points))
+    normals = random_normals(spec, len(points))
     _, by_point, _ = _run_harness(fresh_context, spec, "330", points, normals)
     seen = points.astype(np.float32).astype(np.float64)
     error = np.abs(by_point - designer.evaluate(spec, seen, normals))
@@ -334,7 +222,7 @@ def test_exported_glsl_cell_form_is_exact_far_from_the_origin(
     spec = make_spec(name)
     points = _points(spec, FAR_ORIGIN)
     assert float(np.min(np.abs(points[:, 0]))) > 9.9e4
-    normals = _normals(spec, len(points))
+    normals = random_normals(spec, len(points))
     by_cell, by_point, _ = _run_harness(fresh_context, spec, "330", points, normals)
     expected = designer.evaluate(spec, points, normals)
     cell_error = float(np.max(np.abs(by_cell - expected)))
@@ -350,91 +238,6 @@ def test_exported_glsl_cell_form_is_exact_far_from_the_origin(
 # --------------------------------------------------------------------------------------------
 # ShaderToy
 
-# What ShaderToy puts around an image pass (WebGL2): its prelude of uniforms before the code,
-# a main() that calls mainImage after it.
-SHADERTOY_PRELUDE = """#version 300 es
-#ifdef GL_ES
-precision highp float;
-precision highp int;
-precision mediump sampler3D;
-#endif
-#define HW_PERFORMANCE 1
-uniform vec3 iResolution;
-uniform float iTime;
-uniform float iChannelTime[4];
-uniform vec4 iMouse;
-uniform vec4 iDate;
-uniform float iSampleRate;
-uniform vec3 iChannelResolution[4];
-uniform int iFrame;
-uniform float iTimeDelta;
-uniform float iFrameRate;
-uniform sampler2D iChannel0;
-uniform sampler2D iChannel1;
-uniform sampler2D iChannel2;
-uniform sampler2D iChannel3;
-"""
-SHADERTOY_EPILOGUE = """
-out vec4 shadertoy_out_color;
-void main() {
-    shadertoy_out_color = vec4(1.0, 1.0, 1.0, 1.0);
-    vec4 color = vec4(1e20);
-    mainImage(color, gl_FragCoord.xy);
-    shadertoy_out_color = vec4(color.xyz, 1.0);
-}
-"""
-_ES_VERTEX = "#version 300 es\n" + _VERTEX
-
-
-def shadertoy_fragment(spec: NoiseSpec, pan_speed: float | None = None) -> str:
-    """The exported ShaderToy code inside ShaderToy's prelude (optionally with a pan speed)."""
-    code = designer.export_shader(spec, "shadertoy")
-    if pan_speed is not None:
-        default = "const float GN_PAN_SPEED = 0.0;"
-        assert code.count(default) == 1
-        code = code.replace(default, f"const float GN_PAN_SPEED = {pan_speed!r};")
-    return SHADERTOY_PRELUDE + code + SHADERTOY_EPILOGUE
-
-
-def _draw_shadertoy(
-    ctx: moderngl.Context, fragment: str, size: tuple[int, int], time: float
-) -> NDArray[np.uint8]:
-    """Draw a ShaderToy pass into an RGBA8 framebuffer; rows top first, RGB."""
-    program = ctx.program(vertex_shader=_ES_VERTEX, fragment_shader=fragment)
-    target = ctx.texture(size, 4, dtype="f1")
-    fbo = ctx.framebuffer(color_attachments=[target])
-    vao = ctx.vertex_array(program, [])
-    try:
-        program["iResolution"].value = (float(size[0]), float(size[1]), 1.0)
-        if "iTime" in program:
-            program["iTime"].value = time
-        fbo.use()
-        fbo.viewport = (0, 0, *size)
-        vao.render(moderngl.TRIANGLES, vertices=3)
-        data = np.frombuffer(fbo.read(components=4, dtype="f1"), np.uint8)
-    finally:
-        ctx.detect_framebuffer(0).use()
-        for item in (vao, fbo, program, target):
-            item.release()
-    return data.reshape(size[1], size[0], 4)[::-1, :, :3]
-
-
-def _cpu_levels(spec: NoiseSpec, size: tuple[int, int], window: Any = None) -> NDArray[np.int64]:
-    image = designer.render(spec, size[0], size[1], window=window, backend="cpu")
-    rgb = apply_colormap(image, spec.colormap.resolved_stops())
-    return quantize(rgb, 8).astype(np.int64)
-
-
-def _assert_levels_close(shown: NDArray[np.uint8], expected: NDArray[np.int64]) -> None:
-    """Within a few 8-bit levels: 1 from rounding at a level boundary (n agrees to ~1e-5, a
-    colour to ~1e-5 / 6 * slope), rarely more where a kernel's truncation edge passes within
-    float32 rounding of a pixel (a step of at most t / sigma in n, ~2 levels)."""
-    levels = np.abs(shown.astype(np.int64) - expected)
-    print(f"max {levels.max()} levels, {np.mean(levels > 1):.2%} of channels above 1")
-    assert int(levels.max()) <= 3
-    assert float(np.mean(levels > 1)) <= 0.001
-
-
 @pytest.mark.gl
 @pytest.mark.parametrize("name", ["2d", "solid", "surface", "16-regions"])
 def test_shadertoy_runs_in_its_prelude_and_shows_the_render(
@@ -442,8 +245,8 @@ def test_shadertoy_runs_in_its_prelude_and_shows_the_render(
 ) -> None:
     spec = make_spec(name)
     size = (128, 128)  # the windows are square: the fit is the window itself
-    shown = _draw_shadertoy(fresh_context, shadertoy_fragment(spec), size, time=12.5)
-    _assert_levels_close(shown, _cpu_levels(spec, size))
+    shown = draw_shadertoy(fresh_context, shadertoy_fragment(spec), size, time=12.5)
+    assert_levels_close(shown, cpu_levels(spec, size))
 
 
 @pytest.mark.gl
@@ -452,34 +255,17 @@ def test_shadertoy_pans_with_itime_and_fits_a_wide_canvas(fresh_context: moderng
     x0, y0, x1, y1 = spec.view.window
     # GN_PAN_SPEED view widths per second: after 4 s at 0.05 the view moved 0.2 widths along +x
     fragment = shadertoy_fragment(spec, pan_speed=0.05)
-    shown = _draw_shadertoy(fresh_context, fragment, (96, 96), time=4.0)
+    shown = draw_shadertoy(fresh_context, fragment, (96, 96), time=4.0)
     moved = (x0 + 0.2 * (x1 - x0), y0, x1 + 0.2 * (x1 - x0), y1)
-    _assert_levels_close(shown, _cpu_levels(spec, (96, 96), moved))
+    assert_levels_close(shown, cpu_levels(spec, (96, 96), moved))
     # a canvas twice as wide shows the whole window height, centred, plus noise either side
-    wide = _draw_shadertoy(fresh_context, shadertoy_fragment(spec), (192, 96), time=0.0)
+    wide = draw_shadertoy(fresh_context, shadertoy_fragment(spec), (192, 96), time=0.0)
     half = (x1 - x0) / 2
-    _assert_levels_close(wide, _cpu_levels(spec, (192, 96), (x0 - half, y0, x1 + half, y1)))
+    assert_levels_close(wide, cpu_levels(spec, (192, 96), (x0 - half, y0, x1 + half, y1)))
 
 
 # --------------------------------------------------------------------------------------------
 # glslangValidator: the letter of GLSL 3.30 and GLSL ES 3.00
-
-
-def _validator() -> str:
-    path = shutil.which("glslangValidator")
-    if path is None:
-        # a skip, which the CI guard (tests/ci_guard.py) turns into a failure under CI
-        pytest.skip("glslangValidator missing (Debian package glslang-tools, .ci/system-deps.sh)")
-    return path
-
-
-def _validate(tmp_path: Path, source: str, name: str) -> None:
-    path = tmp_path / f"{name}.frag"
-    path.write_text(source, encoding="utf-8")
-    result = subprocess.run(
-        [_validator(), str(path)], capture_output=True, text=True, timeout=120, check=False
-    )
-    assert result.returncode == 0, result.stdout + result.stderr
 
 
 _GLSL_MAINS = {
@@ -501,7 +287,7 @@ def test_glsl_export_validates_as_glsl_330_and_es_300(
     exported = designer.export_shader(spec, "glsl")
     call = _GLSL_MAINS[spec.dimension]
     main = f"out vec4 o_colour;\nvoid main() {{ o_colour = vec4({call}); }}\n"
-    _validate(tmp_path, header + exported + main, f"{name}-{header.split()[1]}")
+    validate(tmp_path, header + exported + main, f"{name}-{header.split()[1]}")
 
 
 def test_glsl_export_with_awkward_text_still_validates(tmp_path: Path) -> None:
@@ -513,12 +299,12 @@ def test_glsl_export_with_awkward_text_still_validates(tmp_path: Path) -> None:
     exported = designer.export_shader(spec, "glsl")
     assert exported.isascii()
     main = "out vec4 o_colour;\nvoid main() { o_colour = vec4(gn_noise(gl_FragCoord.xy)); }\n"
-    _validate(tmp_path, "#version 330\n" + exported + main, "awkward")
+    validate(tmp_path, "#version 330\n" + exported + main, "awkward")
 
 
 @pytest.mark.parametrize("name", list(SPECS))
 def test_shadertoy_export_validates_as_glsl_es_300(tmp_path: Path, name: str) -> None:
-    _validate(tmp_path, shadertoy_fragment(make_spec(name)), f"shadertoy-{name}")
+    validate(tmp_path, shadertoy_fragment(make_spec(name)), f"shadertoy-{name}")
 
 
 # --------------------------------------------------------------------------------------------
@@ -614,7 +400,7 @@ def _assert_both_forms_match(
 ) -> None:
     """The exported cell form within TOLERANCE of evaluate at ``points``, the point form by
     the near-origin rule against evaluate at the float32 points it received."""
-    normals = _normals(spec, len(points))
+    normals = random_normals(spec, len(points))
     by_cell, by_point, _ = _run_harness(ctx, spec, version, points, normals)
     expected = designer.evaluate(spec, points, normals)
     cell_error = float(np.max(np.abs(by_cell - expected)))
@@ -657,7 +443,7 @@ def test_periodic_export_repeats_in_the_shader(fresh_context: moderngl.Context, 
     if spec.dims == 3:
         columns.append(np.full(xs.size, spec.view.z))
     points = np.column_stack(columns)
-    normals = _normals(spec, len(points))
+    normals = random_normals(spec, len(points))
     base_cell, base_point, _ = _run_harness(fresh_context, spec, "330", points, normals)
     assert float(np.std(base_cell)) > 0.3
     for i, j in [(1, 0), (0, -1), (3, 2), (-2, 5), (100_000, -100_000)]:
@@ -680,20 +466,20 @@ def test_periodic_shadertoy_shows_the_render(fresh_context: moderngl.Context, na
     spec = make_periodic_spec(name)
     x0, y0, x1, y1 = spec.view.window
     size = (128, round(128 * (y1 - y0) / (x1 - x0)))
-    shown = _draw_shadertoy(fresh_context, shadertoy_fragment(spec), size, time=0.0)
-    _assert_levels_close(shown, _cpu_levels(spec, size))
-    panned = _draw_shadertoy(fresh_context, shadertoy_fragment(spec, 0.05), size, time=12.0)
+    shown = draw_shadertoy(fresh_context, shadertoy_fragment(spec), size, time=0.0)
+    assert_levels_close(shown, cpu_levels(spec, size))
+    panned = draw_shadertoy(fresh_context, shadertoy_fragment(spec, 0.05), size, time=12.0)
     moved = (x0 + 0.6 * (x1 - x0), y0, x1 + 0.6 * (x1 - x0), y1)
-    _assert_levels_close(panned, _cpu_levels(spec, size, moved))
+    assert_levels_close(panned, cpu_levels(spec, size, moved))
 
 
 @pytest.mark.parametrize("name", PERIODIC_NAMES)
-def test_periodic_exports_validate(tmp_path: Path, name: str) -> None:
+def test_periodic_exportsvalidate(tmp_path: Path, name: str) -> None:
     """glsl as GLSL 3.30 and ES 3.00, shadertoy as ES 3.00 in its prelude (glslangValidator)."""
     spec = make_periodic_spec(name)
     exported = designer.export_shader(spec, "glsl")
     call = _GLSL_MAINS[spec.dimension]
     main = f"out vec4 o_colour;\nvoid main() {{ o_colour = vec4({call}); }}\n"
     for header in ("#version 330\n", "#version 300 es\nprecision highp float;\n"):
-        _validate(tmp_path, header + exported + main, f"{name}-{header.split()[1]}")
-    _validate(tmp_path, shadertoy_fragment(spec), f"shadertoy-{name}")
+        validate(tmp_path, header + exported + main, f"{name}-{header.split()[1]}")
+    validate(tmp_path, shadertoy_fragment(spec), f"shadertoy-{name}")

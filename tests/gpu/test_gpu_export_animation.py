@@ -4,17 +4,17 @@ still forms unchanged; the ShaderToy pass (iTime) and the WebGL page (u_time) co
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
 
 import moderngl
 import numpy as np
 import pytest
+from export_targets import split_points
+from glsl_harness import draw_points
 from numpy.typing import NDArray
 
 import designer
-from designer.params import noise_params, split_axis
+from designer.params import noise_params
 from designer.spec import NoiseSpec, load_spec, replace
 
 pytestmark = pytest.mark.gl
@@ -22,13 +22,6 @@ pytestmark = pytest.mark.gl
 PRESETS = Path(__file__).resolve().parent.parent.parent / "presets"
 TOLERANCE = 1e-3
 SIDE = 32
-
-_VERTEX = """
-void main() {
-    vec2 corner = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
-    gl_Position = vec4(corner * 2.0 - 1.0, 0.0, 1.0);
-}
-"""
 
 _FRAGMENT = """
 uniform sampler2D t_position;
@@ -63,16 +56,6 @@ CASES = {
 }
 
 
-@pytest.fixture(scope="module")
-def fresh_context() -> Iterator[moderngl.Context]:
-    try:
-        ctx = moderngl.create_standalone_context(backend="egl", require=430)
-    except Exception as error:
-        pytest.skip(f"no OpenGL 4.3 context through EGL: {error}")
-    yield ctx
-    ctx.release()
-
-
 def _points(spec: NoiseSpec) -> NDArray[np.float64]:
     x0, y0, x1, y1 = spec.view.window
     rng = np.random.default_rng(5)
@@ -88,45 +71,20 @@ def _run(
 ) -> NDArray[np.float32]:
     timed, still, cell = _CALLS[spec.dimension]
     fragment = _FRAGMENT.replace("TIMED", timed).replace("STILL", still).replace("CELL", cell)
-    header = f"#version {version}\n"
     exported = designer.export_shader(spec, "glsl")
-    program = ctx.program(
-        vertex_shader=header + _VERTEX, fragment_shader=header + exported + fragment
+    cells, fracs = split_points(spec, points)
+    (values,) = draw_points(
+        ctx,
+        version,
+        exported + fragment,
+        {
+            "t_position": points.astype(np.float32),
+            "t_cell": cells.astype(np.int32),
+            "t_frac": fracs,
+        },
+        SIDE,
+        uniforms={"u_t": t},
     )
-    params = noise_params(spec)
-    pieces = [split_axis(params, axis, points[:, axis]) for axis in range(points.shape[1])]
-    cells = np.stack([c for c, _ in pieces], axis=1)
-    fracs = np.stack([f for _, f in pieces], axis=1)
-
-    def texture(data: NDArray[Any], dtype: str) -> moderngl.Texture:
-        table = np.zeros((SIDE * SIDE, 4), dtype=np.int32 if dtype == "i4" else np.float32)
-        table[:, : data.shape[1]] = data
-        result = ctx.texture((SIDE, SIDE), 4, table.tobytes(), dtype=dtype)
-        result.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        return result
-
-    textures = [
-        texture(points.astype(np.float32), "f4"),
-        texture(cells.astype(np.int32), "i4"),
-        texture(fracs, "f4"),
-    ]
-    target = ctx.texture((SIDE, SIDE), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[target])
-    vao = ctx.vertex_array(program, [])
-    try:
-        for unit, name in enumerate(("t_position", "t_cell", "t_frac")):
-            textures[unit].use(unit)
-            if name in program:
-                program[name].value = unit
-        program["u_t"].value = t
-        fbo.use()
-        fbo.viewport = (0, 0, SIDE, SIDE)
-        vao.render(moderngl.TRIANGLES, vertices=3)
-        values = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(-1, 4)
-    finally:
-        ctx.detect_framebuffer(0).use()
-        for item in (vao, fbo, program, target, *textures):
-            item.release()
     return values
 
 

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import json
 import re
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -31,31 +30,26 @@ import moderngl
 import numpy as np
 import OpenImageIO as oiio
 import pytest
-from numpy.typing import NDArray
-from test_gpu_export import (
-    _assert_levels_close,
-    _cpu_levels,
-    _draw_shadertoy,
-    _validate,
+from export_targets import split_points
+from glsl_harness import (
+    assert_levels_close,
+    cpu_levels,
+    draw_points,
+    draw_shadertoy,
     shadertoy_fragment,
+    validate,
 )
+from numpy.typing import NDArray
 
 import designer
 from designer.export import field_texture_file, write_shader
 from designer.imageio import read_channels
-from designer.params import noise_params, split_axis
+from designer.params import noise_params
 from designer.spec import NoiseSpec, load_spec
 
 TOLERANCE = 1e-3
 SIDE = 40  # points per side of each grid
 FAR = (1.0e5 + 0.123, -3.0e4 + 0.456)
-
-_VERTEX = """
-void main() {
-    vec2 corner = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
-    gl_Position = vec4(corner * 2.0 - 1.0, 0.0, 1.0);
-}
-"""
 
 # point k = pixel (k % SIDE, k / SIDE); outputs (cell form, point form, extra) where extra is
 # the time form or a gradient component, per case
@@ -157,16 +151,6 @@ def _periodic(folder: Path) -> NoiseSpec:
     return _load(folder, data)
 
 
-@pytest.fixture(scope="module")
-def fresh_context() -> Iterator[moderngl.Context]:
-    try:
-        ctx = moderngl.create_standalone_context(backend="egl", require=430)
-    except Exception as error:
-        pytest.skip(f"no OpenGL 4.3 context through EGL: {error}")
-    yield ctx
-    ctx.release()
-
-
 def _grid(spec: NoiseSpec, origin: tuple[float, float] | None = None) -> NDArray[np.float64]:
     """SIDE x SIDE jittered points over the spec's window (or a window of its size at
     ``origin``), a margin beyond it on every side so that clamp and repeat are crossed."""
@@ -207,50 +191,22 @@ def _run(
     t: float = 0.0,
 ) -> NDArray[np.float32]:
     """The harness's four outputs at ``points``, shape (N, 4)."""
-    header = f"#version {version}\n"
-    program = ctx.program(vertex_shader=header + _VERTEX,
-                          fragment_shader=header + exported + _FRAGMENT.replace("OUTPUT", output))
-    params = noise_params(spec)
-    pieces = [split_axis(params, axis, points[:, axis]) for axis in range(2)]
-    cells = np.stack([c for c, _ in pieces], axis=1)
-    fracs = np.stack([f for _, f in pieces], axis=1)
-    count = len(points)
-    height = -(-count // SIDE)
-
-    def table(data: NDArray[Any], dtype: str) -> moderngl.Texture:
-        padded = np.zeros((SIDE * height, 4), dtype=np.int32 if dtype == "i4" else np.float32)
-        padded[:count, :2] = data
-        result = ctx.texture((SIDE, height), 4, padded.tobytes(), dtype=dtype)
-        result.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        return result
-
-    textures = [table(cells.astype(np.int32), "i4"), table(fracs, "f4"),
-                table(points.astype(np.float32), "f4")]
-    if atlas is not None:  # RG32F, rows in file order (row 0 = the file's first scanline)
-        field_atlas = ctx.texture((atlas.shape[1], atlas.shape[0]), 2,
-                                  np.ascontiguousarray(atlas).tobytes(), dtype="f4")
-        field_atlas.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        textures.append(field_atlas)
-    target = ctx.texture((SIDE, height), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[target])
-    vao = ctx.vertex_array(program, [])
-    try:
-        names = ("t_cell", "t_frac", "t_position", "u_field_atlas")
-        for unit, texture in enumerate(textures):
-            texture.use(unit)
-            if names[unit] in program:
-                program[names[unit]].value = unit
-        if "u_t" in program:
-            program["u_t"].value = t
-        fbo.use()
-        fbo.viewport = (0, 0, SIDE, height)
-        vao.render(moderngl.TRIANGLES, vertices=3)
-        values = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(-1, 4)
-    finally:
-        ctx.detect_framebuffer(0).use()
-        for item in (vao, fbo, program, target, *textures):
-            item.release()
-    return values[:count]
+    cells, fracs = split_points(spec, points)
+    (values,) = draw_points(
+        ctx,
+        version,
+        exported + _FRAGMENT.replace("OUTPUT", output),
+        {
+            "t_cell": cells.astype(np.int32),
+            "t_frac": fracs,
+            "t_position": points.astype(np.float32),
+        },
+        SIDE,
+        uniforms={"u_t": t},
+        # RG32F, rows in file order (row 0 = the file's first scanline)
+        images=None if atlas is None else {"u_field_atlas": atlas},
+    )
+    return values
 
 
 def _check(spec: NoiseSpec, values: NDArray[np.float32], points: NDArray[np.float64],
@@ -402,8 +358,8 @@ def test_shadertoy_draws_procedural_fields_as_the_render(
     fragment = shadertoy_fragment(spec)
     assert re.search(r"\bsampler2D\b(?! iChannel)|u_field_atlas", _code(fragment)) is None
     size = (96, 96)
-    shown = _draw_shadertoy(fresh_context, fragment, size, time=0.0)
-    _assert_levels_close(shown, _cpu_levels(spec, size))
+    shown = draw_shadertoy(fresh_context, fragment, size, time=0.0)
+    assert_levels_close(shown, cpu_levels(spec, size))
 
 
 def test_varied_exports_validate_as_glsl_330_es_300_and_shadertoy(tmp_path: Path) -> None:
@@ -414,6 +370,6 @@ def test_varied_exports_validate_as_glsl_330_es_300_and_shadertoy(tmp_path: Path
     for spec in (procedural, images):
         exported = designer.export_shader(spec, "glsl")
         for header in ("#version 330\n", "#version 300 es\nprecision highp float;\n"):
-            _validate(tmp_path, header + exported + main,
+            validate(tmp_path, header + exported + main,
                       f"{spec.name.replace(' ', '-')}-{header.split()[1]}")
-    _validate(tmp_path, shadertoy_fragment(procedural), "shadertoy-procedural")
+    validate(tmp_path, shadertoy_fragment(procedural), "shadertoy-procedural")

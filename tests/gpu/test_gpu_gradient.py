@@ -14,22 +14,17 @@ from typing import Any
 import moderngl
 import numpy as np
 import pytest
+from export_targets import split_points
+from glsl_harness import draw_points
 from numpy.typing import NDArray
 from spec_helpers import make_spec
 
 import designer
-from designer.params import noise_params, split_axis
+from designer.params import noise_params
 from designer.spec import NoiseSpec, replace
 
 GRID = 32
 TOLERANCE = 1e-3
-
-_VERTEX = """
-void main() {
-    vec2 corner = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
-    gl_Position = vec4(corner * 2.0 - 1.0, 0.0, 1.0);
-}
-"""
 
 _FRAGMENT = """
 uniform isampler2D t_cell;
@@ -90,50 +85,22 @@ def _run(
         gradient_call = f"gn_noise_gradient(position, {TIME})"
         value_call = f"gn_noise(position, {TIME})"
     fragment = _FRAGMENT.replace("GRADIENT_CALL", gradient_call).replace("VALUE_CALL", value_call)
-    header = "#version 430\n"
-    program = ctx.program(
-        vertex_shader=header + _VERTEX, fragment_shader=header + exported + fragment
+    cells, fracs = split_points(spec, points)
+    normal_data = np.tile([0.0, 0.0, 1.0], (len(points), 1)) if normals is None else normals
+    gradient, value = draw_points(
+        ctx,
+        "430",
+        exported + fragment,
+        {
+            "t_cell": cells.astype(np.int32),
+            "t_frac": fracs,
+            "t_normal": normal_data.astype(np.float32),
+            "t_position": points.astype(np.float32),
+        },
+        GRID,
+        attachments=2,
     )
-    params = noise_params(spec)
-    pieces = [split_axis(params, axis, points[:, axis]) for axis in range(points.shape[1])]
-    cells = np.stack([cells for cells, _ in pieces], axis=1)
-    fracs = np.stack([fracs for _, fracs in pieces], axis=1)
-    count = len(points)
-    width, height = GRID, -(-count // GRID)
-    padded = 3 - points.shape[1]
-
-    def texture(data: NDArray[Any], dtype: str) -> moderngl.Texture:
-        table = np.zeros((width * height, 4), dtype=np.int32 if dtype == "i4" else np.float32)
-        table[:count, : data.shape[1]] = data
-        result = ctx.texture((width, height), 4, table.tobytes(), dtype=dtype)
-        result.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        return result
-
-    normal_data = np.tile([0.0, 0.0, 1.0], (count, 1)) if normals is None else normals
-    textures = [
-        texture(np.pad(cells, ((0, 0), (0, padded))).astype(np.int32), "i4"),
-        texture(np.pad(fracs, ((0, 0), (0, padded))), "f4"),
-        texture(normal_data.astype(np.float32), "f4"),
-        texture(np.pad(points, ((0, 0), (0, padded))).astype(np.float32), "f4"),
-    ]
-    targets = [ctx.texture((width, height), 4, dtype="f4") for _ in range(2)]
-    fbo = ctx.framebuffer(color_attachments=targets)
-    vao = ctx.vertex_array(program, [])
-    try:
-        for unit, name in enumerate(("t_cell", "t_frac", "t_normal", "t_position")):
-            textures[unit].use(unit)
-            if name in program:
-                program[name].value = unit
-        fbo.use()
-        fbo.viewport = (0, 0, width, height)
-        vao.render(moderngl.TRIANGLES, vertices=3)
-        gradient = np.frombuffer(fbo.read(components=4, dtype="f4", attachment=0), np.float32)
-        value = np.frombuffer(fbo.read(components=4, dtype="f4", attachment=1), np.float32)
-    finally:
-        ctx.detect_framebuffer(0).use()
-        for item in (vao, fbo, program, *targets, *textures):
-            item.release()
-    return gradient.reshape(-1, 4)[:count], value.reshape(-1, 4)[:count, 0]
+    return gradient, value[:, 0]
 
 
 @pytest.mark.gl
