@@ -23,6 +23,9 @@ from numpy.typing import NDArray
 
 import designer
 from designer.colormap import apply_colormap, quantize
+from designer.export import write_shader
+from designer.export.mtlx import node_name
+from designer.imageio import read_channels
 from designer.params import noise_params, split_axis
 from designer.spec import NoiseSpec, load_spec, parse_spec
 
@@ -322,6 +325,69 @@ def check_against_evaluate(
     return figures
 
 
+def check_outputs(
+    spec: NoiseSpec,
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64] | None,
+    label: str,
+    outputs: tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]],
+    far: bool = False,
+    time: float | None = None,
+) -> dict[str, float]:
+    """:func:`check_against_evaluate` of a target run's (cell form, point form, colour): all
+    three near the view, the cell form and the colour ``far`` (where a float32 point form
+    cannot resolve the position). ``label`` gets " near" or " far" (and " t=<time>")."""
+    by_cell, by_point, colour = outputs
+    where = f"{label} {'far' if far else 'near'}" + ("" if time is None else f" t={time}")
+    return check_against_evaluate(
+        spec,
+        points,
+        normals,
+        where,
+        by_cell=by_cell,
+        by_point=None if far else by_point,
+        colour=colour,
+        time=time,
+    )
+
+
+CELL_AND_POINT_ARGS = {
+    "2d": ("cell.xy, frac.xy", "p.xy"),
+    "solid": ("cell.xyz, frac.xyz", "p.xyz"),
+    "surface": ("cell.xyz, frac.xyz, n.xyz", "p.xyz, n.xyz"),
+}
+"""Per dimension the arguments of the cell form and of the point form in the buffer harnesses
+(HLSL, WGSL, the IR's GLSL): ``cell``, ``frac``, ``p`` and ``n`` are each point's 4-vectors."""
+
+
+def write_into(spec: NoiseSpec, folder: Path, suffix: str) -> Path:
+    """``write_shader`` of ``spec`` to ``folder/out/noise.<suffix>`` (a new folder: what the
+    export writes beside the file is all that is in it); the path written."""
+    written = folder / "out" / f"noise.{suffix}"
+    written.parent.mkdir()
+    write_shader(spec, written)
+    return written
+
+
+def read_atlas(path: Path) -> NDArray[np.float32]:
+    """A written field atlas (``<stem>_fields.exr``) as float32 (rows, width, 2), channels R, G
+    as stored (OpenImageIO, no conversion)."""
+    channels = read_channels(path)
+    return np.ascontiguousarray(np.stack([channels["R"], channels["G"]], axis=-1), np.float32)
+
+
+def srgb_encode(linear: NDArray[np.float32]) -> NDArray[np.float32]:
+    """Linear -> sRGB-encoded (the OSL and MaterialX colours are linear: the colormap decoded)."""
+    value = np.clip(linear, 0.0, None)
+    encoded = np.where(value <= 0.0031308, 12.92 * value, 1.055 * value ** (1 / 2.4) - 0.055)
+    return encoded.astype(np.float32)
+
+
+def mtlx_function(spec: NoiseSpec) -> str:
+    """The name of the function that the mtlx target's genglsl and genosl code define."""
+    return "gn_mx_" + node_name(spec).removeprefix("gabor_designer_")
+
+
 def require_tool(name: str) -> str:
     """The path of a command-line tool, or a skip (a failure under CI) naming its package."""
     path = shutil.which(name)
@@ -332,6 +398,7 @@ def require_tool(name: str) -> str:
 
 __all__ = [
     "ANIMATIONS",
+    "CELL_AND_POINT_ARGS",
     "FAR_ORIGIN",
     "GRID",
     "SPECS",
@@ -339,13 +406,18 @@ __all__ = [
     "TOLERANCE",
     "VARIED",
     "check_against_evaluate",
+    "check_outputs",
     "ci_requested",
     "frames_of",
     "grid_points",
     "make_animated_spec",
     "make_spec",
     "make_varied_spec",
+    "mtlx_function",
     "random_normals",
+    "read_atlas",
     "require_tool",
     "split_points",
+    "srgb_encode",
+    "write_into",
 ]

@@ -13,6 +13,8 @@ must still match the (periodic) render. A screenshot goes to
 from __future__ import annotations
 
 import base64
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -92,7 +94,10 @@ def _assert_close(shown: NDArray[np.int64], expected: NDArray[np.int64], label: 
     assert float(np.mean(levels > 1)) <= 0.002
 
 
-def test_webgl_page_draws_the_noise_pans_and_zooms(tmp_path: Path) -> None:
+@contextmanager
+def offline_page() -> Iterator[tuple[Any, list[str], list[str]]]:
+    """A SIZE x SIZE page in headless Chromium with WebGL2 (SwiftShader) and no network: (the
+    page, the URLs it asked for and was refused, its uncaught errors)."""
     # `make test` installs both (dev extra, .ci/system-deps.sh): a missing one is a failure
     from playwright import sync_api
 
@@ -114,66 +119,77 @@ def test_webgl_page_draws_the_noise_pans_and_zooms(tmp_path: Path) -> None:
             page = context.new_page()
             errors: list[str] = []
             page.on("pageerror", lambda error: errors.append(str(error)))
-            for name in SPECS:
-                spec = _spec(name)
-                path = tmp_path / f"{name}.html"
-                write_shader(spec, path, "webgl")
-                page.goto(path.resolve().as_uri(), wait_until="load")
-                page.wait_for_function("window.gnViewer !== undefined", timeout=60_000)
-                assert page.evaluate("gnViewer.error") is None, page.evaluate("gnViewer.error")
-                # the page fits the spec's window to the canvas (SIZE x SIZE, square window)
-                assert page.evaluate("document.getElementById('gn-canvas').width") == SIZE
-                np.testing.assert_allclose(page.evaluate("gnViewer.window()"), spec.view.window,
-                                           rtol=0, atol=1e-9)
-                _assert_close(_canvas(page), _expected(spec), name)
-                if name == "2d":
-                    page.screenshot(path=str(_artifacts() / "export-webgl.png"))
-                    # drag by a quarter of the canvas to the right: the view moves left
-                    x0, y0, x1, y1 = spec.view.window
-                    page.mouse.move(64, 64)
-                    page.mouse.down()
-                    page.mouse.move(96, 64, steps=4)
-                    page.mouse.up()
-                    page.wait_for_timeout(100)
-                    shift = 0.25 * (x1 - x0)
-                    moved = (x0 - shift, y0, x1 - shift, y1)
-                    np.testing.assert_allclose(page.evaluate("gnViewer.window()"), moved,
-                                               rtol=0, atol=1e-6)
-                    _assert_close(_canvas(page), _expected(spec, moved), "2d dragged")
-                    # the wheel zooms about the cursor: the centre under it stays put
-                    page.mouse.move(64, 64)
-                    page.mouse.wheel(0, 200)
-                    page.wait_for_timeout(100)
-                    zoomed = page.evaluate("gnViewer.window()")
-                    assert zoomed[2] - zoomed[0] > 1.2 * (x1 - x0)  # zoomed out
-                    np.testing.assert_allclose(
-                        [(zoomed[0] + zoomed[2]) / 2, (zoomed[1] + zoomed[3]) / 2],
-                        [(moved[0] + moved[2]) / 2, (moved[1] + moved[3]) / 2], atol=1e-6)
-                    # double-click resets to the spec's window
-                    page.mouse.dblclick(64, 64)
-                    page.wait_for_timeout(100)
-                    np.testing.assert_allclose(page.evaluate("gnViewer.window()"),
-                                               spec.view.window, rtol=0, atol=1e-9)
-                if name == "periodic":
-                    # drag by a quarter canvas right and up: the view crosses the period's
-                    # edge in x and y, seamlessly (the periodic render of the moved window)
-                    x0, y0, x1, y1 = spec.view.window
-                    page.mouse.move(64, 64)
-                    page.mouse.down()
-                    page.mouse.move(96, 32, steps=4)
-                    page.mouse.up()
-                    page.wait_for_timeout(100)
-                    shift = 0.25 * (x1 - x0)
-                    moved = (x0 - shift, y0 - shift, x1 - shift, y1 - shift)
-                    np.testing.assert_allclose(page.evaluate("gnViewer.window()"), moved,
-                                               rtol=0, atol=1e-6)
-                    _assert_close(_canvas(page), _expected(spec, moved), "periodic dragged")
-                    # 1e5 periods out and across the edge: the same noise, as exact
-                    far = (x0 + 1e5 + 0.5, y0 - 1e5 + 0.5, x1 + 1e5 + 0.5, y1 - 1e5 + 0.5)
-                    page.evaluate(f"gnViewer.setWindow({list(far)})")
-                    _assert_close(_canvas(page), _expected(spec, far), "periodic far")
+            yield page, requests, errors
         finally:
             browser.close()
+
+
+def open_viewer(page: Any, path: Path) -> None:
+    """Open the exported page ``path`` and wait for its viewer; it must report no error."""
+    page.goto(path.resolve().as_uri(), wait_until="load")
+    page.wait_for_function("window.gnViewer !== undefined", timeout=60_000)
+    assert page.evaluate("gnViewer.error") is None, page.evaluate("gnViewer.error")
+
+
+def drag(page: Any, to: tuple[int, int]) -> None:
+    """Drag the canvas from its centre (64, 64) to ``to`` (pixels), in 4 steps."""
+    page.mouse.move(64, 64)
+    page.mouse.down()
+    page.mouse.move(*to, steps=4)
+    page.mouse.up()
+    page.wait_for_timeout(100)
+
+
+def test_webgl_page_draws_the_noise_pans_and_zooms(tmp_path: Path) -> None:
+    with offline_page() as (page, requests, errors):
+        for name in SPECS:
+            spec = _spec(name)
+            path = tmp_path / f"{name}.html"
+            write_shader(spec, path, "webgl")
+            open_viewer(page, path)
+            # the page fits the spec's window to the canvas (SIZE x SIZE, square window)
+            assert page.evaluate("document.getElementById('gn-canvas').width") == SIZE
+            np.testing.assert_allclose(page.evaluate("gnViewer.window()"), spec.view.window,
+                                       rtol=0, atol=1e-9)
+            _assert_close(_canvas(page), _expected(spec), name)
+            if name == "2d":
+                page.screenshot(path=str(_artifacts() / "export-webgl.png"))
+                # drag by a quarter of the canvas to the right: the view moves left
+                x0, y0, x1, y1 = spec.view.window
+                drag(page, (96, 64))
+                shift = 0.25 * (x1 - x0)
+                moved = (x0 - shift, y0, x1 - shift, y1)
+                np.testing.assert_allclose(page.evaluate("gnViewer.window()"), moved,
+                                           rtol=0, atol=1e-6)
+                _assert_close(_canvas(page), _expected(spec, moved), "2d dragged")
+                # the wheel zooms about the cursor: the centre under it stays put
+                page.mouse.move(64, 64)
+                page.mouse.wheel(0, 200)
+                page.wait_for_timeout(100)
+                zoomed = page.evaluate("gnViewer.window()")
+                assert zoomed[2] - zoomed[0] > 1.2 * (x1 - x0)  # zoomed out
+                np.testing.assert_allclose(
+                    [(zoomed[0] + zoomed[2]) / 2, (zoomed[1] + zoomed[3]) / 2],
+                    [(moved[0] + moved[2]) / 2, (moved[1] + moved[3]) / 2], atol=1e-6)
+                # double-click resets to the spec's window
+                page.mouse.dblclick(64, 64)
+                page.wait_for_timeout(100)
+                np.testing.assert_allclose(page.evaluate("gnViewer.window()"),
+                                           spec.view.window, rtol=0, atol=1e-9)
+            if name == "periodic":
+                # drag by a quarter canvas right and up: the view crosses the period's
+                # edge in x and y, seamlessly (the periodic render of the moved window)
+                x0, y0, x1, y1 = spec.view.window
+                drag(page, (96, 32))
+                shift = 0.25 * (x1 - x0)
+                moved = (x0 - shift, y0 - shift, x1 - shift, y1 - shift)
+                np.testing.assert_allclose(page.evaluate("gnViewer.window()"), moved,
+                                           rtol=0, atol=1e-6)
+                _assert_close(_canvas(page), _expected(spec, moved), "periodic dragged")
+                # 1e5 periods out and across the edge: the same noise, as exact
+                far = (x0 + 1e5 + 0.5, y0 - 1e5 + 0.5, x1 + 1e5 + 0.5, y1 - 1e5 + 0.5)
+                page.evaluate(f"gnViewer.setWindow({list(far)})")
+                _assert_close(_canvas(page), _expected(spec, far), "periodic far")
     assert requests == []
     assert errors == []
 
@@ -252,53 +268,26 @@ def test_webgl_page_of_a_varied_design_embeds_its_maps_and_pans(tmp_path: Path) 
     """The page of a design with image and procedural fields: standalone (the atlas embedded,
     no map file read), the canvas within a few levels of the CPU render, before and after a
     drag and a zoom (the fields move and scale with the noise)."""
-    from playwright import sync_api
-
-    executable = _chromium()
-    assert executable is not None, "no Chromium (Debian package 'chromium'; .ci/system-deps.sh)"
     spec = _varied_spec(tmp_path / "design")
     page_path = tmp_path / "page" / "varied.html"
     page_path.parent.mkdir()
     write_shader(spec, page_path)
     assert sorted(p.name for p in page_path.parent.iterdir()) == ["varied.html"]
-    with sync_api.sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=executable, args=WEBGL_ARGS)
-        try:
-            context = browser.new_context(
-                viewport={"width": SIZE, "height": SIZE}, device_scale_factor=1
-            )
-            requests: list[str] = []
-
-            def refuse(route: Any) -> None:
-                requests.append(route.request.url)
-                route.abort()
-
-            context.route("http*://**", refuse)  # no network: anything asked for fails
-            page = context.new_page()
-            errors: list[str] = []
-            page.on("pageerror", lambda error: errors.append(str(error)))
-            page.goto(page_path.resolve().as_uri(), wait_until="load")
-            page.wait_for_function("window.gnViewer !== undefined", timeout=60_000)
-            assert page.evaluate("gnViewer.error") is None, page.evaluate("gnViewer.error")
-            _assert_close(_canvas(page), _expected(spec), "varied")
-            page.screenshot(path=str(_artifacts() / "export-webgl-varied.png"))
-            x0, y0, x1, y1 = spec.view.window
-            page.mouse.move(64, 64)
-            page.mouse.down()
-            page.mouse.move(96, 32, steps=4)
-            page.mouse.up()
-            page.wait_for_timeout(100)
-            shift = 0.25 * (x1 - x0)
-            moved = (x0 - shift, y0 - shift, x1 - shift, y1 - shift)
-            np.testing.assert_allclose(page.evaluate("gnViewer.window()"), moved,
-                                       rtol=0, atol=1e-6)
-            _assert_close(_canvas(page), _expected(spec, moved), "varied dragged")
-            page.mouse.wheel(0, 150)  # zoom out about the cursor: more of the maps in view
-            page.wait_for_timeout(100)
-            zoomed = page.evaluate("gnViewer.window()")
-            assert zoomed[2] - zoomed[0] > 1.2 * (x1 - x0)
-            _assert_close(_canvas(page), _expected(spec, zoomed), "varied zoomed")
-        finally:
-            browser.close()
+    with offline_page() as (page, requests, errors):
+        open_viewer(page, page_path)
+        _assert_close(_canvas(page), _expected(spec), "varied")
+        page.screenshot(path=str(_artifacts() / "export-webgl-varied.png"))
+        x0, y0, x1, y1 = spec.view.window
+        drag(page, (96, 32))
+        shift = 0.25 * (x1 - x0)
+        moved = (x0 - shift, y0 - shift, x1 - shift, y1 - shift)
+        np.testing.assert_allclose(page.evaluate("gnViewer.window()"), moved,
+                                   rtol=0, atol=1e-6)
+        _assert_close(_canvas(page), _expected(spec, moved), "varied dragged")
+        page.mouse.wheel(0, 150)  # zoom out about the cursor: more of the maps in view
+        page.wait_for_timeout(100)
+        zoomed = page.evaluate("gnViewer.window()")
+        assert zoomed[2] - zoomed[0] > 1.2 * (x1 - x0)
+        _assert_close(_canvas(page), _expected(spec, zoomed), "varied zoomed")
     assert requests == []
     assert errors == []

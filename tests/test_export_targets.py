@@ -15,6 +15,7 @@ import json
 import os
 import re
 import subprocess
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -22,18 +23,24 @@ import numpy as np
 import pytest
 from export_targets import (
     ANIMATIONS,
+    CELL_AND_POINT_ARGS,
     FAR_ORIGIN,
     SPECS,
     VARIED,
     check_against_evaluate,
+    check_outputs,
     frames_of,
     grid_points,
     make_animated_spec,
     make_spec,
     make_varied_spec,
+    mtlx_function,
     random_normals,
+    read_atlas,
     require_tool,
     split_points,
+    srgb_encode,
+    write_into,
 )
 from numpy.typing import NDArray
 from typer.testing import CliRunner
@@ -54,7 +61,6 @@ from designer.export.osl import SHADER_MARKER
 from designer.export.shading import emitted_code
 from designer.export.uniforms import cell_sides
 from designer.export.wgsl import FIELD_ATLAS_BINDING, FIELD_ATLAS_GROUP
-from designer.imageio import read_channels
 from designer.params import noise_params, split_axis
 from designer.spec import NoiseSpec, load_spec
 
@@ -62,12 +68,6 @@ ROOT = Path(__file__).resolve().parent.parent
 
 # --------------------------------------------------------------------------------------------
 # WGSL: wgpu on lavapipe
-
-_WGSL_CALLS = {
-    "2d": ("cell.xy, frac.xy", "p.xy"),
-    "solid": ("cell.xyz, frac.xyz", "p.xyz"),
-    "surface": ("cell.xyz, frac.xyz, n.xyz", "p.xyz, n.xyz"),
-}
 
 _WGSL_HARNESS = """
 @group(0) @binding(0) var<storage, read> g_cells: array<vec4<i32>>;
@@ -117,7 +117,7 @@ def run_wgsl(
     beside it and bound where its header says."""
     import wgpu
 
-    cell_args, point_args = _WGSL_CALLS[spec.dimension]
+    cell_args, point_args = CELL_AND_POINT_ARGS[spec.dimension]
     harness = _WGSL_HARNESS
     if plane:
         harness = harness.replace("gn_noise_cell(CELL_ARGS)", "gn_noise_plane(cell.xy, frac.xy)")
@@ -206,23 +206,8 @@ def test_exported_wgsl_runs_on_wgpu_and_matches_evaluate(
     spec = make_spec(name)
     points = grid_points(spec, far)
     normals = random_normals(spec, len(points))
-    by_cell, by_point, colour = run_wgsl(wgpu_device, spec, points, normals)
-    check_against_evaluate(
-        spec,
-        points,
-        normals,
-        f"wgsl {name} {'far' if far else 'near'}",
-        by_cell=by_cell,
-        by_point=None if far else by_point,
-        colour=colour,
-    )
-
-
-def read_atlas(path: Path) -> NDArray[np.float32]:
-    """A written field atlas (``<stem>_fields.exr``) as float32 (rows, width, 2), channels R, G
-    as stored (OpenImageIO, no conversion)."""
-    channels = read_channels(path)
-    return np.ascontiguousarray(np.stack([channels["R"], channels["G"]], axis=-1), np.float32)
+    outputs = run_wgsl(wgpu_device, spec, points, normals)
+    check_outputs(spec, points, normals, f"wgsl {name}", outputs, far)
 
 
 @pytest.mark.parametrize("far", [False, True], ids=["near", "far"])
@@ -233,20 +218,10 @@ def test_exported_wgsl_of_a_varied_design_matches_evaluate(
     """Variation across the plane (procedural fields as code; image fields read from the
     field atlas written beside the file, bound as its header says)."""
     spec = make_varied_spec(name, tmp_path)
-    written = tmp_path / "out" / "noise.wgsl"
-    written.parent.mkdir()
-    write_shader(spec, written)
+    written = write_into(spec, tmp_path, "wgsl")
     points = grid_points(spec, far)
-    by_cell, by_point, colour = run_wgsl(wgpu_device, spec, points, None, written=written)
-    check_against_evaluate(
-        spec,
-        points,
-        None,
-        f"wgsl {name} {'far' if far else 'near'}",
-        by_cell=by_cell,
-        by_point=None if far else by_point,
-        colour=colour,
-    )
+    outputs = run_wgsl(wgpu_device, spec, points, None, written=written)
+    check_outputs(spec, points, None, f"wgsl {name}", outputs, far)
 
 
 @pytest.mark.parametrize("far", [False, True], ids=["near", "far"])
@@ -261,26 +236,13 @@ def test_exported_wgsl_of_a_varied_animated_design_matches_evaluate_at_time(
     data["animation"] = {"phase_speed": 1.0, "drift": [0.05, 0.02]}
     (tmp_path / "varied-image.json").write_text(json.dumps(data))
     spec = load_spec(tmp_path / "varied-image.json")
-    written = tmp_path / "out" / "noise.wgsl"
-    written.parent.mkdir()
-    write_shader(spec, written)
+    written = write_into(spec, tmp_path, "wgsl")
     osl = designer.export_shader(spec, "osl")
     assert "gn_noise_t(point(p[0], p[1], 0.0), Time, FieldAtlas)" in osl
     points = grid_points(spec, far)
     for time in (0.37, 1234.5):
-        by_cell, by_point, colour = run_wgsl(
-            wgpu_device, spec, points, None, time=time, written=written
-        )
-        check_against_evaluate(
-            spec,
-            points,
-            None,
-            f"wgsl varied-image drift {'far' if far else 'near'} t={time}",
-            by_cell=by_cell,
-            by_point=None if far else by_point,
-            colour=colour,
-            time=time,
-        )
+        outputs = run_wgsl(wgpu_device, spec, points, None, time=time, written=written)
+        check_outputs(spec, points, None, "wgsl varied-image drift", outputs, far, time)
 
 
 @pytest.mark.parametrize("far", [False, True], ids=["near", "far"])
@@ -294,17 +256,8 @@ def test_exported_wgsl_time_forms_match_evaluate_at_time(
     points = grid_points(spec, far)
     normals = random_normals(spec, len(points))
     for time in frames_of(spec):
-        by_cell, by_point, colour = run_wgsl(wgpu_device, spec, points, normals, time=time)
-        check_against_evaluate(
-            spec,
-            points,
-            normals,
-            f"wgsl {name} {'far' if far else 'near'} t={time}",
-            by_cell=by_cell,
-            by_point=None if far else by_point,
-            colour=colour,
-            time=time,
-        )
+        outputs = run_wgsl(wgpu_device, spec, points, normals, time=time)
+        check_outputs(spec, points, normals, f"wgsl {name}", outputs, far, time)
 
 
 @pytest.mark.parametrize("name", ["2d", "solid", "surface", "periodic-solid"])
@@ -395,33 +348,88 @@ def render_osl(renders: list[dict[str, Any]], folder: Path) -> list[NDArray[np.f
     return [read_exr(Path(render["output"])) for render in renders]
 
 
-def srgb_encode(linear: NDArray[np.float32]) -> NDArray[np.float32]:
-    """Linear -> sRGB-encoded (the OSL shader's Color decodes the colormap)."""
-    value = np.clip(linear, 0.0, None)
-    encoded = np.where(value <= 0.0031308, 12.92 * value, 1.055 * value ** (1 / 2.4) - 0.055)
-    return encoded.astype(np.float32)
-
-
-@pytest.mark.parametrize("name", list(SPECS))
-def test_exported_osl_renders_in_cycles_and_matches_evaluate(tmp_path: Path, name: str) -> None:
-    """The exported ``gabor_designer`` shader as is (Value and Color at Position = P), and the
-    cell form 1e5 units out through a harness shader, rendered by Cycles."""
-    spec = make_spec(name)
-    params = noise_params(spec)
-    exported = designer.export_shader(spec, "osl")
-    assert exported.count(SHADER_MARKER) == 1
-    source = tmp_path / "exported.osl"
-    source.write_text(exported)
+def osl_view(spec: NoiseSpec, source: Path, tilted: bool = True) -> dict[str, Any]:
+    """A render of the shader ``source`` over the spec's window (a square of its larger side)
+    at ``view.z``; a surface spec's plane tilted by 25 degrees (so that its normal varies)
+    unless not ``tilted``."""
     x0, y0, x1, y1 = spec.view.window
-    span = max(x1 - x0, y1 - y0)
-    view = {
+    return {
         "osl": str(source),
         "center": [0.5 * (x0 + x1), 0.5 * (y0 + y1)],
-        "span": span,
+        "span": max(x1 - x0, y1 - y0),
         "z": spec.view.z,
-        "tilt": 25.0 if spec.dimension == "surface" else 0.0,
+        "tilt": 25.0 if tilted and spec.dimension == "surface" else 0.0,
     }
-    # the far harness: cells around FAR_ORIGIN, the plane over [1, 1 + span] near the origin
+
+
+def socket_view(spec: NoiseSpec, source: Path, socket: str, **changes: Any) -> dict[str, Any]:
+    """A render of the output ``socket`` of the harness shader ``source`` over the spec's
+    window, the plane not tilted; ``changes`` to the render's settings."""
+    return {**osl_view(spec, source, tilted=False), "emission": "named", "socket": socket,
+            **changes}
+
+
+def shaded_points(
+    spec: NoiseSpec,
+    value_position: NDArray[np.float32],
+    position_normal: NDArray[np.float32] | None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+    """(points, normals) that Cycles shaded, from the renders ``value_position`` (n, P.x, P.y)
+    and ``position_normal`` (P.z, N.x, N.y; needed for 3D specs): read back in float32."""
+    xy = value_position[..., 1:].reshape(-1, 2).astype(np.float64)
+    if position_normal is None:
+        assert spec.dimension == "2d"
+        return xy, None
+    z_nx_ny = position_normal.reshape(-1, 3).astype(np.float64)
+    points = xy if spec.dims == 2 else np.column_stack([xy, z_nx_ny[:, 0]])
+    normals = None
+    if spec.dimension == "surface":
+        nx, ny = z_nx_ny[:, 1], z_nx_ny[:, 2]
+        normals = np.column_stack([nx, ny, np.sqrt(np.clip(1.0 - nx**2 - ny**2, 0.0, 1.0))])
+    return points, normals
+
+
+@dataclass(frozen=True)
+class FarHarness:
+    """The cell form far out, rendered by Cycles: a harness shader (in place of
+    ``gabor_designer``, the same functions above it) on a plane near the origin whose point P
+    becomes the cell offset floor(P / side) and the fraction, added to the far cell (CellX,
+    CellY, CellZ) of :data:`FAR_ORIGIN` as integers."""
+
+    view: dict[str, Any]
+    params: dict[str, Any]
+    far_cell: NDArray[np.int64]
+    sides: tuple[float, ...]
+    depth: float | None
+
+    def renders(self, **params: Any) -> list[dict[str, Any]]:
+        """The two renders: (n, frac x, frac y) and the cell offset, with ``params`` too."""
+        return [
+            {**self.view, "params": {**self.params, **params, "Mode": mode}} for mode in (0, 1)
+        ]
+
+    def points(
+        self, spec: NoiseSpec, far_value: NDArray[np.float32], far_cell: NDArray[np.float32]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+        """(points, normals) of the two renders: (far cell + offset + frac) * side."""
+        fracs = far_value[..., 1:].reshape(-1, 2).astype(np.float64)
+        offsets = far_cell[..., :2].reshape(-1, 2).astype(np.float64)
+        assert np.all(offsets == np.round(offsets)) and np.all((fracs >= 0) & (fracs < 1))
+        points = (self.far_cell + offsets + fracs) * np.array(self.sides)
+        if self.depth is not None:
+            points = np.column_stack([points, np.full(len(points), self.depth)])
+        normals = None
+        if spec.dimension == "surface":
+            normals = np.tile([0.3, -0.5, 0.8], (len(points), 1))
+        return points, normals
+
+
+def far_harness(
+    spec: NoiseSpec, exported: str, template: str, call: str, folder: Path
+) -> FarHarness:
+    """Write ``folder/harness.osl``: the functions of ``exported`` and the shader
+    ``template`` calling ``call`` (``CALL``); the renders of it around :data:`FAR_ORIGIN`."""
+    params = noise_params(spec)
     sides = cell_sides(params)
     far_cells, _ = split_points(spec, np.array([FAR_ORIGIN[: params.dims]]))
     depth_cells, depth_fracs = (
@@ -429,45 +437,59 @@ def test_exported_osl_renders_in_cycles_and_matches_evaluate(tmp_path: Path, nam
         if params.dims == 3
         else (np.zeros(1, np.int64), np.zeros(1, np.float32))
     )
-    harness = tmp_path / "harness.osl"
+    harness = folder / "harness.osl"
     harness.write_text(
-        exported[: exported.index(SHADER_MARKER)]
-        + _OSL_HARNESS.replace("CALL", _OSL_CALLS[spec.dimension])
+        exported[: exported.index(SHADER_MARKER)] + template.replace("CALL", call)
     )
-    harness_params = {
-        "CellX": int(far_cells[0, 0]),
-        "CellY": int(far_cells[0, 1]),
-        "CellZ": int(depth_cells[0]),
-        "InvSideX": 1.0 / sides[0],
-        "InvSideY": 1.0 / sides[1],
-        "FracZ": float(depth_fracs[0]),
-    }
-    far_view = {
-        "osl": str(harness),
-        "center": [1.0 + 0.5 * span, 1.0 + 0.5 * span],
-        "span": span,
-        "z": 0.0,
-        "emission": "out",
-    }
+    span = osl_view(spec, harness)["span"]
+    depth = None
+    if params.dims == 3:
+        depth = (float(depth_cells[0]) + float(depth_fracs[0])) * params.axis_cell_size(2)
+    return FarHarness(
+        view={
+            "osl": str(harness),
+            "center": [1.0 + 0.5 * span, 1.0 + 0.5 * span],
+            "span": span,
+            "z": 0.0,
+            "emission": "out",
+        },
+        params={
+            "CellX": int(far_cells[0, 0]),
+            "CellY": int(far_cells[0, 1]),
+            "CellZ": int(depth_cells[0]),
+            "InvSideX": 1.0 / sides[0],
+            "InvSideY": 1.0 / sides[1],
+            "FracZ": float(depth_fracs[0]),
+        },
+        far_cell=far_cells[0, :2],
+        sides=tuple(sides),
+        depth=depth,
+    )
+
+
+@pytest.mark.parametrize("name", list(SPECS))
+def test_exported_osl_renders_in_cycles_and_matches_evaluate(tmp_path: Path, name: str) -> None:
+    """The exported ``gabor_designer`` shader as is (Value and Color at Position = P), and the
+    cell form 1e5 units out through a harness shader, rendered by Cycles."""
+    spec = make_spec(name)
+    exported = designer.export_shader(spec, "osl")
+    assert exported.count(SHADER_MARKER) == 1
+    source = tmp_path / "exported.osl"
+    source.write_text(exported)
+    view = osl_view(spec, source)
+    far = far_harness(spec, exported, _OSL_HARNESS, _OSL_CALLS[spec.dimension], tmp_path)
     value_position, position_normal, colour, far_value, far_cell, scaled = render_osl(
         [
             {**view, "emission": "value_position"},
             {**view, "emission": "position_normal"},
             {**view, "emission": "color"},
-            {**far_view, "params": {**harness_params, "Mode": 0}},
-            {**far_view, "params": {**harness_params, "Mode": 1}},
+            *far.renders(),
             {**view, "emission": "value_position", "params": {"Scale": 2.0}},
         ],
         tmp_path,
     )
     # near: the exported shader's point form at the P Cycles shaded (read back, float32)
-    xy = value_position[..., 1:].reshape(-1, 2).astype(np.float64)
-    z_nx_ny = position_normal.reshape(-1, 3).astype(np.float64)
-    points = xy if params.dims == 2 else np.column_stack([xy, z_nx_ny[:, 0]])
-    normals = None
-    if spec.dimension == "surface":
-        nx, ny = z_nx_ny[:, 1], z_nx_ny[:, 2]
-        normals = np.column_stack([nx, ny, np.sqrt(np.clip(1.0 - nx**2 - ny**2, 0.0, 1.0))])
+    points, normals = shaded_points(spec, value_position, position_normal)
     check_against_evaluate(
         spec,
         points,
@@ -478,25 +500,12 @@ def test_exported_osl_renders_in_cycles_and_matches_evaluate(tmp_path: Path, nam
     )
     # Scale: Value = n(Position * Scale), here n(2 P) (2 P exact in float32)
     if spec.dimension != "surface":  # (the tilted plane's P.z differs per render)
-        doubled = 2.0 * value_position[..., 1:].reshape(-1, 2).astype(np.float64)
-        if params.dims == 3:
-            doubled = np.column_stack([doubled, 2.0 * z_nx_ny[:, 0]])
         assert np.array_equal(scaled[..., 1:], value_position[..., 1:])  # the same P
         check_against_evaluate(
-            spec, doubled, None, f"osl {name} Scale 2", by_point=scaled[..., 0].ravel()
+            spec, 2.0 * points, None, f"osl {name} Scale 2", by_point=scaled[..., 0].ravel()
         )
     # far: the cell form at (far cell + offset + frac) * side
-    fracs = far_value[..., 1:].reshape(-1, 2).astype(np.float64)
-    offsets = far_cell[..., :2].reshape(-1, 2).astype(np.float64)
-    assert np.all(offsets == np.round(offsets)) and np.all((fracs >= 0) & (fracs < 1))
-    cells = far_cells[0, :2] + offsets
-    far_points = (cells + fracs) * np.array(sides)
-    if params.dims == 3:
-        depth = (float(depth_cells[0]) + float(depth_fracs[0])) * params.axis_cell_size(2)
-        far_points = np.column_stack([far_points, np.full(len(far_points), depth)])
-    far_normals = (
-        np.tile([0.3, -0.5, 0.8], (len(far_points), 1)) if spec.dimension == "surface" else None
-    )
+    far_points, far_normals = far.points(spec, far_value, far_cell)
     check_against_evaluate(
         spec, far_points, far_normals, f"osl {name} far", by_cell=far_value[..., 0].ravel()
     )
@@ -515,10 +524,7 @@ def test_exported_osl_of_a_varied_design_renders_in_cycles_and_matches_evaluate(
     ``FieldAtlas`` parameter naming the field texture written beside it (image fields, read
     by Cycles's OpenImageIO texture system), and the cell form 1e5 units out."""
     spec = make_varied_spec(name, tmp_path)
-    params = noise_params(spec)
-    written = tmp_path / "out" / "noise.osl"
-    written.parent.mkdir()
-    write_shader(spec, written)
+    written = write_into(spec, tmp_path, "osl")
     exported = written.read_text()
     texture_name = field_texture_file(spec, "osl")
     atlas_params: dict[str, Any] = {}
@@ -527,54 +533,23 @@ def test_exported_osl_of_a_varied_design_renders_in_cycles_and_matches_evaluate(
         assert f'string FieldAtlas = "{texture_name}"' in exported
         atlas_params = {"FieldAtlas": str(written.parent / texture_name)}
         call = call.replace("0))", "0), FieldAtlas)")
-    x0, y0, x1, y1 = spec.view.window
-    span = max(x1 - x0, y1 - y0)
-    view = {"osl": str(written), "center": [0.5 * (x0 + x1), 0.5 * (y0 + y1)], "span": span}
-    sides = cell_sides(params)
-    far_cells, _ = split_points(spec, np.array([FAR_ORIGIN[:2]]))
-    harness = tmp_path / "harness.osl"
-    harness.write_text(
-        exported[: exported.index(SHADER_MARKER)] + _OSL_ATLAS_HARNESS.replace("CALL", call)
-    )
-    harness_params = {
-        "CellX": int(far_cells[0, 0]),
-        "CellY": int(far_cells[0, 1]),
-        "InvSideX": 1.0 / sides[0],
-        "InvSideY": 1.0 / sides[1],
-        **atlas_params,
-    }
-    far_view = {
-        "osl": str(harness),
-        "center": [1.0 + 0.5 * span, 1.0 + 0.5 * span],
-        "span": span,
-        "z": 0.0,
-        "emission": "out",
-    }
+    far = far_harness(spec, exported, _OSL_ATLAS_HARNESS, call, tmp_path)
     value_position, far_value, far_cell = render_osl(
         [
-            {**view, "z": 0.0, "emission": "value_position", "params": atlas_params},
-            {**far_view, "params": {**harness_params, "Mode": 0}},
-            {**far_view, "params": {**harness_params, "Mode": 1}},
+            {**osl_view(spec, written), "z": 0.0, "emission": "value_position",
+             "params": atlas_params},
+            *far.renders(**atlas_params),
         ],
         tmp_path,
     )
+    points, _ = shaded_points(spec, value_position, None)
     check_against_evaluate(
-        spec,
-        value_position[..., 1:].reshape(-1, 2).astype(np.float64),
-        None,
-        f"osl {name} near",
-        by_point=value_position[..., 0].ravel(),
+        spec, points, None, f"osl {name} near", by_point=value_position[..., 0].ravel()
     )
-    fracs = far_value[..., 1:].reshape(-1, 2).astype(np.float64)
-    offsets = far_cell[..., :2].reshape(-1, 2).astype(np.float64)
-    far_points = (far_cells[0, :2] + offsets + fracs) * np.array(sides)
+    far_points, _ = far.points(spec, far_value, far_cell)
     check_against_evaluate(
         spec, far_points, None, f"osl {name} far", by_cell=far_value[..., 0].ravel()
     )
-
-
-# --------------------------------------------------------------------------------------------
-# MaterialX: validated by the materialx package, its GLSL generated and compiled by glslang
 
 
 _OSL_TIMED_HARNESS = _OSL_HARNESS.replace(
@@ -590,64 +565,22 @@ def test_exported_osl_time_input_renders_in_cycles_and_matches_evaluate(
     Position = P) and ``gn_noise_cell_t`` 1e5 units out, rendered by Cycles at a few frames,
     against ``evaluate(..., time=t)``."""
     spec = make_animated_spec(name)
-    params = noise_params(spec)
     exported = designer.export_shader(spec, "osl")
     source = tmp_path / "exported.osl"
     source.write_text(exported)
-    x0, y0, x1, y1 = spec.view.window
-    span = max(x1 - x0, y1 - y0)
-    view = {
-        "osl": str(source),
-        "center": [0.5 * (x0 + x1), 0.5 * (y0 + y1)],
-        "span": span,
-        "z": spec.view.z,
-        "tilt": 25.0 if spec.dimension == "surface" else 0.0,
-    }
-    sides = cell_sides(params)
-    far_cells, _ = split_points(spec, np.array([FAR_ORIGIN[: params.dims]]))
-    depth_cells, depth_fracs = (
-        split_axis(params, 2, np.array([FAR_ORIGIN[2]]))
-        if params.dims == 3
-        else (np.zeros(1, np.int64), np.zeros(1, np.float32))
-    )
+    view = osl_view(spec, source)
     call = _OSL_CALLS[spec.dimension].replace("gn_noise_cell(", "gn_noise_cell_t(")
-    harness = tmp_path / "harness.osl"
-    harness.write_text(
-        exported[: exported.index(SHADER_MARKER)]
-        + _OSL_TIMED_HARNESS.replace("CALL", call[:-1] + ", Time)")
-    )
-    harness_params = {
-        "CellX": int(far_cells[0, 0]),
-        "CellY": int(far_cells[0, 1]),
-        "CellZ": int(depth_cells[0]),
-        "InvSideX": 1.0 / sides[0],
-        "InvSideY": 1.0 / sides[1],
-        "FracZ": float(depth_fracs[0]),
-    }
-    far_view = {
-        "osl": str(harness),
-        "center": [1.0 + 0.5 * span, 1.0 + 0.5 * span],
-        "span": span,
-        "z": 0.0,
-        "emission": "out",
-    }
+    far = far_harness(spec, exported, _OSL_TIMED_HARNESS, call[:-1] + ", Time)", tmp_path)
     frames = frames_of(spec)
     renders: list[dict[str, Any]] = []
     for time in frames:
         renders.append({**view, "emission": "value_position", "params": {"Time": time}})
         renders.append({**view, "emission": "position_normal", "params": {"Time": time}})
-        renders.append({**far_view, "params": {**harness_params, "Mode": 0, "Time": time}})
-        renders.append({**far_view, "params": {**harness_params, "Mode": 1, "Time": time}})
+        renders.extend(far.renders(Time=time))
     images = render_osl(renders, tmp_path)
     for index, time in enumerate(frames):
         value_position, position_normal, far_value, far_cell = images[4 * index : 4 * index + 4]
-        xy = value_position[..., 1:].reshape(-1, 2).astype(np.float64)
-        z_nx_ny = position_normal.reshape(-1, 3).astype(np.float64)
-        points = xy if params.dims == 2 else np.column_stack([xy, z_nx_ny[:, 0]])
-        normals = None
-        if spec.dimension == "surface":
-            nx, ny = z_nx_ny[:, 1], z_nx_ny[:, 2]
-            normals = np.column_stack([nx, ny, np.sqrt(np.clip(1.0 - nx**2 - ny**2, 0.0, 1.0))])
+        points, normals = shaded_points(spec, value_position, position_normal)
         check_against_evaluate(
             spec,
             points,
@@ -657,16 +590,7 @@ def test_exported_osl_time_input_renders_in_cycles_and_matches_evaluate(
             time=time,
         )
         # far: the cell form at cell (far cell + floor(P / side)), frac read back
-        offsets = far_cell[..., :2].reshape(-1, 2).astype(np.int64)
-        fracs = far_value[..., 1:].reshape(-1, 2).astype(np.float64)
-        cells_xy = far_cells[0, :2] + offsets
-        far_points = (cells_xy + fracs) * np.asarray(sides[:2])
-        if params.dims == 3:
-            depth = (float(depth_cells[0]) + float(depth_fracs[0])) * params.axis_cell_size(2)
-            far_points = np.column_stack([far_points, np.full(len(far_points), depth)])
-        far_normals = None
-        if spec.dimension == "surface":
-            far_normals = np.tile([0.3, -0.5, 0.8], (len(far_points), 1))
+        far_points, far_normals = far.points(spec, far_value, far_cell)
         check_against_evaluate(
             spec,
             far_points,
@@ -675,6 +599,10 @@ def test_exported_osl_time_input_renders_in_cycles_and_matches_evaluate(
             by_cell=far_value[..., 0].ravel(),
             time=time,
         )
+
+
+# --------------------------------------------------------------------------------------------
+# MaterialX: validated by the materialx package, its GLSL generated and compiled by glslang
 
 
 def _materialx_generate(document_path: Path, material: str) -> dict[str, str]:
@@ -712,6 +640,19 @@ def _materialx_generate(document_path: Path, material: str) -> dict[str, str]:
     return sources
 
 
+def compile_generated(sources: dict[str, str], folder: Path) -> None:
+    """Compile MaterialX's generated GLSL 4.00 and ESSL 3.00 stages with glslangValidator."""
+    glslang = require_tool("glslangValidator")
+    for key in ("vert", "frag", "essl.vert", "essl.frag"):
+        stage = key.rsplit(".", 1)[-1]
+        shader = folder / f"material.{key}"
+        shader.write_text(sources[key])
+        result = subprocess.run(
+            [glslang, "-S", stage, str(shader)], capture_output=True, text=True, check=False
+        )
+        assert result.returncode == 0, result.stdout[-3000:]
+
+
 @pytest.mark.parametrize(
     "name", ["2d", "solid", "surface", "periodic-2d", "periodic-loop-drift", "surface-loop"]
 )
@@ -719,7 +660,6 @@ def test_mtlx_document_validates_and_its_generated_glsl_and_essl_compile(
     tmp_path: Path, name: str
 ) -> None:
     """(Animated specs too: their node's ``time`` input reaches ``gn_noise(p, time)``.)"""
-    glslang = require_tool("glslangValidator")
     spec = make_animated_spec(name) if name in ANIMATIONS else make_spec(name)
     path = tmp_path / "noise.mtlx"
     write_shader(spec, path)
@@ -731,18 +671,11 @@ def test_mtlx_document_validates_and_its_generated_glsl_and_essl_compile(
     assert f'<nodedef name="ND_{node}"' in text and 'version="1.39"' in text
     assert 'target="genglsl"' in text and 'target="genosl"' in text
     sources = _materialx_generate(path, f"M_{node}")
-    function = "gn_mx_" + node.removeprefix("gabor_designer_")
+    function = mtlx_function(spec)
     for stage in ("frag", "osl"):
         assert f"void {function}(" in sources[stage] and f"    {function}(" in sources[stage]
     assert sources["essl.frag"].startswith("#version 300 es")
-    for key in ("vert", "frag", "essl.vert", "essl.frag"):
-        stage = key.rsplit(".", 1)[-1]
-        shader = tmp_path / f"material.{key}"
-        shader.write_text(sources[key])
-        result = subprocess.run(
-            [glslang, "-S", stage, str(shader)], capture_output=True, text=True, check=False
-        )
-        assert result.returncode == 0, result.stdout[-3000:]
+    compile_generated(sources, tmp_path)
     print(
         f"mtlx {name}: MaterialX-generated GLSL 4.00 and ESSL 3.00 shaders "
         f"({len(sources['frag'])} chars) compile with glslang"
@@ -753,7 +686,6 @@ def test_mtlx_document_of_a_varied_design_validates_and_generates(tmp_path: Path
     """An image field's atlas is the node's ``field_atlas`` filename input: the document
     validates, MaterialX's GLSL generator passes it to the function as a sampler2D uniform
     and its OSL generator as a textureresource, and the GLSL compiles (glslang)."""
-    glslang = require_tool("glslangValidator")
     spec = make_varied_spec("varied-image", tmp_path)
     path = tmp_path / "out" / "noise.mtlx"
     path.parent.mkdir()
@@ -764,20 +696,13 @@ def test_mtlx_document_of_a_varied_design_validates_and_generates(tmp_path: Path
         ["noise.mtlx", f"{node}.genglsl.glsl", f"{node}.genosl.osl", str(texture_name)]
     )
     sources = _materialx_generate(path, f"M_{node}")
-    function = "gn_mx_" + node.removeprefix("gabor_designer_")
+    function = mtlx_function(spec)
     sampler = re.search(r"^uniform sampler2D (\w*field_atlas\w*);", sources["frag"], re.MULTILINE)
     assert sampler is not None, "no sampler2D for the field_atlas input"
     call = re.search(rf"^\s+{function}\((.*)\);", sources["frag"], re.MULTILINE)
     assert call is not None and sampler.group(1) in call.group(1)
     assert "textureresource" in sources["osl"] and f"    {function}(" in sources["osl"]
-    for key in ("vert", "frag", "essl.vert", "essl.frag"):
-        stage = key.rsplit(".", 1)[-1]
-        shader = tmp_path / f"material.{key}"
-        shader.write_text(sources[key])
-        result = subprocess.run(
-            [glslang, "-S", stage, str(shader)], capture_output=True, text=True, check=False
-        )
-        assert result.returncode == 0, result.stdout[-3000:]
+    compile_generated(sources, tmp_path)
 
 
 _MX_OSL_HARNESS = """
@@ -792,6 +717,18 @@ shader gn_mx_harness(point Position = P, output color Value = 0, output color Co
 """
 
 
+def plane_points(
+    spec: NoiseSpec, value: NDArray[np.float32]
+) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+    """(points, normals) of a :func:`socket_view` render (n, P.x, P.y): P on the untilted
+    plane at the float32 ``view.z`` (3D), normal +z (surface)."""
+    points = value[..., 1:].reshape(-1, 2).astype(np.float64)
+    if spec.dimension != "2d":
+        points = np.column_stack([points, np.full(len(points), np.float32(spec.view.z))])
+    normals = np.tile([0.0, 0.0, 1.0], (len(points), 1)) if spec.dimension == "surface" else None
+    return points, normals
+
+
 @pytest.mark.parametrize("name", ["2d", "surface"])
 def test_mtlx_genosl_function_renders_in_cycles_and_matches_evaluate(
     tmp_path: Path, name: str
@@ -801,7 +738,7 @@ def test_mtlx_genosl_function_renders_in_cycles_and_matches_evaluate(
     spec = make_spec(name)
     companions = companion_files(spec, "mtlx")
     node = node_name(spec)
-    function = "gn_mx_" + node.removeprefix("gabor_designer_")
+    function = mtlx_function(spec)
     call = (
         f"{function}(Position, 1.0, 0.0, N, value, rgb)"
         if spec.dimension == "surface"
@@ -809,21 +746,10 @@ def test_mtlx_genosl_function_renders_in_cycles_and_matches_evaluate(
     )
     source = tmp_path / "harness.osl"
     source.write_text(companions[f"{node}.genosl.osl"] + _MX_OSL_HARNESS.replace("CALL", call))
-    x0, y0, x1, y1 = spec.view.window
-    view = {
-        "osl": str(source),
-        "center": [0.5 * (x0 + x1), 0.5 * (y0 + y1)],
-        "span": max(x1 - x0, y1 - y0),
-        "z": spec.view.z,
-        "emission": "out",
-    }
-    harness_value = {**view, "emission": "named", "socket": "Value"}
-    harness_colour = {**view, "emission": "named", "socket": "Color"}
-    value, colour = render_osl([harness_value, harness_colour], tmp_path)
-    points = value[..., 1:].reshape(-1, 2).astype(np.float64)
-    if spec.dimension != "2d":
-        points = np.column_stack([points, np.full(len(points), np.float32(spec.view.z))])
-    normals = np.tile([0.0, 0.0, 1.0], (len(points), 1)) if spec.dimension == "surface" else None
+    value, colour = render_osl(
+        [socket_view(spec, source, "Value"), socket_view(spec, source, "Color")], tmp_path
+    )
+    points, normals = plane_points(spec, value)
     check_against_evaluate(
         spec,
         points,
@@ -840,11 +766,9 @@ def test_mtlx_genosl_of_a_varied_design_renders_in_cycles_and_matches_evaluate(
     """The genosl implementation of a node with a ``field_atlas`` input, called as MaterialX
     calls it (a ``textureresource`` of the file's name), rendered by Cycles."""
     spec = make_varied_spec("varied-image", tmp_path)
-    written = tmp_path / "out" / "noise.mtlx"
-    written.parent.mkdir()
-    write_shader(spec, written)
+    written = write_into(spec, tmp_path, "mtlx")
     node = node_name(spec)
-    function = "gn_mx_" + node.removeprefix("gabor_designer_")
+    function = mtlx_function(spec)
     harness = _MX_OSL_HARNESS.replace(
         "output color Value", 'string FieldAtlas = "", output color Value'
     ).replace(
@@ -858,20 +782,9 @@ def test_mtlx_genosl_of_a_varied_design_renders_in_cycles_and_matches_evaluate(
         + (written.parent / f"{node}.genosl.osl").read_text()
         + harness
     )
-    x0, y0, x1, y1 = spec.view.window
     atlas_path = written.parent / str(field_texture_file(spec, "mtlx"))
     (value,) = render_osl(
-        [
-            {
-                "osl": str(source),
-                "center": [0.5 * (x0 + x1), 0.5 * (y0 + y1)],
-                "span": max(x1 - x0, y1 - y0),
-                "z": 0.0,
-                "emission": "named",
-                "socket": "Value",
-                "params": {"FieldAtlas": str(atlas_path)},
-            }
-        ],
+        [socket_view(spec, source, "Value", z=0.0, params={"FieldAtlas": str(atlas_path)})],
         tmp_path,
     )
     check_against_evaluate(
@@ -892,8 +805,7 @@ def test_mtlx_genosl_time_input_renders_in_cycles_and_matches_evaluate(
     spec = make_animated_spec(name)
     companions = companion_files(spec, "mtlx")
     node = node_name(spec)
-    function = "gn_mx_" + node.removeprefix("gabor_designer_")
-    x0, y0, x1, y1 = spec.view.window
+    function = mtlx_function(spec)
     frames = frames_of(spec)
     renders: list[dict[str, Any]] = []
     for index, time in enumerate(frames):
@@ -901,23 +813,9 @@ def test_mtlx_genosl_time_input_renders_in_cycles_and_matches_evaluate(
         call = f"{function}(Position, 1.0, {float(np.float32(time))!r}{normal}, value, rgb)"
         source = tmp_path / f"harness{index}.osl"
         source.write_text(companions[f"{node}.genosl.osl"] + _MX_OSL_HARNESS.replace("CALL", call))
-        renders.append(
-            {
-                "osl": str(source),
-                "center": [0.5 * (x0 + x1), 0.5 * (y0 + y1)],
-                "span": max(x1 - x0, y1 - y0),
-                "z": spec.view.z,
-                "emission": "named",
-                "socket": "Value",
-            }
-        )
+        renders.append(socket_view(spec, source, "Value"))
     for time, value in zip(frames, render_osl(renders, tmp_path), strict=True):
-        points = value[..., 1:].reshape(-1, 2).astype(np.float64)
-        if spec.dimension != "2d":
-            points = np.column_stack([points, np.full(len(points), np.float32(spec.view.z))])
-        normals = (
-            np.tile([0.0, 0.0, 1.0], (len(points), 1)) if spec.dimension == "surface" else None
-        )
+        points, normals = plane_points(spec, value)
         check_against_evaluate(
             spec,
             points,

@@ -17,32 +17,31 @@ import numpy as np
 import pytest
 from export_targets import (
     ANIMATIONS,
+    CELL_AND_POINT_ARGS,
     SPECS,
     VARIED,
     check_against_evaluate,
+    check_outputs,
     frames_of,
     grid_points,
     make_animated_spec,
     make_spec,
     make_varied_spec,
+    mtlx_function,
     random_normals,
+    read_atlas,
     require_tool,
     split_points,
+    srgb_encode,
+    write_into,
 )
 from numpy.typing import NDArray
 
 import designer
-from designer.export import companion_files, field_texture_file, write_shader
+from designer.export import companion_files, field_texture_file
 from designer.export.mtlx import node_name
 from designer.export.shading import emitted_code
-from designer.imageio import read_channels
 from designer.params import noise_params
-
-_CALLS = {
-    "2d": ("cell.xy, frac.xy", "p.xy"),
-    "solid": ("cell.xyz, frac.xyz", "p.xyz"),
-    "surface": ("cell.xyz, frac.xyz, n.xyz", "p.xyz, n.xyz"),
-}
 
 _HLSL_HARNESS = """
 [[vk::binding(0)]] StructuredBuffer<int4> g_cells;
@@ -61,9 +60,9 @@ void main(uint3 id : SV_DispatchThreadID) {
 }
 """
 
-_GLSL_HARNESS = """
+# The GLSL 4.30 compute harnesses' buffers (bindings 0..4, as run_compute binds them)
+_GLSL_BUFFERS = """
 #version 430
-#define GN_PRECISE precise
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Cells { ivec4 g_cells[]; };
 layout(std430, binding = 1) readonly buffer Fracs { vec4 g_fracs[]; };
@@ -71,7 +70,10 @@ layout(std430, binding = 2) readonly buffer Points { vec4 g_points[]; };
 layout(std430, binding = 3) readonly buffer Normals { vec4 g_normals[]; };
 layout(std430, binding = 4) buffer Out { vec4 g_out[]; };
 CODE
-void main() {
+"""
+
+_PRECISE = "#version 430\n#define GN_PRECISE precise\n"
+_GLSL_HARNESS = _GLSL_BUFFERS.replace("#version 430\n", _PRECISE) + """void main() {
     uint i = gl_GlobalInvocationID.x;
     ivec4 cell = g_cells[i];
     vec4 frac = g_fracs[i];
@@ -173,7 +175,7 @@ def run_compute(
 def _harness(template: str, spec_dimension: str, code: str, time: float | None = None) -> str:
     """The harness calling the still forms, or with ``time`` the time forms at that frame
     (the overloads ``gn_noise(..., t)``)."""
-    cell_args, point_args = _CALLS[spec_dimension]
+    cell_args, point_args = CELL_AND_POINT_ARGS[spec_dimension]
     if time is not None:
         frame = f", {float(np.float32(time))!r}"
         cell_args, point_args = cell_args + frame, point_args + frame
@@ -195,24 +197,8 @@ def test_exported_hlsl_runs_and_matches_evaluate(
     source = hlsl_to_glsl(exported + _harness(_HLSL_HARNESS, spec.dimension, ""), tmp_path)
     points = grid_points(spec, far)
     normals = random_normals(spec, len(points))
-    by_cell, by_point, colour = run_compute(
-        gl_context, source, points, normals, split_points(spec, points)
-    )
-    check_against_evaluate(
-        spec,
-        points,
-        normals,
-        f"hlsl {name} {'far' if far else 'near'}",
-        by_cell=by_cell,
-        by_point=None if far else by_point,
-        colour=colour,
-    )
-
-
-def read_atlas(path: Path) -> NDArray[np.float32]:
-    """A written field atlas as float32 (rows, width, 2) (channels R, G as stored)."""
-    channels = read_channels(path)
-    return np.ascontiguousarray(np.stack([channels["R"], channels["G"]], axis=-1), np.float32)
+    outputs = run_compute(gl_context, source, points, normals, split_points(spec, points))
+    check_outputs(spec, points, normals, f"hlsl {name}", outputs, far)
 
 
 @pytest.mark.gl
@@ -224,27 +210,16 @@ def test_exported_hlsl_of_a_varied_design_matches_evaluate(
     """Variation across the plane: the file as written, its field atlas (image fields) read
     from the texture file written beside it and bound to the Texture2D it declares."""
     spec = make_varied_spec(name, tmp_path)
-    written = tmp_path / "out" / "noise.hlsl"
-    written.parent.mkdir()
-    write_shader(spec, written)
+    written = write_into(spec, tmp_path, "hlsl")
     texture_name = field_texture_file(spec, "hlsl")
     atlas = None if texture_name is None else read_atlas(written.parent / texture_name)
     exported = written.read_text()
     assert ("Texture2D<float2> u_field_atlas;" in exported) == (atlas is not None)
     source = hlsl_to_glsl(exported + _harness(_HLSL_HARNESS, spec.dimension, ""), tmp_path)
     points = grid_points(spec, far)
-    by_cell, by_point, colour = run_compute(
-        gl_context, source, points, None, split_points(spec, points), atlas
-    )
-    check_against_evaluate(
-        spec,
-        points,
-        None,
-        f"hlsl {name} {'far' if far else 'near'}",
-        by_cell=by_cell,
-        by_point=None if far else by_point,
-        colour=colour,
-    )
+    outputs = run_compute(gl_context, source, points, None, split_points(spec, points), atlas)
+    check_outputs(spec, points, None, f"hlsl {name}", outputs, far)
+    by_cell = outputs[0]
     if atlas is not None and atlas.shape[0] > 1 and not far:
         # a host that stores the file bottom row first: GN_FIELD_ATLAS_FLIP_Y reads it right
         flipped = hlsl_to_glsl(
@@ -275,19 +250,8 @@ def test_exported_hlsl_time_forms_match_evaluate_at_time(
         source = hlsl_to_glsl(
             exported + _harness(_HLSL_HARNESS, spec.dimension, "", time), tmp_path
         )
-        by_cell, by_point, colour = run_compute(
-            gl_context, source, points, normals, split_points(spec, points)
-        )
-        check_against_evaluate(
-            spec,
-            points,
-            normals,
-            f"hlsl {name} {'far' if far else 'near'} t={time}",
-            by_cell=by_cell,
-            by_point=None if far else by_point,
-            colour=colour,
-            time=time,
-        )
+        outputs = run_compute(gl_context, source, points, normals, split_points(spec, points))
+        check_outputs(spec, points, normals, f"hlsl {name}", outputs, far, time)
 
 
 @pytest.mark.gl
@@ -311,16 +275,7 @@ def test_ir_glsl_emission_runs_and_matches_evaluate(
     )
 
 
-_MTLX_HARNESS = """
-#version 430
-layout(local_size_x = 64) in;
-layout(std430, binding = 0) readonly buffer Cells { ivec4 g_cells[]; };
-layout(std430, binding = 1) readonly buffer Fracs { vec4 g_fracs[]; };
-layout(std430, binding = 2) readonly buffer Points { vec4 g_points[]; };
-layout(std430, binding = 3) readonly buffer Normals { vec4 g_normals[]; };
-layout(std430, binding = 4) buffer Out { vec4 g_out[]; };
-CODE
-void main() {
+_MTLX_HARNESS = _GLSL_BUFFERS + """void main() {
     uint i = gl_GlobalInvocationID.x;
     float value;
     vec3 color;
@@ -355,25 +310,20 @@ def test_mtlx_genglsl_function_runs_and_matches_evaluate(
     for time in frames_of(spec) if animated else (0.0,):
         source = (
             _MTLX_HARNESS.replace("CODE", code)
-            .replace("FUNCTION", "gn_mx_" + node.removeprefix("gabor_designer_"))
+            .replace("FUNCTION", mtlx_function(spec))
             .replace("TIME", f"{float(np.float32(time))!r}")
             .replace("NORMAL", ", g_normals[i].xyz" if spec.dimension == "surface" else "")
         )
         _, by_point, linear = run_compute(
             gl_context, source, 2.0 * points3, normals, split_points(spec, points)
         )  # float32 (2 p) * 0.5 is float32 p exactly: the scale input is used
-        encoded = np.where(
-            linear <= 0.0031308,
-            12.92 * linear,
-            1.055 * np.clip(linear, 0, None) ** (1 / 2.4) - 0.055,
-        ).astype(np.float32)
         check_against_evaluate(
             spec,
             points,
             normals,
             f"mtlx genglsl {name}" + (f" t={time}" if animated else ""),
             by_point=by_point,
-            colour=encoded,
+            colour=srgb_encode(linear),
             time=time if animated else None,
         )
 
@@ -387,9 +337,7 @@ def test_mtlx_genglsl_of_a_varied_design_runs_and_matches_evaluate(
     input passed as MaterialX passes it (a sampler2D argument), the texture read from the
     file written beside the document."""
     spec = make_varied_spec(name, tmp_path)
-    written = tmp_path / "out" / "noise.mtlx"
-    written.parent.mkdir()
-    write_shader(spec, written)
+    written = write_into(spec, tmp_path, "mtlx")
     node = node_name(spec)
     code = (written.parent / f"{node}.genglsl.glsl").read_text()
     texture_name = field_texture_file(spec, "mtlx")
@@ -402,7 +350,7 @@ def test_mtlx_genglsl_of_a_varied_design_runs_and_matches_evaluate(
     declaration = "uniform sampler2D u_atlas;\n" if atlas is not None else ""
     source = (
         _MTLX_HARNESS.replace("CODE", declaration + code)
-        .replace("FUNCTION", "gn_mx_" + node.removeprefix("gabor_designer_"))
+        .replace("FUNCTION", mtlx_function(spec))
         .replace("TIMENORMAL", "0.0" + (", u_atlas" if atlas is not None else ""))
     )
     _, by_point, linear = run_compute(
@@ -413,9 +361,6 @@ def test_mtlx_genglsl_of_a_varied_design_runs_and_matches_evaluate(
         split_points(spec, points),
         atlas,
     )
-    encoded = np.where(
-        linear <= 0.0031308, 12.92 * linear, 1.055 * np.clip(linear, 0, None) ** (1 / 2.4) - 0.055
-    ).astype(np.float32)
     check_against_evaluate(
-        spec, points, None, f"mtlx genglsl {name}", by_point=by_point, colour=encoded
+        spec, points, None, f"mtlx genglsl {name}", by_point=by_point, colour=srgb_encode(linear)
     )
