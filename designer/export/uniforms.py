@@ -35,7 +35,14 @@ if TYPE_CHECKING:
 
     from ..spec import NoiseSpec
 
-__all__ = ["Value", "cell_sides", "uniform_values", "uniforms_to_constants"]
+__all__ = [
+    "DRIFT_PIECE_BITS",
+    "Value",
+    "cell_sides",
+    "drift_cell_pieces",
+    "uniform_values",
+    "uniforms_to_constants",
+]
 
 Scalar = int | float
 Item = Scalar | tuple[Scalar, ...]
@@ -111,6 +118,53 @@ def cell_sides(params: NoiseParams) -> tuple[float, float]:
     return params.axis_cell_size(0), params.axis_cell_size(1)
 
 
+DRIFT_PIECE_BITS = 12
+"""Significant bits of the two leading pieces of ``drift / side`` (:func:`drift_cell_pieces`):
+a piece times a whole number of seconds below 2^12 is exact in float32."""
+
+
+def _significant(value: float, bits: int) -> float:
+    """``value`` rounded to ``bits`` significant bits (0 stays 0)."""
+    if value == 0.0:
+        return 0.0
+    exponent = math.floor(math.log2(abs(value))) - (bits - 1)
+    return float(round(value / 2.0**exponent) * 2.0**exponent)
+
+
+def drift_cell_pieces(params: NoiseParams) -> dict[str, tuple[float, float]]:
+    """The drift in cells per second, ``D = drift / side`` per axis x, y (float64), and its
+    pieces for an exact shift ``D t`` in float32 (the exports' drift without a loop).
+
+    ``hi`` and ``mid`` have :data:`DRIFT_PIECE_BITS` significant bits each and ``lo`` is the
+    rest (``hi + mid + lo = D``): with ``t`` split into whole seconds ``4096 a + b`` and a
+    fraction ``f``, every product ``hi b``, ``hi a``, ``mid b``, ``mid a`` is exact in float32,
+    so its whole cells can be taken out before anything rounds, and only ``lo (4096 a + b)
+    + D f`` (a few cells at most) is rounded: ``D t`` exact to ~1e-7 cells for ``|t| < 2^24``
+    seconds and ``|D t| < 2^24`` cells. The side is the periodic cell side ``P / k`` on a
+    periodic axis.
+
+    Parameters
+    ----------
+    params : NoiseParams
+
+    Returns
+    -------
+    dict of str to (float, float)
+        ``"rate"``: D; ``"hi"``, ``"mid"``, ``"lo"``: its pieces; each (x, y), cells per
+        second (all 0 without a drift).
+    """
+    drift = (0.0, 0.0) if params.motion is None else params.motion.drift
+    pieces: dict[str, list[float]] = {"rate": [], "hi": [], "mid": [], "lo": []}
+    for axis in range(2):
+        rate = drift[axis] / params.axis_cell_size(axis)
+        high = _significant(rate, DRIFT_PIECE_BITS)
+        middle = _significant(rate - high, DRIFT_PIECE_BITS)
+        for name, value in (("rate", rate), ("hi", high), ("mid", middle)):
+            pieces[name].append(value)
+        pieces["lo"].append(rate - high - middle)
+    return {name: (values[0], values[1]) for name, values in pieces.items()}
+
+
 def _animation_values(params: NoiseParams) -> dict[str, Value]:
     """The uniforms of ``export/animation.glsl`` (an animated spec's; inert ones otherwise,
     and ``u_anim_time``, the renderer's time uniform an export replaces by its argument)."""
@@ -121,6 +175,8 @@ def _animation_values(params: NoiseParams) -> dict[str, Value]:
     loop = None if motion is None else motion.loop
     values["u_loop"] = 1.0 if loop is None else float(loop)
     values["u_loop_cycles"] = 0.0 if motion is None else motion.loop_cycles()
+    for name, pair in drift_cell_pieces(params).items():
+        values["u_drift_cells" if name == "rate" else f"u_drift_cells_{name}"] = pair
     return values
 
 

@@ -17,8 +17,11 @@ float gn_noise(ivec2 cell, vec2 frac, float t) {
 }
 
 float gn_noise(vec2 p, float t) {
+    ivec3 cell;
+    vec3 frac;
+    _gn_export_split_drifted(vec3(p, 0.0), t, cell, frac);
     _gn_export_set_time(t);
-    float n = gn_noise(p - u_drift * _gn_export_elapsed(t));
+    float n = gn_noise(cell.xy, frac.xy);
     _gn_export_set_time(0.0);
     return n;
 }

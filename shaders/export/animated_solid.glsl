@@ -8,8 +8,11 @@
 #include "export/animated.glsl"
 
 float gn_noise(vec3 p, float t) {
+    ivec3 cell;
+    vec3 frac;
+    _gn_export_split_drifted(p, t, cell, frac);
     _gn_export_set_time(t);
-    float n = gn_noise(p - vec3(u_drift * _gn_export_elapsed(t), 0.0));
+    float n = gn_noise(cell, frac);
     _gn_export_set_time(0.0);
     return n;
 }

@@ -8,13 +8,23 @@
 //   const vec2  GN_DRIFT            drift, noise units per second
 //   const float GN_LOOP             loop length T, seconds (1 without a loop: unused then)
 //   const float GN_LOOP_CYCLES      float32(v T): the rounded speeds are k / T, |k| <= it
+//   const vec2  GN_DRIFT_CELLS      D = drift / side, cells per second (float32; x, y)
+//   const vec2  GN_DRIFT_CELLS_HI, GN_DRIFT_CELLS_MID, GN_DRIFT_CELLS_LO
+//                                   D in pieces: 12 and 12 significant bits and the rest
+//                                   (designer.export.uniforms.drift_cell_pieces, from float64)
 //
 // Precision: the time is a float, so the phase term nu_i t is exact to about |nu_i t| * 6e-8
 // cycles (1e-3 of a cycle at |v t| ~ 1.6e4); with a loop, t is first reduced to fract(t / T),
-// so every frame of a loop is as exact as the first.
+// so every frame of a loop is as exact as the first. The drift's shift D t is exact to ~1e-7
+// cells at any frame (|t| < 2^24 s, |D t| < 2^24 cells): export/animated.glsl takes its whole
+// cells out of exact float32 products before anything is rounded.
 
 uniform float u_phase_speed;
 uniform vec2 u_drift;
+uniform vec2 u_drift_cells;
+uniform vec2 u_drift_cells_hi;
+uniform vec2 u_drift_cells_mid;
+uniform vec2 u_drift_cells_lo;
 uniform float u_loop;
 uniform float u_loop_cycles;
 

@@ -32,8 +32,11 @@ vec3 gn_noise_gradient(ivec2 cell, vec2 frac, float t) {
 }
 
 vec3 gn_noise_gradient(vec2 p, float t) {
+    ivec3 cell;
+    vec3 frac;
+    _gn_export_split_drifted(vec3(p, 0.0), t, cell, frac);
     _gn_export_set_time(t);
-    vec3 n = gn_noise_gradient(p - u_drift * _gn_export_elapsed(t));
+    vec3 n = gn_noise_gradient(cell.xy, frac.xy);
     _gn_export_set_time(0.0);
     return n;
 }

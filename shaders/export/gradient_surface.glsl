@@ -24,8 +24,11 @@ vec4 gn_noise_gradient(vec3 p, vec3 normal) {
 
 #if defined GN_EXPORT_TIMED
 vec4 gn_noise_gradient(vec3 p, vec3 normal, float t) {
+    ivec3 cell;
+    vec3 frac;
+    _gn_export_split_drifted(p, t, cell, frac);
     _gn_export_set_time(t);
-    vec4 n = gn_noise_gradient(p - vec3(u_drift * _gn_export_elapsed(t), 0.0), normal);
+    vec4 n = gn_noise_gradient(cell, frac, normal);
     _gn_export_set_time(0.0);
     return n;
 }

@@ -10,10 +10,11 @@ import moderngl
 import numpy as np
 import pytest
 from export_targets import split_points
-from glsl_harness import draw_points
+from glsl_harness import assert_levels_close, draw_points, draw_shadertoy, shadertoy_fragment
 from numpy.typing import NDArray
 
 import designer
+from designer.colormap import apply_colormap, quantize
 from designer.params import noise_params
 from designer.spec import NoiseSpec, load_spec, replace
 
@@ -40,9 +41,18 @@ void main() {
 
 _CALLS = {
     "2d": ("gn_noise(p.xy, u_t)", "gn_noise(p.xy)", "gn_noise(cell.xy, frac.xy, u_t)"),
-    "solid": ("gn_noise(p, u_t)", "gn_noise(p)", "0.0"),
-    "surface": ("gn_noise(p, vec3(0, 0, 1), u_t)", "gn_noise(p, vec3(0, 0, 1))", "0.0"),
+    "solid": ("gn_noise(p, u_t)", "gn_noise(p)", "gn_noise_plane(cell.xy, frac.xy, u_t)"),
+    "surface": (
+        "gn_noise(p, vec3(0, 0, 1), u_t)",
+        "gn_noise(p, vec3(0, 0, 1))",
+        "gn_noise_plane(cell.xy, frac.xy, u_t)",
+    ),
 }
+"""Per dimension (time form, still form, cell form at time t): 2D ``gn_noise(cell, frac, t)``,
+3D the view plane's ``gn_noise_plane(cell, frac, t)`` (n at (x, y, view.z), normal +z)."""
+
+TIMES = (0.0, 0.6, 37.25, 1234.5)
+"""The frames, seconds: by 1234.5 s a drift without a loop has moved 1000 to 12000 cells."""
 
 CASES = {
     "2d-free": ("default", {"phase_speed": 1.5, "drift": [0.3, -0.2]}),
@@ -103,26 +113,43 @@ def _point_form_ok(error: NDArray[np.float32], spec: NoiseSpec) -> None:
 def test_exported_time_forms_match_evaluate(
     fresh_context: moderngl.Context, case: str, version: str
 ) -> None:
-    """Cell form (2D, no drift) within 1e-3 everywhere; point forms (and a drifting cell form)
-    by the point-form rule, against ``evaluate`` at the float32 point the shader received."""
+    """Cell forms (2D; 3D on the view plane) within 1e-3 everywhere at every frame, a drift
+    too (its shift D t is exact in cells: export/animated.glsl); point forms by the
+    point-form rule, against ``evaluate`` at the float32 point the shader received (they
+    split p, then drift its cells: the precision of p at any t)."""
     preset, animation = CASES[case]
     base = load_spec(PRESETS / f"{preset}.json")
     spec = replace(base, animation=animation)
     points = _points(spec)
     seen = points.astype(np.float32).astype(np.float64)
     still_reference = designer.evaluate(base, seen)
-    for t in (0.0, 0.6, 37.25):
+    plane, normals = points, None
+    if spec.dimension != "2d":  # the cell form of the view plane: n at (x, y, view.z)
+        plane = np.column_stack([points[:, :2], np.full(len(points), spec.view.z)])
+        if spec.dimension == "surface":
+            normals = np.tile([0.0, 0.0, 1.0], (len(points), 1))
+    for t in TIMES:
         values = _run(fresh_context, spec, version, points, t)
         _point_form_ok(np.abs(values[:, 0] - designer.evaluate(spec, seen, time=t)), spec)
         _point_form_ok(np.abs(values[:, 1] - still_reference), spec)
-        if spec.dimension == "2d":
-            error = np.abs(values[:, 2] - designer.evaluate(spec, points, time=t))
-            if "drift" in animation and t != 0.0:
-                # the drift moves the fraction in float32 (frac - drift t / side): the
-                # rounding of a point form, at any distance
-                _point_form_ok(error, spec)
-            else:
-                assert error.max() < TOLERANCE, t
+        error = np.abs(values[:, 2] - designer.evaluate(spec, plane, normals, time=t))
+        print(f"{case} #version {version} t = {t}: cell form max {error.max():.2e}")
+        assert error.max() < TOLERANCE, t
+
+
+def test_drifting_shadertoy_shows_the_render_at_a_late_frame(
+    fresh_context: moderngl.Context,
+) -> None:
+    """The ShaderToy pass of a drift without a loop at iTime = 1234.5 s (12000 cells of
+    drift): the CPU render of that frame within a few 8-bit levels (its view calls
+    ``gn_noise_plane(cell, frac, t)``, whose drift is exact)."""
+    preset, animation = CASES["2d-free"]
+    spec = replace(load_spec(PRESETS / f"{preset}.json"), animation=animation)
+    size = (96, 96)
+    shown = draw_shadertoy(fresh_context, shadertoy_fragment(spec), size, time=1234.5)
+    image = designer.render(spec, size[0], size[1], backend="cpu", time=1234.5)
+    expected = quantize(apply_colormap(image, spec.colormap.resolved_stops()), 8)
+    assert_levels_close(shown, expected.astype(np.int64))
 
 
 def test_animated_shadertoy_and_webgl_use_the_time() -> None:

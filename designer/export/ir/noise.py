@@ -128,14 +128,6 @@ _COS_POLY = (
 )
 
 
-def _significant(value: float, bits: int) -> float:
-    """``value`` rounded to ``bits`` significant bits (0 stays 0)."""
-    if value == 0.0:
-        return 0.0
-    exponent = math.floor(math.log2(abs(value))) - (bits - 1)
-    return float(round(value / 2.0**exponent) * 2.0**exponent)
-
-
 def _number(value: object) -> float:
     if not isinstance(value, (int, float)):
         raise TypeError(f"{value!r} is not a number")
@@ -380,21 +372,21 @@ class _Noise:
                 "cell side along the axis, noise units",
             )
         # the drift in cells per second, D = drift / side (float64), as three float32 pieces
-        # of 12, 12 and the remaining significant bits (drift_shift: D t exact to ~1e-7 cells)
+        # of 12, 12 and the remaining significant bits (uniforms.drift_cell_pieces: D t exact
+        # to ~1e-7 cells)
         for axis, name in enumerate("xy"):
-            assert self.motion is not None
-            rate = self.motion.drift[axis] / self.params.axis_cell_size(axis)
-            high = _significant(rate, 12)
-            middle = _significant(rate - high, 12)
-            for piece, value in (("hi", high), ("mid", middle), ("lo", rate - high - middle)):
+            for piece in ("hi", "mid", "lo"):
                 c[f"drift_cells_{piece}_{name}"] = m.constant(
                     f"GN_DRIFT_CELLS_{piece.upper()}_{name.upper()}",
                     "float",
-                    value,
+                    _vector(v[f"u_drift_cells_{piece}"])[axis],
                     f"drift / side, cells per second: piece {piece}",
                 )
             c[f"drift_cells_{name}"] = m.constant(
-                f"GN_DRIFT_CELLS_{name.upper()}", "float", rate, "drift / side, cells per second"
+                f"GN_DRIFT_CELLS_{name.upper()}",
+                "float",
+                _vector(v["u_drift_cells"])[axis],
+                "drift / side, cells per second",
             )
 
     def tables(self) -> None:
