@@ -4,17 +4,18 @@ still forms unchanged; the ShaderToy pass (iTime) and the WebGL page (u_time) co
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
 
 import moderngl
 import numpy as np
 import pytest
+from export_targets import split_points
+from glsl_harness import assert_levels_close, draw_points, draw_shadertoy, shadertoy_fragment
 from numpy.typing import NDArray
 
 import designer
-from designer.params import noise_params, split_axis
+from designer.colormap import apply_colormap, quantize
+from designer.params import noise_params
 from designer.spec import NoiseSpec, load_spec, replace
 
 pytestmark = pytest.mark.gl
@@ -22,13 +23,6 @@ pytestmark = pytest.mark.gl
 PRESETS = Path(__file__).resolve().parent.parent.parent / "presets"
 TOLERANCE = 1e-3
 SIDE = 32
-
-_VERTEX = """
-void main() {
-    vec2 corner = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
-    gl_Position = vec4(corner * 2.0 - 1.0, 0.0, 1.0);
-}
-"""
 
 _FRAGMENT = """
 uniform sampler2D t_position;
@@ -47,9 +41,18 @@ void main() {
 
 _CALLS = {
     "2d": ("gn_noise(p.xy, u_t)", "gn_noise(p.xy)", "gn_noise(cell.xy, frac.xy, u_t)"),
-    "solid": ("gn_noise(p, u_t)", "gn_noise(p)", "0.0"),
-    "surface": ("gn_noise(p, vec3(0, 0, 1), u_t)", "gn_noise(p, vec3(0, 0, 1))", "0.0"),
+    "solid": ("gn_noise(p, u_t)", "gn_noise(p)", "gn_noise_plane(cell.xy, frac.xy, u_t)"),
+    "surface": (
+        "gn_noise(p, vec3(0, 0, 1), u_t)",
+        "gn_noise(p, vec3(0, 0, 1))",
+        "gn_noise_plane(cell.xy, frac.xy, u_t)",
+    ),
 }
+"""Per dimension (time form, still form, cell form at time t): 2D ``gn_noise(cell, frac, t)``,
+3D the view plane's ``gn_noise_plane(cell, frac, t)`` (n at (x, y, view.z), normal +z)."""
+
+TIMES = (0.0, 0.6, 37.25, 1234.5)
+"""The frames, seconds: by 1234.5 s a drift without a loop has moved 1000 to 12000 cells."""
 
 CASES = {
     "2d-free": ("default", {"phase_speed": 1.5, "drift": [0.3, -0.2]}),
@@ -61,16 +64,6 @@ CASES = {
     "solid": ("solid-marble", {"phase_speed": 1.0, "drift": [0.1, 0.2]}),
     "surface": ("surface-plaster", {"phase_speed": 1.0, "loop": 2.0}),
 }
-
-
-@pytest.fixture(scope="module")
-def fresh_context() -> Iterator[moderngl.Context]:
-    try:
-        ctx = moderngl.create_standalone_context(backend="egl", require=430)
-    except Exception as error:
-        pytest.skip(f"no OpenGL 4.3 context through EGL: {error}")
-    yield ctx
-    ctx.release()
 
 
 def _points(spec: NoiseSpec) -> NDArray[np.float64]:
@@ -88,45 +81,20 @@ def _run(
 ) -> NDArray[np.float32]:
     timed, still, cell = _CALLS[spec.dimension]
     fragment = _FRAGMENT.replace("TIMED", timed).replace("STILL", still).replace("CELL", cell)
-    header = f"#version {version}\n"
     exported = designer.export_shader(spec, "glsl")
-    program = ctx.program(
-        vertex_shader=header + _VERTEX, fragment_shader=header + exported + fragment
+    cells, fracs = split_points(spec, points)
+    (values,) = draw_points(
+        ctx,
+        version,
+        exported + fragment,
+        {
+            "t_position": points.astype(np.float32),
+            "t_cell": cells.astype(np.int32),
+            "t_frac": fracs,
+        },
+        SIDE,
+        uniforms={"u_t": t},
     )
-    params = noise_params(spec)
-    pieces = [split_axis(params, axis, points[:, axis]) for axis in range(points.shape[1])]
-    cells = np.stack([c for c, _ in pieces], axis=1)
-    fracs = np.stack([f for _, f in pieces], axis=1)
-
-    def texture(data: NDArray[Any], dtype: str) -> moderngl.Texture:
-        table = np.zeros((SIDE * SIDE, 4), dtype=np.int32 if dtype == "i4" else np.float32)
-        table[:, : data.shape[1]] = data
-        result = ctx.texture((SIDE, SIDE), 4, table.tobytes(), dtype=dtype)
-        result.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        return result
-
-    textures = [
-        texture(points.astype(np.float32), "f4"),
-        texture(cells.astype(np.int32), "i4"),
-        texture(fracs, "f4"),
-    ]
-    target = ctx.texture((SIDE, SIDE), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[target])
-    vao = ctx.vertex_array(program, [])
-    try:
-        for unit, name in enumerate(("t_position", "t_cell", "t_frac")):
-            textures[unit].use(unit)
-            if name in program:
-                program[name].value = unit
-        program["u_t"].value = t
-        fbo.use()
-        fbo.viewport = (0, 0, SIDE, SIDE)
-        vao.render(moderngl.TRIANGLES, vertices=3)
-        values = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(-1, 4)
-    finally:
-        ctx.detect_framebuffer(0).use()
-        for item in (vao, fbo, program, target, *textures):
-            item.release()
     return values
 
 
@@ -145,26 +113,43 @@ def _point_form_ok(error: NDArray[np.float32], spec: NoiseSpec) -> None:
 def test_exported_time_forms_match_evaluate(
     fresh_context: moderngl.Context, case: str, version: str
 ) -> None:
-    """Cell form (2D, no drift) within 1e-3 everywhere; point forms (and a drifting cell form)
-    by the point-form rule, against ``evaluate`` at the float32 point the shader received."""
+    """Cell forms (2D; 3D on the view plane) within 1e-3 everywhere at every frame, a drift
+    too (its shift D t is exact in cells: export/animated.glsl); point forms by the
+    point-form rule, against ``evaluate`` at the float32 point the shader received (they
+    split p, then drift its cells: the precision of p at any t)."""
     preset, animation = CASES[case]
     base = load_spec(PRESETS / f"{preset}.json")
     spec = replace(base, animation=animation)
     points = _points(spec)
     seen = points.astype(np.float32).astype(np.float64)
     still_reference = designer.evaluate(base, seen)
-    for t in (0.0, 0.6, 37.25):
+    plane, normals = points, None
+    if spec.dimension != "2d":  # the cell form of the view plane: n at (x, y, view.z)
+        plane = np.column_stack([points[:, :2], np.full(len(points), spec.view.z)])
+        if spec.dimension == "surface":
+            normals = np.tile([0.0, 0.0, 1.0], (len(points), 1))
+    for t in TIMES:
         values = _run(fresh_context, spec, version, points, t)
         _point_form_ok(np.abs(values[:, 0] - designer.evaluate(spec, seen, time=t)), spec)
         _point_form_ok(np.abs(values[:, 1] - still_reference), spec)
-        if spec.dimension == "2d":
-            error = np.abs(values[:, 2] - designer.evaluate(spec, points, time=t))
-            if "drift" in animation and t != 0.0:
-                # the drift moves the fraction in float32 (frac - drift t / side): the
-                # rounding of a point form, at any distance
-                _point_form_ok(error, spec)
-            else:
-                assert error.max() < TOLERANCE, t
+        error = np.abs(values[:, 2] - designer.evaluate(spec, plane, normals, time=t))
+        print(f"{case} #version {version} t = {t}: cell form max {error.max():.2e}")
+        assert error.max() < TOLERANCE, t
+
+
+def test_drifting_shadertoy_shows_the_render_at_a_late_frame(
+    fresh_context: moderngl.Context,
+) -> None:
+    """The ShaderToy pass of a drift without a loop at iTime = 1234.5 s (12000 cells of
+    drift): the CPU render of that frame within a few 8-bit levels (its view calls
+    ``gn_noise_plane(cell, frac, t)``, whose drift is exact)."""
+    preset, animation = CASES["2d-free"]
+    spec = replace(load_spec(PRESETS / f"{preset}.json"), animation=animation)
+    size = (96, 96)
+    shown = draw_shadertoy(fresh_context, shadertoy_fragment(spec), size, time=1234.5)
+    image = designer.render(spec, size[0], size[1], backend="cpu", time=1234.5)
+    expected = quantize(apply_colormap(image, spec.colormap.resolved_stops()), 8)
+    assert_levels_close(shown, expected.astype(np.int64))
 
 
 def test_animated_shadertoy_and_webgl_use_the_time() -> None:
