@@ -23,6 +23,9 @@ from numpy.typing import NDArray
 
 import designer
 from designer.colormap import apply_colormap, quantize
+from designer.export import write_shader
+from designer.export.mtlx import node_name
+from designer.imageio import read_channels
 from designer.params import noise_params, split_axis
 from designer.spec import NoiseSpec, load_spec, parse_spec
 
@@ -125,9 +128,13 @@ four phasor profiles."""
 FAR_ORIGIN = (1.0e5 + 0.123, -3.0e4 + 0.456, 2.5e4 + 0.789)
 
 
-def make_spec(name: str) -> NoiseSpec:
-    """The test spec ``name`` of :data:`SPECS`."""
-    data: dict[str, Any] = {"format": "gabor-noise-spec", "version": 3, "name": f"export-{name}"}
+def make_spec(name: str, version: int = 3) -> NoiseSpec:
+    """The test spec ``name`` of :data:`SPECS`, written as spec ``version``."""
+    data: dict[str, Any] = {
+        "format": "gabor-noise-spec",
+        "version": version,
+        "name": f"export-{name}",
+    }
     data.update(SPECS[name])
     return parse_spec(data)
 
@@ -227,23 +234,26 @@ def make_varied_spec(name: str, folder: Path) -> NoiseSpec:
     return load_spec(path)
 
 
-def grid_points(spec: NoiseSpec, far: bool = False, grid: int = GRID) -> NDArray[np.float64]:
+def grid_points(
+    spec: NoiseSpec,
+    far: bool = False,
+    grid: int = GRID,
+    origin: tuple[float, float, float] | None = None,
+) -> NDArray[np.float64]:
     """A jittered grid x grid of points over the spec's window (or a window of its size at
-    :data:`FAR_ORIGIN`), shape (grid^2, 2 or 3); 3D points get z around ``view.z``."""
+    :data:`FAR_ORIGIN` with ``far``, or at ``origin``), shape (grid^2, 2 or 3); 3D points get
+    z around ``view.z`` (around the corner's z when moved). The jitter's seed is the spec
+    name's length (+ 7 with ``far``)."""
     x0, y0, x1, y1 = spec.view.window
-    if far:
-        x0, y0, x1, y1 = (
-            FAR_ORIGIN[0],
-            FAR_ORIGIN[1],
-            FAR_ORIGIN[0] + x1 - x0,
-            FAR_ORIGIN[1] + y1 - y0,
-        )
+    corner = FAR_ORIGIN if far else origin
+    if corner is not None:
+        x0, y0, x1, y1 = corner[0], corner[1], corner[0] + x1 - x0, corner[1] + y1 - y0
     rng = np.random.default_rng(len(spec.name) + (7 if far else 0))
     u = (np.arange(grid) + 0.5) / grid
     grid_x, grid_y = np.meshgrid(x0 + u * (x1 - x0), y0 + u * (y1 - y0))
     columns = [grid_x.ravel(), grid_y.ravel()]
     if spec.dimension != "2d":
-        depth = FAR_ORIGIN[2] if far else spec.view.z
+        depth = spec.view.z if corner is None else corner[2]
         columns.append(depth + rng.uniform(-0.05, 0.05, grid * grid))
     points = np.column_stack(columns)
     points[:, :2] += rng.uniform(-0.2, 0.2, points[:, :2].shape) * (x1 - x0) / grid
@@ -315,6 +325,69 @@ def check_against_evaluate(
     return figures
 
 
+def check_outputs(
+    spec: NoiseSpec,
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64] | None,
+    label: str,
+    outputs: tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]],
+    far: bool = False,
+    time: float | None = None,
+) -> dict[str, float]:
+    """:func:`check_against_evaluate` of a target run's (cell form, point form, colour): all
+    three near the view, the cell form and the colour ``far`` (where a float32 point form
+    cannot resolve the position). ``label`` gets " near" or " far" (and " t=<time>")."""
+    by_cell, by_point, colour = outputs
+    where = f"{label} {'far' if far else 'near'}" + ("" if time is None else f" t={time}")
+    return check_against_evaluate(
+        spec,
+        points,
+        normals,
+        where,
+        by_cell=by_cell,
+        by_point=None if far else by_point,
+        colour=colour,
+        time=time,
+    )
+
+
+CELL_AND_POINT_ARGS = {
+    "2d": ("cell.xy, frac.xy", "p.xy"),
+    "solid": ("cell.xyz, frac.xyz", "p.xyz"),
+    "surface": ("cell.xyz, frac.xyz, n.xyz", "p.xyz, n.xyz"),
+}
+"""Per dimension the arguments of the cell form and of the point form in the buffer harnesses
+(HLSL, WGSL, the IR's GLSL): ``cell``, ``frac``, ``p`` and ``n`` are each point's 4-vectors."""
+
+
+def write_into(spec: NoiseSpec, folder: Path, suffix: str) -> Path:
+    """``write_shader`` of ``spec`` to ``folder/out/noise.<suffix>`` (a new folder: what the
+    export writes beside the file is all that is in it); the path written."""
+    written = folder / "out" / f"noise.{suffix}"
+    written.parent.mkdir()
+    write_shader(spec, written)
+    return written
+
+
+def read_atlas(path: Path) -> NDArray[np.float32]:
+    """A written field atlas (``<stem>_fields.exr``) as float32 (rows, width, 2), channels R, G
+    as stored (OpenImageIO, no conversion)."""
+    channels = read_channels(path)
+    return np.ascontiguousarray(np.stack([channels["R"], channels["G"]], axis=-1), np.float32)
+
+
+def srgb_encode(linear: NDArray[np.float32]) -> NDArray[np.float32]:
+    """Linear -> sRGB-encoded (the OSL and MaterialX colours are linear: the colormap decoded)."""
+    value = np.clip(linear, 0.0, None)
+    encoded = np.where(value <= 0.0031308, 12.92 * value, 1.055 * value ** (1 / 2.4) - 0.055)
+    return encoded.astype(np.float32)
+
+
+def mtlx_function(spec: NoiseSpec) -> str:
+    """The name of the function that the mtlx target's genglsl and genosl code define."""
+    return "gn_mx_" + node_name(spec).removeprefix("gabor_designer_")
+
+
 def require_tool(name: str) -> str:
     """The path of a command-line tool, or a skip (a failure under CI) naming its package."""
     path = shutil.which(name)
@@ -325,6 +398,7 @@ def require_tool(name: str) -> str:
 
 __all__ = [
     "ANIMATIONS",
+    "CELL_AND_POINT_ARGS",
     "FAR_ORIGIN",
     "GRID",
     "SPECS",
@@ -332,13 +406,18 @@ __all__ = [
     "TOLERANCE",
     "VARIED",
     "check_against_evaluate",
+    "check_outputs",
     "ci_requested",
     "frames_of",
     "grid_points",
     "make_animated_spec",
     "make_spec",
     "make_varied_spec",
+    "mtlx_function",
     "random_normals",
+    "read_atlas",
     "require_tool",
     "split_points",
+    "srgb_encode",
+    "write_into",
 ]
