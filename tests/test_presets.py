@@ -5,6 +5,13 @@ spectrum module documents its fidelity verdict as reliable (Welch, 64-pixel segm
 A phasor preset (``output.mode == "phasor"``) is rendered with its phase and intensity
 channels too: its value is a profile of ``arg Z`` (checked against the profile's statistics),
 and the spectrum check is of ``Re Z``, the Gabor noise, whose theory is known.
+
+A *varied* preset (spec version 4: ``variation`` or region masks) has no stationary theory: its
+spectrum is checked locally instead, as the variation tests do (contract, "Variation across
+the plane"): windowed spectra at a few points against the theory of the design frozen there,
+:func:`designer.fields.local_design` (:func:`test_varied_preset_local_spectra_match_local_theory`
+states the windows and the tolerance). Its image maps live in ``presets/<name>_maps/``
+(written by ``presets/make_maps.py``) and are referenced relative to the preset file.
 """
 
 from __future__ import annotations
@@ -18,15 +25,24 @@ import pytest
 from numpy.typing import NDArray
 
 import designer
+from designer.fields import field_image_path
 from designer.phasor import real_part
 from designer.spec import NAMED_COLORMAPS, NoiseSpec, dumps_spec, parse_spec, replace
-from designer.spectrum import FIDELITY_THRESHOLD, SpectrumReport, spectrum_report
+from designer.spectrum import (
+    FIDELITY_THRESHOLD,
+    LOCAL_POINTS,
+    SpectrumReport,
+    local_check,
+    spectrum_report,
+)
 
 PRESET_DIR = Path(__file__).resolve().parent.parent / "presets"
 PRESETS = sorted(PRESET_DIR.glob("*.json"))
 IDS = [path.stem for path in PRESETS]
 SIZE = 256  # designer.spectrum: the fidelity test needs at least about 256 x 256 pixels
 PHASOR = [path for path in PRESETS if designer.load_spec(path).output.phasor]
+VARIED = [path for path in PRESETS if designer.load_spec(path).has_variation]
+STATIONARY = [path for path in PRESETS if path not in VARIED]
 # Variance of each profile of a uniform phase: sin^2 averages 1/2, a square wave is +-1, a
 # triangle or sawtooth is uniform on [-1, 1] (1/3). The noise itself has variance 1.
 PROFILE_VARIANCE = {"sine": 0.5, "square": 1.0, "triangle": 1 / 3, "sawtooth": 1 / 3}
@@ -77,8 +93,54 @@ def test_preset_is_valid_and_documented(path: Path) -> None:
     assert spec.colormap.stops is not None or spec.colormap.name in NAMED_COLORMAPS
     assert len(spec.colormap.resolved_stops()) >= 2
     assert spec.dimension in ("2d", "solid", "surface")
-    # the file is a stable, canonical spec: it round-trips through the writer
-    assert parse_spec(dumps_spec(spec)) == spec
+    # the file is a stable, canonical spec: it round-trips through the writer (a spec with
+    # image maps is located at its file, so that the maps resolve; the text keeps their paths
+    # relative to it)
+    assert parse_spec(dumps_spec(spec)).located(spec.source) == spec
+
+
+@pytest.mark.parametrize("path", VARIED, ids=[path.stem for path in VARIED])
+def test_varied_preset_maps_resolve_beside_it(path: Path) -> None:
+    """Image maps: relative paths into ``presets/<name>_maps/`` that exist, kept as written by
+    the writer, so the reloaded spec (and a copy of the folder) reads the same maps."""
+    spec = designer.load_spec(path)
+    reloaded = parse_spec(dumps_spec(spec)).located(spec.source)
+    images = [(where, found) for where, found in reloaded.fields if found.image is not None]
+    for where, found in images:
+        assert found.image is not None
+        assert not Path(found.image).is_absolute(), where
+        assert Path(found.image).parent.as_posix() == f"{path.stem}_maps", where
+        assert field_image_path(reloaded, found).is_file(), where
+    if images:
+        np.testing.assert_array_equal(
+            designer.render(reloaded, 16, 16, backend="cpu"),
+            designer.render(spec, 16, 16, backend="cpu"),
+        )
+
+
+def test_preset_maps_are_what_make_maps_writes() -> None:
+    """The committed maps are reproducible: ``presets/make_maps.py --check`` finds every map
+    equal, pixel for pixel, to what its closed forms give (no opaque blobs)."""
+    import importlib.util
+
+    source = importlib.util.spec_from_file_location("make_maps", PRESET_DIR / "make_maps.py")
+    assert source is not None and source.loader is not None
+    module = importlib.util.module_from_spec(source)
+    source.loader.exec_module(module)
+    assert module.main(["--check"]) == 0
+    written = {PRESET_DIR / relative for relative in module.all_maps()}
+    shipped = {path for path in PRESET_DIR.glob("*_maps/*") if path.is_file()}
+    assert written == shipped, "a map folder holds a file make_maps.py does not write"
+
+
+def test_enough_varied_presets_and_their_maps() -> None:
+    """Issue 25's four presets that need variation; at least one reads image maps, and every
+    map folder in ``presets/`` belongs to a preset (no stray files to ship)."""
+    assert len(VARIED) >= 4, [path.name for path in VARIED]
+    with_maps = [path for path in VARIED if designer.load_spec(path).uses_images]
+    assert with_maps
+    for folder in PRESET_DIR.glob("*_maps"):
+        assert (PRESET_DIR / f"{folder.name.removesuffix('_maps')}.json").is_file(), folder
 
 
 @pytest.mark.parametrize("path", PRESETS, ids=IDS)
@@ -99,7 +161,7 @@ def test_preset_renders_non_degenerate(path: Path) -> None:
     assert abs(float(image.mean())) < 0.5
 
 
-@pytest.mark.parametrize("path", PRESETS, ids=IDS)
+@pytest.mark.parametrize("path", STATIONARY, ids=[path.stem for path in STATIONARY])
 def test_preset_spectrum_matches_theory(path: Path) -> None:
     report = _report(path)
     assert report.fidelity < FIDELITY_THRESHOLD, (
@@ -127,3 +189,32 @@ def test_phasor_preset_values_are_the_profile(path: Path) -> None:
         assert np.max(np.abs(value - angle / np.pi)) < 1e-5
     elif spec.output.profile == "sine":
         assert np.max(np.abs(value - np.sin(angle))) < 1e-5
+
+
+# ---- varied presets: the local check ----------------------------------------------------------
+
+
+@pytest.mark.parametrize("path", VARIED, ids=[path.stem for path in VARIED])
+def test_varied_preset_local_spectra_match_local_theory(path: Path) -> None:
+    """The local check of a varied preset, in place of the stationary one
+    (:func:`designer.spectrum.local_check`, the rule the gallery's cards use too).
+
+    Windows: side 0.3 of the view's, rendered at 256 x 256 pixels (64-pixel Welch segments,
+    as the stationary check), the 3 calmest of a 5 x 5 grid of candidates over the view: over
+    each the fields move by at most 10 degrees, 20 % in frequency and 0.1 in a region's share
+    (a preset must have such zones to be checkable). Tolerance: the Welch spectrum averaged
+    over 3 seeds (the preset's and the next two) is within ``FIDELITY_THRESHOLD`` (0.15, TV
+    distance) of the expected Welch spectrum of the design frozen at the window's centre.
+    Averaging seeds brings the estimator's floor for windows of a few kernel radii down to
+    about 0.05-0.08 (one seed: 0.05-0.2 for the fabric, whose line spectrum is the noisiest);
+    fields that move within the limits add a few hundredths (measured on the presets:
+    0.03-0.09 averaged).
+    """
+    spec = designer.load_spec(path)
+    check = local_check(spec, backend="cpu")
+    assert len(check.windows) == LOCAL_POINTS, (
+        f"{path.name}: too few calm zones for the local check"
+    )
+    for window, score in zip(check.windows, check.scores, strict=True):
+        assert score < FIDELITY_THRESHOLD, f"{path.name} at {window}: fidelity {score:.3f}"
+    assert check.matches

@@ -8,7 +8,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from .plan import CONTACT_SHEET, RELIABLE_SIZE, RENDERER_ID, is_animated
+from .plan import CONTACT_SHEET, MAPS_FOLDER, RELIABLE_SIZE, RENDERER_ID, gallery_maps, is_animated
 
 if TYPE_CHECKING:
     import jinja2
@@ -92,6 +92,17 @@ class _Card:
     """Link of an animated preset's short loop (MP4), shown beside the still; else None."""
     motion: str | None = None
     """The animation in words (phase speed, drift, loop), or None."""
+    varied: bool = False
+    """The design varies across the plane (version 4 fields): the fidelity is of the whole
+    render against the design without variation, which no varied preset follows."""
+    maps: tuple[tuple[str, str], ...] = ()
+    """(field path, link) of each image map, copied beside the preset's files."""
+    local: tuple[str, ...] | None = None
+    """A varied preset's local check, one line per calm window (``[x0, y0, x1, y1]: score``);
+    the card's fidelity is then the worst window's. None: no local check."""
+    boxes: tuple[tuple[str, str, str, str], ...] = ()
+    """CSS ``left, top, width, height`` (percent of the noise image) of each local window,
+    drawn over the image (not on a periodic preset's 2 x 2 tiles)."""
 
 
 def _card(preset: PresetResult) -> _Card:
@@ -113,6 +124,8 @@ def _card(preset: PresetResult) -> _Card:
         rows.insert(5, ("slice", (f"z = {_number(spec.view.z)}",)))
     if spec.output.phasor:
         rows.insert(1, ("output", (f"phasor, {spec.output.profile} profile of arg Z",)))
+    if spec.has_variation:
+        rows.append(("variation", tuple(_field_lines(spec))))
     if preset.width >= preset.height:
         display_w = _DISPLAY_WIDTH
     else:
@@ -154,7 +167,51 @@ def _card(preset: PresetResult) -> _Card:
         baked=baked,
         loop=_href(name, name + "-loop.mp4") if is_animated(spec) else None,
         motion=_motion_text(spec) if is_animated(spec) else None,
+        varied=spec.has_variation,
+        maps=tuple((where, _href(name, MAPS_FOLDER, file)) for where, file in gallery_maps(spec)),
+        local=_local_lines(preset),
+        boxes=() if periodic else _local_boxes(preset),
     )
+
+
+def _local_boxes(preset: PresetResult) -> tuple[tuple[str, str, str, str], ...]:
+    """Each local window as CSS percentages of the view (row 0 at the top, y up)."""
+    if preset.local is None or preset.spec is None:
+        return ()
+    x0, y0, x1, y1 = preset.spec.view.window
+    boxes = []
+    for wx0, wy0, wx1, wy1 in preset.local.windows:
+        boxes.append(
+            (
+                f"{100 * (wx0 - x0) / (x1 - x0):.2f}%",
+                f"{100 * (y1 - wy1) / (y1 - y0):.2f}%",
+                f"{100 * (wx1 - wx0) / (x1 - x0):.2f}%",
+                f"{100 * (wy1 - wy0) / (y1 - y0):.2f}%",
+            )
+        )
+    return tuple(boxes)
+
+
+def _local_lines(preset: PresetResult) -> tuple[str, ...] | None:
+    """``[x0, y0, x1, y1]: 0.071`` for each window of a preset's local check, or None."""
+    if preset.local is None:
+        return None
+    return tuple(
+        f"[{', '.join(_number(value) for value in window)}]: {score:.3f}"
+        for window, score in zip(preset.local.windows, preset.local.scores, strict=True)
+    )
+
+
+def _field_lines(spec: NoiseSpec) -> list[str]:
+    """One line per field of a varied design: where, and its kind (an image: its file)."""
+    lines = []
+    for where, found in spec.fields:
+        kind = found.kind
+        if kind == "image":
+            lines.append(f"{where}: image map {found.image}")
+        else:
+            lines.append(f"{where}: {kind}")
+    return lines
 
 
 def _motion_text(spec: NoiseSpec) -> str:
@@ -212,7 +269,7 @@ def render_index(presets: Sequence[PresetResult], size: int, has_sheet: bool, ba
     str
         The HTML document.
     """
-    from ..spectrum import FIDELITY_THRESHOLD
+    from ..spectrum import FIDELITY_THRESHOLD, LOCAL_POINTS
 
     good = [preset for preset in presets if preset.ok]
     bad = [preset for preset in presets if not preset.ok]
@@ -231,5 +288,6 @@ def render_index(presets: Sequence[PresetResult], size: int, has_sheet: bool, ba
             contact_sheet=CONTACT_SHEET,
             backend=backend,
             threshold=f"{FIDELITY_THRESHOLD:g}",
+            local_points=LOCAL_POINTS,
         )
     )

@@ -13,10 +13,14 @@ import pytest
 from designer.gui.panels.material import (
     MESH_CHOICES,
     OBJ_CHOICE,
+    PREVIEW_MODES,
     RenderQueue,
+    displacement_edit,
     drag_camera,
     material_edit,
+    preview_views,
     resolve_mesh,
+    view_caption,
     wheel_camera,
 )
 from designer.material.camera import OrbitCamera
@@ -49,6 +53,50 @@ def test_material_edit_validates() -> None:
     with pytest.raises(SpecError) as caught:
         material_edit(spec, roughness=(0.9, 0.1))
     assert str(caught.value) == "<spec>: material.roughness: r_min 0.9 > r_max 0.1"
+
+
+def test_displacement_edit_changes_amplitude_and_midlevel() -> None:
+    spec = load_spec(ROOT / "presets" / "stripes.json")
+    assert displacement_edit(spec) is spec
+    assert displacement_edit(spec, amplitude=spec.material.displacement.amplitude) is spec
+    edited = displacement_edit(spec, amplitude=0.03)
+    assert edited.material.displacement.amplitude == pytest.approx(0.03)
+    assert edited.material.displacement.midlevel == spec.material.displacement.midlevel
+    again = displacement_edit(edited, midlevel=-0.5)
+    assert (again.material.displacement.amplitude, again.material.displacement.midlevel) == (
+        pytest.approx(0.03),
+        pytest.approx(-0.5),
+    )
+    assert again.material.roughness == spec.material.roughness  # nothing else changes
+    assert again.regions == spec.regions
+    with pytest.raises(SpecError) as caught:
+        displacement_edit(spec, amplitude=2.0)
+    assert "material.displacement.amplitude" in str(caught.value)
+
+
+def test_preview_views_follow_the_mode() -> None:
+    assert PREVIEW_MODES == ("bump", "tessellated", "per-pixel", "side by side")
+    assert preview_views("bump", "surface", False) == [("surface", "bump")]
+    assert preview_views("bump", "surface", True) == [
+        ("uv", "bump"),
+        ("surface", "bump"),
+        ("solid", "bump"),
+    ]
+    assert preview_views("tessellated", "uv", False) == [("uv", "tessellated")]
+    assert [m for _, m in preview_views("per-pixel", "uv", True)] == ["per-pixel"] * 3
+    for compare in (False, True):  # side by side: the spec's mapping, both methods
+        assert preview_views("side by side", "solid", compare) == [
+            ("solid", "tessellated"),
+            ("solid", "per-pixel"),
+        ]
+    with pytest.raises(ValueError, match="mode: 'relief'"):
+        preview_views("relief", "uv", False)
+
+
+def test_view_caption_says_which_image_is_which() -> None:
+    captions = [view_caption(*view) for view in preview_views("side by side", "surface", True)]
+    assert captions == ["tessellated, surface mapping", "per-pixel, surface mapping"]
+    assert view_caption("uv", "bump") == "bump, uv mapping"
 
 
 def test_resolve_mesh_caches_meshes_and_errors(tmp_path: Path) -> None:
@@ -119,3 +167,24 @@ def test_panel_under_the_test_engine(tmp_path: Path) -> None:
     assert result["compare"] is False
     assert result["edits"] == 2
     assert result["failures"] == 0 and result["final_error"] is None
+
+
+@pytest.mark.gl
+@pytest.mark.skipif(not os.environ.get("DISPLAY"), reason="needs a display (run under xvfb-run)")
+def test_displacement_controls_under_the_test_engine(tmp_path: Path) -> None:
+    result_path = tmp_path / "result.json"
+    completed = subprocess.run(
+        [sys.executable, str(HERE / "gui_material_app.py"), str(result_path), "displacement"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
+    assert completed.returncode == 0, completed.stdout[-3000:] + completed.stderr[-3000:]
+    result = json.loads(result_path.read_text(encoding="utf-8"))
+    assert result["amplitude"] == pytest.approx(0.03)  # the amplitude slider edited the spec
+    assert result["amplitude_edits"] == 1  # one edit (one undo step in the app)
+    # side by side: the spec's mapping (stripes: surface), tessellated and per pixel
+    assert {"tessellated:surface", "per-pixel:surface"} <= set(result["displaced_textures"])
+    assert result["displaced_failures"] == 0 and result["displaced_error"] is None
