@@ -959,3 +959,74 @@ def test_schema_has_output() -> None:
     assert output["properties"]["mode"]["default"] == "gabor"
     assert output["properties"]["profile"]["enum"] == list(PHASOR_PROFILES)
     assert "output" not in schema["required"]
+
+
+# ---- text that is not Unicode (found by fuzzing: issue 29) -----------------------------------
+
+
+@pytest.mark.parametrize(
+    ("escape", "field"),
+    [
+        ('"description": "worn \\udc80 stone"', "description"),
+        ('"name": "\\ud800"', "name"),
+        (
+            '"colormap": {"stops": [[0.0, "#000000"], [1.0, "#ffffff"]], "x\\udfff": 1}',
+            "colormap.x\udfff",
+        ),
+    ],
+)
+def test_a_lone_surrogate_is_one_line_naming_the_field(escape: str, field: str) -> None:
+    """JSON may escape a lone UTF-16 surrogate; the text it decodes to is not Unicode and no
+    file can hold it (the EXR writer raised RuntimeError, exit 1). It is refused on reading."""
+    text = json.dumps(
+        {
+            "format": "gabor-noise-spec",
+            "version": 4,
+            "name": "t",
+            "regions": [{"frequency": [4, 8], "orientation": [0, 360]}],
+        }
+    )
+    key = escape.split(":")[0].strip('"')
+    if key in ("description", "name"):
+        text = text.replace('"name": "t"', escape if key == "name" else f'"name": "t", {escape}')
+    else:
+        text = text[:-1] + ", " + escape + "}"
+    with pytest.raises(SpecError) as caught:
+        parse_spec(text, "bad.json")
+    line = str(caught.value)
+    assert "\n" not in line
+    assert line.startswith(f"bad.json: {field}: text holds a lone UTF-16 surrogate")
+    assert "allowed: Unicode text" in line
+
+
+def test_a_surrogate_pair_is_one_character_and_loads() -> None:
+    text = json.dumps(
+        {
+            "format": "gabor-noise-spec",
+            "version": 4,
+            "name": "t",
+            "description": "\U0001f600 stone",
+            "regions": [{"frequency": [4, 8], "orientation": [0, 360]}],
+        }
+    )
+    assert "\\ud83d\\ude00" in text  # json.dumps escapes it as a pair
+    assert parse_spec(text).description.startswith("\U0001f600")
+
+
+def test_cli_render_of_a_lone_surrogate_exits_2_writing_nothing(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from designer.cli import app
+
+    spec_file = tmp_path / "bad.json"
+    spec_file.write_text(
+        '{"format": "gabor-noise-spec", "version": 4, "name": "t", "description": "\\udc80", '
+        '"regions": [{"frequency": [4, 8], "orientation": [0, 360]}]}'
+    )
+    out = tmp_path / "out.exr"
+    result = CliRunner().invoke(
+        app, ["render", str(spec_file), "-o", str(out), "--size", "16", "--backend", "cpu"]
+    )
+    assert result.exit_code == 2, result.output
+    assert "description: text holds a lone UTF-16 surrogate" in result.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.json"]

@@ -101,6 +101,33 @@ def _too_deep(raw: dict[Any, Any], max_depth: int) -> str | None:
     return None
 
 
+def _not_unicode(value: object) -> tuple[str, str] | None:
+    """The first field (path, text) whose string, or key, holds a lone UTF-16 surrogate.
+
+    JSON's ``\\udc80`` escapes decode to such strings; they are not Unicode text, so no file
+    format can hold them (OpenImageIO's writer fails on them). Nothing is built for an ASCII
+    string; no recursion."""
+    stack: list[tuple[object, str]] = [(value, "")]
+    while stack:
+        item, where = stack.pop()
+        if isinstance(item, str):
+            if not item.isascii():
+                try:
+                    item.encode("utf-8")
+                except UnicodeEncodeError:
+                    return where, item
+        elif isinstance(item, dict):
+            for key, child in reversed(list(item.items())):
+                name = str(key)
+                path = f"{where}.{name}" if where else name
+                if isinstance(key, str) and _not_unicode(key) is not None:
+                    return path, key
+                stack.append((child, path))
+        elif isinstance(item, list | tuple):
+            stack.extend((child, f"{where}[{i}]") for i, child in reversed(list(enumerate(item))))
+    return None
+
+
 def _validate(raw: object, source: str, decoded: bool = False) -> NoiseSpec:
     """Migrate and validate ``raw``; ``decoded``: it came from :func:`_decode`, whose text
     scan has bounded its nesting already (:mod:`designer.jsontext`)."""
@@ -114,6 +141,15 @@ def _validate(raw: object, source: str, decoded: bool = False) -> NoiseSpec:
             f"(allowed: at most {jsontext.MAX_DEPTH})"
         )
         raise SpecError(source, [SpecProblem(field, None, message)])
+    bad_text = _not_unicode(raw)
+    if bad_text is not None:
+        where, text = bad_text
+        lone = next(c for c in text if 0xD800 <= ord(c) <= 0xDFFF)
+        message = (
+            f"text holds a lone UTF-16 surrogate (\\u{ord(lone):04x}), which is not Unicode; "
+            "allowed: Unicode text (a surrogate pair escapes one character above U+FFFF)"
+        )
+        raise SpecError(source, [SpecProblem(where, None, message)])
     data = migrate(raw, source)
     return validate_current(data, source)
 
