@@ -32,9 +32,10 @@ from designer.material.displace import (
 from designer.material.mesh_files import mesh_material, write_mesh
 from designer.material.meshes import load_obj
 from designer.material.preview import mapping_setup, mapping_spec, noise_points
-from designer.spec import NoiseSpec, parse_spec, replace
+from designer.spec import NoiseSpec, load_spec, parse_spec, replace
 
 DATA = Path(__file__).parent / "data"
+PRESETS = Path(__file__).resolve().parents[2] / "presets"
 
 SPEC: dict[str, Any] = {
     "format": "gabor-noise-spec",
@@ -114,6 +115,81 @@ def test_recomputed_normals_follow_the_displaced_faces() -> None:
     source = subdivided_mesh("sphere", 1)
     tilt = np.degrees(np.arccos(np.clip(np.sum(displaced.normals * source.normals, 1), -1, 1)))
     assert np.percentile(tilt, 90) > 5.0
+
+
+def analytic_normals(spec: NoiseSpec, mesh: Any, amplitude: float) -> np.ndarray:
+    """``normalize(nu - A grad_s n)``: the displaced surface's normal from the analytic gradient
+    (``designer.evaluate(..., gradient=True)``), as the preview shades it
+    (docs/displacement.md), exact on a flat base; ``grad_s`` the gradient along the tangent
+    plane, chained through the mapping (``c + k x``; uv through ``[dP/du dP/dv]``)."""
+    mapping = spec.material.mapping
+    setup = mapping_setup(spec, mesh, mapping)
+    base = mesh.positions.astype(np.float64)
+    nu = mesh.normals.astype(np.float64)
+    uvs = mesh.uvs.astype(np.float64)
+    points = noise_points(setup, base, uvs)
+    normals = nu if mapping == "surface" else None
+    grad_x = evaluate(mapping_spec(spec, mapping), points, normals, gradient=True)[:, 1:]
+    step = 1e-3  # the mappings are affine: central differences give their Jacobians exactly
+    if mapping == "uv":
+        d_du, d_dv = (
+            (noise_points(setup, base, uvs + e) - noise_points(setup, base, uvs - e)) / (2 * step)
+            for e in (np.array([step, 0.0]), np.array([0.0, step]))
+        )
+        n_u, n_v = np.sum(grad_x * d_du, 1), np.sum(grad_x * d_dv, 1)
+        dpdu, dpdv = mesh.dpdu.astype(np.float64), mesh.dpdv.astype(np.float64)
+        a, b, c = np.sum(dpdu * dpdu, 1), np.sum(dpdu * dpdv, 1), np.sum(dpdv * dpdv, 1)
+        det = a * c - b * b
+        gradient = ((c * n_u - b * n_v) / det)[:, None] * dpdu + ((a * n_v - b * n_u) / det)[
+            :, None
+        ] * dpdv
+    else:
+        jacobian = np.stack(
+            [
+                (noise_points(setup, base + e) - noise_points(setup, base - e)) / (2 * step)
+                for e in np.eye(3) * step
+            ],
+            axis=2,
+        )
+        gradient = np.einsum("nij,ni->nj", jacobian, grad_x[:, :3])
+    along = gradient - np.sum(gradient * nu, 1, keepdims=True) * nu
+    normal = nu - amplitude * along
+    return normal / np.linalg.norm(normal, axis=1, keepdims=True)
+
+
+@pytest.mark.parametrize(
+    ("mesh_name", "levels", "mapping", "ratio"),
+    [
+        ("plane", 4, "uv", 0.25),
+        ("plane", 4, "surface", 0.25),
+        ("plane", 4, "solid", 0.25),
+        ("sphere", 2, "solid", 0.35),
+    ],
+)
+def test_analytic_normals_match_the_displaced_faces(
+    mesh_name: str, levels: int, mapping: str, ratio: float
+) -> None:
+    """The normals from the analytic gradient against the face normals of the displaced mesh
+    (``recomputed_normals``, area-weighted). The faces only approximate the surface (their
+    error grows with the edge length over the noise's wavelength), so the check is relative:
+    the median angle between the two is under ``ratio`` of the median tilt the displacement
+    gives the faces (measured 0.14-0.17 on the plane at 16 641 vertices, 0.22 on the sphere,
+    whose curving normal the formula leaves out: an |H| kappa term, A = 0.001 here). Normals
+    left at ``nu`` would score 1, a wrong sign about 2."""
+    spec = load_spec(PRESETS / "solid-isotropic.json")
+    spec = replace(spec, material={**spec.material.model_dump(mode="json"), "mapping": mapping})
+    amplitude = 0.001
+    source = subdivided_mesh(mesh_name, levels)
+    faces = displace_mesh(spec, source, amplitude=amplitude).mesh.normals.astype(np.float64)
+    analytic = analytic_normals(spec, source, amplitude)
+    error = np.degrees(np.arccos(np.clip(np.sum(analytic * faces, 1), -1.0, 1.0)))
+    tilt = np.degrees(
+        np.arccos(np.clip(np.sum(source.normals.astype(np.float64) * faces, 1), -1.0, 1.0))
+    )
+    assert np.median(tilt) > 2.0  # the displacement tilts the faces measurably
+    assert np.median(error) < ratio * np.median(tilt)
+    if mesh_name == "plane":
+        assert np.percentile(error, 99) < 0.6 * np.median(tilt)
 
 
 def test_copies_of_a_seam_vertex_share_their_normal() -> None:
