@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from ..reference import unique_rows
 from ..spec import Displacement
 
 __all__ = ["RELIEF_SIGMAS", "relief_layer", "vertex_curvatures", "vertex_shape_tensors"]
@@ -63,7 +64,7 @@ def _edge_curvatures(
     points: NDArray[np.float64], unit: NDArray[np.float64], triangles: NDArray[np.int64]
 ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64], NDArray[np.bool_]]:
     pairs = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]])
-    edges = np.unique(np.sort(pairs, axis=1), axis=0)
+    edges = unique_rows(np.sort(pairs, axis=1))[0]
     start, end = edges[:, 0], edges[:, 1]
     offset = points[end] - points[start]
     length2 = np.einsum("ij,ij->i", offset, offset)
