@@ -971,7 +971,7 @@ def test_schema_has_output() -> None:
         ('"name": "\\ud800"', "name"),
         (
             '"colormap": {"stops": [[0.0, "#000000"], [1.0, "#ffffff"]], "x\\udfff": 1}',
-            "colormap.x\udfff",
+            "colormap.'x\\udfff'",
         ),
     ],
 )
@@ -1030,3 +1030,16 @@ def test_cli_render_of_a_lone_surrogate_exits_2_writing_nothing(tmp_path: Path) 
     assert result.exit_code == 2, result.output
     assert "description: text holds a lone UTF-16 surrogate" in result.output
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.json"]
+
+
+def test_a_lone_surrogate_under_an_odd_key_stays_one_line() -> None:
+    """Fuzz spec seed 1215: the path to the surrogate ran through keys holding newlines and
+    control characters; they are shown as their repr, as every problem shows such names."""
+    text = (
+        '{"format": "gabor-noise-spec", "regions": [{"frequency": [{"a\\nb\\u0007": "\\ud800"}]}]}'
+    )
+    with pytest.raises(SpecError) as caught:
+        parse_spec(text, "odd.json")
+    line = str(caught.value)
+    assert "\n" not in line
+    assert line.startswith("odd.json: regions[0].frequency[0].'a\\nb\\x07': text holds a lone")

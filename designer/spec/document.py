@@ -11,7 +11,7 @@ from typing import Any
 from designer import jsontext
 from designer.atomic import write_text
 
-from .errors import SpecError, SpecProblem
+from .errors import SpecError, SpecProblem, field_path
 from .migrations import migrate
 from .models import NoiseSpec, validate_current
 
@@ -106,26 +106,33 @@ def _not_unicode(value: object) -> tuple[str, str] | None:
 
     JSON's ``\\udc80`` escapes decode to such strings; they are not Unicode text, so no file
     format can hold them (OpenImageIO's writer fails on them). Nothing is built for an ASCII
-    string; no recursion."""
-    stack: list[tuple[object, str]] = [(value, "")]
+    string; no recursion. The path is :func:`~designer.spec.errors.field_path`'s (odd names
+    shown as their repr, so the problem stays one line)."""
+    stack: list[tuple[object, tuple[int | str, ...]]] = [(value, ())]
     while stack:
         item, where = stack.pop()
         if isinstance(item, str):
-            if not item.isascii():
-                try:
-                    item.encode("utf-8")
-                except UnicodeEncodeError:
-                    return where, item
+            if _lone_surrogate(item):
+                return field_path(where), item
         elif isinstance(item, dict):
             for key, child in reversed(list(item.items())):
-                name = str(key)
-                path = f"{where}.{name}" if where else name
-                if isinstance(key, str) and _not_unicode(key) is not None:
-                    return path, key
+                path = (*where, str(key))
+                if isinstance(key, str) and _lone_surrogate(key):
+                    return field_path(path), key
                 stack.append((child, path))
         elif isinstance(item, list | tuple):
-            stack.extend((child, f"{where}[{i}]") for i, child in reversed(list(enumerate(item))))
+            stack.extend((child, (*where, i)) for i, child in reversed(list(enumerate(item))))
     return None
+
+
+def _lone_surrogate(text: str) -> bool:
+    if text.isascii():
+        return False
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        return True
+    return False
 
 
 def _validate(raw: object, source: str, decoded: bool = False) -> NoiseSpec:

@@ -291,10 +291,22 @@ def string_value(value: object) -> str:
 # Validation errors -> SpecProblems
 
 
-def _field_path(loc: Sequence[int | str]) -> str:
-    """``kernel.bandwidth``, ``regions[1].frequency``; a name that is not printable (a
-    newline, a control or unassigned character: an unknown field in a hostile file) is shown
-    as its repr, so that the problem stays one line and names the field exactly."""
+def field_path(loc: Sequence[int | str]) -> str:
+    """A field's path as problems name it.
+
+    Parameters
+    ----------
+    loc : sequence of int or str
+        Keys and list indices from the top level, e.g. ``("regions", 1, "frequency")``.
+
+    Returns
+    -------
+    str
+        ``kernel.bandwidth``, ``regions[1].frequency``; a name that is not printable (a
+        newline, a control or unassigned character, a lone surrogate: an unknown field in a
+        hostile file) is shown as its repr, so that the problem stays one line and names the
+        field exactly.
+    """
     path = ""
     for part in loc:
         if isinstance(part, int):
@@ -367,7 +379,7 @@ def _problem(error: Mapping[str, Any], root: type[BaseModel]) -> SpecProblem:
         message = f"wrong type {_describe(value)}; expected {_TYPE_NAMES[kind]}"
     else:
         message = f"{short_repr(value)}: {error['msg']}"
-    return SpecProblem(_field_path(loc), value, message)
+    return SpecProblem(field_path(loc), value, message)
 
 
 def from_validation_error(exc: ValidationError, source: str, root: type[BaseModel]) -> SpecError:
