@@ -72,6 +72,7 @@ uniforms_to_constants
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -442,21 +443,21 @@ def write_shader(
     chosen = target_for_path(path) if target is None else _target(target)
     text = export_shader(spec, chosen)
     folder = os.path.dirname(os.fspath(path))
-    written: list[str] = []
+    beside: list[tuple[str, Callable[[str], None]]] = []
     texture_name = field_texture_file(spec, chosen)
+    if texture_name is not None:
+        atlas = field_texture(noise_params(spec))
+        assert atlas is not None
+        write_atlas = functools.partial(write_field_texture, atlas=atlas, spec=spec)
+        beside.append((texture_name, write_atlas))
+    for name, companion in companion_files(spec, chosen).items():
+        beside.append((name, functools.partial(write_text, text=companion)))
+    written: list[str] = []
     try:
-        if texture_name is not None:
-            atlas = field_texture(noise_params(spec))
-            assert atlas is not None
-            texture_path = os.path.join(folder, texture_name)
-            existed = os.path.exists(texture_path)
-            write_field_texture(texture_path, atlas, spec)
-            if not existed:
-                written.append(texture_path)
-        for name, companion in companion_files(spec, chosen).items():
+        for name, write in beside:
             companion_path = os.path.join(folder, name)
             existed = os.path.exists(companion_path)
-            write_text(companion_path, companion)
+            write(companion_path)
             if not existed:
                 written.append(companion_path)
         write_text(path, text)

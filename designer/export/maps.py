@@ -38,7 +38,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..baking import file_stem
-from ..gpu.blocks import FIELD_ATLAS_WIDTH, field_atlas
+from ..gpu.blocks import FIELD_ATLAS_WIDTH, field_atlas, field_images
 
 if TYPE_CHECKING:
     from ..params import NoiseParams
@@ -122,15 +122,7 @@ def field_texture(params: NoiseParams) -> NDArray[np.float32] | None:
 
 
 def _atlas_texels(params: NoiseParams) -> int:
-    variation = params.variation
-    if variation is None:
-        return 0
-    samplers = [variation.rotation, variation.frequency_scale, *(variation.masks or ())]
-    total = 0
-    for sampler in samplers:
-        if sampler is not None and sampler.pixels is not None:
-            total += int(sampler.pixels.shape[0] * sampler.pixels.shape[1])
-    return total
+    return sum(int(pixels.shape[0] * pixels.shape[1]) for _, pixels in field_images(params))
 
 
 def field_texture_width(params: NoiseParams) -> int:

@@ -47,6 +47,7 @@ __all__ = [
     "axis_table",
     "cell_pixel_terms",
     "field_atlas",
+    "field_images",
     "fields_block",
     "fields_members",
     "filter_uniforms",
@@ -470,8 +471,19 @@ def regions_block(params: NoiseParams) -> bytes:
     return REGIONS_BLOCK.pack(regions_members(params))
 
 
-def _field_images(params: NoiseParams) -> list[tuple[int, NDArray[np.float32]]]:
-    """(field index, RG texels of shape (H, W, 2)) of every image field, in block order."""
+def field_images(params: NoiseParams) -> list[tuple[int, NDArray[np.float32]]]:
+    """The image fields' texels, in the atlas's order.
+
+    Parameters
+    ----------
+    params : NoiseParams
+
+    Returns
+    -------
+    list of (int, ndarray of float32, shape (H, W, 2))
+        Field index (0 rotation, 1 frequency scale, ``2 + j`` the mask of region ``j``) and
+        its RG texels, in block order; empty without image fields.
+    """
     variation = params.variation
     if variation is None:
         return []
@@ -636,7 +648,7 @@ def field_atlas(params: NoiseParams) -> NDArray[np.float32]:
         sin 2 phi)``, others as ``(value, 0)``), at the offsets :func:`fields_members` gives;
         at least one row.
     """
-    images = [pixels.reshape(-1, 2) for _, pixels in _field_images(params)]
+    images = [pixels.reshape(-1, 2) for _, pixels in field_images(params)]
     flat = np.concatenate(images) if images else np.zeros((0, 2), dtype=np.float32)
     rows = max(1, -(-len(flat) // FIELD_ATLAS_WIDTH))
     atlas = np.zeros((rows * FIELD_ATLAS_WIDTH, 2), dtype=np.float32)
